@@ -1,0 +1,249 @@
+//! The closed form of the Table I DI-IT2-FLC (Section III), valid on the whole plane, with its
+//! regions (eqs. 13-14), switching contours (eq. 17, corrected), gradient and aggressiveness
+//! (eq. 18).
+//!
+//! # Derivation (checked against [`super::FuzzySystem`] by the tests)
+//! Group the nine rules of Table I by consequent and sum their *upper* firing degrees:
+//! `N = n1 (n2 + z2) + z1 n2`, `Z = z1 z2 + n1 p2 + p1 n2`, `P = p1 (p2 + z2) + z1 p2`, where
+//! `n_j = max(-s_j, 0)`, `z_j = 1 - |s_j|`, `p_j = max(s_j, 0)` are the upper memberships of the
+//! saturated input (`N + Z + P = 1`). With the product t-norm every lower degree is
+//! `a = alpha1 * alpha2` times the upper one. In eq. (12), `yl` puts upper weight on the
+//! consequents below `yl` and lower weight on those above, so N rules are upper, P rules lower and
+//! the Z rules upper exactly when `yl > 0`:
+//!
+//! `yl = (a P - N) / (N + a P + w_l Z)`, `w_l = 1` if `a P >= N` else `a`;
+//! `yr = (P - a N) / (a N + P + w_r Z)`, `w_r = a` if `P >= a N` else `1`.
+//!
+//! The switch of `w_r` is the switch R = 3 / R = 6 of the paper and happens where `yr = 0`; the
+//! switch of `w_l` (L = 3 / L = 6) where `yl = 0`. That is Lemma 1 (eq. 19), and it is why the map
+//! is continuous (Theorem 1): both branches give 0 on the switching line.
+//!
+//! # Findings against the printed paper (see `docs/closed_form_audit.md`)
+//! * The map depends on the FOU only through `alpha1 * alpha2` (every rule's lower degree is
+//!   `alpha1 alpha2` times its upper degree). Remark 1 calls the two parameters "utterly
+//!   independent": they are free to choose, but any two settings with equal product give the same
+//!   map.
+//! * Eq. (17): `omega23` is right; the two branches of `omega12` are swapped (the printed
+//!   `sigma1 < 0` branch is the true `sigma1 >= 0` one and vice versa).
+//! * Eqs. (15)-(16) each hold in one quadrant only (or nowhere); [`super::printed`] keeps them
+//!   verbatim and the tests record where each one holds.
+use super::error::FuzzyError;
+use super::sets::Fou;
+
+/// Regions of eq. (13): `Omega1` below `omega12`, `Omega2` between the contours, `Omega3` above
+/// `omega23`. A point on `omega12` is in `Omega1` and a point on `omega23` in `Omega3`, as in
+/// eq. (13); where the contours meet (the origin and the corners (1, -1), (-1, 1)) `Omega1` wins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Region {
+    Omega1 = 1,
+    Omega2 = 2,
+    Omega3 = 3,
+}
+
+/// Upper firing degrees summed by consequent class N, Z, P, after saturation to [-1, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClassSums {
+    pub n: f64,
+    pub z: f64,
+    pub p: f64,
+}
+
+#[inline(always)]
+fn memberships(s: f64) -> (f64, f64, f64) {
+    let x = s.clamp(-1.0, 1.0);
+    let n = if x < 0.0 { -x } else { 0.0 };
+    let p = if x > 0.0 { x } else { 0.0 };
+    (n, 1.0 - (n + p), p)
+}
+
+/// Class sums of Table I at `(s1, s2)`.
+#[inline(always)]
+pub fn class_sums(s1: f64, s2: f64) -> ClassSums {
+    let (n1, z1, p1) = memberships(s1);
+    let (n2, z2, p2) = memberships(s2);
+    ClassSums {
+        n: n1 * (n2 + z2) + z1 * n2,
+        z: z1 * z2 + n1 * p2 + p1 * n2,
+        p: p1 * (p2 + z2) + z1 * p2,
+    }
+}
+
+/// Numerators and denominators of `yl` and `yr` (see the module docs).
+#[inline(always)]
+fn fractions(u: ClassSums, a: f64) -> (f64, f64, f64, f64) {
+    let nl = a * u.p - u.n;
+    let dl = u.n + a * u.p + if nl < 0.0 { a } else { 1.0 } * u.z;
+    let nr = u.p - a * u.n;
+    let dr = a * u.n + u.p + if nr < 0.0 { 1.0 } else { a } * u.z;
+    (nl, dl, nr, dr)
+}
+
+/// `(yl, yr)` of eq. (12) for Table I in closed form. NaN in, NaN out.
+#[inline]
+pub fn type_reduce(s1: f64, s2: f64, fou: Fou) -> (f64, f64) {
+    let (nl, dl, nr, dr) = fractions(class_sums(s1, s2), fou.product());
+    if s1.is_nan() || s2.is_nan() {
+        return (f64::NAN, f64::NAN);
+    }
+    (nl / dl, nr / dr)
+}
+
+/// `phi(s1, s2)` of eqs. (11) and (14), one division. `a = alpha1 * alpha2` must be in (0, 1]
+/// (use [`fuzzy_map`] for a checked [`Fou`]). NaN in, NaN out.
+#[inline(always)]
+pub fn fuzzy_map_product(s1: f64, s2: f64, a: f64) -> f64 {
+    let (nl, dl, nr, dr) = fractions(class_sums(s1, s2), a);
+    // dl, dr >= a > 0 because N + Z + P = 1 and every weight is at least a
+    let phi = 0.5 * (nl * dr + nr * dl) / (dl * dr);
+    if s1.is_nan() || s2.is_nan() {
+        f64::NAN
+    } else {
+        phi
+    }
+}
+
+/// `phi(s1, s2)` of eqs. (11) and (14). NaN in, NaN out.
+#[inline]
+pub fn fuzzy_map(s1: f64, s2: f64, fou: Fou) -> f64 {
+    fuzzy_map_product(s1, s2, fou.product())
+}
+
+/// `phi` over slices: `out[i] = phi(s1[i], s2[i])`. Branch-free, so the compiler vectorises it.
+/// Panics if the lengths differ (callers check shapes first).
+pub fn fuzzy_map_slice(s1: &[f64], s2: &[f64], fou: Fou, out: &mut [f64]) {
+    assert!(s1.len() == out.len() && s2.len() == out.len());
+    let a = fou.product();
+    for ((o, &x), &y) in out.iter_mut().zip(s1).zip(s2) {
+        *o = fuzzy_map_product(x, y, a);
+    }
+}
+
+/// The switching contours `(omega12(s1), omega23(s1))` of eq. (17), corrected:
+///
+/// * `s1 < 0`: `omega12 = -a s1 / (1 + (1 - a) s1)`, `omega23 = -s1 / (a - (1 - a) s1)`;
+/// * `s1 >= 0`: `omega12 = -s1 / (a + (1 - a) s1)`, `omega23 = -a s1 / (1 - (1 - a) s1)`;
+///
+/// with `a = alpha1 * alpha2`. `omega12` is where `yr = 0` and `omega23` where `yl = 0`
+/// (Lemma 1). `s1` is saturated to [-1, 1] first; NaN in, NaN out.
+#[inline]
+pub fn contours(s1: f64, fou: Fou) -> (f64, f64) {
+    let a = fou.product();
+    let x = s1.clamp(-1.0, 1.0);
+    let b = 1.0 - a;
+    if x < 0.0 {
+        (-a * x / (1.0 + b * x), -x / (a - b * x))
+    } else if x >= 0.0 {
+        (-x / (a + b * x), -a * x / (1.0 - b * x))
+    } else {
+        (f64::NAN, f64::NAN)
+    }
+}
+
+/// The region of eq. (13) of the saturated point, from the contours of eq. (17). `None` for NaN.
+#[inline]
+pub fn region(s1: f64, s2: f64, fou: Fou) -> Option<Region> {
+    let (w12, w23) = contours(s1, fou);
+    let y = s2.clamp(-1.0, 1.0);
+    if y.is_nan() || w12.is_nan() {
+        None
+    } else if y <= w12 {
+        Some(Region::Omega1)
+    } else if y < w23 {
+        Some(Region::Omega2)
+    } else {
+        Some(Region::Omega3)
+    }
+}
+
+/// Memberships and their derivatives; `None` on a kink (s = 0 or |s| = 1).
+#[inline]
+fn memberships_d(s: f64) -> Option<[f64; 6]> {
+    if s == 0.0 || s.abs() == 1.0 {
+        return None;
+    }
+    let (n, z, p) = memberships(s);
+    // derivatives of (n, z, p); zero beyond the edge, where the input is saturated
+    let d = if s.abs() > 1.0 {
+        (0.0, 0.0, 0.0)
+    } else if s < 0.0 {
+        (-1.0, 1.0, 0.0)
+    } else {
+        (0.0, -1.0, 1.0)
+    };
+    Some([n, z, p, d.0, d.1, d.2])
+}
+
+/// `(dphi/ds1, dphi/ds2)` where phi is differentiable off its kink set.
+///
+/// phi is piecewise rational; its pieces meet on the axes `s_j = 0`, on the edges `|s_j| = 1`
+/// (the saturation) and, for `alpha1 alpha2 < 1`, on the contours `omega12` and `omega23`, where
+/// the one-sided gradients differ (tests show it). On that set this returns `(NaN, NaN)`, also at
+/// the few isolated points of it (such as the corners (1, 1), where phi is locally constant) where
+/// the one-sided gradients happen to agree, rather than decide differentiability by a floating-
+/// point comparison. Beyond the edges the derivative with respect to a saturated input is 0.
+pub fn gradient(s1: f64, s2: f64, fou: Fou) -> (f64, f64) {
+    const NAN2: (f64, f64) = (f64::NAN, f64::NAN);
+    let a = fou.product();
+    let (Some(m1), Some(m2)) = (memberships_d(s1), memberships_d(s2)) else {
+        return NAN2;
+    };
+    if s1.is_nan() || s2.is_nan() {
+        return NAN2;
+    }
+    let [n1, z1, p1, dn1, dz1, dp1] = m1;
+    let [n2, z2, p2, dn2, dz2, dp2] = m2;
+    let u = ClassSums {
+        n: n1 * (n2 + z2) + z1 * n2,
+        z: z1 * z2 + n1 * p2 + p1 * n2,
+        p: p1 * (p2 + z2) + z1 * p2,
+    };
+    // d(N, Z, P)/ds1 and d(N, Z, P)/ds2
+    let dx = ClassSums {
+        n: dn1 * (n2 + z2) + dz1 * n2,
+        z: dz1 * z2 + dn1 * p2 + dp1 * n2,
+        p: dp1 * (p2 + z2) + dz1 * p2,
+    };
+    let dy = ClassSums {
+        n: n1 * (dn2 + dz2) + z1 * dn2,
+        z: z1 * dz2 + n1 * dp2 + p1 * dn2,
+        p: p1 * (dp2 + dz2) + z1 * dp2,
+    };
+    let (nl, dl, nr, dr) = fractions(u, a);
+    if a < 1.0 && u.z > 0.0 && (nl == 0.0 || nr == 0.0) {
+        return NAN2; // on a switching contour: the Z weight jumps, so does the gradient
+    }
+    let wl = if nl < 0.0 { a } else { 1.0 };
+    let wr = if nr < 0.0 { 1.0 } else { a };
+    let (yl, yr) = (nl / dl, nr / dr);
+    // y = n/d  =>  dy = (dn - y dd) / d
+    let part = |d: ClassSums| {
+        let dyl = ((a * d.p - d.n) - yl * (d.n + a * d.p + wl * d.z)) / dl;
+        let dyr = ((d.p - a * d.n) - yr * (a * d.n + d.p + wr * d.z)) / dr;
+        0.5 * (dyl + dyr)
+    };
+    (part(dx), part(dy))
+}
+
+/// Eq. (18): the aggressiveness `(sqrt 2 / 2)(a + 1/a)`, `a = alpha1 alpha2`. It is the slope of
+/// phi at the origin along `(1, 1)/sqrt 2` (and along `-(1, 1)/sqrt 2`): a one-sided directional
+/// derivative, because phi has a kink at the origin and no gradient there.
+pub fn aggressiveness(fou: Fou) -> f64 {
+    let a = fou.product();
+    std::f64::consts::FRAC_1_SQRT_2 * (a + 1.0 / a)
+}
+
+/// The inverse of eq. (18): the product `alpha1 * alpha2` in (0, 1] whose aggressiveness is
+/// `value`. Needs `value >= sqrt(2)` (the type-1 value); the other root `> 1` is not an FOU.
+pub fn alpha_product_for_aggressiveness(value: f64) -> Result<f64, FuzzyError> {
+    if !(value.is_finite() && value >= std::f64::consts::SQRT_2) {
+        return Err(FuzzyError::AggressivenessOutOfRange { value });
+    }
+    // a + 1/a = k; the root in (0, 1] is (k - sqrt(k^2 - 4)) / 2, written without cancellation
+    let k = std::f64::consts::SQRT_2 * value;
+    let disc = ((k - 2.0) * (k + 2.0)).max(0.0);
+    Ok((2.0 / (k + disc.sqrt())).min(1.0))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,409 @@
+//! The closed form against the definition (rule base + exact KM), and the paper's claims.
+use super::*;
+use crate::fuzzy::printed;
+use crate::fuzzy::FuzzySystem;
+use proptest::prelude::*;
+
+fn km(s1: f64, s2: f64, fou: Fou) -> (f64, f64) {
+    FuzzySystem::table1(fou).type_reduce(s1, s2)
+}
+
+fn fou(a1: f64, a2: f64) -> Fou {
+    Fou::new(a1, a2).unwrap()
+}
+
+/// Rounding allowance for one evaluation of phi, yl or yr: the class sums carry a few ulps of
+/// absolute error and every denominator is at least `a = alpha1 alpha2`, so a result is good to
+/// about `eps / a`. Used only where two computations of the same exact value are compared.
+fn round_tol(a: f64) -> f64 {
+    16.0 * f64::EPSILON / a
+}
+
+const FOUS: [(f64, f64); 7] = [
+    (0.3, 0.3),
+    (0.5, 0.5),
+    (0.9, 0.9),
+    (1.0, 1.0),
+    (0.2, 0.85),
+    (1.0, 0.05),
+    (0.01, 0.7),
+];
+
+fn assert_matches_km(s1: f64, s2: f64, f: Fou) {
+    let (yl, yr) = km(s1, s2, f);
+    let (cl, cr) = type_reduce(s1, s2, f);
+    let phi = fuzzy_map(s1, s2, f);
+    let tol = 1e-12;
+    assert!(
+        (yl - cl).abs() <= tol,
+        "yl at ({s1}, {s2}), {f:?}: km {yl} closed {cl}"
+    );
+    assert!(
+        (yr - cr).abs() <= tol,
+        "yr at ({s1}, {s2}), {f:?}: km {yr} closed {cr}"
+    );
+    assert!(
+        (0.5 * (yl + yr) - phi).abs() <= tol,
+        "phi at ({s1}, {s2}), {f:?}"
+    );
+}
+
+#[test]
+fn closed_form_equals_km_on_grids_axes_corners_and_beyond_the_square() {
+    for &(a1, a2) in &FOUS {
+        let f = fou(a1, a2);
+        for i in -60..=60 {
+            for j in -60..=60 {
+                // step 1/40 covers the axes, the edges, the corners and the saturated band
+                assert_matches_km(i as f64 / 40.0, j as f64 / 40.0, f);
+            }
+        }
+    }
+}
+
+#[test]
+fn closed_form_equals_km_on_the_contours() {
+    for &(a1, a2) in &FOUS {
+        let f = fou(a1, a2);
+        for i in -100..=100 {
+            let x = i as f64 / 100.0;
+            let (w12, w23) = contours(x, f);
+            assert_matches_km(x, w12, f);
+            assert_matches_km(x, w23, f);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    #[test]
+    fn closed_form_equals_km_at_random_points(s1 in -1.5..1.5f64, s2 in -1.5..1.5f64, a1 in 0.001..=1.0f64, a2 in 0.001..=1.0f64) {
+        assert_matches_km(s1, s2, fou(a1, a2));
+    }
+
+    #[test]
+    fn region_is_where_the_signs_of_yl_and_yr_say(s1 in -1.2..1.2f64, s2 in -1.2..1.2f64, a in 0.01..1.0f64) {
+        let f = fou(a, 1.0);
+        let (yl, yr) = km(s1, s2, f);
+        // keep clear of the contours by more than rounding
+        prop_assume!(yl.abs() > 1e-12 && yr.abs() > 1e-12);
+        let expect = if yr < 0.0 { Region::Omega1 } else if yl < 0.0 { Region::Omega2 } else { Region::Omega3 };
+        prop_assert_eq!(region(s1, s2, f), Some(expect));
+    }
+
+    /// Lemma 1 (eq. 19): yr = 0 on omega12 and yl = 0 on omega23; and the signs on either side.
+    #[test]
+    fn lemma1_zero_crossings_on_the_contours(x in -1.0..=1.0f64, a in 0.01..=1.0f64, d in 1e-6..0.5f64) {
+        let f = fou(a, 1.0);
+        let (w12, w23) = contours(x, f);
+        let (_, yr) = km(x, w12, f);
+        let (yl, _) = km(x, w23, f);
+        // the contour point itself is rounded; yr and yl move at most 1/a per unit of sigma2
+        prop_assert!(yr.abs() <= round_tol(a), "yr({x}, omega12) = {yr}");
+        prop_assert!(yl.abs() <= round_tol(a), "yl({x}, omega23) = {yl}");
+        prop_assume!(x.abs() > 1e-9 && x.abs() < 1.0 - 1e-9);
+        // yr < 0 below omega12, > 0 above; yl < 0 below omega23, > 0 above (within the square)
+        if w12 - d >= -1.0 { prop_assert!(km(x, w12 - d, f).1 < 0.0); }
+        if w12 + d <= 1.0 { prop_assert!(km(x, w12 + d, f).1 > 0.0); }
+        if w23 - d >= -1.0 { prop_assert!(km(x, w23 - d, f).0 < 0.0); }
+        if w23 + d <= 1.0 { prop_assert!(km(x, w23 + d, f).0 > 0.0); }
+    }
+
+    /// Theorem 1, quantitatively: |dphi/ds_j| <= 1/(alpha1 alpha2) on every piece (module docs of
+    /// the Python tests give the derivation), so |phi(p) - phi(q)| <= (|dx| + |dy|)/(alpha1 alpha2).
+    #[test]
+    fn theorem1_lipschitz_on_close_pairs_across_contours(x in -1.0..=1.0f64, t in 0.0..1.0f64, a in 0.02..=1.0f64,
+            h in 1e-9..1e-3f64, ang in 0.0..std::f64::consts::TAU, which in 0..3u8) {
+        let f = fou(a, 1.0);
+        let (w12, w23) = contours(x, f);
+        // a point on a contour or anywhere, and a close partner in any direction
+        let y = match which { 0 => w12, 1 => w23, _ => -1.0 + 2.0 * t };
+        let (x2, y2) = (x + h * ang.cos(), y + h * ang.sin());
+        let lhs = (fuzzy_map(x, y, f) - fuzzy_map(x2, y2, f)).abs();
+        let rhs = ((x - x2).abs() + (y - y2).abs()) / a;
+        prop_assert!(lhs <= rhs + 2.0 * round_tol(a), "{lhs} > {rhs}");
+    }
+
+    #[test]
+    fn odd_symmetry(s1 in -1.5..1.5f64, s2 in -1.5..1.5f64, a in 0.01..=1.0f64) {
+        let f = fou(a, 1.0);
+        let tol = 2.0 * round_tol(a);
+        prop_assert!((fuzzy_map(-s1, -s2, f) + fuzzy_map(s1, s2, f)).abs() <= tol);
+        let (yl, yr) = km(s1, s2, f);
+        let (ml, mr) = km(-s1, -s2, f);
+        prop_assert!((ml + yr).abs() <= tol && (mr + yl).abs() <= tol);
+    }
+
+    #[test]
+    fn monotone_in_each_input_and_bounded(s1 in -1.5..1.5f64, s2 in -1.5..1.5f64, d in 0.0..0.5f64, a in 0.01..=1.0f64) {
+        let f = fou(a, 1.0);
+        let phi = fuzzy_map(s1, s2, f);
+        prop_assert!(fuzzy_map(s1 + d, s2, f) >= phi - 2.0 * round_tol(a));
+        prop_assert!(fuzzy_map(s1, s2 + d, f) >= phi - 2.0 * round_tol(a));
+        prop_assert!(phi.abs() <= 1.0);
+    }
+
+    /// Remark 1 checked on the definition: only alpha1 * alpha2 matters.
+    #[test]
+    fn km_system_depends_only_on_alpha_product(s1 in -1.2..1.2f64, s2 in -1.2..1.2f64, a1 in 0.05..=1.0f64, r in 0.05..=1.0f64) {
+        // (a1, a2) and (a2, a1) and (a1*a2, 1) share the product
+        let a2 = r;
+        let base = km(s1, s2, fou(a1, a2));
+        for other in [fou(a2, a1), fou(a1 * a2, 1.0), fou(1.0, a1 * a2)] {
+            let o = km(s1, s2, other);
+            prop_assert!((o.0 - base.0).abs() <= 1e-14 && (o.1 - base.1).abs() <= 1e-14);
+        }
+    }
+
+    #[test]
+    fn gradient_matches_central_differences_off_the_kinks(s1 in -1.3..1.3f64, s2 in -1.3..1.3f64, a in 0.05..=1.0f64) {
+        let f = fou(a, 1.0);
+        let (w12, w23) = contours(s1, f);
+        let far = |v: f64, k: f64| (v - k).abs() > 1e-3;
+        prop_assume!([0.0, 1.0, -1.0].iter().all(|&k| far(s1, k) && far(s2, k)));
+        prop_assume!(far(s2.clamp(-1.0, 1.0), w12) && far(s2.clamp(-1.0, 1.0), w23));
+        let h = 1e-6;
+        let fd = |dx: f64, dy: f64| (fuzzy_map(s1 + dx, s2 + dy, f) - fuzzy_map(s1 - dx, s2 - dy, f)) / (2.0 * h);
+        let (gx, gy) = gradient(s1, s2, f);
+        prop_assert!((gx - fd(h, 0.0)).abs() <= 1e-6, "d/ds1 {} vs {}", gx, fd(h, 0.0));
+        prop_assert!((gy - fd(0.0, h)).abs() <= 1e-6, "d/ds2 {} vs {}", gy, fd(0.0, h));
+        // the Lipschitz bound of Theorem 1 comes from this bound on each partial derivative
+        prop_assert!(gx.abs() <= 1.0 / a + 1e-12 && gy.abs() <= 1.0 / a + 1e-12);
+    }
+}
+
+/// Theorem 1's test has teeth: splice the branches with the printed omega12 and it fails.
+#[test]
+fn lipschitz_check_catches_the_discontinuity_of_the_printed_omega12() {
+    let a: f64 = 0.3;
+    // yr with the R = 3 / R = 6 choice made by the printed contour instead of the sign of yr
+    let spliced = |x: f64, y: f64| {
+        let u = class_sums(x, y);
+        let wr = if y <= printed::omega12(x, a) { 1.0 } else { a };
+        (u.p - a * u.n) / (a * u.n + u.p + wr * u.z)
+    };
+    let mut worst: f64 = 0.0;
+    for i in 1..100 {
+        let x = i as f64 / 100.0;
+        let y = printed::omega12(x, a);
+        let h = 1e-9;
+        worst = worst.max((spliced(x, y + h) - spliced(x, y - h)).abs() / (2.0 * h) * a);
+    }
+    assert!(worst > 1.0, "expected a jump, worst scaled slope {worst}");
+}
+
+#[test]
+fn lipschitz_bound_is_reached_only_asymptotically_and_slope_at_origin_is_eq18() {
+    for a in [0.05, 0.3, 0.5, 0.9, 1.0] {
+        let f = fou(a, 1.0);
+        let h = 1e-8;
+        // one-sided slope along (1, 1)/sqrt(2), from the definition
+        let slope = (FuzzySystem::table1(f).evaluate(h, h) - 0.0) / (h * std::f64::consts::SQRT_2);
+        let eq18 = aggressiveness(f);
+        assert!(
+            (slope - eq18).abs() <= 1e-6 * eq18,
+            "a = {a}: {slope} vs {eq18}"
+        );
+        // and along -(1, 1)/sqrt(2) by odd symmetry; the slope into the second quadrant differs
+        let other = FuzzySystem::table1(f).evaluate(-h, h) / (h * std::f64::consts::SQRT_2);
+        if a < 1.0 {
+            assert!((other - eq18).abs() > 1e-3, "a = {a}");
+        }
+    }
+}
+
+#[test]
+fn aggressiveness_inverse_round_trips_and_rejects_unreachable_values() {
+    for a in [1e-6, 0.01, 0.3, 0.5, 0.9, 0.999] {
+        let g = aggressiveness(fou(a, 1.0));
+        let back = alpha_product_for_aggressiveness(g).unwrap();
+        // the inverse is ill-conditioned near a = 1 (dg/da -> 0): allow a few ulps of g,
+        // propagated through |da/dg| = sqrt(2) / (1/a^2 - 1)
+        let tol = 4.0 * f64::EPSILON * g * std::f64::consts::SQRT_2 / (1.0 / (a * a) - 1.0);
+        assert!(
+            (back - a).abs() <= tol.max(4.0 * f64::EPSILON * a),
+            "a = {a}, back {back}, tol {tol}"
+        );
+    }
+    // at the type-1 end the error is of order sqrt(eps): a + 1/a - 2 ~ (1 - a)^2
+    let at_type1 = alpha_product_for_aggressiveness(std::f64::consts::SQRT_2).unwrap();
+    assert!(
+        at_type1 <= 1.0 && 1.0 - at_type1 <= 4.0 * f64::EPSILON.sqrt(),
+        "{at_type1}"
+    );
+    for bad in [1.0, -3.0, f64::NAN, f64::INFINITY] {
+        assert!(alpha_product_for_aggressiveness(bad).is_err());
+    }
+}
+
+#[test]
+fn type1_map_is_p_minus_n() {
+    let f = Fou::type1();
+    for i in -20..=20 {
+        for j in -20..=20 {
+            let (x, y) = (i as f64 / 20.0, j as f64 / 20.0);
+            let u = class_sums(x, y);
+            let (yl, yr) = km(x, y, f);
+            assert!((yl - yr).abs() < 1e-15);
+            assert!((fuzzy_map(x, y, f) - (u.p - u.n)).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn gradient_is_nan_on_the_kinks_where_one_sided_slopes_differ() {
+    let f = fou(0.4, 1.0);
+    let h = 1e-7;
+    let slope_x =
+        |x: f64, y: f64, s: f64| (fuzzy_map(x + s * h, y, f) - fuzzy_map(x, y, f)) / (s * h);
+    let slope_y =
+        |x: f64, y: f64, s: f64| (fuzzy_map(x, y + s * h, f) - fuzzy_map(x, y, f)) / (s * h);
+    for t in [-0.7, -0.3, 0.2, 0.6] {
+        // axes
+        assert!(
+            gradient(0.0, t, f).0.is_nan()
+                && (slope_x(0.0, t, 1.0) - slope_x(0.0, t, -1.0)).abs() > 1e-3
+        );
+        assert!(
+            gradient(t, 0.0, f).1.is_nan()
+                && (slope_y(t, 0.0, 1.0) - slope_y(t, 0.0, -1.0)).abs() > 1e-3
+        );
+        // saturation edges
+        assert!(
+            gradient(1.0, t, f).0.is_nan()
+                && (slope_x(1.0, t, 1.0) - slope_x(1.0, t, -1.0)).abs() > 1e-3
+        );
+        // beyond the edge the saturated input has no effect
+        assert_eq!(gradient(1.5, t, f).0, 0.0);
+    }
+    // on a contour (where the computed point lands exactly on yr = 0 or yl = 0) the slopes jump
+    let x = -0.5;
+    let (w12, _) = contours(x, f);
+    assert!((slope_y(x, w12, 1.0) - slope_y(x, w12, -1.0)).abs() > 1e-3);
+    assert!(gradient(0.0, 0.0, f).0.is_nan());
+}
+
+/// Where each printed formula of eqs. (15)-(17) agrees with the definition. This table is
+/// `docs/closed_form_audit.md`; the test fails if either the formulas or the doc drift.
+#[test]
+fn audit_of_the_printed_formulas() {
+    type F = fn(f64, f64, f64) -> f64;
+    type Truth = fn((f64, f64), f64) -> f64;
+    // (name, formula, the quantity it claims to be, the regions it is stated on)
+    let rows: [(&str, F, Truth, &[Region]); 7] = [
+        (
+            "phi_L3 (15)",
+            printed::phi_l3,
+            |y, _| y.0,
+            &[Region::Omega1, Region::Omega2],
+        ),
+        (
+            "phi_L6 (15)",
+            printed::phi_l6,
+            |y, _| y.0,
+            &[Region::Omega3],
+        ),
+        (
+            "phi_R3 (15)",
+            printed::phi_r3,
+            |y, _| y.1,
+            &[Region::Omega1],
+        ),
+        (
+            "phi_R6 (15)",
+            printed::phi_r6,
+            |y, _| y.1,
+            &[Region::Omega2, Region::Omega3],
+        ),
+        ("phi_1 (16)", printed::phi_1, |_, p| p, &[Region::Omega1]),
+        ("phi_2 (16)", printed::phi_2, |_, p| p, &[Region::Omega2]),
+        ("phi_3 (16)", printed::phi_3, |_, p| p, &[Region::Omega3]),
+    ];
+    // quadrants Q1 (+,+), Q2 (-,+), Q3 (-,-), Q4 (+,-); "holds" = within 1e-12 at every sampled
+    // point of (stated regions) n (quadrant), "fails" = somewhere off by more, "-" = no points
+    let expected: [(&str, [&str; 4]); 7] = [
+        ("phi_L3 (15)", ["-", "fails", "holds", "fails"]),
+        ("phi_L6 (15)", ["holds", "fails", "-", "fails"]),
+        ("phi_R3 (15)", ["-", "fails", "holds", "fails"]),
+        ("phi_R6 (15)", ["fails", "fails", "-", "fails"]),
+        ("phi_1 (16)", ["-", "fails", "fails", "fails"]),
+        ("phi_2 (16)", ["-", "holds", "-", "fails"]),
+        ("phi_3 (16)", ["holds", "fails", "-", "fails"]),
+    ];
+    let mut table = String::new();
+    for &(a1, a2) in &[(0.3, 0.3), (0.5, 0.5), (0.9, 0.9), (0.2, 0.7)] {
+        let f = fou(a1, a2);
+        let a = f.product();
+        for (row, exp) in rows.iter().zip(expected.iter()) {
+            let mut got = ["-"; 4];
+            for (q, (sx, sy)) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
+                .iter()
+                .enumerate()
+            {
+                let mut seen = false;
+                let mut worst: f64 = 0.0;
+                for i in 1..40 {
+                    for j in 1..40 {
+                        let (x, y) = (sx * i as f64 / 40.0, sy * j as f64 / 40.0);
+                        if !row.3.contains(&region(x, y, f).unwrap()) {
+                            continue;
+                        }
+                        let (yl, yr) = km(x, y, f);
+                        if yl.abs() < 1e-9 || yr.abs() < 1e-9 {
+                            continue; // on a contour the region is a matter of rounding
+                        }
+                        seen = true;
+                        let truth = row.2((yl, yr), 0.5 * (yl + yr));
+                        worst = worst.max((row.1(x, y, a) - truth).abs());
+                    }
+                }
+                got[q] = if !seen {
+                    "-"
+                } else if worst <= 1e-12 {
+                    "holds"
+                } else {
+                    "fails"
+                };
+            }
+            table.push_str(&format!("{a1} {a2} {} {:?}\n", row.0, got));
+            assert_eq!(&got, &exp.1, "{} at alpha = ({a1}, {a2})", row.0);
+        }
+    }
+    println!("{table}");
+}
+
+#[test]
+fn audit_of_the_printed_contours() {
+    for a in [0.09, 0.25, 0.81, 0.14] {
+        let f = fou(a, 1.0);
+        for i in -50..=50 {
+            let x = i as f64 / 50.0;
+            let (w12, w23) = contours(x, f);
+            assert!(
+                (printed::omega23(x, a) - w23).abs() < 1e-15,
+                "omega23 holds everywhere"
+            );
+            // printed omega12 is the true one with its two branches swapped: each printed branch
+            // is the true formula of the other half-line (continued across the axis)
+            let branch_swapped = if x < 0.0 {
+                -x / (a + (1.0 - a) * x)
+            } else {
+                -a * x / (1.0 + (1.0 - a) * x)
+            };
+            let p = printed::omega12(x, a);
+            if (a + (1.0 - a) * x).abs() > 1e-3 {
+                assert!(
+                    (p - branch_swapped).abs() <= 1e-13 * branch_swapped.abs().max(1.0),
+                    "{x}: {p}"
+                );
+            }
+            if x != 0.0 {
+                assert!(
+                    (printed::omega12(x, a) - w12).abs() > 1e-3,
+                    "printed omega12 fails at {x}"
+                );
+            }
+        }
+    }
+}

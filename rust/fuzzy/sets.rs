@@ -1,0 +1,229 @@
+//! Interval type-2 triangular fuzzy sets, eqs. (6)-(10).
+//!
+//! Each input has a *partition*: triangular upper MFs with cores `a_0 < a_1 < ... < a_{n-1}`,
+//! each reaching 0 at its neighbours' cores (eq. 6), so at most two successive sets are active and
+//! their upper memberships sum to 1. The lower MF of every set of input `j` is `alpha_j` times its
+//! upper MF (eqs. 7 and 10). Inputs beyond the outer cores saturate to the edge, so the outer sets
+//! act as shoulders.
+use super::error::FuzzyError;
+
+/// Check one FOU parameter of eq. (10): finite and in (0, 1].
+pub fn check_alpha(name: &'static str, value: f64) -> Result<f64, FuzzyError> {
+    if value > 0.0 && value <= 1.0 {
+        Ok(value)
+    } else {
+        Err(FuzzyError::AlphaOutOfRange { name, value })
+    }
+}
+
+/// The two FOU parameters of eq. (10): lower MF height `alpha1` on input 1 and `alpha2` on input 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fou {
+    alpha1: f64,
+    alpha2: f64,
+}
+
+impl Fou {
+    /// Both parameters must be finite and in (0, 1]; `alpha1 = alpha2 = 1` is the type-1 system.
+    pub fn new(alpha1: f64, alpha2: f64) -> Result<Self, FuzzyError> {
+        Ok(Fou {
+            alpha1: check_alpha("alpha1", alpha1)?,
+            alpha2: check_alpha("alpha2", alpha2)?,
+        })
+    }
+
+    /// The type-1 special case, `alpha1 = alpha2 = 1`.
+    pub fn type1() -> Self {
+        Fou {
+            alpha1: 1.0,
+            alpha2: 1.0,
+        }
+    }
+
+    pub fn alpha1(&self) -> f64 {
+        self.alpha1
+    }
+
+    pub fn alpha2(&self) -> f64 {
+        self.alpha2
+    }
+
+    /// `alpha1 * alpha2`. With the product t-norm every rule's lower firing degree is this times
+    /// its upper one (eq. 5 with eq. 7), so the Table I map depends on the FOU only through it.
+    pub fn product(&self) -> f64 {
+        self.alpha1 * self.alpha2
+    }
+}
+
+/// The two active sets of a partition at one input value: sets `index` and `index + 1` with upper
+/// memberships `1 - t` and `t` (eq. 6 on the segment between their cores).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Active {
+    pub index: usize,
+    pub left: f64,
+    pub right: f64,
+}
+
+/// A fully overlapping triangular partition of one input (the upper MFs of eq. 6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Partition {
+    cores: Vec<f64>,
+    inv_width: Vec<f64>,
+}
+
+impl Partition {
+    /// Cores must be finite and strictly increasing, at least two of them.
+    pub fn new(name: &'static str, cores: Vec<f64>) -> Result<Self, FuzzyError> {
+        let ok = cores.len() >= 2
+            && cores.iter().all(|c| c.is_finite())
+            && cores.windows(2).all(|w| w[0] < w[1]);
+        if !ok {
+            return Err(FuzzyError::BadCores { name, cores });
+        }
+        let inv_width = cores.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Ok(Partition { cores, inv_width })
+    }
+
+    /// `n` sets with cores evenly spaced on [-1, 1]; `n = 3` gives the paper's N, Z, P.
+    pub fn uniform(name: &'static str, n: usize) -> Result<Self, FuzzyError> {
+        if n < 2 {
+            return Err(FuzzyError::BadCores {
+                name,
+                cores: vec![0.0; n],
+            });
+        }
+        let step = 2.0 / (n - 1) as f64;
+        let cores = (0..n)
+            .map(|k| {
+                if k == n - 1 {
+                    1.0
+                } else {
+                    -1.0 + k as f64 * step
+                }
+            })
+            .collect();
+        Partition::new(name, cores)
+    }
+
+    /// N, Z, P with cores -1, 0, 1 (Fig. 1a).
+    pub fn npz() -> Self {
+        Partition {
+            cores: vec![-1.0, 0.0, 1.0],
+            inv_width: vec![1.0, 1.0],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.cores.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    pub fn cores(&self) -> &[f64] {
+        &self.cores
+    }
+
+    /// Clamp an input to [first core, last core]; NaN stays NaN.
+    pub fn saturate(&self, s: f64) -> f64 {
+        s.clamp(self.cores[0], self.cores[self.cores.len() - 1])
+    }
+
+    /// The two active sets at `s` (saturated first). `s` must not be NaN.
+    pub fn active(&self, s: f64) -> Active {
+        let s = self.saturate(s);
+        let last = self.cores.len() - 2;
+        // index of the segment [a_k, a_{k+1}] holding s; the last segment is closed on the right
+        let k = self.cores[1..=last].partition_point(|&c| c <= s);
+        let t = (s - self.cores[k]) * self.inv_width[k];
+        Active {
+            index: k,
+            left: 1.0 - t,
+            right: t,
+        }
+    }
+
+    /// Upper membership of set `k` at `s`, eq. (8) as printed (max of min of the two slopes, 0),
+    /// with the outer sets as shoulders after saturation. Used as the literal definition in tests.
+    pub fn upper(&self, k: usize, s: f64) -> f64 {
+        let s = self.saturate(s);
+        let c = &self.cores;
+        let rising = if k == 0 {
+            1.0
+        } else {
+            (s - c[k - 1]) / (c[k] - c[k - 1])
+        };
+        let falling = if k + 1 == c.len() {
+            1.0
+        } else {
+            (c[k + 1] - s) / (c[k + 1] - c[k])
+        };
+        rising.min(falling).max(0.0)
+    }
+
+    /// Lower membership of set `k`, eq. (7) with eq. (10): `alpha` times the upper one.
+    pub fn lower(&self, k: usize, s: f64, alpha: f64) -> f64 {
+        alpha * self.upper(k, s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alpha_outside_unit_interval_is_rejected_with_its_name() {
+        for bad in [0.0, -0.1, 1.0 + 1e-12, f64::NAN, f64::INFINITY] {
+            let err = Fou::new(0.5, bad).unwrap_err();
+            assert!(matches!(
+                err,
+                FuzzyError::AlphaOutOfRange { name: "alpha2", .. }
+            ));
+        }
+        assert!(Fou::new(1.0, f64::MIN_POSITIVE).is_ok());
+    }
+
+    #[test]
+    fn active_sets_agree_with_eq8_and_sum_to_one() {
+        let p = Partition::new("cores1", vec![-1.0, -0.2, 0.5, 1.0]).unwrap();
+        for i in -300..=300 {
+            let s = i as f64 / 200.0;
+            let a = p.active(s);
+            assert!((a.left + a.right - 1.0).abs() < 1e-15);
+            for k in 0..p.len() {
+                let expect = if k == a.index {
+                    a.left
+                } else if k == a.index + 1 {
+                    a.right
+                } else {
+                    0.0
+                };
+                assert!((p.upper(k, s) - expect).abs() < 1e-15, "k={k} s={s}");
+            }
+        }
+    }
+
+    #[test]
+    fn npz_matches_fig1a() {
+        let p = Partition::npz();
+        assert_eq!(p, Partition::uniform("cores1", 3).unwrap());
+        assert_eq!(
+            (p.upper(0, -0.25), p.upper(1, -0.25), p.upper(2, -0.25)),
+            (0.25, 0.75, 0.0)
+        );
+        assert_eq!(
+            (p.upper(0, 7.0), p.upper(1, 7.0), p.upper(2, 7.0)),
+            (0.0, 0.0, 1.0)
+        );
+        assert_eq!(p.lower(1, 0.0, 0.3), 0.3);
+    }
+
+    #[test]
+    fn bad_cores_are_rejected() {
+        assert!(Partition::new("cores1", vec![0.0]).is_err());
+        assert!(Partition::new("cores2", vec![0.0, 0.0]).is_err());
+        assert!(Partition::new("cores2", vec![0.0, f64::NAN]).is_err());
+        assert!(Partition::uniform("cores1", 1).is_err());
+    }
+}
