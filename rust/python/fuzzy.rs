@@ -1,0 +1,409 @@
+//! Bindings of the fuzzy core (issue "Fuzzy map core"): the Table I closed form, the general
+//! Karnik-Mendel system and the analysis functions of Section III.
+use super::arrays::{
+    as_f64, direct, map_elementwise, maybe_detach, pair_to_py, scalar_or_array, to_py,
+};
+use crate::fuzzy::{
+    closed_form, sets::check_alpha, Firing, Fou, FuzzyError, FuzzySystem, Partition, RuleBase,
+};
+use numpy::ndarray::ArrayViewD;
+use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+fn value_error(e: FuzzyError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Every element of an alpha array must be a valid FOU parameter (eq. 10).
+fn check_alphas(name: &'static str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
+    for &v in a.as_array().iter() {
+        check_alpha(name, v).map_err(value_error)?;
+    }
+    Ok(())
+}
+
+type Arr<'py> = PyReadonlyArrayDyn<'py, f64>;
+
+fn inputs4<'py>(
+    s1: &Bound<'py, PyAny>,
+    s2: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<[Arr<'py>; 4]> {
+    let a1 = as_f64("alpha1", alpha1)?;
+    let a2 = as_f64("alpha2", alpha2)?;
+    check_alphas("alpha1", &a1)?;
+    check_alphas("alpha2", &a2)?;
+    Ok([as_f64("s1", s1)?, as_f64("s2", s2)?, a1, a2])
+}
+
+/// phi(s1, s2) of eqs. (11) and (14) for the Table I controller, in closed form.
+///
+/// Inputs broadcast like a ufunc (scalars, lists, any real dtype); float64 out. s1 and s2 are the
+/// normalised inputs (dimensionless, saturated to [-1, 1]); alpha1 and alpha2 in (0, 1] are the
+/// lower-MF heights of eq. (10). NaN inputs give NaN outputs.
+#[pyfunction]
+fn fuzzy_map<'py>(
+    py: Python<'py>,
+    s1: &Bound<'py, PyAny>,
+    s2: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    // the hot path: two full-size contiguous inputs and scalar alphas -> the vectorised slice kernel
+    if a1.len() == 1 && a2.len() == 1 && s1.shape() == s2.shape() {
+        let views: [ArrayViewD<'_, f64>; 4] =
+            [s1.as_array(), s2.as_array(), a1.as_array(), a2.as_array()];
+        let n = s1.len();
+        if let Some([super::arrays::Src::Slice(x), super::arrays::Src::Slice(y), _, _]) =
+            direct(&views, n)
+        {
+            let first = |a: &Arr<'_>| a.as_array().iter().next().copied().unwrap_or(f64::NAN);
+            let fou = Fou::new(first(&a1), first(&a2)).map_err(value_error)?;
+            let out = maybe_detach(py, n, || {
+                let mut out = vec![0.0; n];
+                closed_form::fuzzy_map_slice(x, y, fou, &mut out);
+                out
+            });
+            return to_py(py, s1.shape().to_vec(), out);
+        }
+    }
+    let (shape, out) = map_elementwise(
+        py,
+        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, y, p, q]| closed_form::fuzzy_map_product(x, y, p * q),
+    )?;
+    to_py(py, shape, out)
+}
+
+/// (yl, yr): the type-reduced interval of eq. (12) for Table I, in closed form. Broadcasts.
+#[pyfunction]
+fn type_reduce<'py>(
+    py: Python<'py>,
+    s1: &Bound<'py, PyAny>,
+    s2: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    let (shape, out) = map_elementwise(
+        py,
+        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, y, p, q]| closed_form::type_reduce(x, y, fou_unchecked(p, q)),
+    )?;
+    pair_to_py(py, shape, out)
+}
+
+/// Alphas were validated up front; this only packs them.
+fn fou_unchecked(a1: f64, a2: f64) -> Fou {
+    Fou::new(a1, a2).unwrap_or_else(|_| Fou::type1())
+}
+
+/// Region of eq. (13): 1, 2 or 3 for Omega1, Omega2, Omega3 (int8); 0 where an input is NaN.
+#[pyfunction]
+fn region<'py>(
+    py: Python<'py>,
+    s1: &Bound<'py, PyAny>,
+    s2: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    let (shape, out) = map_elementwise(
+        py,
+        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, y, p, q]| closed_form::region(x, y, fou_unchecked(p, q)).map_or(0i8, |r| r as i8),
+    )?;
+    scalar_or_array(py, shape, out)
+}
+
+/// (omega12(s1), omega23(s1)): the switching contours of eq. (17), corrected (the printed omega12
+/// has its branches swapped). s1 is saturated to [-1, 1]. Broadcasts.
+#[pyfunction]
+fn contours<'py>(
+    py: Python<'py>,
+    s1: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let a1 = as_f64("alpha1", alpha1)?;
+    let a2 = as_f64("alpha2", alpha2)?;
+    check_alphas("alpha1", &a1)?;
+    check_alphas("alpha2", &a2)?;
+    let s1 = as_f64("s1", s1)?;
+    let (shape, out) = map_elementwise(
+        py,
+        [("s1", &s1), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, p, q]| closed_form::contours(x, fou_unchecked(p, q)),
+    )?;
+    pair_to_py(py, shape, out)
+}
+
+/// (dphi/ds1, dphi/ds2) where phi is differentiable; NaN on its kink set (the axes, the edges
+/// |s| = 1 and the switching contours), 0 for a saturated input. Broadcasts.
+#[pyfunction]
+fn gradient<'py>(
+    py: Python<'py>,
+    s1: &Bound<'py, PyAny>,
+    s2: &Bound<'py, PyAny>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    let (shape, out) = map_elementwise(
+        py,
+        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, y, p, q]| closed_form::gradient(x, y, fou_unchecked(p, q)),
+    )?;
+    pair_to_py(py, shape, out)
+}
+
+/// Eq. (18): (sqrt(2)/2)(a + 1/a) with a = alpha1 * alpha2, the slope of phi at the origin along
+/// the diagonal (1, 1)/sqrt(2). Broadcasts.
+#[pyfunction]
+fn aggressiveness<'py>(
+    py: Python<'py>,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a1 = as_f64("alpha1", alpha1)?;
+    let a2 = as_f64("alpha2", alpha2)?;
+    check_alphas("alpha1", &a1)?;
+    check_alphas("alpha2", &a2)?;
+    let (shape, out) = map_elementwise(py, [("alpha1", &a1), ("alpha2", &a2)], |[p, q]| {
+        closed_form::aggressiveness(fou_unchecked(p, q))
+    })?;
+    to_py(py, shape, out)
+}
+
+/// The inverse of eq. (18): the product alpha1 * alpha2 in (0, 1] with the given aggressiveness
+/// (which must be >= sqrt(2)). Broadcasts.
+#[pyfunction]
+fn alpha_product_for_aggressiveness<'py>(
+    py: Python<'py>,
+    value: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let v = as_f64("value", value)?;
+    for &g in v.as_array().iter() {
+        closed_form::alpha_product_for_aggressiveness(g)
+            .map_err(|e| PyValueError::new_err(format!("value: {e}")))?;
+    }
+    let (shape, out) = map_elementwise(py, [("value", &v)], |[g]| {
+        closed_form::alpha_product_for_aggressiveness(g).unwrap_or(f64::NAN)
+    })?;
+    to_py(py, shape, out)
+}
+
+/// (yl, yr) of eq. (12) for arbitrary rules: 1-D arrays of lower and upper firing degrees and
+/// consequents, any order. Exact: the optimum over every switch point. Raises ValueError when no
+/// rule fires (every upper degree 0) or an interval is invalid.
+#[pyfunction]
+fn karnik_mendel(
+    lower: &Bound<'_, PyAny>,
+    upper: &Bound<'_, PyAny>,
+    consequents: &Bound<'_, PyAny>,
+) -> PyResult<(f64, f64)> {
+    let (l, u, c) = (
+        as_f64("lower", lower)?,
+        as_f64("upper", upper)?,
+        as_f64("consequents", consequents)?,
+    );
+    if l.ndim() != 1 || l.shape() != u.shape() || l.shape() != c.shape() {
+        return Err(PyValueError::new_err(format!(
+            "lower, upper and consequents must be 1-D of one length, got shapes {:?}, {:?}, {:?}",
+            l.shape(),
+            u.shape(),
+            c.shape()
+        )));
+    }
+    let rules: Vec<Firing> = l
+        .as_array()
+        .iter()
+        .zip(u.as_array().iter())
+        .zip(c.as_array().iter())
+        .map(|((&lower, &upper), &consequent)| Firing {
+            lower,
+            upper,
+            consequent,
+        })
+        .collect();
+    crate::fuzzy::karnik_mendel(&rules).map_err(value_error)
+}
+
+/// The general DI-IT2 fuzzy system of Section II: an (n2, n1) grid of singleton consequents
+/// (rows follow sigma2, columns sigma1, as Table I is printed) over triangular IT2 partitions,
+/// product t-norm firing intervals (eq. 5), exact Karnik-Mendel type reduction (eq. 12) and the
+/// centre output (eq. 11). `rules=None` is Table I. Cores default to evenly spaced on [-1, 1].
+#[pyclass(name = "FuzzySystem", module = "it2fpid._core", frozen)]
+pub struct PyFuzzySystem {
+    inner: FuzzySystem,
+}
+
+fn cores_or_uniform(
+    name: &'static str,
+    cores: Option<&Bound<'_, PyAny>>,
+    n: usize,
+) -> PyResult<Partition> {
+    match cores {
+        None => Partition::uniform(name, n).map_err(value_error),
+        Some(c) => {
+            let arr = as_f64(name, c)?;
+            if arr.ndim() != 1 || arr.len() != n {
+                return Err(PyValueError::new_err(format!(
+                    "{name} must be 1-D with {n} entries (one per set), got shape {:?}",
+                    arr.shape()
+                )));
+            }
+            Partition::new(name, arr.as_array().iter().copied().collect()).map_err(value_error)
+        }
+    }
+}
+
+#[pymethods]
+impl PyFuzzySystem {
+    #[new]
+    #[pyo3(signature = (rules=None, alpha1=1.0, alpha2=1.0, *, cores1=None, cores2=None))]
+    fn new(
+        rules: Option<&Bound<'_, PyAny>>,
+        alpha1: f64,
+        alpha2: f64,
+        cores1: Option<&Bound<'_, PyAny>>,
+        cores2: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let fou = Fou::new(alpha1, alpha2).map_err(value_error)?;
+        let rules = match rules {
+            None => RuleBase::table1(),
+            Some(r) => {
+                let arr = as_f64("rules", r)?;
+                if arr.ndim() != 2 {
+                    return Err(PyValueError::new_err(format!(
+                        "rules must be a 2-D grid (n2, n1), rows sigma2 and columns sigma1, got shape {:?}",
+                        arr.shape()
+                    )));
+                }
+                let (n2, n1) = (arr.shape()[0], arr.shape()[1]);
+                RuleBase::new(n1, n2, arr.as_array().iter().copied().collect())
+                    .map_err(value_error)?
+            }
+        };
+        let sets1 = cores_or_uniform("cores1", cores1, rules.n1())?;
+        let sets2 = cores_or_uniform("cores2", cores2, rules.n2())?;
+        let inner = FuzzySystem::new(sets1, sets2, rules, fou).map_err(value_error)?;
+        Ok(PyFuzzySystem { inner })
+    }
+
+    #[getter]
+    fn alpha1(&self) -> f64 {
+        self.inner.fou().alpha1()
+    }
+
+    #[getter]
+    fn alpha2(&self) -> f64 {
+        self.inner.fou().alpha2()
+    }
+
+    /// The consequent grid, shape (n2, n1): rows sigma2, columns sigma1.
+    #[getter]
+    fn rules<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.inner.rules();
+        scalar_or_array(py, vec![r.n2(), r.n1()], r.consequents().to_vec())
+    }
+
+    #[getter]
+    fn cores1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let c = self.inner.sets1().cores();
+        scalar_or_array(py, vec![c.len()], c.to_vec())
+    }
+
+    #[getter]
+    fn cores2<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let c = self.inner.sets2().cores();
+        scalar_or_array(py, vec![c.len()], c.to_vec())
+    }
+
+    /// phi = (yl + yr) / 2 of eq. (11). Broadcasts s1 against s2; NaN in, NaN out.
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        s1: &Bound<'py, PyAny>,
+        s2: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
+        let (shape, out) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| {
+            self.inner.evaluate(x, y)
+        })?;
+        to_py(py, shape, out)
+    }
+
+    /// (yl, yr) of eq. (12) by exact Karnik-Mendel. Broadcasts s1 against s2.
+    fn type_reduce<'py>(
+        &self,
+        py: Python<'py>,
+        s1: &Bound<'py, PyAny>,
+        s2: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
+        let (shape, out) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| {
+            self.inner.type_reduce(x, y)
+        })?;
+        pair_to_py(py, shape, out)
+    }
+
+    /// (lower, upper) firing degrees of eq. (5) of every rule, each of shape
+    /// broadcast(s1, s2).shape + (n2, n1), laid out like `rules`.
+    fn firing<'py>(
+        &self,
+        py: Python<'py>,
+        s1: &Bound<'py, PyAny>,
+        s2: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
+        let (shape, points) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| (x, y))?;
+        let (n1, n2) = (self.inner.rules().n1(), self.inner.rules().n2());
+        let m = n1 * n2;
+        let mut buf = vec![(0.0, 0.0); m];
+        let (mut lower, mut upper) = (
+            Vec::with_capacity(points.len() * m),
+            Vec::with_capacity(points.len() * m),
+        );
+        for &(x, y) in &points {
+            self.inner.firing_intervals_into(x, y, &mut buf);
+            lower.extend(buf.iter().map(|f| f.0));
+            upper.extend(buf.iter().map(|f| f.1));
+        }
+        let mut full = shape;
+        full.extend([n2, n1]);
+        Ok((
+            scalar_or_array(py, full.clone(), lower)?,
+            scalar_or_array(py, full, upper)?,
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        let r = self.inner.rules();
+        format!(
+            "FuzzySystem(rules=<{}x{} grid>, alpha1={}, alpha2={}, cores1={:?}, cores2={:?})",
+            r.n2(),
+            r.n1(),
+            self.inner.fou().alpha1(),
+            self.inner.fou().alpha2(),
+            self.inner.sets1().cores(),
+            self.inner.sets2().cores()
+        )
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(fuzzy_map, m)?)?;
+    m.add_function(wrap_pyfunction!(type_reduce, m)?)?;
+    m.add_function(wrap_pyfunction!(region, m)?)?;
+    m.add_function(wrap_pyfunction!(contours, m)?)?;
+    m.add_function(wrap_pyfunction!(gradient, m)?)?;
+    m.add_function(wrap_pyfunction!(aggressiveness, m)?)?;
+    m.add_function(wrap_pyfunction!(alpha_product_for_aggressiveness, m)?)?;
+    m.add_function(wrap_pyfunction!(karnik_mendel, m)?)?;
+    m.add_class::<PyFuzzySystem>()?;
+    Ok(())
+}
