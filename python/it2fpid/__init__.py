@@ -1,1 +1,45 @@
-"""it2fpid."""
+"""it2fpid: interval type-2 fuzzy PID controllers, exactly and fast.
+
+The maths is in the Rust core (``it2fpid._core``); this package re-exports it and adds only
+Python conveniences (the ``it2fpid`` command line).
+
+Fuzzy map of the seed paper (Sections II and III), Table I rule base:
+
+* :func:`fuzzy_map` - phi(s1, s2) of eqs. (11) and (14), closed form.
+* :func:`type_reduce` - (yl, yr) of eq. (12), closed form.
+* :func:`region` - Omega 1, 2, 3 of eq. (13).
+* :func:`contours` - omega12 and omega23 of eq. (17), corrected.
+* :func:`gradient` - grad phi where it exists.
+* :func:`aggressiveness`, :func:`alpha_product_for_aggressiveness` - eq. (18) and its inverse.
+* :class:`FuzzySystem` - the general rule grid with exact Karnik-Mendel type reduction.
+* :func:`karnik_mendel` - eq. (12) for arbitrary firing intervals.
+
+All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
+return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter.
+"""
+
+from ._core import (
+    FuzzySystem,
+    __version__,
+    aggressiveness,
+    alpha_product_for_aggressiveness,
+    contours,
+    fuzzy_map,
+    gradient,
+    karnik_mendel,
+    region,
+    type_reduce,
+)
+
+__all__ = [
+    "FuzzySystem",
+    "__version__",
+    "aggressiveness",
+    "alpha_product_for_aggressiveness",
+    "contours",
+    "fuzzy_map",
+    "gradient",
+    "karnik_mendel",
+    "region",
+    "type_reduce",
+]

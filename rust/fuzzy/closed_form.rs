@@ -131,10 +131,11 @@ pub fn contours(s1: f64, fou: Fou) -> (f64, f64) {
     let a = fou.product();
     let x = s1.clamp(-1.0, 1.0);
     let b = 1.0 - a;
+    // `+ 0.0` turns the -0.0 at the origin into 0.0
     if x < 0.0 {
         (-a * x / (1.0 + b * x), -x / (a - b * x))
     } else if x >= 0.0 {
-        (-x / (a + b * x), -a * x / (1.0 - b * x))
+        (-x / (a + b * x) + 0.0, -a * x / (1.0 - b * x) + 0.0)
     } else {
         (f64::NAN, f64::NAN)
     }

@@ -1,0 +1,439 @@
+"""Property tests of the fuzzy core against its definition and the paper's claims.
+
+The reference is `FuzzySystem` (rule grid + product t-norm + exact Karnik-Mendel); every closed
+form is compared with it, never with another closed form. An independent pure-Python oracle
+(vertex enumeration of eq. 12) checks `FuzzySystem` itself on random rule grids.
+
+Theorem 1 is tested as a Lipschitz bound. Derivation: write N, Z, P for the upper firing sums of
+the rules with consequent -1, 0, 1 (N + Z + P = 1) and a = alpha1 * alpha2. Then
+yl = (aP - N) / W with W = N + aP + w Z, w in {a, 1}, so W >= a. Within a piece,
+d yl = (d(aP - N) - yl dW) / W, and substituting dZ = -dN - dP gives the numerator
+dP (a(1 - yl) + w yl) - dN (1 + yl - w yl), whose coefficients lie in [a, 1]. On every quadrant
+|dN/ds_j| + |dP/ds_j| <= 1 (only two sets of each input are active, with slopes +-1), so
+|d yl / ds_j| <= 1/a; the same holds for yr, hence |d phi / ds_j| <= 1/a. Saturation is
+1-Lipschitz, so |phi(p) - phi(q)| <= (|dx| + |dy|) / (alpha1 alpha2) on the whole plane, provided
+phi is continuous across the switching contours (which is what the bound, checked on close pairs
+straddling omega12 and omega23, tests).
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import itertools
+import pathlib
+import threading
+
+import it2fpid
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from it2fpid import _core
+
+EPS = np.finfo(float).eps
+unit = st.floats(-1.0, 1.0)
+wide = st.floats(-1.5, 1.5)
+alpha = st.floats(0.001, 1.0)
+
+
+def km(s1, s2, a1, a2):
+    return it2fpid.FuzzySystem(None, a1, a2).type_reduce(s1, s2)
+
+
+def round_tol(a1, a2):
+    """Rounding of one evaluation: a few ulps of the class sums over a denominator >= a1*a2."""
+    return 16 * EPS / (a1 * a2)
+
+
+# --- closed form == definition -------------------------------------------------------------
+
+
+@given(wide, wide, alpha, alpha)
+def test_closed_form_equals_exact_km_at_random_points(s1, s2, a1, a2):
+    yl, yr = km(s1, s2, a1, a2)
+    cl, cr = it2fpid.type_reduce(s1, s2, a1, a2)
+    assert abs(yl - cl) <= 1e-12 and abs(yr - cr) <= 1e-12
+    assert abs(it2fpid.fuzzy_map(s1, s2, a1, a2) - 0.5 * (yl + yr)) <= 1e-12
+
+
+@pytest.mark.parametrize("a1,a2", [(0.3, 0.3), (0.5, 0.5), (0.9, 0.9), (1.0, 1.0), (0.2, 0.9)])
+def test_closed_form_equals_exact_km_on_grid_axes_corners_contours(a1, a2):
+    g = np.linspace(-1.25, 1.25, 201)  # includes 0, +-1 and the saturated band
+    s1, s2 = np.meshgrid(g, g)
+    system = it2fpid.FuzzySystem(None, a1, a2)
+    assert np.max(np.abs(system.evaluate(s1, s2) - it2fpid.fuzzy_map(s1, s2, a1, a2))) <= 1e-12
+    corners = np.array([-1.0, 0.0, 1.0])
+    c1, c2 = np.meshgrid(corners, corners)
+    assert np.max(np.abs(system.evaluate(c1, c2) - it2fpid.fuzzy_map(c1, c2, a1, a2))) <= 1e-12
+    x = np.linspace(-1, 1, 401)
+    for w in it2fpid.contours(x, a1, a2):
+        kl, kr = system.type_reduce(x, w)
+        cl, cr = it2fpid.type_reduce(x, w, a1, a2)
+        assert np.max(np.abs(kl - cl)) <= 1e-12 and np.max(np.abs(kr - cr)) <= 1e-12
+
+
+@given(unit, unit, alpha)
+def test_region_is_defined_by_the_signs_of_yl_and_yr(s1, s2, a):
+    yl, yr = km(s1, s2, a, 1.0)
+    assume(abs(yl) > 1e-12 and abs(yr) > 1e-12)
+    expect = 1 if yr < 0 else (2 if yl < 0 else 3)
+    assert it2fpid.region(s1, s2, a, 1.0) == expect
+
+
+# --- Lemma 1 and Theorem 1 -----------------------------------------------------------------
+
+
+@given(unit, alpha, st.floats(1e-6, 0.5))
+def test_lemma1_zero_crossings_and_signs(x, a, d):
+    w12, w23 = it2fpid.contours(x, a, 1.0)
+    assert abs(km(x, w12, a, 1.0)[1]) <= round_tol(a, 1.0)  # yr = 0 on omega12
+    assert abs(km(x, w23, a, 1.0)[0]) <= round_tol(a, 1.0)  # yl = 0 on omega23
+    assume(1e-9 < abs(x) < 1 - 1e-9)
+    if w12 - d >= -1:
+        assert km(x, w12 - d, a, 1.0)[1] < 0
+    if w12 + d <= 1:
+        assert km(x, w12 + d, a, 1.0)[1] > 0
+    if w23 - d >= -1:
+        assert km(x, w23 - d, a, 1.0)[0] < 0
+    if w23 + d <= 1:
+        assert km(x, w23 + d, a, 1.0)[0] > 0
+
+
+@given(
+    unit,
+    unit,
+    alpha,
+    alpha,
+    st.floats(1e-10, 1e-2),
+    st.floats(0, 2 * np.pi),
+    st.sampled_from(["omega12", "omega23", "anywhere"]),
+)
+def test_theorem1_continuity_lipschitz(x, t, a1, a2, h, angle, where):
+    w12, w23 = it2fpid.contours(x, a1, a2)
+    y = {"omega12": w12, "omega23": w23, "anywhere": t}[where]
+    x2, y2 = x + h * np.cos(angle), y + h * np.sin(angle)
+    lhs = abs(it2fpid.fuzzy_map(x, y, a1, a2) - it2fpid.fuzzy_map(x2, y2, a1, a2))
+    rhs = (abs(x - x2) + abs(y - y2)) / (a1 * a2)
+    assert lhs <= rhs + 2 * round_tol(a1, a2)
+
+
+def test_theorem1_pairs_straddle_the_contours_densely():
+    """Close pairs across omega12 and omega23 at 2001 abscissae, vectorised, on KM itself."""
+    for a in [0.09, 0.25, 0.81, 0.01]:
+        system = it2fpid.FuzzySystem(None, a, 1.0)
+        x = np.linspace(-1, 1, 2001)
+        for w in it2fpid.contours(x, a, 1.0):
+            h = 1e-7
+            lo, hi = system.evaluate(x, w - h), system.evaluate(x, w + h)
+            assert np.all(np.abs(hi - lo) <= 2 * h / a + 2 * round_tol(a, 1.0))
+
+
+# --- symmetry, monotonicity, bounds, type-1 ------------------------------------------------
+
+
+@given(wide, wide, alpha, alpha)
+def test_odd_symmetry(s1, s2, a1, a2):
+    tol = 2 * round_tol(a1, a2)
+    assert abs(it2fpid.fuzzy_map(-s1, -s2, a1, a2) + it2fpid.fuzzy_map(s1, s2, a1, a2)) <= tol
+    yl, yr = km(s1, s2, a1, a2)
+    ml, mr = km(-s1, -s2, a1, a2)
+    assert abs(ml + yr) <= tol and abs(mr + yl) <= tol
+
+
+@given(wide, wide, st.floats(0, 1), alpha, alpha)
+def test_monotone_in_each_input_and_bounded_by_one(s1, s2, d, a1, a2):
+    phi = it2fpid.fuzzy_map(s1, s2, a1, a2)
+    tol = 2 * round_tol(a1, a2)
+    assert it2fpid.fuzzy_map(s1 + d, s2, a1, a2) >= phi - tol
+    assert it2fpid.fuzzy_map(s1, s2 + d, a1, a2) >= phi - tol
+    assert -1.0 <= phi <= 1.0
+
+
+def test_alpha_one_is_the_type1_map():
+    g = np.linspace(-1, 1, 101)
+    s1, s2 = np.meshgrid(g, g)
+    lower, upper = it2fpid.FuzzySystem(None, 1.0, 1.0).firing(s1, s2)
+    assert np.array_equal(lower, upper)
+    rules = it2fpid.FuzzySystem().rules
+    # type-1 centre of sets: sum(f c) / sum(f), and sum(f) = 1 for these partitions
+    t1 = np.tensordot(upper, rules, axes=([-2, -1], [0, 1])) / upper.sum(axis=(-2, -1))
+    yl, yr = it2fpid.type_reduce(s1, s2, 1.0, 1.0)
+    assert np.max(np.abs(yl - yr)) == 0.0
+    assert np.max(np.abs(it2fpid.fuzzy_map(s1, s2, 1, 1) - t1)) <= 1e-15
+
+
+# --- Remark 1: only the product alpha1 * alpha2 matters ------------------------------------
+
+
+@given(wide, wide, st.floats(0.05, 1.0), st.floats(0.05, 1.0))
+def test_remark1_map_depends_only_on_alpha_product(s1, s2, a1, a2):
+    base = km(s1, s2, a1, a2)
+    for b1, b2 in [(a2, a1), (a1 * a2, 1.0), (1.0, a1 * a2), (np.sqrt(a1 * a2),) * 2]:
+        other = km(s1, s2, b1, b2)
+        assert abs(other[0] - base[0]) <= 1e-14 and abs(other[1] - base[1]) <= 1e-14
+
+
+# --- gradient and aggressiveness -----------------------------------------------------------
+
+
+@given(wide, wide, st.floats(0.05, 1.0))
+def test_gradient_matches_central_differences_off_the_kinks(s1, s2, a):
+    w12, w23 = it2fpid.contours(s1, a, 1.0)
+    assume(all(abs(s - k) > 1e-3 for s in (s1, s2) for k in (-1.0, 0.0, 1.0)))
+    assume(min(abs(np.clip(s2, -1, 1) - w12), abs(np.clip(s2, -1, 1) - w23)) > 1e-3)
+    h = 1e-6
+    gx, gy = it2fpid.gradient(s1, s2, a, 1.0)
+    fx = (it2fpid.fuzzy_map(s1 + h, s2, a, 1.0) - it2fpid.fuzzy_map(s1 - h, s2, a, 1.0)) / (2 * h)
+    fy = (it2fpid.fuzzy_map(s1, s2 + h, a, 1.0) - it2fpid.fuzzy_map(s1, s2 - h, a, 1.0)) / (2 * h)
+    assert abs(gx - fx) <= 1e-6 and abs(gy - fy) <= 1e-6
+    assert abs(gx) <= 1 / a + 1e-12 and abs(gy) <= 1 / a + 1e-12
+
+
+def test_gradient_is_nan_on_the_kink_set():
+    gx, gy = it2fpid.gradient([0.0, 0.3, 1.0, 0.0], [0.2, 0.0, 0.5, 0.0], 0.5, 0.5)
+    assert np.all(np.isnan(gx)) and np.all(np.isnan(gy))
+    gx, gy = it2fpid.gradient(2.0, 0.3, 0.5, 0.5)  # s1 saturated: no effect
+    assert gx == 0.0 and np.isfinite(gy)
+
+
+@pytest.mark.parametrize("a", [0.05, 0.09, 0.25, 0.81, 1.0])
+def test_eq18_is_the_diagonal_slope_at_the_origin_of_the_km_system(a):
+    h = 1e-8
+    slope = it2fpid.FuzzySystem(None, a, 1.0).evaluate(h, h) / (h * np.sqrt(2))
+    eq18 = np.sqrt(2) / 2 * (a + 1 / a)
+    assert it2fpid.aggressiveness(a, 1.0) == pytest.approx(eq18, rel=1e-15)
+    assert slope == pytest.approx(eq18, rel=1e-6)
+
+
+@given(st.floats(1e-4, 0.999))
+def test_alpha_product_for_aggressiveness_inverts_eq18(a):
+    g = it2fpid.aggressiveness(a, 1.0)
+    back = it2fpid.alpha_product_for_aggressiveness(g)
+    # ill-conditioned near a = 1: |da/dg| = sqrt(2) / (1/a^2 - 1)
+    tol = max(4 * EPS * g * np.sqrt(2) / (1 / a**2 - 1), 4 * EPS * a)
+    assert abs(back - a) <= tol
+
+
+# --- the general system against an independent oracle --------------------------------------
+
+
+def _oracle_type_reduce(lower, upper, c):
+    """Eq. (12) by enumerating every vertex of the weight box (the definition, no KM insight).
+
+    Rules with the interval [0, 0] are dropped first: their weight is 0 at every vertex.
+    """
+    keep = upper > 0
+    lower, upper, c = lower[keep], upper[keep], c[keep]
+    lo, hi = np.inf, -np.inf
+    for choice in itertools.product([0, 1], repeat=len(c)):
+        w = np.where(np.array(choice, dtype=bool), upper, lower)
+        if w.sum() > 0:
+            y = float(w @ c / w.sum())
+            lo, hi = min(lo, y), max(hi, y)
+    return lo, hi
+
+
+def _oracle_memberships(cores, s):
+    """Eq. (6) with shoulders at the outer cores, after saturation."""
+    s = min(max(s, cores[0]), cores[-1])
+    mu = np.zeros(len(cores))
+    for k in range(len(cores)):
+        left = 1.0 if k == 0 else (s - cores[k - 1]) / (cores[k] - cores[k - 1])
+        right = 1.0 if k == len(cores) - 1 else (cores[k + 1] - s) / (cores[k + 1] - cores[k])
+        mu[k] = max(min(left, right), 0.0)
+    return mu
+
+
+@st.composite
+def systems(draw):
+    n1, n2 = draw(st.integers(2, 5)), draw(st.integers(2, 5))
+
+    def cores(n):
+        gaps = draw(st.lists(st.floats(0.1, 1.0), min_size=n - 1, max_size=n - 1))
+        c = np.concatenate([[0.0], np.cumsum(gaps)])
+        return -1.0 + 2.0 * c / c[-1]
+
+    values = st.sampled_from([-1.0, -0.5, 0.0, 0.5, 1.0, 2.0])  # ties are common
+    rules = np.array(draw(st.lists(values, min_size=n1 * n2, max_size=n1 * n2))).reshape(n2, n1)
+    return rules, cores(n1), cores(n2), draw(alpha), draw(alpha)
+
+
+@given(systems(), wide, wide)
+def test_general_system_equals_vertex_enumeration(spec, s1, s2):
+    rules, c1, c2, a1, a2 = spec
+    system = it2fpid.FuzzySystem(rules, a1, a2, cores1=c1, cores2=c2)
+    lower, upper = system.firing(s1, s2)
+    m1, m2 = _oracle_memberships(c1, s1), _oracle_memberships(c2, s2)
+    assert np.allclose(upper, np.outer(m2, m1), rtol=0, atol=1e-15)
+    assert np.allclose(lower, np.outer(a2 * m2, a1 * m1), rtol=0, atol=1e-15)
+    lo, hi = _oracle_type_reduce(lower.ravel(), upper.ravel(), rules.ravel())
+    yl, yr = system.type_reduce(s1, s2)
+    assert abs(yl - lo) <= 1e-12 and abs(yr - hi) <= 1e-12
+    assert system.evaluate(s1, s2) == pytest.approx(0.5 * (lo + hi), abs=1e-12)
+    general = it2fpid.karnik_mendel(lower.ravel(), upper.ravel(), rules.ravel())
+    assert (yl, yr) == pytest.approx(general, abs=1e-12)
+
+
+def test_karnik_mendel_no_rule_fires_is_a_value_error():
+    with pytest.raises(ValueError, match="no rule fires"):
+        it2fpid.karnik_mendel([0.0, 0.0], [0.0, 0.0], [1.0, -1.0])
+    with pytest.raises(ValueError, match="lower <= upper"):
+        it2fpid.karnik_mendel([0.5], [0.2], [1.0])
+    with pytest.raises(ValueError, match="1-D of one length"):
+        it2fpid.karnik_mendel([0.5, 0.1], [0.6], [1.0])
+
+
+# --- the Python API contract ---------------------------------------------------------------
+
+FUNCS4 = [it2fpid.fuzzy_map, it2fpid.type_reduce, it2fpid.region, it2fpid.gradient]
+
+
+@pytest.mark.parametrize("f", FUNCS4)
+def test_broadcasting_dtypes_and_scalars(f):
+    out = f(np.float32(0.25), 1, [0.5], np.array([[0.5], [0.9]]))
+    outs = out if isinstance(out, tuple) else (out,)
+    for o in outs:
+        assert o.shape == (2, 1)
+    scalar = f(0.25, True, 0.5, 0.5)
+    for o in scalar if isinstance(scalar, tuple) else (scalar,):
+        assert np.ndim(o) == 0 and isinstance(o, np.generic)
+    big = f(np.linspace(-1, 1, 12).reshape(3, 4), np.arange(4) / 4, 0.3, 0.7)
+    for o in big if isinstance(big, tuple) else (big,):
+        assert o.shape == (3, 4)
+
+
+def test_float64_out_and_int8_regions():
+    assert it2fpid.fuzzy_map([1, 2], [0, 1], 0.5, 0.5).dtype == np.float64
+    assert it2fpid.region([0.1, -0.5], [0.1, 0.2], 0.5, 0.5).dtype == np.int8
+
+
+def test_broadcast_and_strided_paths_agree_with_contiguous():
+    rng = np.random.default_rng(7)
+    x = rng.uniform(-1.2, 1.2, (40, 30))
+    y = rng.uniform(-1.2, 1.2, (40, 30))
+    ref = it2fpid.fuzzy_map(x, y, 0.4, 0.6)
+    assert np.array_equal(it2fpid.fuzzy_map(x.T, y.T, 0.4, 0.6), ref.T)  # strided
+    assert np.array_equal(it2fpid.fuzzy_map(x, y, np.full((40, 30), 0.4), 0.6), ref)
+    column = it2fpid.fuzzy_map(x[:, :1], y, 0.4, 0.6)  # (40, 1) against (40, 30)
+    assert column.shape == (40, 30)
+    assert np.array_equal(column, it2fpid.fuzzy_map(np.repeat(x[:, :1], 30, axis=1), y, 0.4, 0.6))
+
+
+def test_nan_inputs_give_nan_outputs():
+    assert np.isnan(it2fpid.fuzzy_map(np.nan, 0.2, 0.5, 0.5))
+    yl, yr = it2fpid.type_reduce([0.1, np.nan], 0.2, 0.5, 0.5)
+    assert np.isfinite(yl[0]) and np.isnan(yl[1]) and np.isnan(yr[1])
+    assert it2fpid.region(np.nan, 0.2, 0.5, 0.5) == 0
+    assert np.isnan(it2fpid.FuzzySystem(None, 0.5, 0.5).evaluate(0.2, np.nan))
+    assert all(np.isnan(it2fpid.contours(np.nan, 0.5, 0.5)))
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        ({"alpha1": 0.0}, "alpha1"),
+        ({"alpha1": 1.5}, "alpha1"),
+        ({"alpha2": -0.2}, "alpha2"),
+        ({"alpha2": np.nan}, "alpha2"),
+        ({"alpha1": np.inf}, "alpha1"),
+        ({"alpha2": [0.5, 2.0]}, "alpha2"),
+    ],
+)
+def test_bad_alpha_is_a_value_error_naming_it(kwargs, name):
+    args = {"s1": 0.1, "s2": 0.2, "alpha1": 0.5, "alpha2": 0.5, **kwargs}
+    for f in FUNCS4:
+        with pytest.raises(ValueError, match=name):
+            f(**args)
+    with pytest.raises(ValueError, match=name):
+        it2fpid.aggressiveness(args["alpha1"], args["alpha2"])
+    with pytest.raises(ValueError, match=name):
+        it2fpid.contours(0.1, args["alpha1"], args["alpha2"])
+    if np.ndim(args["alpha1"]) == 0 and np.ndim(args["alpha2"]) == 0:
+        with pytest.raises(ValueError, match=name):
+            it2fpid.FuzzySystem(None, args["alpha1"], args["alpha2"])
+
+
+def test_bad_arrays_are_value_errors_naming_the_parameter():
+    with pytest.raises(ValueError, match="do not broadcast"):
+        it2fpid.fuzzy_map([0.1, 0.2], [0.1, 0.2, 0.3], 0.5, 0.5)
+    with pytest.raises(ValueError, match="s1 must be real"):
+        it2fpid.fuzzy_map(1j, 0.2, 0.5, 0.5)
+    with pytest.raises(ValueError, match="s2 must be real"):
+        it2fpid.fuzzy_map(0.1, "x", 0.5, 0.5)
+    with pytest.raises(ValueError, match="s2 must be real"):
+        it2fpid.fuzzy_map(0.1, [object()], 0.5, 0.5)
+    with pytest.raises(ValueError, match="value"):
+        it2fpid.alpha_product_for_aggressiveness(1.0)
+    with pytest.raises(ValueError, match="rules"):
+        it2fpid.FuzzySystem([1.0, 2.0])
+    with pytest.raises(ValueError, match="rules"):
+        it2fpid.FuzzySystem([[0.0, np.nan], [1.0, 2.0]])
+    with pytest.raises(ValueError, match="cores1"):
+        it2fpid.FuzzySystem(np.zeros((3, 3)), cores1=[-1, 1, 0])
+    with pytest.raises(ValueError, match="cores2"):
+        it2fpid.FuzzySystem(np.zeros((3, 3)), cores2=[-1, 1])
+
+
+def test_inputs_are_not_mutated():
+    x = np.linspace(-1, 1, 5000)
+    y = x[::-1].copy()
+    x0, y0 = x.copy(), y.copy()
+    it2fpid.fuzzy_map(x, y, 0.5, 0.5)
+    it2fpid.FuzzySystem(None, 0.5, 0.5).firing(x, y)
+    assert np.array_equal(x, x0) and np.array_equal(y, y0)
+    assert x.flags.writeable and y.flags.writeable
+
+
+def test_gil_is_released_on_large_arrays():
+    """A Python thread keeps running while the core evaluates a large array."""
+    x = np.random.default_rng(1).uniform(-1, 1, 4_000_000)
+    system = it2fpid.FuzzySystem(None, 0.5, 0.5)
+    count = [0]
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            count[0] += 1
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        before = count[0]
+        system.evaluate(x, x)  # ~0.1 s of Rust work
+        during = count[0] - before
+    finally:
+        stop.set()
+        t.join()
+    assert during > 1000
+
+
+# --- stubs ---------------------------------------------------------------------------------
+
+
+def test_stubs_match_the_built_module():
+    stub = pathlib.Path(it2fpid.__file__).with_name("_core.pyi")
+    tree = ast.parse(stub.read_text())
+    declared = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            declared[node.name] = [a.arg for a in node.args.args + node.args.kwonlyargs]
+        elif isinstance(node, ast.ClassDef):
+            declared[node.name] = None
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            declared[node.target.id] = None
+    public = {n for n in dir(_core) if not n.startswith("_")} | {"__version__"}
+    stub_public = {n for n in declared if n in public or not n[0].isupper() or n == "FuzzySystem"}
+    assert public <= set(declared), f"missing from the stub: {public - set(declared)}"
+    assert {n for n in stub_public if n not in ("FloatOut", "IntOut", "ArrayLike")} <= public
+    for name, params in declared.items():
+        if params is not None and hasattr(_core, name):
+            sig = inspect.signature(getattr(_core, name))
+            assert list(sig.parameters) == params, name
+    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "FuzzySystem")
+    for node in cls.body:
+        if isinstance(node, ast.FunctionDef):
+            assert hasattr(it2fpid.FuzzySystem, node.name), node.name
+    init = inspect.signature(it2fpid.FuzzySystem)
+    assert list(init.parameters) == ["rules", "alpha1", "alpha2", "cores1", "cores2"]
+    assert set(it2fpid.__all__) == public
