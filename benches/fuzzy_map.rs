@@ -1,1 +1,44 @@
-fn main() {}
+//! Throughput of the fuzzy map: the Table I closed form over slices and the general exact
+//! Karnik-Mendel system, on 1e6 points of [-1.2, 1.2]^2 (a fixed LCG, so every run sees the same
+//! data). `cargo bench --bench fuzzy_map`; criterion reports elements per second.
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use it2fpid::fuzzy::{closed_form, Fou, FuzzySystem};
+use std::hint::black_box;
+
+fn points(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.4 - 1.2
+    };
+    let s1 = (0..n).map(|_| next()).collect();
+    let s2 = (0..n).map(|_| next()).collect();
+    (s1, s2)
+}
+
+fn bench(c: &mut Criterion) {
+    let n = 1_000_000;
+    let (s1, s2) = points(n);
+    let mut out = vec![0.0; n];
+    let mut group = c.benchmark_group("fuzzy_map_1e6");
+    group.throughput(Throughput::Elements(n as u64));
+    group.sample_size(30);
+    for alpha in [0.3, 0.5, 0.9] {
+        let fou = Fou::new(alpha, alpha).unwrap();
+        group.bench_with_input(BenchmarkId::new("closed_form", alpha), &fou, |b, &fou| {
+            b.iter(|| closed_form::fuzzy_map_slice(black_box(&s1), black_box(&s2), fou, &mut out))
+        });
+        let system = FuzzySystem::table1(fou);
+        group.bench_with_input(BenchmarkId::new("karnik_mendel", alpha), &system, |b, system| {
+            b.iter(|| {
+                for ((o, &x), &y) in out.iter_mut().zip(black_box(&s1)).zip(black_box(&s2)) {
+                    *o = system.evaluate(x, y);
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
