@@ -24,11 +24,12 @@ import itertools
 import pathlib
 import threading
 
-import it2fpid
 import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+
+import it2fpid
 from it2fpid import _core
 
 EPS = np.finfo(float).eps
