@@ -8,7 +8,9 @@ use std::hint::black_box;
 fn points(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.4 - 1.2
     };
     let s1 = (0..n).map(|_| next()).collect();
@@ -29,13 +31,17 @@ fn bench(c: &mut Criterion) {
             b.iter(|| closed_form::fuzzy_map_slice(black_box(&s1), black_box(&s2), fou, &mut out))
         });
         let system = FuzzySystem::table1(fou);
-        group.bench_with_input(BenchmarkId::new("karnik_mendel", alpha), &system, |b, system| {
-            b.iter(|| {
-                for ((o, &x), &y) in out.iter_mut().zip(black_box(&s1)).zip(black_box(&s2)) {
-                    *o = system.evaluate(x, y);
-                }
-            })
-        });
+        group.bench_with_input(
+            BenchmarkId::new("karnik_mendel", alpha),
+            &system,
+            |b, system| {
+                b.iter(|| {
+                    for ((o, &x), &y) in out.iter_mut().zip(black_box(&s1)).zip(black_box(&s2)) {
+                        *o = system.evaluate(x, y);
+                    }
+                })
+            },
+        );
     }
     group.finish();
 }

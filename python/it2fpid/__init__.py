@@ -14,12 +14,25 @@ Fuzzy map of the seed paper (Sections II and III), Table I rule base:
 * :class:`FuzzySystem` - the general rule grid with exact Karnik-Mendel type reduction.
 * :func:`karnik_mendel` - eq. (12) for arbitrary firing intervals.
 
+Y6 coaxial tricopter and inner loop of the case study (Section IV-A, Fig. 6):
+
+* :class:`Tricopter` - rigid body on SO(3), six rotors, first-order motors, RK4.
+* :class:`VelocityController` - geometric SE(3) velocity controller (Lee, Leok, McClamroch).
+* :func:`simulate` - closed-loop flight under a Python callable or a built-in velocity source
+  (:class:`VelocitySteps`, :class:`Waypoint`, a constant velocity); raises
+  :class:`FlightDivergedError` (a ``ValueError``) when the state leaves its envelope.
+
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
 return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter.
 """
 
 from ._core import (
+    FlightDivergedError,
     FuzzySystem,
+    Tricopter,
+    VelocityController,
+    VelocitySteps,
+    Waypoint,
     __version__,
     aggressiveness,
     alpha_product_for_aggressiveness,
@@ -28,11 +41,17 @@ from ._core import (
     gradient,
     karnik_mendel,
     region,
+    simulate,
     type_reduce,
 )
 
 __all__ = [
+    "FlightDivergedError",
     "FuzzySystem",
+    "Tricopter",
+    "VelocityController",
+    "VelocitySteps",
+    "Waypoint",
     "__version__",
     "aggressiveness",
     "alpha_product_for_aggressiveness",
@@ -41,5 +60,6 @@ __all__ = [
     "gradient",
     "karnik_mendel",
     "region",
+    "simulate",
     "type_reduce",
 ]

@@ -6,10 +6,12 @@ use pyo3::prelude::*;
 
 mod arrays;
 mod fuzzy;
+mod sim;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     fuzzy::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

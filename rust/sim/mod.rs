@@ -1,1 +1,11 @@
-//! placeholder
+//! Closed-loop simulation engine.
+
+pub mod closed_loop;
+
+pub use closed_loop::{
+    ConstantVelocity, FnSource, SimConfig, SimLog, Simulator, VelocitySource, VelocitySteps,
+    Waypoint, MAX_LOG_SAMPLES,
+};
+
+#[cfg(test)]
+mod tests;

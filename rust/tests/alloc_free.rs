@@ -1,0 +1,109 @@
+//! Proves that the closed loop performs no heap allocation per physics step.
+//!
+//! A counting global allocator (the one place that needs `unsafe`: `GlobalAlloc` is an
+//! unsafe trait; it only forwards to `System`) counts allocations made by the current
+//! thread, so tests running in parallel do not disturb each other.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use it2fpid::control::{GeometricGains, VelocityCommand, VelocityController};
+use it2fpid::sim::{ConstantVelocity, SimConfig, Simulator, VelocitySteps};
+use it2fpid::uav::{State, Y6Params, Y6};
+use nalgebra::{Vector3, Vector6};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // `try_with` because the allocator can run while thread-locals are being torn down.
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: every method forwards unchanged to `System`, which upholds the contract.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations<T>(f: impl FnOnce() -> T) -> (usize, T) {
+    let before = ALLOCS.with(Cell::get);
+    let out = f();
+    (ALLOCS.with(Cell::get) - before, out)
+}
+
+fn simulator() -> Simulator {
+    let v = Y6::new(Y6Params::default()).unwrap();
+    let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
+    Simulator::new(v, c, SimConfig::default()).unwrap()
+}
+
+#[test]
+fn physics_step_and_controller_do_not_allocate() {
+    let sim = simulator();
+    let mut s = State {
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let cmd = VelocityCommand::new(Vector3::new(1.0, -1.0, 0.5), 0.2);
+    let (n, _) = allocations(|| {
+        let mut w = Vector6::zeros();
+        for _ in 0..10_000 {
+            w = sim.controller().command(&s, &cmd);
+            sim.vehicle().step(&mut s, &w, 1e-3);
+        }
+        w
+    });
+    assert_eq!(n, 0);
+}
+
+#[test]
+fn sixty_second_flight_allocates_nothing_after_reserve() {
+    let mut sim = simulator();
+    let x0 = State {
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let mut steps = VelocitySteps::new(
+        vec![0.0, 10.0, 20.0, 30.0],
+        vec![
+            VelocityCommand::new(Vector3::new(1.0, 0.0, 0.0), 0.0),
+            VelocityCommand::new(Vector3::new(0.0, 1.0, 0.5), 0.5),
+            VelocityCommand::new(Vector3::new(-1.0, -1.0, -0.5), 0.0),
+            VelocityCommand::default(),
+        ],
+    )
+    .unwrap();
+    sim.reserve(60.0).unwrap();
+    let (n, len) = allocations(|| sim.run(&mut steps, &x0, 60.0).map(|l| l.len()));
+    assert_eq!(len.unwrap(), 6001);
+    assert_eq!(
+        n, 0,
+        "{n} allocations during a 60 s flight (60 000 physics steps)"
+    );
+
+    // A second run of the same length reuses the buffers without reserve().
+    let mut hover = ConstantVelocity(VelocityCommand::default());
+    let (n, r) = allocations(|| sim.run(&mut hover, &x0, 60.0).is_ok());
+    assert!(r);
+    assert_eq!(n, 0);
+}
