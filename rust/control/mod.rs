@@ -4,9 +4,13 @@
 //! [`VelocityCommand`] into rotor-speed commands. Outer loops (e.g. the fuzzy PID position
 //! controller) produce [`VelocityCommand`]s through [`crate::sim::VelocitySource`].
 
+pub mod fpid;
 pub mod geometric;
+pub mod position;
 
+pub use fpid::{AxisController, AxisOptions, Fpid, FpidGains, Pid};
 pub use geometric::{ControlOutput, GeometricGains, Setpoint, VelocityController};
+pub use position::PositionController;
 
 use nalgebra::Vector3;
 

@@ -7,11 +7,13 @@ use pyo3::prelude::*;
 mod arrays;
 mod fuzzy;
 mod sim;
+mod study;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     fuzzy::register(m)?;
     sim::register(m)?;
+    study::register(m)?;
     Ok(())
 }

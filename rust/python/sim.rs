@@ -26,25 +26,29 @@ pyo3::create_exception!(
      (|position| > 1e4 m, |velocity| > 500 m/s or |angular_velocity| > 1000 rad/s)."
 );
 
-fn to_py_err(e: SimError) -> PyErr {
+pub(super) fn to_py_err(e: SimError) -> PyErr {
     match e {
         SimError::Diverged { .. } => FlightDivergedError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }
 
-fn value_error(name: &str, value: impl std::fmt::Display, reason: &str) -> PyErr {
+pub(super) fn value_error(name: &str, value: impl std::fmt::Display, reason: &str) -> PyErr {
     PyValueError::new_err(format!("invalid {name} = {value}: {reason}"))
 }
 
-fn repr(obj: &Bound<'_, PyAny>) -> String {
+pub(super) fn repr(obj: &Bound<'_, PyAny>) -> String {
     obj.repr()
         .map(|r| r.to_string())
         .unwrap_or_else(|_| "<unrepresentable>".to_owned())
 }
 
 /// Read an array-like of floats with the exact `shape` (row-major), all finite.
-fn read_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+pub(super) fn read_array(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    shape: &[usize],
+) -> PyResult<Vec<f64>> {
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         value_error(
             name,
@@ -129,7 +133,7 @@ const PARAM_KEYS: [&str; 13] = [
 ];
 
 /// Vehicle parameters from keyword arguments; missing keys keep the defaults.
-fn params_from_dict(d: Option<&Bound<'_, PyDict>>) -> PyResult<Y6Params> {
+pub(super) fn params_from_dict(d: Option<&Bound<'_, PyDict>>) -> PyResult<Y6Params> {
     let mut p = Y6Params::default();
     let Some(d) = d else { return Ok(p) };
     // `motor_time_constant` sets both; the specific keys, if also present, win.
@@ -431,7 +435,10 @@ const GAIN_KEYS: [&str; 5] = [
     "min_vertical_acceleration",
 ];
 
-fn gains_from_dict(p: &Y6Params, d: Option<&Bound<'_, PyDict>>) -> PyResult<GeometricGains> {
+pub(super) fn gains_from_dict(
+    p: &Y6Params,
+    d: Option<&Bound<'_, PyDict>>,
+) -> PyResult<GeometricGains> {
     let mut g = GeometricGains::for_vehicle(p);
     let Some(d) = d else { return Ok(g) };
     for (k, v) in d.iter() {
@@ -654,7 +661,7 @@ impl VelocitySource for PySource<'_> {
     }
 }
 
-fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyDict>> {
+pub(super) fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyDict>> {
     let n = log.len();
     let d = PyDict::new(py);
     let put = |name: &str, data: Vec<f64>, shape: &[usize]| -> PyResult<()> {

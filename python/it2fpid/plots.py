@@ -1,0 +1,440 @@
+"""The seed paper's figures, drawn from the library (needs matplotlib: ``it2fpid[plot]``).
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot, so it works
+headless (any backend, no display) and leaves no global figure state behind; save it with
+``fig.savefig(path, dpi=...)``. Nothing here computes the fuzzy map itself: the surfaces, sections,
+regions and contours are exactly what :func:`it2fpid.fuzzy_map`, :func:`it2fpid.region`,
+:func:`it2fpid.contours` and :func:`it2fpid.aggressiveness` return.
+
+* :func:`regions` - Omega1, Omega2, Omega3 of eq. (13) and the contours of eq. (17) (Fig. 3).
+* :func:`surfaces` - control surfaces phi(sigma1, sigma2) of eqs. (11), (14) (Fig. 4).
+* :func:`sections` - phi along a line through the origin, eq. (18) slope marked (Fig. 5).
+* :func:`trajectory_3d` - 3D paths of flights against the reference (Fig. 7).
+* :func:`axes` - x, y, z against time with the reference (Fig. 8).
+
+Each artist that carries plotted data has a ``gid`` (``"regions"``, ``"omega12"``, ``"omega23"``,
+``"surface"``, ``"section"``, ``"tangent"``, ``"reference"``, ``"flight"``) and each figure has an
+``it2fpid_data`` dict holding the exact arrays handed to matplotlib, so that tests (and users) can
+check a figure against the library.
+
+Units: sigma1, sigma2 and phi are normalised and dimensionless (the inputs are the error and its
+derivative after the scaling factors of Fig. 2, the output is the normalised control signal);
+positions are in metres and times in seconds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+try:
+    from matplotlib.colors import BoundaryNorm, ListedColormap, Normalize
+    from matplotlib.figure import Figure
+except ImportError as exc:  # pragma: no cover - exercised only without matplotlib
+    raise ImportError("it2fpid.plots needs matplotlib >= 3.6: pip install 'it2fpid[plot]'") from exc
+
+from . import _core
+
+__all__ = ["axes", "regions", "sections", "surfaces", "trajectory_3d"]
+
+# the paper's parameter settings PS-1, PS-2, PS-3 (Section IV-C), alpha1 = alpha2
+PAPER_ALPHAS: tuple[tuple[float, float], ...] = ((0.3, 0.3), (0.5, 0.5), (0.9, 0.9))
+TYPE1: tuple[float, float] = (1.0, 1.0)
+
+S1_LABEL = r"$\sigma_1$ (normalised error, -)"
+S2_LABEL = r"$\sigma_2$ (normalised error derivative, -)"
+PHI_LABEL = r"$\varphi$ (normalised output, -)"
+
+VIEW = (30.0, -70.0)  # elevation, azimuth [deg] of the 3D surfaces
+REGION_COLOURS = ("#9ecae1", "#fdd49e", "#fc9272")  # Omega1, Omega2, Omega3
+REGION_NAMES = (
+    r"$\Omega_1$ ($\varphi_R \leq 0$)",
+    r"$\Omega_2$",
+    r"$\Omega_3$ ($\varphi_L \geq 0$)",
+)
+
+
+# --- helpers -------------------------------------------------------------------------------
+
+
+def _check_alpha(alpha1: float, alpha2: float) -> tuple[float, float]:
+    a1, a2 = float(alpha1), float(alpha2)
+    _core.aggressiveness(a1, a2)  # raises ValueError naming the parameter if outside (0, 1]
+    return a1, a2
+
+
+def _settings(alphas: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The FOU settings to draw: ``alphas`` (validated, in order) plus type-1 if not there."""
+    out = [_check_alpha(a1, a2) for a1, a2 in alphas]
+    if not any(a1 * a2 == 1.0 for a1, a2 in out):
+        out.append(TYPE1)
+    return out
+
+
+def _setting_label(alpha1: float, alpha2: float) -> str:
+    a = alpha1 * alpha2
+    if a == 1.0:
+        return r"type-1 ($\alpha_1 = \alpha_2 = 1$)"
+    if alpha1 == alpha2:
+        return rf"$\alpha_1 = \alpha_2 = {alpha1:g}$ ($\alpha_1\alpha_2 = {a:.3g}$)"
+    return rf"$\alpha_1 = {alpha1:g}$, $\alpha_2 = {alpha2:g}$ ($\alpha_1\alpha_2 = {a:.3g}$)"
+
+
+def _grid(n: int) -> np.ndarray:
+    n = int(n)
+    if n < 2:
+        raise ValueError(f"n must be >= 2, got {n}")
+    return np.linspace(-1.0, 1.0, n)
+
+
+# --- Fig. 3 --------------------------------------------------------------------------------
+
+
+def regions(alpha1: float, alpha2: float, n: int = 401) -> Figure:
+    """Omega1, Omega2, Omega3 of eq. (13) on [-1, 1]^2 and the contours omega12, omega23 (Fig. 3).
+
+    The plane is sampled on an ``n`` x ``n`` grid (``sigma1``, ``sigma2`` dimensionless);
+    each pixel is coloured by :func:`it2fpid.region` at its centre (image row ``i`` is
+    ``sigma2[i]``, column ``j`` is ``sigma1[j]``, origin at the bottom) and the curves are
+    :func:`it2fpid.contours` (eq. 17, corrected) on the same ``sigma1`` samples. With
+    ``alpha1 * alpha2 = 1`` (type-1) Omega2 is empty and the two contours coincide.
+
+    ``fig.it2fpid_data``: ``sigma1``, ``sigma2`` (n,), ``region`` (n, n) int8, ``omega12``,
+    ``omega23`` (n,), ``alpha1``, ``alpha2``.
+    """
+    a1, a2 = _check_alpha(alpha1, alpha2)
+    s = _grid(n)
+    s1, s2 = np.meshgrid(s, s)
+    reg = _core.region(s1, s2, a1, a2)
+    w12, w23 = _core.contours(s, a1, a2)
+
+    fig = Figure(figsize=(8.0, 6.5), layout="constrained")
+    ax = fig.add_subplot()
+    half = 1.0 / (len(s) - 1)  # half a pixel: pixel centres sit on the grid points
+    image = ax.imshow(
+        reg,
+        origin="lower",
+        extent=(-1.0 - half, 1.0 + half, -1.0 - half, 1.0 + half),
+        cmap=ListedColormap(REGION_COLOURS),
+        norm=BoundaryNorm([0.5, 1.5, 2.5, 3.5], 3),
+        interpolation="nearest",
+        aspect="equal",
+    )
+    image.set_gid("regions")
+    # the printed omega12 has its branches swapped (docs/closed_form_audit.md); this is the fix
+    (l12,) = ax.plot(
+        s, w12, color="black", lw=2.0, label=r"$\omega_{12}(\sigma_1)$, eq. (17) corrected"
+    )
+    (l23,) = ax.plot(
+        s, w23, color="#7f0000", lw=2.0, ls="--", label=r"$\omega_{23}(\sigma_1)$, eq. (17)"
+    )
+    l12.set_gid("omega12")
+    l23.set_gid("omega23")
+    ax.axhline(0.0, color="grey", lw=0.6, zorder=1)
+    ax.axvline(0.0, color="grey", lw=0.6, zorder=1)
+    ax.set_xlim(-1.0, 1.0)
+    ax.set_ylim(-1.0, 1.0)
+    ax.set_xlabel(S1_LABEL)
+    ax.set_ylabel(S2_LABEL)
+    ax.set_title("Control regions of eq. (13), " + _setting_label(a1, a2))
+    if a1 * a2 == 1.0:
+        ax.plot([], [], " ", label=r"type-1: the contours coincide, $\Omega_2$ is empty")
+    ax.legend(loc="lower left", framealpha=0.9)
+    cbar = fig.colorbar(image, ax=ax, ticks=[1, 2, 3], shrink=0.8)
+    cbar.ax.set_yticklabels(REGION_NAMES)
+    cbar.set_label("region (eq. 13)")
+    for k, name in ((1, r"$\Omega_1$"), (3, r"$\Omega_3$")):
+        x = -0.5 if k == 1 else 0.5
+        ax.text(x, x, name, ha="center", va="center", fontsize=16)
+    # label the Omega2 strips where they are wide enough to hold the text
+    for x in (-0.5, 0.5):
+        lo, hi = sorted(float(v) for v in _core.contours(x, a1, a2))
+        if hi - lo > 0.12:
+            ax.text(x, (lo + hi) / 2, r"$\Omega_2$", ha="center", va="center", fontsize=16)
+
+    fig.it2fpid_data = {
+        "sigma1": s,
+        "sigma2": s,
+        "region": reg,
+        "omega12": w12,
+        "omega23": w23,
+        "alpha1": a1,
+        "alpha2": a2,
+    }
+    return fig
+
+
+# --- Fig. 4 --------------------------------------------------------------------------------
+
+
+def surfaces(
+    alphas: Iterable[tuple[float, float]] = PAPER_ALPHAS,
+    n: int = 101,
+) -> Figure:
+    """Control surfaces phi(sigma1, sigma2) of eqs. (11), (14) for several FOU settings (Fig. 4).
+
+    One 3D subplot per ``(alpha1, alpha2)`` in ``alphas``, plus the type-1 surface
+    (``alpha1 = alpha2 = 1``) for comparison unless a setting with ``alpha1 * alpha2 = 1`` is
+    already given. Each surface is :func:`it2fpid.fuzzy_map` on an ``n`` x ``n`` grid of
+    [-1, 1]^2, drawn at full resolution (one quad per grid cell), coloured by phi on a common
+    scale [-1, 1]. The surface artist's ``get_array()`` is the mean phi over the four corners of
+    each quad.
+
+    ``fig.it2fpid_data``: ``sigma1``, ``sigma2`` (n, n) meshgrids, ``alphas`` (the settings drawn,
+    in subplot order) and ``phi``, a list of (n, n) arrays, one per setting.
+    """
+    settings = _settings(alphas)
+    s = _grid(n)
+    s1, s2 = np.meshgrid(s, s)
+    ncols = 2 if len(settings) > 1 else 1
+    nrows = -(-len(settings) // ncols)
+    fig = Figure(figsize=(9.0, 4.0 * nrows + 0.8), layout="constrained")
+    norm = Normalize(-1.0, 1.0)
+    phis = []
+    surf = None
+    for k, (a1, a2) in enumerate(settings):
+        phi = _core.fuzzy_map(s1, s2, a1, a2)
+        phis.append(phi)
+        ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
+        surf = ax.plot_surface(
+            s1,
+            s2,
+            phi,
+            rcount=len(s),
+            ccount=len(s),
+            cmap="coolwarm",
+            norm=norm,
+            linewidth=0,
+            antialiased=False,
+        )
+        surf.set_gid("surface")
+        ax.set_xlim(-1.0, 1.0)
+        ax.set_ylim(-1.0, 1.0)
+        ax.set_zlim(-1.0, 1.0)
+        ax.set_xlabel(r"$\sigma_1$ (-)")
+        ax.set_ylabel(r"$\sigma_2$ (-)")
+        ax.set_zlabel(r"$\varphi$ (-)")
+        ax.set_xticks([-1, 0, 1])
+        ax.set_yticks([-1, 0, 1])
+        ax.set_zticks([-1, 0, 1])
+        ax.view_init(elev=VIEW[0], azim=VIEW[1])
+        ax.set_box_aspect(None, zoom=0.82)  # room for the z label inside the subplot
+        ax.set_title(_setting_label(a1, a2))
+    cbar = fig.colorbar(surf, ax=fig.axes, shrink=0.6, pad=0.05)
+    cbar.set_label(PHI_LABEL)
+    fig.suptitle(
+        r"Control surfaces $\varphi(\sigma_1, \sigma_2)$, eqs. (11), (14)"
+        "\n"
+        r"$\sigma_1$: normalised error, $\sigma_2$: normalised error derivative, "
+        r"$\varphi$: normalised output (all -)"
+    )
+    fig.it2fpid_data = {"sigma1": s1, "sigma2": s2, "alphas": settings, "phi": phis}
+    return fig
+
+
+# --- Fig. 5 --------------------------------------------------------------------------------
+
+
+def sections(
+    alphas: Iterable[tuple[float, float]] = PAPER_ALPHAS,
+    direction: tuple[float, float] = (1.0, 1.0),
+    n: int = 401,
+) -> Figure:
+    """phi along the line through the origin in ``direction``, for several settings (Fig. 5).
+
+    With ``d = direction`` and ``t`` in [-1, 1] (``n`` samples), the points are
+    ``sigma = t d / max|d_j|`` (the longest segment of the line inside [-1, 1]^2) and phi is
+    plotted against the signed distance from the origin ``s = t |d| / max|d_j|`` along the unit
+    vector ``u = d / |d|`` (dimensionless; for the diagonal ``s`` runs over
+    [-sqrt2, sqrt2]). Type-1 (``alpha1 = alpha2 = 1``) is added for comparison as in
+    :func:`surfaces`.
+
+    The aggressiveness of eq. (18), ``(sqrt2 / 2)(alpha1 alpha2 + 1 / (alpha1 alpha2))``, is the
+    slope ``dphi/ds`` at the origin along ``u = (1, 1)/sqrt2`` (and, phi being odd, minus it along
+    ``-(1, 1)/sqrt2``); it is marked as a short dotted tangent through the origin only when
+    ``direction`` is parallel to (1, 1). Along other directions eq. (18) is not the slope (phi has a
+    kink at the origin) and nothing is marked; the legend says so.
+
+    ``fig.it2fpid_data``: ``direction`` (unit, (2,)), ``t``, ``s``, ``sigma1``, ``sigma2`` (n,),
+    ``alphas``, ``phi`` (list of (n,)), ``aggressiveness`` (list of floats, eq. 18, or None when
+    not marked).
+    """
+    settings = _settings(alphas)
+    d = np.asarray(direction, dtype=float)
+    if d.shape != (2,) or not np.all(np.isfinite(d)) or not np.any(d):
+        raise ValueError(f"direction must be a finite non-zero 2-vector, got {direction!r}")
+    scale = np.max(np.abs(d))
+    norm_d = float(np.hypot(d[0], d[1]))
+    u = d / norm_d
+    t = _grid(n)
+    p1, p2 = t * d[0] / scale, t * d[1] / scale
+    s = t * norm_d / scale
+    # eq. (18) is the slope along +-(1, 1)/sqrt2 only
+    diagonal = bool(np.isclose(u[0], u[1], rtol=0.0, atol=1e-12))
+    sign = float(np.sign(u[0])) if diagonal else 0.0
+
+    fig = Figure(figsize=(8.0, 5.5), layout="constrained")
+    ax = fig.add_subplot()
+    phis, aggrs = [], []
+    for a1, a2 in settings:
+        phi = _core.fuzzy_map(p1, p2, a1, a2)
+        phis.append(phi)
+        label = _setting_label(a1, a2)
+        if a1 * a2 == 1.0:
+            # dashed: the alpha = 0.9 section lies almost on top of it
+            (line,) = ax.plot(s, phi, color="black", lw=1.4, ls="--", label=label)
+        else:
+            (line,) = ax.plot(s, phi, lw=1.8, label=label)
+        line.set_gid("section")
+        if diagonal:
+            aggr = float(_core.aggressiveness(a1, a2))
+            aggrs.append(aggr)
+            slope = sign * aggr
+            half = min(0.3, 0.45 / aggr)  # keeps the segment short and within |phi| <= 0.45
+            seg = np.array([-half, half])
+            (tan,) = ax.plot(
+                seg,
+                slope * seg,
+                ls=":",
+                lw=2.4,
+                color=line.get_color(),
+                label=f"slope at 0 = eq. (18) = {slope:.3f}",
+            )
+            tan.set_gid("tangent")
+    ax.axhline(0.0, color="grey", lw=0.6, zorder=1)
+    ax.axvline(0.0, color="grey", lw=0.6, zorder=1)
+    ax.set_xlim(s[0], s[-1])
+    ax.set_ylim(-1.05, 1.05)
+    ux, uy = (float(v) for v in u)
+    ax.set_xlabel(
+        rf"$s$, distance from the origin along $u = ({ux:.3g}, {uy:.3g})$ (-): "
+        rf"$\sigma = s\,u$"
+    )
+    ax.set_ylabel(PHI_LABEL)
+    ax.set_title(r"Sections of the control surfaces, $\varphi(s\,u)$")
+    if not diagonal:
+        ax.plot([], [], " ", label="eq. (18) not marked: it is the slope along (1, 1) only")
+    ax.legend(loc="upper left", fontsize=9, framealpha=0.9)
+    ax.grid(True, alpha=0.3)
+    fig.it2fpid_data = {
+        "direction": u,
+        "t": t,
+        "s": s,
+        "sigma1": p1,
+        "sigma2": p2,
+        "alphas": settings,
+        "phi": phis,
+        "aggressiveness": aggrs if diagonal else None,
+    }
+    return fig
+
+
+# --- Figs. 7 and 8 -------------------------------------------------------------------------
+
+
+def _flight_arrays(name: str, flight: Mapping[str, Any]) -> tuple[np.ndarray, ...]:
+    """(t (n,), position (n, 3), reference (n, 3)) of a flight dict, validated."""
+    try:
+        t = np.asarray(flight["t"], dtype=float)
+        pos = np.asarray(flight["position"], dtype=float)
+        ref = np.asarray(flight["reference"], dtype=float)
+    except KeyError as exc:
+        raise ValueError(f"flight {name!r} has no {exc.args[0]!r} array") from None
+    if t.ndim != 1 or pos.shape != (len(t), 3) or ref.shape != (len(t), 3):
+        raise ValueError(
+            f"flight {name!r}: need t (n,), position (n, 3), reference (n, 3); got "
+            f"{t.shape}, {pos.shape}, {ref.shape}"
+        )
+    return t, pos, ref
+
+
+def _flights(flights: Mapping[str, Mapping[str, Any]]) -> dict[str, tuple[np.ndarray, ...]]:
+    if not flights:
+        raise ValueError("flights must hold at least one flight")
+    return {str(name): _flight_arrays(str(name), f) for name, f in flights.items()}
+
+
+def trajectory_3d(
+    flights: Mapping[str, Mapping[str, Any]],
+    reference: Any = None,
+) -> Figure:
+    """3D paths of several flights against the reference path (Fig. 7).
+
+    ``flights`` maps a name (the legend entry, e.g. ``"PS-1"``) to a flight dict with ``t`` (n,)
+    [s], ``position`` (n, 3) [m] and ``reference`` (n, 3) [m] (other keys are ignored). The
+    reference drawn is ``reference`` ((m, 3) [m]) if given, else that of the first flight.
+
+    The waypoints (the first reference sample and every sample where it changes) are marked.
+
+    ``fig.it2fpid_data``: ``reference`` (m, 3), ``waypoints`` (k, 3) and ``position``, a dict
+    name -> (n, 3).
+    """
+    arrays = _flights(flights)
+    if reference is None:
+        ref = next(iter(arrays.values()))[2]
+    else:
+        ref = np.asarray(reference, dtype=float)
+        if ref.ndim != 2 or ref.shape[1] != 3:
+            raise ValueError(f"reference must be (m, 3) [m], got shape {ref.shape}")
+
+    fig = Figure(figsize=(8.0, 6.5), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    ax.computed_zorder = False  # draw the reference over the flights that track it
+    for name, (_, pos, _) in arrays.items():
+        (line,) = ax.plot(pos[:, 0], pos[:, 1], pos[:, 2], lw=1.6, label=name, zorder=2)
+        line.set_gid("flight")
+    (line,) = ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], "k--", lw=1.2, label="reference", zorder=3)
+    line.set_gid("reference")
+    # the waypoints: where the reference changes, plus its first sample
+    change = np.concatenate(([True], np.any(np.diff(ref, axis=0) != 0.0, axis=1)))
+    wp = ref[change]
+    ax.scatter(wp[:, 0], wp[:, 1], wp[:, 2], color="black", s=18, zorder=4, label="waypoints")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title("3D trajectory tracking")
+    ax.legend(loc="upper left")
+    fig.it2fpid_data = {
+        "reference": ref,
+        "waypoints": wp,
+        "position": {k: v[1] for k, v in arrays.items()},
+    }
+    return fig
+
+
+def axes(flights: Mapping[str, Mapping[str, Any]]) -> Figure:
+    """x, y and z of several flights against time, with the reference (Fig. 8).
+
+    Three stacked subplots sharing the time axis [s], positions in metres. ``flights`` as in
+    :func:`trajectory_3d`; the reference is that of the first flight, against its own ``t``.
+
+    ``fig.it2fpid_data``: ``t_reference`` (n,) and ``reference`` (n, 3) of the first flight, and
+    ``t``, ``position``: dicts name -> (n,) and name -> (n, 3).
+    """
+    arrays = _flights(flights)
+    t_ref, _, ref = next(iter(arrays.values()))
+    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
+    subplots = fig.subplots(3, 1, sharex=True)
+    for k, (ax, coord) in enumerate(zip(subplots, "xyz")):
+        (line,) = ax.plot(t_ref, ref[:, k], "k--", lw=1.3, label="reference")
+        line.set_gid("reference")
+        for name, (t, pos, _) in arrays.items():
+            (line,) = ax.plot(t, pos[:, k], lw=1.3, label=name)
+            line.set_gid("flight")
+        ax.set_ylabel(f"{coord} (m)")
+        ax.grid(True, alpha=0.3)
+    subplots[0].legend(loc="best", ncol=len(arrays) + 1, fontsize=9)
+    subplots[0].set_title("Position tracking per axis")
+    subplots[-1].set_xlabel("t (s)")
+    subplots[-1].set_xlim(
+        min(v[0][0] for v in arrays.values()), max(v[0][-1] for v in arrays.values())
+    )
+    fig.it2fpid_data = {
+        "t_reference": t_ref,
+        "reference": ref,
+        "t": {k: v[0] for k, v in arrays.items()},
+        "position": {k: v[1] for k, v in arrays.items()},
+    }
+    return fig

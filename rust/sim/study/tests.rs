@@ -1,0 +1,122 @@
+//! Closed-loop facts of the case study.
+use super::*;
+
+fn flight(alpha: f64) -> Flight {
+    fly(&FlightSpec::paper(alpha).unwrap()).unwrap()
+}
+
+#[test]
+fn hover_holds_when_the_reference_does_not_move() {
+    let mut spec = FlightSpec::paper(0.5).unwrap();
+    spec.reference =
+        Reference::new(&[Vector3::new(0.0, 0.0, 1.0)], 20.0, ReferenceKind::Step).unwrap();
+    let f = fly(&spec).unwrap();
+    let worst = f
+        .log
+        .position
+        .chunks(3)
+        .map(|p| (Vector3::from_column_slice(p) - Vector3::new(0.0, 0.0, 1.0)).norm())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "drift {worst} m");
+}
+
+/// Largest distance to the waypoint over the last `window` seconds of each hover.
+fn end_of_hover_errors(spec: &FlightSpec, f: &Flight, window: f64) -> Vec<f64> {
+    spec.reference
+        .segments()
+        .iter()
+        .map(|seg| {
+            let t_end = seg.t_start + seg.travel + spec.reference.hover_time();
+            f.log
+                .t
+                .iter()
+                .enumerate()
+                .filter(|(_, &t)| t > t_end - window && t < t_end - 1e-9)
+                .map(|(k, _)| {
+                    (Vector3::from_column_slice(&f.log.position[3 * k..3 * k + 3]) - seg.to).norm()
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+#[test]
+fn every_waypoint_is_reached_and_held() {
+    // reached: within 5 % of every step at some point; held: over the last 3 s of every 10 s
+    // hover the vehicle stays within 0.15 m of the waypoint (1.5 % of the 10 m steps): no drift,
+    // no divergence, at most a bounded oscillation
+    for (name, alpha) in PAPER_SETTINGS {
+        let spec = FlightSpec::paper(alpha).unwrap();
+        let f = fly(&spec).unwrap();
+        for s in &f.metrics.steps {
+            assert!(
+                s.rise_time.is_some(),
+                "{name}: step {s:?} never reached 90 %"
+            );
+        }
+        for (i, e) in end_of_hover_errors(&spec, &f, 3.0).iter().enumerate() {
+            assert!(*e < 0.15, "{name}: waypoint {i} not held, error {e} m");
+        }
+    }
+}
+
+#[test]
+fn ps1_oscillates_and_ps2_settles_with_the_default_gains() {
+    // the paper's "PS-1 has an oscillatory behaviour": with the default gains it keeps a limit
+    // cycle of several centimetres at every waypoint after the first step, while PS-2 settles
+    let spec1 = FlightSpec::paper(0.3).unwrap();
+    let e1 = end_of_hover_errors(&spec1, &fly(&spec1).unwrap(), 3.0);
+    assert!(e1[1..].iter().all(|&e| e > 0.05), "PS-1: {e1:?}");
+    let spec2 = FlightSpec::paper(0.5).unwrap();
+    let e2 = end_of_hover_errors(&spec2, &fly(&spec2).unwrap(), 1.0);
+    assert!(e2.iter().all(|&e| e < 0.05), "PS-2: {e2:?}");
+}
+
+#[test]
+fn reproduction_numbers_come_from_the_simulation() {
+    let a = flight(0.3).metrics;
+    let b = flight(0.9).metrics;
+    assert_ne!(a.mse, b.mse);
+    assert_ne!(a.rise_time, b.rise_time);
+    // deterministic: the same spec gives bit-identical logs
+    let again = flight(0.3);
+    assert_eq!(again.metrics, a);
+}
+
+#[test]
+fn parallel_sweep_equals_serial() {
+    let base = FlightSpec::paper(0.5).unwrap();
+    let grid = gain_grid(&[0.5, 1.0], &[0.5, 1.5], &[2.0], &[0.0, 0.2]).unwrap();
+    let par = sweep(&base, &grid, true);
+    let ser = sweep(&base, &grid, false);
+    assert_eq!(par, ser);
+    assert_eq!(par.len(), 8);
+}
+
+#[test]
+fn claims_follow_their_definitions() {
+    let s = |mse, os, rise, settle| Summary {
+        mse,
+        overshoot: os,
+        rise_time: rise,
+        settling_time: settle,
+    };
+    let rows = [
+        s(0.8, 0.4, Some(0.8), None),
+        s(0.7, 0.07, Some(1.2), Some(1.7)),
+        s(0.9, 0.03, Some(3.3), Some(2.5)),
+    ];
+    // the paper's Table II satisfies every claim
+    assert_eq!(claims(&rows), [true; 7]);
+    let swapped = [rows[2], rows[1], rows[0]];
+    assert_eq!(
+        claims(&swapped),
+        [false, false, false, false, false, true, true]
+    );
+}
+
+#[test]
+fn bad_gains_are_rejected() {
+    assert!(gain_grid(&[1.0], &[-1.0], &[1.0], &[1.0]).is_err());
+    assert!(gain_grid(&[], &[1.0], &[1.0], &[1.0]).is_err());
+}

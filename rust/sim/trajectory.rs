@@ -1,0 +1,198 @@
+//! The square-wave reference of Section IV-B, eq. (22), as a step or a straight-line reference.
+use nalgebra::Vector3;
+
+use crate::uav::SimError;
+
+/// Eq. (22), `k = 1..=n`: `x_k = floor(k/2)`, `y_k = 10 floor(((k-1) mod 4)/2)`, `z_k = 1` \[m\].
+/// `k = 1` is the start, (0, 0, 1); then (1, 0, 1), (1, 10, 1), (2, 10, 1), (2, 0, 1), ...
+pub fn paper_waypoints(n: usize) -> Vec<Vector3<f64>> {
+    (1..=n)
+        .map(|k| Vector3::new((k / 2) as f64, 10.0 * (((k - 1) % 4) / 2) as f64, 1.0))
+        .collect()
+}
+
+/// How the reference moves from one waypoint to the next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceKind {
+    /// The reference jumps to the next waypoint (a position step on every axis that changes).
+    Step,
+    /// The reference travels the straight segment at `speed` \[m/s\], then holds.
+    Line { speed: f64 },
+}
+
+/// One segment: from `t_start`, the reference goes from `from` to `to` (instantly or along the
+/// line in `travel` seconds) and then holds `to` for the hover time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub t_start: f64,
+    pub travel: f64,
+    pub from: Vector3<f64>,
+    pub to: Vector3<f64>,
+}
+
+/// A waypoint reference: start in hover at the first waypoint, hover `hover_time` at each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    kind: ReferenceKind,
+    hover_time: f64,
+    segments: Vec<Segment>,
+    duration: f64,
+}
+
+impl Reference {
+    /// Errors: no waypoints, a non-finite waypoint, a non-positive hover time or speed.
+    pub fn new(
+        waypoints: &[Vector3<f64>],
+        hover_time: f64,
+        kind: ReferenceKind,
+    ) -> Result<Self, SimError> {
+        let bad = |name: &str, value: String, reason: &str| SimError::InvalidParameter {
+            name: name.to_owned(),
+            value,
+            reason: reason.to_owned(),
+        };
+        if waypoints.is_empty() {
+            return Err(bad("waypoints", "[]".into(), "need at least one waypoint"));
+        }
+        if let Some(w) = waypoints.iter().find(|w| !w.iter().all(|x| x.is_finite())) {
+            return Err(bad(
+                "waypoints",
+                format!("{:?}", w.as_slice()),
+                "must be finite",
+            ));
+        }
+        if !(hover_time.is_finite() && hover_time > 0.0) {
+            return Err(bad(
+                "hover_time",
+                format!("{hover_time}"),
+                "must be finite and > 0",
+            ));
+        }
+        if let ReferenceKind::Line { speed } = kind {
+            if !(speed.is_finite() && speed > 0.0) {
+                return Err(bad("speed", format!("{speed}"), "must be finite and > 0"));
+            }
+        }
+        let mut segments = Vec::with_capacity(waypoints.len());
+        let mut t = 0.0;
+        for (i, &to) in waypoints.iter().enumerate() {
+            let from = if i == 0 { to } else { waypoints[i - 1] };
+            let travel = match kind {
+                ReferenceKind::Line { speed } => (to - from).norm() / speed,
+                ReferenceKind::Step => 0.0,
+            };
+            segments.push(Segment {
+                t_start: t,
+                travel,
+                from,
+                to,
+            });
+            t += travel + hover_time;
+        }
+        Ok(Reference {
+            kind,
+            hover_time,
+            segments,
+            duration: t,
+        })
+    }
+
+    /// The paper's reference with `n` waypoints of eq. (22), 10 s hover, step kind: 60 s for 6.
+    pub fn paper(n: usize, kind: ReferenceKind) -> Result<Self, SimError> {
+        Reference::new(&paper_waypoints(n), 10.0, kind)
+    }
+
+    pub fn kind(&self) -> ReferenceKind {
+        self.kind
+    }
+
+    pub fn hover_time(&self) -> f64 {
+        self.hover_time
+    }
+
+    /// Total time: the sum of every segment's travel and hover \[s\].
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// Reference position \[m\] and velocity \[m/s\] at time `t` (held after the end).
+    pub fn sample(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let i = self.segments.partition_point(|s| s.t_start <= t).max(1) - 1;
+        let s = &self.segments[i];
+        let tau = t - s.t_start;
+        if s.travel > 0.0 && tau < s.travel {
+            let v = (s.to - s.from) / s.travel;
+            (s.from + v * tau.max(0.0), v)
+        } else {
+            (s.to, Vector3::zeros())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq22_waypoints() {
+        let w = paper_waypoints(9);
+        let expect = [
+            (0., 0.),
+            (1., 0.),
+            (1., 10.),
+            (2., 10.),
+            (2., 0.),
+            (3., 0.),
+            (3., 10.),
+            (4., 10.),
+            (4., 0.),
+        ];
+        for (w, (x, y)) in w.iter().zip(expect) {
+            assert_eq!((w.x, w.y, w.z), (x, y, 1.0));
+        }
+    }
+
+    #[test]
+    fn step_reference_holds_each_waypoint_ten_seconds() {
+        let r = Reference::paper(6, ReferenceKind::Step).unwrap();
+        assert_eq!(r.duration(), 60.0);
+        assert_eq!(r.sample(0.0).0, Vector3::new(0.0, 0.0, 1.0));
+        assert_eq!(r.sample(9.99).0, Vector3::new(0.0, 0.0, 1.0));
+        assert_eq!(r.sample(10.0).0, Vector3::new(1.0, 0.0, 1.0));
+        assert_eq!(r.sample(25.0).0, Vector3::new(1.0, 10.0, 1.0));
+        assert_eq!(r.sample(100.0).0, Vector3::new(3.0, 0.0, 1.0));
+        assert_eq!(r.sample(25.0).1, Vector3::zeros());
+    }
+
+    #[test]
+    fn line_reference_travels_at_the_set_speed() {
+        let r = Reference::paper(3, ReferenceKind::Line { speed: 2.0 }).unwrap();
+        // 10 s hover, 0.5 s for 1 m, 10 s hover, 5 s for 10 m, 10 s hover
+        assert_eq!(r.duration(), 35.5);
+        let (p, v) = r.sample(10.25);
+        assert!((p - Vector3::new(0.5, 0.0, 1.0)).norm() < 1e-12);
+        assert_eq!(v, Vector3::new(2.0, 0.0, 0.0));
+        let (p, v) = r.sample(20.5 + 2.5);
+        assert!((p - Vector3::new(1.0, 5.0, 1.0)).norm() < 1e-12);
+        assert_eq!(v, Vector3::new(0.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn bad_references_are_named() {
+        let e = Reference::new(&[], 10.0, ReferenceKind::Step).unwrap_err();
+        assert!(matches!(e, SimError::InvalidParameter { ref name, .. } if name == "waypoints"));
+        let w = paper_waypoints(2);
+        assert!(Reference::new(&w, 0.0, ReferenceKind::Step).is_err());
+        assert!(Reference::new(&w, 1.0, ReferenceKind::Line { speed: -1.0 }).is_err());
+        assert!(Reference::new(
+            &[Vector3::new(f64::NAN, 0.0, 0.0)],
+            1.0,
+            ReferenceKind::Step
+        )
+        .is_err());
+    }
+}
