@@ -418,7 +418,10 @@ def test_stubs_match_the_built_module():
     declared = {}
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
-            declared[node.name] = [a.arg for a in node.args.args + node.args.kwonlyargs]
+            args = node.args.args + node.args.kwonlyargs
+            declared[node.name] = [a.arg for a in args] + (
+                [node.args.kwarg.arg] if node.args.kwarg else []
+            )
         elif isinstance(node, ast.ClassDef):
             declared[node.name] = None
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):

@@ -22,6 +22,11 @@ Y6 coaxial tricopter and inner loop of the case study (Section IV-A, Fig. 6):
   (:class:`VelocitySteps`, :class:`Waypoint`, a constant velocity); raises
   :class:`FlightDivergedError` (a ``ValueError``) when the state leaves its envelope.
 
+The case study (Section IV): :func:`fly` one flight of three DI-IT2-FPID position
+sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Table II,
+:func:`sweep` gain sets against the claims of Section IV-C. Figures: ``it2fpid.plots`` (needs
+the ``plot`` extra, imported only when used).
+
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
 return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter.
 """
@@ -37,11 +42,14 @@ from ._core import (
     aggressiveness,
     alpha_product_for_aggressiveness,
     contours,
+    fly,
     fuzzy_map,
     gradient,
     karnik_mendel,
     region,
+    reproduce,
     simulate,
+    sweep,
     type_reduce,
 )
 
@@ -56,10 +64,13 @@ __all__ = [
     "aggressiveness",
     "alpha_product_for_aggressiveness",
     "contours",
+    "fly",
     "fuzzy_map",
     "gradient",
     "karnik_mendel",
     "region",
+    "reproduce",
     "simulate",
+    "sweep",
     "type_reduce",
 ]

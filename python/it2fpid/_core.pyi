@@ -180,3 +180,27 @@ def simulate(
     the end. Raises ValueError on bad input, FlightDivergedError on divergence;
     exceptions raised by the callable propagate.
     """
+
+# --- case study (rust/python/study.rs) ---------------------------------------------------
+# Keyword arguments shared by fly / reproduce / sweep (all optional):
+#   kp, kd, ka, kb: FPID gains (finite, >= 0); defaults kp=1, kd=0.2, ka=8, kb=1
+#   reference: "step" (default) or "line"; speed [m/s] for "line" (default 1)
+#   waypoints: (n, 3) array [m], or n_waypoints (default 6) of eq. (22); hover_time [s] (10)
+#   integral_limit [s] (anti-windup clamp of the integral of phi), derivative_filter [s]
+#   physics_dt [s] (0.001), control_dt [s] (0.01; also the log period)
+#   vehicle: Tricopter parameter dict; velocity_gains: VelocityController gain dict
+
+def fly(alpha1: float, alpha2: float, **kwargs: Any) -> dict[str, Any]:
+    """One flight: t, reference, position, velocity, commands (desired velocity, n x 3),
+    rotation, angular_velocity, rotor_speeds, rotor_commands, desired_velocity,
+    desired_yaw, alpha1, alpha2, kp, kd, ka, kb and metrics (mse [m^2], overshoot [m],
+    rise_time [s] | None, settling_time [s] | None, flight_time [s], steps)."""
+
+def reproduce(*, return_flights: bool = False, **kwargs: Any) -> Any:
+    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}, each with alpha1, alpha2,
+    kp, kd, ka, kb, mse, overshoot, rise_time, settling_time (None: never settles) and
+    flight_time. With return_flights=True: (table, {name: fly(...) dict})."""
+
+def sweep(*, parallel: bool = True, **kwargs: Any) -> dict[str, Any]:
+    """Every combination of the gain values given (each kp/kd/ka/kb a number or a list),
+    PS-1..3 each: {"claims", "fractions", "all_claims", "n_gain_sets", "rows"}."""

@@ -1,13 +1,20 @@
 """The ``it2fpid`` command line.
 
-``it2fpid demo`` prints what the fuzzy core computes for the paper's three FOU settings: the
-control surface on a coarse grid, the switching contours, the aggressiveness of eq. (18), and the
-check of the closed form against exact Karnik-Mendel on a fine grid.
+* ``it2fpid reproduce [--json PATH] [--out DIR]``: fly PS-1, PS-2, PS-3 (Section IV) with the same
+  gains and print Table II beside the paper's figures; ``--out`` also saves the time series
+  (npz) and Figs. 7 and 8.
+* ``it2fpid sweep [--json PATH]``: fly the three settings over a grid of gains and report, for
+  each claim of Section IV-C, the fraction of the grid where it holds.
+* ``it2fpid figures --out DIR [--svg]``: write Figs. 3, 4, 5, 7 and 8.
+* ``it2fpid demo``: the fuzzy map, its regions and contours as text, and the check of the closed
+  form against exact Karnik-Mendel.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import pathlib
 import sys
 import time
 
@@ -63,14 +70,154 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
+# Table II of the paper (PS-1, PS-2, PS-3); None is the paper's "-" (never settles)
+PAPER_TABLE2 = {
+    "mse": (0.777, 0.748, 0.821),
+    "overshoot": (0.405, 0.069, 0.031),
+    "rise_time": (0.80, 1.18, 3.32),
+    "settling_time": (None, 1.71, 2.53),
+}
+ROWS = [
+    ("mse", "Mean squared error [m^2] (paper: [m])"),
+    ("overshoot", "Overshoot [m]"),
+    ("rise_time", "Rise time (10-90 %) [s]"),
+    ("settling_time", "Settling time (5 %) [s]"),
+]
+# the default sweep grid: 5 x 5 x 4 x 4 = 400 gain sets
+SWEEP_GRID = {
+    "kp": [0.25, 0.5, 1.0, 2.0, 4.0],
+    "kd": [0.1, 0.2, 0.3, 0.5, 1.0],
+    "ka": [2.0, 4.0, 6.0, 8.0],
+    "kb": [0.0, 0.25, 0.5, 1.0],
+}
+
+
+def _cell(v: float | None) -> str:
+    return "never" if v is None else f"{v:.3f}"
+
+
+def format_table2(table: dict) -> str:
+    names = list(table)
+    head = f"{'':40s}" + "".join(f"{n:>10s}{'(paper)':>9s}" for n in names)
+    lines = [head]
+    for key, label in ROWS:
+        cells = "".join(
+            f"{_cell(table[n][key]):>10s}{_cell(PAPER_TABLE2[key][i]):>9s}"
+            for i, n in enumerate(names)
+        )
+        lines.append(f"{label:40s}{cells}")
+    g = table[names[0]]
+    lines.append(
+        f"gains (all three): kp = {g['kp']}, kd = {g['kd']}, ka = {g['ka']}, kb = {g['kb']}; "
+        f"flight time {g['flight_time']:.0f} s each"
+    )
+    return "\n".join(lines)
+
+
+def _flight_kwargs(args: argparse.Namespace) -> dict:
+    kw = {k: getattr(args, k) for k in ("kp", "kd", "ka", "kb") if getattr(args, k) is not None}
+    kw["reference"] = args.reference
+    if args.reference == "line":
+        kw["speed"] = args.speed
+    return kw
+
+
+def reproduce(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    table, flights = _core.reproduce(return_flights=True, **_flight_kwargs(args))
+    elapsed = time.perf_counter() - t0
+    print("Table II: DI-IT2-FPID on the Y6, eq. (22) waypoints, " + args.reference + " reference")
+    print(format_table2(table))
+    print(f"(three flights simulated in {elapsed:.3f} s of compute)")
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(table, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    if args.out:
+        out = pathlib.Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        for name, f in flights.items():
+            arrays = {k: v for k, v in f.items() if isinstance(v, np.ndarray)}
+            np.savez(out / f"{name}.npz", **arrays)
+        written = _flight_figures(out, flights, args.svg)
+        print(f"wrote {len(flights)} time series and {len(written)} figures to {out}/")
+    return 0
+
+
+def _flight_figures(out: pathlib.Path, flights: dict, svg: bool) -> list:
+    try:
+        from .figures import write_flight_figures
+    except ImportError as e:  # matplotlib is the optional `plot` extra
+        print(f"figures skipped ({e}); install it2fpid[plot]", file=sys.stderr)
+        return []
+    return write_flight_figures(out, flights, svg=svg)
+
+
+def figures(args: argparse.Namespace) -> int:
+    from .figures import write_figures
+
+    _, flights = _core.reproduce(return_flights=True)
+    written = write_figures(args.out, flights=flights, svg=args.svg)
+    for p in written:
+        print(f"wrote {p}")
+    return 0
+
+
+def sweep(args: argparse.Namespace) -> int:
+    grid = {k: getattr(args, k) or v for k, v in SWEEP_GRID.items()}
+    t0 = time.perf_counter()
+    result = _core.sweep(parallel=not args.serial, reference=args.reference, **grid)
+    elapsed = time.perf_counter() - t0
+    n = result["n_gain_sets"]
+    print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({'serial' if args.serial else 'rayon'})")
+    print("grid: " + ", ".join(f"{k} = {v}" for k, v in grid.items()))
+    for claim, frac in result["fractions"].items():
+        print(f"  {frac:6.1%}  {claim}")
+    print(f"  {result['all_claims']:6.1%}  all seven together")
+    failed = sum(1 for r in result["rows"] if r["error"] is not None)
+    if failed:
+        print(f"  ({failed} gain sets stopped with an error and count as failing every claim)")
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _add_flight_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--reference", choices=["step", "line"], default="step")
+    p.add_argument("--speed", type=float, default=1.0, help="line reference speed [m/s]")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="it2fpid", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    p_rep = sub.add_parser("reproduce", help="fly PS-1..3 and print Table II")
+    p_rep.add_argument("--json", metavar="PATH", help="write the table as JSON")
+    p_rep.add_argument("--out", metavar="DIR", help="save time series (npz) and Figs. 7-8")
+    p_rep.add_argument("--svg", action="store_true", help="also write SVG figures")
+    for g in ("kp", "kd", "ka", "kb"):
+        p_rep.add_argument(f"--{g}", type=float, help=f"FPID gain {g} (default: the swept one)")
+    _add_flight_options(p_rep)
+    p_rep.set_defaults(func=reproduce)
+    p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
+    p_sw.add_argument("--json", metavar="PATH", help="write every row as JSON")
+    p_sw.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    for g, values in SWEEP_GRID.items():
+        p_sw.add_argument(f"--{g}", type=float, nargs="+", help=f"values of {g} (default {values})")
+    _add_flight_options(p_sw)
+    p_sw.set_defaults(func=sweep)
+    p_fig = sub.add_parser("figures", help="write Figs. 3, 4, 5, 7, 8 as PNG")
+    p_fig.add_argument("--out", metavar="DIR", required=True)
+    p_fig.add_argument("--svg", action="store_true")
+    p_fig.set_defaults(func=figures)
     p_demo = sub.add_parser("demo", help="tables of the fuzzy map, contours and checks")
     p_demo.add_argument("--grid", type=int, default=1001, help="side of the check grid")
     p_demo.set_defaults(func=demo)
     args = parser.parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except ValueError as e:
+        print(f"it2fpid {args.command}: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

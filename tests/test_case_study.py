@@ -1,0 +1,139 @@
+"""The case study of Section IV from Python: flights, Table II, the sweep, the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import it2fpid
+from it2fpid import cli
+
+KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "mse", "overshoot", "rise_time"]
+KEYS += ["settling_time", "flight_time"]
+
+
+@pytest.fixture(scope="module")
+def table_and_flights():
+    return it2fpid.reproduce(return_flights=True)
+
+
+def test_fly_returns_the_time_series_and_metrics():
+    f = it2fpid.fly(0.5, 0.5)
+    n = len(f["t"])
+    assert n == 6001 and f["t"][-1] == pytest.approx(60.0)
+    for key, shape in [("reference", (n, 3)), ("position", (n, 3)), ("velocity", (n, 3))]:
+        assert f[key].shape == shape
+    assert np.array_equal(f["commands"], f["desired_velocity"])
+    # the reference is eq. (22): (0,0,1) then (1,0,1), (1,10,1), (2,10,1), (2,0,1), (3,0,1)
+    at = {t: f["reference"][np.searchsorted(f["t"], t)] for t in [5, 15, 25, 35, 45, 55]}
+    expect = [(0, 0, 1), (1, 0, 1), (1, 10, 1), (2, 10, 1), (2, 0, 1), (3, 0, 1)]
+    for (_, r), e in zip(sorted(at.items()), expect):
+        assert tuple(r) == e
+    m = f["metrics"]
+    # the MSE is recomputed here from the returned arrays: it comes from the simulation
+    assert m["mse"] == pytest.approx(np.mean(np.sum((f["reference"] - f["position"]) ** 2, 1)))
+    assert len(m["steps"]) == 5 and {s["axis"] for s in m["steps"]} == {"x", "y"}
+    assert m["overshoot"] == pytest.approx(np.mean([s["overshoot"] for s in m["steps"]]))
+
+
+def test_reproduce_has_table2_for_three_settings(table_and_flights):
+    table, flights = table_and_flights
+    assert list(table) == ["PS-1", "PS-2", "PS-3"]
+    for (name, row), alpha in zip(table.items(), [0.3, 0.5, 0.9]):
+        assert list(row) == KEYS
+        assert row["alpha1"] == row["alpha2"] == alpha
+        assert row["flight_time"] == pytest.approx(60.0)
+        m = flights[name]["metrics"]
+        assert (row["mse"], row["rise_time"]) == (m["mse"], m["rise_time"])
+    json.dumps(table)  # plain data
+
+
+def test_changing_alpha_changes_the_numbers(table_and_flights):
+    table, _ = table_and_flights
+    assert len({row["mse"] for row in table.values()}) == 3
+    assert it2fpid.fly(0.4, 0.4)["metrics"]["mse"] != table["PS-2"]["mse"]
+    # only the product alpha1 * alpha2 matters (Remark 1 finding): (0.25, 1) flies like PS-2
+    same = it2fpid.fly(0.25, 1.0)
+    assert same["metrics"]["mse"] == pytest.approx(table["PS-2"]["mse"], rel=1e-9)
+
+
+def test_default_gains_show_the_claims_of_section_iv_c(table_and_flights):
+    """With the swept default gains every claim holds (how they were chosen: docs)."""
+    t, _ = table_and_flights
+    p1, p2, p3 = t["PS-1"], t["PS-2"], t["PS-3"]
+    assert p1["rise_time"] < p2["rise_time"] < p3["rise_time"]
+    assert p1["overshoot"] > p2["overshoot"] > p3["overshoot"]
+    assert p1["settling_time"] is None  # the paper's "-": PS-1 keeps oscillating
+    assert p2["settling_time"] < p3["settling_time"]
+    assert p2["mse"] < min(p1["mse"], p3["mse"])
+
+
+def test_line_reference_and_custom_waypoints():
+    f = it2fpid.fly(0.5, 0.5, reference="line", speed=2.0, waypoints=[[0, 0, 1], [2, 0, 1]])
+    assert f["t"][-1] == pytest.approx(21.0)  # 10 s hover, 1 s travel, 10 s hover
+    i = np.searchsorted(f["t"], 10.5)
+    assert f["reference"][i, 0] == pytest.approx(1.0)
+
+
+def test_sweep_parallel_equals_serial_and_counts_claims():
+    grid = {"kp": [0.5, 1.0], "kd": [0.2, 1.0], "ka": [4.0], "kb": [0.0, 1.0]}
+    par = it2fpid.sweep(**grid)
+    ser = it2fpid.sweep(parallel=False, **grid)
+    assert par == ser
+    assert par["n_gain_sets"] == 8 and len(par["rows"]) == 8
+    for i, claim in enumerate(par["claims"]):
+        frac = np.mean([r["claims"][i] for r in par["rows"]])
+        assert par["fractions"][claim] == pytest.approx(frac)
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        ({"kp": -1.0}, "kp"),
+        ({"kd": float("nan")}, "kd"),
+        ({"ka": float("inf")}, "ka"),
+        ({"kb": -0.1}, "kb"),
+        ({"physics_dt": 0.0}, "physics_dt"),
+        ({"control_dt": -0.01}, "control_dt"),
+        ({"control_dt": 0.0105}, "control_dt"),
+        ({"waypoints": []}, "waypoints"),
+        ({"waypoints": [[0, 0]]}, "waypoints"),
+        ({"hover_time": 0}, "hover_time"),
+        ({"reference": "spline"}, "reference"),
+        ({"integral_limit": -1}, "integral_limit"),
+        ({"gain": 1}, "gain"),
+    ],
+)
+def test_bad_input_is_a_value_error_naming_the_parameter(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        it2fpid.fly(0.5, 0.5, **kwargs)
+    with pytest.raises(ValueError, match=name):
+        it2fpid.reproduce(**kwargs)
+
+
+@pytest.mark.parametrize("a1,a2,name", [(0.0, 0.5, "alpha1"), (0.5, 1.5, "alpha2")])
+def test_bad_alpha_is_a_value_error(a1, a2, name):
+    with pytest.raises(ValueError, match=name):
+        it2fpid.fly(a1, a2)
+
+
+def test_cli_reproduce_writes_json_and_time_series(tmp_path, capsys):
+    path = tmp_path / "t2.json"
+    assert cli.main(["reproduce", "--json", str(path), "--out", str(tmp_path / "o")]) == 0
+    table = json.loads(path.read_text())
+    assert list(table) == ["PS-1", "PS-2", "PS-3"] and list(table["PS-2"]) == KEYS
+    out = capsys.readouterr().out
+    assert "Settling time" in out and "never" in out
+    npz = np.load(tmp_path / "o" / "PS-1.npz")
+    assert npz["position"].shape == npz["reference"].shape
+
+
+def test_cli_sweep_and_bad_gains(tmp_path, capsys):
+    path = tmp_path / "s.json"
+    argv = ["sweep", "--kp", "1", "--kd", "0.2", "--ka", "8", "--kb", "0", "1", "--json", str(path)]
+    assert cli.main(argv) == 0
+    assert json.loads(path.read_text())["n_gain_sets"] == 2
+    assert cli.main(["reproduce", "--kp", "-1"]) == 2
+    assert "kp" in capsys.readouterr().err
