@@ -394,6 +394,12 @@ def trajectory_3d(
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
+    # a flat square wave: autoscaling z would blow centimetre excursions up to the full box, so
+    # the z axis spans at least 2 m around the data (Fig. 8 shows z in detail)
+    z = np.concatenate([ref[:, 2]] + [v[1][:, 2] for v in arrays.values()])
+    lo, hi = float(np.min(z)), float(np.max(z))
+    mid = 0.5 * (lo + hi)
+    ax.set_zlim(min(lo, mid - 1.0), max(hi, mid + 1.0))
     ax.set_title("3D trajectory tracking")
     ax.legend(loc="upper left")
     fig.it2fpid_data = {

@@ -1,0 +1,47 @@
+"""Cost of the case study from Python, with a serial baseline measured in the same run.
+
+    python benches/bench_case_study.py [--repeat 5]
+
+Prints the median compute time of `it2fpid.reproduce()` (three 60 s flights), of the default
+`it2fpid sweep` grid (400 gain sets x 3 flights) on both cores (rayon) and on one, the ratio,
+and whether the parallel rows equal the serial ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import it2fpid
+from it2fpid.cli import SWEEP_GRID
+
+
+def median_time(f, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--sweep-repeat", type=int, default=1)
+    args = ap.parse_args()
+    t_rep, _ = median_time(it2fpid.reproduce, args.repeat)
+    n = 1
+    for v in SWEEP_GRID.values():
+        n *= len(v)
+    t_par, par = median_time(lambda: it2fpid.sweep(**SWEEP_GRID), args.sweep_repeat)
+    t_ser, ser = median_time(lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID), args.sweep_repeat)
+    print(f"reproduce (3 x 60 s flights): {t_rep * 1e3:8.1f} ms  (median of {args.repeat})")
+    print(f"sweep {n} gain sets, rayon:    {t_par:8.2f} s")
+    print(f"sweep {n} gain sets, serial:   {t_ser:8.2f} s  (baseline)")
+    print(f"parallel speed-up:            {t_ser / t_par:8.2f}x; rows identical: {par == ser}")
+
+
+if __name__ == "__main__":
+    main()
