@@ -9,11 +9,17 @@ fn bench(c: &mut Criterion) {
     let base = FlightSpec::paper(0.5).unwrap();
     let mut group = c.benchmark_group("case_study");
     group.sample_size(20);
-    group.bench_function("reproduce_3x60s", |b| b.iter(|| reproduce(black_box(&base)).unwrap()));
+    group.bench_function("reproduce_3x60s", |b| {
+        b.iter(|| reproduce(black_box(&base)).unwrap())
+    });
     let grid = gain_grid(&[0.5, 1.0], &[0.2, 1.0], &[4.0, 8.0], &[0.0, 1.0]).unwrap();
     group.sample_size(10);
-    group.bench_function("sweep_16_serial", |b| b.iter(|| sweep(&base, black_box(&grid), false)));
-    group.bench_function("sweep_16_rayon", |b| b.iter(|| sweep(&base, black_box(&grid), true)));
+    group.bench_function("sweep_16_serial", |b| {
+        b.iter(|| sweep(&base, black_box(&grid), false))
+    });
+    group.bench_function("sweep_16_rayon", |b| {
+        b.iter(|| sweep(&base, black_box(&grid), true))
+    });
     group.finish();
 }
 

@@ -107,3 +107,39 @@ fn sixty_second_flight_allocates_nothing_after_reserve() {
     assert!(r);
     assert_eq!(n, 0);
 }
+
+#[test]
+fn fuzzy_pid_position_loop_allocates_nothing_per_step() {
+    use it2fpid::control::{AxisController, AxisOptions, Fpid, FpidGains, PositionController};
+    use it2fpid::fuzzy::Fou;
+    use it2fpid::sim::trajectory::{Reference, ReferenceKind};
+    let gains = FpidGains::new(1.0, 0.2, 8.0, 1.0).unwrap();
+    let opts = AxisOptions {
+        integral_limit: Some(5.0),
+        derivative_filter: Some(0.02),
+    };
+    let mut axis = Fpid::new(gains, Fou::new(0.5, 0.5).unwrap(), opts).unwrap();
+    let (n, _) = allocations(|| {
+        let mut v = 0.0;
+        for k in 0..10_000 {
+            v += axis.step((k as f64 * 1e-3).sin(), 0.1, 0.01);
+        }
+        v
+    });
+    assert_eq!(n, 0, "Fpid::step allocated {n} times");
+    let reference = Reference::paper(6, ReferenceKind::Step).unwrap();
+    let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
+    let mut sim = simulator();
+    let x0 = State {
+        position: Vector3::new(0.0, 0.0, 1.0),
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    sim.reserve(60.0).unwrap();
+    let (n, ok) = allocations(|| sim.run(&mut position, &x0, 60.0).is_ok());
+    assert!(ok);
+    assert_eq!(
+        n, 0,
+        "a 60 s fuzzy-PID flight allocated {n} times after reserve()"
+    );
+}
