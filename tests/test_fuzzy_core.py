@@ -441,3 +441,20 @@ def test_stubs_match_the_built_module():
     init = inspect.signature(it2fpid.FuzzySystem)
     assert list(init.parameters) == ["rules", "alpha1", "alpha2", "cores1", "cores2"]
     assert set(it2fpid.__all__) == public
+
+
+# --- independent cross-check: PyIT2FLS (a test dependency, not a runtime one) ----------------
+
+
+@given(wide, wide, alpha, alpha)
+def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
+    pyit2fls = pytest.importorskip("pyit2fls")
+    system = it2fpid.FuzzySystem(None, a1, a2)
+    lower, upper = system.firing(s1, s2)
+    c = system.rules.ravel()
+    # PyIT2FLS interval rows: [consequent left, consequent right, lower firing, upper firing]
+    intervals = np.column_stack([c, c, lower.ravel(), upper.ravel()])
+    yl, yr = system.type_reduce(s1, s2)
+    for algorithm in (pyit2fls.KM_algorithm, pyit2fls.EIASC_algorithm):
+        left, right = algorithm(intervals)
+        assert abs(left - yl) <= 1e-12 and abs(right - yr) <= 1e-12
