@@ -455,6 +455,12 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
     # PyIT2FLS interval rows: [consequent left, consequent right, lower firing, upper firing]
     intervals = np.column_stack([c, c, lower.ravel(), upper.ravel()])
     yl, yr = system.type_reduce(s1, s2)
+    # PyIT2FLS iterates KM / EIASC until successive iterates agree to abs_tol = 1e-6, and every
+    # iterate is the value of some switch point: it can only be on the feasible side of the
+    # exact optimum, by at most about its tolerance. Ours is the optimum (vertex-checked above),
+    # so it must be at least as good, and within that tolerance.
+    slack = round_tol(a1, a2)  # both sides round; ours is good to about eps / (a1 a2)
     for algorithm in (pyit2fls.KM_algorithm, pyit2fls.EIASC_algorithm):
         left, right = algorithm(intervals)
-        assert abs(left - yl) <= 1e-12 and abs(right - yr) <= 1e-12
+        assert yl <= left + slack and left - yl <= 1e-6
+        assert yr >= right - slack and yr - right <= 1e-6
