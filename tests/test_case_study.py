@@ -137,3 +137,37 @@ def test_cli_sweep_and_bad_gains(tmp_path, capsys):
     assert json.loads(path.read_text())["n_gain_sets"] == 2
     assert cli.main(["reproduce", "--kp", "-1"]) == 2
     assert "kp" in capsys.readouterr().err
+
+
+def test_fuzzy_pid_steps_like_fig2():
+    c = it2fpid.FuzzyPID(0.5, 0.5, kp=2.0, kd=1.5, ka=1.2, kb=0.3)
+    assert c.step(0.0, 0.0, 0.01) == 0.0
+    phi = it2fpid.fuzzy_map(min(2.0 * 0.2, 1), -0.15, 0.5, 0.5)
+    v = c.step(0.2, -0.1, 0.01)
+    assert v == pytest.approx(1.2 * phi + 0.3 * phi * 0.01, abs=1e-15)
+    assert c.integral == pytest.approx(phi * 0.01)
+    c.reset()
+    assert c.integral == 0.0
+    mirrored = it2fpid.FuzzyPID(0.5, 0.5, 2.0, 1.5, 1.2, 0.3)
+    assert mirrored.step(-0.2, 0.1, 0.01) == pytest.approx(-v)
+    with pytest.raises(ValueError, match="dt"):
+        c.step(0.1, 0.0, 0.0)
+    with pytest.raises(ValueError, match="kb"):
+        it2fpid.FuzzyPID(0.5, 0.5, 1, 1, 1, -1)
+    with pytest.raises(ValueError, match="alpha2"):
+        it2fpid.FuzzyPID(0.5, 0.0, 1, 1, 1, 1)
+    with pytest.raises(ValueError, match="integral_limit"):
+        it2fpid.FuzzyPID(0.5, 0.5, 1, 1, 1, 1, integral_limit=-1.0)
+    clamp = it2fpid.FuzzyPID(0.5, 0.5, 1, 1, 1, 1, integral_limit=0.05)
+    for _ in range(100):
+        clamp.step(10.0, 0.0, 0.01)
+    assert clamp.integral == 0.05
+
+
+def test_pid_baseline_flies_and_steps():
+    p = it2fpid.PID(2.0, 0.5, 0.1)
+    assert p.step(1.0, -2.0, 0.1) == pytest.approx(2.0 + 0.05 - 0.2)
+    f = it2fpid.fly(1.0, 1.0, controller="pid", pid_gains=(1.2, 0.0, 0.0))
+    assert all(s["settling_time"] is not None for s in f["metrics"]["steps"])
+    with pytest.raises(ValueError, match="ki"):
+        it2fpid.fly(1.0, 1.0, controller="pid", pid_gains=(1.0, -1.0, 0.0))

@@ -24,7 +24,8 @@ Y6 coaxial tricopter and inner loop of the case study (Section IV-A, Fig. 6):
 
 The case study (Section IV): :func:`fly` one flight of three DI-IT2-FPID position
 sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Table II,
-:func:`sweep` gain sets against the claims of Section IV-C. Figures: ``it2fpid.plots`` (needs
+:func:`sweep` gain sets against the claims of Section IV-C; :class:`FuzzyPID` (and the
+:class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
 the ``plot`` extra, imported only when used).
 
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
@@ -32,7 +33,9 @@ return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming th
 """
 
 from ._core import (
+    PID,
     FlightDivergedError,
+    FuzzyPID,
     FuzzySystem,
     Tricopter,
     VelocityController,
@@ -54,7 +57,9 @@ from ._core import (
 )
 
 __all__ = [
+    "PID",
     "FlightDivergedError",
+    "FuzzyPID",
     "FuzzySystem",
     "Tricopter",
     "VelocityController",

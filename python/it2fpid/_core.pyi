@@ -188,6 +188,7 @@ def simulate(
 #   waypoints: (n, 3) array [m], or n_waypoints (default 6) of eq. (22); hover_time [s] (10)
 #   integral_limit [s] (anti-windup clamp of the integral of phi), derivative_filter [s]
 #   physics_dt [s] (0.001), control_dt [s] (0.01; also the log period)
+#   controller: "fpid" (default) or "pid" with pid_gains = (kp, ki, kd) (the baseline)
 #   vehicle: Tricopter parameter dict; velocity_gains: VelocityController gain dict
 
 def fly(alpha1: float, alpha2: float, **kwargs: Any) -> dict[str, Any]:
@@ -204,3 +205,41 @@ def reproduce(*, return_flights: bool = False, **kwargs: Any) -> Any:
 def sweep(*, parallel: bool = True, **kwargs: Any) -> dict[str, Any]:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list),
     PS-1..3 each: {"claims", "fractions", "all_claims", "n_gain_sets", "rows"}."""
+
+class FuzzyPID:
+    """The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
+    I += phi dt (clamped to +-integral_limit if given), v = ka phi + kb I. An optional
+    first-order low-pass of time constant derivative_filter [s] acts on de.
+    alpha1 = alpha2 = 1 is the type-1 baseline."""
+
+    def __init__(
+        self,
+        alpha1: float,
+        alpha2: float,
+        kp: float,
+        kd: float,
+        ka: float,
+        kb: float,
+        *,
+        integral_limit: float | None = None,
+        derivative_filter: float | None = None,
+    ) -> None: ...
+    def step(self, e: float, de: float, dt: float) -> float: ...
+    def reset(self) -> None: ...
+    @property
+    def integral(self) -> float: ...
+
+class PID:
+    """Conventional PID baseline with the FuzzyPID interface: kp e + ki int(e) dt + kd de."""
+
+    def __init__(
+        self,
+        kp: float,
+        ki: float,
+        kd: float,
+        *,
+        integral_limit: float | None = None,
+        derivative_filter: float | None = None,
+    ) -> None: ...
+    def step(self, e: float, de: float, dt: float) -> float: ...
+    def reset(self) -> None: ...

@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod control;
 mod fuzzy;
 mod sim;
 mod study;
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     fuzzy::register(m)?;
     sim::register(m)?;
     study::register(m)?;
+    control::register(m)?;
     Ok(())
 }

@@ -10,12 +10,16 @@ use super::sim::{
 use crate::control::{AxisOptions, FpidGains};
 use crate::fuzzy::Fou;
 use crate::sim::metrics::FlightMetrics;
-use crate::sim::study::{self, Flight, FlightSpec, Summary, CLAIMS, DEFAULT_GAINS, PAPER_SETTINGS};
+use crate::sim::study::{
+    self, AxisKind, Flight, FlightSpec, Summary, CLAIMS, DEFAULT_GAINS, PAPER_SETTINGS,
+};
 use crate::sim::trajectory::{paper_waypoints, Reference, ReferenceKind};
 use crate::sim::SimConfig;
 
 /// Keyword arguments shared by `fly`, `reproduce` and `sweep` (besides the FOU and the gains).
-const FLIGHT_KEYS: [&str; 11] = [
+const FLIGHT_KEYS: [&str; 13] = [
+    "controller",
+    "pid_gains",
     "reference",
     "speed",
     "waypoints",
@@ -115,7 +119,18 @@ fn spec_from(
         None => None,
         Some(d) => Some(gains_from_dict(&vehicle, Some(&d))?),
     };
+    let axis = match get::<String>(kw, "controller")?.as_deref() {
+        None | Some("fpid") => AxisKind::Fuzzy,
+        Some("pid") => {
+            let (kp, ki, kd) = get::<(f64, f64, f64)>(kw, "pid_gains")?.unwrap_or((1.0, 0.0, 0.0));
+            // validated here so that the error names the parameter before any flight
+            crate::control::Pid::new(kp, ki, kd, options).map_err(to_py_err)?;
+            AxisKind::Pid { kp, ki, kd }
+        }
+        Some(other) => return Err(value_error("controller", other, "must be 'fpid' or 'pid'")),
+    };
     Ok(FlightSpec {
+        axis,
         fou,
         gains,
         options,

@@ -7,7 +7,7 @@ use super::closed_loop::{SimConfig, SimLog, Simulator};
 use super::metrics::{flight_metrics, FlightMetrics};
 use super::trajectory::{Reference, ReferenceKind};
 use crate::control::{
-    AxisOptions, Fpid, FpidGains, GeometricGains, PositionController, VelocityController,
+    AxisOptions, Fpid, FpidGains, GeometricGains, Pid, PositionController, VelocityController,
 };
 use crate::fuzzy::Fou;
 use crate::uav::{SimError, State, Y6Params, Y6};
@@ -26,9 +26,20 @@ pub const DEFAULT_GAINS: FpidGains = FpidGains {
     kb: 1.0,
 };
 
+/// Which sub-controller flies each axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AxisKind {
+    /// The DI-IT2-FPID with the spec's `fou` and `gains` (`alpha1 = alpha2 = 1`: type-1).
+    Fuzzy,
+    /// The conventional PID baseline `kp e + ki int e + kd de` (the spec's `fou` and `gains`
+    /// are then unused).
+    Pid { kp: f64, ki: f64, kd: f64 },
+}
+
 /// Everything one flight needs, with the paper's defaults.
 #[derive(Debug, Clone)]
 pub struct FlightSpec {
+    pub axis: AxisKind,
     pub fou: Fou,
     pub gains: FpidGains,
     pub options: AxisOptions,
@@ -47,6 +58,7 @@ impl FlightSpec {
             reason: e.to_string(),
         })?;
         Ok(FlightSpec {
+            axis: AxisKind::Fuzzy,
             fou,
             gains: DEFAULT_GAINS,
             options: AxisOptions::default(),
@@ -74,12 +86,6 @@ pub fn fly(spec: &FlightSpec) -> Result<Flight, SimError> {
         .clone()
         .unwrap_or_else(|| GeometricGains::for_vehicle(vehicle.params()));
     let controller = VelocityController::new(&vehicle, gains)?;
-    let axis = Fpid::new(spec.gains, spec.fou, spec.options)?;
-    let mut position = PositionController::new(
-        [axis.clone(), axis.clone(), axis],
-        spec.reference.clone(),
-        0.0,
-    );
     let start = spec.reference.sample(0.0).0;
     let initial = State {
         position: start,
@@ -87,7 +93,21 @@ pub fn fly(spec: &FlightSpec) -> Result<Flight, SimError> {
         ..State::default()
     };
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
-    sim.run(&mut position, &initial, spec.reference.duration())?;
+    let duration = spec.reference.duration();
+    match spec.axis {
+        AxisKind::Fuzzy => {
+            let a = Fpid::new(spec.gains, spec.fou, spec.options)?;
+            let mut position =
+                PositionController::new([a.clone(), a.clone(), a], spec.reference.clone(), 0.0);
+            sim.run(&mut position, &initial, duration)?;
+        }
+        AxisKind::Pid { kp, ki, kd } => {
+            let a = Pid::new(kp, ki, kd, spec.options)?;
+            let mut position =
+                PositionController::new([a.clone(), a.clone(), a], spec.reference.clone(), 0.0);
+            sim.run(&mut position, &initial, duration)?;
+        }
+    }
     let log = sim.take_log();
     let mut reference = Vec::with_capacity(3 * log.len());
     for &t in &log.t {

@@ -120,3 +120,23 @@ fn bad_gains_are_rejected() {
     assert!(gain_grid(&[1.0], &[-1.0], &[1.0], &[1.0]).is_err());
     assert!(gain_grid(&[], &[1.0], &[1.0], &[1.0]).is_err());
 }
+
+#[test]
+fn baselines_fly_the_same_course() {
+    // the type-1 FPID (alpha = 1) and a conventional PID reach every waypoint too
+    let mut spec = FlightSpec::paper(1.0).unwrap();
+    let t1 = fly(&spec).unwrap();
+    assert!(t1.metrics.steps.iter().all(|s| s.rise_time.is_some()));
+    spec.axis = AxisKind::Pid {
+        kp: 1.2,
+        ki: 0.0,
+        kd: 0.0,
+    };
+    let pid = fly(&spec).unwrap();
+    assert!(
+        pid.metrics.steps.iter().all(|s| s.settling_time.is_some()),
+        "{:?}",
+        pid.metrics
+    );
+    assert_ne!(pid.metrics.mse, t1.metrics.mse);
+}
