@@ -52,10 +52,14 @@ def round_tol(a1, a2):
 
 @given(wide, wide, alpha, alpha)
 def test_closed_form_equals_exact_km_at_random_points(s1, s2, a1, a2):
+    # 1e-12 as the issue asks, except where rounding alone exceeds it: both computations carry
+    # about eps / (alpha1 alpha2) (every denominator is >= alpha1 alpha2), which passes 1e-12
+    # for alpha1 alpha2 < 3.5e-3 (e.g. 1.3e-12 seen at alpha1 = alpha2 = 2**-8)
+    tol = max(1e-12, round_tol(a1, a2))
     yl, yr = km(s1, s2, a1, a2)
     cl, cr = it2fpid.type_reduce(s1, s2, a1, a2)
-    assert abs(yl - cl) <= 1e-12 and abs(yr - cr) <= 1e-12
-    assert abs(it2fpid.fuzzy_map(s1, s2, a1, a2) - 0.5 * (yl + yr)) <= 1e-12
+    assert abs(yl - cl) <= tol and abs(yr - cr) <= tol
+    assert abs(it2fpid.fuzzy_map(s1, s2, a1, a2) - 0.5 * (yl + yr)) <= tol
 
 
 @pytest.mark.parametrize("a1,a2", [(0.3, 0.3), (0.5, 0.5), (0.9, 0.9), (1.0, 1.0), (0.2, 0.9)])
@@ -170,9 +174,10 @@ def test_alpha_one_is_the_type1_map():
 @given(wide, wide, st.floats(0.05, 1.0), st.floats(0.05, 1.0))
 def test_remark1_map_depends_only_on_alpha_product(s1, s2, a1, a2):
     base = km(s1, s2, a1, a2)
+    tol = 2 * round_tol(a1, a2)  # the same exact value, rounded along different products
     for b1, b2 in [(a2, a1), (a1 * a2, 1.0), (1.0, a1 * a2), (np.sqrt(a1 * a2),) * 2]:
         other = km(s1, s2, b1, b2)
-        assert abs(other[0] - base[0]) <= 1e-14 and abs(other[1] - base[1]) <= 1e-14
+        assert abs(other[0] - base[0]) <= tol and abs(other[1] - base[1]) <= tol
 
 
 # --- gradient and aggressiveness -----------------------------------------------------------
@@ -270,10 +275,12 @@ def test_general_system_equals_vertex_enumeration(spec, s1, s2):
     assert np.allclose(lower, np.outer(a2 * m2, a1 * m1), rtol=0, atol=1e-15)
     lo, hi = _oracle_type_reduce(lower.ravel(), upper.ravel(), rules.ravel())
     yl, yr = system.type_reduce(s1, s2)
-    assert abs(yl - lo) <= 1e-12 and abs(yr - hi) <= 1e-12
-    assert system.evaluate(s1, s2) == pytest.approx(0.5 * (lo + hi), abs=1e-12)
+    # consequents up to 2 in magnitude; rounding as in round_tol beyond 1e-12 for tiny FOUs
+    tol = max(1e-12, 2 * round_tol(a1, a2))
+    assert abs(yl - lo) <= tol and abs(yr - hi) <= tol
+    assert system.evaluate(s1, s2) == pytest.approx(0.5 * (lo + hi), abs=tol)
     general = it2fpid.karnik_mendel(lower.ravel(), upper.ravel(), rules.ravel())
-    assert (yl, yr) == pytest.approx(general, abs=1e-12)
+    assert (yl, yr) == pytest.approx(general, abs=tol)
 
 
 def test_karnik_mendel_no_rule_fires_is_a_value_error():

@@ -337,3 +337,70 @@ def test_builtin_sources_release_the_gil():
 def test_module_exports():
     for name in ["Tricopter", "VelocityController", "VelocitySteps", "Waypoint", "simulate"]:
         assert hasattr(_core, name)
+
+
+def test_reentrant_use_of_a_busy_tricopter_raises_value_error_not_panic():
+    # Tricopter.step holds the vehicle mutably while it converts dt; a __float__ that uses
+    # the same vehicle used to hit a Rust panic ("Already mutably borrowed").
+    tri = Tricopter()
+    w = tri.hover_rotor_speeds()
+    errors = []
+
+    class Reentrant:
+        def __float__(self):
+            for use in (
+                lambda: VelocityController(vehicle=tri),
+                lambda: simulate([0, 0, 0], 0.01, vehicle=tri),
+            ):
+                try:
+                    use()
+                except ValueError as e:
+                    errors.append(str(e))
+            return 1e-3
+
+    tri.step(w, Reentrant())
+    assert len(errors) == 2
+    assert all("vehicle" in e and "in use" in e for e in errors), errors
+    assert tri.time == pytest.approx(1e-3)
+
+    class Raising:
+        def __float__(self):
+            VelocityController(vehicle=tri)  # raises ValueError, surfaces as bad dt
+            return 1e-3
+
+    with pytest.raises(ValueError, match="dt"):
+        tri.step(w, Raising())
+    VelocityController(vehicle=tri)  # usable again once the call returned
+    tri.step(w, 1e-3)
+
+
+@pytest.mark.parametrize("name", ["physics_dt", "control_dt", "attitude_dt", "log_dt"])
+def test_simulate_non_numeric_rates_name_the_parameter(name):
+    with pytest.raises(ValueError, match=f"invalid {name} = 'fast': expected a float"):
+        simulate([0, 0, 0], 1.0, **{name: "fast"})
+
+
+def test_non_numeric_scalars_name_the_parameter():
+    with pytest.raises(ValueError, match="invalid duration = '1s'"):
+        simulate([0, 0, 0], "1s")
+    with pytest.raises(ValueError, match="invalid desired_yaw = 'north'"):
+        VelocityController().command({}, [0, 0, 0], "north")
+    for name in ("gain", "max_speed", "yaw"):
+        with pytest.raises(ValueError, match=f"invalid {name} = "):
+            Waypoint([0, 0, 0], **{name: [1.0]})
+    # None (and numpy scalars / ints) keep working
+    log = simulate([0, 0, 0], np.float64(0.1), physics_dt=None, control_dt=1 / 100)
+    assert log["t"][-1] == pytest.approx(0.1)
+    w = VelocityController().command({}, [0, 0, 0], None)
+    np.testing.assert_allclose(w, HOVER_W, rtol=1e-9)
+    Waypoint([0, 0, 0], gain=2, max_speed=np.float32(1.5), yaw=None)
+
+
+def test_recovers_from_inverted_start_and_tracks_a_180_deg_yaw():
+    # see rust/sim/tests.rs recovers_from_inverted_start / yaw_command_of_pi_is_tracked
+    log = simulate([0, 0, 0], 6.0, initial_state={"rotation": np.diag([1.0, -1.0, -1.0])})
+    assert log["rotation"][-1, 2, 2] > math.cos(math.radians(0.01))
+    assert -6.0 < log["position"][:, 2].min() < -0.5 * G * 0.2**2
+    log = simulate(lambda t, s: ([0.0, 0.0, 0.0], math.pi), 6.0)
+    r = log["rotation"][-1]
+    assert abs(abs(math.atan2(r[1, 0], r[0, 0])) - math.pi) < 1e-2

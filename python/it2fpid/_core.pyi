@@ -1,6 +1,6 @@
 """Type stubs of the compiled core, ``it2fpid._core`` (checked against the module by tests)."""
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -67,7 +67,8 @@ class FlightDivergedError(ValueError):
     time and the state."""
 
 class Tricopter:
-    """Y6 coaxial tricopter: rigid body on SO(3), first-order motors, RK4.
+    """Y6 coaxial tricopter: rigid body on SO(3), first-order motors, RK4. Rotor
+    gyroscopic torques and the reaction torques of rotor spin-up/spin-down are not modelled.
 
     Keyword parameters (missing ones take the RotorS-Firefly-based defaults):
     mass [kg], inertia (3, 3) [kg m^2], rotor_positions (6, 3) body [m],
@@ -110,8 +111,11 @@ class Tricopter:
     def wrench(self, rotor_speeds: ArrayLike) -> _F:
         """(4,) [thrust N, Mx, My, Mz N m] produced by (6,) rotor speeds."""
     def allocate(self, wrench: ArrayLike) -> _F:
-        """(6,) rotor speeds for a (4,) wrench, within motor limits (thrust kept first,
-        then roll/pitch; yaw is sacrificed first)."""
+        """(6,) rotor speeds for a (4,) wrench, within motor limits. Priority on
+        saturation: roll/pitch first (scaled, direction kept, only if no admissible thrust
+        makes room for them), then thrust (moved to the nearest edge of the band leaving
+        room for roll/pitch: lowered freely, raised above the request at most to m g), and
+        yaw is sacrificed first (scaled to what is left)."""
 
 class VelocityController:
     """Geometric SE(3) velocity controller (Lee, Leok, McClamroch 2010), Omega_d = 0.
@@ -120,13 +124,14 @@ class VelocityController:
     Gains: k_v [1/s], k_r [N m/rad], k_omega [N m s/rad] (scalar or (3,)),
     max_tilt [rad] in (0, pi/2), min_vertical_acceleration [m/s^2] > 0. Defaults:
     k_v = 2, attitude natural frequency 16 rad/s (yaw 4 rad/s), damping 1, 35 deg tilt.
+    Attitude error sin(theta) n up to 90 deg, sqrt(2) sin(theta / 2) n beyond (Lee et al.'s
+    improved error: a 180 deg yaw command or an inverted start is recovered); thrust command
+    floored at 10 % of the weight.
     """
 
-    def __init__(
-        self, vehicle: Tricopter | Mapping[str, Any] | None = None, **gains: Any
-    ) -> None: ...
+    def __init__(self, vehicle: Tricopter | dict[str, Any] | None = None, **gains: Any) -> None: ...
     def command(
-        self, state: Mapping[str, ArrayLike], desired_velocity: ArrayLike, desired_yaw: float = 0.0
+        self, state: dict[str, ArrayLike], desired_velocity: ArrayLike, desired_yaw: float = 0.0
     ) -> _F:
         """(6,) rotor-speed commands [rad/s]; `state` like Tricopter.state (missing keys:
         hover at the origin)."""
@@ -161,9 +166,9 @@ def simulate(
     control_dt: float = 0.01,
     attitude_dt: float | None = None,
     log_dt: float | None = None,
-    initial_state: Mapping[str, ArrayLike] | None = None,
-    vehicle: Tricopter | Mapping[str, Any] | None = None,
-    gains: VelocityController | Mapping[str, Any] | None = None,
+    initial_state: dict[str, ArrayLike] | None = None,
+    vehicle: Tricopter | dict[str, Any] | None = None,
+    gains: VelocityController | dict[str, Any] | None = None,
 ) -> dict[str, _F]:
     """Closed-loop flight of `duration` [s].
 
@@ -176,9 +181,14 @@ def simulate(
 
     Returns t (n,), position (n, 3), velocity (n, 3), rotation (n, 3, 3),
     angular_velocity (n, 3), rotor_speeds (n, 6), rotor_commands (n, 6),
-    desired_velocity (n, 3), desired_yaw (n,), sampled every log_dt including t = 0 and
-    the end. Raises ValueError on bad input, FlightDivergedError on divergence;
-    exceptions raised by the callable propagate.
+    desired_velocity (n, 3), desired_yaw (n,), sampled every log_dt from t = 0; the flight
+    lasts ceil(duration / physics_dt) physics steps and the last sample is at the last
+    multiple of log_dt within it, i.e. at the end only when duration is a multiple of
+    log_dt. Raises ValueError on bad input (naming the parameter, also for non-numeric
+    scalars such as duration or physics_dt), FlightDivergedError on divergence;
+    exceptions raised by the callable propagate. A Tricopter / VelocityController /
+    VelocitySteps / Waypoint that is in use by a call in progress (re-entrant use from a
+    callback or __float__) raises ValueError.
     """
 
 # --- case study (rust/python/study.rs) ---------------------------------------------------

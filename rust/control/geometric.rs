@@ -1,29 +1,54 @@
 //! Geometric velocity controller on SE(3).
 //!
 //! After T. Lee, M. Leok, N. H. McClamroch, "Geometric tracking control of a quadrotor UAV
-//! on SE(3)", IEEE CDC 2010 (arXiv:1003.2005), with the position loop replaced by a
-//! velocity loop and the signs rewritten for a z-up (ENU) world:
+//! on SE(3)", IEEE CDC 2010, and its extended version "Control of complex maneuvers for a
+//! quadrotor UAV using geometric methods on SE(3)" (arXiv:1003.2005v4), with the
+//! position loop replaced by a velocity loop and the signs rewritten for a z-up (ENU) world:
 //!
 //! ```text
 //! a    = -k_v ∘ (v - v_d) + g e3 + a_ff                         (commanded acceleration)
 //! a    <- tilt limit: a_z >= a_z,min, |a_xy| <= a_z tan(theta_max)
-//! f    = m a . R e3                                             (Lee eq. (12), z up)
+//! f    = max(m a . R e3, f_min),  f_min = 0.1 m g               (Lee eq. (12), z up)
 //! b3d  = a / |a|,  b1c = (cos psi, sin psi, 0)
 //! b2d  = b3d x b1c / |b3d x b1c|,  b1d = b2d x b3d,  R_d = [b1d b2d b3d]
-//! e_R  = 1/2 vee(R_d^T R - R^T R_d)                             (Lee eq. (10))
+//! e_R  = sin(theta) n          = 1/2 vee(E - E^T)               (Lee eq. (10)), theta <= 90 deg
+//!        sqrt(2) sin(theta/2) n = vee(E - E^T) / sqrt(2 (1 + tr E)),  theta >  90 deg
+//!        (E = R_d^T R, a rotation by theta about the unit axis n)
 //! e_Om = Omega - R^T R_d Omega_d,  Omega_d = 0
 //! M    = -k_R ∘ e_R - k_Om ∘ e_Om + Omega x J Omega              (Lee eq. (13), Omega_d = 0)
 //! ```
 //!
+//! **Attitude error.** The CDC 2010 error `1/2 vee(E - E^T) = sin(theta) n` vanishes at
+//! `theta = pi` and weakens beyond 90 deg: a 180 deg yaw command or an inverted start
+//! produced no moment at all. Beyond 90 deg we switch to the improved error of the
+//! extended paper, `vee(E - E^T) / (2 sqrt(1 + tr E)) = sin(theta / 2) n` (configuration
+//! error `Psi_2 = 2 - sqrt(1 + tr E)`), scaled by `sqrt(2)` so that both branches give
+//! `|e_R| = 1` at 90 deg. The magnitude is then continuous and increases monotonically
+//! up to `sqrt(2)` at `pi`; it is the gradient of the C^1 configuration error
+//! `Psi = 1 - cos(theta)` (`theta <= 90 deg`), `3 - sqrt(2 (1 + tr E))` (beyond), which
+//! vanishes only at `E = I` and whose gradient vanishes only at `theta = 0` and exactly
+//! `theta = pi`, the unstable equilibrium every continuous feedback on SO(3) must have, so
+//! the attitude loop is almost globally attractive as with `Psi_2`. Errors up to 90 deg -
+//! every ordinary flight - are handled exactly as before (bit for bit), keeping the small-
+//! angle gain meaning of `k_R` and every tuned result. Within `1 + tr E < 1e-6` (`theta`
+//! within ~1e-3 rad of `pi`) the quotient is ill-conditioned; there the axis is taken from
+//! the symmetric part, `(E + E^T) / 2 - cos(theta) I = (1 - cos theta) n n^T`, with the sign
+//! of `vee` when that is not zero (continuity) and `+` otherwise (exactly `pi`: every
+//! axis is equally good).
+//!
+//! **Minimum thrust.** `m a . R e3 <= 0` once the body is tilted beyond 90 deg from `a`;
+//! the thrust command is floored at [`MIN_THRUST_FRACTION`] of the weight so the rotors
+//! keep spinning and every moment (yaw included) keeps authority. The allocator
+//! ([`crate::uav::Allocator::allocate`]) raises the collective further if roll/pitch need it
+//! (roll/pitch before thrust, yaw sacrificed first), so attitude control is never dropped.
+//!
 //! `Omega_d = 0` (no differentiation of `R_d`): the attitude loop is 5-10x faster than the
 //! velocity loop, so the neglected feed-forward only adds a small lag; it also avoids
-//! differentiating the sampled velocity set-point. Rotor speeds come from
-//! [`crate::uav::Allocator::allocate`] (yaw is sacrificed first on saturation).
+//! differentiating the sampled velocity set-point.
 
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 
 use super::VelocityCommand;
-use crate::uav::dynamics::vee;
 use crate::uav::{Allocator, SimError, State, Y6Params, Y6};
 
 /// Gains and limits of [`VelocityController`].
@@ -58,6 +83,12 @@ pub const DEFAULT_DAMPING: f64 = 1.0;
 pub const DEFAULT_MAX_TILT: f64 = 35.0 * std::f64::consts::PI / 180.0;
 /// Default minimum vertical acceleration \[m/s^2\].
 pub const DEFAULT_MIN_VERTICAL_ACCELERATION: f64 = 1.0;
+/// Floor of the thrust command as a fraction of the weight `m g` (10 %): keeps the rotors
+/// spinning when `m a . R e3 <= 0` (tilt beyond 90 deg) so the moments keep authority, while
+/// adding at most 0.1 g of downward push when the vehicle is inverted.
+pub const MIN_THRUST_FRACTION: f64 = 0.1;
+/// `1 + tr(R_d^T R)` below which [`attitude_error`] takes the axis from the symmetric part.
+const NEAR_PI: f64 = 1e-6;
 
 impl GeometricGains {
     /// Gains from loop frequencies: `k_R = J_ii w_n^2`, `k_Om = 2 zeta w_n J_ii` per body
@@ -174,7 +205,9 @@ pub struct ControlOutput {
     pub acceleration: Vector3<f64>,
     /// Desired attitude `R_d` (body->world).
     pub desired_rotation: Matrix3<f64>,
-    /// Attitude error `e_R` (dimensionless, `|e_R| = sin(angle)` for a single-axis error).
+    /// Attitude error `e_R` for an error rotation `R_d^T R` of angle `theta` about the unit
+    /// axis `n` (dimensionless): `sin(theta) n` up to 90 deg, `sqrt(2) sin(theta / 2) n`
+    /// beyond (`sqrt(2)` at `pi`); see [`attitude_error`].
     pub attitude_error: Vector3<f64>,
     /// Angular-velocity error `e_Omega` \[rad/s\].
     pub angular_velocity_error: Vector3<f64>,
@@ -190,6 +223,43 @@ pub struct VelocityController {
     allocator: Allocator,
     /// `tan(max_tilt)`, fixed at construction (gains are immutable afterwards).
     tan_max_tilt: f64,
+    /// `MIN_THRUST_FRACTION m g` \[N\].
+    min_thrust: f64,
+}
+
+/// Attitude error for `E = R_d^T R`, a rotation by `theta` about the unit axis `n` (module
+/// docs): `sin(theta) n` up to 90 deg, `sqrt(2) sin(theta / 2) n` beyond.
+pub fn attitude_error(rd_t_r: &Matrix3<f64>) -> Vector3<f64> {
+    let e = rd_t_r;
+    // vee(E - E^T) = 2 sin(theta) n.
+    let v = Vector3::new(
+        e[(2, 1)] - e[(1, 2)],
+        e[(0, 2)] - e[(2, 0)],
+        e[(1, 0)] - e[(0, 1)],
+    );
+    let tr = e.trace(); // = 1 + 2 cos(theta)
+    if tr >= 1.0 {
+        return v * 0.5; // theta <= 90 deg: Lee (CDC 2010) eq. (10)
+    }
+    let one_plus_tr = 1.0 + tr; // = 4 cos^2(theta / 2)
+    if one_plus_tr > NEAR_PI {
+        return v / (2.0 * one_plus_tr).sqrt();
+    }
+    // theta ~ pi: (E + E^T) / 2 - cos(theta) I = (1 - cos theta) n n^T.
+    let cos = 0.5 * (tr - 1.0);
+    let b = (e + e.transpose()) * 0.5 - Matrix3::identity() * cos;
+    let k = b.diagonal().imax();
+    let mut n = b.column(k).into_owned();
+    let norm = n.norm();
+    if norm.is_nan() || norm <= 0.0 {
+        return Vector3::zeros(); // not a rotation (NaN input): no meaningful error
+    }
+    n /= norm;
+    if n.dot(&v) < 0.0 {
+        n = -n;
+    }
+    // sqrt(2) sin(theta / 2) = sqrt(1 - cos theta).
+    n * (1.0 - cos).max(0.0).sqrt()
 }
 
 impl VelocityController {
@@ -199,6 +269,7 @@ impl VelocityController {
         let p = vehicle.params();
         Ok(Self {
             tan_max_tilt: gains.max_tilt.tan(),
+            min_thrust: MIN_THRUST_FRACTION * p.mass * p.gravity,
             gains,
             mass: p.mass,
             gravity: p.gravity,
@@ -232,7 +303,7 @@ impl VelocityController {
             a[1] *= s;
         }
         let r = &state.rotation;
-        let thrust = self.mass * a.dot(&r.column(2));
+        let thrust = (self.mass * a.dot(&r.column(2))).max(self.min_thrust);
         let b3 = a.normalize();
         let b1c = &sp.heading;
         // b3 has a positive z component, so it is never parallel to the horizontal b1c.
@@ -240,7 +311,7 @@ impl VelocityController {
         let b1 = b2.cross(&b3);
         let rd = Matrix3::from_columns(&[b1, b2, b3]);
         let rd_t_r = rd.transpose() * r;
-        let e_r = vee(&(rd_t_r - rd_t_r.transpose())) * 0.5;
+        let e_r = attitude_error(&rd_t_r);
         let omega = &state.angular_velocity;
         let e_w = *omega;
         let moment = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&e_w)

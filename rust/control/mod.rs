@@ -19,7 +19,10 @@ use nalgebra::Vector3;
 pub struct VelocityCommand {
     /// Desired velocity, world frame \[m/s\].
     pub velocity: Vector3<f64>,
-    /// Desired yaw (heading of `x_body` projected on the horizontal plane) \[rad\].
+    /// Desired yaw \[rad\]: the heading `b1c = (cos yaw, sin yaw, 0)`. The controller
+    /// uses `b1d`, the projection of `b1c` on the plane normal to the desired thrust axis
+    /// `b3d`, so while tilted the horizontal projection of `x_body` can differ from `yaw`
+    /// (exactly equal when level).
     pub yaw: f64,
     /// Optional feed-forward acceleration, world frame \[m/s^2\] (usually zero).
     pub acceleration: Vector3<f64>,

@@ -158,15 +158,24 @@ mod tests {
             }
         }
 
+        /// Dyadic degrees and consequents make every sum exact, so any order of the rules
+        /// (ties among consequents included) must give bit-identical results.
         #[test]
-        fn order_of_rules_does_not_matter(mut rules in prop::collection::vec(firing(), 1..9), seed in any::<u64>()) {
+        fn order_of_rules_does_not_matter(spec in prop::collection::vec((0..=64u32, 0..=8u32, -4..=4i32), 1..9), seed in any::<u64>()) {
+            let mut rules: Vec<Firing> = spec
+                .iter()
+                .map(|&(u, f, c)| {
+                    let upper = u as f64 / 64.0;
+                    Firing { lower: upper * (f as f64 / 8.0), upper, consequent: c as f64 / 2.0 }
+                })
+                .collect();
             prop_assume!(rules.iter().any(|r| r.upper > 0.0));
             let a = karnik_mendel(&rules).unwrap();
             let n = rules.len();
             rules.rotate_left((seed % n as u64) as usize);
             rules.reverse();
             let b = karnik_mendel(&rules).unwrap();
-            prop_assert!((a.0 - b.0).abs() <= 1e-15 && (a.1 - b.1).abs() <= 1e-15);
+            prop_assert_eq!(a, b);
         }
     }
 

@@ -99,6 +99,24 @@ fn read_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
         .map_err(|_| value_error(name, repr(obj), "expected a float"))
 }
 
+/// An optional scalar argument: `None` (or absent) gives `default`, else [`read_f64`].
+fn read_f64_or(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
+    match obj {
+        Some(o) if !o.is_none() => read_f64(o, name),
+        _ => Ok(default),
+    }
+}
+
+/// Error for an object that is already borrowed (e.g. a re-entrant call from a Python
+/// `__float__` running while `Tricopter.step` holds the vehicle mutably).
+fn busy(name: &str, obj: &Bound<'_, PyAny>) -> PyErr {
+    value_error(
+        name,
+        repr(obj),
+        "is in use by a call in progress (re-entrant use from a callback); pass it again after that call returns",
+    )
+}
+
 fn vec_array<'py>(py: Python<'py>, s: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, s)
 }
@@ -287,7 +305,8 @@ fn state_from_mapping(v: &Y6, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<St
     )
 }
 
-/// Y6 coaxial tricopter (rigid body + first-order motors, RK4).
+/// Y6 coaxial tricopter (rigid body + first-order motors, RK4). Rotor gyroscopic torques
+/// and the reaction torques of rotor spin-up/spin-down are not modelled.
 ///
 /// `Tricopter(**params)`; see `params` for the keys. `motor_time_constant` sets both the
 /// spin-up and spin-down constants.
@@ -403,7 +422,8 @@ impl PyTricopter {
     }
 
     /// Rotor speeds (6,) for a wrench [thrust, Mx, My, Mz] (4,), with motor limits
-    /// (priority: thrust, then roll/pitch, yaw sacrificed first).
+    /// (priority: roll/pitch, then thrust - lowered freely, raised at most to m g - and yaw
+    /// sacrificed first; see `Allocator` in rust/uav/y6.rs).
     fn allocate<'py>(
         &self,
         py: Python<'py>,
@@ -479,7 +499,11 @@ fn vehicle_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Y6> {
         Some(o) if o.is_none() => Y6Params::default(),
         Some(o) => {
             if let Ok(t) = o.cast::<PyTricopter>() {
-                t.borrow().vehicle.params().clone()
+                t.try_borrow()
+                    .map_err(|_| busy("vehicle", o))?
+                    .vehicle
+                    .params()
+                    .clone()
             } else if let Ok(d) = o.cast::<PyDict>() {
                 params_from_dict(Some(d))?
             } else {
@@ -526,14 +550,15 @@ impl PyVelocityController {
 
     /// Rotor-speed commands (6,) [rad/s] for `state` (dict like `Tricopter.state`; missing
     /// keys default to hover at the origin) and a desired velocity (3,) [m/s] and yaw [rad].
-    #[pyo3(signature = (state, desired_velocity, desired_yaw=0.0))]
+    #[pyo3(signature = (state, desired_velocity, desired_yaw=None))]
     fn command<'py>(
         &self,
         py: Python<'py>,
         state: &Bound<'_, PyAny>,
         desired_velocity: &Bound<'_, PyAny>,
-        desired_yaw: f64,
+        desired_yaw: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let desired_yaw = read_f64_or(desired_yaw, "desired_yaw", 0.0)?;
         let s = state_from_mapping(&self.vehicle, state, "state")?;
         let v = read_vec3(desired_velocity, "desired_velocity")?;
         if !desired_yaw.is_finite() {
@@ -610,8 +635,16 @@ pub struct PyWaypoint {
 #[pymethods]
 impl PyWaypoint {
     #[new]
-    #[pyo3(signature = (position, gain=1.0, max_speed=2.0, yaw=0.0))]
-    fn new(position: &Bound<'_, PyAny>, gain: f64, max_speed: f64, yaw: f64) -> PyResult<Self> {
+    #[pyo3(signature = (position, gain=None, max_speed=None, yaw=None))]
+    fn new(
+        position: &Bound<'_, PyAny>,
+        gain: Option<&Bound<'_, PyAny>>,
+        max_speed: Option<&Bound<'_, PyAny>>,
+        yaw: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let gain = read_f64_or(gain, "gain", 1.0)?;
+        let max_speed = read_f64_or(max_speed, "max_speed", 2.0)?;
+        let yaw = read_f64_or(yaw, "yaw", 0.0)?;
         let target = read_vec3(position, "position")?;
         Ok(Self {
             inner: Waypoint::new(target, gain, max_speed, yaw).map_err(to_py_err)?,
@@ -687,27 +720,35 @@ pub(super) fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'
 /// Closed-loop flight. See the `.pyi` stub for the full contract.
 #[pyfunction]
 #[pyo3(signature = (
-    controller, duration, *, physics_dt=0.001, control_dt=0.01, attitude_dt=None, log_dt=None,
+    controller, duration, *, physics_dt=None, control_dt=None, attitude_dt=None, log_dt=None,
     initial_state=None, vehicle=None, gains=None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
     controller: &Bound<'py, PyAny>,
-    duration: f64,
-    physics_dt: f64,
-    control_dt: f64,
-    attitude_dt: Option<f64>,
-    log_dt: Option<f64>,
+    duration: &Bound<'py, PyAny>,
+    physics_dt: Option<&Bound<'py, PyAny>>,
+    control_dt: Option<&Bound<'py, PyAny>>,
+    attitude_dt: Option<&Bound<'py, PyAny>>,
+    log_dt: Option<&Bound<'py, PyAny>>,
     initial_state: Option<&Bound<'py, PyAny>>,
     vehicle: Option<&Bound<'py, PyAny>>,
     gains: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let duration = read_f64(duration, "duration")?;
+    let physics_dt = read_f64_or(physics_dt, "physics_dt", 0.001)?;
+    let control_dt = read_f64_or(control_dt, "control_dt", 0.01)?;
+    let attitude_dt = read_f64_or(attitude_dt, "attitude_dt", physics_dt)?;
+    let log_dt = read_f64_or(log_dt, "log_dt", control_dt)?;
     let y6 = vehicle_from(vehicle)?;
     let ctl = match gains {
         Some(g) if !g.is_none() => {
             if let Ok(c) = g.cast::<PyVelocityController>() {
-                c.borrow().controller.clone()
+                c.try_borrow()
+                    .map_err(|_| busy("gains", g))?
+                    .controller
+                    .clone()
             } else if let Ok(d) = g.cast::<PyDict>() {
                 let gg = gains_from_dict(y6.params(), Some(d))?;
                 VelocityController::new(&y6, gg).map_err(to_py_err)?
@@ -724,9 +765,9 @@ fn simulate<'py>(
     };
     let config = SimConfig {
         physics_dt,
-        attitude_dt: attitude_dt.unwrap_or(physics_dt),
+        attitude_dt,
         control_dt,
-        log_dt: log_dt.unwrap_or(control_dt),
+        log_dt,
         envelope: Envelope::default(),
     };
     let x0 = match initial_state {
@@ -736,10 +777,17 @@ fn simulate<'py>(
     let mut sim = Simulator::new(y6, ctl, config).map_err(to_py_err)?;
 
     let result = if let Ok(steps) = controller.cast::<PyVelocitySteps>() {
-        let mut src = steps.borrow().inner.clone();
+        let mut src = steps
+            .try_borrow()
+            .map_err(|_| busy("controller", controller))?
+            .inner
+            .clone();
         py.detach(|| sim.run(&mut src, &x0, duration).map(|_| ()))
     } else if let Ok(wp) = controller.cast::<PyWaypoint>() {
-        let mut src = wp.borrow().inner;
+        let mut src = wp
+            .try_borrow()
+            .map_err(|_| busy("controller", controller))?
+            .inner;
         py.detach(|| sim.run(&mut src, &x0, duration).map(|_| ()))
     } else if controller.is_callable() {
         let mut src = PySource {

@@ -258,7 +258,8 @@ impl SimConfig {
     }
 }
 
-/// Upper bound on the samples of one log (10^7 samples = 3.4 GB): a guard against
+/// Upper bound on the samples of one log (10^7 samples of 35 f64 = 280 B each = 2.8 GB): a
+/// guard against
 /// accidental gigantic allocations, e.g. a duration typed in milliseconds.
 pub const MAX_LOG_SAMPLES: usize = 10_000_000;
 

@@ -17,7 +17,7 @@ pub const PAPER_SETTINGS: [(&str, f64); 3] = [("PS-1", 0.3), ("PS-2", 0.5), ("PS
 
 /// Gains used by the reproduction unless others are given: the same for all three settings.
 /// Chosen by the default `it2fpid sweep` grid (400 gain sets, `docs/case_study.md`) with a
-/// stated rule: among the gain sets where all seven claims of Section IV-C hold (4 of 400),
+/// stated rule: among the gain sets where all seven claims of Section IV-C hold (1 of 400),
 /// the one with the lowest PS-2 mean squared error.
 pub const DEFAULT_GAINS: FpidGains = FpidGains {
     kp: 1.0,

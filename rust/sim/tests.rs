@@ -301,3 +301,242 @@ fn public_types_are_send_and_sync() {
     check::<Waypoint>();
     check::<SimError>();
 }
+
+/// Tilt of body z from vertical \[rad\] for a row-major rotation sample.
+fn tilt_of(r: &[f64]) -> f64 {
+    r[8].clamp(-1.0, 1.0).acos()
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+}
+
+/// Fly `cmd` from rest at hover rotor speeds, rolled by `roll_deg` about body x.
+fn fly_from_roll(roll_deg: f64, cmd: VelocityCommand, duration: f64) -> SimLog {
+    let mut sim = simulator(SimConfig::default());
+    let mut x0 = hover(&sim);
+    x0.rotation = *Rotation3::from_axis_angle(&Vector3::x_axis(), roll_deg.to_radians()).matrix();
+    sim.run(&mut ConstantVelocity(cmd), &x0, duration)
+        .unwrap()
+        .clone()
+}
+
+/// Recovery from a start tilted by `roll_deg` with a hover command. Returns
+/// (time upright (tilt < 10 deg), last time tilt > 90 deg, altitude loss).
+///
+/// Checks, from the physics: the tilt falls below 10 deg within `t_up_max`; while the
+/// body is tilted beyond 90 deg no thrust can point up, so the vehicle falls at least
+/// as fast as in free fall: the altitude loss is >= g t90^2 / 2; the loss stays below
+/// `loss_max`; the flight ends level (tilt < 0.01 deg) at rest (|v| < 1e-3 m/s) with the
+/// commanded yaw (the rotation is about body x, so yaw is not disturbed by symmetry).
+fn check_recovery(roll_deg: f64, t_up_max: f64, loss_max: f64) {
+    let log = fly_from_roll(roll_deg, VelocityCommand::default(), 6.0);
+    let (mut t_up, mut t90, mut z_min) = (None, 0.0, 0.0f64);
+    for (k, t) in log.t.iter().enumerate() {
+        let tilt = tilt_of(&log.rotation[9 * k..9 * k + 9]);
+        if tilt > std::f64::consts::FRAC_PI_2 {
+            t90 = *t;
+        }
+        if t_up.is_none() && tilt < 10f64.to_radians() {
+            t_up = Some(*t);
+        }
+        z_min = z_min.min(log.position[3 * k + 2]);
+    }
+    let t_up = t_up.expect("never upright");
+    assert!(t_up <= t_up_max, "{roll_deg} deg: upright at {t_up} s");
+    let free_fall = 0.5 * 9.81 * t90 * t90;
+    assert!(
+        -z_min >= free_fall && -z_min < loss_max,
+        "{roll_deg} deg: altitude loss {} m (free fall over t90 = {t90} s: {free_fall} m)",
+        -z_min
+    );
+    let n = log.len();
+    let r = &log.rotation[9 * (n - 1)..];
+    assert!(tilt_of(r).to_degrees() < 0.01, "final tilt {}", tilt_of(r));
+    assert!(r[3].atan2(r[0]).abs() < 1e-6, "yaw {}", r[3].atan2(r[0]));
+    let v = Vector3::from_column_slice(&log.velocity[3 * (n - 1)..]);
+    assert!(v.norm() < 1e-3, "final velocity {v}");
+}
+
+/// 120 deg roll at rest. With thrust-first saturation the controller asked for
+/// `f = m a . R e3 < 0`, the allocator kept that infeasible thrust and dropped every
+/// moment: the vehicle never recovered. Now the roll moment has priority. The flip is
+/// limited by the roll authority at the collective cap m g (~1.6 N m / J_xx = 46 rad/s^2;
+/// accelerating over half of the 110 deg and braking over the other half takes
+/// 2 sqrt(1.92 / 46) = 0.41 s): measured below 10 deg at 0.37 s (still rotating), bound
+/// 0.5 s. Measured altitude loss 2.22 m: beyond 90 deg (0.16 s) the collective the roll
+/// moment needs pushes down on top of gravity (v_z reaches -3.1 m/s), then the
+/// thrust-saturated velocity loop (net 1.08 g up at full thrust) arrests the fall; bound
+/// 3 m (the free-fall lower bound is asserted as well).
+#[test]
+fn recovers_from_120_deg_tilt() {
+    check_recovery(120.0, 0.5, 3.0);
+}
+
+/// Inverted start (180 deg roll). The CDC-2010 attitude error `sin(theta) n` vanishes
+/// here; with the improved error (`sqrt(2)` at pi) and the roll-first allocation the vehicle
+/// flips back: measured upright at 0.49 s (bang-bang estimate for 170 deg at 46 rad/s^2:
+/// 2 sqrt(2.97 / 46) = 0.51 s), bound 0.6 s. Measured altitude loss 4.63 m: the vehicle
+/// stays beyond 90 deg for 0.28 s with the roll collective pushing down, reaching
+/// v_z = -5.5 m/s, which full thrust (net 1.08 g up) needs >= 5.5^2 / (2 * 10.6) = 1.4 m
+/// to arrest, the velocity loop more; bound 6 m.
+#[test]
+fn recovers_from_inverted_start() {
+    check_recovery(180.0, 0.6, 6.0);
+}
+
+/// Saturated climb (+8 m/s: a_z = 2 * 8 + 9.81 = 25.8 m/s^2, f = 33.5 N > 30.6 N
+/// available) from a 30 deg roll. Thrust-first saturation kept the infeasible thrust
+/// (all rotors at maximum) and dropped the moments: the tilt stayed at ~20 deg. With
+/// roll/pitch first the collective gives way: the tilt never exceeds its initial 30 deg
+/// (the moment points back to level from the first step and the loop is critically damped;
+/// the margin 1e-9 rad is rounding only) and is below 10 deg from 0.3 s on (measured: at
+/// 0.16 s). What remains is commanded: while tilted the vehicle picked up ~0.86 m/s of
+/// lateral velocity, which the velocity loop cancels with atan(2 * 0.86 / 25.8) = 3.8 deg
+/// of tilt. The flight ends level with velocity (0, 0, 8) m/s.
+#[test]
+fn saturated_climb_from_tilted_start_levels() {
+    let log = fly_from_roll(
+        30.0,
+        VelocityCommand::new(Vector3::new(0.0, 0.0, 8.0), 0.0),
+        6.0,
+    );
+    for (k, t) in log.t.iter().enumerate() {
+        let tilt = tilt_of(&log.rotation[9 * k..9 * k + 9]);
+        assert!(
+            tilt <= 30f64.to_radians() + 1e-9,
+            "t={t}: tilt {}",
+            tilt.to_degrees()
+        );
+        if *t >= 0.3 {
+            assert!(
+                tilt < 10f64.to_radians(),
+                "t={t}: tilt {}",
+                tilt.to_degrees()
+            );
+        }
+    }
+    let n = log.len();
+    assert!(tilt_of(&log.rotation[9 * (n - 1)..]).to_degrees() < 0.01);
+    let v = Vector3::from_column_slice(&log.velocity[3 * (n - 1)..]);
+    assert!((v - Vector3::new(0.0, 0.0, 8.0)).norm() < 0.01, "final {v}");
+}
+
+/// Saturated climb and forward flight [8, 0, 8] m/s from a 30 deg roll: before the fix the
+/// tilt peaked at 44.7 deg, beyond the 35 deg limit. The commanded tilt is
+/// atan(2 * 8 / 25.8) = 31.8 deg < 35 deg and the roll error is removed without overshoot,
+/// so the tilt must stay within the 35 deg limit with no margin at all (measured peak: the
+/// initial 30 deg). Both velocity components converge.
+#[test]
+fn saturated_climb_and_forward_flight_respect_tilt_limit() {
+    let log = fly_from_roll(
+        30.0,
+        VelocityCommand::new(Vector3::new(8.0, 0.0, 8.0), 0.0),
+        8.0,
+    );
+    let max_tilt = rows(&log.rotation, 9).map(tilt_of).fold(0.0, f64::max);
+    assert!(
+        max_tilt <= 35f64.to_radians(),
+        "tilt {}",
+        max_tilt.to_degrees()
+    );
+    let v = Vector3::from_column_slice(&log.velocity[log.velocity.len() - 3..]);
+    assert!((v - Vector3::new(8.0, 0.0, 8.0)).norm() < 0.01, "final {v}");
+}
+
+/// A 180 deg yaw command: the CDC-2010 error vanishes there and the heading never moved.
+/// With the improved error the yaw loop sees |e_R| = sqrt(2). Yaw authority is small
+/// (upper/lower speed split at hover thrust, ~0.24 N m / J_zz = 2.4 rad/s^2: the minimum
+/// time for pi rad is 2 sqrt(pi / 2.4) = 2.3 s), so the yaw moment saturates (yaw is
+/// sacrificed first): measured within 0.01 rad from 3.03 s on, no overshoot. Bounds:
+/// |error| < 0.01 rad for t >= 4 s, overshoot < 0.01 rad. Roll/pitch stay exactly level
+/// (< 1e-6 rad: a pure yaw moment about the symmetric body z). The vertical velocity stays
+/// below 0.1 m/s (measured 0.062 m/s): at the limits the commanded thrust is exact, but
+/// the upper rotors spin up (12.5 ms) faster than the lower ones spin down (25 ms), a
+/// transient thrust surplus the velocity loop removes.
+#[test]
+fn yaw_command_of_pi_is_tracked() {
+    let mut sim = simulator(SimConfig::default());
+    let x0 = hover(&sim);
+    let psi = std::f64::consts::PI;
+    let log = sim
+        .run(
+            &mut ConstantVelocity(VelocityCommand::new(Vector3::zeros(), psi)),
+            &x0,
+            6.0,
+        )
+        .unwrap();
+    // Direction of travel (either way round is a shortest path), then the largest error
+    // past the target in that direction.
+    let mut dir = 0.0;
+    let mut overshoot: f64 = 0.0;
+    let mut vz_max: f64 = 0.0;
+    for (k, t) in log.t.iter().enumerate() {
+        let r = &log.rotation[9 * k..9 * k + 9];
+        let yaw = r[3].atan2(r[0]);
+        let err = wrap(yaw - psi);
+        if dir == 0.0 && yaw.abs() > 0.5 {
+            dir = yaw.signum();
+        }
+        if dir != 0.0 && err.abs() < 1.0 {
+            overshoot = overshoot.max(dir * err);
+        }
+        if *t >= 4.0 {
+            assert!(err.abs() < 0.01, "t={t}: yaw error {err}");
+        }
+        assert!(tilt_of(r) < 1e-6, "t={t}: tilt {}", tilt_of(r));
+        vz_max = vz_max.max(log.velocity[3 * k + 2].abs());
+    }
+    assert!(overshoot < 0.01, "overshoot {overshoot}");
+    assert!(vz_max < 0.1, "vertical velocity {vz_max}");
+}
+
+/// The attitude error is `sin(theta) n` up to 90 deg (Lee CDC 2010, unchanged) and
+/// `sqrt(2) sin(theta/2) n` beyond, for a rotation by theta about n: checked on both sides
+/// of 90 deg, of the near-pi switch (1 + tr = 1e-6 at pi - theta ~ 1e-3) and at pi exactly;
+/// the magnitude grows monotonically (the CDC error fell back to 0 at pi).
+#[test]
+fn attitude_error_grows_monotonically_up_to_pi() {
+    use crate::control::geometric::attitude_error;
+    let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+    for theta in [
+        1e-6,
+        0.3,
+        1.0,
+        std::f64::consts::FRAC_PI_2 - 1e-9,
+        std::f64::consts::FRAC_PI_2 + 1e-9,
+        2.0,
+        3.0,
+        std::f64::consts::PI - 2e-3,
+        std::f64::consts::PI - 5e-4,
+        std::f64::consts::PI - 1e-9,
+    ] {
+        let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), theta);
+        let e = attitude_error(r.matrix());
+        let mag = if theta <= std::f64::consts::FRAC_PI_2 {
+            theta.sin()
+        } else {
+            std::f64::consts::SQRT_2 * (theta / 2.0).sin()
+        };
+        let exp = axis * mag;
+        assert!((e - exp).norm() < 1e-9, "theta {theta}: {e} vs {exp}");
+    }
+    let mut last = 0.0;
+    for k in 0..=1000 {
+        let theta = std::f64::consts::PI * k as f64 / 1000.0;
+        let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), theta);
+        let m = attitude_error(r.matrix()).norm();
+        assert!(m >= last - 1e-12, "not monotone at {theta}: {m} < {last}");
+        assert!((attitude_error(r.matrix()).normalize() - axis).norm() < 1e-6 || k == 0);
+        last = m;
+    }
+    assert!((last - std::f64::consts::SQRT_2).abs() < 1e-12, "{last}");
+    // Exactly pi about z (a 180 deg yaw error): magnitude sqrt(2) along +-z.
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+    let e = attitude_error(r.matrix());
+    let s2 = std::f64::consts::SQRT_2;
+    assert!(
+        (e.norm() - s2).abs() < 1e-12 && (e.z.abs() - s2).abs() < 1e-12,
+        "{e}"
+    );
+}

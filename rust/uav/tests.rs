@@ -33,7 +33,7 @@ fn default_vehicle_hover_is_feasible_with_margin() {
     assert!((tw - expected).abs() < 1e-12 && tw > 2.0, "T/W = {tw}");
     let w = v.hover_rotor_speeds().unwrap();
     // Equal k_m on both layers makes yaw balance force equal speeds, so every rotor runs at
-    // sqrt(m g / (3 * 1.7 k_f)) = 581.4 rad/s = 69 % of max.
+    // sqrt(m g / (3 * 1.7 k_f)) = 580.96 rad/s = 69 % of max.
     let w_exp = (1.5f64 * 9.81 / (3.0 * 1.7 * 8.548_58e-6)).sqrt();
     for i in 0..6 {
         assert!(
@@ -70,51 +70,136 @@ fn pseudo_inverse_is_a_right_inverse() {
     assert!(e.amax() < 1e-12, "{e}");
 }
 
+/// Some rotor of `w` sits at zero speed. The allocator works in squared speeds, so the
+/// tolerance is 1e-9 of the squared-speed range (rounding of `A^+ u` near zero shows up
+/// as ~1e-6 rad/s after the square root).
+fn any_stopped(w: &Vector6<f64>) -> bool {
+    w.iter().any(|&x| x * x < 1e-9 * 838.0f64.powi(2))
+}
+
+/// Some rotor of `w` sits at the maximum speed (same squared-speed tolerance).
+fn any_at_max(w: &Vector6<f64>) -> bool {
+    w.iter()
+        .any(|&x| (x * x - 838.0f64.powi(2)).abs() < 1e-9 * 838.0f64.powi(2))
+}
+
+/// Some rotor of `w` sits at a speed limit (the saturation was real: nothing was given
+/// up while room was left).
+fn at_a_limit(w: &Vector6<f64>) -> bool {
+    any_stopped(w) || any_at_max(w)
+}
+
 proptest! {
+    /// Feasible wrenches round-trip exactly. Saturated ones follow the documented priority:
+    /// limits respected; thrust and roll/pitch exact whenever they are feasible without yaw
+    /// (only yaw is cut); roll/pitch keep their direction and are never amplified; the
+    /// collective is never raised above max(f, m g); yaw keeps its sign and is never
+    /// amplified; some rotor is at a limit.
     #[test]
     fn allocation_round_trip(f in 5.0..25.0f64, mx in -0.5..0.5f64, my in -0.5..0.5f64, mz in -0.08..0.08f64) {
         let v = y6();
         let al = v.allocator();
         let u = Vector4::new(f, mx, my, mz);
-        let q = al.squared_speeds_unconstrained(&u);
-        let feasible = q.iter().all(|&x| (0.0..=838.0f64 * 838.0).contains(&x));
+        let in_box = |q: &Vector6<f64>| q.iter().all(|&x| (0.0..=838.0f64 * 838.0).contains(&x));
+        let feasible = in_box(&al.squared_speeds_unconstrained(&u));
         let w = al.allocate(&u);
         let back = al.wrench(&w);
         if feasible {
             prop_assert!((back - u).amax() < 1e-12 * (1.0 + u.amax()), "{u} -> {back}");
         } else {
-            // Saturated: limits respected and thrust kept (it is feasible on its own here).
             prop_assert!(w.iter().all(|&x| (0.0..=838.0).contains(&x)));
-            prop_assert!((back[0] - f).abs() < 1e-9 * f);
+            prop_assert!(at_a_limit(&w), "{w}");
+            let no_yaw = Vector4::new(f, mx, my, 0.0);
+            if in_box(&al.squared_speeds_unconstrained(&no_yaw)) {
+                prop_assert!((back.fixed_rows::<3>(0) - no_yaw.fixed_rows::<3>(0)).amax() < 1e-9, "{u} -> {back}");
+            }
+            // roll/pitch: back = s (mx, my) with 0 <= s <= 1
+            let (req, got) = (u.fixed_rows::<2>(1).into_owned(), back.fixed_rows::<2>(1).into_owned());
+            let s = got.dot(&req) / req.norm_squared();
+            prop_assert!((-1e-9..=1.0 + 1e-9).contains(&s), "roll/pitch scale {s}");
+            prop_assert!((got - req * s).amax() < 1e-9, "direction {req} -> {got}");
+            prop_assert!(back[0] <= f.max(1.5 * 9.81) + 1e-9, "collective raised to {}", back[0]);
+            prop_assert!(back[3] * mz >= -1e-12 && back[3].abs() <= mz.abs() + 1e-12, "yaw {mz} -> {}", back[3]);
         }
     }
 }
 
 #[test]
-fn saturation_sacrifices_yaw_before_roll_pitch_and_thrust() {
+fn saturation_gives_roll_pitch_priority_and_sacrifices_yaw_first() {
     let v = y6();
     let al = v.allocator();
     let mg = 1.5 * 9.81;
-    // Huge yaw request at hover: thrust and roll/pitch exact, yaw reduced with the same sign.
+    let f_max = 3.0 * 1.7 * 8.548_58e-6 * 838.0_f64.powi(2); // 30.6 N
+                                                             // Huge yaw request at hover: thrust and roll/pitch exact, yaw reduced with the same sign.
     let u = Vector4::new(mg, 0.1, -0.05, 5.0);
-    let back = al.wrench(&al.allocate(&u));
+    let w = al.allocate(&u);
+    let back = al.wrench(&w);
     assert!(
         (back.fixed_rows::<3>(0) - u.fixed_rows::<3>(0)).amax() < 1e-9,
         "{back}"
     );
     assert!(back[3] > 0.0 && back[3] < 5.0);
     // A bound rotor proves the yaw part was scaled to the limit, not further.
+    assert!(at_a_limit(&w));
+    // Climb beyond capacity with a roll moment (the saturated-climb case): thrust alone is
+    // infeasible; roll/pitch are kept exactly and the collective gives way, to the top of
+    // the band that leaves room for them.
+    let u = Vector4::new(40.0, 1.0, -0.3, 0.01);
     let w = al.allocate(&u);
-    assert!(w
-        .iter()
-        .any(|&x| x.abs() < 1e-6 || (x - 838.0).abs() < 1e-6));
-    // Huge roll at hover: thrust exact, roll reduced, yaw dropped.
+    let back = al.wrench(&w);
+    assert!(
+        (back.fixed_rows::<3>(1) - u.fixed_rows::<3>(1)).amax() < 1e-9,
+        "{back}"
+    );
+    // top of the band: the largest f with f c_f + q_rp <= w_max^2 on every rotor
+    let p = al.pseudo_inverse();
+    // (the small yaw moment fits in full, so the band is that of roll/pitch plus yaw)
+    let q_rp = p.column(1) * u[1] + p.column(2) * u[2] + p.column(3) * u[3];
+    let f_top = (0..6)
+        .map(|i| (838.0f64.powi(2) - q_rp[i]) / p[(i, 0)])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        f_top < f_max && (back[0] - f_top).abs() < 1e-9,
+        "thrust {} vs {f_top}",
+        back[0]
+    );
+    // without yaw too, the band top puts a rotor at max
+    let w = al.allocate(&Vector4::new(40.0, 1.0, -0.3, 0.0));
+    assert!(any_at_max(&w), "{w}");
+    // Negative thrust (tilted beyond 90 deg) with roll/pitch: thrust alone is infeasible;
+    // roll/pitch exact, the collective is raised just enough (a rotor at zero), <= m g.
+    let u = Vector4::new(-5.0, 1.0, 0.5, 0.0);
+    let w = al.allocate(&u);
+    let back = al.wrench(&w);
+    assert!(
+        (back.fixed_rows::<3>(1) - u.fixed_rows::<3>(1)).amax() < 1e-9,
+        "{back}"
+    );
+    assert!(back[0] > 0.0 && back[0] <= mg, "thrust {}", back[0]);
+    assert!(any_stopped(&w), "{w}");
+    // Huge roll while inverted: no collective <= m g realises it, so roll is scaled (pitch
+    // stays zero, direction kept) until the collective it needs reaches m g: thrust m g,
+    // the rotor with the lowest speed at zero.
+    let u = Vector4::new(-5.0, 50.0, 0.0, 0.0);
+    let w = al.allocate(&u);
+    let back = al.wrench(&w);
+    assert!(
+        back[1] > 1.0 && back[1] < 50.0 && back[2].abs() < 1e-9,
+        "{back}"
+    );
+    assert!((back[0] - mg).abs() < 1e-9, "thrust {}", back[0]);
+    assert!(any_stopped(&w), "{w}");
+    // Huge roll at hover thrust: the collective may not be raised above m g, and lowering
+    // it does not help (a rotor hits zero first), so thrust stays exact and roll is scaled.
     let u = Vector4::new(mg, 50.0, 0.0, 0.0);
     let back = al.wrench(&al.allocate(&u));
     assert!((back[0] - mg).abs() < 1e-9 && back[1] > 0.0 && back[1] < 50.0);
-    // Thrust beyond capacity: all rotors at max.
+    // Thrust beyond capacity and no moment: all rotors at max.
     let w = al.allocate(&Vector4::new(100.0, 0.0, 0.0, 0.0));
     assert!(w.iter().all(|&x| (x - 838.0).abs() < 1e-9));
+    // Zero-moment thrust below zero: all rotors stopped (nothing to make room for).
+    let w = al.allocate(&Vector4::new(-3.0, 0.0, 0.0, 0.0));
+    assert!(w.iter().all(|&x| x.abs() < 1e-9));
 }
 
 /// Hover for 10 s (1e4 steps): with thrust = m g to ~1e-16 relative, the acceleration

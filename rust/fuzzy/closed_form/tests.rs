@@ -33,7 +33,8 @@ fn assert_matches_km(s1: f64, s2: f64, f: Fou) {
     let (yl, yr) = km(s1, s2, f);
     let (cl, cr) = type_reduce(s1, s2, f);
     let phi = fuzzy_map(s1, s2, f);
-    let tol = 1e-12;
+    // 1e-12, or the rounding bound where that is larger (alpha1 alpha2 < 3.5e-3)
+    let tol = round_tol(f.product()).max(1e-12);
     assert!(
         (yl - cl).abs() <= tol,
         "yl at ({s1}, {s2}), {f:?}: km {yl} closed {cl}"
@@ -152,7 +153,8 @@ proptest! {
         let base = km(s1, s2, fou(a1, a2));
         for other in [fou(a2, a1), fou(a1 * a2, 1.0), fou(1.0, a1 * a2)] {
             let o = km(s1, s2, other);
-            prop_assert!((o.0 - base.0).abs() <= 1e-14 && (o.1 - base.1).abs() <= 1e-14);
+            let tol = 2.0 * round_tol(a1 * a2);
+            prop_assert!((o.0 - base.0).abs() <= tol && (o.1 - base.1).abs() <= tol);
         }
     }
 
