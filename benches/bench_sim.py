@@ -67,6 +67,14 @@ class NumpyY6:
         )
         self.A = np.vstack([kf, kf * r[:, 1], -kf * r[:, 0], -d * km])
         self.P = self.A.T @ np.linalg.inv(self.A @ self.A.T)
+        col = self.P[:, 0]
+        tiny = 1e-9 * np.max(np.abs(col))
+        self.inv_c = np.where(np.abs(col) > tiny, 1.0 / np.where(col == 0, 1, col), 0.0)
+        self.raise_limit = self.m * self.g
+        for i in range(6):
+            band = self._band(i, 0.0)
+            if band is not None:
+                self.raise_limit = max(self.raise_limit, band[0])
         self.kv, self.kr, self.kw = gains["k_v"], gains["k_r"], gains["k_omega"]
         self.tilt = gains["max_tilt"]
         self.azmin = gains["min_vertical_acceleration"]
@@ -103,12 +111,13 @@ class NumpyY6:
         hor, mh = math.hypot(a[0], a[1]), a[2] * math.tan(self.tilt)
         if hor > mh:
             a[:2] *= mh / hor
-        f = self.m * a @ R[:, 2]
+        f = max(self.m * a @ R[:, 2], 0.1 * self.m * self.g)  # MIN_THRUST_FRACTION
         b3 = a / np.linalg.norm(a)
         b2 = np.cross(b3, [1.0, 0.0, 0.0])
         b2 /= np.linalg.norm(b2)
         Rd = np.column_stack([np.cross(b2, b3), b2, b3])
         E = Rd.T @ R - R.T @ Rd
+        # attitude_error below 90 deg (this flight stays within the 35 deg tilt limit)
         eR = 0.5 * np.array([E[2, 1], E[0, 2], E[1, 0]])
         M = -self.kr * eR - self.kw * om + np.cross(om, self.J @ om)
         return self.allocate(np.concatenate([[f], M]))
@@ -123,27 +132,61 @@ class NumpyY6:
                 s = min(s, (lo - b) / x)
         return max(s, 0.0)
 
-    def allocate(self, u):
-        # Same priority as rust/uav/y6.rs Allocator::allocate: keep thrust, then
-        # roll/pitch, sacrifice yaw first.
+    def _band(self, i, offset):
+        """Collective band (l, u) of rotor i for a fixed moment part `offset` (None: fixed)."""
+        k = self.inv_c[i]
+        if k == 0.0:
+            return None
         lo, hi = self.wmin**2, self.wmax**2
-        thrust = self.P[:, 0] * u[0]
+        lo_k, hi_k = (lo * k, hi * k) if k > 0 else (hi * k, lo * k)
+        return lo_k - offset * k, hi_k - offset * k
+
+    @staticmethod
+    def _limit(s, a, b):
+        if a < 0.0:
+            return 0.0
+        return min(s, -a / b) if b < 0.0 else s
+
+    def allocate(self, u):
+        # Same priority as rust/uav/y6.rs Allocator::allocate: roll/pitch first, then the
+        # collective within the band leaving room for them (raised at most to m g), yaw
+        # with what is left, then the collective as close to the request as that allows.
+        lo, hi = self.wmin**2, self.wmax**2
+        c = self.P[:, 0]
         rp = self.P[:, 1] * u[1] + self.P[:, 2] * u[2]
         yaw = self.P[:, 3] * u[3]
-        q = thrust + rp + yaw
+        q = c * u[0] + rp + yaw
+        if np.all((q >= lo) & (q <= hi)):
+            return np.sqrt(q)
+        f_up = max(u[0], self.raise_limit)
+        s = 1.0
+        for i in range(6):
+            k = self.inv_c[i]
+            if k == 0.0:
+                s = self._limit(s, -lo, rp[i])
+                s = self._limit(s, hi, -rp[i])
+                continue
+            li, _ = self._band(i, 0.0)
+            mi = -rp[i] * k
+            s = self._limit(s, f_up - li, -mi)
+            for j in range(6):
+                if self.inv_c[j] != 0.0:
+                    _, uj = self._band(j, 0.0)
+                    s = self._limit(s, uj - li, -rp[j] * self.inv_c[j] - mi)
 
-        def inside(x):
-            return bool(np.all((x >= lo) & (x <= hi)))
+        def band(offset):
+            edges = [self._band(i, offset[i]) for i in range(6)]
+            edges = [e for e in edges if e is not None]
+            return max(e[0] for e in edges), min(e[1] for e in edges)
 
-        if not inside(q):
-            base = thrust + rp
-            if inside(base):
-                q = base + yaw * self._scale(base, yaw, lo, hi)
-            elif inside(thrust):
-                q = thrust + rp * self._scale(thrust, rp, lo, hi)
-            else:
-                q = thrust
-        return np.sqrt(np.clip(q, lo, hi))
+        f_lo, f_hi = band(rp * s)
+        f = min(max(u[0], f_lo), f_hi)
+        f = f if math.isfinite(f) else 0.0
+        offset = rp * s + yaw * self._scale(c * f + rp * s, yaw, lo, hi)
+        g_lo, g_hi = band(offset)
+        if g_lo <= g_hi:
+            f = min(max(u[0], g_lo), g_hi)
+        return np.sqrt(np.clip(c * f + offset, lo, hi))
 
     def run(self, duration, w_hover, dt=1e-3, every=10):
         s = (np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), w_hover.copy())
