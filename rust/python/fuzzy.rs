@@ -25,17 +25,41 @@ fn check_alphas(name: &'static str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult
 
 type Arr<'py> = PyReadonlyArrayDyn<'py, f64>;
 
+/// Both FOU parameters as arrays, every element checked (eq. 10).
+fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResult<[Arr<'py>; 2]> {
+    let a1 = as_f64("alpha1", alpha1)?;
+    let a2 = as_f64("alpha2", alpha2)?;
+    check_alphas("alpha1", &a1)?;
+    check_alphas("alpha2", &a2)?;
+    Ok([a1, a2])
+}
+
 fn inputs4<'py>(
     s1: &Bound<'py, PyAny>,
     s2: &Bound<'py, PyAny>,
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<[Arr<'py>; 4]> {
-    let a1 = as_f64("alpha1", alpha1)?;
-    let a2 = as_f64("alpha2", alpha2)?;
-    check_alphas("alpha1", &a1)?;
-    check_alphas("alpha2", &a2)?;
+    let [a1, a2] = alphas(alpha1, alpha2)?;
     Ok([as_f64("s1", s1)?, as_f64("s2", s2)?, a1, a2])
+}
+
+/// `f(s1, s2, fou)` element-wise over the four broadcast inputs of the plane functions.
+fn over_plane<'py, O, F>(
+    py: Python<'py>,
+    [s1, s2, alpha1, alpha2]: [&Bound<'py, PyAny>; 4],
+    f: F,
+) -> PyResult<(Vec<usize>, Vec<O>)>
+where
+    O: Copy + Default + Send,
+    F: Fn(f64, f64, Fou) -> O + Sync,
+{
+    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    map_elementwise(
+        py,
+        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+        |[x, y, p, q]| f(x, y, fou_unchecked(p, q)),
+    )
 }
 
 /// phi(s1, s2) of eqs. (11) and (14) for the Table I controller, in closed form.
@@ -87,16 +111,12 @@ fn type_reduce<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
-    let (shape, out) = map_elementwise(
-        py,
-        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| closed_form::type_reduce(x, y, fou_unchecked(p, q)),
-    )?;
+    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], closed_form::type_reduce)?;
     pair_to_py(py, shape, out)
 }
 
-/// Alphas were validated up front; this only packs them.
+/// Alphas were validated up front by `alphas`, so `Fou::new` cannot fail here; the fallback
+/// only keeps the closure total.
 fn fou_unchecked(a1: f64, a2: f64) -> Fou {
     Fou::new(a1, a2).unwrap_or_else(|_| Fou::type1())
 }
@@ -110,12 +130,9 @@ fn region<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
-    let (shape, out) = map_elementwise(
-        py,
-        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| closed_form::region(x, y, fou_unchecked(p, q)).map_or(0i8, |r| r as i8),
-    )?;
+    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], |x, y, fou| {
+        closed_form::region(x, y, fou).map_or(0i8, |r| r as i8)
+    })?;
     scalar_or_array(py, shape, out)
 }
 
@@ -128,10 +145,7 @@ fn contours<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let a1 = as_f64("alpha1", alpha1)?;
-    let a2 = as_f64("alpha2", alpha2)?;
-    check_alphas("alpha1", &a1)?;
-    check_alphas("alpha2", &a2)?;
+    let [a1, a2] = alphas(alpha1, alpha2)?;
     let s1 = as_f64("s1", s1)?;
     let (shape, out) = map_elementwise(
         py,
@@ -151,12 +165,7 @@ fn gradient<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
-    let (shape, out) = map_elementwise(
-        py,
-        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| closed_form::gradient(x, y, fou_unchecked(p, q)),
-    )?;
+    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], closed_form::gradient)?;
     pair_to_py(py, shape, out)
 }
 
@@ -168,10 +177,7 @@ fn aggressiveness<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let a1 = as_f64("alpha1", alpha1)?;
-    let a2 = as_f64("alpha2", alpha2)?;
-    check_alphas("alpha1", &a1)?;
-    check_alphas("alpha2", &a2)?;
+    let [a1, a2] = alphas(alpha1, alpha2)?;
     let (shape, out) = map_elementwise(py, [("alpha1", &a1), ("alpha2", &a2)], |[p, q]| {
         closed_form::aggressiveness(fou_unchecked(p, q))
     })?;
