@@ -120,7 +120,7 @@ def test_bad_alpha_is_a_value_error(a1, a2, name):
 
 
 def test_cli_reproduce_writes_json_and_time_series(tmp_path, capsys):
-    path = tmp_path / "t2.json"
+    path = tmp_path / "new" / "t2.json"  # the folder does not exist yet
     assert cli.main(["reproduce", "--json", str(path), "--out", str(tmp_path / "o")]) == 0
     table = json.loads(path.read_text())
     assert list(table) == ["PS-1", "PS-2", "PS-3"] and list(table["PS-2"]) == KEYS

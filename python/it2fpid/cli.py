@@ -114,6 +114,13 @@ def format_table2(table: dict) -> str:
     return "\n".join(lines)
 
 
+def _write_json(path: str, data: dict, indent: int) -> None:
+    p = pathlib.Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(data, indent=indent) + "\n")
+    print(f"wrote {p}")
+
+
 def _flight_kwargs(args: argparse.Namespace) -> dict:
     kw = {k: getattr(args, k) for k in ("kp", "kd", "ka", "kb") if getattr(args, k) is not None}
     kw["reference"] = args.reference
@@ -130,8 +137,7 @@ def reproduce(args: argparse.Namespace) -> int:
     print(format_table2(table))
     print(f"(three flights simulated in {elapsed:.3f} s of compute)")
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(table, indent=2) + "\n")
-        print(f"wrote {args.json}")
+        _write_json(args.json, table, indent=2)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
@@ -177,8 +183,7 @@ def sweep(args: argparse.Namespace) -> int:
     if failed:
         print(f"  ({failed} gain sets stopped with an error and count as failing every claim)")
     if args.json:
-        pathlib.Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
-        print(f"wrote {args.json}")
+        _write_json(args.json, result, indent=1)
     return 0
 
 
