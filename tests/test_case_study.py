@@ -171,3 +171,17 @@ def test_pid_baseline_flies_and_steps():
     assert all(s["settling_time"] is not None for s in f["metrics"]["steps"])
     with pytest.raises(ValueError, match="ki"):
         it2fpid.fly(1.0, 1.0, controller="pid", pid_gains=(1.0, -1.0, 0.0))
+
+
+def test_review_edge_cases_of_the_case_study_api():
+    with pytest.raises(ValueError, match="n_waypoints"):
+        it2fpid.fly(0.5, 0.5, n_waypoints=10**18)
+    # other rates: the attitude loop follows physics_dt, the log follows control_dt
+    f = it2fpid.fly(0.5, 0.5, physics_dt=2e-3, control_dt=2e-2, n_waypoints=2)
+    assert f["t"][1] == pytest.approx(0.02)
+    c = it2fpid.FuzzyPID(0.5, 0.5, 1, 1, 1, 1)
+    for bad in [{"e": float("nan")}, {"de": float("inf")}]:
+        args = {"e": 0.1, "de": 0.0, **bad}
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            c.step(args["e"], args["de"], 0.01)
+    assert c.integral == 0.0  # the rejected samples left no trace

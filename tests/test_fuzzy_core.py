@@ -471,3 +471,37 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
         left, right = algorithm(intervals)
         assert yl <= left + slack and left - yl <= 1e-6
         assert yr >= right - slack and yr - right <= 1e-6
+
+
+# --- edge cases found in review -------------------------------------------------------------
+
+
+def test_thin_fous_stay_exact_and_underflowing_ones_are_rejected():
+    g = np.linspace(-1, 1, 41)
+    s1, s2 = np.meshgrid(g, g)
+    for a in [1e-9, 1e-30, 1e-70]:
+        km_phi = it2fpid.FuzzySystem(None, a, a).evaluate(s1, s2)
+        assert np.all(np.abs(km_phi) <= 1.0)  # a weighted mean of -1, 0, 1
+        assert np.max(np.abs(km_phi - it2fpid.fuzzy_map(s1, s2, a, a))) <= 1e-9
+    for f in FUNCS4:
+        with pytest.raises(ValueError, match="alpha1 \\* alpha2"):
+            f(0.0, 0.0, 1e-100, 1e-100)
+    with pytest.raises(ValueError, match="alpha1 \\* alpha2"):
+        it2fpid.FuzzySystem(None, 1e-80, 1e-80)
+
+
+def test_aggressiveness_inverse_of_huge_targets_does_not_overflow():
+    a = it2fpid.alpha_product_for_aggressiveness([1e200, 1e300])
+    assert np.allclose(a * np.array([1e200, 1e300]) * np.sqrt(2), 1.0, rtol=1e-15, atol=0)
+
+
+def test_scalar_alphas_with_extra_axes_broadcast_like_numpy():
+    out = it2fpid.fuzzy_map(np.zeros(3), np.zeros(3), np.array([[[0.5]]]), 0.5)
+    assert out.shape == (1, 1, 3)
+
+
+def test_degenerate_core_spacings_are_rejected():
+    with pytest.raises(ValueError, match="cores1"):
+        it2fpid.FuzzySystem([[0, 1], [1, 2]], cores1=[-1e308, 1e308])
+    with pytest.raises(ValueError, match="cores2"):
+        it2fpid.FuzzySystem([[0, 1], [1, 2]], cores2=[0, 5e-324])

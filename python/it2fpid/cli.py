@@ -171,7 +171,10 @@ def figures(args: argparse.Namespace) -> int:
 def sweep(args: argparse.Namespace) -> int:
     grid = {k: getattr(args, k) or v for k, v in SWEEP_GRID.items()}
     t0 = time.perf_counter()
-    result = _core.sweep(parallel=not args.serial, reference=args.reference, **grid)
+    extra = {"reference": args.reference}
+    if args.reference == "line":
+        extra["speed"] = args.speed
+    result = _core.sweep(parallel=not args.serial, **extra, **grid)
     elapsed = time.perf_counter() - t0
     n = result["n_gain_sets"]
     print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({'serial' if args.serial else 'rayon'})")

@@ -240,10 +240,11 @@ pub fn alpha_product_for_aggressiveness(value: f64) -> Result<f64, FuzzyError> {
     if !(value.is_finite() && value >= std::f64::consts::SQRT_2) {
         return Err(FuzzyError::AggressivenessOutOfRange { value });
     }
-    // a + 1/a = k; the root in (0, 1] is (k - sqrt(k^2 - 4)) / 2, written without cancellation
+    // a + 1/a = k; the root in (0, 1] is (k - sqrt(k^2 - 4)) / 2 = 2 / (k + sqrt(k^2 - 4)),
+    // written without cancellation and without squaring k (which overflows beyond ~1e154)
     let k = std::f64::consts::SQRT_2 * value;
-    let disc = ((k - 2.0) * (k + 2.0)).max(0.0);
-    Ok((2.0 / (k + disc.sqrt())).min(1.0))
+    let root = ((1.0 - 2.0 / k) * (1.0 + 2.0 / k)).max(0.0).sqrt();
+    Ok((2.0 / (k * (1.0 + root))).min(1.0))
 }
 
 #[cfg(test)]

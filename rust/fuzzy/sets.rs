@@ -16,6 +16,20 @@ pub fn check_alpha(name: &'static str, value: f64) -> Result<f64, FuzzyError> {
     }
 }
 
+/// Smallest `alpha1 * alpha2` accepted. The map's denominators are at least this product and
+/// the closed form multiplies two of them, so below ~1.5e-154 they underflow to 0 and the map
+/// turns NaN; 1e-150 keeps a margin. (No FOU that thin is a meaningful design.)
+pub const MIN_ALPHA_PRODUCT: f64 = 1e-150;
+
+/// Check `alpha1 * alpha2 >= MIN_ALPHA_PRODUCT`.
+pub fn check_product(alpha1: f64, alpha2: f64) -> Result<(), FuzzyError> {
+    if alpha1 * alpha2 >= MIN_ALPHA_PRODUCT {
+        Ok(())
+    } else {
+        Err(FuzzyError::AlphaProductTooSmall { alpha1, alpha2 })
+    }
+}
+
 /// The two FOU parameters of eq. (10): lower MF height `alpha1` on input 1 and `alpha2` on input 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fou {
@@ -25,11 +39,14 @@ pub struct Fou {
 
 impl Fou {
     /// Both parameters must be finite and in (0, 1]; `alpha1 = alpha2 = 1` is the type-1 system.
+    /// Their product must be at least [`MIN_ALPHA_PRODUCT`].
     pub fn new(alpha1: f64, alpha2: f64) -> Result<Self, FuzzyError> {
-        Ok(Fou {
+        let fou = Fou {
             alpha1: check_alpha("alpha1", alpha1)?,
             alpha2: check_alpha("alpha2", alpha2)?,
-        })
+        };
+        check_product(alpha1, alpha2)?;
+        Ok(fou)
     }
 
     /// The type-1 special case, `alpha1 = alpha2 = 1`.
@@ -74,9 +91,14 @@ pub struct Partition {
 impl Partition {
     /// Cores must be finite and strictly increasing, at least two of them.
     pub fn new(name: &'static str, cores: Vec<f64>) -> Result<Self, FuzzyError> {
+        // every width and its reciprocal must be finite normal numbers, so that the
+        // memberships neither overflow nor lose all precision
         let ok = cores.len() >= 2
             && cores.iter().all(|c| c.is_finite())
-            && cores.windows(2).all(|w| w[0] < w[1]);
+            && cores.windows(2).all(|w| {
+                let width = w[1] - w[0];
+                w[0] < w[1] && width.is_normal() && (1.0 / width).is_normal()
+            });
         if !ok {
             return Err(FuzzyError::BadCores { name, cores });
         }
@@ -181,7 +203,12 @@ mod tests {
                 FuzzyError::AlphaOutOfRange { name: "alpha2", .. }
             ));
         }
-        assert!(Fou::new(1.0, f64::MIN_POSITIVE).is_ok());
+        assert!(Fou::new(1.0, 1e-150).is_ok());
+        // the product would underflow the map's denominators
+        assert!(matches!(
+            Fou::new(1e-100, 1e-100),
+            Err(FuzzyError::AlphaProductTooSmall { .. })
+        ));
     }
 
     #[test]
@@ -224,6 +251,8 @@ mod tests {
         assert!(Partition::new("cores1", vec![0.0]).is_err());
         assert!(Partition::new("cores2", vec![0.0, 0.0]).is_err());
         assert!(Partition::new("cores2", vec![0.0, f64::NAN]).is_err());
+        assert!(Partition::new("cores1", vec![-1e308, 1e308]).is_err()); // width overflows
+        assert!(Partition::new("cores1", vec![0.0, 5e-324]).is_err()); // 1/width overflows
         assert!(Partition::uniform("cores1", 1).is_err());
     }
 }

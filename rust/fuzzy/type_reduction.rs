@@ -55,41 +55,54 @@ pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
 /// fires. This is the hot path of [`crate::fuzzy::FuzzySystem`].
 ///
 /// Switch point `k` (0..=n) gives the upper degree to rules `< k` and the lower one to the rest
-/// (for `yl`; the reverse for `yr`). Candidates are compared by cross-multiplication, so only
-/// the winners are divided.
+/// for `yl`, and the lower degree to rules `< k` and the upper one to the rest for `yr`. Both
+/// walks start from "every rule at its lower degree" and only ever *add* `upper - lower` (yl
+/// from the first rule on, yr from the last rule back), so no denominator is formed by
+/// cancellation: a subtraction would leave rounding noise where the true denominator is 0 or
+/// tiny, and that noise could win the comparison. Candidates are compared by
+/// cross-multiplication, so only the winners are divided.
 #[inline]
 pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
-    // start: k = 0, every rule at its lower degree (yl) / upper degree (yr)
-    let (mut nl, mut dl, mut nr, mut dr) = (0.0, 0.0, 0.0, 0.0);
-    for r in rules {
-        nl += r.lower * r.consequent;
-        dl += r.lower;
-        nr += r.upper * r.consequent;
-        dr += r.upper;
-    }
-    if dr <= 0.0 {
+    if !rules.iter().any(|r| r.upper > 0.0) {
         return None;
     }
-    // best candidates so far; a zero denominator (nothing fires at this switch point) is skipped
-    let (mut bl_n, mut bl_d) = (nl, dl);
-    let (mut br_n, mut br_d) = (nr, dr);
+    let (mut n0, mut d0) = (0.0, 0.0);
     for r in rules {
-        let dw = r.upper - r.lower;
-        nl += dw * r.consequent;
-        dl += dw;
-        nr -= dw * r.consequent;
-        dr -= dw;
-        // nl/dl < bl_n/bl_d  <=>  nl*bl_d < bl_n*dl  (both denominators positive)
-        if dl > 0.0 && (bl_d <= 0.0 || nl * bl_d < bl_n * dl) {
-            bl_n = nl;
-            bl_d = dl;
-        }
-        if dr > 0.0 && nr * br_d > br_n * dr {
-            br_n = nr;
-            br_d = dr;
-        }
+        n0 += r.lower * r.consequent;
+        d0 += r.lower;
     }
-    Some((bl_n / bl_d, br_n / br_d))
+    // a zero denominator (nothing fires at that switch point) is never a candidate
+    let better = |best: &mut Option<(f64, f64)>, n: f64, d: f64, lower: bool| {
+        if d <= 0.0 {
+            return;
+        }
+        *best = match *best {
+            // n/d < bn/bd  <=>  n*bd < bn*d  (both denominators positive)
+            Some((bn, bd)) if (lower && n * bd >= bn * d) || (!lower && n * bd <= bn * d) => {
+                Some((bn, bd))
+            }
+            _ => Some((n, d)),
+        };
+    };
+    let (mut left, mut right) = (None, None);
+    better(&mut left, n0, d0, true);
+    better(&mut right, n0, d0, false);
+    let (mut nl, mut dl) = (n0, d0);
+    for r in rules {
+        nl += (r.upper - r.lower) * r.consequent;
+        dl += r.upper - r.lower;
+        better(&mut left, nl, dl, true);
+    }
+    let (mut nr, mut dr) = (n0, d0);
+    for r in rules.iter().rev() {
+        nr += (r.upper - r.lower) * r.consequent;
+        dr += r.upper - r.lower;
+        better(&mut right, nr, dr, false);
+    }
+    match (left, right) {
+        (Some((ln, ld)), Some((rn, rd))) => Some((ln / ld, rn / rd)),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -176,6 +189,37 @@ mod tests {
             rules.reverse();
             let b = karnik_mendel(&rules).unwrap();
             prop_assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn all_lower_degrees_zero_is_exact() {
+        // the review's counterexample: a subtractive yr denominator returned 4.0 here
+        let r = [(0.9376, 2.0), (0.2408, 1.0), (0.0837, -0.5), (0.3349, 0.5)].map(
+            |(upper, consequent)| Firing {
+                lower: 0.0,
+                upper,
+                consequent,
+            },
+        );
+        assert_eq!(karnik_mendel(&r).unwrap(), (-0.5, 2.0));
+    }
+
+    proptest! {
+        #[test]
+        fn zero_or_tiny_lower_degrees_stay_within_the_consequents(
+            rules in prop::collection::vec((0.0..1.0f64, prop::sample::select(vec![0.0, 1e-300, 1e-18, 1e-9]), -2.0..2.0f64), 1..9)
+        ) {
+            let rules: Vec<Firing> = rules.iter().map(|&(u, f, c)| Firing { lower: u * f, upper: u, consequent: c }).collect();
+            prop_assume!(rules.iter().any(|r| r.upper > 0.0));
+            let (yl, yr) = karnik_mendel(&rules).unwrap();
+            let firing: Vec<f64> = rules.iter().filter(|r| r.upper > 0.0).map(|r| r.consequent).collect();
+            let (cmin, cmax) = firing.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &c| (a.0.min(c), a.1.max(c)));
+            // a weighted mean of the firing consequents, up to the rounding of one division
+            let ulp = 4.0 * f64::EPSILON * (1.0 + cmin.abs().max(cmax.abs()));
+            prop_assert!(cmin - ulp <= yl && yl <= yr + ulp && yr <= cmax + ulp, "[{}, {}] outside [{}, {}]", yl, yr, cmin, cmax);
+            let (lo, hi) = brute_force(&rules);
+            prop_assert!((yl - lo).abs() <= 1e-12 && (yr - hi).abs() <= 1e-12, "({}, {}) vs ({}, {})", yl, yr, lo, hi);
         }
     }
 

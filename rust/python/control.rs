@@ -15,6 +15,19 @@ fn options(integral_limit: Option<f64>, derivative_filter: Option<f64>) -> PyRes
     Ok(o)
 }
 
+/// A NaN or infinite error would poison the integral for good: rejected, state untouched.
+fn check_inputs(e: f64, de: f64, dt: f64) -> PyResult<()> {
+    check_step(dt).map_err(to_py_err)?;
+    for (name, v) in [("e", e), ("de", de)] {
+        if !v.is_finite() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "{name} must be finite, got {v}"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
 /// I += phi dt, output ka phi + kb I. alpha1 = alpha2 = 1 is the type-1 baseline.
 #[pyclass(name = "FuzzyPID", module = "it2fpid._core")]
@@ -47,7 +60,7 @@ impl PyFuzzyPid {
 
     /// One sample: error e, error rate de, interval dt [s] > 0. Returns the output v.
     fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<f64> {
-        check_step(dt).map_err(to_py_err)?;
+        check_inputs(e, de, dt)?;
         Ok(self.inner.step(e, de, dt))
     }
 
@@ -87,7 +100,7 @@ impl PyPid {
 
     /// One sample: error e, error rate de, interval dt [s] > 0. Returns the output.
     fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<f64> {
-        check_step(dt).map_err(to_py_err)?;
+        check_inputs(e, de, dt)?;
         Ok(self.inner.step(e, de, dt))
     }
 

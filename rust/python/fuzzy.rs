@@ -4,7 +4,9 @@ use super::arrays::{
     as_f64, direct, map_elementwise, maybe_detach, pair_to_py, scalar_or_array, to_py,
 };
 use crate::fuzzy::{
-    closed_form, sets::check_alpha, Firing, Fou, FuzzyError, FuzzySystem, Partition, RuleBase,
+    closed_form,
+    sets::{check_alpha, check_product},
+    Firing, Fou, FuzzyError, FuzzySystem, Partition, RuleBase,
 };
 use numpy::ndarray::ArrayViewD;
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -31,6 +33,9 @@ fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResu
     let a2 = as_f64("alpha2", alpha2)?;
     check_alphas("alpha1", &a1)?;
     check_alphas("alpha2", &a2)?;
+    // the smallest pair bounds every broadcast pair from below (conservative if they never meet)
+    let min = |a: &Arr<'_>| a.as_array().iter().copied().fold(1.0, f64::min);
+    check_product(min(&a1), min(&a2)).map_err(value_error)?;
     Ok([a1, a2])
 }
 
@@ -77,7 +82,12 @@ fn fuzzy_map<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
     // the hot path: two full-size contiguous inputs and scalar alphas -> the vectorised slice kernel
-    if a1.len() == 1 && a2.len() == 1 && s1.shape() == s2.shape() {
+    // (alphas with more axes than s1 would add leading axes: left to the general path)
+    if a1.len() == 1
+        && a2.len() == 1
+        && s1.shape() == s2.shape()
+        && a1.ndim().max(a2.ndim()) <= s1.ndim()
+    {
         let views: [ArrayViewD<'_, f64>; 4] =
             [s1.as_array(), s2.as_array(), a1.as_array(), a2.as_array()];
         let n = s1.len();

@@ -96,8 +96,14 @@ fn spec_from(
         }
         _ => {
             let n = get::<i64>(kw, "n_waypoints")?.unwrap_or(6);
-            if n < 1 {
-                return Err(value_error("n_waypoints", n, "must be >= 1"));
+            // bounded before anything is allocated: a flight logs at most MAX_LOG_SAMPLES
+            let most = (crate::sim::MAX_LOG_SAMPLES / 1000) as i64;
+            if !(1..=most).contains(&n) {
+                return Err(value_error(
+                    "n_waypoints",
+                    n,
+                    &format!("must be in 1..={most}"),
+                ));
             }
             paper_waypoints(n as usize)
         }
@@ -108,9 +114,13 @@ fn spec_from(
         derivative_filter: get::<f64>(kw, "derivative_filter")?,
     };
     options.validate().map_err(to_py_err)?;
+    // the attitude loop runs with the physics and the log at the position-control rate
+    let (physics_dt, control_dt) = (gain(kw, "physics_dt", 1e-3)?, gain(kw, "control_dt", 1e-2)?);
     let config = SimConfig {
-        physics_dt: gain(kw, "physics_dt", 1e-3)?,
-        control_dt: gain(kw, "control_dt", 1e-2)?,
+        physics_dt,
+        attitude_dt: physics_dt,
+        control_dt,
+        log_dt: control_dt,
         ..SimConfig::default()
     };
     config.ratios().map_err(to_py_err)?;
@@ -135,11 +145,7 @@ fn spec_from(
         gains,
         options,
         reference,
-        config: SimConfig {
-            attitude_dt: config.physics_dt,
-            log_dt: config.control_dt,
-            ..config
-        },
+        config,
         vehicle,
         velocity_gains,
     })

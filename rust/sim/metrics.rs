@@ -65,6 +65,10 @@ pub fn step_response(
     let t0 = t[0];
     // progress in units of the step: 0 at start, 1 at target
     let g = |v: f64| (v - start) / delta;
+    // NaN samples make every figure NaN / None instead of being skipped by `max`
+    if y.iter().any(|v| v.is_nan()) {
+        return (f64::NAN, None, None);
+    }
     let overshoot = y
         .iter()
         .map(|&v| (v - target) * sign)
@@ -206,6 +210,15 @@ mod tests {
         // settles: the envelope exp(-zeta wn t)/sqrt(1-zeta^2) drops under 5 % by ~ 5.05 s
         let s = settle.unwrap();
         assert!(s > 3.0 && s < 5.2, "{s}");
+    }
+
+    #[test]
+    fn nan_samples_are_not_skipped() {
+        let t = grid(10, 0.1);
+        let mut y = vec![1.0; 10];
+        y[4] = f64::NAN;
+        let (os, rise, settle) = step_response(&t, &y, 0.0, 1.0);
+        assert!(os.is_nan() && rise.is_none() && settle.is_none());
     }
 
     #[test]

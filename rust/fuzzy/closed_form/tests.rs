@@ -196,7 +196,7 @@ fn lipschitz_check_catches_the_discontinuity_of_the_printed_omega12() {
 }
 
 #[test]
-fn lipschitz_bound_is_reached_only_asymptotically_and_slope_at_origin_is_eq18() {
+fn slope_at_origin_is_eq18_along_the_diagonal_only() {
     for a in [0.05, 0.3, 0.5, 0.9, 1.0] {
         let f = fou(a, 1.0);
         let h = 1e-8;
@@ -236,6 +236,14 @@ fn aggressiveness_inverse_round_trips_and_rejects_unreachable_values() {
     );
     for bad in [1.0, -3.0, f64::NAN, f64::INFINITY] {
         assert!(alpha_product_for_aggressiveness(bad).is_err());
+    }
+    // huge targets: a ~ 1 / (sqrt(2) value), no overflow to 0
+    for g in [1e200, 1e300] {
+        let a = alpha_product_for_aggressiveness(g).unwrap();
+        assert!(
+            (a * g * std::f64::consts::SQRT_2 - 1.0).abs() < 1e-15,
+            "{g}: {a}"
+        );
     }
 }
 
