@@ -1,6 +1,8 @@
 //! Bindings of the case study (issue "DI-IT2-FPID position control and the paper's case
 //! study"): `fly`, `reproduce`, `sweep`.
 use nalgebra::Vector3;
+use numpy::PyArrayMethods;
+use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -33,21 +35,27 @@ const FLIGHT_KEYS: [&str; 13] = [
     "velocity_gains",
 ];
 
+/// The keyword `key`, with a missing key and an explicit `None` both meaning "use the default".
+fn lookup<'py>(kw: Option<&Bound<'py, PyDict>>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    Ok(kw
+        .map(|d| d.get_item(key))
+        .transpose()?
+        .flatten()
+        .filter(|v| !v.is_none()))
+}
+
 fn get<'py, T: FromPyObjectOwned<'py>>(
     kw: Option<&Bound<'py, PyDict>>,
     key: &str,
 ) -> PyResult<Option<T>> {
-    match kw.map(|d| d.get_item(key)).transpose()?.flatten() {
+    match lookup(kw, key)? {
         None => Ok(None),
-        Some(v) if v.is_none() => Ok(None),
         Some(v) => v
             .extract::<T>()
             .map(Some)
             .map_err(|_| value_error(key, repr(&v), "has the wrong type")),
     }
 }
-
-use pyo3::conversion::FromPyObjectOwned;
 
 fn gain(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<f64> {
     Ok(get::<f64>(kw, key)?.unwrap_or(default))
@@ -83,8 +91,8 @@ fn spec_from(
         Some(other) => return Err(value_error("reference", other, "must be 'step' or 'line'")),
     };
     let hover = gain(kw, "hover_time", 10.0)?;
-    let waypoints = match kw.map(|d| d.get_item("waypoints")).transpose()?.flatten() {
-        Some(w) if !w.is_none() => {
+    let waypoints = match lookup(kw, "waypoints")? {
+        Some(w) => {
             let n = w
                 .len()
                 .map_err(|_| value_error("waypoints", repr(&w), "must be an (n, 3) array"))?;
@@ -218,8 +226,6 @@ fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
     Ok(())
 }
 
-use numpy::PyArrayMethods;
-
 /// One flight of the case study. See the `.pyi` stub for the keyword arguments.
 #[pyfunction]
 #[pyo3(signature = (alpha1, alpha2, **kwargs))]
@@ -292,9 +298,8 @@ fn reproduce<'py>(
 }
 
 fn read_list(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
-    match kw.map(|d| d.get_item(key)).transpose()?.flatten() {
+    match lookup(kw, key)? {
         None => Ok(vec![default]),
-        Some(v) if v.is_none() => Ok(vec![default]),
         Some(v) => {
             if let Ok(x) = v.extract::<f64>() {
                 return Ok(vec![x]);
