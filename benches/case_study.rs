@@ -2,17 +2,23 @@
 //! 100 Hz control) and a small sweep, serial and parallel. `cargo bench --bench case_study`.
 //! The full 400-set sweep is timed by `benches/bench_case_study.py`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use it2fpid::sim::study::{gain_grid, reproduce, sweep, FlightSpec};
+use it2fpid::sim::study::{gain_grid, reproduce, sweep, FlightSpec, SweepGrid};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let base = FlightSpec::paper(0.5).unwrap();
+    let base = FlightSpec::default();
     let mut group = c.benchmark_group("case_study");
     group.sample_size(20);
     group.bench_function("reproduce_3x60s", |b| {
         b.iter(|| reproduce(black_box(&base)).unwrap())
     });
-    let grid = gain_grid(&[0.5, 1.0], &[0.2, 1.0], &[4.0, 8.0], &[0.0, 1.0]).unwrap();
+    let grid = gain_grid(&SweepGrid {
+        kp: &[0.5, 1.0],
+        kd: &[0.2, 1.0],
+        ka: &[4.0, 8.0],
+        kb: &[0.0, 1.0],
+    })
+    .unwrap();
     group.sample_size(10);
     group.bench_function("sweep_16_serial", |b| {
         b.iter(|| sweep(&base, black_box(&grid), false))

@@ -8,8 +8,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use it2fpid::control::{GeometricGains, Setpoint, VelocityCommand, VelocityController};
-use it2fpid::sim::{SimConfig, Simulator, VelocitySteps};
+use it2fpid::control::{
+    GeometricGains, Setpoint, VelocityCommand, VelocityController, VelocitySteps,
+};
+use it2fpid::sim::{SimConfig, Simulator};
 use it2fpid::uav::{State, Y6Params, Y6};
 use nalgebra::Vector3;
 

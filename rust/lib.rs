@@ -1,9 +1,26 @@
 //! it2fpid: interval type-2 fuzzy PID controllers, after the seed paper
 //! "Double-Input Interval Type-2 Fuzzy Logic Controllers: Analysis and Design".
+//!
+//! Modules, bottom up (each depends only on those above it in this list):
+//!
+//! * [`error`], [`check`]: the parameter error and the one set of checks that builds it.
+//! * [`fuzzy`]: Sections II-III, the DI-IT2-FLC: sets (eqs. 6-10), rules (Table I), exact
+//!   Karnik-Mendel (eq. 12), the closed form and its analysis (eqs. 13-18).
+//! * [`uav`]: Section IV-A, the Y6 coaxial tricopter: parameters, allocation, dynamics.
+//! * [`reference`]: Section IV-B, the eq. (22) waypoints as a step or line reference.
+//! * [`control`]: Fig. 2 and Fig. 6, the DI-IT2-FPID, the PID baseline, the position
+//!   controller and the geometric SE(3) velocity controller.
+//! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies.
+//!
+//! The Python binding (cargo feature `python`) sits above all of them.
 #![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
+pub mod check;
 pub mod control;
+pub mod error;
 pub mod fuzzy;
+pub mod reference;
 pub mod sim;
 pub mod uav;
 

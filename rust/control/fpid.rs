@@ -1,129 +1,40 @@
-//! The DI-IT2-FPID controller of Fig. 2, as the authors use it, and its two baselines.
+//! The DI-IT2-FPID controller of Fig. 2, as the authors use it.
 //!
 //! One step with error `e` and error rate `de` (per axis, eq. 21):
 //! `sigma1 = sat(kp e)`, `sigma2 = sat(kd de)` (input scaling onto [-1, 1]),
 //! `phi = phi(sigma1, sigma2)` (the closed-form fuzzy map, eqs. 11-17),
 //! `I += phi dt` (optionally clamped), `v = ka phi + kb I`: a PD-type fuzzy term plus a PI-type
 //! one, i.e. a fuzzy PID. The authors' ROS node integrates first and then forms `v`; so does this.
-//! With `alpha1 = alpha2 = 1` it is the type-1 fuzzy PID; [`Pid`] is a conventional PID with
-//! the same interface.
+//! With `alpha1 = alpha2 = 1` it is the type-1 fuzzy PID; [`super::Pid`] is a conventional PID
+//! with the same interface.
+use super::axis::{AxisController, AxisOptions, AxisState};
+use crate::check;
+use crate::error::ParamError;
 use crate::fuzzy::{closed_form, Fou};
-use crate::uav::SimError;
-
-fn invalid(name: &str, value: f64, reason: &str) -> SimError {
-    SimError::InvalidParameter {
-        name: name.to_owned(),
-        value: format!("{value}"),
-        reason: reason.to_owned(),
-    }
-}
-
-/// A gain must be finite and non-negative.
-fn check_gain(name: &str, value: f64) -> Result<f64, SimError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(invalid(name, value, "must be finite and >= 0"))
-    }
-}
-
-/// Check a controller step `dt` \[s\]: finite and positive.
-pub fn check_step(dt: f64) -> Result<f64, SimError> {
-    if dt.is_finite() && dt > 0.0 {
-        Ok(dt)
-    } else {
-        Err(invalid("dt", dt, "must be finite and > 0"))
-    }
-}
 
 /// The four gains of Fig. 2: input scalings `kp` \[1/m\] and `kd` \[s/m\] (for a position
 /// loop), output scalings `ka` (PD part) and `kb` (PI part, per second) in the output's unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FpidGains {
+    /// Error scaling \[1/m\]: `sigma1 = sat(kp e)`.
     pub kp: f64,
+    /// Error-rate scaling \[s/m\]: `sigma2 = sat(kd de)`.
     pub kd: f64,
+    /// PD-type output gain \[m/s\]: `v = ka phi + ...`.
     pub ka: f64,
+    /// PI-type output gain \[m/s^2\]: `v = ... + kb int(phi) dt`.
     pub kb: f64,
 }
 
 impl FpidGains {
     /// Every gain finite and >= 0.
-    pub fn new(kp: f64, kd: f64, ka: f64, kb: f64) -> Result<Self, SimError> {
+    pub fn new(kp: f64, kd: f64, ka: f64, kb: f64) -> Result<Self, ParamError> {
         Ok(FpidGains {
-            kp: check_gain("kp", kp)?,
-            kd: check_gain("kd", kd)?,
-            ka: check_gain("ka", ka)?,
-            kb: check_gain("kb", kb)?,
+            kp: check::non_negative("kp", kp)?,
+            kd: check::non_negative("kd", kd)?,
+            ka: check::non_negative("ka", ka)?,
+            kb: check::non_negative("kb", kb)?,
         })
-    }
-}
-
-/// Options common to [`Fpid`] and [`Pid`].
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AxisOptions {
-    /// Anti-windup: the integral state is clamped to `[-limit, limit]` (Fpid: the integral of phi,
-    /// in seconds; Pid: the integral of the error). `None`: no clamp.
-    pub integral_limit: Option<f64>,
-    /// Time constant \[s\] of a first-order low-pass on the error rate. `None`: unfiltered.
-    pub derivative_filter: Option<f64>,
-}
-
-impl AxisOptions {
-    pub fn validate(&self) -> Result<(), SimError> {
-        if let Some(l) = self.integral_limit {
-            if !(l.is_finite() && l >= 0.0) {
-                return Err(invalid("integral_limit", l, "must be finite and >= 0"));
-            }
-        }
-        if let Some(tau) = self.derivative_filter {
-            if !(tau.is_finite() && tau > 0.0) {
-                return Err(invalid("derivative_filter", tau, "must be finite and > 0"));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A single-axis controller stepped at a fixed sampling interval: `(e, de, dt) -> v`.
-pub trait AxisController {
-    /// One sample. `dt` \[s\] must be positive and finite (checked by the callers that take
-    /// it from users; the closed loop validates its rate once).
-    fn step(&mut self, e: f64, de: f64, dt: f64) -> f64;
-    /// Clear the integral and filter states.
-    fn reset(&mut self);
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct AxisState {
-    integral: f64,
-    rate: Option<f64>,
-}
-
-impl AxisState {
-    /// Low-pass the error rate when a filter is set (backward Euler, exact for constants).
-    #[inline]
-    fn filter(&mut self, de: f64, dt: f64, tau: Option<f64>) -> f64 {
-        match (tau, self.rate) {
-            (Some(tau), Some(prev)) => {
-                let r = prev + dt / (tau + dt) * (de - prev);
-                self.rate = Some(r);
-                r
-            }
-            (Some(_), None) => {
-                self.rate = Some(de);
-                de
-            }
-            (None, _) => de,
-        }
-    }
-
-    #[inline]
-    fn integrate(&mut self, x: f64, dt: f64, limit: Option<f64>) -> f64 {
-        self.integral += x * dt;
-        if let Some(l) = limit {
-            self.integral = self.integral.clamp(-l, l);
-        }
-        self.integral
     }
 }
 
@@ -137,7 +48,8 @@ pub struct Fpid {
 }
 
 impl Fpid {
-    pub fn new(gains: FpidGains, fou: Fou, options: AxisOptions) -> Result<Self, SimError> {
+    /// A controller at rest; the options are validated.
+    pub fn new(gains: FpidGains, fou: Fou, options: AxisOptions) -> Result<Self, ParamError> {
         options.validate()?;
         Ok(Fpid {
             gains,
@@ -148,14 +60,16 @@ impl Fpid {
     }
 
     /// The type-1 baseline: the same structure with `alpha1 = alpha2 = 1`.
-    pub fn type1(gains: FpidGains, options: AxisOptions) -> Result<Self, SimError> {
+    pub fn type1(gains: FpidGains, options: AxisOptions) -> Result<Self, ParamError> {
         Fpid::new(gains, Fou::type1(), options)
     }
 
+    /// The four gains.
     pub fn gains(&self) -> FpidGains {
         self.gains
     }
 
+    /// The FOU parameters.
     pub fn fou(&self) -> Fou {
         self.fou
     }
@@ -163,6 +77,11 @@ impl Fpid {
     /// The integral of phi so far \[s\].
     pub fn integral(&self) -> f64 {
         self.state.integral
+    }
+
+    /// The options.
+    pub fn options(&self) -> AxisOptions {
+        self.options
     }
 
     /// `(sigma1, sigma2, phi)` for an error and (already filtered) rate: the fuzzy part alone.
@@ -190,47 +109,22 @@ impl AxisController for Fpid {
     fn reset(&mut self) {
         self.state = AxisState::default();
     }
-}
 
-/// A conventional PID, `v = kp e + ki int(e) dt + kd de`, with the same interface and options.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Pid {
-    kp: f64,
-    ki: f64,
-    kd: f64,
-    options: AxisOptions,
-    state: AxisState,
-}
-
-impl Pid {
-    pub fn new(kp: f64, ki: f64, kd: f64, options: AxisOptions) -> Result<Self, SimError> {
-        options.validate()?;
-        Ok(Pid {
-            kp: check_gain("kp", kp)?,
-            ki: check_gain("ki", ki)?,
-            kd: check_gain("kd", kd)?,
-            options,
-            state: AxisState::default(),
-        })
-    }
-}
-
-impl AxisController for Pid {
-    #[inline]
-    fn step(&mut self, e: f64, de: f64, dt: f64) -> f64 {
-        let de = self.state.filter(de, dt, self.options.derivative_filter);
-        let integral = self.state.integrate(e, dt, self.options.integral_limit);
-        self.kp * e + self.ki * integral + self.kd * de
+    fn state(&self) -> AxisState {
+        self.state
     }
 
-    fn reset(&mut self) {
-        self.state = AxisState::default();
+    fn set_state(&mut self, state: AxisState) -> Result<(), ParamError> {
+        state.validate()?;
+        self.state = state;
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Pid;
     use proptest::prelude::*;
 
     fn fpid(alpha: f64, opts: AxisOptions) -> Fpid {
@@ -343,15 +237,45 @@ mod tests {
                 _ => FpidGains::new(1.0, 1.0, 1.0, bad),
             };
             let name = ["kp", "ka", "kb"][i];
-            assert!(matches!(g, Err(SimError::InvalidParameter { name: ref n, .. }) if n == name));
+            assert!(matches!(g, Err(ParamError { name: ref n, .. }) if n == name));
         }
         let bad = AxisOptions {
             integral_limit: Some(-1.0),
             derivative_filter: None,
         };
         assert!(bad.validate().is_err());
-        assert!(
-            check_step(0.0).is_err() && check_step(f64::NAN).is_err() && check_step(0.01).is_ok()
+        let mut c = fpid(0.5, AxisOptions::default());
+        assert_eq!(c.try_step(0.1, 0.0, 0.0).unwrap_err().name, "dt");
+        assert_eq!(c.try_step(f64::NAN, 0.0, 0.01).unwrap_err().name, "e");
+        assert_eq!(c.try_step(0.0, f64::INFINITY, 0.01).unwrap_err().name, "de");
+        assert_eq!(
+            c.integral(),
+            0.0,
+            "a rejected sample leaves the state untouched"
         );
+        assert!(c.try_step(0.1, 0.0, 0.01).is_ok());
+    }
+
+    #[test]
+    fn state_round_trip_continues_bit_identically() {
+        let opts = AxisOptions {
+            integral_limit: Some(2.0),
+            derivative_filter: Some(0.05),
+        };
+        let mut a = fpid(0.3, opts);
+        for k in 0..50 {
+            a.step(0.3 - 0.01 * k as f64, -0.2, 0.01);
+        }
+        let mut b = fpid(0.3, opts);
+        b.set_state(a.state()).unwrap();
+        for k in 0..50 {
+            let e = 0.1 * (k as f64).sin();
+            assert_eq!(a.step(e, -e, 0.01).to_bits(), b.step(e, -e, 0.01).to_bits());
+        }
+        let bad = AxisState {
+            integral: f64::NAN,
+            rate: None,
+        };
+        assert_eq!(b.set_state(bad).unwrap_err().name, "integral");
     }
 }

@@ -49,7 +49,10 @@
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 
 use super::VelocityCommand;
-use crate::uav::{Allocator, SimError, State, Y6Params, Y6};
+use crate::check;
+use crate::error::{Expected, ParamError};
+use crate::uav::so3::vee;
+use crate::uav::{Allocator, State, Y6Params, Y6};
 
 /// Gains and limits of [`VelocityController`].
 #[derive(Clone, Debug, PartialEq)]
@@ -123,39 +126,24 @@ impl GeometricGains {
     }
 
     /// Check gains: all finite and `> 0`, tilt limit in `(0, pi/2)`.
-    pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |name: &str, v: String, reason: &str| SimError::InvalidParameter {
-            name: name.to_owned(),
-            value: v,
-            reason: reason.to_owned(),
-        };
+    pub fn validate(&self) -> Result<(), ParamError> {
         for (name, g) in [
             ("k_v", &self.k_v),
             ("k_r", &self.k_r),
             ("k_omega", &self.k_omega),
         ] {
             if !g.iter().all(|x| x.is_finite() && *x > 0.0) {
-                return Err(bad(
-                    name,
-                    format!("{:?}", g.as_slice()),
-                    "must be finite and > 0",
-                ));
+                return Err(ParamError::new(name, g.as_slice(), Expected::Positive));
             }
         }
         if !(self.max_tilt > 0.0 && self.max_tilt < std::f64::consts::FRAC_PI_2) {
-            return Err(bad(
+            return Err(ParamError::custom(
                 "max_tilt",
-                format!("{}", self.max_tilt),
+                self.max_tilt,
                 "must be in (0, pi/2) rad",
             ));
         }
-        if !(self.min_vertical_acceleration.is_finite() && self.min_vertical_acceleration > 0.0) {
-            return Err(bad(
-                "min_vertical_acceleration",
-                format!("{}", self.min_vertical_acceleration),
-                "must be finite and > 0",
-            ));
-        }
+        check::positive("min_vertical_acceleration", self.min_vertical_acceleration)?;
         Ok(())
     }
 }
@@ -231,15 +219,11 @@ pub struct VelocityController {
 /// docs): `sin(theta) n` up to 90 deg, `sqrt(2) sin(theta / 2) n` beyond.
 pub fn attitude_error(rd_t_r: &Matrix3<f64>) -> Vector3<f64> {
     let e = rd_t_r;
-    // vee(E - E^T) = 2 sin(theta) n.
-    let v = Vector3::new(
-        e[(2, 1)] - e[(1, 2)],
-        e[(0, 2)] - e[(2, 0)],
-        e[(1, 0)] - e[(0, 1)],
-    );
+    // vee(E - E^T) = 2 vee(E) = 2 sin(theta) n (scaling by 2 and 0.5 is exact).
+    let v = vee(e) * 2.0;
     let tr = e.trace(); // = 1 + 2 cos(theta)
     if tr >= 1.0 {
-        return v * 0.5; // theta <= 90 deg: Lee (CDC 2010) eq. (10)
+        return vee(e); // theta <= 90 deg: Lee (CDC 2010) eq. (10)
     }
     let one_plus_tr = 1.0 + tr; // = 4 cos^2(theta / 2)
     if one_plus_tr > NEAR_PI {
@@ -264,7 +248,7 @@ pub fn attitude_error(rd_t_r: &Matrix3<f64>) -> Vector3<f64> {
 
 impl VelocityController {
     /// Controller for `vehicle` (its mass, inertia and allocation form the internal model).
-    pub fn new(vehicle: &Y6, gains: GeometricGains) -> Result<Self, SimError> {
+    pub fn new(vehicle: &Y6, gains: GeometricGains) -> Result<Self, ParamError> {
         gains.validate()?;
         let p = vehicle.params();
         Ok(Self {

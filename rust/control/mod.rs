@@ -1,16 +1,27 @@
-//! Flight controllers.
+//! Flight controllers (Fig. 2 and Fig. 6), built on [`crate::fuzzy`], [`crate::uav`] and
+//! [`crate::reference`] only.
 //!
-//! [`geometric`] holds the SE(3) velocity controller (Lee, Leok, McClamroch 2010) that turns a
-//! [`VelocityCommand`] into rotor-speed commands. Outer loops (e.g. the fuzzy PID position
-//! controller) produce [`VelocityCommand`]s through [`crate::sim::VelocitySource`].
+//! * Outer loop: a [`VelocitySource`] turns the state into a [`VelocityCommand`]
+//!   ([`source`]); the paper's is the [`PositionController`] ([`position`]) of three
+//!   single-axis controllers ([`axis`]): the DI-IT2-FPID ([`fpid`]) or a PID ([`pid`]).
+//! * Inner loop: the geometric SE(3) velocity controller ([`geometric`], Lee, Leok,
+//!   McClamroch 2010) turns the command into rotor-speed commands.
 
+pub mod axis;
 pub mod fpid;
 pub mod geometric;
+pub mod pid;
 pub mod position;
+pub mod source;
 
-pub use fpid::{AxisController, AxisOptions, Fpid, FpidGains, Pid};
+pub use axis::{AxisController, AxisOptions, AxisState};
+pub use fpid::{Fpid, FpidGains};
 pub use geometric::{ControlOutput, GeometricGains, Setpoint, VelocityController};
+pub use pid::Pid;
 pub use position::PositionController;
+pub use source::{
+    ConstantVelocity, FnSource, SourceError, VelocitySource, VelocitySteps, Waypoint,
+};
 
 use nalgebra::Vector3;
 

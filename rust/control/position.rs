@@ -3,11 +3,11 @@
 //! returning that axis' desired velocity for the geometric velocity controller.
 use nalgebra::Vector3;
 
-use super::fpid::AxisController;
+use super::axis::AxisController;
+use super::source::{SourceError, VelocitySource};
 use super::VelocityCommand;
-use crate::sim::trajectory::Reference;
-use crate::sim::VelocitySource;
-use crate::uav::{SimError, State};
+use crate::reference::Reference;
+use crate::uav::State;
 
 /// Three axis controllers tracking a [`Reference`], at a fixed desired yaw.
 #[derive(Debug, Clone)]
@@ -18,6 +18,7 @@ pub struct PositionController<C> {
 }
 
 impl<C: AxisController> PositionController<C> {
+    /// Axes x, y, z in this order; `yaw` \[rad\] is held throughout.
     pub fn new(axes: [C; 3], reference: Reference, yaw: f64) -> Self {
         PositionController {
             axes,
@@ -26,6 +27,7 @@ impl<C: AxisController> PositionController<C> {
         }
     }
 
+    /// The reference tracked.
     pub fn reference(&self) -> &Reference {
         &self.reference
     }
@@ -37,7 +39,7 @@ impl<C: AxisController> VelocitySource for PositionController<C> {
         t: f64,
         dt: f64,
         state: &State,
-    ) -> Result<VelocityCommand, SimError> {
+    ) -> Result<VelocityCommand, SourceError> {
         let (p_ref, v_ref) = self.reference.sample(t);
         let e = p_ref - state.position;
         let de = v_ref - state.velocity;

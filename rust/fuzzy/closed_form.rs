@@ -36,16 +36,22 @@ use super::sets::Fou;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Region {
+    /// Omega1 of eq. (13): `L = R = 3`, below omega12.
     Omega1 = 1,
+    /// Omega2: `L = 3, R = 6`, between the contours.
     Omega2 = 2,
+    /// Omega3: `L = R = 6`, above omega23.
     Omega3 = 3,
 }
 
 /// Upper firing degrees summed by consequent class N, Z, P, after saturation to [-1, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClassSums {
+    /// Rules with consequent N (-1).
     pub n: f64,
+    /// Rules with consequent Z (0).
     pub z: f64,
+    /// Rules with consequent P (+1).
     pub p: f64,
 }
 
@@ -237,9 +243,7 @@ pub fn aggressiveness(fou: Fou) -> f64 {
 /// The inverse of eq. (18): the product `alpha1 * alpha2` in (0, 1] whose aggressiveness is
 /// `value`. Needs `value >= sqrt(2)` (the type-1 value); the other root `> 1` is not an FOU.
 pub fn alpha_product_for_aggressiveness(value: f64) -> Result<f64, FuzzyError> {
-    if !(value.is_finite() && value >= std::f64::consts::SQRT_2) {
-        return Err(FuzzyError::AggressivenessOutOfRange { value });
-    }
+    crate::check::at_least("value", value, std::f64::consts::SQRT_2)?;
     // a + 1/a = k; the root in (0, 1] is (k - sqrt(k^2 - 4)) / 2 = 2 / (k + sqrt(k^2 - 4)),
     // written without cancellation and without squaring k (which overflows beyond ~1e154)
     let k = std::f64::consts::SQRT_2 * value;

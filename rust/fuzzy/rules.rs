@@ -1,6 +1,7 @@
 //! Rule grids: rule `(i1, i2)` reads "IF sigma1 is A_{1,i1} and sigma2 is A_{2,i2} THEN phi is
 //! C_{i1,i2}" (eq. 4) with a singleton consequent (Fig. 1b).
 use super::error::FuzzyError;
+use crate::error::{Expected, ParamError};
 
 /// An `n2 x n1` grid of singleton consequents; rows follow sigma2 and columns sigma1, as Table I
 /// is printed.
@@ -16,21 +17,20 @@ impl RuleBase {
     /// and set `i2` of sigma2.
     pub fn new(n1: usize, n2: usize, consequents: Vec<f64>) -> Result<Self, FuzzyError> {
         if n1 < 2 || n2 < 2 || consequents.len() != n1 * n2 {
-            return Err(FuzzyError::BadRules {
-                reason: format!(
-                    "need an (n2, n1) grid with n1, n2 >= 2; got n1 = {n1}, n2 = {n2} and {} values",
-                    consequents.len()
-                ),
-            });
+            return Err(ParamError::formatted(
+                "rules",
+                format!("n1 = {n1}, n2 = {n2}, {} values", consequents.len()),
+                Expected::Custom("must be an (n2, n1) grid with n1, n2 >= 2".into()),
+            )
+            .into());
         }
         if let Some((i, v)) = consequents.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(FuzzyError::BadRules {
-                reason: format!(
-                    "consequent at row {}, column {} must be finite, got {v}",
-                    i / n1,
-                    i % n1
-                ),
-            });
+            return Err(ParamError::new(
+                format!("rules[{}, {}]", i / n1, i % n1),
+                v,
+                Expected::Finite,
+            )
+            .into());
         }
         Ok(RuleBase {
             n1,
@@ -55,14 +55,17 @@ impl RuleBase {
         }
     }
 
+    /// Number of sets of sigma1 (columns).
     pub fn n1(&self) -> usize {
         self.n1
     }
 
+    /// Number of sets of sigma2 (rows).
     pub fn n2(&self) -> usize {
         self.n2
     }
 
+    /// Consequent of set `i1` of sigma1 and set `i2` of sigma2.
     pub fn consequent(&self, i1: usize, i2: usize) -> f64 {
         self.consequents[i2 * self.n1 + i1]
     }

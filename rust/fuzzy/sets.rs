@@ -6,14 +6,12 @@
 //! upper MF (eqs. 7 and 10). Inputs beyond the outer cores saturate to the edge, so the outer sets
 //! act as shoulders.
 use super::error::FuzzyError;
+use crate::check;
+use crate::error::{Expected, ParamError};
 
 /// Check one FOU parameter of eq. (10): finite and in (0, 1].
 pub fn check_alpha(name: &'static str, value: f64) -> Result<f64, FuzzyError> {
-    if value > 0.0 && value <= 1.0 {
-        Ok(value)
-    } else {
-        Err(FuzzyError::AlphaOutOfRange { name, value })
-    }
+    Ok(check::unit_interval(name, value)?)
 }
 
 /// Smallest `alpha1 * alpha2` accepted. The map's denominators are at least this product and
@@ -26,7 +24,12 @@ pub fn check_product(alpha1: f64, alpha2: f64) -> Result<(), FuzzyError> {
     if alpha1 * alpha2 >= MIN_ALPHA_PRODUCT {
         Ok(())
     } else {
-        Err(FuzzyError::AlphaProductTooSmall { alpha1, alpha2 })
+        Err(ParamError::formatted(
+            "alpha1 * alpha2",
+            format!("{alpha1:?} * {alpha2:?}"),
+            Expected::Custom("must be >= 1e-150 (smaller FOUs underflow the map)".into()),
+        )
+        .into())
     }
 }
 
@@ -49,6 +52,17 @@ impl Fou {
         Ok(fou)
     }
 
+    /// An FOU the caller has already validated (e.g. element-wise over an array checked up
+    /// front). Checked only in debug builds: no silent fallback.
+    #[inline]
+    pub fn new_unchecked(alpha1: f64, alpha2: f64) -> Self {
+        debug_assert!(
+            Fou::new(alpha1, alpha2).is_ok(),
+            "invalid FOU {alpha1}, {alpha2}"
+        );
+        Fou { alpha1, alpha2 }
+    }
+
     /// The type-1 special case, `alpha1 = alpha2 = 1`.
     pub fn type1() -> Self {
         Fou {
@@ -57,10 +71,12 @@ impl Fou {
         }
     }
 
+    /// Lower-MF height of input 1.
     pub fn alpha1(&self) -> f64 {
         self.alpha1
     }
 
+    /// Lower-MF height of input 2.
     pub fn alpha2(&self) -> f64 {
         self.alpha2
     }
@@ -76,9 +92,25 @@ impl Fou {
 /// memberships `1 - t` and `t` (eq. 6 on the segment between their cores).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Active {
+    /// The left set of the active pair.
     pub index: usize,
+    /// Upper membership of set `index`.
     pub left: f64,
+    /// Upper membership of set `index + 1`.
     pub right: f64,
+}
+
+fn bad_cores(name: &'static str, cores: &[f64]) -> FuzzyError {
+    ParamError::new(
+        name,
+        cores,
+        Expected::Custom(
+            "must hold at least two finite, strictly increasing cores whose spacings and their \
+             reciprocals are normal floats"
+                .into(),
+        ),
+    )
+    .into()
 }
 
 /// A fully overlapping triangular partition of one input (the upper MFs of eq. 6).
@@ -100,7 +132,7 @@ impl Partition {
                 w[0] < w[1] && width.is_normal() && (1.0 / width).is_normal()
             });
         if !ok {
-            return Err(FuzzyError::BadCores { name, cores });
+            return Err(bad_cores(name, &cores));
         }
         let inv_width = cores.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
         Ok(Partition { cores, inv_width })
@@ -109,10 +141,12 @@ impl Partition {
     /// `n` sets with cores evenly spaced on [-1, 1]; `n = 3` gives the paper's N, Z, P.
     pub fn uniform(name: &'static str, n: usize) -> Result<Self, FuzzyError> {
         if n < 2 {
-            return Err(FuzzyError::BadCores {
+            return Err(ParamError::new(
                 name,
-                cores: vec![0.0; n],
-            });
+                n,
+                Expected::Custom("needs at least two sets".into()),
+            )
+            .into());
         }
         let step = 2.0 / (n - 1) as f64;
         let cores = (0..n)
@@ -135,14 +169,17 @@ impl Partition {
         }
     }
 
+    /// Number of sets.
     pub fn len(&self) -> usize {
         self.cores.len()
     }
 
+    /// Never true for a valid partition (at least two sets).
     pub fn is_empty(&self) -> bool {
         false
     }
 
+    /// The cores `a_k`, increasing.
     pub fn cores(&self) -> &[f64] {
         &self.cores
     }
@@ -200,14 +237,15 @@ mod tests {
             let err = Fou::new(0.5, bad).unwrap_err();
             assert!(matches!(
                 err,
-                FuzzyError::AlphaOutOfRange { name: "alpha2", .. }
+                FuzzyError::Param(ParamError { ref name, expected: Expected::UnitInterval, .. })
+                    if name == "alpha2"
             ));
         }
         assert!(Fou::new(1.0, 1e-150).is_ok());
         // the product would underflow the map's denominators
         assert!(matches!(
             Fou::new(1e-100, 1e-100),
-            Err(FuzzyError::AlphaProductTooSmall { .. })
+            Err(FuzzyError::Param(ParamError { ref name, .. })) if name == "alpha1 * alpha2"
         ));
     }
 

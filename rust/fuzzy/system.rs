@@ -27,15 +27,19 @@ impl FuzzySystem {
         fou: Fou,
     ) -> Result<Self, FuzzyError> {
         if rules.n1() != sets1.len() || rules.n2() != sets2.len() {
-            return Err(FuzzyError::BadRules {
-                reason: format!(
-                    "grid is {} x {} (rows sigma2 x columns sigma1) but the partitions have {} sets on sigma2 and {} on sigma1",
-                    rules.n2(),
-                    rules.n1(),
-                    sets2.len(),
-                    sets1.len()
+            return Err(crate::error::ParamError::formatted(
+                "rules",
+                format!("a {} x {} grid", rules.n2(), rules.n1()),
+                crate::error::Expected::Custom(
+                    format!(
+                        "must have one row per set of sigma2 ({}) and one column per set of sigma1 ({})",
+                        sets2.len(),
+                        sets1.len()
+                    )
+                    .into(),
                 ),
-            });
+            )
+            .into());
         }
         Ok(FuzzySystem {
             sets1,
@@ -55,18 +59,22 @@ impl FuzzySystem {
         }
     }
 
+    /// The FOU parameters.
     pub fn fou(&self) -> Fou {
         self.fou
     }
 
+    /// The rule grid.
     pub fn rules(&self) -> &RuleBase {
         &self.rules
     }
 
+    /// The partition of sigma1.
     pub fn sets1(&self) -> &Partition {
         &self.sets1
     }
 
+    /// The partition of sigma2.
     pub fn sets2(&self) -> &Partition {
         &self.sets2
     }
@@ -191,7 +199,7 @@ mod tests {
             RuleBase::table1(),
             Fou::type1(),
         );
-        assert!(matches!(r, Err(FuzzyError::BadRules { .. })));
+        assert!(matches!(r, Err(FuzzyError::Param(ref p)) if p.name == "rules"));
     }
 
     #[test]

@@ -14,8 +14,11 @@ use super::error::FuzzyError;
 /// One rule's firing interval (eq. 5) and singleton consequent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Firing {
+    /// Lower firing degree, eq. (5).
     pub lower: f64,
+    /// Upper firing degree, eq. (5).
     pub upper: f64,
+    /// Singleton consequent `C_i`.
     pub consequent: f64,
 }
 

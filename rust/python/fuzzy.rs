@@ -6,21 +6,17 @@ use super::arrays::{
 use crate::fuzzy::{
     closed_form,
     sets::{check_alpha, check_product},
-    Firing, Fou, FuzzyError, FuzzySystem, Partition, RuleBase,
+    Firing, Fou, FuzzySystem, Partition, RuleBase,
 };
 use numpy::ndarray::ArrayViewD;
 use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-fn value_error(e: FuzzyError) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
-
 /// Every element of an alpha array must be a valid FOU parameter (eq. 10).
 fn check_alphas(name: &'static str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
     for &v in a.as_array().iter() {
-        check_alpha(name, v).map_err(value_error)?;
+        check_alpha(name, v)?;
     }
     Ok(())
 }
@@ -35,7 +31,7 @@ fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResu
     check_alphas("alpha2", &a2)?;
     // the smallest pair bounds every broadcast pair from below (conservative if they never meet)
     let min = |a: &Arr<'_>| a.as_array().iter().copied().fold(1.0, f64::min);
-    check_product(min(&a1), min(&a2)).map_err(value_error)?;
+    check_product(min(&a1), min(&a2))?;
     Ok([a1, a2])
 }
 
@@ -63,7 +59,7 @@ where
     map_elementwise(
         py,
         [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| f(x, y, fou_unchecked(p, q)),
+        |[x, y, p, q]| f(x, y, Fou::new_unchecked(p, q)),
     )
 }
 
@@ -73,7 +69,7 @@ where
 /// normalised inputs (dimensionless, saturated to [-1, 1]); alpha1 and alpha2 in (0, 1] are the
 /// lower-MF heights of eq. (10). NaN inputs give NaN outputs.
 #[pyfunction]
-fn fuzzy_map<'py>(
+pub fn fuzzy_map<'py>(
     py: Python<'py>,
     s1: &Bound<'py, PyAny>,
     s2: &Bound<'py, PyAny>,
@@ -95,7 +91,7 @@ fn fuzzy_map<'py>(
             direct(&views, n)
         {
             let first = |a: &Arr<'_>| a.as_array().iter().next().copied().unwrap_or(f64::NAN);
-            let fou = Fou::new(first(&a1), first(&a2)).map_err(value_error)?;
+            let fou = Fou::new(first(&a1), first(&a2))?;
             let out = maybe_detach(py, n, || {
                 let mut out = vec![0.0; n];
                 closed_form::fuzzy_map_slice(x, y, fou, &mut out);
@@ -114,7 +110,7 @@ fn fuzzy_map<'py>(
 
 /// (yl, yr): the type-reduced interval of eq. (12) for Table I, in closed form. Broadcasts.
 #[pyfunction]
-fn type_reduce<'py>(
+pub fn type_reduce<'py>(
     py: Python<'py>,
     s1: &Bound<'py, PyAny>,
     s2: &Bound<'py, PyAny>,
@@ -125,15 +121,9 @@ fn type_reduce<'py>(
     pair_to_py(py, shape, out)
 }
 
-/// Alphas were validated up front by `alphas`, so `Fou::new` cannot fail here; the fallback
-/// only keeps the closure total.
-fn fou_unchecked(a1: f64, a2: f64) -> Fou {
-    Fou::new(a1, a2).unwrap_or_else(|_| Fou::type1())
-}
-
 /// Region of eq. (13): 1, 2 or 3 for Omega1, Omega2, Omega3 (int8); 0 where an input is NaN.
 #[pyfunction]
-fn region<'py>(
+pub fn region<'py>(
     py: Python<'py>,
     s1: &Bound<'py, PyAny>,
     s2: &Bound<'py, PyAny>,
@@ -149,7 +139,7 @@ fn region<'py>(
 /// (omega12(s1), omega23(s1)): the switching contours of eq. (17), corrected (the printed omega12
 /// has its branches swapped). s1 is saturated to [-1, 1]. Broadcasts.
 #[pyfunction]
-fn contours<'py>(
+pub fn contours<'py>(
     py: Python<'py>,
     s1: &Bound<'py, PyAny>,
     alpha1: &Bound<'py, PyAny>,
@@ -160,7 +150,7 @@ fn contours<'py>(
     let (shape, out) = map_elementwise(
         py,
         [("s1", &s1), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, p, q]| closed_form::contours(x, fou_unchecked(p, q)),
+        |[x, p, q]| closed_form::contours(x, Fou::new_unchecked(p, q)),
     )?;
     pair_to_py(py, shape, out)
 }
@@ -168,7 +158,7 @@ fn contours<'py>(
 /// (dphi/ds1, dphi/ds2) where phi is differentiable; NaN on its kink set (the axes, the edges
 /// |s| = 1 and the switching contours), 0 for a saturated input. Broadcasts.
 #[pyfunction]
-fn gradient<'py>(
+pub fn gradient<'py>(
     py: Python<'py>,
     s1: &Bound<'py, PyAny>,
     s2: &Bound<'py, PyAny>,
@@ -182,14 +172,14 @@ fn gradient<'py>(
 /// Eq. (18): (sqrt(2)/2)(a + 1/a) with a = alpha1 * alpha2, the slope of phi at the origin along
 /// the diagonal (1, 1)/sqrt(2). Broadcasts.
 #[pyfunction]
-fn aggressiveness<'py>(
+pub fn aggressiveness<'py>(
     py: Python<'py>,
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let [a1, a2] = alphas(alpha1, alpha2)?;
     let (shape, out) = map_elementwise(py, [("alpha1", &a1), ("alpha2", &a2)], |[p, q]| {
-        closed_form::aggressiveness(fou_unchecked(p, q))
+        closed_form::aggressiveness(Fou::new_unchecked(p, q))
     })?;
     to_py(py, shape, out)
 }
@@ -197,14 +187,13 @@ fn aggressiveness<'py>(
 /// The inverse of eq. (18): the product alpha1 * alpha2 in (0, 1] with the given aggressiveness
 /// (which must be >= sqrt(2)). Broadcasts.
 #[pyfunction]
-fn alpha_product_for_aggressiveness<'py>(
+pub fn alpha_product_for_aggressiveness<'py>(
     py: Python<'py>,
     value: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let v = as_f64("value", value)?;
     for &g in v.as_array().iter() {
-        closed_form::alpha_product_for_aggressiveness(g)
-            .map_err(|e| PyValueError::new_err(format!("value: {e}")))?;
+        closed_form::alpha_product_for_aggressiveness(g)?;
     }
     let (shape, out) = map_elementwise(py, [("value", &v)], |[g]| {
         closed_form::alpha_product_for_aggressiveness(g).unwrap_or(f64::NAN)
@@ -216,7 +205,7 @@ fn alpha_product_for_aggressiveness<'py>(
 /// consequents, any order. Exact: the optimum over every switch point. Raises ValueError when no
 /// rule fires (every upper degree 0) or an interval is invalid.
 #[pyfunction]
-fn karnik_mendel(
+pub fn karnik_mendel(
     lower: &Bound<'_, PyAny>,
     upper: &Bound<'_, PyAny>,
     consequents: &Bound<'_, PyAny>,
@@ -245,7 +234,7 @@ fn karnik_mendel(
             consequent,
         })
         .collect();
-    crate::fuzzy::karnik_mendel(&rules).map_err(value_error)
+    Ok(crate::fuzzy::karnik_mendel(&rules)?)
 }
 
 /// The general DI-IT2 fuzzy system of Section II: an (n2, n1) grid of singleton consequents
@@ -263,7 +252,7 @@ fn cores_or_uniform(
     n: usize,
 ) -> PyResult<Partition> {
     match cores {
-        None => Partition::uniform(name, n).map_err(value_error),
+        None => Ok(Partition::uniform(name, n)?),
         Some(c) => {
             let arr = as_f64(name, c)?;
             if arr.ndim() != 1 || arr.len() != n {
@@ -272,7 +261,10 @@ fn cores_or_uniform(
                     arr.shape()
                 )));
             }
-            Partition::new(name, arr.as_array().iter().copied().collect()).map_err(value_error)
+            Ok(Partition::new(
+                name,
+                arr.as_array().iter().copied().collect(),
+            )?)
         }
     }
 }
@@ -288,7 +280,7 @@ impl PyFuzzySystem {
         cores1: Option<&Bound<'_, PyAny>>,
         cores2: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let fou = Fou::new(alpha1, alpha2).map_err(value_error)?;
+        let fou = Fou::new(alpha1, alpha2)?;
         let rules = match rules {
             None => RuleBase::table1(),
             Some(r) => {
@@ -300,13 +292,12 @@ impl PyFuzzySystem {
                     )));
                 }
                 let (n2, n1) = (arr.shape()[0], arr.shape()[1]);
-                RuleBase::new(n1, n2, arr.as_array().iter().copied().collect())
-                    .map_err(value_error)?
+                RuleBase::new(n1, n2, arr.as_array().iter().copied().collect())?
             }
         };
         let sets1 = cores_or_uniform("cores1", cores1, rules.n1())?;
         let sets2 = cores_or_uniform("cores2", cores2, rules.n2())?;
-        let inner = FuzzySystem::new(sets1, sets2, rules, fou).map_err(value_error)?;
+        let inner = FuzzySystem::new(sets1, sets2, rules, fou)?;
         Ok(PyFuzzySystem { inner })
     }
 
@@ -409,17 +400,4 @@ impl PyFuzzySystem {
             self.inner.sets2().cores()
         )
     }
-}
-
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(fuzzy_map, m)?)?;
-    m.add_function(wrap_pyfunction!(type_reduce, m)?)?;
-    m.add_function(wrap_pyfunction!(region, m)?)?;
-    m.add_function(wrap_pyfunction!(contours, m)?)?;
-    m.add_function(wrap_pyfunction!(gradient, m)?)?;
-    m.add_function(wrap_pyfunction!(aggressiveness, m)?)?;
-    m.add_function(wrap_pyfunction!(alpha_product_for_aggressiveness, m)?)?;
-    m.add_function(wrap_pyfunction!(karnik_mendel, m)?)?;
-    m.add_class::<PyFuzzySystem>()?;
-    Ok(())
 }

@@ -1,21 +1,85 @@
 //! The one PyO3 binding module (cargo feature `python`), imported as `it2fpid._core`.
 //!
-//! It only converts: array-likes in (any real dtype, broadcast like a ufunc), float64 arrays out,
-//! typed Rust errors out as `ValueError`s naming the parameter. The maths lives in the core.
+//! It only converts: arguments in ([`convert`], [`arrays`] for the ufunc-style functions),
+//! results out, core errors to Python exceptions in one place ([`errors`]). Defaults,
+//! validation and the maths live in the core; the facts of the paper are exported from it
+//! as constants.
 use pyo3::prelude::*;
 
 mod arrays;
 mod control;
+mod convert;
+mod errors;
 mod fuzzy;
 mod sim;
 mod study;
+mod uav;
 
 #[pymodule]
-fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    fuzzy::register(m)?;
-    sim::register(m)?;
-    study::register(m)?;
-    control::register(m)?;
-    Ok(())
+mod _core {
+    use pyo3::prelude::*;
+    use pyo3::types::PyDict;
+
+    #[pymodule_export]
+    use super::control::{PyFuzzyPid, PyPid, PyVelocityController};
+    #[pymodule_export]
+    use super::errors::FlightDivergedError;
+    #[pymodule_export]
+    use super::fuzzy::{
+        aggressiveness, alpha_product_for_aggressiveness, contours, fuzzy_map, gradient,
+        karnik_mendel, region, type_reduce, PyFuzzySystem,
+    };
+    #[pymodule_export]
+    use super::sim::{simulate, PyVelocitySteps, PyWaypoint};
+    #[pymodule_export]
+    use super::study::{fly, reproduce, sweep};
+    #[pymodule_export]
+    use super::uav::PyTricopter;
+
+    use crate::sim::study::{
+        CLAIMS, DEFAULT_GAINS, DEFAULT_SWEEP_GRID, PAPER_SETTINGS, PAPER_TABLE_II,
+    };
+    use crate::uav::Envelope;
+
+    /// The facts of the paper and the defaults of the study, stated once in the core.
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        let py = m.py();
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        let settings = PyDict::new(py);
+        for s in PAPER_SETTINGS {
+            settings.set_item(s.name, (s.alpha, s.alpha))?;
+        }
+        m.add("PAPER_SETTINGS", settings)?;
+        let table = PyDict::new(py);
+        for (s, row) in PAPER_SETTINGS.iter().zip(PAPER_TABLE_II) {
+            let r = PyDict::new(py);
+            r.set_item("mse", row.mse)?;
+            r.set_item("overshoot", row.overshoot)?;
+            r.set_item("rise_time", row.rise_time)?;
+            r.set_item("settling_time", row.settling_time)?;
+            table.set_item(s.name, r)?;
+        }
+        m.add("PAPER_TABLE_II", table)?;
+        let g = DEFAULT_GAINS;
+        let gains = PyDict::new(py);
+        for (k, v) in [("kp", g.kp), ("kd", g.kd), ("ka", g.ka), ("kb", g.kb)] {
+            gains.set_item(k, v)?;
+        }
+        m.add("DEFAULT_GAINS", gains)?;
+        let d = DEFAULT_SWEEP_GRID;
+        let grid = PyDict::new(py);
+        for (k, v) in [("kp", d.kp), ("kd", d.kd), ("ka", d.ka), ("kb", d.kb)] {
+            grid.set_item(k, v.to_vec())?;
+        }
+        m.add("DEFAULT_SWEEP", grid)?;
+        m.add("CLAIMS", CLAIMS.to_vec())?;
+        let e = Envelope::default();
+        let envelope = PyDict::new(py);
+        envelope.set_item("max_position", e.max_position)?;
+        envelope.set_item("max_velocity", e.max_velocity)?;
+        envelope.set_item("max_angular_velocity", e.max_angular_velocity)?;
+        m.add("ENVELOPE", envelope)?;
+        Ok(())
+    }
 }

@@ -1,25 +1,32 @@
-//! Bindings of the case study (issue "DI-IT2-FPID position control and the paper's case
-//! study"): `fly`, `reproduce`, `sweep`.
+//! The case study from Python: `fly`, `reproduce`, `sweep`. Keyword arguments fill the fields
+//! of a core [`FlightSpec`] (whose `Default` is the paper's flight) in one match; the core
+//! validates and flies it.
 use nalgebra::Vector3;
 use numpy::PyArrayMethods;
-use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use super::sim::{
-    gains_from_dict, log_to_dict, params_from_dict, read_array, repr, to_py_err, value_error,
-};
-use crate::control::{AxisOptions, FpidGains};
+use super::control::gains_from;
+use super::convert::{self, array_arg, f64_arg, vector_arg};
+use super::errors::{type_error, unknown_keyword};
+use super::sim::log_to_dict;
+use crate::control::FpidGains;
 use crate::fuzzy::Fou;
+use crate::reference::{ReferenceKind, DEFAULT_LINE_SPEED};
 use crate::sim::metrics::FlightMetrics;
 use crate::sim::study::{
-    self, AxisKind, Flight, FlightSpec, Summary, CLAIMS, DEFAULT_GAINS, PAPER_SETTINGS,
+    self, AxisKind, Flight, FlightSpec, Summary, SweepGrid, Waypoints, CLAIMS, DEFAULT_PID_GAINS,
+    PAPER_SETTINGS,
 };
-use crate::sim::trajectory::{paper_waypoints, Reference, ReferenceKind};
 use crate::sim::SimConfig;
+use crate::uav::Y6;
 
-/// Keyword arguments shared by `fly`, `reproduce` and `sweep` (besides the FOU and the gains).
-const FLIGHT_KEYS: [&str; 13] = [
+/// The keyword arguments of `fly`, `reproduce` and `sweep`.
+const FLIGHT_KEYS: [&str; 17] = [
+    "kp",
+    "kd",
+    "ka",
+    "kb",
     "controller",
     "pid_gains",
     "reference",
@@ -35,138 +42,114 @@ const FLIGHT_KEYS: [&str; 13] = [
     "velocity_gains",
 ];
 
-/// The keyword `key`, with a missing key and an explicit `None` both meaning "use the default".
-fn lookup<'py>(kw: Option<&Bound<'py, PyDict>>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-    Ok(kw
-        .map(|d| d.get_item(key))
-        .transpose()?
-        .flatten()
-        .filter(|v| !v.is_none()))
+fn str_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    v.extract::<String>()
+        .map_err(|_| type_error(name, v, "a str"))
 }
 
-fn get<'py, T: FromPyObjectOwned<'py>>(
-    kw: Option<&Bound<'py, PyDict>>,
-    key: &str,
-) -> PyResult<Option<T>> {
-    match lookup(kw, key)? {
-        None => Ok(None),
-        Some(v) => v
-            .extract::<T>()
-            .map(Some)
-            .map_err(|_| value_error(key, repr(&v), "has the wrong type")),
-    }
+fn one_of(name: &'static str, value: &str, names: &'static [&'static str]) -> PyErr {
+    crate::error::ParamError::new(name, value, crate::error::Expected::OneOf(names)).into()
 }
 
-fn gain(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<f64> {
-    Ok(get::<f64>(kw, key)?.unwrap_or(default))
-}
-
-/// Build a flight spec from the FOU, the gains and the shared keyword arguments.
-fn spec_from(
-    alpha1: f64,
-    alpha2: f64,
-    gains: FpidGains,
-    kw: Option<&Bound<'_, PyDict>>,
-    extra: &[&str],
+/// `spec` with the keyword arguments applied (a missing key or `None` keeps the default).
+/// `sweep` passes `gain_lists = true`: its gains are lists, read by [`sweep_grid`].
+fn apply_flight_kwargs(
+    mut spec: FlightSpec,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    function: &str,
+    gain_lists: bool,
 ) -> PyResult<FlightSpec> {
-    if let Some(d) = kw {
-        for k in d.keys() {
-            let k: String = k.extract()?;
-            if !FLIGHT_KEYS.contains(&k.as_str()) && !extra.contains(&k.as_str()) {
-                return Err(value_error(
-                    &k,
-                    "given",
-                    &format!("unknown keyword; expected one of {FLIGHT_KEYS:?}"),
-                ));
+    let Some(kw) = kwargs else { return Ok(spec) };
+    let (mut reference, mut speed) = (None, DEFAULT_LINE_SPEED);
+    let (mut controller, mut pid_gains) = (None, DEFAULT_PID_GAINS);
+    let (mut vehicle, mut velocity_gains) = (None, None);
+    for (k, v) in kw.iter() {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            if !FLIGHT_KEYS.contains(&key.as_str()) {
+                return Err(unknown_keyword(function, &key, &FLIGHT_KEYS));
             }
+            continue;
+        }
+        let name = key.as_str();
+        match name {
+            "kp" | "kd" | "ka" | "kb" if gain_lists => {}
+            "kp" => spec.gains.kp = f64_arg(&v, name)?,
+            "kd" => spec.gains.kd = f64_arg(&v, name)?,
+            "ka" => spec.gains.ka = f64_arg(&v, name)?,
+            "kb" => spec.gains.kb = f64_arg(&v, name)?,
+            "controller" => controller = Some(str_arg(&v, name)?),
+            "pid_gains" => {
+                pid_gains = v
+                    .extract::<(f64, f64, f64)>()
+                    .map_err(|_| type_error(name, &v, "a tuple (kp, ki, kd) of real numbers"))?
+            }
+            "reference" => reference = Some(str_arg(&v, name)?),
+            "speed" => speed = f64_arg(&v, name)?,
+            "waypoints" => {
+                let n = v
+                    .len()
+                    .map_err(|_| type_error(name, &v, "an (n, 3) array"))?;
+                let flat = array_arg(&v, name, &[n, 3])?;
+                spec.course.waypoints =
+                    Waypoints::Custom(flat.chunks(3).map(Vector3::from_column_slice).collect());
+            }
+            "n_waypoints" => {
+                let n = v
+                    .extract::<i64>()
+                    .map_err(|_| type_error(name, &v, "an int"))?;
+                // negative and huge values are refused by the core's bound
+                spec.course.waypoints = Waypoints::Paper(usize::try_from(n).unwrap_or(0));
+            }
+            "hover_time" => spec.course.hover_time = f64_arg(&v, name)?,
+            "integral_limit" => spec.options.integral_limit = Some(f64_arg(&v, name)?),
+            "derivative_filter" => spec.options.derivative_filter = Some(f64_arg(&v, name)?),
+            "physics_dt" => spec.config.physics_dt = f64_arg(&v, name)?,
+            "control_dt" => spec.config.control_dt = f64_arg(&v, name)?,
+            "vehicle" => vehicle = Some(convert::dict_arg(&v, name)?.clone()),
+            "velocity_gains" => velocity_gains = Some(convert::dict_arg(&v, name)?.clone()),
+            _ => return Err(unknown_keyword(function, name, &FLIGHT_KEYS)),
         }
     }
-    let fou = Fou::new(alpha1, alpha2)
-        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
-    let kind = match get::<String>(kw, "reference")?.as_deref() {
-        None | Some("step") => ReferenceKind::Step,
-        Some("line") => ReferenceKind::Line {
-            speed: gain(kw, "speed", 1.0)?,
-        },
-        Some(other) => return Err(value_error("reference", other, "must be 'step' or 'line'")),
-    };
-    let hover = gain(kw, "hover_time", 10.0)?;
-    let waypoints = match lookup(kw, "waypoints")? {
-        Some(w) => {
-            let n = w
-                .len()
-                .map_err(|_| value_error("waypoints", repr(&w), "must be an (n, 3) array"))?;
-            if n == 0 {
-                return Err(value_error("waypoints", "[]", "need at least one waypoint"));
-            }
-            let flat = read_array(&w, "waypoints", &[n, 3])?;
-            flat.chunks(3).map(Vector3::from_column_slice).collect()
-        }
-        _ => {
-            let n = get::<i64>(kw, "n_waypoints")?.unwrap_or(6);
-            // bounded before anything is allocated: a flight logs at most MAX_LOG_SAMPLES
-            let most = (crate::sim::MAX_LOG_SAMPLES / 1000) as i64;
-            if !(1..=most).contains(&n) {
-                return Err(value_error(
-                    "n_waypoints",
-                    n,
-                    &format!("must be in 1..={most}"),
-                ));
-            }
-            paper_waypoints(n as usize)
-        }
-    };
-    let reference = Reference::new(&waypoints, hover, kind).map_err(to_py_err)?;
-    let options = AxisOptions {
-        integral_limit: get::<f64>(kw, "integral_limit")?,
-        derivative_filter: get::<f64>(kw, "derivative_filter")?,
-    };
-    options.validate().map_err(to_py_err)?;
     // the attitude loop runs with the physics and the log at the position-control rate
-    let (physics_dt, control_dt) = (gain(kw, "physics_dt", 1e-3)?, gain(kw, "control_dt", 1e-2)?);
-    let config = SimConfig {
-        physics_dt,
-        attitude_dt: physics_dt,
-        control_dt,
-        log_dt: control_dt,
-        ..SimConfig::default()
+    spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
+    spec.course.kind = match reference.as_deref() {
+        None | Some("step") => ReferenceKind::Step,
+        Some("line") => ReferenceKind::Line { speed },
+        Some(other) => return Err(one_of("reference", other, &["step", "line"])),
     };
-    config.ratios().map_err(to_py_err)?;
-    let vehicle = params_from_dict(get::<Bound<'_, PyDict>>(kw, "vehicle")?.as_ref())?;
-    let velocity_gains = match get::<Bound<'_, PyDict>>(kw, "velocity_gains")? {
-        None => None,
-        Some(d) => Some(gains_from_dict(&vehicle, Some(&d))?),
-    };
-    let axis = match get::<String>(kw, "controller")?.as_deref() {
+    spec.axis = match controller.as_deref() {
         None | Some("fpid") => AxisKind::Fuzzy,
         Some("pid") => {
-            let (kp, ki, kd) = get::<(f64, f64, f64)>(kw, "pid_gains")?.unwrap_or((1.0, 0.0, 0.0));
-            // validated here so that the error names the parameter before any flight
-            crate::control::Pid::new(kp, ki, kd, options).map_err(to_py_err)?;
+            let (kp, ki, kd) = pid_gains;
             AxisKind::Pid { kp, ki, kd }
         }
-        Some(other) => return Err(value_error("controller", other, "must be 'fpid' or 'pid'")),
+        Some(other) => return Err(one_of("controller", other, &["fpid", "pid"])),
     };
-    Ok(FlightSpec {
-        axis,
-        fou,
-        gains,
-        options,
-        reference,
-        config,
-        vehicle,
-        velocity_gains,
-    })
+    if let Some(d) = vehicle {
+        spec.vehicle = convert::params_from(Some(&d))?;
+    }
+    if let Some(d) = velocity_gains {
+        let y6 = Y6::new(spec.vehicle.clone())?;
+        spec.velocity_gains = Some(gains_from(&y6, Some(&d))?);
+    }
+    Ok(spec)
 }
 
-fn gains_from(kw: Option<&Bound<'_, PyDict>>) -> PyResult<FpidGains> {
-    FpidGains::new(
-        gain(kw, "kp", DEFAULT_GAINS.kp)?,
-        gain(kw, "kd", DEFAULT_GAINS.kd)?,
-        gain(kw, "ka", DEFAULT_GAINS.ka)?,
-        gain(kw, "kb", DEFAULT_GAINS.kb)?,
-    )
-    .map_err(to_py_err)
+/// The spec of `fly` / `reproduce`, validated so that a bad parameter is named before any
+/// flight.
+fn spec_from(fou: Fou, kwargs: Option<&Bound<'_, PyDict>>, function: &str) -> PyResult<FlightSpec> {
+    let spec = apply_flight_kwargs(
+        FlightSpec {
+            fou,
+            ..FlightSpec::default()
+        },
+        kwargs,
+        function,
+        false,
+    )?;
+    spec.validate()?;
+    Ok(spec)
 }
 
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
@@ -200,6 +183,14 @@ fn metrics_dict<'py>(
     Ok(d)
 }
 
+fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
+    d.set_item("kp", g.kp)?;
+    d.set_item("kd", g.kd)?;
+    d.set_item("ka", g.ka)?;
+    d.set_item("kb", g.kb)?;
+    Ok(())
+}
+
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
     let n = f.log.len();
     let flight_time = f.log.t.last().copied().unwrap_or(0.0);
@@ -218,59 +209,38 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
     Ok(d)
 }
 
-fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
-    d.set_item("kp", g.kp)?;
-    d.set_item("kd", g.kd)?;
-    d.set_item("ka", g.ka)?;
-    d.set_item("kb", g.kb)?;
-    Ok(())
-}
-
 /// One flight of the case study. See the `.pyi` stub for the keyword arguments.
 #[pyfunction]
 #[pyo3(signature = (alpha1, alpha2, **kwargs))]
-fn fly<'py>(
+pub fn fly<'py>(
     py: Python<'py>,
     alpha1: f64,
     alpha2: f64,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spec = spec_from(
-        alpha1,
-        alpha2,
-        gains_from(kwargs)?,
-        kwargs,
-        &["kp", "kd", "ka", "kb"],
-    )?;
-    let flight = py.detach(|| study::fly(&spec)).map_err(to_py_err)?;
+    let spec = spec_from(Fou::new(alpha1, alpha2)?, kwargs, "fly")?;
+    let flight = py.detach(|| study::fly(&spec))?;
     flight_dict(py, flight, &spec)
 }
 
 /// PS-1, PS-2, PS-3 with the same gains: Table II as a dict (and the flights when asked).
 #[pyfunction]
 #[pyo3(signature = (*, return_flights=false, **kwargs))]
-fn reproduce<'py>(
+pub fn reproduce<'py>(
     py: Python<'py>,
     return_flights: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = spec_from(
-        1.0,
-        1.0,
-        gains_from(kwargs)?,
-        kwargs,
-        &["kp", "kd", "ka", "kb"],
-    )?;
-    let flights = py.detach(|| study::reproduce(&spec)).map_err(to_py_err)?;
-    let table = PyDict::new(py);
-    let all = PyDict::new(py);
-    for (name, alpha, f) in flights {
+    let spec = spec_from(Fou::type1(), kwargs, "reproduce")?;
+    let flights = py.detach(|| study::reproduce(&spec))?;
+    let (table, all) = (PyDict::new(py), PyDict::new(py));
+    for pf in flights {
         let row = PyDict::new(py);
-        row.set_item("alpha1", alpha)?;
-        row.set_item("alpha2", alpha)?;
-        put_gains(&row, &spec.gains)?;
-        let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-        let m = metrics_dict(py, &f.metrics, flight_time)?;
+        row.set_item("alpha1", pf.setting.alpha)?;
+        row.set_item("alpha2", pf.setting.alpha)?;
+        put_gains(&row, &pf.spec.gains)?;
+        let flight_time = pf.flight.log.t.last().copied().unwrap_or(0.0);
+        let m = metrics_dict(py, &pf.flight.metrics, flight_time)?;
         for key in [
             "mse",
             "overshoot",
@@ -280,14 +250,9 @@ fn reproduce<'py>(
         ] {
             row.set_item(key, m.get_item(key)?)?;
         }
-        table.set_item(name, row)?;
+        table.set_item(pf.setting.name, row)?;
         if return_flights {
-            let s = FlightSpec {
-                fou: Fou::new(alpha, alpha)
-                    .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?,
-                ..spec.clone()
-            };
-            all.set_item(name, flight_dict(py, f, &s)?)?;
+            all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
         }
     }
     if return_flights {
@@ -297,18 +262,16 @@ fn reproduce<'py>(
     }
 }
 
-fn read_list(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
-    match lookup(kw, key)? {
+/// The values of one gain for `sweep`: a number or a list of numbers; default its value in
+/// [`study::DEFAULT_GAINS`].
+fn gain_values(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
+    match kw.map(|d| d.get_item(key)).transpose()?.flatten() {
         None => Ok(vec![default]),
-        Some(v) => {
-            if let Ok(x) = v.extract::<f64>() {
-                return Ok(vec![x]);
-            }
-            let n = v
-                .len()
-                .map_err(|_| value_error(key, repr(&v), "must be a number or a list of numbers"))?;
-            read_array(&v, key, &[n])
-        }
+        Some(v) if v.is_none() => Ok(vec![default]),
+        Some(v) => match v.extract::<f64>() {
+            Ok(x) => Ok(vec![x]),
+            Err(_) => vector_arg(&v, key),
+        },
     }
 }
 
@@ -316,19 +279,26 @@ fn read_list(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResul
 /// on both cores unless `parallel=False`; report which claims of Section IV-C hold.
 #[pyfunction]
 #[pyo3(signature = (*, parallel=true, **kwargs))]
-fn sweep<'py>(
+pub fn sweep<'py>(
     py: Python<'py>,
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let base = spec_from(1.0, 1.0, DEFAULT_GAINS, kwargs, &["kp", "kd", "ka", "kb"])?;
-    let grid = study::gain_grid(
-        &read_list(kwargs, "kp", DEFAULT_GAINS.kp)?,
-        &read_list(kwargs, "kd", DEFAULT_GAINS.kd)?,
-        &read_list(kwargs, "ka", DEFAULT_GAINS.ka)?,
-        &read_list(kwargs, "kb", DEFAULT_GAINS.kb)?,
-    )
-    .map_err(to_py_err)?;
+    let base = apply_flight_kwargs(FlightSpec::default(), kwargs, "sweep", true)?;
+    base.validate()?;
+    let d = study::DEFAULT_GAINS;
+    let (kp, kd, ka, kb) = (
+        gain_values(kwargs, "kp", d.kp)?,
+        gain_values(kwargs, "kd", d.kd)?,
+        gain_values(kwargs, "ka", d.ka)?,
+        gain_values(kwargs, "kb", d.kb)?,
+    );
+    let grid = study::gain_grid(&SweepGrid {
+        kp: &kp,
+        kd: &kd,
+        ka: &ka,
+        kb: &kb,
+    })?;
     let rows = py.detach(|| study::sweep(&base, &grid, parallel));
     let (fractions, all) = study::claim_fractions(&rows);
     let out = PyDict::new(py);
@@ -346,8 +316,8 @@ fn sweep<'py>(
         put_gains(&d, &r.gains)?;
         match &r.outcome {
             Ok(s) => {
-                for (i, &(name, _)) in PAPER_SETTINGS.iter().enumerate() {
-                    d.set_item(name, summary_dict(py, &s[i])?)?;
+                for (i, setting) in PAPER_SETTINGS.iter().enumerate() {
+                    d.set_item(setting.name, summary_dict(py, &s[i])?)?;
                 }
                 d.set_item("error", py.None())?;
             }
@@ -358,11 +328,4 @@ fn sweep<'py>(
     }
     out.set_item("rows", list)?;
     Ok(out)
-}
-
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(fly, m)?)?;
-    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    Ok(())
 }

@@ -25,18 +25,26 @@ pub struct StepMetrics {
     pub t0: f64,
     /// `target - start` \[m\].
     pub delta: f64,
+    /// Overshoot past the target \[m\] (0 if never past).
     pub overshoot: f64,
+    /// 10-90 % rise time \[s\]; `None`: never reached 90 %.
     pub rise_time: Option<f64>,
+    /// 5 % settling time from the step \[s\]; `None`: never settled.
     pub settling_time: Option<f64>,
 }
 
 /// Table II for one flight.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlightMetrics {
+    /// Mean over all samples of `|p* - p|^2` \[m^2\].
     pub mse: f64,
+    /// Mean overshoot over the step events \[m\].
     pub overshoot: f64,
+    /// Mean rise time \[s\]; `None` if any event never rose.
     pub rise_time: Option<f64>,
+    /// Mean settling time \[s\]; `None` if any event never settled.
     pub settling_time: Option<f64>,
+    /// Every step event.
     pub steps: Vec<StepMetrics>,
 }
 

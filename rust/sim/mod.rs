@@ -1,14 +1,12 @@
-//! Closed-loop simulation engine.
+//! The composer: the closed-loop engine, its log and metrics, and the studies of Section IV.
+//! The only module that puts reference, controllers and plant together.
 
-pub mod closed_loop;
+pub mod engine;
+pub mod error;
+pub mod log;
 pub mod metrics;
 pub mod study;
-pub mod trajectory;
 
-pub use closed_loop::{
-    ConstantVelocity, FnSource, SimConfig, SimLog, Simulator, VelocitySource, VelocitySteps,
-    Waypoint, MAX_LOG_SAMPLES,
-};
-
-#[cfg(test)]
-mod tests;
+pub use engine::{Ratios, SimConfig, Simulator};
+pub use error::FlightError;
+pub use log::{SimLog, MAX_LOG_SAMPLES};

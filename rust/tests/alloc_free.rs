@@ -7,8 +7,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use it2fpid::control::{GeometricGains, VelocityCommand, VelocityController};
-use it2fpid::sim::{ConstantVelocity, SimConfig, Simulator, VelocitySteps};
+use it2fpid::control::{
+    ConstantVelocity, GeometricGains, VelocityCommand, VelocityController, VelocitySteps,
+};
+use it2fpid::sim::{SimConfig, Simulator};
 use it2fpid::uav::{State, Y6Params, Y6};
 use nalgebra::{Vector3, Vector6};
 
@@ -112,7 +114,7 @@ fn sixty_second_flight_allocates_nothing_after_reserve() {
 fn fuzzy_pid_position_loop_allocates_nothing_per_step() {
     use it2fpid::control::{AxisController, AxisOptions, Fpid, FpidGains, PositionController};
     use it2fpid::fuzzy::Fou;
-    use it2fpid::sim::trajectory::{Reference, ReferenceKind};
+    use it2fpid::reference::{Reference, ReferenceKind};
     let gains = FpidGains::new(1.0, 0.2, 8.0, 1.0).unwrap();
     let opts = AxisOptions {
         integral_limit: Some(5.0),

@@ -21,154 +21,13 @@
 //! without touching the rotation itself.
 
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
-use thiserror::Error;
 
-use super::y6::Y6;
-
-/// Errors of the vehicle model, controller and simulation engine.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum SimError {
-    /// A parameter or input is out of its domain.
-    #[error("invalid {name} = {value}: {reason}")]
-    InvalidParameter {
-        /// Parameter name (as spelled in the Python API).
-        name: String,
-        /// The offending value, formatted.
-        value: String,
-        /// What was expected.
-        reason: String,
-    },
-    /// The state became non-finite or left the sane [`Envelope`].
-    #[error(
-        "flight diverged at t = {t} s ({reason}): position = {position:?} m, \
-         velocity = {velocity:?} m/s, angular_velocity = {angular_velocity:?} rad/s"
-    )]
-    Diverged {
-        /// Simulation time of the first offending state \[s\].
-        t: f64,
-        /// Which envelope limit was violated.
-        reason: &'static str,
-        /// Position at that time \[m\] (world).
-        position: [f64; 3],
-        /// Velocity at that time \[m/s\] (world).
-        velocity: [f64; 3],
-        /// Angular velocity at that time \[rad/s\] (body).
-        angular_velocity: [f64; 3],
-    },
-    /// An external velocity source (e.g. a Python callable) failed.
-    #[error("velocity source failed at t = {t} s: {message}")]
-    Source {
-        /// Simulation time of the failing call \[s\].
-        t: f64,
-        /// Description of the failure.
-        message: String,
-    },
-}
-
-/// Full vehicle state.
-#[derive(Clone, Debug, PartialEq)]
-pub struct State {
-    /// Position of the centre of mass, world frame \[m\].
-    pub position: Vector3<f64>,
-    /// Velocity, world frame \[m/s\].
-    pub velocity: Vector3<f64>,
-    /// Attitude, rotation body->world (orthonormal, det +1).
-    pub rotation: Matrix3<f64>,
-    /// Angular velocity, body frame \[rad/s\].
-    pub angular_velocity: Vector3<f64>,
-    /// Rotor speeds \[rad/s\] (always non-negative; the spin sign is a parameter).
-    pub rotor_speeds: Vector6<f64>,
-}
-
-impl Default for State {
-    /// At rest at the origin, level, rotors stopped.
-    fn default() -> Self {
-        Self {
-            position: Vector3::zeros(),
-            velocity: Vector3::zeros(),
-            rotation: Matrix3::identity(),
-            angular_velocity: Vector3::zeros(),
-            rotor_speeds: Vector6::zeros(),
-        }
-    }
-}
-
-/// Sane flight envelope; leaving it stops a simulation with [`SimError::Diverged`].
-///
-/// The defaults are far outside anything a 1.5 kg multirotor can do (top speeds
-/// ~20-30 m/s, body rates < 20 rad/s), so they only ever trigger on numerical blow-up or
-/// grossly wrong parameters, never on an aggressive but physical flight.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Envelope {
-    /// Maximum `|p|` \[m\]. Default 1e4.
-    pub max_position: f64,
-    /// Maximum `|v|` \[m/s\]. Default 500.
-    pub max_velocity: f64,
-    /// Maximum `|Omega|` \[rad/s\]. Default 1000.
-    pub max_angular_velocity: f64,
-}
-
-impl Default for Envelope {
-    fn default() -> Self {
-        Self {
-            max_position: 1e4,
-            max_velocity: 500.0,
-            max_angular_velocity: 1000.0,
-        }
-    }
-}
-
-impl Envelope {
-    /// `Ok` if `state` is finite and inside the envelope, else [`SimError::Diverged`] at `t`.
-    #[inline]
-    pub fn check(&self, t: f64, state: &State) -> Result<(), SimError> {
-        let reason = if !(state.position.iter().all(|x| x.is_finite())
-            && state.velocity.iter().all(|x| x.is_finite())
-            && state.angular_velocity.iter().all(|x| x.is_finite())
-            && state.rotation.iter().all(|x| x.is_finite())
-            && state.rotor_speeds.iter().all(|x| x.is_finite()))
-        {
-            "non-finite state"
-        } else if state.position.norm_squared() > self.max_position.powi(2) {
-            "|position| above envelope"
-        } else if state.velocity.norm_squared() > self.max_velocity.powi(2) {
-            "|velocity| above envelope"
-        } else if state.angular_velocity.norm_squared() > self.max_angular_velocity.powi(2) {
-            "|angular_velocity| above envelope"
-        } else {
-            return Ok(());
-        };
-        Err(SimError::Diverged {
-            t,
-            reason,
-            position: state.position.into(),
-            velocity: state.velocity.into(),
-            angular_velocity: state.angular_velocity.into(),
-        })
-    }
-}
-
-/// `hat(w) x = w x x`.
-#[inline]
-pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
-}
-
-/// Inverse of [`hat`]: the axial vector of the skew-symmetric part of `m`
-/// (`vee(hat(w)) = w`; for a non-skew `m` the symmetric part is discarded).
-#[inline]
-pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        0.5 * (m[(2, 1)] - m[(1, 2)]),
-        0.5 * (m[(0, 2)] - m[(2, 0)]),
-        0.5 * (m[(1, 0)] - m[(0, 1)]),
-    )
-}
-
-/// `|| R^T R - I ||_max`, the orthonormality defect of a rotation matrix.
-pub fn orthonormality_error(r: &Matrix3<f64>) -> f64 {
-    (r.transpose() * r - Matrix3::identity()).amax()
-}
+use super::envelope::Envelope;
+use super::error::VehicleError;
+use super::so3::{hat, reorthonormalise};
+use super::state::State;
+use super::vehicle::Y6;
+use crate::check;
 
 /// Exact first-order motor decay over half and full step: `exp(-dt / (2 tau))` for both
 /// time constants (the full-step factor is its square).
@@ -274,7 +133,7 @@ impl Y6 {
         state.velocity += (k1.dv + (k2.dv + k3.dv) * 2.0 + k4.dv) * h6;
         state.angular_velocity += (k1.dw + (k2.dw + k3.dw) * 2.0 + k4.dw) * h6;
         let r_new = r + (k1.dr + (k2.dr + k3.dr) * 2.0 + k4.dr) * h6;
-        state.rotation = r_new * (Matrix3::identity() * 1.5 - (r_new.transpose() * r_new) * 0.5);
+        state.rotation = reorthonormalise(&r_new);
         state.rotor_speeds = w_full;
     }
 
@@ -287,72 +146,17 @@ impl Y6 {
         dt: f64,
         t_after: f64,
         envelope: &Envelope,
-    ) -> Result<(), SimError> {
-        check_dt("dt", dt)?;
+    ) -> Result<(), VehicleError> {
+        check::positive("dt", dt)?;
         if let Some(i) = commands.iter().position(|x| !x.is_finite()) {
-            return Err(SimError::InvalidParameter {
-                name: format!("rotor_speed_commands[{i}]"),
-                value: format!("{}", commands[i]),
-                reason: "must be finite".to_owned(),
-            });
+            return Err(crate::error::ParamError::new(
+                format!("rotor_speed_commands[{i}]"),
+                commands[i],
+                crate::error::Expected::Finite,
+            )
+            .into());
         }
         self.step(state, commands, dt);
-        envelope.check(t_after, state)
-    }
-
-    /// Check a user-supplied state: finite, rotation orthonormal (defect <= 1e-6) with
-    /// det +1, rotor speeds within the motor limits.
-    pub fn validate_state(&self, state: &State) -> Result<(), SimError> {
-        let bad = |name: &str, value: String, reason: &str| SimError::InvalidParameter {
-            name: name.to_owned(),
-            value,
-            reason: reason.to_owned(),
-        };
-        for (name, x) in [
-            ("position", &state.position),
-            ("velocity", &state.velocity),
-            ("angular_velocity", &state.angular_velocity),
-        ] {
-            if !x.iter().all(|v| v.is_finite()) {
-                return Err(bad(name, format!("{:?}", x.as_slice()), "must be finite"));
-            }
-        }
-        let r = &state.rotation;
-        if !r.iter().all(|x| x.is_finite())
-            || orthonormality_error(r) > 1e-6
-            || r.determinant() < 0.0
-        {
-            return Err(bad(
-                "rotation",
-                super::y6::rows(r),
-                "must be a rotation matrix (R^T R = I within 1e-6, det R = +1)",
-            ));
-        }
-        let (lo, hi) = (self.params.min_rotor_speed, self.params.max_rotor_speed);
-        if let Some(i) = state
-            .rotor_speeds
-            .iter()
-            .position(|&w| !(w >= lo && w <= hi))
-        {
-            return Err(bad(
-                &format!("rotor_speeds[{i}]"),
-                format!("{}", state.rotor_speeds[i]),
-                "must lie within [min_rotor_speed, max_rotor_speed]",
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// `dt` must be finite and positive.
-pub fn check_dt(name: &str, dt: f64) -> Result<(), SimError> {
-    if dt.is_finite() && dt > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidParameter {
-            name: name.to_owned(),
-            value: format!("{dt}"),
-            reason: "must be finite and > 0".to_owned(),
-        })
+        Ok(envelope.check(t_after, state)?)
     }
 }

@@ -1,4 +1,5 @@
-//! Y6 coaxial tricopter model: parameters, control allocation, motors and rigid-body dynamics.
+//! Y6 coaxial tricopter model (Section IV-A): parameters, control allocation, motors and
+//! rigid-body dynamics. The plant depends only on [`crate::error`] and [`crate::check`].
 //!
 //! Conventions used throughout the crate (and by the Python binding):
 //!
@@ -10,12 +11,26 @@
 //! * Rotor spin sign `d_i = +1` means the rotor spins counter-clockwise seen from
 //!   above (its angular velocity points along `+z_body`); its aerodynamic drag then
 //!   applies a reaction moment `-d_i k_m,i w_i^2` about `z_body` to the airframe.
+//!
+//! Files, bottom up: [`params`] (and their sources), [`so3`], [`state`], [`envelope`],
+//! [`allocation`], [`vehicle`] (the validated `Y6`), [`dynamics`] (its equations of motion).
 
+pub mod allocation;
 pub mod dynamics;
-pub mod y6;
+pub mod envelope;
+pub mod error;
+pub mod params;
+pub mod so3;
+pub mod state;
+pub mod vehicle;
 
-pub use dynamics::{Envelope, MotorDecay, SimError, State};
-pub use y6::{Allocator, Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS, Y6};
+pub use allocation::Allocator;
+pub use dynamics::MotorDecay;
+pub use envelope::{Diverged, DivergenceReason, Envelope};
+pub use error::VehicleError;
+pub use params::{defaults, Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS};
+pub use state::State;
+pub use vehicle::Y6;
 
 #[cfg(test)]
 mod tests;

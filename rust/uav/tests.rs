@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector4, Vector6};
 use proptest::prelude::*;
 
-use super::dynamics::orthonormality_error;
+use super::so3::orthonormality_error;
 use super::*;
 
 fn y6() -> Y6 {
@@ -493,7 +493,7 @@ fn envelope_reports_time_and_state() {
         ..State::default()
     };
     let e = Envelope::default().check(1.5, &s).unwrap_err();
-    assert!(matches!(e, SimError::Diverged { t, .. } if t == 1.5));
+    assert_eq!((e.t, e.reason), (1.5, DivergenceReason::Velocity));
     assert!(e.to_string().contains("velocity"));
     let s = State {
         position: Vector3::new(f64::NAN, 0.0, 0.0),

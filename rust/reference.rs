@@ -1,7 +1,25 @@
 //! The square-wave reference of Section IV-B, eq. (22), as a step or a straight-line reference.
+//!
+//! A leaf: it knows waypoints and time, nothing of the vehicle or the controller. The position
+//! controller (`control/position.rs`) samples it; the Table II metrics (`sim/metrics.rs`) read
+//! its [`Segment`]s as step events.
 use nalgebra::Vector3;
 
-use crate::uav::SimError;
+use crate::check;
+use crate::error::{Expected, ParamError};
+
+/// Hover time at each waypoint in the paper's flight (Section IV-B) \[s\].
+pub const PAPER_HOVER_TIME: f64 = 10.0;
+
+/// Number of eq. (22) waypoints the paper's flight visits (start included): 60 s of flight.
+pub const PAPER_WAYPOINTS: usize = 6;
+
+/// Default speed of a line reference \[m/s\].
+pub const DEFAULT_LINE_SPEED: f64 = 1.0;
+
+/// Most eq. (22) waypoints [`Reference::paper`] accepts: with the 10 s hover that is a flight of
+/// 1e5 s, which at the default 100 Hz log is the simulator's limit of 1e7 log samples.
+pub const MAX_PAPER_WAYPOINTS: usize = 10_000;
 
 /// Eq. (22), `k = 1..=n`: `x_k = floor(k/2)`, `y_k = 10 floor(((k-1) mod 4)/2)`, `z_k = 1` \[m\].
 /// `k = 1` is the start, (0, 0, 1); then (1, 0, 1), (1, 10, 1), (2, 10, 1), (2, 0, 1), ...
@@ -17,16 +35,23 @@ pub enum ReferenceKind {
     /// The reference jumps to the next waypoint (a position step on every axis that changes).
     Step,
     /// The reference travels the straight segment at `speed` \[m/s\], then holds.
-    Line { speed: f64 },
+    Line {
+        /// Travel speed along the segment \[m/s\].
+        speed: f64,
+    },
 }
 
 /// One segment: from `t_start`, the reference goes from `from` to `to` (instantly or along the
 /// line in `travel` seconds) and then holds `to` for the hover time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
+    /// Time the segment starts \[s\].
     pub t_start: f64,
+    /// Travel time from `from` to `to` (0 for a step) \[s\].
     pub travel: f64,
+    /// Start of the segment, world \[m\].
     pub from: Vector3<f64>,
+    /// The waypoint held at the end, world \[m\].
     pub to: Vector3<f64>,
 }
 
@@ -45,33 +70,20 @@ impl Reference {
         waypoints: &[Vector3<f64>],
         hover_time: f64,
         kind: ReferenceKind,
-    ) -> Result<Self, SimError> {
-        let bad = |name: &str, value: String, reason: &str| SimError::InvalidParameter {
-            name: name.to_owned(),
-            value,
-            reason: reason.to_owned(),
-        };
+    ) -> Result<Self, ParamError> {
         if waypoints.is_empty() {
-            return Err(bad("waypoints", "[]".into(), "need at least one waypoint"));
-        }
-        if let Some(w) = waypoints.iter().find(|w| !w.iter().all(|x| x.is_finite())) {
-            return Err(bad(
+            return Err(ParamError::formatted(
                 "waypoints",
-                format!("{:?}", w.as_slice()),
-                "must be finite",
+                "[]".into(),
+                Expected::Custom("need at least one waypoint".into()),
             ));
         }
-        if !(hover_time.is_finite() && hover_time > 0.0) {
-            return Err(bad(
-                "hover_time",
-                format!("{hover_time}"),
-                "must be finite and > 0",
-            ));
+        for (k, w) in waypoints.iter().enumerate() {
+            check::all_finite(format!("waypoints[{k}]"), w.as_slice())?;
         }
+        check::positive("hover_time", hover_time)?;
         if let ReferenceKind::Line { speed } = kind {
-            if !(speed.is_finite() && speed > 0.0) {
-                return Err(bad("speed", format!("{speed}"), "must be finite and > 0"));
-            }
+            check::positive("speed", speed)?;
         }
         let mut segments = Vec::with_capacity(waypoints.len());
         let mut t = 0.0;
@@ -97,15 +109,25 @@ impl Reference {
         })
     }
 
-    /// The paper's reference with `n` waypoints of eq. (22), 10 s hover, step kind: 60 s for 6.
-    pub fn paper(n: usize, kind: ReferenceKind) -> Result<Self, SimError> {
-        Reference::new(&paper_waypoints(n), 10.0, kind)
+    /// The paper's reference with `n` waypoints of eq. (22), 10 s hover: 60 s for 6.
+    /// `n` must be in `1..=MAX_PAPER_WAYPOINTS` (checked before anything is allocated).
+    pub fn paper(n: usize, kind: ReferenceKind) -> Result<Self, ParamError> {
+        if !(1..=MAX_PAPER_WAYPOINTS).contains(&n) {
+            return Err(ParamError::new(
+                "n_waypoints",
+                n,
+                Expected::IntegerIn(1, MAX_PAPER_WAYPOINTS as u64),
+            ));
+        }
+        Reference::new(&paper_waypoints(n), PAPER_HOVER_TIME, kind)
     }
 
+    /// Step or line.
     pub fn kind(&self) -> ReferenceKind {
         self.kind
     }
 
+    /// Hover time at each waypoint \[s\].
     pub fn hover_time(&self) -> f64 {
         self.hover_time
     }
@@ -115,6 +137,7 @@ impl Reference {
         self.duration
     }
 
+    /// One segment per waypoint, the first one the initial hover.
     pub fn segments(&self) -> &[Segment] {
         &self.segments
     }
@@ -184,7 +207,13 @@ mod tests {
     #[test]
     fn bad_references_are_named() {
         let e = Reference::new(&[], 10.0, ReferenceKind::Step).unwrap_err();
-        assert!(matches!(e, SimError::InvalidParameter { ref name, .. } if name == "waypoints"));
+        assert_eq!(e.name, "waypoints");
+        assert_eq!(
+            Reference::paper(0, ReferenceKind::Step)
+                .unwrap_err()
+                .expected,
+            Expected::IntegerIn(1, MAX_PAPER_WAYPOINTS as u64)
+        );
         let w = paper_waypoints(2);
         assert!(Reference::new(&w, 0.0, ReferenceKind::Step).is_err());
         assert!(Reference::new(&w, 1.0, ReferenceKind::Line { speed: -1.0 }).is_err());

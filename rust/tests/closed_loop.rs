@@ -2,9 +2,12 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use super::*;
-use crate::control::{GeometricGains, VelocityCommand, VelocityController};
-use crate::uav::{SimError, State, Y6Params, Y6};
+use it2fpid::control::{
+    ConstantVelocity, FnSource, GeometricGains, VelocityCommand, VelocityController, VelocitySteps,
+    Waypoint,
+};
+use it2fpid::sim::{FlightError, SimConfig, SimLog, Simulator};
+use it2fpid::uav::{State, Y6Params, Y6};
 
 fn simulator(config: SimConfig) -> Simulator {
     let v = Y6::new(Y6Params::default()).unwrap();
@@ -209,7 +212,7 @@ fn source_sees_control_rate_and_state() {
 #[test]
 fn divergence_stops_with_time_and_state() {
     let mut sim = simulator(SimConfig {
-        envelope: crate::uav::Envelope {
+        envelope: it2fpid::uav::Envelope {
             max_velocity: 2.0,
             ..Default::default()
         },
@@ -224,7 +227,7 @@ fn divergence_stops_with_time_and_state() {
         )
         .unwrap_err();
     match err {
-        SimError::Diverged { t, velocity, .. } => {
+        FlightError::Diverged(it2fpid::uav::Diverged { t, velocity, .. }) => {
             assert!(t > 0.2 && t < 5.0, "t = {t}");
             assert!(Vector3::from(velocity).norm() > 2.0);
         }
@@ -295,11 +298,11 @@ fn waypoint_source_reaches_the_target() {
 fn public_types_are_send_and_sync() {
     fn check<T: Send + Sync>() {}
     check::<Simulator>();
-    check::<crate::uav::Y6>();
+    check::<it2fpid::uav::Y6>();
     check::<VelocityController>();
     check::<VelocitySteps>();
     check::<Waypoint>();
-    check::<SimError>();
+    check::<FlightError>();
 }
 
 /// Tilt of body z from vertical \[rad\] for a row-major rotation sample.
@@ -497,7 +500,7 @@ fn yaw_command_of_pi_is_tracked() {
 /// the magnitude grows monotonically (the CDC error fell back to 0 at pi).
 #[test]
 fn attitude_error_grows_monotonically_up_to_pi() {
-    use crate::control::geometric::attitude_error;
+    use it2fpid::control::geometric::attitude_error;
     let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
     for theta in [
         1e-6,

@@ -1,15 +1,23 @@
-//! Closed-loop facts of the case study.
-use super::*;
+//! Closed-loop facts of the case study, through the public API.
+use it2fpid::reference::{Reference, ReferenceKind};
+use it2fpid::sim::study::{
+    claims, fly, gain_grid, sweep, AxisKind, Course, Flight, FlightSpec, Summary, SweepGrid,
+    Waypoints, PAPER_SETTINGS,
+};
+use nalgebra::Vector3;
 
 fn flight(alpha: f64) -> Flight {
-    fly(&FlightSpec::paper(alpha).unwrap()).unwrap()
+    fly(&FlightSpec::with_alpha(alpha).unwrap()).unwrap()
 }
 
 #[test]
 fn hover_holds_when_the_reference_does_not_move() {
-    let mut spec = FlightSpec::paper(0.5).unwrap();
-    spec.reference =
-        Reference::new(&[Vector3::new(0.0, 0.0, 1.0)], 20.0, ReferenceKind::Step).unwrap();
+    let mut spec = FlightSpec::with_alpha(0.5).unwrap();
+    spec.course = Course {
+        waypoints: Waypoints::Custom(vec![Vector3::new(0.0, 0.0, 1.0)]),
+        hover_time: 20.0,
+        kind: ReferenceKind::Step,
+    };
     let f = fly(&spec).unwrap();
     let worst = f
         .log
@@ -22,11 +30,12 @@ fn hover_holds_when_the_reference_does_not_move() {
 
 /// Largest distance to the waypoint over the last `window` seconds of each hover.
 fn end_of_hover_errors(spec: &FlightSpec, f: &Flight, window: f64) -> Vec<f64> {
-    spec.reference
+    let reference: Reference = spec.course.reference().unwrap();
+    reference
         .segments()
         .iter()
         .map(|seg| {
-            let t_end = seg.t_start + seg.travel + spec.reference.hover_time();
+            let t_end = seg.t_start + seg.travel + reference.hover_time();
             f.log
                 .t
                 .iter()
@@ -45,8 +54,8 @@ fn every_waypoint_is_reached_and_held() {
     // reached: within 5 % of every step at some point; held: over the last 3 s of every 10 s
     // hover the vehicle stays within 0.15 m of the waypoint (1.5 % of the 10 m steps): no drift,
     // no divergence, at most a bounded oscillation
-    for (name, alpha) in PAPER_SETTINGS {
-        let spec = FlightSpec::paper(alpha).unwrap();
+    for it2fpid::sim::study::Setting { name, alpha } in PAPER_SETTINGS {
+        let spec = FlightSpec::with_alpha(alpha).unwrap();
         let f = fly(&spec).unwrap();
         for s in &f.metrics.steps {
             assert!(
@@ -64,10 +73,10 @@ fn every_waypoint_is_reached_and_held() {
 fn ps1_oscillates_and_ps2_settles_with_the_default_gains() {
     // the paper's "PS-1 has an oscillatory behaviour": with the default gains it keeps a limit
     // cycle of several centimetres at every waypoint after the first step, while PS-2 settles
-    let spec1 = FlightSpec::paper(0.3).unwrap();
+    let spec1 = FlightSpec::with_alpha(0.3).unwrap();
     let e1 = end_of_hover_errors(&spec1, &fly(&spec1).unwrap(), 3.0);
     assert!(e1[1..].iter().all(|&e| e > 0.05), "PS-1: {e1:?}");
-    let spec2 = FlightSpec::paper(0.5).unwrap();
+    let spec2 = FlightSpec::with_alpha(0.5).unwrap();
     let e2 = end_of_hover_errors(&spec2, &fly(&spec2).unwrap(), 1.0);
     assert!(e2.iter().all(|&e| e < 0.05), "PS-2: {e2:?}");
 }
@@ -85,8 +94,14 @@ fn reproduction_numbers_come_from_the_simulation() {
 
 #[test]
 fn parallel_sweep_equals_serial() {
-    let base = FlightSpec::paper(0.5).unwrap();
-    let grid = gain_grid(&[0.5, 1.0], &[0.5, 1.5], &[2.0], &[0.0, 0.2]).unwrap();
+    let base = FlightSpec::with_alpha(0.5).unwrap();
+    let grid = gain_grid(&SweepGrid {
+        kp: &[0.5, 1.0],
+        kd: &[0.5, 1.5],
+        ka: &[2.0],
+        kb: &[0.0, 0.2],
+    })
+    .unwrap();
     let par = sweep(&base, &grid, true);
     let ser = sweep(&base, &grid, false);
     assert_eq!(par, ser);
@@ -117,14 +132,32 @@ fn claims_follow_their_definitions() {
 
 #[test]
 fn bad_gains_are_rejected() {
-    assert!(gain_grid(&[1.0], &[-1.0], &[1.0], &[1.0]).is_err());
-    assert!(gain_grid(&[], &[1.0], &[1.0], &[1.0]).is_err());
+    let g = |kp: &'static [f64], kd: &'static [f64]| {
+        gain_grid(&SweepGrid {
+            kp,
+            kd,
+            ka: &[1.0],
+            kb: &[1.0],
+        })
+    };
+    assert_eq!(g(&[1.0], &[-1.0]).unwrap_err().name, "kd");
+    assert_eq!(g(&[], &[1.0]).unwrap_err().name, "gains");
+    // the size is checked before anything is allocated: 1e5 x 1e5 sets are refused at once
+    let big = vec![1.0; 100_000];
+    let e = gain_grid(&SweepGrid {
+        kp: &big,
+        kd: &big,
+        ka: &[1.0],
+        kb: &[1.0],
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "gains");
 }
 
 #[test]
 fn baselines_fly_the_same_course() {
     // the type-1 FPID (alpha = 1) and a conventional PID reach every waypoint too
-    let mut spec = FlightSpec::paper(1.0).unwrap();
+    let mut spec = FlightSpec::with_alpha(1.0).unwrap();
     let t1 = fly(&spec).unwrap();
     assert!(t1.metrics.steps.iter().all(|s| s.rise_time.is_some()));
     spec.axis = AxisKind::Pid {

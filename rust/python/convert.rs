@@ -1,0 +1,244 @@
+//! Argument conversion: fixed-size arrays in and out, and the struct <-> dict tables of the
+//! vehicle parameters, the velocity-controller gains and the state (one macro invocation per
+//! struct emits the key list, both directions and the unknown-key error).
+//!
+//! A wrong type is a `TypeError`, a wrong shape or a non-finite entry a `ValueError`; both
+//! name the parameter. Exceptions that are not about the value (KeyboardInterrupt,
+//! MemoryError, ...) raised while converting propagate unchanged.
+use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use super::errors::{repr, type_error, unknown_keyword};
+use crate::control::GeometricGains;
+use crate::uav::{State, Y6Params};
+
+/// A float argument; anything that is not a real number is a `TypeError` naming it.
+pub fn f64_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    obj.extract::<f64>()
+        .map_err(|e| about_type(e, obj, name, "a real number"))
+}
+
+/// `e` if it is not about the value's type (KeyboardInterrupt, MemoryError, ...), else a
+/// `TypeError` naming the parameter.
+fn about_type(e: PyErr, obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyErr {
+    let py = obj.py();
+    if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) {
+        type_error(name, obj, expected)
+    } else {
+        e
+    }
+}
+
+/// An array-like of reals with the exact `shape` (row-major), all finite.
+pub fn array_arg(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
+        about_type(
+            e,
+            obj,
+            name,
+            &format!("an array-like of real numbers with shape {shape:?}"),
+        )
+    })?;
+    let view = arr.as_array();
+    if view.shape() != shape {
+        return Err(PyValueError::new_err(format!(
+            "invalid {name} = {}: must have shape {shape:?}, got {:?}",
+            repr(obj),
+            view.shape()
+        )));
+    }
+    let v: Vec<f64> = view.iter().copied().collect();
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "invalid {name} = {}: must be finite (no NaN/inf)",
+            repr(obj)
+        )));
+    }
+    Ok(v)
+}
+
+/// A 1-D array-like of reals of any length.
+pub fn vector_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|e| about_type(e, obj, name, "a 1-D array-like of real numbers"))?;
+    let view = arr.as_array();
+    if view.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "invalid {name} = {}: must be 1-D, got shape {:?}",
+            repr(obj),
+            view.shape()
+        )));
+    }
+    Ok(view.iter().copied().collect())
+}
+
+/// A (3,) vector.
+pub fn vec3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    Ok(Vector3::from_column_slice(&array_arg(obj, name, &[3])?))
+}
+
+/// A (4,) vector.
+pub fn vec4_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector4<f64>> {
+    Ok(Vector4::from_column_slice(&array_arg(obj, name, &[4])?))
+}
+
+/// A (6,) vector.
+pub fn vec6_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector6<f64>> {
+    Ok(Vector6::from_column_slice(&array_arg(obj, name, &[6])?))
+}
+
+/// A (3, 3) matrix, row-major as numpy.
+pub fn mat3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    Ok(Matrix3::from_row_slice(&array_arg(obj, name, &[3, 3])?))
+}
+
+/// Rotor positions: (6, 3) in Python, one column per rotor in the core.
+fn rotors_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, 3, 6>> {
+    Ok(SMatrix::<f64, 6, 3>::from_row_slice(&array_arg(obj, name, &[6, 3])?).transpose())
+}
+
+/// A scalar (broadcast to all three axes) or a (3,) vector.
+fn scalar_or_vec3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Vector3::repeat(x));
+    }
+    vec3_arg(obj, name)
+}
+
+/// A float64 vector as a numpy array.
+pub fn vec_out<'py>(py: Python<'py>, s: &[f64]) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, s).into_any()
+}
+
+/// A matrix as a row-major numpy array of shape (R, C).
+pub fn mat_out<'py, const R: usize, const C: usize>(
+    py: Python<'py>,
+    m: &SMatrix<f64, R, C>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rows: Vec<f64> = (0..R)
+        .flat_map(|i| (0..C).map(move |j| m[(i, j)]))
+        .collect();
+    Ok(PyArray1::from_vec(py, rows).reshape([R, C])?.into_any())
+}
+
+fn f64_out<'py>(py: Python<'py>, x: &f64) -> PyResult<Bound<'py, PyAny>> {
+    Ok(pyo3::types::PyFloat::new(py, *x).into_any())
+}
+
+fn v3_out<'py>(py: Python<'py>, x: &Vector3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(vec_out(py, x.as_slice()))
+}
+
+fn v6_out<'py>(py: Python<'py>, x: &Vector6<f64>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(vec_out(py, x.as_slice()))
+}
+
+fn m3_out<'py>(py: Python<'py>, x: &Matrix3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    mat_out(py, x)
+}
+
+fn rotors_out<'py>(py: Python<'py>, x: &SMatrix<f64, 3, 6>) -> PyResult<Bound<'py, PyAny>> {
+    mat_out(py, &x.transpose())
+}
+
+/// One struct <-> dict table: `KEYS`, `update` (unknown key: `TypeError`) and `to_dict`.
+macro_rules! dict_table {
+    ($(#[$doc:meta])* $m:ident for $ty:ty, $what:literal {
+        $($key:literal => $field:ident: $read:path, $write:path;)*
+    }) => {
+        $(#[$doc])*
+        pub mod $m {
+            use super::*;
+
+            /// The keys, in the order of `to_dict`.
+            pub const KEYS: &[&str] = &[$($key),*];
+
+            /// Set the fields named in `d`; keys in `skip` are left to the caller.
+            pub fn update(target: &mut $ty, d: &Bound<'_, PyDict>, skip: &[&str]) -> PyResult<()> {
+                for (k, v) in d.iter() {
+                    let key: String = k.extract()?;
+                    match key.as_str() {
+                        $($key => target.$field = $read(&v, $key)?,)*
+                        other if skip.contains(&other) => {}
+                        other => return Err(unknown_keyword($what, other, KEYS)),
+                    }
+                }
+                Ok(())
+            }
+
+            /// Every field, as numpy arrays and floats.
+            pub fn to_dict<'py>(py: Python<'py>, s: &$ty) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                $(d.set_item($key, $write(py, &s.$field)?)?;)*
+                Ok(d)
+            }
+        }
+    };
+}
+
+dict_table! {
+    /// `Tricopter(**params)` and `Tricopter.params`.
+    params for Y6Params, "Tricopter" {
+        "mass" => mass: f64_arg, f64_out;
+        "inertia" => inertia: mat3_arg, m3_out;
+        "rotor_positions" => rotor_positions: rotors_arg, rotors_out;
+        "rotor_directions" => rotor_directions: vec6_arg, v6_out;
+        "thrust_coefficients" => thrust_coefficients: vec6_arg, v6_out;
+        "moment_coefficients" => moment_coefficients: vec6_arg, v6_out;
+        "motor_time_constant_up" => motor_time_constant_up: f64_arg, f64_out;
+        "motor_time_constant_down" => motor_time_constant_down: f64_arg, f64_out;
+        "min_rotor_speed" => min_rotor_speed: f64_arg, f64_out;
+        "max_rotor_speed" => max_rotor_speed: f64_arg, f64_out;
+        "gravity" => gravity: f64_arg, f64_out;
+        "linear_drag" => linear_drag: f64_arg, f64_out;
+    }
+}
+
+dict_table! {
+    /// `VelocityController(**gains)` and `VelocityController.gains`.
+    gains for GeometricGains, "VelocityController" {
+        "k_v" => k_v: scalar_or_vec3_arg, v3_out;
+        "k_r" => k_r: scalar_or_vec3_arg, v3_out;
+        "k_omega" => k_omega: scalar_or_vec3_arg, v3_out;
+        "max_tilt" => max_tilt: f64_arg, f64_out;
+        "min_vertical_acceleration" => min_vertical_acceleration: f64_arg, f64_out;
+    }
+}
+
+dict_table! {
+    /// `Tricopter.state` and the state dicts of `simulate` and `VelocityController.command`.
+    state for State, "state" {
+        "position" => position: vec3_arg, v3_out;
+        "velocity" => velocity: vec3_arg, v3_out;
+        "rotation" => rotation: mat3_arg, m3_out;
+        "angular_velocity" => angular_velocity: vec3_arg, v3_out;
+        "rotor_speeds" => rotor_speeds: vec6_arg, v6_out;
+    }
+}
+
+/// Vehicle parameters from keyword arguments; missing keys keep the defaults.
+/// `motor_time_constant` sets both time constants; the specific keys, if also given, win.
+pub fn params_from(d: Option<&Bound<'_, PyDict>>) -> PyResult<Y6Params> {
+    let mut p = Y6Params::default();
+    let Some(d) = d else { return Ok(p) };
+    if let Some(v) = d.get_item("motor_time_constant")? {
+        let tau = f64_arg(&v, "motor_time_constant")?;
+        p.motor_time_constant_up = tau;
+        p.motor_time_constant_down = tau;
+    }
+    params::update(&mut p, d, &["motor_time_constant"])?;
+    Ok(p)
+}
+
+/// A dict argument, or a `TypeError` naming it.
+pub fn dict_arg<'a, 'py>(
+    obj: &'a Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<&'a Bound<'py, PyDict>> {
+    obj.cast::<PyDict>()
+        .map_err(|_| type_error(name, obj, "a dict"))
+}

@@ -1,0 +1,76 @@
+//! The one place where core errors become Python exceptions (like polars' `error.rs`).
+//!
+//! * [`ParamError`], [`FuzzyError`], an infeasible hover: `ValueError`, the message naming the
+//!   parameter and its value;
+//! * a divergence: [`FlightDivergedError`], a `ValueError` subclass of module `it2fpid` (so it
+//!   pickles back from a worker process);
+//! * a failing Python velocity source: the original exception, kept by the source itself.
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::error::ParamError;
+use crate::fuzzy::FuzzyError;
+use crate::sim::FlightError;
+use crate::uav::VehicleError;
+
+pyo3::create_exception!(
+    it2fpid,
+    FlightDivergedError,
+    PyValueError,
+    "The simulated state became non-finite or left the sane envelope \
+     (|position| > 1e4 m, |velocity| > 500 m/s or |angular_velocity| > 1000 rad/s); \
+     the message names the time and the state."
+);
+
+impl From<ParamError> for PyErr {
+    fn from(e: ParamError) -> Self {
+        PyValueError::new_err(e.to_string())
+    }
+}
+
+impl From<FuzzyError> for PyErr {
+    fn from(e: FuzzyError) -> Self {
+        PyValueError::new_err(e.to_string())
+    }
+}
+
+impl From<VehicleError> for PyErr {
+    fn from(e: VehicleError) -> Self {
+        FlightError::from(e).into()
+    }
+}
+
+impl From<FlightError> for PyErr {
+    fn from(e: FlightError) -> Self {
+        match e {
+            FlightError::Diverged(_) => FlightDivergedError::new_err(e.to_string()),
+            // a Python source keeps its own exception and re-raises it; this is the fallback
+            _ => PyValueError::new_err(e.to_string()),
+        }
+    }
+}
+
+/// A `TypeError` for an argument of the wrong type: names it and shows its `repr`.
+pub fn type_error(name: &str, obj: &Bound<'_, PyAny>, expected: &str) -> PyErr {
+    PyTypeError::new_err(format!("{name} must be {expected}, got {}", repr(obj)))
+}
+
+/// A `TypeError` for an unknown keyword argument, listing the known ones.
+pub fn unknown_keyword(function: &str, key: &str, known: &[&str]) -> PyErr {
+    PyTypeError::new_err(format!(
+        "{function}() got an unexpected keyword argument {key:?}; expected one of {known:?}"
+    ))
+}
+
+/// `repr(obj)`, shortened to 80 characters.
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
+    let r = obj
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "<unrepresentable>".to_owned());
+    if r.chars().count() > 80 {
+        format!("{}...", r.chars().take(77).collect::<String>())
+    } else {
+        r
+    }
+}

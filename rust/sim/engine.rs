@@ -1,0 +1,256 @@
+//! Multi-rate closed loop: physics at `physics_dt`, the geometric velocity controller at
+//! `attitude_dt`, the [`VelocitySource`] (outer loop) at `control_dt`, logging at `log_dt`.
+//!
+//! All rates are integer multiples of the physics step and are scheduled by integer step
+//! counters, so sample times are exact (`t_k = k * physics_dt`) and runs are deterministic.
+//! Log buffers are sized before the loop; the loop itself performs no heap allocation
+//! (verified by `rust/tests/alloc_free.rs`).
+//!
+//! Sequence at step `k` (state at `t_k`): sample the source if due, evaluate the
+//! controller if due, log if due, then integrate one physics step with the held rotor
+//! commands and check the [`Envelope`].
+
+use nalgebra::Vector3;
+
+use super::error::FlightError;
+use super::log::{SimLog, MAX_LOG_SAMPLES};
+use crate::check;
+use crate::control::{Setpoint, VelocityCommand, VelocityController, VelocitySource};
+use crate::error::{Expected, ParamError};
+use crate::uav::{Envelope, State, Y6};
+
+/// Rates and envelope of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Physics (RK4) step \[s\]. Default 1e-3 (1 kHz).
+    pub physics_dt: f64,
+    /// Geometric-controller period \[s\], a multiple of `physics_dt`. Default 1e-3: flight
+    /// controllers run attitude loops at 0.5-1 kHz.
+    pub attitude_dt: f64,
+    /// Velocity-source period \[s\], a multiple of `physics_dt`. Default 1e-2 (100 Hz).
+    pub control_dt: f64,
+    /// Logging period \[s\], a multiple of `physics_dt`. Default 1e-2.
+    pub log_dt: f64,
+    /// Divergence envelope.
+    pub envelope: Envelope,
+}
+
+impl SimConfig {
+    /// Default physics step \[s\] (1 kHz).
+    pub const DEFAULT_PHYSICS_DT: f64 = 1e-3;
+    /// Default velocity-source (position-control) period \[s\] (100 Hz, as in the paper).
+    pub const DEFAULT_CONTROL_DT: f64 = 1e-2;
+
+    /// The attitude loop with the physics and the log at the control rate: the shape of every
+    /// flight of the case study.
+    pub fn with_rates(physics_dt: f64, control_dt: f64) -> Self {
+        Self {
+            physics_dt,
+            attitude_dt: physics_dt,
+            control_dt,
+            log_dt: control_dt,
+            envelope: Envelope::default(),
+        }
+    }
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self::with_rates(Self::DEFAULT_PHYSICS_DT, Self::DEFAULT_CONTROL_DT)
+    }
+}
+
+/// The periods of [`SimConfig`] in physics steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Ratios {
+    /// Physics steps per geometric-controller update.
+    pub attitude: usize,
+    /// Physics steps per velocity-source sample.
+    pub control: usize,
+    /// Physics steps per log sample.
+    pub log: usize,
+}
+
+/// `period / physics_dt` as an integer >= 1, or an error if it is not (within 1e-6).
+fn ratio(name: &'static str, period: f64, physics_dt: f64) -> Result<usize, ParamError> {
+    check::positive(name, period)?;
+    let r = period / physics_dt;
+    let n = r.round();
+    if n < 1.0 || (r - n).abs() > 1e-6 * n || n > MAX_STEPS {
+        return Err(ParamError::new(
+            name,
+            period,
+            Expected::Custom(
+                format!("must be an integer multiple (>= 1) of physics_dt = {physics_dt}").into(),
+            ),
+        ));
+    }
+    Ok(n as usize)
+}
+
+/// Most physics steps one run may take.
+pub const MAX_STEPS: f64 = 1e12;
+
+impl SimConfig {
+    /// Validated step ratios in physics steps.
+    pub fn ratios(&self) -> Result<Ratios, ParamError> {
+        check::positive("physics_dt", self.physics_dt)?;
+        Ok(Ratios {
+            attitude: ratio("attitude_dt", self.attitude_dt, self.physics_dt)?,
+            control: ratio("control_dt", self.control_dt, self.physics_dt)?,
+            log: ratio("log_dt", self.log_dt, self.physics_dt)?,
+        })
+    }
+
+    /// Number of physics steps for `duration`: `ceil(duration / physics_dt)` (with a 1e-9
+    /// relative guard so that e.g. 1.0 / 1e-3 gives exactly 1000).
+    pub fn steps(&self, duration: f64) -> Result<usize, ParamError> {
+        check::non_negative("duration", duration)?;
+        let n = (duration / self.physics_dt * (1.0 - 1e-9)).ceil();
+        if n.is_nan() || n > MAX_STEPS {
+            return Err(ParamError::custom(
+                "duration",
+                duration,
+                "needs more than 1e12 physics steps",
+            ));
+        }
+        Ok(n as usize)
+    }
+}
+
+/// Closed-loop simulator owning the plant, the controller and the log buffers.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    vehicle: Y6,
+    controller: VelocityController,
+    config: SimConfig,
+    ratios: Ratios,
+    state: State,
+    log: SimLog,
+}
+
+impl Simulator {
+    /// Validate the configuration and build a simulator (initial state: hover at origin).
+    pub fn new(
+        vehicle: Y6,
+        controller: VelocityController,
+        config: SimConfig,
+    ) -> Result<Self, ParamError> {
+        let ratios = config.ratios()?;
+        let state = vehicle.hover_state(Vector3::zeros());
+        Ok(Self {
+            vehicle,
+            controller,
+            config,
+            ratios,
+            state,
+            log: SimLog::default(),
+        })
+    }
+
+    /// The plant.
+    pub fn vehicle(&self) -> &Y6 {
+        &self.vehicle
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &VelocityController {
+        &self.controller
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The state at the end of the last run.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The log of the last run (partial up to the failure if the run failed).
+    pub fn log(&self) -> &SimLog {
+        &self.log
+    }
+
+    /// Take the log out of the simulator (leaving an empty one).
+    pub fn take_log(&mut self) -> SimLog {
+        std::mem::take(&mut self.log)
+    }
+
+    /// Number of log samples a run of `duration` produces (at most [`MAX_LOG_SAMPLES`]).
+    pub fn log_len(&self, duration: f64) -> Result<usize, ParamError> {
+        let n = self.config.steps(duration)? / self.ratios.log + 1;
+        if n > MAX_LOG_SAMPLES {
+            return Err(ParamError::custom(
+                "duration",
+                duration,
+                format!("would log {n} samples, more than {MAX_LOG_SAMPLES}; increase log_dt"),
+            ));
+        }
+        Ok(n)
+    }
+
+    /// Size the log buffers for `duration` now, so that a following [`Simulator::run`] of
+    /// at most that duration performs no heap allocation at all.
+    pub fn reserve(&mut self, duration: f64) -> Result<(), ParamError> {
+        let n = self.log_len(duration)?;
+        self.log.clear_and_reserve(n)
+    }
+
+    /// Fly from `initial` for `duration` seconds with `source` as the outer loop.
+    ///
+    /// On error (divergence, invalid command, source failure) the log holds the samples up
+    /// to the failure and [`Simulator::state`] the offending state.
+    pub fn run<S: VelocitySource + ?Sized>(
+        &mut self,
+        source: &mut S,
+        initial: &State,
+        duration: f64,
+    ) -> Result<&SimLog, FlightError> {
+        self.vehicle.validate_state(initial)?;
+        let n_steps = self.config.steps(duration)?;
+        let Ratios {
+            attitude: att_every,
+            control: ctl_every,
+            log: log_every,
+        } = self.ratios;
+        self.log.clear_and_reserve(self.log_len(duration)?)?;
+        self.state = initial.clone();
+        source.reset();
+        let dt = self.config.physics_dt;
+        let decay = self.vehicle.motor_decay(dt);
+        let mut cmd = VelocityCommand::default();
+        let mut setpoint = Setpoint::new(cmd);
+        let mut w_cmd = self.state.rotor_speeds;
+        for k in 0..=n_steps {
+            let t = k as f64 * dt;
+            if k % ctl_every == 0 {
+                cmd = source.desired_velocity(t, self.config.control_dt, &self.state)?;
+                if !cmd.is_finite() {
+                    return Err(ParamError::new(
+                        format!("desired velocity command at t = {t} s"),
+                        cmd.velocity.as_slice(),
+                        Expected::Finite,
+                    )
+                    .into());
+                }
+                setpoint = Setpoint::new(cmd);
+            }
+            if k % att_every == 0 {
+                w_cmd = self.controller.command_at(&self.state, &setpoint);
+            }
+            if k % log_every == 0 {
+                self.log.push(t, &self.state, &cmd, &w_cmd);
+            }
+            if k == n_steps {
+                break;
+            }
+            self.vehicle.step_with(&mut self.state, &w_cmd, &decay);
+            self.config
+                .envelope
+                .check((k + 1) as f64 * dt, &self.state)?;
+        }
+        Ok(&self.log)
+    }
+}

@@ -1,0 +1,43 @@
+//! Errors of a flight: every lower layer's error, converted once with `From`.
+use thiserror::Error;
+
+use crate::control::SourceError;
+use crate::error::ParamError;
+use crate::uav::{Diverged, VehicleError};
+
+/// What can stop a flight (or a study made of flights).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FlightError {
+    /// A parameter of the flight, vehicle, controller, reference or study is out of its domain.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The vehicle cannot hover within its motor limits.
+    #[error(
+        "hover is infeasible: rotor {rotor} would need {speed} rad/s, outside \
+         [min_rotor_speed, max_rotor_speed]"
+    )]
+    HoverInfeasible {
+        /// The first rotor out of limits.
+        rotor: usize,
+        /// The speed it would need \[rad/s\].
+        speed: f64,
+    },
+    /// The state became non-finite or left the envelope.
+    #[error(transparent)]
+    Diverged(#[from] Diverged),
+    /// The velocity source failed (e.g. a Python callable raised).
+    #[error(transparent)]
+    Source(#[from] SourceError),
+}
+
+impl From<VehicleError> for FlightError {
+    fn from(e: VehicleError) -> Self {
+        match e {
+            VehicleError::Param(p) => FlightError::Param(p),
+            VehicleError::HoverInfeasible { rotor, speed } => {
+                FlightError::HoverInfeasible { rotor, speed }
+            }
+            VehicleError::Diverged(d) => FlightError::Diverged(d),
+        }
+    }
+}

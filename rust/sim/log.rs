@@ -1,0 +1,92 @@
+//! The time series of a flight, in flat row-major buffers sized before the loop.
+use nalgebra::Vector6;
+
+use crate::control::VelocityCommand;
+use crate::error::{Expected, ParamError};
+use crate::uav::State;
+
+/// Upper bound on the samples of one log (10^7 samples of 35 f64 = 280 B each = 2.8 GB): a
+/// guard against
+/// accidental gigantic allocations, e.g. a duration typed in milliseconds.
+pub const MAX_LOG_SAMPLES: usize = 10_000_000;
+
+/// Logged time series, flat row-major buffers (`n` samples).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimLog {
+    /// Sample times \[s\], `n`.
+    pub t: Vec<f64>,
+    /// Positions \[m\], `n x 3`.
+    pub position: Vec<f64>,
+    /// Velocities \[m/s\], `n x 3`.
+    pub velocity: Vec<f64>,
+    /// Rotations body->world, `n x 3 x 3`, row-major (`R[i][j]` at `9k + 3i + j`).
+    pub rotation: Vec<f64>,
+    /// Body angular velocities \[rad/s\], `n x 3`.
+    pub angular_velocity: Vec<f64>,
+    /// Rotor speeds \[rad/s\], `n x 6`.
+    pub rotor_speeds: Vec<f64>,
+    /// Rotor-speed commands in force at the sample \[rad/s\], `n x 6`.
+    pub rotor_commands: Vec<f64>,
+    /// Desired velocity in force at the sample \[m/s\], `n x 3`.
+    pub desired_velocity: Vec<f64>,
+    /// Desired yaw in force at the sample \[rad\], `n`.
+    pub desired_yaw: Vec<f64>,
+}
+
+impl SimLog {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True if empty.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    pub(super) fn clear_and_reserve(&mut self, n: usize) -> Result<(), ParamError> {
+        for (v, w) in [
+            (&mut self.t, 1),
+            (&mut self.position, 3),
+            (&mut self.velocity, 3),
+            (&mut self.rotation, 9),
+            (&mut self.angular_velocity, 3),
+            (&mut self.rotor_speeds, 6),
+            (&mut self.rotor_commands, 6),
+            (&mut self.desired_velocity, 3),
+            (&mut self.desired_yaw, 1),
+        ] {
+            v.clear();
+            v.try_reserve_exact(n * w).map_err(|e| {
+                ParamError::formatted(
+                    "duration",
+                    format!("{n} log samples"),
+                    Expected::Custom(
+                        format!("log buffers cannot be allocated ({e}); increase log_dt").into(),
+                    ),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    pub(super) fn push(&mut self, t: f64, s: &State, cmd: &VelocityCommand, w_cmd: &Vector6<f64>) {
+        self.t.push(t);
+        self.position.extend_from_slice(s.position.as_slice());
+        self.velocity.extend_from_slice(s.velocity.as_slice());
+        for i in 0..3 {
+            for j in 0..3 {
+                self.rotation.push(s.rotation[(i, j)]);
+            }
+        }
+        self.angular_velocity
+            .extend_from_slice(s.angular_velocity.as_slice());
+        self.rotor_speeds
+            .extend_from_slice(s.rotor_speeds.as_slice());
+        self.rotor_commands.extend_from_slice(w_cmd.as_slice());
+        self.desired_velocity
+            .extend_from_slice(cmd.velocity.as_slice());
+        self.desired_yaw.push(cmd.yaw);
+    }
+}

@@ -1,0 +1,112 @@
+//! One flight, and the reproduction of Table II.
+use super::spec::{AxisKind, FlightSpec};
+use super::{Setting, PAPER_SETTINGS};
+use crate::control::{
+    AxisController, Fpid, GeometricGains, Pid, PositionController, VelocityController,
+};
+use crate::fuzzy::Fou;
+use crate::reference::Reference;
+use crate::sim::engine::Simulator;
+use crate::sim::error::FlightError;
+use crate::sim::log::SimLog;
+use crate::sim::metrics::{flight_metrics, FlightMetrics};
+use crate::uav::Y6;
+
+/// One flight: the log, the reference at the log times (n x 3) and its metrics.
+#[derive(Debug, Clone)]
+pub struct Flight {
+    /// The time series.
+    pub log: SimLog,
+    /// Reference position at the log times, `n x 3` row-major \[m\].
+    pub reference: Vec<f64>,
+    /// Table II for this flight.
+    pub metrics: FlightMetrics,
+}
+
+/// One column of the reproduction: the setting, the spec flown and the flight.
+#[derive(Debug, Clone)]
+pub struct PaperFlight {
+    /// PS-1, PS-2 or PS-3.
+    pub setting: Setting,
+    /// The spec flown (the base spec with this setting's FOU).
+    pub spec: FlightSpec,
+    /// The flight.
+    pub flight: Flight,
+}
+
+/// Fly one spec: start in hover at the first waypoint, for the reference's duration.
+/// The only place where reference, controllers and plant are put together.
+pub fn fly(spec: &FlightSpec) -> Result<Flight, FlightError> {
+    let reference = spec.validate()?;
+    let vehicle = Y6::new(spec.vehicle.clone())?;
+    let gains = spec
+        .velocity_gains
+        .clone()
+        .unwrap_or_else(|| GeometricGains::for_vehicle(vehicle.params()));
+    let controller = VelocityController::new(&vehicle, gains)?;
+    vehicle.hover_rotor_speeds()?;
+    let initial = vehicle.hover_state(reference.sample(0.0).0);
+    let sim = Simulator::new(vehicle, controller, spec.config)?;
+    match spec.axis {
+        AxisKind::Fuzzy => fly_with(
+            sim,
+            Fpid::new(spec.gains, spec.fou, spec.options)?,
+            reference,
+            &initial,
+        ),
+        AxisKind::Pid { kp, ki, kd } => fly_with(
+            sim,
+            Pid::new(kp, ki, kd, spec.options)?,
+            reference,
+            &initial,
+        ),
+    }
+}
+
+/// Fly `reference` with the same axis controller `axis` on x, y and z.
+fn fly_with<C: AxisController + Clone>(
+    mut sim: Simulator,
+    axis: C,
+    reference: Reference,
+    initial: &crate::uav::State,
+) -> Result<Flight, FlightError> {
+    let duration = reference.duration();
+    let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
+    sim.run(&mut position, initial, duration)?;
+    let reference = position.reference();
+    let log = sim.take_log();
+    let mut samples = Vec::with_capacity(3 * log.len());
+    for &t in &log.t {
+        samples.extend_from_slice(reference.sample(t).0.as_slice());
+    }
+    let steps: Vec<(f64, [f64; 3], [f64; 3])> = reference
+        .segments()
+        .iter()
+        .map(|s| (s.t_start, s.from.into(), s.to.into()))
+        .collect();
+    let metrics = flight_metrics(&log.t, &log.position, &samples, &steps);
+    Ok(Flight {
+        log,
+        reference: samples,
+        metrics,
+    })
+}
+
+/// Fly PS-1, PS-2, PS-3 with the same everything else.
+pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
+    PAPER_SETTINGS
+        .iter()
+        .map(|&setting| {
+            let spec = FlightSpec {
+                fou: Fou::new_unchecked(setting.alpha, setting.alpha),
+                ..base.clone()
+            };
+            let flight = fly(&spec)?;
+            Ok(PaperFlight {
+                setting,
+                spec,
+                flight,
+            })
+        })
+        .collect()
+}

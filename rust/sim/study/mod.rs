@@ -1,0 +1,121 @@
+//! The case study of Section IV: fly the Y6 with three DI-IT2-FPID position sub-controllers
+//! through the eq. (22) waypoints ([`fly`]), compute Table II for PS-1..3 ([`reproduce`]), and
+//! sweep gains for the claims of Section IV-C ([`sweep`]).
+//!
+//! Every fact of the study is stated here once: the paper's settings, its Table II, the default
+//! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
+mod fly;
+mod spec;
+mod sweep;
+
+pub use fly::{fly, reproduce, Flight, PaperFlight};
+pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
+pub use sweep::{claim_fractions, claims, gain_grid, sweep, Summary, SweepRow, MAX_GRID};
+
+use crate::control::FpidGains;
+
+/// One of the paper's parameter settings (Section IV-C), `alpha1 = alpha2 = alpha`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setting {
+    /// "PS-1", "PS-2" or "PS-3".
+    pub name: &'static str,
+    /// `alpha1 = alpha2`.
+    pub alpha: f64,
+}
+
+/// The paper's parameter settings (Section IV-C): `alpha1 = alpha2` = 0.3, 0.5, 0.9.
+pub const PAPER_SETTINGS: [Setting; 3] = [
+    Setting {
+        name: "PS-1",
+        alpha: 0.3,
+    },
+    Setting {
+        name: "PS-2",
+        alpha: 0.5,
+    },
+    Setting {
+        name: "PS-3",
+        alpha: 0.9,
+    },
+];
+
+/// One column of the paper's Table II, as printed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperRow {
+    /// "Mean squared error, [m]" (a squared error has unit m^2).
+    pub mse: f64,
+    /// Overshoot \[m\].
+    pub overshoot: f64,
+    /// Rise time \[s\].
+    pub rise_time: f64,
+    /// Settling time (5 %) \[s\]; `None` is the paper's "-".
+    pub settling_time: Option<f64>,
+}
+
+/// Table II of the paper, PS-1, PS-2, PS-3 in this order.
+pub const PAPER_TABLE_II: [PaperRow; 3] = [
+    PaperRow {
+        mse: 0.777,
+        overshoot: 0.405,
+        rise_time: 0.80,
+        settling_time: None,
+    },
+    PaperRow {
+        mse: 0.748,
+        overshoot: 0.069,
+        rise_time: 1.18,
+        settling_time: Some(1.71),
+    },
+    PaperRow {
+        mse: 0.821,
+        overshoot: 0.031,
+        rise_time: 3.32,
+        settling_time: Some(2.53),
+    },
+];
+
+/// Gains used by the reproduction unless others are given: the same for all three settings.
+/// Chosen by the default `it2fpid sweep` grid (400 gain sets, `docs/case_study.md`) with a
+/// stated rule: among the gain sets where all seven claims of Section IV-C hold (1 of 400),
+/// the one with the lowest PS-2 mean squared error.
+pub const DEFAULT_GAINS: FpidGains = FpidGains {
+    kp: 1.0,
+    kd: 0.2,
+    ka: 8.0,
+    kb: 1.0,
+};
+
+/// `(kp, ki, kd)` of the PID baseline when none are given: a pure proportional law.
+pub const DEFAULT_PID_GAINS: (f64, f64, f64) = (1.0, 0.0, 0.0);
+
+/// The values of each gain a sweep combines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepGrid<'a> {
+    /// Values of `kp`.
+    pub kp: &'a [f64],
+    /// Values of `kd`.
+    pub kd: &'a [f64],
+    /// Values of `ka`.
+    pub ka: &'a [f64],
+    /// Values of `kb`.
+    pub kb: &'a [f64],
+}
+
+/// The default sweep grid: 5 x 5 x 4 x 4 = 400 gain sets around [`DEFAULT_GAINS`].
+pub const DEFAULT_SWEEP_GRID: SweepGrid<'static> = SweepGrid {
+    kp: &[0.25, 0.5, 1.0, 2.0, 4.0],
+    kd: &[0.1, 0.2, 0.3, 0.5, 1.0],
+    ka: &[2.0, 4.0, 6.0, 8.0],
+    kb: &[0.0, 0.25, 0.5, 1.0],
+};
+
+/// The claims of Section IV-C, in this order.
+pub const CLAIMS: [&str; 7] = [
+    "PS-1 rises fastest",
+    "PS-1 has the most overshoot",
+    "PS-1 oscillates most (longest or no settling)",
+    "PS-3 rises slowest",
+    "PS-3 has the least overshoot",
+    "PS-2 has the lowest mean squared error",
+    "PS-2 has the lowest settling time",
+];

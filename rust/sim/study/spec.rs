@@ -1,0 +1,144 @@
+//! The specification of one flight, with the paper's flight as its `Default`.
+use nalgebra::Vector3;
+
+use super::{Setting, DEFAULT_GAINS, PAPER_SETTINGS};
+use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
+use crate::error::ParamError;
+use crate::fuzzy::Fou;
+use crate::reference::{
+    paper_waypoints, Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS,
+};
+use crate::sim::engine::SimConfig;
+use crate::uav::Y6Params;
+
+/// Which sub-controller flies each axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AxisKind {
+    /// The DI-IT2-FPID with the spec's `fou` and `gains` (`alpha1 = alpha2 = 1`: type-1).
+    Fuzzy,
+    /// The conventional PID baseline `kp e + ki int e + kd de` (the spec's `fou` and `gains`
+    /// are then unused).
+    Pid {
+        /// Proportional gain \[1/s\].
+        kp: f64,
+        /// Integral gain \[1/s^2\].
+        ki: f64,
+        /// Derivative gain (dimensionless).
+        kd: f64,
+    },
+}
+
+/// The waypoints of a course.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Waypoints {
+    /// The first `n` waypoints of eq. (22).
+    Paper(usize),
+    /// Any waypoints, world \[m\]; the first is the start.
+    Custom(Vec<Vector3<f64>>),
+}
+
+/// What the reference is made of: waypoints, the hover at each, step or line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Course {
+    /// The waypoints.
+    pub waypoints: Waypoints,
+    /// Hover time at each waypoint \[s\].
+    pub hover_time: f64,
+    /// Step or line reference.
+    pub kind: ReferenceKind,
+}
+
+impl Default for Course {
+    /// The paper's: 6 waypoints of eq. (22), 10 s hover, step reference (60 s).
+    fn default() -> Self {
+        Course {
+            waypoints: Waypoints::Paper(PAPER_WAYPOINTS),
+            hover_time: PAPER_HOVER_TIME,
+            kind: ReferenceKind::Step,
+        }
+    }
+}
+
+impl Course {
+    /// The reference (validated; the size is checked before anything is allocated).
+    pub fn reference(&self) -> Result<Reference, ParamError> {
+        match &self.waypoints {
+            Waypoints::Paper(n) => {
+                // bound first, then build with the course's hover time
+                Reference::paper(*n, self.kind)?;
+                Reference::new(&paper_waypoints(*n), self.hover_time, self.kind)
+            }
+            Waypoints::Custom(w) => Reference::new(w, self.hover_time, self.kind),
+        }
+    }
+}
+
+/// Everything one flight needs. `Default` is the paper's flight with PS-2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlightSpec {
+    /// Fuzzy PID or PID on each axis.
+    pub axis: AxisKind,
+    /// FOU of the fuzzy PID.
+    pub fou: Fou,
+    /// Gains of the fuzzy PID.
+    pub gains: FpidGains,
+    /// Anti-windup and derivative filter of either axis controller.
+    pub options: AxisOptions,
+    /// The course flown.
+    pub course: Course,
+    /// Rates of the loop.
+    pub config: SimConfig,
+    /// The vehicle.
+    pub vehicle: Y6Params,
+    /// Gains of the velocity controller; `None`: scaled to the vehicle
+    /// ([`GeometricGains::for_vehicle`]).
+    pub velocity_gains: Option<GeometricGains>,
+}
+
+impl Default for FlightSpec {
+    fn default() -> Self {
+        FlightSpec::paper(PAPER_SETTINGS[1])
+    }
+}
+
+impl FlightSpec {
+    /// The paper's flight for one of its settings: default gains, 6 waypoints of eq. (22),
+    /// step reference, 1 kHz physics, 100 Hz position control.
+    pub fn paper(setting: Setting) -> Self {
+        FlightSpec {
+            axis: AxisKind::Fuzzy,
+            fou: Fou::new_unchecked(setting.alpha, setting.alpha),
+            gains: DEFAULT_GAINS,
+            options: AxisOptions::default(),
+            course: Course::default(),
+            config: SimConfig::default(),
+            vehicle: Y6Params::default(),
+            velocity_gains: None,
+        }
+    }
+
+    /// The paper's flight with `alpha1 = alpha2 = alpha` (validated).
+    pub fn with_alpha(alpha: f64) -> Result<Self, crate::fuzzy::FuzzyError> {
+        Ok(FlightSpec {
+            fou: Fou::new(alpha, alpha)?,
+            ..FlightSpec::default()
+        })
+    }
+
+    /// Check every part, so that a bad parameter is named before any flight; returns the
+    /// reference.
+    pub fn validate(&self) -> Result<Reference, ParamError> {
+        let reference = self.course.reference()?;
+        self.options.validate()?;
+        if let AxisKind::Pid { kp, ki, kd } = self.axis {
+            Pid::new(kp, ki, kd, self.options)?;
+        }
+        FpidGains::new(self.gains.kp, self.gains.kd, self.gains.ka, self.gains.kb)?;
+        self.config.ratios()?;
+        self.vehicle.validate()?;
+        if let Some(g) = &self.velocity_gains {
+            g.validate()?;
+        }
+        Ok(reference)
+    }
+}

@@ -1,0 +1,159 @@
+//! Gain sweeps: how often each claim of Section IV-C holds.
+use rayon::prelude::*;
+
+use super::fly::reproduce;
+use super::spec::FlightSpec;
+use super::SweepGrid;
+use crate::check;
+use crate::control::FpidGains;
+use crate::error::{Expected, ParamError};
+use crate::sim::error::FlightError;
+use crate::sim::metrics::FlightMetrics;
+
+/// Summary of one flight in a sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// Mean squared error \[m^2\].
+    pub mse: f64,
+    /// Mean overshoot \[m\].
+    pub overshoot: f64,
+    /// Mean rise time \[s\]; `None`: some step never rose.
+    pub rise_time: Option<f64>,
+    /// Mean settling time \[s\]; `None`: some step never settled.
+    pub settling_time: Option<f64>,
+}
+
+impl From<&FlightMetrics> for Summary {
+    fn from(m: &FlightMetrics) -> Self {
+        Summary {
+            mse: m.mse,
+            overshoot: m.overshoot,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+        }
+    }
+}
+
+/// One gain set of a sweep: the three flights' summaries (or the error that stopped one) and
+/// which claims hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    /// The gain set.
+    pub gains: FpidGains,
+    /// PS-1..3 summaries, or the error that stopped a flight.
+    pub outcome: Result<[Summary; 3], FlightError>,
+    /// Which claims of [`super::CLAIMS`] hold.
+    pub claims: [bool; 7],
+}
+
+/// "Never" counts as longer than any time.
+fn time_key(t: Option<f64>) -> f64 {
+    t.unwrap_or(f64::INFINITY)
+}
+
+/// Which claims of Section IV-C hold for the three summaries (strict inequalities).
+pub fn claims(s: &[Summary; 3]) -> [bool; 7] {
+    let rise = s.map(|x| time_key(x.rise_time));
+    let settle = s.map(|x| time_key(x.settling_time));
+    let os = s.map(|x| x.overshoot);
+    let mse = s.map(|x| x.mse);
+    [
+        rise[0] < rise[1] && rise[0] < rise[2],
+        os[0] > os[1] && os[0] > os[2],
+        settle[0] > settle[1] && settle[0] > settle[2],
+        rise[2] > rise[0] && rise[2] > rise[1],
+        os[2] < os[0] && os[2] < os[1],
+        mse[1] < mse[0] && mse[1] < mse[2],
+        settle[1] < settle[0] && settle[1] < settle[2],
+    ]
+}
+
+/// Most gain sets a sweep accepts (each is three 60 s flights, ~30 ms of work; 1e5 is about an
+/// hour on two cores).
+pub const MAX_GRID: usize = 100_000;
+
+/// The cartesian product of the given gain values, kp slowest. The size is checked before
+/// anything is allocated.
+pub fn gain_grid(grid: &SweepGrid<'_>) -> Result<Vec<FpidGains>, ParamError> {
+    let sizes = [grid.kp.len(), grid.kd.len(), grid.ka.len(), grid.kb.len()];
+    let n = sizes
+        .iter()
+        .try_fold(1usize, |acc, &k| acc.checked_mul(k))
+        .filter(|&n| n <= MAX_GRID);
+    let n = match n {
+        Some(0) => {
+            return Err(ParamError::formatted(
+                "gains",
+                format!("{sizes:?} values of kp, kd, ka, kb"),
+                Expected::NonEmpty,
+            ))
+        }
+        Some(n) => n,
+        None => {
+            return Err(ParamError::formatted(
+                "gains",
+                format!("{sizes:?} values of kp, kd, ka, kb"),
+                Expected::Custom(format!("the grid must hold at most {MAX_GRID} gain sets").into()),
+            ))
+        }
+    };
+    for (name, values) in [
+        ("kp", grid.kp),
+        ("kd", grid.kd),
+        ("ka", grid.ka),
+        ("kb", grid.kb),
+    ] {
+        for &v in values {
+            check::non_negative(name, v)?;
+        }
+    }
+    let mut out = Vec::with_capacity(n);
+    for &p in grid.kp {
+        for &d in grid.kd {
+            for &a in grid.ka {
+                for &b in grid.kb {
+                    out.push(FpidGains::new(p, d, a, b)?);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn sweep_one(base: &FlightSpec, gains: FpidGains) -> SweepRow {
+    let spec = FlightSpec {
+        gains,
+        ..base.clone()
+    };
+    let outcome = reproduce(&spec).map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)));
+    let claims = outcome.as_ref().map_or([false; 7], claims);
+    SweepRow {
+        gains,
+        outcome,
+        claims,
+    }
+}
+
+/// Fly the three settings for every gain set, on every core (`parallel`) or one. Each flight is
+/// deterministic and independent, and rayon's `collect` keeps the order, so both give
+/// identical rows.
+pub fn sweep(base: &FlightSpec, grid: &[FpidGains], parallel: bool) -> Vec<SweepRow> {
+    if parallel {
+        grid.par_iter().map(|&g| sweep_one(base, g)).collect()
+    } else {
+        grid.iter().map(|&g| sweep_one(base, g)).collect()
+    }
+}
+
+/// Fraction of rows where each claim holds, and where all of them hold together.
+pub fn claim_fractions(rows: &[SweepRow]) -> ([f64; 7], f64) {
+    let n = rows.len().max(1) as f64;
+    let mut f = [0.0; 7];
+    for r in rows {
+        for (fi, &c) in f.iter_mut().zip(&r.claims) {
+            *fi += c as u8 as f64 / n;
+        }
+    }
+    let all = rows.iter().filter(|r| r.claims.iter().all(|&c| c)).count() as f64 / n;
+    (f, all)
+}

@@ -1,0 +1,236 @@
+//! Control allocation: wrench to rotor speeds within the motor limits, with a documented
+//! saturation priority (the reasoning behind it: `docs/allocation.md`).
+
+use nalgebra::{Matrix4, Vector4, Vector6};
+
+use super::params::{Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS};
+use crate::check;
+use crate::error::{Expected, ParamError};
+
+fn bad_layout(params: &Y6Params, why: &'static str) -> ParamError {
+    ParamError::formatted(
+        "rotor_positions",
+        check::rows(&params.rotor_positions.transpose()),
+        Expected::Custom(why.into()),
+    )
+}
+
+/// Control allocation: wrench `[f; Mx; My; Mz]` (N, N m, body frame) to rotor speeds.
+///
+/// The unconstrained solution is the minimum-norm `w∘w = A^+ u` with
+/// `A^+ = A^T (A A^T)^{-1}` computed once at construction, split into its thrust, roll/pitch
+/// and yaw parts `q = f c_f + q_rp + q_yaw` (`c_f` = first column of `A^+`). When `q`
+/// violates the squared-speed box `[w_min^2, w_max^2]`, roll/pitch come before thrust
+/// (PX4-style, attitude before altitude) and yaw is sacrificed first:
+/// 1. **roll/pitch** `q_rp` are kept exactly whenever some admissible collective `f'`
+///    puts `f' c_f + q_rp` inside the box; otherwise `q_rp` is scaled (direction kept) by
+///    the largest factor `s_rp` in `[0, 1]` for which one exists. Admissible collectives
+///    are `f' <= f_up = max(f, m g, f_idle)`: the collective may always be *lowered*
+///    (a climb command beyond the maximum thrust gives way to the moments), but it is
+///    *raised* above the command only up to the hover thrust `m g` (`f_idle` = least
+///    collective keeping every rotor at `w_min` with no moment). Raising it up to `m g`
+///    restores full authority when the command is tiny or negative (`m a . R e3 <= 0`
+///    when tilted beyond 90 deg: a maximal roll moment needs one side at full speed and
+///    the other stopped, i.e. half the maximum thrust, about `m g` for `T/W ~ 2`); raising
+///    it further would turn every short moment transient at hover (a 1 m/s velocity step
+///    saturates the tail rotor at zero for ~20 ms) into a vertical kick;
+/// 2. **thrust** is then clamped into the band `[f_lo, f_hi]` of collectives that leave
+///    room for `s_rp q_rp`: exact when it lies inside, else the nearest band edge
+///    (`f_lo <= f_up` by construction of `s_rp`);
+/// 3. **yaw** gets what is left: the yaw part is scaled by the largest factor in `[0, 1]`
+///    that keeps every rotor within limits at the thrust and roll/pitch chosen above;
+/// 4. the **collective** then moves toward the command as far as the chosen roll/pitch and
+///    yaw parts allow (yaw may have opened room on the rotor that bound it in step 2):
+///    thrust never gets worse than in step 2 and yaw is unchanged, so whenever anything was
+///    cut some rotor ends at a limit (tested by `allocation_round_trip`).
+///
+/// A final element-wise clamp only removes rounding.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Allocator {
+    a: Matrix4x6,
+    pinv: Matrix6x4,
+    w2_min: f64,
+    w2_max: f64,
+    /// `1 / c_f,i` for rotors whose squared speed the collective moves (`|c_f,i|` above
+    /// `1e-9 max |c_f|`), `0` for the others (their limits must be met by the moments alone).
+    inv_thrust_column: Vector6<f64>,
+    /// `max(m g, f_idle)` \[N\]: the collective is raised above the command at most to this.
+    raise_limit: f64,
+}
+
+/// Largest `s` in `[0, 1]` with `lo <= base + s dir <= hi` element-wise, assuming `base` is
+/// inside the box.
+fn max_scale(base: &Vector6<f64>, dir: &Vector6<f64>, lo: f64, hi: f64) -> f64 {
+    let mut s: f64 = 1.0;
+    for i in 0..NUM_ROTORS {
+        let d = dir[i];
+        if d > 0.0 {
+            s = s.min((hi - base[i]) / d);
+        } else if d < 0.0 {
+            s = s.min((lo - base[i]) / d);
+        }
+    }
+    s.max(0.0)
+}
+
+fn inside(q: &Vector6<f64>, lo: f64, hi: f64) -> bool {
+    q.iter().all(|&x| x >= lo && x <= hi)
+}
+
+/// Tighten `s_max` so that the affine constraint `a + b s >= 0` holds on `[0, s_max]`.
+#[inline]
+fn limit_scale(s_max: &mut f64, a: f64, b: f64) {
+    if a < 0.0 {
+        *s_max = 0.0; // infeasible even at s = 0: nothing better than dropping the moment
+    } else if b < 0.0 {
+        *s_max = s_max.min(-a / b);
+    }
+}
+
+impl Allocator {
+    /// Build the allocator; fails if `A` does not have full row rank 4.
+    pub fn new(params: &Y6Params) -> Result<Self, ParamError> {
+        let a = params.allocation_matrix();
+        let sv = a.singular_values();
+        let (smax, smin) = (sv.max(), sv.min());
+        // Written so that a NaN singular value also fails.
+        if smin.is_nan() || smin <= 1e-9 * smax {
+            return Err(bad_layout(
+                params,
+                "rotor layout cannot produce independent thrust, roll, pitch and yaw (allocation matrix rank < 4)",
+            ));
+        }
+        let aat: Matrix4<f64> = a * a.transpose();
+        let inv = aat
+            .try_inverse()
+            .ok_or_else(|| bad_layout(params, "allocation matrix A A^T is singular"))?;
+        let pinv = a.transpose() * inv;
+        let c = pinv.column(0);
+        let tiny = 1e-9 * c.amax();
+        let inv_thrust_column = c.map(|x| if x.abs() > tiny { 1.0 / x } else { 0.0 });
+        let mut alloc = Self {
+            a,
+            pinv,
+            w2_min: params.min_rotor_speed.powi(2),
+            w2_max: params.max_rotor_speed.powi(2),
+            inv_thrust_column,
+            raise_limit: params.mass * params.gravity,
+        };
+        for i in 0..NUM_ROTORS {
+            if let Some((l, _, _)) = alloc.rotor_band(i, 0.0) {
+                alloc.raise_limit = alloc.raise_limit.max(l);
+            }
+        }
+        Ok(alloc)
+    }
+
+    /// Squared rotor-speed limits `(w_min^2, w_max^2)` \[(rad/s)^2\].
+    pub fn squared_speed_limits(&self) -> (f64, f64) {
+        (self.w2_min, self.w2_max)
+    }
+
+    /// The allocation matrix `A` (`[f; M] = A (w∘w)`).
+    pub fn matrix(&self) -> &Matrix4x6 {
+        &self.a
+    }
+
+    /// The pseudo-inverse `A^+ = A^T (A A^T)^{-1}`.
+    pub fn pseudo_inverse(&self) -> &Matrix6x4 {
+        &self.pinv
+    }
+
+    /// Wrench `[f; Mx; My; Mz]` (N, N m) produced by rotor speeds `w` (rad/s).
+    #[inline]
+    pub fn wrench(&self, rotor_speeds: &Vector6<f64>) -> Vector4<f64> {
+        self.a * rotor_speeds.component_mul(rotor_speeds)
+    }
+
+    /// Unconstrained squared rotor speeds `A^+ u` (may be negative or exceed limits).
+    #[inline]
+    pub fn squared_speeds_unconstrained(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
+        self.pinv * wrench
+    }
+
+    /// Collective band `[f_lo, f_hi]` for which `f c_f + s q_rp` is inside the box, written
+    /// per rotor as `f in [l_i + s m_i, u_i + s m_i]` with `m_i = -q_rp,i / c_f,i`.
+    /// Returns `(l, u, m)` for rotor `i` (`None` if the collective does not move that rotor).
+    #[inline]
+    fn rotor_band(&self, i: usize, rp: f64) -> Option<(f64, f64, f64)> {
+        let k = self.inv_thrust_column[i];
+        if k == 0.0 {
+            return None;
+        }
+        let (l, u) = if k > 0.0 {
+            (self.w2_min * k, self.w2_max * k)
+        } else {
+            (self.w2_max * k, self.w2_min * k)
+        };
+        Some((l, u, -rp * k))
+    }
+
+    /// Rotor speeds (rad/s) realising `wrench`, within limits, with the documented priority.
+    pub fn allocate(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
+        let (lo, hi) = (self.w2_min, self.w2_max);
+        let thrust_column = self.pinv.column(0);
+        let roll_pitch = self.pinv.column(1) * wrench[1] + self.pinv.column(2) * wrench[2];
+        let yaw = self.pinv.column(3) * wrench[3];
+        let q = thrust_column * wrench[0] + roll_pitch + yaw;
+        if inside(&q, lo, hi) {
+            return q.map(f64::sqrt);
+        }
+        // 1. Largest roll/pitch scale s for which an admissible collective exists: every
+        //    lower band edge must stay below every upper one, l_i + s m_i <= u_j + s m_j,
+        //    and below f_up; the rotors the collective cannot move must satisfy
+        //    lo <= s q_rp,i <= hi.
+        let f_up = wrench[0].max(self.raise_limit);
+        let mut s_rp: f64 = 1.0;
+        for i in 0..NUM_ROTORS {
+            match self.rotor_band(i, roll_pitch[i]) {
+                Some((li, _, mi)) => {
+                    limit_scale(&mut s_rp, f_up - li, -mi);
+                    for j in 0..NUM_ROTORS {
+                        if let Some((_, uj, mj)) = self.rotor_band(j, roll_pitch[j]) {
+                            limit_scale(&mut s_rp, uj - li, mj - mi);
+                        }
+                    }
+                }
+                None => {
+                    limit_scale(&mut s_rp, -lo, roll_pitch[i]);
+                    limit_scale(&mut s_rp, hi, -roll_pitch[i]);
+                }
+            }
+        }
+        // 2. Clamp the collective into the band that leaves room for s_rp q_rp.
+        let (mut f_lo, mut f_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..NUM_ROTORS {
+            if let Some((l, u, m)) = self.rotor_band(i, roll_pitch[i]) {
+                f_lo = f_lo.max(l + s_rp * m);
+                f_hi = f_hi.min(u + s_rp * m);
+            }
+        }
+        // `max` then `min` (not `clamp`, which panics on an empty band from rounding).
+        let f = wrench[0].max(f_lo).min(f_hi);
+        let f = if f.is_finite() { f } else { 0.0 };
+        let base = thrust_column * f + roll_pitch * s_rp;
+        // 3. Yaw gets what is left.
+        let offset = roll_pitch * s_rp + yaw * max_scale(&base, &yaw, lo, hi);
+        // 4. With yaw settled, the collective comes as close to the request as the final
+        //    roll/pitch and yaw parts allow: yaw can open room on the rotor that bound the
+        //    collective in step 2. `f` itself lies in this band, so thrust never gets worse
+        //    and yaw is unchanged; afterwards some rotor is at a limit (or nothing was cut).
+        let (mut g_lo, mut g_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..NUM_ROTORS {
+            if let Some((l, u, m)) = self.rotor_band(i, offset[i]) {
+                g_lo = g_lo.max(l + m);
+                g_hi = g_hi.min(u + m);
+            }
+        }
+        let f = if g_lo <= g_hi {
+            wrench[0].max(g_lo).min(g_hi)
+        } else {
+            f
+        };
+        let q = thrust_column * f + offset;
+        q.map(|x| x.clamp(lo, hi).sqrt())
+    }
+}
