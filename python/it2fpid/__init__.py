@@ -28,11 +28,25 @@ sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Ta
 :class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
 the ``plot`` extra, imported only when used).
 
+The paper's facts and the study's defaults, stated once in the Rust core: ``PAPER_SETTINGS``
+(PS-1..3 as ``(alpha1, alpha2)``), ``PAPER_TABLE_II`` (the printed Table II), ``DEFAULT_GAINS``,
+``DEFAULT_SWEEP`` (the default sweep grid), ``CLAIMS`` (of Section IV-C) and ``ENVELOPE`` (the
+divergence limits). :func:`control_system` turns a :class:`FuzzyPID` into a python-control
+``nlsys`` (``control`` extra).
+
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
-return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter.
+return float64 (``region``: int8). Python's error convention: a wrong type or an unknown
+keyword raises ``TypeError``, a bad value ``ValueError``; both name the parameter. Every class
+pickles and copies with its full state.
 """
 
 from ._core import (
+    CLAIMS,
+    DEFAULT_GAINS,
+    DEFAULT_SWEEP,
+    ENVELOPE,
+    PAPER_SETTINGS,
+    PAPER_TABLE_II,
     PID,
     FlightDivergedError,
     FuzzyPID,
@@ -55,8 +69,15 @@ from ._core import (
     sweep,
     type_reduce,
 )
+from .interop import control_system, state_vector
 
 __all__ = [
+    "CLAIMS",
+    "DEFAULT_GAINS",
+    "DEFAULT_SWEEP",
+    "ENVELOPE",
+    "PAPER_SETTINGS",
+    "PAPER_TABLE_II",
     "PID",
     "FlightDivergedError",
     "FuzzyPID",
@@ -69,6 +90,7 @@ __all__ = [
     "aggressiveness",
     "alpha_product_for_aggressiveness",
     "contours",
+    "control_system",
     "fly",
     "fuzzy_map",
     "gradient",
@@ -76,6 +98,7 @@ __all__ = [
     "region",
     "reproduce",
     "simulate",
+    "state_vector",
     "sweep",
     "type_reduce",
 ]

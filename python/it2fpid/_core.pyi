@@ -1,7 +1,7 @@
-"""Type stubs of the compiled core, ``it2fpid._core`` (checked against the module by tests)."""
+"""Type stubs of the compiled core, ``it2fpid._core`` (checked by ``mypy.stubtest`` in CI)."""
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Literal, TypedDict, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,20 @@ FloatOut = np.float64 | npt.NDArray[np.float64]
 IntOut = np.int8 | npt.NDArray[np.int8]
 
 __version__: str
+
+# --- facts of the paper and defaults of the study, stated once in the Rust core -----------
+PAPER_SETTINGS: dict[str, tuple[float, float]]
+"""PS-1..3 of Section IV-C as (alpha1, alpha2)."""
+PAPER_TABLE_II: dict[str, dict[str, float | None]]
+"""Table II as printed: mse, overshoot, rise_time, settling_time (None: "-") per setting."""
+DEFAULT_GAINS: dict[str, float]
+"""kp, kd, ka, kb used by fly / reproduce unless given."""
+DEFAULT_SWEEP: dict[str, list[float]]
+"""The default sweep grid: the values of kp, kd, ka, kb (400 gain sets)."""
+CLAIMS: list[str]
+"""The seven claims of Section IV-C tested by sweep, in order."""
+ENVELOPE: dict[str, float]
+"""Divergence limits: max_position [m], max_velocity [m/s], max_angular_velocity [rad/s]."""
 
 def fuzzy_map(s1: ArrayLike, s2: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> FloatOut: ...
 def type_reduce(
@@ -53,6 +67,7 @@ class FuzzySystem:
     def firing(
         self, s1: ArrayLike, s2: ArrayLike
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]: ...
 
 # --- Y6 tricopter simulator (rust/python/sim.rs) ---------------------------------------
 # Conventions: SI units, world ENU (z up), body FLU, `rotation` maps body -> world,
@@ -80,15 +95,10 @@ class Tricopter:
     """
 
     def __init__(self, **params: Any) -> None: ...
-    def reset(
-        self,
-        position: ArrayLike | None = None,
-        velocity: ArrayLike | None = None,
-        rotation: ArrayLike | None = None,
-        angular_velocity: ArrayLike | None = None,
-        rotor_speeds: ArrayLike | None = None,
-    ) -> None:
-        """Reset state and time; missing parts: origin, at rest, level, hover rotor speeds."""
+    def reset(self, **state: ArrayLike) -> None:
+        """Reset state and time. Keys: position (3,), velocity (3,), rotation (3, 3),
+        angular_velocity (3,), rotor_speeds (6,); missing parts: origin, at rest, level,
+        hover rotor speeds. An unknown key is a TypeError."""
     def step(self, rotor_speed_commands: ArrayLike, dt: float) -> None:
         """One RK4 step of dt [s] with the (6,) commands [rad/s] held (clamped to limits).
         Raises FlightDivergedError (state left unchanged) on divergence."""
@@ -116,6 +126,9 @@ class Tricopter:
         makes room for them), then thrust (moved to the nearest edge of the band leaving
         room for roll/pitch: lowered freely, raised above the request at most to m g), and
         yaw is sacrificed first (scaled to what is left)."""
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    def __getstate__(self) -> tuple[dict[str, _F], float]: ...
+    def __setstate__(self, state: tuple[dict[str, ArrayLike], float], /) -> None: ...
 
 class VelocityController:
     """Geometric SE(3) velocity controller (Lee, Leok, McClamroch 2010), Omega_d = 0.
@@ -139,6 +152,7 @@ class VelocityController:
     def gains(self) -> dict[str, Any]: ...
     @property
     def params(self) -> dict[str, Any]: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[dict[str, Any]], dict[str, Any]]: ...
 
 class VelocitySteps:
     """Built-in piecewise-constant schedule: velocities[k] (k, 3) [m/s] and yaws[k] [rad]
@@ -147,13 +161,20 @@ class VelocitySteps:
     def __init__(
         self, times: ArrayLike, velocities: ArrayLike, yaws: ArrayLike | None = None
     ) -> None: ...
+    def __getnewargs__(self) -> tuple[_F, _F, _F]: ...
 
 class Waypoint:
     """Built-in proportional waypoint law: v_d = gain * (position - p), |v_d| <= max_speed."""
 
     def __init__(
-        self, position: ArrayLike, gain: float = 1.0, max_speed: float = 2.0, yaw: float = 0.0
-    ) -> None: ...
+        self,
+        position: ArrayLike,
+        gain: float | None = None,
+        max_speed: float | None = None,
+        yaw: float | None = None,
+    ) -> None:
+        """None takes the default: gain 1 [1/s], max_speed 2 [m/s], yaw 0 [rad]."""
+    def __getnewargs__(self) -> tuple[_F, float, float, float]: ...
 
 def simulate(
     controller: Callable[[float, dict[str, _F]], _VelocityReturn]
@@ -162,8 +183,8 @@ def simulate(
     | ArrayLike,
     duration: float,
     *,
-    physics_dt: float = 0.001,
-    control_dt: float = 0.01,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
     attitude_dt: float | None = None,
     log_dt: float | None = None,
     initial_state: dict[str, ArrayLike] | None = None,
@@ -172,6 +193,7 @@ def simulate(
 ) -> dict[str, _F]:
     """Closed-loop flight of `duration` [s].
 
+    `physics_dt` [s] defaults (None) to 0.001, `control_dt` [s] to 0.01.
     `controller`: a callable f(t, state) -> desired velocity (3,) or (velocity, yaw),
     called every control_dt; or a built-in VelocitySteps / Waypoint / constant (3,)
     velocity (these run with the GIL released). attitude_dt defaults to physics_dt,
@@ -184,8 +206,8 @@ def simulate(
     desired_velocity (n, 3), desired_yaw (n,), sampled every log_dt from t = 0; the flight
     lasts ceil(duration / physics_dt) physics steps and the last sample is at the last
     multiple of log_dt within it, i.e. at the end only when duration is a multiple of
-    log_dt. Raises ValueError on bad input (naming the parameter, also for non-numeric
-    scalars such as duration or physics_dt), FlightDivergedError on divergence;
+    log_dt. Raises TypeError for a wrong type (e.g. a non-numeric duration or physics_dt)
+    and ValueError for a bad value, naming the parameter, FlightDivergedError on divergence;
     exceptions raised by the callable propagate. A Tricopter / VelocityController /
     VelocitySteps / Waypoint that is in use by a call in progress (re-entrant use from a
     callback or __float__) raises ValueError.
@@ -201,20 +223,93 @@ def simulate(
 #   controller: "fpid" (default) or "pid" with pid_gains = (kp, ki, kd) (the baseline)
 #   vehicle: Tricopter parameter dict; velocity_gains: VelocityController gain dict
 
-def fly(alpha1: float, alpha2: float, **kwargs: Any) -> dict[str, Any]:
-    """One flight: t, reference, position, velocity, commands (desired velocity, n x 3),
-    rotation, angular_velocity, rotor_speeds, rotor_commands, desired_velocity,
-    desired_yaw, alpha1, alpha2, kp, kd, ka, kb and metrics (mse [m^2], overshoot [m],
-    rise_time [s] | None, settling_time [s] | None, flight_time [s], steps)."""
+# An unknown keyword is a TypeError naming it and listing the known ones.
 
-def reproduce(*, return_flights: bool = False, **kwargs: Any) -> Any:
-    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}, each with alpha1, alpha2,
-    kp, kd, ka, kb, mse, overshoot, rise_time, settling_time (None: never settles) and
-    flight_time. With return_flights=True: (table, {name: fly(...) dict})."""
+class StepEvent(TypedDict):
+    """One reference step on one axis."""
 
-def sweep(*, parallel: bool = True, **kwargs: Any) -> dict[str, Any]:
-    """Every combination of the gain values given (each kp/kd/ka/kb a number or a list),
-    PS-1..3 each: {"claims", "fractions", "all_claims", "n_gain_sets", "rows"}."""
+    axis: Literal["x", "y", "z"]
+    t0: float  # step time [s]
+    delta: float  # target - start [m]
+    overshoot: float  # [m]
+    rise_time: float | None  # 10-90 % [s]; None: never reached 90 %
+    settling_time: float | None  # 5 % band [s]; None: never settled
+
+class Metrics(TypedDict):
+    """Table II for one flight (see docs/case_study.md for the definitions)."""
+
+    mse: float  # mean squared error [m^2]
+    overshoot: float  # mean over the step events [m]
+    rise_time: float | None  # mean [s]; None if any event never rose
+    settling_time: float | None  # mean [s]; None if any event never settled
+    flight_time: float  # [s]
+    steps: list[StepEvent]
+
+class Table2Row(TypedDict):
+    """One column of Table II as reproduced."""
+
+    alpha1: float
+    alpha2: float
+    kp: float
+    kd: float
+    ka: float
+    kb: float
+    mse: float
+    overshoot: float
+    rise_time: float | None
+    settling_time: float | None
+    flight_time: float
+
+class Flight(TypedDict):
+    """One flight: the log of `simulate` (n samples at control_dt) plus the reference and
+    the metrics."""
+
+    t: _F
+    position: _F
+    velocity: _F
+    rotation: _F
+    angular_velocity: _F
+    rotor_speeds: _F
+    rotor_commands: _F
+    desired_velocity: _F
+    desired_yaw: _F
+    commands: _F  # the position controller's output: the desired velocity (n, 3) [m/s]
+    reference: _F  # (n, 3) [m]
+    metrics: Metrics
+    alpha1: float
+    alpha2: float
+    kp: float
+    kd: float
+    ka: float
+    kb: float
+
+class SweepResult(TypedDict):
+    """The claims, the fraction of gain sets where each holds, and every row (the gains,
+    PS-1..3 summaries, error or None, and which claims hold)."""
+
+    claims: list[str]
+    fractions: dict[str, float]
+    all_claims: float
+    n_gain_sets: int
+    rows: list[dict[str, Any]]
+
+def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
+    """One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the
+    eq. (22) waypoints."""
+
+@overload
+def reproduce(*, return_flights: Literal[False] = False, **kwargs: Any) -> dict[str, Table2Row]:
+    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}."""
+
+@overload
+def reproduce(
+    *, return_flights: Literal[True], **kwargs: Any
+) -> tuple[dict[str, Table2Row], dict[str, Flight]]:
+    """Table II and the three flights."""
+
+def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
+    """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
+    default DEFAULT_GAINS), PS-1..3 each, on both cores unless parallel=False."""
 
 class FuzzyPID:
     """The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
@@ -234,10 +329,22 @@ class FuzzyPID:
         integral_limit: float | None = None,
         derivative_filter: float | None = None,
     ) -> None: ...
-    def step(self, e: float, de: float, dt: float) -> float: ...
+    def step(self, e: float, de: float, dt: float) -> float:
+        """One sample; non-finite e, de or a bad dt raise ValueError, state untouched."""
     def reset(self) -> None: ...
     @property
-    def integral(self) -> float: ...
+    def integral(self) -> float:
+        """The integral of phi [s] (read and write: checkpoints, python-control nlsys)."""
+    @integral.setter
+    def integral(self, value: float) -> None: ...
+    @property
+    def rate(self) -> float | None:
+        """The derivative filter's state [m/s]; None before the first sample (read, write)."""
+    @rate.setter
+    def rate(self, value: float | None) -> None: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[float, ...], dict[str, float | None]]: ...
+    def __getstate__(self) -> tuple[float, float | None]: ...
+    def __setstate__(self, state: tuple[float, float | None], /) -> None: ...
 
 class PID:
     """Conventional PID baseline with the FuzzyPID interface: kp e + ki int(e) dt + kd de."""
@@ -253,3 +360,16 @@ class PID:
     ) -> None: ...
     def step(self, e: float, de: float, dt: float) -> float: ...
     def reset(self) -> None: ...
+    @property
+    def integral(self) -> float:
+        """The integral of the error [m s] (read and write)."""
+    @integral.setter
+    def integral(self, value: float) -> None: ...
+    @property
+    def rate(self) -> float | None:
+        """The derivative filter's state [m/s]; None before the first sample (read, write)."""
+    @rate.setter
+    def rate(self, value: float | None) -> None: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[float, ...], dict[str, float | None]]: ...
+    def __getstate__(self) -> tuple[float, float | None]: ...
+    def __setstate__(self, state: tuple[float, float | None], /) -> None: ...

@@ -22,8 +22,9 @@ import numpy as np
 
 from . import _core
 
-# the paper's parameter settings, Section IV-C
-SETTINGS = {"PS-1": 0.3, "PS-2": 0.5, "PS-3": 0.9}
+# the paper's parameter settings (Section IV-C), its Table II and the default sweep grid are
+# stated once, in the Rust core, and exported by the binding
+SETTINGS = {name: a1 for name, (a1, _a2) in _core.PAPER_SETTINGS.items()}
 
 
 def _surface_table(alpha: float, n: int = 9) -> str:
@@ -70,26 +71,14 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
-# Table II of the paper (PS-1, PS-2, PS-3); None is the paper's "-" (never settles)
-PAPER_TABLE2 = {
-    "mse": (0.777, 0.748, 0.821),
-    "overshoot": (0.405, 0.069, 0.031),
-    "rise_time": (0.80, 1.18, 3.32),
-    "settling_time": (None, 1.71, 2.53),
-}
 ROWS = [
     ("mse", "Mean squared error [m^2] (paper: [m])"),
     ("overshoot", "Overshoot [m]"),
     ("rise_time", "Rise time (10-90 %) [s]"),
     ("settling_time", "Settling time (5 %) [s]"),
 ]
-# the default sweep grid: 5 x 5 x 4 x 4 = 400 gain sets
-SWEEP_GRID = {
-    "kp": [0.25, 0.5, 1.0, 2.0, 4.0],
-    "kd": [0.1, 0.2, 0.3, 0.5, 1.0],
-    "ka": [2.0, 4.0, 6.0, 8.0],
-    "kb": [0.0, 0.25, 0.5, 1.0],
-}
+# the default sweep grid (5 x 5 x 4 x 4 = 400 gain sets), from the core
+SWEEP_GRID = _core.DEFAULT_SWEEP
 
 
 def _cell(v: float | None) -> str:
@@ -102,8 +91,8 @@ def format_table2(table: dict) -> str:
     lines = [head]
     for key, label in ROWS:
         cells = "".join(
-            f"{_cell(table[n][key]):>10s}{_cell(PAPER_TABLE2[key][i]):>9s}"
-            for i, n in enumerate(names)
+            f"{_cell(table[n][key]):>10s}{_cell(_core.PAPER_TABLE_II[n][key]):>9s}"
+            for n in names
         )
         lines.append(f"{label:40s}{cells}")
     g = table[names[0]]
@@ -223,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except ValueError as e:
+    except (TypeError, ValueError) as e:
         print(f"it2fpid {args.command}: {e}", file=sys.stderr)
         return 2
 

@@ -39,8 +39,8 @@ from . import _core
 
 __all__ = ["axes", "regions", "sections", "surfaces", "trajectory_3d"]
 
-# the paper's parameter settings PS-1, PS-2, PS-3 (Section IV-C), alpha1 = alpha2
-PAPER_ALPHAS: tuple[tuple[float, float], ...] = ((0.3, 0.3), (0.5, 0.5), (0.9, 0.9))
+# the paper's parameter settings PS-1, PS-2, PS-3 (Section IV-C), from the core
+PAPER_ALPHAS: tuple[tuple[float, float], ...] = tuple(_core.PAPER_SETTINGS.values())
 TYPE1: tuple[float, float] = (1.0, 1.0)
 
 S1_LABEL = r"$\sigma_1$ (normalised error, -)"

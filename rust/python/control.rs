@@ -15,6 +15,11 @@ use crate::control::{
 use crate::fuzzy::Fou;
 use crate::uav::Y6;
 
+/// `None` or the number, as Python prints it.
+fn py_opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"))
+}
+
 fn options_kwargs<'py>(py: Python<'py>, o: &AxisOptions) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("integral_limit", o.integral_limit)?;
@@ -134,15 +139,15 @@ axis_pymethods!(PyFuzzyPid {
         let (f, g, o) = (self.inner.fou(), self.inner.gains(), self.inner.options());
         format!(
             "FuzzyPID(alpha1={:?}, alpha2={:?}, kp={:?}, kd={:?}, ka={:?}, kb={:?}, \
-             integral_limit={:?}, derivative_filter={:?})",
+             integral_limit={}, derivative_filter={})",
             f.alpha1(),
             f.alpha2(),
             g.kp,
             g.kd,
             g.ka,
             g.kb,
-            o.integral_limit,
-            o.derivative_filter
+            py_opt(o.integral_limit),
+            py_opt(o.derivative_filter)
         )
     }
 });
@@ -184,8 +189,9 @@ axis_pymethods!(PyPid {
     fn __repr__(&self) -> String {
         let ((kp, ki, kd), o) = (self.inner.gains(), self.inner.options());
         format!(
-            "PID(kp={kp:?}, ki={ki:?}, kd={kd:?}, integral_limit={:?}, derivative_filter={:?})",
-            o.integral_limit, o.derivative_filter
+            "PID(kp={kp:?}, ki={ki:?}, kd={kd:?}, integral_limit={}, derivative_filter={})",
+            py_opt(o.integral_limit),
+            py_opt(o.derivative_filter)
         )
     }
 });
@@ -262,17 +268,17 @@ impl PyVelocityController {
 
     /// Rotor-speed commands (6,) [rad/s] for `state` (dict like `Tricopter.state`; missing
     /// keys default to hover at the origin) and a desired velocity (3,) [m/s] and yaw [rad].
-    #[pyo3(signature = (state, desired_velocity, desired_yaw=0.0))]
+    #[pyo3(signature = (state, desired_velocity, desired_yaw=None))]
     fn command<'py>(
         &self,
         py: Python<'py>,
         state: &Bound<'_, PyAny>,
         desired_velocity: &Bound<'_, PyAny>,
-        desired_yaw: f64,
+        desired_yaw: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let s = state_from(&self.vehicle, Some(convert::dict_arg(state, "state")?))?;
         let v = vec3_arg(desired_velocity, "desired_velocity")?;
-        let yaw = crate::check::finite("desired_yaw", desired_yaw)?;
+        let yaw = crate::check::finite("desired_yaw", desired_yaw.unwrap_or(0.0))?;
         let w = self.controller.command(&s, &VelocityCommand::new(v, yaw));
         Ok(vec_out(py, w.as_slice()))
     }

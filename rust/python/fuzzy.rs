@@ -388,6 +388,21 @@ impl PyFuzzySystem {
         ))
     }
 
+    /// The constructor arguments, for pickling and copying (the system has no memory).
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, pyo3::types::PyTuple>,
+        Bound<'py, pyo3::types::PyDict>,
+    )> {
+        let args = (self.rules(py)?, self.alpha1(), self.alpha2()).into_pyobject(py)?;
+        let kwargs = pyo3::types::PyDict::new(py);
+        kwargs.set_item("cores1", self.cores1(py)?)?;
+        kwargs.set_item("cores2", self.cores2(py)?)?;
+        Ok((args, kwargs))
+    }
+
     fn __repr__(&self) -> String {
         let r = self.inner.rules();
         format!(

@@ -77,12 +77,21 @@ pub struct PyWaypoint {
 #[pymethods]
 impl PyWaypoint {
     #[new]
-    #[pyo3(signature = (position, gain=Waypoint::DEFAULT_GAIN, max_speed=Waypoint::DEFAULT_MAX_SPEED, yaw=0.0))]
-    fn new(position: &Bound<'_, PyAny>, gain: f64, max_speed: f64, yaw: f64) -> PyResult<Self> {
+    #[pyo3(signature = (position, gain=None, max_speed=None, yaw=None))]
+    fn new(
+        position: &Bound<'_, PyAny>,
+        gain: Option<f64>,
+        max_speed: Option<f64>,
+        yaw: Option<f64>,
+    ) -> PyResult<Self> {
         let target = vec3_arg(position, "position")?;
-        Ok(Self {
-            inner: Waypoint::new(target, gain, max_speed, yaw)?,
-        })
+        let inner = Waypoint::new(
+            target,
+            gain.unwrap_or(Waypoint::DEFAULT_GAIN),
+            max_speed.unwrap_or(Waypoint::DEFAULT_MAX_SPEED),
+            yaw.unwrap_or(0.0),
+        )?;
+        Ok(Self { inner })
     }
 
     /// The constructor arguments, for pickling and copying.
@@ -160,8 +169,7 @@ pub fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyD
 /// Closed-loop flight. See the `.pyi` stub for the full contract.
 #[pyfunction]
 #[pyo3(signature = (
-    controller, duration, *, physics_dt=SimConfig::DEFAULT_PHYSICS_DT,
-    control_dt=SimConfig::DEFAULT_CONTROL_DT, attitude_dt=None, log_dt=None,
+    controller, duration, *, physics_dt=None, control_dt=None, attitude_dt=None, log_dt=None,
     initial_state=None, vehicle=None, gains=None
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -169,8 +177,8 @@ pub fn simulate<'py>(
     py: Python<'py>,
     controller: &Bound<'py, PyAny>,
     duration: f64,
-    physics_dt: f64,
-    control_dt: f64,
+    physics_dt: Option<f64>,
+    control_dt: Option<f64>,
     attitude_dt: Option<f64>,
     log_dt: Option<f64>,
     initial_state: Option<&Bound<'py, PyAny>>,
@@ -179,6 +187,9 @@ pub fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let y6 = vehicle_from(vehicle)?;
     let ctl = controller_from(&y6, gains)?;
+    // None is the core's default (and attitude_dt follows physics_dt, log_dt control_dt)
+    let physics_dt = physics_dt.unwrap_or(SimConfig::DEFAULT_PHYSICS_DT);
+    let control_dt = control_dt.unwrap_or(SimConfig::DEFAULT_CONTROL_DT);
     let config = SimConfig {
         physics_dt,
         attitude_dt: attitude_dt.unwrap_or(physics_dt),
