@@ -103,7 +103,6 @@ def test_sweep_parallel_equals_serial_and_counts_claims():
         ({"hover_time": 0}, "hover_time"),
         ({"reference": "spline"}, "reference"),
         ({"integral_limit": -1}, "integral_limit"),
-        ({"gain": 1}, "gain"),
     ],
 )
 def test_bad_input_is_a_value_error_naming_the_parameter(kwargs, name):

@@ -18,10 +18,7 @@ straddling omega12 and omega23, tests).
 
 from __future__ import annotations
 
-import ast
-import inspect
 import itertools
-import pathlib
 import threading
 
 import numpy as np
@@ -30,7 +27,6 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import it2fpid
-from it2fpid import _core
 
 EPS = np.finfo(float).eps
 unit = st.floats(-1.0, 1.0)
@@ -414,40 +410,6 @@ def test_gil_is_released_on_large_arrays():
         stop.set()
         t.join()
     assert during > 1000
-
-
-# --- stubs ---------------------------------------------------------------------------------
-
-
-def test_stubs_match_the_built_module():
-    stub = pathlib.Path(it2fpid.__file__).with_name("_core.pyi")
-    tree = ast.parse(stub.read_text())
-    declared = {}
-    for node in tree.body:
-        if isinstance(node, ast.FunctionDef):
-            args = node.args.args + node.args.kwonlyargs
-            declared[node.name] = [a.arg for a in args] + (
-                [node.args.kwarg.arg] if node.args.kwarg else []
-            )
-        elif isinstance(node, ast.ClassDef):
-            declared[node.name] = None
-        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
-            declared[node.target.id] = None
-    public = {n for n in dir(_core) if not n.startswith("_")} | {"__version__"}
-    stub_public = {n for n in declared if n in public or not n[0].isupper() or n == "FuzzySystem"}
-    assert public <= set(declared), f"missing from the stub: {public - set(declared)}"
-    assert {n for n in stub_public if n not in ("FloatOut", "IntOut", "ArrayLike")} <= public
-    for name, params in declared.items():
-        if params is not None and hasattr(_core, name):
-            sig = inspect.signature(getattr(_core, name))
-            assert list(sig.parameters) == params, name
-    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "FuzzySystem")
-    for node in cls.body:
-        if isinstance(node, ast.FunctionDef):
-            assert hasattr(it2fpid.FuzzySystem, node.name), node.name
-    init = inspect.signature(it2fpid.FuzzySystem)
-    assert list(init.parameters) == ["rules", "alpha1", "alpha2", "cores1", "cores2"]
-    assert set(it2fpid.__all__) == public
 
 
 # --- independent cross-check: PyIT2FLS (a test dependency, not a runtime one) ----------------

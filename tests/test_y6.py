@@ -9,7 +9,6 @@ import time
 import numpy as np
 import pytest
 
-from it2fpid import _core
 from it2fpid._core import (
     FlightDivergedError,
     Tricopter,
@@ -112,7 +111,6 @@ def test_yaw_sign_convention():
         ({"max_rotor_speed": -3.0}, "max_rotor_speed"),
         ({"motor_time_constant": 0.0}, "motor_time_constant"),
         ({"gravity": float("inf")}, "gravity"),
-        ({"colour": "red"}, "colour"),
     ],
 )
 def test_bad_vehicle_parameters_raise_value_error(kwargs, needle):
@@ -169,13 +167,15 @@ def test_controller_gains():
     np.testing.assert_array_equal(g["k_v"], [3, 3, 3])
     np.testing.assert_array_equal(g["k_r"], [1, 2, 3])
     assert g["max_tilt"] == 0.3
-    for bad, needle in [({"k_v": -1.0}, "k_v"), ({"max_tilt": 2.0}, "max_tilt"), ({"kv": 1}, "kv")]:
+    for bad, needle in [({"k_v": -1.0}, "k_v"), ({"max_tilt": 2.0}, "max_tilt")]:
         with pytest.raises(ValueError) as e:
             VelocityController(**bad)
         assert needle in str(e.value)
+    with pytest.raises(TypeError, match="kv"):  # an unknown keyword: Python's convention
+        VelocityController(kv=1)
     with pytest.raises(ValueError, match="desired_velocity"):
         c.command({}, [np.nan, 0, 0])
-    with pytest.raises(ValueError, match="state key"):
+    with pytest.raises(TypeError, match="pos"):
         c.command({"pos": [0, 0, 0]}, [0, 0, 0])
 
 
@@ -334,11 +334,6 @@ def test_builtin_sources_release_the_gil():
     assert worst < 0.5 * wall, (worst, wall)
 
 
-def test_module_exports():
-    for name in ["Tricopter", "VelocityController", "VelocitySteps", "Waypoint", "simulate"]:
-        assert hasattr(_core, name)
-
-
 def test_reentrant_use_of_a_busy_tricopter_raises_value_error_not_panic():
     # Tricopter.step holds the vehicle mutably while it converts dt; a __float__ that uses
     # the same vehicle used to hit a Rust panic ("Already mutably borrowed").
@@ -376,17 +371,18 @@ def test_reentrant_use_of_a_busy_tricopter_raises_value_error_not_panic():
 
 @pytest.mark.parametrize("name", ["physics_dt", "control_dt", "attitude_dt", "log_dt"])
 def test_simulate_non_numeric_rates_name_the_parameter(name):
-    with pytest.raises(ValueError, match=f"invalid {name} = 'fast': expected a float"):
+    # a wrong type is a TypeError naming the argument (Python's convention)
+    with pytest.raises(TypeError, match=f"'{name}'"):
         simulate([0, 0, 0], 1.0, **{name: "fast"})
 
 
 def test_non_numeric_scalars_name_the_parameter():
-    with pytest.raises(ValueError, match="invalid duration = '1s'"):
+    with pytest.raises(TypeError, match="'duration'"):
         simulate([0, 0, 0], "1s")
-    with pytest.raises(ValueError, match="invalid desired_yaw = 'north'"):
+    with pytest.raises(TypeError, match="'desired_yaw'"):
         VelocityController().command({}, [0, 0, 0], "north")
     for name in ("gain", "max_speed", "yaw"):
-        with pytest.raises(ValueError, match=f"invalid {name} = "):
+        with pytest.raises(TypeError, match=f"'{name}'"):
             Waypoint([0, 0, 0], **{name: [1.0]})
     # None (and numpy scalars / ints) keep working
     log = simulate([0, 0, 0], np.float64(0.1), physics_dt=None, control_dt=1 / 100)

@@ -1,7 +1,7 @@
 """Type stubs of the compiled core, ``it2fpid._core`` (checked by ``mypy.stubtest`` in CI)."""
 
 from collections.abc import Callable
-from typing import Any, Literal, TypedDict, overload
+from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -42,16 +42,17 @@ def karnik_mendel(
     lower: ArrayLike, upper: ArrayLike, consequents: ArrayLike
 ) -> tuple[float, float]: ...
 
+@final
 class FuzzySystem:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         rules: ArrayLike | None = None,
         alpha1: float = 1.0,
         alpha2: float = 1.0,
         *,
         cores1: ArrayLike | None = None,
         cores2: ArrayLike | None = None,
-    ) -> None: ...
+    ) -> FuzzySystem: ...
     @property
     def alpha1(self) -> float: ...
     @property
@@ -81,6 +82,7 @@ class FlightDivergedError(ValueError):
     |velocity| > 500 m/s or |angular_velocity| > 1000 rad/s); the message names the
     time and the state."""
 
+@final
 class Tricopter:
     """Y6 coaxial tricopter: rigid body on SO(3), first-order motors, RK4. Rotor
     gyroscopic torques and the reaction torques of rotor spin-up/spin-down are not modelled.
@@ -94,7 +96,7 @@ class Tricopter:
     gravity [m/s^2], linear_drag [N s/m]. Invalid values raise ValueError.
     """
 
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> Tricopter: ...
     def reset(self, **state: ArrayLike) -> None:
         """Reset state and time. Keys: position (3,), velocity (3,), rotation (3, 3),
         angular_velocity (3,), rotor_speeds (6,); missing parts: origin, at rest, level,
@@ -130,6 +132,7 @@ class Tricopter:
     def __getstate__(self) -> tuple[dict[str, _F], float]: ...
     def __setstate__(self, state: tuple[dict[str, ArrayLike], float], /) -> None: ...
 
+@final
 class VelocityController:
     """Geometric SE(3) velocity controller (Lee, Leok, McClamroch 2010), Omega_d = 0.
 
@@ -142,9 +145,14 @@ class VelocityController:
     floored at 10 % of the weight.
     """
 
-    def __init__(self, vehicle: Tricopter | dict[str, Any] | None = None, **gains: Any) -> None: ...
+    def __new__(
+        cls, vehicle: Tricopter | dict[str, Any] | None = None, **gains: Any
+    ) -> VelocityController: ...
     def command(
-        self, state: dict[str, ArrayLike], desired_velocity: ArrayLike, desired_yaw: float = 0.0
+        self,
+        state: dict[str, ArrayLike],
+        desired_velocity: ArrayLike,
+        desired_yaw: float | None = None,
     ) -> _F:
         """(6,) rotor-speed commands [rad/s]; `state` like Tricopter.state (missing keys:
         hover at the origin)."""
@@ -154,25 +162,27 @@ class VelocityController:
     def params(self) -> dict[str, Any]: ...
     def __getnewargs_ex__(self) -> tuple[tuple[dict[str, Any]], dict[str, Any]]: ...
 
+@final
 class VelocitySteps:
     """Built-in piecewise-constant schedule: velocities[k] (k, 3) [m/s] and yaws[k] [rad]
     apply from times[k] [s] on (strictly increasing); hover before times[0]."""
 
-    def __init__(
-        self, times: ArrayLike, velocities: ArrayLike, yaws: ArrayLike | None = None
-    ) -> None: ...
+    def __new__(
+        cls, times: ArrayLike, velocities: ArrayLike, yaws: ArrayLike | None = None
+    ) -> VelocitySteps: ...
     def __getnewargs__(self) -> tuple[_F, _F, _F]: ...
 
+@final
 class Waypoint:
     """Built-in proportional waypoint law: v_d = gain * (position - p), |v_d| <= max_speed."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         position: ArrayLike,
         gain: float | None = None,
         max_speed: float | None = None,
         yaw: float | None = None,
-    ) -> None:
+    ) -> Waypoint:
         """None takes the default: gain 1 [1/s], max_speed 2 [m/s], yaw 0 [rad]."""
     def __getnewargs__(self) -> tuple[_F, float, float, float]: ...
 
@@ -311,14 +321,15 @@ def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
     default DEFAULT_GAINS), PS-1..3 each, on both cores unless parallel=False."""
 
+@final
 class FuzzyPID:
     """The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
     I += phi dt (clamped to +-integral_limit if given), v = ka phi + kb I. An optional
     first-order low-pass of time constant derivative_filter [s] acts on de.
     alpha1 = alpha2 = 1 is the type-1 baseline."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         alpha1: float,
         alpha2: float,
         kp: float,
@@ -328,7 +339,7 @@ class FuzzyPID:
         *,
         integral_limit: float | None = None,
         derivative_filter: float | None = None,
-    ) -> None: ...
+    ) -> FuzzyPID: ...
     def step(self, e: float, de: float, dt: float) -> float:
         """One sample; non-finite e, de or a bad dt raise ValueError, state untouched."""
     def reset(self) -> None: ...
@@ -346,18 +357,19 @@ class FuzzyPID:
     def __getstate__(self) -> tuple[float, float | None]: ...
     def __setstate__(self, state: tuple[float, float | None], /) -> None: ...
 
+@final
 class PID:
     """Conventional PID baseline with the FuzzyPID interface: kp e + ki int(e) dt + kd de."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         kp: float,
         ki: float,
         kd: float,
         *,
         integral_limit: float | None = None,
         derivative_filter: float | None = None,
-    ) -> None: ...
+    ) -> PID: ...
     def step(self, e: float, de: float, dt: float) -> float: ...
     def reset(self) -> None: ...
     @property

@@ -91,8 +91,7 @@ def format_table2(table: dict) -> str:
     lines = [head]
     for key, label in ROWS:
         cells = "".join(
-            f"{_cell(table[n][key]):>10s}{_cell(_core.PAPER_TABLE_II[n][key]):>9s}"
-            for n in names
+            f"{_cell(table[n][key]):>10s}{_cell(_core.PAPER_TABLE_II[n][key]):>9s}" for n in names
         )
         lines.append(f"{label:40s}{cells}")
     g = table[names[0]]
