@@ -17,34 +17,11 @@ fn bad_layout(params: &Y6Params, why: &'static str) -> ParamError {
 
 /// Control allocation: wrench `[f; Mx; My; Mz]` (N, N m, body frame) to rotor speeds.
 ///
-/// The unconstrained solution is the minimum-norm `w∘w = A^+ u` with
-/// `A^+ = A^T (A A^T)^{-1}` computed once at construction, split into its thrust, roll/pitch
-/// and yaw parts `q = f c_f + q_rp + q_yaw` (`c_f` = first column of `A^+`). When `q`
-/// violates the squared-speed box `[w_min^2, w_max^2]`, roll/pitch come before thrust
-/// (PX4-style, attitude before altitude) and yaw is sacrificed first:
-/// 1. **roll/pitch** `q_rp` are kept exactly whenever some admissible collective `f'`
-///    puts `f' c_f + q_rp` inside the box; otherwise `q_rp` is scaled (direction kept) by
-///    the largest factor `s_rp` in `[0, 1]` for which one exists. Admissible collectives
-///    are `f' <= f_up = max(f, m g, f_idle)`: the collective may always be *lowered*
-///    (a climb command beyond the maximum thrust gives way to the moments), but it is
-///    *raised* above the command only up to the hover thrust `m g` (`f_idle` = least
-///    collective keeping every rotor at `w_min` with no moment). Raising it up to `m g`
-///    restores full authority when the command is tiny or negative (`m a . R e3 <= 0`
-///    when tilted beyond 90 deg: a maximal roll moment needs one side at full speed and
-///    the other stopped, i.e. half the maximum thrust, about `m g` for `T/W ~ 2`); raising
-///    it further would turn every short moment transient at hover (a 1 m/s velocity step
-///    saturates the tail rotor at zero for ~20 ms) into a vertical kick;
-/// 2. **thrust** is then clamped into the band `[f_lo, f_hi]` of collectives that leave
-///    room for `s_rp q_rp`: exact when it lies inside, else the nearest band edge
-///    (`f_lo <= f_up` by construction of `s_rp`);
-/// 3. **yaw** gets what is left: the yaw part is scaled by the largest factor in `[0, 1]`
-///    that keeps every rotor within limits at the thrust and roll/pitch chosen above;
-/// 4. the **collective** then moves toward the command as far as the chosen roll/pitch and
-///    yaw parts allow (yaw may have opened room on the rotor that bound it in step 2):
-///    thrust never gets worse than in step 2 and yaw is unchanged, so whenever anything was
-///    cut some rotor ends at a limit (tested by `allocation_round_trip`).
-///
-/// A final element-wise clamp only removes rounding.
+/// The unconstrained solution is the minimum-norm `w∘w = A^+ u`. When it violates the motor
+/// limits, roll/pitch come first (scaled, direction kept, only if no admissible collective
+/// makes room), then thrust (lowered freely, raised above the command at most to `m g`), and
+/// yaw is sacrificed first; the collective then moves back toward the command as far as the
+/// chosen moments allow. The reasoning and each step: `docs/allocation.md`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Allocator {
     a: Matrix4x6,
