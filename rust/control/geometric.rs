@@ -18,33 +18,9 @@
 //! M    = -k_R ∘ e_R - k_Om ∘ e_Om + Omega x J Omega              (Lee eq. (13), Omega_d = 0)
 //! ```
 //!
-//! **Attitude error.** The CDC 2010 error `1/2 vee(E - E^T) = sin(theta) n` vanishes at
-//! `theta = pi` and weakens beyond 90 deg: a 180 deg yaw command or an inverted start
-//! produced no moment at all. Beyond 90 deg we switch to the improved error of the
-//! extended paper, `vee(E - E^T) / (2 sqrt(1 + tr E)) = sin(theta / 2) n` (configuration
-//! error `Psi_2 = 2 - sqrt(1 + tr E)`), scaled by `sqrt(2)` so that both branches give
-//! `|e_R| = 1` at 90 deg. The magnitude is then continuous and increases monotonically
-//! up to `sqrt(2)` at `pi`; it is the gradient of the C^1 configuration error
-//! `Psi = 1 - cos(theta)` (`theta <= 90 deg`), `3 - sqrt(2 (1 + tr E))` (beyond), which
-//! vanishes only at `E = I` and whose gradient vanishes only at `theta = 0` and exactly
-//! `theta = pi`, the unstable equilibrium every continuous feedback on SO(3) must have, so
-//! the attitude loop is almost globally attractive as with `Psi_2`. Errors up to 90 deg -
-//! every ordinary flight - are handled exactly as before (bit for bit), keeping the small-
-//! angle gain meaning of `k_R` and every tuned result. Within `1 + tr E < 1e-6` (`theta`
-//! within ~1e-3 rad of `pi`) the quotient is ill-conditioned; there the axis is taken from
-//! the symmetric part, `(E + E^T) / 2 - cos(theta) I = (1 - cos theta) n n^T`, with the sign
-//! of `vee` when that is not zero (continuity) and `+` otherwise (exactly `pi`: every
-//! axis is equally good).
-//!
-//! **Minimum thrust.** `m a . R e3 <= 0` once the body is tilted beyond 90 deg from `a`;
-//! the thrust command is floored at [`MIN_THRUST_FRACTION`] of the weight so the rotors
-//! keep spinning and every moment (yaw included) keeps authority. The allocator
-//! ([`crate::uav::Allocator::allocate`]) raises the collective further if roll/pitch need it
-//! (roll/pitch before thrust, yaw sacrificed first), so attitude control is never dropped.
-//!
-//! `Omega_d = 0` (no differentiation of `R_d`): the attitude loop is 5-10x faster than the
-//! velocity loop, so the neglected feed-forward only adds a small lag; it also avoids
-//! differentiating the sampled velocity set-point.
+//! Beyond 90 deg the attitude error switches to the improved error of the extended paper
+//! (a 180 deg yaw command or an inverted start is recovered), the thrust command is floored at
+//! [`MIN_THRUST_FRACTION`] of the weight, and `Omega_d = 0`; why: `docs/geometric_controller.md`.
 
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 

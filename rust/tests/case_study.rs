@@ -173,3 +173,15 @@ fn baselines_fly_the_same_course() {
     );
     assert_ne!(pid.metrics.mse, t1.metrics.mse);
 }
+
+#[test]
+fn fly_with_a_given_axis_controller_equals_fly() {
+    use it2fpid::control::Fpid;
+    use it2fpid::sim::study::fly_with;
+    let spec = FlightSpec::with_alpha(0.3).unwrap();
+    let axis = Fpid::new(spec.gains, spec.fou, spec.options).unwrap();
+    let a = fly_with(&spec, axis).unwrap();
+    let b = fly(&spec).unwrap();
+    assert_eq!(a.log, b.log);
+    assert_eq!(a.metrics, b.metrics);
+}

@@ -5,7 +5,6 @@ use crate::control::{
     AxisController, Fpid, GeometricGains, Pid, PositionController, VelocityController,
 };
 use crate::fuzzy::Fou;
-use crate::reference::Reference;
 use crate::sim::engine::Simulator;
 use crate::sim::error::FlightError;
 use crate::sim::log::SimLog;
@@ -35,8 +34,19 @@ pub struct PaperFlight {
 }
 
 /// Fly one spec: start in hover at the first waypoint, for the reference's duration.
-/// The only place where reference, controllers and plant are put together.
 pub fn fly(spec: &FlightSpec) -> Result<Flight, FlightError> {
+    match spec.axis {
+        AxisKind::Fuzzy => fly_with(spec, Fpid::new(spec.gains, spec.fou, spec.options)?),
+        AxisKind::Pid { kp, ki, kd } => fly_with(spec, Pid::new(kp, ki, kd, spec.options)?),
+    }
+}
+
+/// Fly `spec` with `axis` (any single-axis controller, cloned onto x, y and z) in place of the
+/// spec's own: the one place where reference, controllers and plant are put together.
+pub fn fly_with<C: AxisController + Clone>(
+    spec: &FlightSpec,
+    axis: C,
+) -> Result<Flight, FlightError> {
     let reference = spec.validate()?;
     let vehicle = Y6::new(spec.vehicle.clone())?;
     let gains = spec
@@ -46,33 +56,10 @@ pub fn fly(spec: &FlightSpec) -> Result<Flight, FlightError> {
     let controller = VelocityController::new(&vehicle, gains)?;
     vehicle.hover_rotor_speeds()?;
     let initial = vehicle.hover_state(reference.sample(0.0).0);
-    let sim = Simulator::new(vehicle, controller, spec.config)?;
-    match spec.axis {
-        AxisKind::Fuzzy => fly_with(
-            sim,
-            Fpid::new(spec.gains, spec.fou, spec.options)?,
-            reference,
-            &initial,
-        ),
-        AxisKind::Pid { kp, ki, kd } => fly_with(
-            sim,
-            Pid::new(kp, ki, kd, spec.options)?,
-            reference,
-            &initial,
-        ),
-    }
-}
-
-/// Fly `reference` with the same axis controller `axis` on x, y and z.
-fn fly_with<C: AxisController + Clone>(
-    mut sim: Simulator,
-    axis: C,
-    reference: Reference,
-    initial: &crate::uav::State,
-) -> Result<Flight, FlightError> {
+    let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
-    sim.run(&mut position, initial, duration)?;
+    sim.run(&mut position, &initial, duration)?;
     let reference = position.reference();
     let log = sim.take_log();
     let mut samples = Vec::with_capacity(3 * log.len());
