@@ -3,6 +3,7 @@
 //! The full 400-set sweep is timed by `benches/bench_case_study.py`.
 use criterion::{criterion_group, criterion_main, Criterion};
 use it2fpid::sim::study::{gain_grid, reproduce, sweep, FlightSpec, SweepGrid};
+use it2fpid::sim::Cancel;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -21,10 +22,10 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     group.sample_size(10);
     group.bench_function("sweep_16_serial", |b| {
-        b.iter(|| sweep(&base, black_box(&grid), false))
+        b.iter(|| sweep(&base, black_box(&grid), false, &Cancel::new()).unwrap())
     });
     group.bench_function("sweep_16_rayon", |b| {
-        b.iter(|| sweep(&base, black_box(&grid), true))
+        b.iter(|| sweep(&base, black_box(&grid), true, &Cancel::new()).unwrap())
     });
     group.finish();
 }

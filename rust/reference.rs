@@ -18,8 +18,9 @@ pub const PAPER_WAYPOINTS: usize = 6;
 pub const DEFAULT_LINE_SPEED: f64 = 1.0;
 
 /// Most eq. (22) waypoints [`Reference::paper`] accepts: with the 10 s hover that is a flight of
-/// 1e5 s, which at the default 100 Hz log is the simulator's limit of 1e7 log samples.
-pub const MAX_PAPER_WAYPOINTS: usize = 10_000;
+/// just under 1e5 s, which at the default 100 Hz log stays within the simulator's limit of 1e7
+/// log samples.
+pub const MAX_PAPER_WAYPOINTS: usize = 9_999;
 
 /// Eq. (22), `k = 1..=n`: `x_k = floor(k/2)`, `y_k = 10 floor(((k-1) mod 4)/2)`, `z_k = 1` \[m\].
 /// `k = 1` is the start, (0, 0, 1); then (1, 0, 1), (1, 10, 1), (2, 10, 1), (2, 0, 1), ...

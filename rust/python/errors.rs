@@ -44,6 +44,10 @@ impl From<FlightError> for PyErr {
     fn from(e: FlightError) -> Self {
         match e {
             FlightError::Diverged(_) => FlightDivergedError::new_err(e.to_string()),
+            // only reachable if a core loop was cancelled without a Python signal
+            FlightError::Interrupted { .. } => {
+                pyo3::exceptions::PyKeyboardInterrupt::new_err(e.to_string())
+            }
             // a Python source keeps its own exception and re-raises it; this is the fallback
             _ => PyValueError::new_err(e.to_string()),
         }

@@ -11,6 +11,7 @@ mod control;
 mod convert;
 mod errors;
 mod fuzzy;
+mod interrupt;
 mod sim;
 mod study;
 mod uav;

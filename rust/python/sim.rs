@@ -10,11 +10,12 @@ use pyo3::types::{PyDict, PyTuple};
 
 use super::control::controller_from;
 use super::convert::{self, array_arg, f64_arg, vec3_arg, vec_out, vector_arg};
+use super::interrupt::interruptible;
 use super::uav::{busy, state_from, vehicle_from};
 use crate::control::{
     ConstantVelocity, SourceError, VelocityCommand, VelocitySource, VelocitySteps, Waypoint,
 };
-use crate::sim::{FlightError, SimConfig, SimLog, Simulator};
+use crate::sim::{SimConfig, SimLog, Simulator};
 use crate::uav::{Envelope, State};
 
 /// Built-in piecewise-constant velocity schedule: row k of `velocities` (k, 3) [m/s] and
@@ -166,6 +167,21 @@ pub fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
+/// A built-in source: without the GIL, interruptible by Ctrl-C.
+fn run_builtin<S: VelocitySource + Send>(
+    py: Python<'_>,
+    sim: &mut Simulator,
+    src: &mut S,
+    x0: &State,
+    duration: f64,
+) -> PyResult<()> {
+    interruptible(py, |c| {
+        sim.run_until(src, x0, duration, &|| c.is_cancelled())
+            .map(|_| ())
+    })??;
+    Ok(())
+}
+
 /// Closed-loop flight. See the `.pyi` stub for the full contract.
 #[pyfunction]
 #[pyo3(signature = (
@@ -202,36 +218,44 @@ pub fn simulate<'py>(
         _ => state_from(&y6, None)?,
     };
     let mut sim = Simulator::new(y6, ctl, config)?;
-    let mut run = |src: &mut dyn VelocitySource| -> Result<(), FlightError> {
-        sim.run(src, &x0, duration).map(|_| ())
-    };
     if let Ok(steps) = controller.cast::<PyVelocitySteps>() {
         let mut src = steps
             .try_borrow()
             .map_err(|_| busy("controller", controller))?
             .inner
             .clone();
-        py.detach(|| run(&mut src))?;
+        run_builtin(py, &mut sim, &mut src, &x0, duration)?;
     } else if let Ok(wp) = controller.cast::<PyWaypoint>() {
         let mut src = wp
             .try_borrow()
             .map_err(|_| busy("controller", controller))?
             .inner;
-        py.detach(|| run(&mut src))?;
+        run_builtin(py, &mut sim, &mut src, &x0, duration)?;
     } else if controller.is_callable() {
+        // the GIL is held throughout: signal handlers run right here, every poll
         let mut src = PySource {
             f: controller.clone(),
             error: None,
         };
-        let r = run(&mut src);
-        if let Some(e) = src.error.take() {
+        let signal = std::cell::RefCell::new(None);
+        let interrupted = || match py.check_signals() {
+            Ok(()) => false,
+            Err(e) => {
+                *signal.borrow_mut() = Some(e);
+                true
+            }
+        };
+        let r = sim
+            .run_until(&mut src, &x0, duration, &interrupted)
+            .map(|_| ());
+        if let Some(e) = src.error.take().or_else(|| signal.borrow_mut().take()) {
             return Err(e);
         }
         r?;
     } else {
         let v = vec3_arg(controller, "controller")?;
         let mut src = ConstantVelocity(VelocityCommand::new(v, 0.0));
-        py.detach(|| run(&mut src))?;
+        run_builtin(py, &mut sim, &mut src, &x0, duration)?;
     }
     log_to_dict(py, sim.take_log())
 }

@@ -9,6 +9,7 @@ use pyo3::types::{PyDict, PyList};
 use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword};
+use super::interrupt::interruptible;
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::fuzzy::Fou;
@@ -219,7 +220,7 @@ pub fn fly<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec = spec_from(Fou::new(alpha1, alpha2)?, kwargs, "fly")?;
-    let flight = py.detach(|| study::fly(&spec))?;
+    let flight = interruptible(py, |c| study::fly_until(&spec, &|| c.is_cancelled()))??;
     flight_dict(py, flight, &spec)
 }
 
@@ -232,7 +233,7 @@ pub fn reproduce<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let spec = spec_from(Fou::type1(), kwargs, "reproduce")?;
-    let flights = py.detach(|| study::reproduce(&spec))?;
+    let flights = interruptible(py, |c| study::reproduce_until(&spec, &|| c.is_cancelled()))??;
     let (table, all) = (PyDict::new(py), PyDict::new(py));
     for pf in flights {
         let row = PyDict::new(py);
@@ -299,7 +300,7 @@ pub fn sweep<'py>(
         ka: &ka,
         kb: &kb,
     })?;
-    let rows = py.detach(|| study::sweep(&base, &grid, parallel));
+    let rows = interruptible(py, |c| study::sweep(&base, &grid, parallel, c))??;
     let (fractions, all) = study::claim_fractions(&rows);
     let out = PyDict::new(py);
     out.set_item("claims", CLAIMS.to_vec())?;

@@ -10,6 +10,8 @@
 //! controller if due, log if due, then integrate one physics step with the held rotor
 //! commands and check the [`Envelope`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::Vector3;
 
 use super::error::FlightError;
@@ -118,6 +120,32 @@ impl SimConfig {
     }
 }
 
+/// Physics steps between two polls of the interrupt check of [`Simulator::run_until`]
+/// (~0.2 ms of work at the default rates).
+pub const INTERRUPT_EVERY: usize = 1024;
+
+/// A flag a long study polls: set it (e.g. on Ctrl-C) and every flight stops at its next poll.
+#[derive(Debug, Default)]
+pub struct Cancel(AtomicBool);
+
+impl Cancel {
+    /// Not cancelled.
+    pub const fn new() -> Self {
+        Cancel(AtomicBool::new(false))
+    }
+
+    /// Ask every flight polling this flag to stop.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`Cancel::cancel`] was called.
+    #[inline]
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
 /// Closed-loop simulator owning the plant, the controller and the log buffers.
 #[derive(Clone, Debug)]
 pub struct Simulator {
@@ -208,6 +236,19 @@ impl Simulator {
         initial: &State,
         duration: f64,
     ) -> Result<&SimLog, FlightError> {
+        self.run_until(source, initial, duration, &|| false)
+    }
+
+    /// [`Simulator::run`] that asks `interrupted` every [`INTERRUPT_EVERY`] physics steps (well
+    /// under a millisecond of work) and stops with [`FlightError::Interrupted`] when it says so:
+    /// how a Ctrl-C reaches a long flight.
+    pub fn run_until<S: VelocitySource + ?Sized>(
+        &mut self,
+        source: &mut S,
+        initial: &State,
+        duration: f64,
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<&SimLog, FlightError> {
         self.vehicle.validate_state(initial)?;
         let n_steps = self.config.steps(duration)?;
         let Ratios {
@@ -245,6 +286,9 @@ impl Simulator {
             }
             if k == n_steps {
                 break;
+            }
+            if k % INTERRUPT_EVERY == 0 && k > 0 && interrupted() {
+                return Err(FlightError::Interrupted { t });
             }
             self.vehicle.step_with(&mut self.state, &w_cmd, &decay);
             self.config

@@ -25,6 +25,12 @@ pub enum FlightError {
     /// The state became non-finite or left the envelope.
     #[error(transparent)]
     Diverged(#[from] Diverged),
+    /// The flight was interrupted (e.g. by Ctrl-C) before it ended.
+    #[error("interrupted at t = {t} s")]
+    Interrupted {
+        /// Simulation time at the interruption \[s\].
+        t: f64,
+    },
     /// The velocity source failed (e.g. a Python callable raised).
     #[error(transparent)]
     Source(#[from] SourceError),

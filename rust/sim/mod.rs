@@ -7,6 +7,6 @@ pub mod log;
 pub mod metrics;
 pub mod study;
 
-pub use engine::{Ratios, SimConfig, Simulator};
+pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
 pub use log::{SimLog, MAX_LOG_SAMPLES};

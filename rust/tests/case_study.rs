@@ -4,6 +4,7 @@ use it2fpid::sim::study::{
     claims, fly, gain_grid, sweep, AxisKind, Course, Flight, FlightSpec, Summary, SweepGrid,
     Waypoints, PAPER_SETTINGS,
 };
+use it2fpid::sim::Cancel;
 use nalgebra::Vector3;
 
 fn flight(alpha: f64) -> Flight {
@@ -102,8 +103,8 @@ fn parallel_sweep_equals_serial() {
         kb: &[0.0, 0.2],
     })
     .unwrap();
-    let par = sweep(&base, &grid, true);
-    let ser = sweep(&base, &grid, false);
+    let par = sweep(&base, &grid, true, &Cancel::new()).unwrap();
+    let ser = sweep(&base, &grid, false, &Cancel::new()).unwrap();
     assert_eq!(par, ser);
     assert_eq!(par.len(), 8);
 }
@@ -180,8 +181,61 @@ fn fly_with_a_given_axis_controller_equals_fly() {
     use it2fpid::sim::study::fly_with;
     let spec = FlightSpec::with_alpha(0.3).unwrap();
     let axis = Fpid::new(spec.gains, spec.fou, spec.options).unwrap();
-    let a = fly_with(&spec, axis).unwrap();
+    let a = fly_with(&spec, axis, &|| false).unwrap();
     let b = fly(&spec).unwrap();
     assert_eq!(a.log, b.log);
     assert_eq!(a.metrics, b.metrics);
+}
+
+#[test]
+fn a_cancelled_sweep_stops_and_returns_no_rows() {
+    let base = FlightSpec::default();
+    let grid = gain_grid(&SweepGrid {
+        kp: &[0.5, 1.0, 2.0],
+        kd: &[0.2],
+        ka: &[4.0, 8.0],
+        kb: &[0.0, 1.0],
+    })
+    .unwrap();
+    let cancel = Cancel::new();
+    cancel.cancel();
+    let e = sweep(&base, &grid, true, &cancel).unwrap_err();
+    assert!(
+        matches!(e, it2fpid::sim::FlightError::Interrupted { .. }),
+        "{e}"
+    );
+    // an interrupted flight stops within one poll interval of the request
+    let calls = std::cell::Cell::new(0usize);
+    let stop_after_3 = || {
+        calls.set(calls.get() + 1);
+        calls.get() > 3
+    };
+    let e = it2fpid::sim::study::fly_until(&base, &stop_after_3).unwrap_err();
+    match e {
+        it2fpid::sim::FlightError::Interrupted { t } => {
+            let poll = it2fpid::sim::INTERRUPT_EVERY as f64 * 1e-3;
+            assert!((t - 4.0 * poll).abs() < 1e-9, "t = {t}");
+        }
+        e => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_course_too_long_to_log_blames_the_course_parameter() {
+    let with = |f: &dyn Fn(&mut FlightSpec)| {
+        let mut s = FlightSpec::default();
+        f(&mut s);
+        s.validate().unwrap_err()
+    };
+    let e = with(&|s| s.course.hover_time = 1e6);
+    assert_eq!(e.name, "hover_time", "{e}");
+    let e = with(&|s| s.course.kind = ReferenceKind::Line { speed: 1e-300 });
+    assert_eq!(e.name, "speed", "{e}");
+    assert!(e.to_string().len() < 200, "{e}");
+    let e = with(&|s| s.course.waypoints = Waypoints::Paper(20_000));
+    assert_eq!(e.name, "n_waypoints", "{e}");
+    // the largest paper course is accepted
+    let mut s = FlightSpec::default();
+    s.course.waypoints = Waypoints::Paper(it2fpid::reference::MAX_PAPER_WAYPOINTS);
+    assert!(s.validate().is_ok());
 }

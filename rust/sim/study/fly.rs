@@ -35,9 +35,21 @@ pub struct PaperFlight {
 
 /// Fly one spec: start in hover at the first waypoint, for the reference's duration.
 pub fn fly(spec: &FlightSpec) -> Result<Flight, FlightError> {
+    fly_until(spec, &|| false)
+}
+
+/// [`fly`], stopping with [`FlightError::Interrupted`] when `interrupted` says so (polled
+/// every [`crate::sim::INTERRUPT_EVERY`] physics steps).
+pub fn fly_until(spec: &FlightSpec, interrupted: &dyn Fn() -> bool) -> Result<Flight, FlightError> {
     match spec.axis {
-        AxisKind::Fuzzy => fly_with(spec, Fpid::new(spec.gains, spec.fou, spec.options)?),
-        AxisKind::Pid { kp, ki, kd } => fly_with(spec, Pid::new(kp, ki, kd, spec.options)?),
+        AxisKind::Fuzzy => fly_with(
+            spec,
+            Fpid::new(spec.gains, spec.fou, spec.options)?,
+            interrupted,
+        ),
+        AxisKind::Pid { kp, ki, kd } => {
+            fly_with(spec, Pid::new(kp, ki, kd, spec.options)?, interrupted)
+        }
     }
 }
 
@@ -46,6 +58,7 @@ pub fn fly(spec: &FlightSpec) -> Result<Flight, FlightError> {
 pub fn fly_with<C: AxisController + Clone>(
     spec: &FlightSpec,
     axis: C,
+    interrupted: &dyn Fn() -> bool,
 ) -> Result<Flight, FlightError> {
     let reference = spec.validate()?;
     let vehicle = Y6::new(spec.vehicle.clone())?;
@@ -59,7 +72,7 @@ pub fn fly_with<C: AxisController + Clone>(
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
-    sim.run(&mut position, &initial, duration)?;
+    sim.run_until(&mut position, &initial, duration, interrupted)?;
     let reference = position.reference();
     let log = sim.take_log();
     let mut samples = Vec::with_capacity(3 * log.len());
@@ -81,6 +94,14 @@ pub fn fly_with<C: AxisController + Clone>(
 
 /// Fly PS-1, PS-2, PS-3 with the same everything else.
 pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
+    reproduce_until(base, &|| false)
+}
+
+/// [`reproduce`], interruptible like [`fly_until`].
+pub fn reproduce_until(
+    base: &FlightSpec,
+    interrupted: &dyn Fn() -> bool,
+) -> Result<Vec<PaperFlight>, FlightError> {
     PAPER_SETTINGS
         .iter()
         .map(|&setting| {
@@ -88,7 +109,7 @@ pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
                 fou: Fou::new_unchecked(setting.alpha, setting.alpha),
                 ..base.clone()
             };
-            let flight = fly(&spec)?;
+            let flight = fly_until(&spec, interrupted)?;
             Ok(PaperFlight {
                 setting,
                 spec,

@@ -8,7 +8,7 @@ mod fly;
 mod spec;
 mod sweep;
 
-pub use fly::{fly, fly_with, reproduce, Flight, PaperFlight};
+pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
 pub use sweep::{claim_fractions, claims, gain_grid, sweep, Summary, SweepRow, MAX_GRID};
 

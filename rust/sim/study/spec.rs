@@ -3,7 +3,7 @@ use nalgebra::Vector3;
 
 use super::{Setting, DEFAULT_GAINS, PAPER_SETTINGS};
 use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
-use crate::error::ParamError;
+use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::reference::{
     paper_waypoints, Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS,
@@ -125,10 +125,52 @@ impl FlightSpec {
         })
     }
 
+    /// A flight logs one sample per `control_dt`; a course too long for
+    /// [`crate::sim::MAX_LOG_SAMPLES`] is refused before anything is allocated, blaming the
+    /// parameter of the course that made it long (not the simulator's `duration`).
+    fn check_length(&self, reference: &Reference) -> Result<(), ParamError> {
+        let duration = reference.duration();
+        let samples = duration / self.config.control_dt;
+        if samples.is_finite() && samples < crate::sim::MAX_LOG_SAMPLES as f64 {
+            return Ok(());
+        }
+        let n = reference.segments().len() as f64;
+        let hover = n * self.course.hover_time;
+        // travel time is infinite or NaN when a line speed underflows it: blame the speed
+        let travel = duration - hover;
+        let (name, value) = if let (ReferenceKind::Line { speed }, true) =
+            (self.course.kind, travel.is_nan() || travel > hover)
+        {
+            ("speed", format!("{speed:e}"))
+        } else if self.course.hover_time > PAPER_HOVER_TIME {
+            ("hover_time", format!("{:e}", self.course.hover_time))
+        } else {
+            match &self.course.waypoints {
+                Waypoints::Paper(n) => ("n_waypoints", n.to_string()),
+                Waypoints::Custom(w) => ("waypoints", format!("{} waypoints", w.len())),
+            }
+        };
+        Err(ParamError::formatted(
+            name,
+            value,
+            Expected::Custom(
+                format!(
+                    "makes the course last {duration:e} s, more than {:e} samples at \
+                     control_dt = {} s (the log limit)",
+                    crate::sim::MAX_LOG_SAMPLES as f64,
+                    self.config.control_dt
+                )
+                .into(),
+            ),
+        ))
+    }
+
     /// Check every part, so that a bad parameter is named before any flight; returns the
     /// reference.
     pub fn validate(&self) -> Result<Reference, ParamError> {
         let reference = self.course.reference()?;
+        self.config.ratios()?;
+        self.check_length(&reference)?;
         self.options.validate()?;
         if let AxisKind::Pid { kp, ki, kd } = self.axis {
             Pid::new(kp, ki, kd, self.options)?;

@@ -1,12 +1,13 @@
 //! Gain sweeps: how often each claim of Section IV-C holds.
 use rayon::prelude::*;
 
-use super::fly::reproduce;
+use super::fly::reproduce_until;
 use super::spec::FlightSpec;
 use super::SweepGrid;
 use crate::check;
 use crate::control::FpidGains;
 use crate::error::{Expected, ParamError};
+use crate::sim::engine::Cancel;
 use crate::sim::error::FlightError;
 use crate::sim::metrics::FlightMetrics;
 
@@ -120,12 +121,18 @@ pub fn gain_grid(grid: &SweepGrid<'_>) -> Result<Vec<FpidGains>, ParamError> {
     Ok(out)
 }
 
-fn sweep_one(base: &FlightSpec, gains: FpidGains) -> SweepRow {
+fn sweep_one(base: &FlightSpec, gains: FpidGains, cancel: &Cancel) -> SweepRow {
     let spec = FlightSpec {
         gains,
         ..base.clone()
     };
-    let outcome = reproduce(&spec).map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)));
+    let interrupted = || cancel.is_cancelled();
+    let outcome = if cancel.is_cancelled() {
+        Err(FlightError::Interrupted { t: 0.0 })
+    } else {
+        reproduce_until(&spec, &interrupted)
+            .map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)))
+    };
     let claims = outcome.as_ref().map_or([false; 7], claims);
     SweepRow {
         gains,
@@ -136,13 +143,25 @@ fn sweep_one(base: &FlightSpec, gains: FpidGains) -> SweepRow {
 
 /// Fly the three settings for every gain set, on every core (`parallel`) or one. Each flight is
 /// deterministic and independent, and rayon's `collect` keeps the order, so both give
-/// identical rows.
-pub fn sweep(base: &FlightSpec, grid: &[FpidGains], parallel: bool) -> Vec<SweepRow> {
-    if parallel {
-        grid.par_iter().map(|&g| sweep_one(base, g)).collect()
+/// identical rows. Setting `cancel` stops every flight at its next poll; the sweep then
+/// returns [`FlightError::Interrupted`] and no rows (nothing half-done).
+pub fn sweep(
+    base: &FlightSpec,
+    grid: &[FpidGains],
+    parallel: bool,
+    cancel: &Cancel,
+) -> Result<Vec<SweepRow>, FlightError> {
+    let rows: Vec<SweepRow> = if parallel {
+        grid.par_iter()
+            .map(|&g| sweep_one(base, g, cancel))
+            .collect()
     } else {
-        grid.iter().map(|&g| sweep_one(base, g)).collect()
+        grid.iter().map(|&g| sweep_one(base, g, cancel)).collect()
+    };
+    if cancel.is_cancelled() {
+        return Err(FlightError::Interrupted { t: 0.0 });
     }
+    Ok(rows)
 }
 
 /// Fraction of rows where each claim holds, and where all of them hold together.
