@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 import time
@@ -102,10 +103,59 @@ def format_table2(table: dict) -> str:
     return "\n".join(lines)
 
 
+class UsageError(Exception):
+    """A user's mistake on the command line: one line naming the option, exit status 2."""
+
+
+class OutputError(Exception):
+    """Writing an output failed (full or read-only device, ...): one line, exit status 1."""
+
+
+def _check_file_option(option: str, path: str | None) -> None:
+    """Before any work: ``path`` must be writable as a file (its folder may not exist yet)."""
+    if path is None:
+        return
+    p = pathlib.Path(path)
+    if p.is_dir():
+        raise UsageError(f"{option} {path}: is a directory, expected a file path")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UsageError(f"{option} {path}: {parent} is a file, not a folder")
+            if not os.access(parent, os.W_OK):
+                raise UsageError(f"{option} {path}: {parent} is not writable")
+            break
+
+
+def _check_dir_option(option: str, path: str | None) -> None:
+    """Before any work: ``path`` must be a writable folder or creatable as one."""
+    if path is None:
+        return
+    p = pathlib.Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{option} {path}: is a file, expected a folder")
+    _check_file_option(option, str(p / "_"))
+
+
+def _writing(option: str, path: object):
+    """Context: an OSError while writing becomes one line naming the option."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def ctx():
+        try:
+            yield
+        except OSError as e:
+            raise OutputError(f"{option} {path}: cannot write ({e.strerror or e})") from e
+
+    return ctx()
+
+
 def _write_json(path: str, data: dict, indent: int) -> None:
     p = pathlib.Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(data, indent=indent) + "\n")
+    with _writing("--json", path):
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(data, indent=indent) + "\n")
     print(f"wrote {p}")
 
 
@@ -118,6 +168,8 @@ def _flight_kwargs(args: argparse.Namespace) -> dict:
 
 
 def reproduce(args: argparse.Namespace) -> int:
+    _check_file_option("--json", args.json)
+    _check_dir_option("--out", args.out)
     t0 = time.perf_counter()
     table, flights = _core.reproduce(return_flights=True, **_flight_kwargs(args))
     elapsed = time.perf_counter() - t0
@@ -128,10 +180,12 @@ def reproduce(args: argparse.Namespace) -> int:
         _write_json(args.json, table, indent=2)
     if args.out:
         out = pathlib.Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        with _writing("--out", args.out):
+            out.mkdir(parents=True, exist_ok=True)
         for name, f in flights.items():
             arrays = {k: v for k, v in f.items() if isinstance(v, np.ndarray)}
-            np.savez(out / f"{name}.npz", **arrays)
+            with _writing("--out", args.out):
+                np.savez(out / f"{name}.npz", **arrays)
         written = _flight_figures(out, flights, args.svg)
         print(f"wrote {len(flights)} time series and {len(written)} figures to {out}/")
     return 0
@@ -149,14 +203,17 @@ def _flight_figures(out: pathlib.Path, flights: dict, svg: bool) -> list:
 def figures(args: argparse.Namespace) -> int:
     from .figures import write_figures
 
+    _check_dir_option("--out", args.out)
     _, flights = _core.reproduce(return_flights=True)
-    written = write_figures(args.out, flights=flights, svg=args.svg)
+    with _writing("--out", args.out):
+        written = write_figures(args.out, flights=flights, svg=args.svg)
     for p in written:
         print(f"wrote {p}")
     return 0
 
 
 def sweep(args: argparse.Namespace) -> int:
+    _check_file_option("--json", args.json)
     grid = {k: getattr(args, k) or v for k, v in SWEEP_GRID.items()}
     t0 = time.perf_counter()
     extra = {"reference": args.reference}
@@ -183,8 +240,21 @@ def _add_flight_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed", type=float, default=1.0, help="line reference speed [m/s]")
 
 
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 2 <= n <= 100_000:
+        raise argparse.ArgumentTypeError(f"must be in 2..=100000, got {n}")
+    return n
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="it2fpid", description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--debug", action="store_true", help="show the Python traceback of an error"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p_rep = sub.add_parser("reproduce", help="fly PS-1..3 and print Table II")
     p_rep.add_argument("--json", metavar="PATH", help="write the table as JSON")
@@ -206,14 +276,26 @@ def main(argv: list[str] | None = None) -> int:
     p_fig.add_argument("--svg", action="store_true")
     p_fig.set_defaults(func=figures)
     p_demo = sub.add_parser("demo", help="tables of the fuzzy map, contours and checks")
-    p_demo.add_argument("--grid", type=int, default=1001, help="side of the check grid")
+    p_demo.add_argument(
+        "--grid", type=_positive_int, default=1001, help="side of the check grid (>= 2)"
+    )
     p_demo.set_defaults(func=demo)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (TypeError, ValueError) as e:
+    except (UsageError, TypeError, ValueError) as e:
+        if args.debug:
+            raise
         print(f"it2fpid {args.command}: {e}", file=sys.stderr)
         return 2
+    except (OutputError, OSError) as e:
+        if args.debug:
+            raise
+        print(f"it2fpid {args.command}: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"it2fpid {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

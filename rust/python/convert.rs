@@ -160,7 +160,9 @@ macro_rules! dict_table {
             /// Set the fields named in `d`; keys in `skip` are left to the caller.
             pub fn update(target: &mut $ty, d: &Bound<'_, PyDict>, skip: &[&str]) -> PyResult<()> {
                 for (k, v) in d.iter() {
-                    let key: String = k.extract()?;
+                    let key: String = k
+                        .extract()
+                        .map_err(|_| type_error(concat!("a key of the ", $what, " parameters"), &k, "a str"))?;
                     match key.as_str() {
                         $($key => target.$field = $read(&v, $key)?,)*
                         other if skip.contains(&other) => {}

@@ -33,6 +33,10 @@ pub struct Allocator {
     inv_thrust_column: Vector6<f64>,
     /// `max(m g, f_idle)` \[N\]: the collective is raised above the command at most to this.
     raise_limit: f64,
+    /// Per component, 1e3 times the largest `|[f; M]|` the rotors can produce \[N, N m\]:
+    /// beyond it every request saturates the same way, so larger ones are brought back to it
+    /// (roll/pitch together, direction kept) before anything can overflow.
+    wrench_bound: Vector4<f64>,
 }
 
 /// Largest `s` in `[0, 1]` with `lo <= base + s dir <= hi` element-wise, assuming `base` is
@@ -68,20 +72,39 @@ impl Allocator {
     /// Build the allocator; fails if `A` does not have full row rank 4.
     pub fn new(params: &Y6Params) -> Result<Self, ParamError> {
         let a = params.allocation_matrix();
-        let sv = a.singular_values();
-        let (smax, smin) = (sv.max(), sv.min());
+        // The rows have different units (N and N m per (rad/s)^2), so the rank test and the
+        // pseudo-inverse work on the row-equilibrated `A = D Â` (unit row norms), for which
+        // `A^+ = Â^+ D^-1`: a scale of the thrust or moment coefficients changes nothing but D.
+        let norms = Vector4::from_fn(|i, _| a.row(i).norm());
+        if norms[3] == 0.0 {
+            return Err(ParamError::new(
+                "moment_coefficients",
+                params.moment_coefficients.as_slice(),
+                Expected::Custom(
+                    "must not all be zero: no rotor could produce a yaw moment".into(),
+                ),
+            ));
+        }
+        if !(norms[1] > 0.0 && norms[2] > 0.0 && norms.iter().all(|n| n.is_finite())) {
+            return Err(bad_layout(
+                params,
+                "rotor layout cannot produce roll and pitch moments (all rotors on an axis)",
+            ));
+        }
+        let scaled = Matrix4::from_diagonal(&norms.map(|n| 1.0 / n)) * a;
+        let sv = scaled.singular_values();
         // Written so that a NaN singular value also fails.
+        let (smin, smax) = (sv.min(), sv.max());
         if smin.is_nan() || smin <= 1e-9 * smax {
             return Err(bad_layout(
                 params,
                 "rotor layout cannot produce independent thrust, roll, pitch and yaw (allocation matrix rank < 4)",
             ));
         }
-        let aat: Matrix4<f64> = a * a.transpose();
-        let inv = aat
+        let inv = (scaled * scaled.transpose())
             .try_inverse()
             .ok_or_else(|| bad_layout(params, "allocation matrix A A^T is singular"))?;
-        let pinv = a.transpose() * inv;
+        let pinv = scaled.transpose() * inv * Matrix4::from_diagonal(&norms.map(|n| 1.0 / n));
         let c = pinv.column(0);
         let tiny = 1e-9 * c.amax();
         let inv_thrust_column = c.map(|x| if x.abs() > tiny { 1.0 / x } else { 0.0 });
@@ -92,6 +115,9 @@ impl Allocator {
             w2_max: params.max_rotor_speed.powi(2),
             inv_thrust_column,
             raise_limit: params.mass * params.gravity,
+            wrench_bound: Vector4::from_fn(|i, _| {
+                1e3 * a.row(i).iter().map(|x| x.abs()).sum::<f64>() * params.max_rotor_speed.powi(2)
+            }),
         };
         for i in 0..NUM_ROTORS {
             if let Some((l, _, _)) = alloc.rotor_band(i, 0.0) {
@@ -99,6 +125,23 @@ impl Allocator {
             }
         }
         Ok(alloc)
+    }
+
+    /// `wrench` with each part brought within [`Allocator::wrench_bound`]: thrust and yaw
+    /// clamped, roll/pitch scaled together (direction kept). Requests that large saturate every
+    /// rotor anyway, so the allocation is the same; this only keeps `A^+ u` finite.
+    #[inline]
+    fn bounded(&self, wrench: &Vector4<f64>) -> Vector4<f64> {
+        let b = &self.wrench_bound;
+        let mut u = *wrench;
+        u[0] = u[0].clamp(-b[0], b[0]);
+        u[3] = u[3].clamp(-b[3], b[3]);
+        let rp = (u[1].abs() / b[1]).max(u[2].abs() / b[2]);
+        if rp > 1.0 {
+            u[1] /= rp;
+            u[2] /= rp;
+        }
+        u
     }
 
     /// Squared rotor-speed limits `(w_min^2, w_max^2)` \[(rad/s)^2\].
@@ -147,6 +190,7 @@ impl Allocator {
 
     /// Rotor speeds (rad/s) realising `wrench`, within limits, with the documented priority.
     pub fn allocate(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
+        let wrench = &self.bounded(wrench);
         let (lo, hi) = (self.w2_min, self.w2_max);
         let thrust_column = self.pinv.column(0);
         let roll_pitch = self.pinv.column(1) * wrench[1] + self.pinv.column(2) * wrench[2];

@@ -501,3 +501,58 @@ fn envelope_reports_time_and_state() {
     };
     assert!(Envelope::default().check(0.0, &s).is_err());
 }
+
+#[test]
+fn the_allocation_rank_test_does_not_depend_on_units_and_blames_the_right_parameter() {
+    let d = Y6Params::default;
+    // thrust coefficients 1e10 (absurd but consistent) are a valid, if odd, vehicle
+    let big = Y6::new(Y6Params {
+        thrust_coefficients: Vector6::repeat(1e10),
+        ..d()
+    });
+    assert!(big.is_ok(), "{:?}", big.err());
+    let e = Y6::new(Y6Params {
+        moment_coefficients: Vector6::zeros(),
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "moment_coefficients", "{e}");
+    let mut on_x_axis = d().rotor_positions;
+    on_x_axis.row_mut(1).fill(0.0);
+    let e = Y6::new(Y6Params {
+        rotor_positions: on_x_axis,
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "rotor_positions", "{e}");
+}
+
+proptest! {
+    #[test]
+    fn allocation_of_any_finite_wrench_is_finite_and_within_limits(
+        f in prop_oneof![-1e308..1e308f64, -1e3..1e3f64],
+        mx in prop_oneof![-1e308..1e308f64, -10.0..10.0f64],
+        my in prop_oneof![-1e308..1e308f64, -10.0..10.0f64],
+        mz in prop_oneof![-1e308..1e308f64, -1.0..1.0f64],
+    ) {
+        let v = y6();
+        let w = v.allocator().allocate(&Vector4::new(f, mx, my, mz));
+        let p = v.params();
+        prop_assert!(w.iter().all(|x| x.is_finite() && *x >= p.min_rotor_speed && *x <= p.max_rotor_speed), "{w:?}");
+    }
+}
+
+#[test]
+fn a_huge_request_allocates_like_a_merely_saturating_one() {
+    let v = y6();
+    let a = v
+        .allocator()
+        .allocate(&Vector4::new(1e308, 1e308, -1e308, 1e308));
+    let b = v.allocator().allocate(&Vector4::new(1e6, 1e6, -1e6, 1e6));
+    for i in 0..6 {
+        assert!(
+            (a[i] - b[i]).abs() <= 1e-9 * b[i].max(1.0),
+            "{a:?} vs {b:?}"
+        );
+    }
+}
