@@ -145,6 +145,11 @@ fn bad_gains_are_rejected() {
     assert_eq!(g(&[], &[1.0]).unwrap_err().name, "gains");
     // the size is checked before anything is allocated: 1e5 x 1e5 sets are refused at once
     let big = vec![1.0; 100_000];
+    assert_eq!(
+        g(&[1.0; 20_001], &[1.0]).unwrap_err().name,
+        "gains",
+        "one past MAX_GRID"
+    );
     let e = gain_grid(&SweepGrid {
         kp: &big,
         kd: &big,

@@ -69,9 +69,9 @@ pub fn claims(s: &[Summary; 3]) -> [bool; 7] {
     ]
 }
 
-/// Most gain sets a sweep accepts (each is three 60 s flights, ~30 ms of work; 1e5 is about an
-/// hour on two cores).
-pub const MAX_GRID: usize = 100_000;
+/// Most gain sets a sweep accepts: each is three 60 s flights, ~30 ms of work, so the limit is
+/// about five minutes on two cores (Ctrl-C stops it sooner). Larger studies belong on a cluster.
+pub const MAX_GRID: usize = 20_000;
 
 /// The cartesian product of the given gain values, kp slowest. The size is checked before
 /// anything is allocated.

@@ -1,0 +1,174 @@
+"""Hostile input: what a careless or malicious caller can throw at the package, one test per
+class of the issue "Hostile input" (sizes, hangs, Ctrl-C, extremes, blame, the command line).
+Anything that could abort the interpreter runs in a subprocess."""
+
+from __future__ import annotations
+
+import pickle
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import it2fpid
+from it2fpid import cli
+
+
+def _python(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout
+    )
+
+
+# --- sizes: refused before anything is allocated --------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"kp": [1.0] * 1000, "kd": [1.0] * 1000},
+        {"kp": [1.0] * 100_000},
+        {"kp": [1.0] * 10_000, "kd": [1.0] * 1_000},
+    ],
+)
+def test_huge_sweep_grids_are_refused_at_once(kwargs):
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="gains"):
+        it2fpid.sweep(**kwargs)
+    assert time.perf_counter() - t0 < 1.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"n_waypoints": 10**12}, "n_waypoints"),
+        ({"n_waypoints": -3}, "n_waypoints"),
+        ({"hover_time": 1e6}, "hover_time"),
+        ({"reference": "line", "speed": 1e-300}, "speed"),
+    ],
+)
+def test_courses_too_long_to_log_blame_their_own_parameter(kwargs, name):
+    with pytest.raises(ValueError) as e:
+        it2fpid.fly(0.5, 0.5, **kwargs)
+    msg = str(e.value)
+    assert msg.startswith(f"invalid {name} ="), msg
+    assert "log_dt" not in msg and "duration" not in msg and len(msg) < 250, msg
+
+
+def test_simulate_duration_beyond_the_log_limit_is_a_value_error():
+    with pytest.raises(ValueError, match="duration"):
+        it2fpid.simulate([0, 0, 0], 1e8)
+
+
+# --- Ctrl-C: every long loop answers within 0.5 s ---------------------------------------------
+
+LONG_CALLS = {
+    "fly": "it2fpid.fly(0.5, 0.5, n_waypoints=9999)",
+    "sweep": "it2fpid.sweep(kp=[0.5, 1, 2, 4], kd=[0.1, 0.2, 0.5], ka=[2, 4, 8], kb=[0, 1])",
+    "simulate": "it2fpid.simulate([0, 0, 0], 1e5, log_dt=1.0)",
+    "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",
+    "callable, 1000 s between calls": (
+        "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(LONG_CALLS))
+def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
+    p = subprocess.Popen(
+        [sys.executable, "-c", f"import it2fpid; print('ready', flush=True); {LONG_CALLS[name]}"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(0.5)  # well inside the call (each runs for seconds)
+        assert p.poll() is None, "the call ended before the signal"
+        t0 = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=10)
+        elapsed = time.perf_counter() - t0
+    finally:
+        p.kill()
+    assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
+    assert elapsed < 0.5, f"{elapsed:.3f} s"
+
+
+def test_keyboard_interrupt_during_argument_conversion_propagates():
+    class Interrupting:
+        def __float__(self):
+            raise KeyboardInterrupt
+
+        def __array__(self, *a, **k):
+            raise KeyboardInterrupt
+
+    for call in (
+        lambda: it2fpid.FuzzyPID(0.5, 0.5, 1, 1, 1, 1).step(Interrupting(), 0.0, 0.01),
+        lambda: it2fpid.Tricopter().step(Interrupting(), 1e-3),
+        lambda: it2fpid.simulate([0, 0, 0], Interrupting()),
+    ):
+        with pytest.raises(KeyboardInterrupt):
+            call()
+
+
+# --- extremes: never NaN or inf from finite input ---------------------------------------------
+
+
+def test_allocation_of_huge_wrenches_is_finite_and_within_limits():
+    t = it2fpid.Tricopter()
+    for w in ([1e308, 0, 0, 0], [0, 1e308, -1e308, 0], [-1e308, 1e308, 1e308, -1e308]):
+        r = t.allocate(w)
+        assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= t.params["max_rotor_speed"]))
+
+
+def test_absurd_but_consistent_vehicles_are_accepted_and_errors_name_the_culprit():
+    it2fpid.Tricopter(thrust_coefficients=[1e10] * 6)  # hover at tiny speeds: a valid model
+    with pytest.raises(ValueError, match="moment_coefficients"):
+        it2fpid.Tricopter(moment_coefficients=[0.0] * 6)
+    with pytest.raises(TypeError, match="key"):
+        it2fpid.fly(0.5, 0.5, vehicle={1: 2.0})
+
+
+# --- the command line: one line, the option named, 2 for usage and 1 for failures -------------
+
+
+@pytest.mark.parametrize(
+    ("argv", "status", "needle"),
+    [
+        (["reproduce", "--json", "{tmp}"], 2, "--json"),
+        (["reproduce", "--json", "{tmp}/afile/x.json"], 2, "--json"),
+        (["reproduce", "--out", "{tmp}/afile"], 2, "--out"),
+        (["sweep", "--json", "{tmp}", "--kp", "1"], 2, "--json"),
+        (["figures", "--out", "{tmp}/afile"], 2, "--out"),
+        (["reproduce", "--json", "/dev/full"], 1, "--json"),
+        (["reproduce", "--kp", "-1"], 2, "kp"),
+    ],
+)
+def test_cli_mistakes_give_one_line_and_a_status(tmp_path, capsys, argv, status, needle):
+    (tmp_path / "afile").write_text("x")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    assert cli.main(argv) == status
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0] and "Traceback" not in err[0], err
+
+
+@pytest.mark.parametrize("grid", ["0", "-5", "abc"])
+def test_cli_demo_grid_is_checked_by_argparse(grid, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["demo", "--grid", grid])
+    assert e.value.code == 2
+    assert "--grid" in capsys.readouterr().err
+
+
+def test_cli_debug_shows_the_traceback(tmp_path):
+    with pytest.raises(ValueError):
+        cli.main(["--debug", "reproduce", "--kp", "-1"])
+
+
+def test_errors_pickle():
+    for e in (ValueError("x"), it2fpid.FlightDivergedError("y")):
+        assert str(pickle.loads(pickle.dumps(e))) == str(e)
