@@ -20,12 +20,18 @@ import numpy as np
 import it2fpid
 
 
-def per_call(stmt, names, repeat, number):
-    """Median seconds per call of the statement `stmt` (no lambda in between) over `repeat`
-    timings of `number` calls, with `names` as its globals."""
-    timer = timeit.Timer(stmt, globals=names)
-    timer.timeit(max(1, number // 10))  # warm up
-    return statistics.median(t / number for t in timer.repeat(repeat=repeat, number=number))
+def per_call(stmts, names, repeat, number):
+    """Median seconds per call of each statement in `stmts` (run as is, no lambda in between,
+    with `names` as globals) over `repeat` timings of `number` calls. The timings go round-robin
+    over the statements, so that a change of machine load hits every figure alike."""
+    timers = [timeit.Timer(s, globals=names) for s in stmts]
+    for t in timers:
+        t.timeit(max(1, number // 10))  # warm up
+    times = [[] for _ in timers]
+    for _ in range(repeat):
+        for t, ts in zip(timers, times):
+            ts.append(t.timeit(number) / number)
+    return [statistics.median(ts) for ts in times]
 
 
 def main():
@@ -50,12 +56,11 @@ def main():
         ("type_reduce(a, a, 0.5, 0.5)", "array", 1.5),
     ]
     print(f"median of {args.repeat} timings of {args.number} calls each; a = 10 x float64")
-    base = {}
-    for stmt, kind, target in cases:
-        t = per_call(stmt, names, args.repeat, args.number)
+    per = per_call([c[0] for c in cases], names, args.repeat, args.number)
+    base = {kind: t for (_, kind, target), t in zip(cases, per) if target is None}
+    for (stmt, kind, target), t in zip(cases, per):
         label = stmt.replace("add(", "np.add(")
         if target is None:
-            base[kind] = t
             print(f"{label:34s} {t * 1e6:8.3f} us   (baseline)")
             continue
         ratio = t / base[kind]
