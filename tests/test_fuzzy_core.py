@@ -365,11 +365,11 @@ def test_bad_alpha_is_a_value_error_naming_it(kwargs, name):
 def test_bad_arrays_are_value_errors_naming_the_parameter():
     with pytest.raises(ValueError, match="do not broadcast"):
         it2fpid.fuzzy_map([0.1, 0.2], [0.1, 0.2, 0.3], 0.5, 0.5)
-    with pytest.raises(ValueError, match="s1 must be real"):
+    with pytest.raises(TypeError, match="s1 must be real"):
         it2fpid.fuzzy_map(1j, 0.2, 0.5, 0.5)
-    with pytest.raises(ValueError, match="s2 must be real"):
+    with pytest.raises(TypeError, match="s2 must be real"):
         it2fpid.fuzzy_map(0.1, "x", 0.5, 0.5)
-    with pytest.raises(ValueError, match="s2 must be real"):
+    with pytest.raises(TypeError, match="s2 must be real"):
         it2fpid.fuzzy_map(0.1, [object()], 0.5, 0.5)
     with pytest.raises(ValueError, match="value"):
         it2fpid.alpha_product_for_aggressiveness(1.0)
@@ -381,6 +381,163 @@ def test_bad_arrays_are_value_errors_naming_the_parameter():
         it2fpid.FuzzySystem(np.zeros((3, 3)), cores1=[-1, 1, 0])
     with pytest.raises(ValueError, match="cores2"):
         it2fpid.FuzzySystem(np.zeros((3, 3)), cores2=[-1, 1])
+
+
+# every element-wise entry point and the kind of each argument: s an input, a an alpha,
+# g an aggressiveness (>= sqrt 2)
+SYSTEM = it2fpid.FuzzySystem(None, 0.5, 0.75)
+ELEMENTWISE = [
+    ("fuzzy_map", it2fpid.fuzzy_map, "ssaa"),
+    ("type_reduce", it2fpid.type_reduce, "ssaa"),
+    ("region", it2fpid.region, "ssaa"),
+    ("gradient", it2fpid.gradient, "ssaa"),
+    ("contours", it2fpid.contours, "saa"),
+    ("aggressiveness", it2fpid.aggressiveness, "aa"),
+    ("alpha_product_for_aggressiveness", it2fpid.alpha_product_for_aggressiveness, "g"),
+    ("FuzzySystem.evaluate", SYSTEM.evaluate, "ss"),
+    ("FuzzySystem.type_reduce", SYSTEM.type_reduce, "ss"),
+]
+IDS = [e[0] for e in ELEMENTWISE]
+
+
+def _point(kinds, s=(0.25, -0.5), a=(0.5, 0.75), g=(2.0,)):
+    """One valid argument per kind letter, taking the values of each kind in turn."""
+    pools = {"s": iter(s), "a": iter(a), "g": iter(g)}
+    return tuple(next(pools[k]) for k in kinds)
+
+
+def _outs(out):
+    return out if isinstance(out, tuple) else (out,)
+
+
+def _same(out, ref):
+    """Same values (bit for bit, NaN included), Python types, dtypes and shapes."""
+    assert len(_outs(out)) == len(_outs(ref))
+    for o, r in zip(_outs(out), _outs(ref)):
+        assert type(o) is type(r) and np.shape(o) == np.shape(r)
+        assert np.asarray(o).dtype == np.asarray(r).dtype
+        assert np.array_equal(o, r, equal_nan=True)
+
+
+def _first(out):
+    """The first element of each output: the numpy scalar a ufunc gives for scalar input."""
+    return tuple(o[0] for o in out) if isinstance(out, tuple) else out[0]
+
+
+@pytest.mark.parametrize("name,f,kinds", ELEMENTWISE, ids=IDS)
+@pytest.mark.parametrize(
+    "kind",
+    [float, np.float64, np.float32, np.array, lambda v: np.array(v, dtype=np.float32)],
+    ids=["float", "np.float64", "np.float32", "0-d", "0-d float32"],
+)
+def test_scalar_inputs_give_the_values_and_types_of_the_array_path(name, f, kinds, kind):
+    """Scalars of every kind skip numpy's array machinery; the results must not tell."""
+    args = _point(kinds)
+    out = f(*(kind(v) for v in args))
+    _same(out, _first(f(*(np.array([kind(v)]) for v in args))))
+    for o in _outs(out):
+        assert type(o) is (np.int8 if name == "region" else np.float64)
+
+
+@pytest.mark.parametrize("name,f,kinds", ELEMENTWISE, ids=IDS)
+def test_int_and_bool_scalars_are_read_like_numpy_reads_them(name, f, kinds):
+    points = [_point(kinds, s=(1, 0), a=(1, 1), g=(2,))]
+    points.append(tuple(np.int64(v) for v in points[0]))
+    if "g" not in kinds:  # True is 1: below sqrt 2
+        points.append(_point(kinds, s=(True, False), a=(True, True)))
+    if "s" in kinds:  # beyond int64 numpy reads uint64, as for a list of such ints
+        points.append(_point(kinds, s=(2**64 - 1, -(2**62)), a=(1, 1)))
+    for args in points:
+        _same(f(*args), _first(f(*(np.array([v], dtype=np.float64) for v in args))))
+
+
+@pytest.mark.parametrize("name,f,kinds", ELEMENTWISE, ids=IDS)
+def test_other_layouts_and_dtypes_give_the_float64_contiguous_result(name, f, kinds):
+    rng = np.random.default_rng(3)
+    draw = {"s": (-1.2, 1.2), "a": (0.2, 1.0), "g": (1.5, 9.0)}
+    for size in [(7, 3), (60, 50)]:  # small (copied in) and large (borrowed) arrays
+        pts = [rng.uniform(*draw[k], size) for k in kinds]
+        ref = f(*pts)
+        # non-contiguous: strided views and Fortran order
+        strided = [np.repeat(p, 2, axis=1)[:, ::2] for p in pts]
+        assert not strided[0].flags.c_contiguous
+        _same(f(*strided), ref)
+        _same(f(*(np.asfortranarray(p) for p in pts)), ref)
+        # byte-swapped and misaligned float64
+        _same(f(*(p.astype(">f8") for p in pts)), ref)
+        raw = [np.frombuffer(b"\0" + p.tobytes(), dtype=np.float64, offset=1) for p in pts]
+        assert not raw[0].flags.aligned
+        _same(f(*(r.reshape(size) for r in raw)), ref)
+        # lists
+        _same(f(*(p.tolist() for p in pts)), ref)
+    # other real dtypes are cast to float64 first
+    values = {"s": [0, 1, 3, -1], "a": [1, 1, 1, 1], "g": [2, 3, 4, 9]}
+    pts = [np.array(values[k]) for k in kinds]
+    ref = f(*(p.astype(np.float64) for p in pts))
+    for dt in [np.int8, np.int32, np.int64, np.float16, np.float32, np.longdouble]:
+        _same(f(*(p.astype(dt) for p in pts)), ref)
+    nonneg = [np.abs(p) for p in pts]
+    for dt in [np.uint8, np.uint64]:
+        _same(f(*(p.astype(dt) for p in nonneg)), f(*(p.astype(np.float64) for p in nonneg)))
+    if "g" not in kinds:
+        bools = [np.array([True, False, True]) if k == "s" else np.ones(3, bool) for k in kinds]
+        _same(f(*bools), f(*(b.astype(np.float64) for b in bools)))
+
+
+def test_wrong_types_are_type_errors_naming_the_parameter_and_showing_the_value():
+    params = ["s1", "s2", "alpha1", "alpha2"]
+    bad = [
+        ("abc", "'abc' of dtype <U3"),
+        (object(), "<object object at"),
+        (None, "None of dtype object"),
+        (np.array([0.5 + 1j, 0.5]), "complex128"),
+        (1j, "1j of dtype complex128"),
+        ([0.5, "x"], "dtype <U"),
+        (np.array(["2020-01-01"], dtype="datetime64[D]"), "datetime64"),
+    ]
+    for value, shown in bad:
+        for i, name in enumerate(params):
+            args = [0.1, 0.2, 0.5, 0.5]
+            args[i] = value
+            for f in FUNCS4:
+                with pytest.raises(TypeError, match=f"{name} must be real numbers, got ") as e:
+                    f(*args)
+                assert shown in str(e.value)
+        with pytest.raises(TypeError, match="value must be real numbers"):
+            it2fpid.alpha_product_for_aggressiveness(value)
+        with pytest.raises(TypeError, match="s2 must be real numbers"):
+            SYSTEM.evaluate(0.1, value)
+        if value is not None:  # rules=None is Table I
+            with pytest.raises(TypeError, match="rules must be real numbers"):
+                it2fpid.FuzzySystem(value)
+    # a bad value, not a bad type: stays a ValueError, naming the parameter
+    with pytest.raises(ValueError, match="s1 must be real numbers"):
+        it2fpid.fuzzy_map([[0.1, 0.2], [0.3]], 0.2, 0.5, 0.5)  # ragged: numpy's ValueError
+
+
+class _ArrayRaising:
+    def __init__(self, exc):
+        self.exc = exc
+
+    def __array__(self, dtype=None, copy=None):
+        raise self.exc
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt("stop"), MemoryError("oom"), SystemExit(3)])
+def test_exceptions_not_about_the_value_propagate_unchanged(exc):
+    for args in [(_ArrayRaising(exc), 0.2, 0.5, 0.5), (0.1, 0.2, 0.5, _ArrayRaising(exc))]:
+        with pytest.raises(type(exc)) as e:
+            it2fpid.fuzzy_map(*args)
+        assert e.value is exc and e.value.__cause__ is None
+
+
+def test_numpy_complaints_are_restated_with_the_parameter_and_chained():
+    for cls in [TypeError, ValueError]:
+        original = cls("not today")
+        match = f"s2 must be real numbers, got .* \\({cls.__name__}: not today\\)"
+        with pytest.raises(cls, match=match) as e:
+            it2fpid.type_reduce(0.1, _ArrayRaising(original), 0.5, 0.5)
+        assert e.value.__cause__ is original
 
 
 def test_inputs_are_not_mutated():

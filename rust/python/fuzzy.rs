@@ -1,15 +1,13 @@
 //! Bindings of the fuzzy core (issue "Fuzzy map core"): the Table I closed form, the general
 //! Karnik-Mendel system and the analysis functions of Section III.
 use super::arrays::{
-    as_f64, direct, map_elementwise, maybe_detach, pair_to_py, scalar_or_array, to_py,
+    as_f64, direct, map_elementwise, maybe_detach, pair_to_py, scalar_or_array, to_py, Input,
 };
 use crate::fuzzy::{
     closed_form,
     sets::{check_alpha, check_product},
     Firing, Fou, FuzzyError, FuzzySystem, Partition, RuleBase,
 };
-use numpy::ndarray::ArrayViewD;
-use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -18,14 +16,14 @@ fn value_error(e: FuzzyError) -> PyErr {
 }
 
 /// Every element of an alpha array must be a valid FOU parameter (eq. 10).
-fn check_alphas(name: &'static str, a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<()> {
-    for &v in a.as_array().iter() {
+fn check_alphas(name: &'static str, a: &Arr<'_>) -> PyResult<()> {
+    for &v in a.values() {
         check_alpha(name, v).map_err(value_error)?;
     }
     Ok(())
 }
 
-type Arr<'py> = PyReadonlyArrayDyn<'py, f64>;
+type Arr<'py> = Input<'py>;
 
 /// Both FOU parameters as arrays, every element checked (eq. 10).
 fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResult<[Arr<'py>; 2]> {
@@ -34,7 +32,7 @@ fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResu
     check_alphas("alpha1", &a1)?;
     check_alphas("alpha2", &a2)?;
     // the smallest pair bounds every broadcast pair from below (conservative if they never meet)
-    let min = |a: &Arr<'_>| a.as_array().iter().copied().fold(1.0, f64::min);
+    let min = |a: &Arr<'_>| a.values().copied().fold(1.0, f64::min);
     check_product(min(&a1), min(&a2)).map_err(value_error)?;
     Ok([a1, a2])
 }
@@ -88,13 +86,11 @@ fn fuzzy_map<'py>(
         && s1.shape() == s2.shape()
         && a1.ndim().max(a2.ndim()) <= s1.ndim()
     {
-        let views: [ArrayViewD<'_, f64>; 4] =
-            [s1.as_array(), s2.as_array(), a1.as_array(), a2.as_array()];
         let n = s1.len();
         if let Some([super::arrays::Src::Slice(x), super::arrays::Src::Slice(y), _, _]) =
-            direct(&views, n)
+            direct([&s1, &s2, &a1, &a2], n)
         {
-            let first = |a: &Arr<'_>| a.as_array().iter().next().copied().unwrap_or(f64::NAN);
+            let first = |a: &Arr<'_>| a.values().next().copied().unwrap_or(f64::NAN);
             let fou = Fou::new(first(&a1), first(&a2)).map_err(value_error)?;
             let out = maybe_detach(py, n, || {
                 let mut out = vec![0.0; n];
