@@ -289,6 +289,28 @@ pub fn direct<'a, const N: usize>(inputs: [&'a Input<'_>; N], n: usize) -> Optio
     Some(out)
 }
 
+/// `f` over `n` points of [`direct`] inputs.
+fn run_direct<const N: usize, O, F>(src: [Src<'_>; N], n: usize, f: &F) -> Vec<O>
+where
+    F: Fn([f64; N]) -> O,
+{
+    // every input a full slice: cut to `n` first, the loop has neither dispatch nor bounds
+    // checks (about twice as fast for a kernel of a few ns)
+    let mut slices: [&[f64]; N] = [&[]; N];
+    let all = src.iter().zip(slices.iter_mut()).all(|(s, o)| match s {
+        Src::Slice(v) if v.len() >= n => {
+            *o = &v[..n];
+            true
+        }
+        _ => false,
+    });
+    if all {
+        (0..n).map(|i| f(slices.map(|s| s[i]))).collect()
+    } else {
+        (0..n).map(|i| f(src.map(|s| s.at(i)))).collect()
+    }
+}
+
 /// The values of `inputs` when every one is a scalar.
 fn all_scalars<const N: usize>(inputs: &[(&str, &Input<'_>); N]) -> Option<[f64; N]> {
     let mut x = [0.0; N];
@@ -316,8 +338,7 @@ where
     let shape = broadcast_shape(&shapes)?;
     let n: usize = shape.iter().product();
     if let Some(src) = direct(inputs.map(|(_, a)| a), n) {
-        let out = maybe_detach(py, n, || (0..n).map(|i| f(src.map(|s| s.at(i)))).collect());
-        return Ok((shape, out));
+        return Ok((shape, maybe_detach(py, n, || run_direct(src, n, &f))));
     }
     let views: [ArrayViewD<'_, f64>; N] = inputs.map(|(_, a)| a.as_array());
     let mut broadcast = Vec::with_capacity(N);

@@ -58,6 +58,11 @@ where
     F: Fn(f64, f64, Fou) -> O + Sync,
 {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
+    if let (Some(p), Some(q)) = (a1.scalar(), a2.scalar()) {
+        // scalar alphas take no part in the broadcast: one FOU for every point
+        let fou = fou_unchecked(p, q);
+        return map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| f(x, y, fou));
+    }
     map_elementwise(
         py,
         [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
