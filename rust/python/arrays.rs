@@ -151,6 +151,7 @@ fn restate(name: &str, obj: &Bound<'_, PyAny>, e: PyErr) -> PyErr {
 /// for Python numbers, numpy scalars and 0-d arrays, else a read-only float64 array. A non-real
 /// dtype (strings, objects, complex, ...) or an object numpy cannot read as an array is a
 /// `TypeError` naming `name` and showing the value. The caller's object is never modified.
+#[inline(always)]
 pub fn as_f64<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Input<'py>> {
     // float and its subclasses (numpy.float64 is one): the stored double, as numpy reads it
     if let Ok(f) = obj.cast::<PyFloat>() {
@@ -162,6 +163,12 @@ pub fn as_f64<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Input<'py>> 
             return Ok(Input::Scalar(v as f64));
         }
     }
+    not_a_python_number(name, obj)
+}
+
+/// [`as_f64`] for anything but a Python float or int.
+#[inline(never)]
+fn not_a_python_number<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Input<'py>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return from_f64_array(name, obj, a);
     }
@@ -204,16 +211,17 @@ fn from_f64_array<'py>(
     if !a.is_aligned() {
         return from_f64_array(name, obj, &a.cast_array::<f64>(false)?);
     }
-    if a.len() <= COPY_MAX {
+    let shape = a.shape();
+    if shape.iter().product::<usize>() <= COPY_MAX {
         let values = match a.is_c_contiguous() {
             true => a.to_vec().ok(),
             false => None,
         }
         .unwrap_or_else(|| a.to_owned_array().iter().copied().collect());
-        if a.ndim() == 0 {
+        if shape.is_empty() {
             return Ok(Input::Scalar(values.first().copied().unwrap_or(f64::NAN)));
         }
-        let shape = IxDyn(a.shape());
+        let shape = IxDyn(shape);
         return Ok(Input::Copy { values, shape });
     }
     a.try_readonly()
@@ -270,20 +278,16 @@ impl Src<'_> {
 
 /// The inputs as `Src`s when no real broadcasting is needed (each input is one element or
 /// already the full size `n` in C order); `None` otherwise.
+#[inline]
 pub fn direct<'a, const N: usize>(inputs: [&'a Input<'_>; N], n: usize) -> Option<[Src<'a>; N]> {
     let mut out = [Src::Scalar(0.0); N];
     for (o, a) in out.iter_mut().zip(inputs) {
-        let s = a.as_slice();
-        *o = if a.len() == 1 {
-            Src::Scalar(match s {
-                Some(s) => s[0],
-                None => *a.values().next()?,
-            })
-        } else if a.len() == n {
+        let s = a.as_slice()?;
+        *o = match s.len() {
+            1 => Src::Scalar(s[0]),
             // same count + broadcastable means same shape up to leading 1s: same element order
-            Src::Slice(s?)
-        } else {
-            return None;
+            len if len == n => Src::Slice(s),
+            _ => return None,
         };
     }
     Some(out)
