@@ -29,7 +29,8 @@ sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Ta
 the ``plot`` extra, imported only when used).
 
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
-return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter.
+return float64 (``region``: int8). Bad parameters raise ``ValueError`` naming the parameter;
+in the fuzzy-map functions a wrong type (a non-real dtype) raises ``TypeError`` naming it.
 """
 
 from ._core import (
