@@ -113,6 +113,11 @@ impl Reference {
     /// The paper's reference with `n` waypoints of eq. (22), 10 s hover: 60 s for 6.
     /// `n` must be in `1..=MAX_PAPER_WAYPOINTS` (checked before anything is allocated).
     pub fn paper(n: usize, kind: ReferenceKind) -> Result<Self, ParamError> {
+        Reference::paper_with(n, PAPER_HOVER_TIME, kind)
+    }
+
+    /// [`Reference::paper`] with another hover time \[s\].
+    pub fn paper_with(n: usize, hover_time: f64, kind: ReferenceKind) -> Result<Self, ParamError> {
         if !(1..=MAX_PAPER_WAYPOINTS).contains(&n) {
             return Err(ParamError::new(
                 "n_waypoints",
@@ -120,7 +125,7 @@ impl Reference {
                 Expected::IntegerIn(1, MAX_PAPER_WAYPOINTS as u64),
             ));
         }
-        Reference::new(&paper_waypoints(n), PAPER_HOVER_TIME, kind)
+        Reference::new(&paper_waypoints(n), hover_time, kind)
     }
 
     /// Step or line.

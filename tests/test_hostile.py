@@ -46,6 +46,7 @@ def test_huge_sweep_grids_are_refused_at_once(kwargs):
     [
         ({"n_waypoints": 10**12}, "n_waypoints"),
         ({"n_waypoints": -3}, "n_waypoints"),
+        ({"n_waypoints": 10**30}, "n_waypoints"),
         ({"hover_time": 1e6}, "hover_time"),
         ({"reference": "line", "speed": 1e-300}, "speed"),
     ],
@@ -55,6 +56,8 @@ def test_courses_too_long_to_log_blame_their_own_parameter(kwargs, name):
         it2fpid.fly(0.5, 0.5, **kwargs)
     msg = str(e.value)
     assert msg.startswith(f"invalid {name} ="), msg
+    if name == "n_waypoints":  # the value as given, not a converted one
+        assert msg.startswith(f"invalid n_waypoints = {kwargs[name]}:"), msg
     assert "log_dt" not in msg and "duration" not in msg and len(msg) < 250, msg
 
 

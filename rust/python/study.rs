@@ -96,11 +96,20 @@ fn apply_flight_kwargs(
                     Waypoints::Custom(flat.chunks(3).map(Vector3::from_column_slice).collect());
             }
             "n_waypoints" => {
-                let n = v
-                    .extract::<i64>()
-                    .map_err(|_| type_error(name, &v, "an int"))?;
-                // negative and huge values are refused by the core's bound
-                spec.course.waypoints = Waypoints::Paper(usize::try_from(n).unwrap_or(0));
+                let out_of_range = || {
+                    let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
+                    PyErr::from(crate::error::ParamError::formatted(
+                        "n_waypoints",
+                        super::errors::repr(&v),
+                        crate::error::Expected::IntegerIn(1, most),
+                    ))
+                };
+                if !v.is_instance_of::<pyo3::types::PyInt>() {
+                    return Err(type_error(name, &v, "an int"));
+                }
+                let n = v.extract::<i64>().map_err(|_| out_of_range())?;
+                let n = usize::try_from(n).map_err(|_| out_of_range())?;
+                spec.course.waypoints = Waypoints::Paper(n);
             }
             "hover_time" => spec.course.hover_time = f64_arg(&v, name)?,
             "integral_limit" => spec.options.integral_limit = Some(f64_arg(&v, name)?),

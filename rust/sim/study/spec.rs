@@ -5,9 +5,7 @@ use super::{Setting, DEFAULT_GAINS, PAPER_SETTINGS};
 use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
-use crate::reference::{
-    paper_waypoints, Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS,
-};
+use crate::reference::{Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS};
 use crate::sim::engine::SimConfig;
 use crate::uav::Y6Params;
 
@@ -63,11 +61,7 @@ impl Course {
     /// The reference (validated; the size is checked before anything is allocated).
     pub fn reference(&self) -> Result<Reference, ParamError> {
         match &self.waypoints {
-            Waypoints::Paper(n) => {
-                // bound first, then build with the course's hover time
-                Reference::paper(*n, self.kind)?;
-                Reference::new(&paper_waypoints(*n), self.hover_time, self.kind)
-            }
+            Waypoints::Paper(n) => Reference::paper_with(*n, self.hover_time, self.kind),
             Waypoints::Custom(w) => Reference::new(w, self.hover_time, self.kind),
         }
     }
@@ -176,7 +170,6 @@ impl FlightSpec {
             Pid::new(kp, ki, kd, self.options)?;
         }
         FpidGains::new(self.gains.kp, self.gains.kd, self.gains.ka, self.gains.kb)?;
-        self.config.ratios()?;
         self.vehicle.validate()?;
         if let Some(g) = &self.velocity_gains {
             g.validate()?;
