@@ -9,6 +9,10 @@
 //! point; here every switch point is evaluated, so the result is the true optimum, not an
 //! iterate. Ties among consequents need no care (any order of tied rules gives the same sums),
 //! and rules that do not fire contribute nothing to either sum.
+//!
+//! The computation is safe over the whole float range (see [`km_sorted`]): any finite degrees
+//! and consequents, subnormal to `f64::MAX`, give a finite result within the firing
+//! consequents, unchanged by scaling every degree by a power of two.
 use super::error::FuzzyError;
 
 /// One rule's firing interval (eq. 5) and singleton consequent.
@@ -22,10 +26,12 @@ pub struct Firing {
     pub consequent: f64,
 }
 
-/// Eq. (11): the output is the centre of the type-reduced interval.
+/// Eq. (11): the output is the centre of the type-reduced interval. `f64::midpoint`: the
+/// bits of `0.5 * (yl + yr)` wherever that cannot overflow, and no overflow when both ends are
+/// near `f64::MAX`.
 #[inline]
 pub fn centre(yl: f64, yr: f64) -> f64 {
-    0.5 * (yl + yr)
+    yl.midpoint(yr)
 }
 
 /// `(yl, yr)` of eq. (12) for any number of rules, in any order.
@@ -64,18 +70,287 @@ pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
 /// cancellation: a subtraction would leave rounding noise where the true denominator is 0 or
 /// tiny, and that noise could win the comparison. Candidates are compared by
 /// cross-multiplication, so only the winners are divided.
+///
+/// # The whole float range
+/// Eq. (12) is invariant to scaling every weight by one positive factor, and its value is a
+/// convex combination of the firing consequents; the implementation keeps both properties for
+/// every finite input. On the raw data the search above overflows once degrees times
+/// consequents near 1e308, and it goes wrong when a candidate denominator is tiny next to the
+/// largest upper degree `W`: two such candidates' cross-products underflow (to a tie, 0 = 0), and
+/// their weights may not even be representable next to `W` (1e-300 against 1e300). So the search
+/// runs on scaled data, in one of two ways:
+///
+/// * *common scale*, when the largest firing consequent in magnitude, `C`, is in
+///   `[2^-100, 2^100]` and every positive candidate denominator is at least `2^-450 W`: every
+///   degree times the power of two that puts `W` in [1/2, 1). The sums then stay below
+///   `2^100` per rule and the cross-products of two denominators above `2^-900`, so an
+///   underflowed product moves a compared value by less than `2^-75 C`.
+/// * *tracked*, for everything else: a binary exponent carried per candidate, so
+///   that each candidate's denominator stays in [1/2, number of rules] however small or large
+///   the degrees, on consequents scaled by the power of two that puts `C` in [1/2, 1), the
+///   result scaled back. Only a weight below `2^-1074` of its candidate's largest is lost, and
+///   it cannot move that candidate's value by a representable amount.
+///
+/// Both are functions of the degrees scaled to `W` in [1/2, 1), so scaling every degree by an
+/// exact `2^k` does not change a bit of the output; and because power-of-two scaling commutes
+/// with floating-point arithmetic away from the subnormals, on ordinary inputs both give the bits
+/// of the raw search (a test checks the two paths against each other). Rounding in the sums makes
+/// the result good to a few ulps of `C`, as before.
+///
+/// Two more guarantees are cheap: when every firing rule has the same consequent (one firing
+/// rule, say) that consequent is returned exactly, and the result is clamped to [min, max] of the
+/// firing consequents, where the exact value lies (the rounding of the sums pushed it an ulp
+/// outside on 2.6% of random ordinary inputs).
+///
+/// [`crate::fuzzy::FuzzySystem`] feeds four rules whose upper degrees sum to 1 (so `W >= 1/4`)
+/// and whose lower degrees are `alpha1 alpha2` times them: with consequents like Table I's
+/// (`C = 1`) it takes the common scale for `alpha1 alpha2` above about `2^-449 = 7e-136`, and
+/// the tracked search for thinner FOUs, down to [`crate::fuzzy::sets::MIN_ALPHA_PRODUCT`].
 #[inline]
 pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
-    if !rules.iter().any(|r| r.upper > 0.0) {
+    let (mut w_max, mut c_min, mut c_max) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+    // the largest lower degree, and the upper degrees of the first and last firing rules: the
+    // smallest positive candidate denominator of each walk is the sum of the lower degrees or,
+    // when they are all 0, the upper degree of the first rule of the walk that fires
+    let (mut l_max, mut u_first, mut u_last) = (0.0f64, 0.0f64, 0.0f64);
+    for r in rules {
+        // validated input (no NaN): plain comparisons make min and max
+        if r.upper > 0.0 {
+            if w_max == 0.0 {
+                u_first = r.upper;
+            }
+            u_last = r.upper;
+            if r.upper > w_max {
+                w_max = r.upper;
+            }
+            if r.lower > l_max {
+                l_max = r.lower;
+            }
+            if r.consequent < c_min {
+                c_min = r.consequent;
+            }
+            if r.consequent > c_max {
+                c_max = r.consequent;
+            }
+        }
+    }
+    if w_max <= 0.0 {
         return None;
     }
-    let (mut n0, mut d0) = (0.0, 0.0);
-    for r in rules {
-        n0 += r.lower * r.consequent;
-        d0 += r.lower;
+    if c_min == c_max {
+        // every weight vector gives this value
+        return Some((c_min, c_min));
     }
+    let clamp = |y: f64| {
+        if y < c_min {
+            c_min
+        } else if y > c_max {
+            c_max
+        } else {
+            y
+        }
+    };
+    let c_abs = if -c_min > c_max { -c_min } else { c_max };
+    if w_max >= COMMON_MIN_W && (COMMON_MIN_C..=COMMON_MAX_C).contains(&c_abs) {
+        let scale = pow2(-exponent(w_max));
+        let t = COMMON_MIN_DENOMINATOR;
+        let (l, u0, u1) = (l_max * scale, u_first * scale, u_last * scale);
+        if l >= t || (l_max == 0.0 && u0 >= t && u1 >= t) {
+            let (l, r) = search(rules, Common::new(scale), |r: &Firing| r.consequent)?;
+            return Some((clamp(l.0 / l.1), clamp(r.0 / r.1)));
+        }
+    }
+    let ec = exponent(c_abs);
+    let sc = Pow2::new(-ec);
+    // a rule that does not fire has weight 0 in every candidate; its consequent is left out, so
+    // that a huge one cannot overflow when scaled (0 * inf would be NaN)
+    let cons = |r: &Firing| {
+        if r.upper > 0.0 {
+            sc.apply(r.consequent)
+        } else {
+            0.0
+        }
+    };
+    let (l, r) = search(rules, Tracked::EMPTY, cons)?;
+    let unscale = Pow2::new(ec);
+    // a mean rounded up next to f64::MAX unscales to inf and clamps back
+    Some((
+        clamp(unscale.apply(l.0 / l.1)),
+        clamp(unscale.apply(r.0 / r.1)),
+    ))
+}
+
+/// The common scale needs `W >= 2^-1000` (so that `2^-e` is one normal factor)...
+const COMMON_MIN_W: f64 = f64::from_bits((1023 - 1000) << 52);
+/// ... `C` in `[2^-100, 2^100]`...
+const COMMON_MIN_C: f64 = f64::from_bits((1023 - 100) << 52);
+const COMMON_MAX_C: f64 = f64::from_bits((1023 + 100) << 52);
+/// ... and every positive candidate denominator at least `2^-450` once `W` is in [1/2, 1).
+const COMMON_MIN_DENOMINATOR: f64 = f64::from_bits((1023 - 450) << 52);
+
+/// The binary exponent `e` with `x` in `[2^(e-1), 2^e)`, for finite `x > 0` (subnormals too).
+#[inline(always)]
+fn exponent(x: f64) -> i32 {
+    let bits = x.to_bits();
+    let biased = (bits >> 52) as i32;
+    if biased == 0 {
+        (64 - bits.leading_zeros()) as i32 - 1074
+    } else {
+        biased - 1022
+    }
+}
+
+/// `2^k` for `k` in `-1074..=1023`, built from its bits (exact; subnormal below -1022).
+#[inline(always)]
+fn pow2(k: i32) -> f64 {
+    debug_assert!((-1074..=1023).contains(&k));
+    if k >= -1022 {
+        f64::from_bits(((k + 1023) as u64) << 52)
+    } else {
+        f64::from_bits(1u64 << (k + 1074))
+    }
+}
+
+/// `x * 2^k` correctly rounded, for any `k` and finite `x` (musl's `scalbn`: at most one
+/// rounding, in the final multiplication).
+fn ldexp(x: f64, k: i32) -> f64 {
+    let (mut y, mut n) = (x, k);
+    if n > 1023 {
+        y *= pow2(1023);
+        n -= 1023;
+        if n > 1023 {
+            y *= pow2(1023);
+            n = (n - 1023).min(1023);
+        }
+    } else if n < -1022 {
+        // land the final factor above 2^-969 so that only the last product rounds
+        y *= pow2(-1022 + 53);
+        n += 1022 - 53;
+        if n < -1022 {
+            y *= pow2(-1022 + 53);
+            n = (n + 1022 - 53).max(-1022);
+        }
+    }
+    y * pow2(n)
+}
+
+/// Multiplication by `2^k` for `k` in `-1074..=2046` as one or two exact factors: a scale down
+/// is one (correctly rounded) product, a scale up beyond `2^1023` two exact ones.
+#[derive(Clone, Copy)]
+struct Pow2(f64, f64);
+
+impl Pow2 {
+    #[inline(always)]
+    fn new(k: i32) -> Self {
+        if k <= 1023 {
+            Pow2(pow2(k), 1.0)
+        } else {
+            Pow2(pow2(1023), pow2(k - 1023))
+        }
+    }
+
+    #[inline(always)]
+    fn apply(self, x: f64) -> f64 {
+        x * self.0 * self.1
+    }
+}
+
+/// A weighted sum `(sum w c, sum w)` under construction; only the ratio of the pair means
+/// anything, so each implementation may keep it at its own scale.
+trait Acc: Copy {
+    /// Add a weight in the caller's units (a degree, or a difference of two) with its scaled
+    /// consequent.
+    fn add(&mut self, w: f64, c: f64);
+    /// The pair, at a scale where the denominator is comparable with the others'.
+    fn pair(&self) -> (f64, f64);
+}
+
+/// The common scale: every weight times one power of two.
+#[derive(Clone, Copy)]
+struct Common {
+    n: f64,
+    d: f64,
+    scale: f64,
+}
+
+impl Common {
+    fn new(scale: f64) -> Self {
+        Common {
+            n: 0.0,
+            d: 0.0,
+            scale,
+        }
+    }
+}
+
+impl Acc for Common {
+    #[inline(always)]
+    fn add(&mut self, w: f64, c: f64) {
+        let w = w * self.scale;
+        self.n += w * c;
+        self.d += w;
+    }
+
+    #[inline(always)]
+    fn pair(&self) -> (f64, f64) {
+        (self.n, self.d)
+    }
+}
+
+/// The pair times `2^-e`, with `e` the exponent of the largest weight added so far: the
+/// denominator stays in [1/2, number of rules] however small or large the weights, and a weight
+/// below `2^-1074` of the largest one (which cannot change the ratio by a representable amount)
+/// is the only thing lost.
+#[derive(Clone, Copy)]
+struct Tracked {
+    n: f64,
+    d: f64,
+    e: i32,
+}
+
+impl Tracked {
+    const EMPTY: Tracked = Tracked {
+        n: 0.0,
+        d: 0.0,
+        e: 0,
+    };
+}
+
+impl Acc for Tracked {
+    fn add(&mut self, w: f64, c: f64) {
+        if w <= 0.0 {
+            return;
+        }
+        let ew = exponent(w);
+        if self.d == 0.0 {
+            self.e = ew;
+        } else if ew > self.e {
+            self.n = ldexp(self.n, self.e - ew);
+            self.d = ldexp(self.d, self.e - ew);
+            self.e = ew;
+        }
+        let w = ldexp(w, -self.e);
+        self.n += w * c;
+        self.d += w;
+    }
+
+    fn pair(&self) -> (f64, f64) {
+        (self.n, self.d)
+    }
+}
+
+/// The two walks of [`km_sorted`] with accumulator `A` (consequents from `cons`, already
+/// scaled): the winning pairs for `yl` and `yr`; `None` if no candidate has a positive
+/// denominator.
+#[inline(always)]
+fn search<A: Acc>(
+    rules: &[Firing],
+    zero: A,
+    cons: impl Fn(&Firing) -> f64,
+) -> Option<((f64, f64), (f64, f64))> {
     // a zero denominator (nothing fires at that switch point) is never a candidate
-    let better = |best: &mut Option<(f64, f64)>, n: f64, d: f64, lower: bool| {
+    let better = |best: &mut Option<(f64, f64)>, acc: &A, lower: bool| {
+        let (n, d) = acc.pair();
         if d <= 0.0 {
             return;
         }
@@ -87,23 +362,25 @@ pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
             _ => Some((n, d)),
         };
     };
-    let (mut left, mut right) = (None, None);
-    better(&mut left, n0, d0, true);
-    better(&mut right, n0, d0, false);
-    let (mut nl, mut dl) = (n0, d0);
+    let mut at_lower = zero;
     for r in rules {
-        nl += (r.upper - r.lower) * r.consequent;
-        dl += r.upper - r.lower;
-        better(&mut left, nl, dl, true);
+        at_lower.add(r.lower, cons(r));
     }
-    let (mut nr, mut dr) = (n0, d0);
+    let (mut left, mut right) = (None, None);
+    better(&mut left, &at_lower, true);
+    better(&mut right, &at_lower, false);
+    let mut acc = at_lower;
+    for r in rules {
+        acc.add(r.upper - r.lower, cons(r));
+        better(&mut left, &acc, true);
+    }
+    let mut acc = at_lower;
     for r in rules.iter().rev() {
-        nr += (r.upper - r.lower) * r.consequent;
-        dr += r.upper - r.lower;
-        better(&mut right, nr, dr, false);
+        acc.add(r.upper - r.lower, cons(r));
+        better(&mut right, &acc, false);
     }
     match (left, right) {
-        (Some((ln, ld)), Some((rn, rd))) => Some((ln / ld, rn / rd)),
+        (Some(l), Some(r)) => Some((l, r)),
         _ => None,
     }
 }
@@ -224,6 +501,328 @@ mod tests {
             let (lo, hi) = brute_force(&rules);
             prop_assert!((yl - lo).abs() <= 1e-12 && (yr - hi).abs() <= 1e-12, "({}, {}) vs ({}, {})", yl, yr, lo, hi);
         }
+    }
+
+    /// `x * 2^k` for any `k`, in steps that stay normal (rounding only at the end, if at all).
+    fn times_pow2(mut x: f64, mut k: i32) -> f64 {
+        while k != 0 {
+            let s = k.clamp(-1000, 1000);
+            x *= 2f64.powi(s);
+            k -= s;
+        }
+        x
+    }
+
+    /// Eq. (12) by vertex enumeration over the whole float range: each vertex's weighted mean is
+    /// computed with its own largest weight scaled to ~1 and the consequents scaled to ~1, so
+    /// neither overflow nor underflow can distort it.
+    fn reference(rules: &[Firing]) -> (f64, f64) {
+        let firing: Vec<Firing> = rules.iter().copied().filter(|r| r.upper > 0.0).collect();
+        let c_abs = firing.iter().fold(0.0f64, |m, r| m.max(r.consequent.abs()));
+        let kc = if c_abs > 0.0 {
+            -(c_abs.log2().floor() as i32)
+        } else {
+            0
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for mask in 0u32..(1 << firing.len()) {
+            let w = |i: usize| {
+                if mask & (1 << i) != 0 {
+                    firing[i].upper
+                } else {
+                    firing[i].lower
+                }
+            };
+            let w_max = (0..firing.len()).map(w).fold(0.0f64, f64::max);
+            if w_max == 0.0 {
+                continue;
+            }
+            let kw = -(w_max.log2().floor() as i32);
+            let (mut num, mut den) = (0.0, 0.0);
+            for (i, r) in firing.iter().enumerate() {
+                let wi = times_pow2(w(i), kw);
+                num += wi * times_pow2(r.consequent, kc);
+                den += wi;
+            }
+            // the exact mean lies in [min, max] of the consequents; rounding may not
+            let (cmin, cmax) = firing_range(&firing);
+            let y = times_pow2(num / den, -kc).clamp(cmin, cmax);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+        (lo, hi)
+    }
+
+    /// A degree from anywhere in the float range: zero, ordinary, any finite bit pattern,
+    /// subnormal, or a hostile landmark.
+    fn degree() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            2 => Just(0.0),
+            3 => 0.0..1.0f64,
+            3 => (0u64..0x7ff0_0000_0000_0000).prop_map(f64::from_bits),
+            1 => (1u64..(1u64 << 52)).prop_map(f64::from_bits),
+            1 => prop::sample::select(vec![1e-300, 1e-310, 5e-324, 1e-200, 1e200, 1e308, f64::MAX]),
+        ]
+    }
+
+    fn consequent() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            3 => prop::sample::select(vec![-1.0, -0.5, 0.0, 0.5, 1.0, 2.0]),
+            2 => -2.0..2.0f64,
+            2 => (0u64..0x7ff0_0000_0000_0000, any::<bool>())
+                .prop_map(|(b, neg)| if neg { -f64::from_bits(b) } else { f64::from_bits(b) }),
+            1 => prop::sample::select(vec![1e308, -1e308, f64::MAX, -f64::MAX, 1e-310, -5e-324, 1e200, -1e200]),
+        ]
+    }
+
+    /// Any valid firing interval: two independent degrees, or an upper degree and a fraction of
+    /// it (including a zero, a tiny, a subnormal and a full fraction).
+    fn any_firing() -> impl Strategy<Value = Firing> {
+        let fraction = prop_oneof![
+            0.0..=1.0f64,
+            prop::sample::select(vec![0.0, 1.0, 1e-300, 1e-150, 5e-324])
+        ];
+        prop_oneof![
+            (degree(), degree(), consequent()).prop_map(|(a, b, c)| Firing {
+                lower: a.min(b),
+                upper: a.max(b),
+                consequent: c,
+            }),
+            (degree(), fraction, consequent()).prop_map(|(u, f, c)| Firing {
+                lower: u * f,
+                upper: u,
+                consequent: c,
+            }),
+        ]
+    }
+
+    fn firing_range(rules: &[Firing]) -> (f64, f64) {
+        rules
+            .iter()
+            .filter(|r| r.upper > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                (a.0.min(r.consequent), a.1.max(r.consequent))
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, max_global_rejects: 100_000, ..ProptestConfig::default() })]
+
+        /// A convex combination of the firing consequents: never NaN, never infinite, never
+        /// outside [min, max] of the consequents of the rules that fire, for every valid finite
+        /// input (subnormal, 1e-300, 1e308 and f64::MAX degrees and consequents included).
+        #[test]
+        fn every_finite_input_gives_a_finite_output_within_the_firing_consequents(
+            rules in prop::collection::vec(any_firing(), 1..9)
+        ) {
+            prop_assume!(rules.iter().any(|r| r.upper > 0.0));
+            let (yl, yr) = karnik_mendel(&rules).unwrap();
+            let (cmin, cmax) = firing_range(&rules);
+            prop_assert!(yl.is_finite() && yr.is_finite(), "({}, {})", yl, yr);
+            prop_assert!(cmin <= yl && yl <= cmax, "yl {} outside [{}, {}]", yl, cmin, cmax);
+            prop_assert!(cmin <= yr && yr <= cmax, "yr {} outside [{}, {}]", yr, cmin, cmax);
+        }
+
+        /// The optimum over every switch point is the optimum over every vertex of the weight
+        /// box, to rounding relative to the largest firing consequent, over the whole float range.
+        #[test]
+        fn every_finite_input_matches_the_vertex_enumeration_to_rounding(
+            rules in prop::collection::vec(any_firing(), 1..7)
+        ) {
+            prop_assume!(rules.iter().any(|r| r.upper > 0.0));
+            let (yl, yr) = karnik_mendel(&rules).unwrap();
+            let (lo, hi) = reference(&rules);
+            let (cmin, cmax) = firing_range(&rules);
+            let tol = 8.0 * (rules.len() + 1) as f64 * f64::EPSILON * cmin.abs().max(cmax.abs());
+            prop_assert!((yl - lo).abs() <= tol, "yl {} vs {} (tol {})", yl, lo, tol);
+            prop_assert!((yr - hi).abs() <= tol, "yr {} vs {} (tol {})", yr, hi, tol);
+        }
+
+        /// One firing rule: every weight vector gives exactly its consequent, whatever its
+        /// degrees (1e-300, subnormal, 1e308) and whatever the rules that do not fire hold.
+        #[test]
+        fn a_single_firing_rule_gives_exactly_its_consequent(
+            rule in any_firing(),
+            dead in prop::collection::vec(consequent(), 0..4),
+            at in 0usize..4,
+        ) {
+            prop_assume!(rule.upper > 0.0);
+            let mut rules: Vec<Firing> = dead
+                .iter()
+                .map(|&c| Firing { lower: 0.0, upper: 0.0, consequent: c })
+                .collect();
+            rules.insert(at.min(rules.len()), rule);
+            let c = rule.consequent;
+            prop_assert_eq!(karnik_mendel(&rules).unwrap(), (c, c));
+        }
+
+        /// Eq. (12) is invariant to scaling every weight by the same positive factor. Scaling
+        /// all degrees by 2^k (k in -1000..1000) gives a bit-identical output whenever that
+        /// scaling is exact (always while the scaled degrees stay normal, and for exact
+        /// subnormals). When it is not, the scaled input has lost bits and is a different
+        /// problem; its output is then bit-identical to that of the rounded degrees scaled back.
+        #[test]
+        fn scaling_all_degrees_by_a_power_of_two_leaves_the_output_bit_identical(
+            spec in prop::collection::vec((0.0..1.0f64, 0u32..=64, 0.0..=1.0f64, 0u32..=8, consequent(), any::<bool>()), 1..9),
+            k in -1000i32..1000,
+        ) {
+            // half the degrees dyadic (short mantissas, exact even deep in the subnormals)
+            let rules: Vec<Firing> = spec
+                .iter()
+                .map(|&(u, ud, f, fd, c, dyadic)| {
+                    let (u, f) = if dyadic { (ud as f64 / 64.0, fd as f64 / 8.0) } else { (u, f) };
+                    Firing { lower: u * f, upper: u, consequent: c }
+                })
+                .collect();
+            prop_assume!(rules.iter().any(|r| r.upper > 0.0));
+            let scale = |rs: &[Firing], k: i32| -> Vec<Firing> {
+                rs.iter()
+                    .map(|r| Firing { lower: times_pow2(r.lower, k), upper: times_pow2(r.upper, k), consequent: r.consequent })
+                    .collect()
+            };
+            let scaled = scale(&rules, k);
+            let back = scale(&scaled, -k);
+            prop_assume!(scaled.iter().any(|r| r.upper > 0.0));
+            let out = karnik_mendel(&scaled).unwrap();
+            let bits = |p: (f64, f64)| (p.0.to_bits(), p.1.to_bits());
+            if back == rules {
+                prop_assert_eq!(bits(out), bits(karnik_mendel(&rules).unwrap()), "k = {}", k);
+            } else {
+                prop_assert_eq!(bits(out), bits(karnik_mendel(&back).unwrap()), "k = {} (lossy)", k);
+            }
+        }
+    }
+
+    fn rule(lower: f64, upper: f64, consequent: f64) -> Firing {
+        Firing {
+            lower,
+            upper,
+            consequent,
+        }
+    }
+
+    fn assert_near(got: (f64, f64), want: (f64, f64), ulps: f64) {
+        let close = |a: f64, b: f64| (a - b).abs() <= ulps * f64::EPSILON * b.abs();
+        assert!(
+            close(got.0, want.0) && close(got.1, want.1),
+            "{got:?} vs {want:?}"
+        );
+    }
+
+    /// The hostile inputs of the issue, each with the value of eq. (12) worked out by hand. On
+    /// the unscaled single-scale search they gave NaN, inf, 0 or an off value.
+    #[test]
+    fn hostile_inputs_give_the_value_of_eq12() {
+        let third = 1.0 / 3.0;
+        // 1e308 weights (the sums overflowed): yl puts the lower degree on the rule at 0.5, yr
+        // the upper one
+        let r = [
+            rule(1e308, 1e308, -1.0),
+            rule(0.5e308, 1.7e308, 0.5),
+            rule(1e308, 1e308, 1.0),
+        ];
+        assert_near(karnik_mendel(&r).unwrap(), (0.25 / 2.5, 0.85 / 3.7), 4.0);
+        // 1e200 weights and consequents (the products overflowed)
+        let r = [rule(1e200, 2e200, -1e200), rule(1e200, 3e200, 1e200)];
+        assert_near(karnik_mendel(&r).unwrap(), (-1e200 / 3.0, 0.5e200), 4.0);
+        // one firing rule, with a subnormal or tiny lower degree: exactly the consequent
+        for r in [
+            rule(1e-310, 1.0, 0.5),
+            rule(5e-324, 1.0, 0.5),
+            rule(1e-300, 2e-300, 0.5),
+            rule(0.0, 1.0605160356753638e-133, -0.8627041341676399),
+            rule(
+                4.437103988394011e-183,
+                4.254902303700508e32,
+                2.0676588312722278e114,
+            ),
+        ] {
+            let c = r.consequent;
+            assert_eq!(karnik_mendel(&[r]).unwrap(), (c, c), "{r:?}");
+        }
+        // lower degrees of 1e-300 decide yl: the cross-products of the small candidates
+        // underflowed to 0 = 0, a tie, and yl came out 0
+        let r = [rule(1e-300, 2e-300, -1.0), rule(1e-300, 0.75, 1.0)];
+        assert_near(
+            karnik_mendel(&r).unwrap(),
+            (-third, 1.0 - 2e-300 / 0.75),
+            4.0,
+        );
+        // the same next to an upper degree of 1e300: no common scale holds both
+        let r = [rule(1e-300, 2e-300, -1.0), rule(1e-300, 1e300, 1.0)];
+        assert_near(karnik_mendel(&r).unwrap(), (-third, 1.0), 4.0);
+        // a candidate whose only weight vanishes at the common scale (2^-1074 next to 1)
+        let r = [rule(0.0, 5e-324, -1.0), rule(0.0, 1.0, -0.5)];
+        assert_eq!(karnik_mendel(&r).unwrap(), (-1.0, -0.5));
+        // consequents at the ends of the range
+        let r = [rule(0.5, 1.0, -f64::MAX), rule(0.5, 1.0, f64::MAX)];
+        let (yl, yr) = karnik_mendel(&r).unwrap();
+        assert_near((yl, yr), (-f64::MAX / 3.0, f64::MAX / 3.0), 4.0);
+        // and their centre, eq. (11): 0.5 * (yl + yr) overflowed
+        let r = [rule(0.5, 1.0, 0.5 * f64::MAX), rule(0.5, 1.0, f64::MAX)];
+        let (yl, yr) = karnik_mendel(&r).unwrap();
+        assert!(yl > 0.5 * f64::MAX && centre(yl, yr) >= yl && centre(yl, yr) <= yr);
+        assert_eq!(centre(0.25, 0.5), 0.375);
+    }
+
+    proptest! {
+        /// On ordinary inputs the raw search (the implementation before the scaling), the
+        /// common-scale one and the exponent-tracking one on scaled consequents agree to the
+        /// bit: power-of-two scaling commutes with the arithmetic away from the subnormals.
+        #[test]
+        fn raw_common_scale_and_tracked_searches_agree_bit_for_bit_on_ordinary_inputs(
+            rules in prop::collection::vec(firing(), 1..9),
+            k in -60i32..60,
+        ) {
+            let mut rules: Vec<Firing> = rules
+                .iter()
+                .map(|r| Firing { consequent: times_pow2(r.consequent, k), ..*r })
+                .collect();
+            rules.sort_by(|a, b| a.consequent.total_cmp(&b.consequent));
+            let w_max = rules.iter().fold(0.0f64, |m, r| m.max(r.upper));
+            prop_assume!(w_max > 0.0);
+            let c_abs = rules.iter().filter(|r| r.upper > 0.0).fold(0.0f64, |m, r| m.max(r.consequent.abs()));
+            prop_assume!(c_abs > 0.0);
+            let ec = exponent(c_abs);
+            let sc = Pow2::new(-ec);
+            let cons = |r: &Firing| if r.upper > 0.0 { sc.apply(r.consequent) } else { 0.0 };
+            let raw = search(&rules, Common::new(1.0), |r: &Firing| r.consequent).unwrap();
+            let common = search(&rules, Common::new(pow2(-exponent(w_max))), |r: &Firing| r.consequent).unwrap();
+            let tracked = search(&rules, Tracked::EMPTY, cons).unwrap();
+            let ratio = |p: (f64, f64)| (p.0 / p.1).to_bits();
+            let unscaled = |p: (f64, f64)| Pow2::new(ec).apply(p.0 / p.1).to_bits();
+            prop_assert_eq!(ratio(raw.0), ratio(common.0));
+            prop_assert_eq!(ratio(raw.1), ratio(common.1));
+            prop_assert_eq!(ratio(raw.0), unscaled(tracked.0));
+            prop_assert_eq!(ratio(raw.1), unscaled(tracked.1));
+        }
+    }
+
+    #[test]
+    fn ldexp_and_exponent_cover_the_range() {
+        for x in [
+            5e-324,
+            1e-310,
+            f64::MIN_POSITIVE,
+            0.5,
+            0.75,
+            1.0,
+            3.0,
+            1e300,
+            f64::MAX,
+        ] {
+            let e = exponent(x);
+            assert!(ldexp(x, -e) >= 0.5 && ldexp(x, -e) < 1.0, "{x}");
+            assert_eq!(ldexp(ldexp(x, -e), e), x, "{x}");
+            assert_eq!(Pow2::new(e).apply(Pow2::new(-e).apply(x)), x, "{x}");
+        }
+        assert_eq!(ldexp(1.0, -1074), 5e-324);
+        assert_eq!(ldexp(1.0, -1075), 0.0); // a tie, to even
+        assert_eq!(ldexp(3.0, -1075), 2.0 * 5e-324); // 1.5 ulp rounds to even, once
+        assert_eq!(ldexp(1.0, 1024), f64::INFINITY);
+        assert_eq!(ldexp(5e-324, 1074 + 1023), 2f64.powi(1023));
+        assert_eq!(ldexp(f64::MAX, -2098), 5e-324); // (2 - 2^-52) 2^-1075 rounds up
+        assert_eq!(ldexp(f64::MAX, -2100), 0.0);
     }
 
     #[test]
