@@ -88,8 +88,9 @@ impl Fou {
     }
 }
 
-/// The two active sets of a partition at one input value: sets `index` and `index + 1` with upper
-/// memberships `1 - t` and `t` (eq. 6 on the segment between their cores).
+/// The two active sets of a partition at one input value: sets `k = index` and `k + 1` with upper
+/// memberships `(a_{k+1} - s) / w` and `(s - a_k) / w`, `w = a_{k+1} - a_k` (eq. 6 on the segment
+/// between their cores).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Active {
     /// The left set of the active pair.
@@ -117,7 +118,6 @@ fn bad_cores(name: &'static str, cores: &[f64]) -> FuzzyError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Partition {
     cores: Vec<f64>,
-    inv_width: Vec<f64>,
 }
 
 impl Partition {
@@ -134,8 +134,7 @@ impl Partition {
         if !ok {
             return Err(bad_cores(name, &cores));
         }
-        let inv_width = cores.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        Ok(Partition { cores, inv_width })
+        Ok(Partition { cores })
     }
 
     /// `n` sets with cores evenly spaced on [-1, 1]; `n = 3` gives the paper's N, Z, P.
@@ -165,7 +164,6 @@ impl Partition {
     pub fn npz() -> Self {
         Partition {
             cores: vec![-1.0, 0.0, 1.0],
-            inv_width: vec![1.0, 1.0],
         }
     }
 
@@ -190,16 +188,23 @@ impl Partition {
     }
 
     /// The two active sets at `s` (saturated first). `s` must not be NaN.
+    ///
+    /// Each membership is its own slope of eq. (8), `(a_{k+1} - s) / w` and `(s - a_k) / w`,
+    /// with `w = a_{k+1} - a_k`: the same expressions as [`Self::upper`], so the same bits.
+    /// Neither is formed as `1 - t`, which cancels: at `s = -1.8e-132` on N, Z, P it gave N a
+    /// membership of 0 instead of 1.8e-132, and with a thin FOU (slope `1 / (alpha1 alpha2)` at
+    /// the origin) that moved the output from -0.5 to 0. Both are exact at the cores.
     pub fn active(&self, s: f64) -> Active {
         let s = self.saturate(s);
         let last = self.cores.len() - 2;
         // index of the segment [a_k, a_{k+1}] holding s; the last segment is closed on the right
         let k = self.cores[1..=last].partition_point(|&c| c <= s);
-        let t = (s - self.cores[k]) * self.inv_width[k];
+        let (a, b) = (self.cores[k], self.cores[k + 1]);
+        let width = b - a;
         Active {
             index: k,
-            left: 1.0 - t,
-            right: t,
+            left: (b - s) / width,
+            right: (s - a) / width,
         }
     }
 
@@ -250,10 +255,18 @@ mod tests {
     }
 
     #[test]
-    fn active_sets_agree_with_eq8_and_sum_to_one() {
+    fn active_sets_are_eq8_to_the_bit_and_sum_to_one() {
         let p = Partition::new("cores1", vec![-1.0, -0.2, 0.5, 1.0]).unwrap();
-        for i in -300..=300 {
-            let s = i as f64 / 200.0;
+        let tiny = [1e-300, 1.8e-132, 1e-17, 5e-324, -1e-300, -1.8e-132, -5e-324];
+        let near = |c: f64| tiny.map(|t| c + t);
+        let points = (-300..=300)
+            .map(|i| i as f64 / 200.0)
+            .chain(tiny)
+            .chain(near(-0.2))
+            .chain(near(0.5))
+            .chain(near(1.0))
+            .chain(near(-1.0));
+        for s in points {
             let a = p.active(s);
             assert!((a.left + a.right - 1.0).abs() < 1e-15);
             for k in 0..p.len() {
@@ -264,8 +277,27 @@ mod tests {
                 } else {
                     0.0
                 };
-                assert!((p.upper(k, s) - expect).abs() < 1e-15, "k={k} s={s}");
+                assert_eq!(p.upper(k, s), expect, "k={k} s={s}");
             }
+        }
+    }
+
+    #[test]
+    fn tiny_memberships_do_not_cancel() {
+        // the left membership was 1 - t with t = (s - a_k) / w, which cancels to 0 next to a_{k+1}
+        let p = Partition::npz();
+        for t in [1.8e-132, 1e-300, 5e-324, 1e-17] {
+            let a = p.active(-t);
+            assert_eq!((a.index, a.left, a.right), (0, t, 1.0 - t), "{t}");
+            let a = p.active(1.0 - t);
+            assert_eq!((a.index, a.left), (1, 1.0 - (1.0 - t)), "{t}");
+        }
+        // exact at the cores, whatever the widths
+        let p = Partition::new("cores1", vec![-1.0, -0.3, 0.2, 1.0]).unwrap();
+        for (k, &c) in p.cores().iter().enumerate() {
+            assert_eq!(p.upper(k, c), 1.0);
+            let a = p.active(c);
+            assert!(a.index == k && a.left == 1.0 || a.index + 1 == k && a.right == 1.0);
         }
     }
 

@@ -191,6 +191,51 @@ mod tests {
         }
     }
 
+    /// The case: with `alpha1 = alpha2 = 1.01e-75` the map climbs from 0 to -0.5 within
+    /// `|sigma2| ~ 1e-150`, so at `(0, -1.8e-132)` it is -0.5; the membership `1 - t` of N
+    /// cancelled to 0 there and the output was 0.
+    #[test]
+    fn tiny_input_with_a_thin_fou_keeps_its_membership_and_its_value() {
+        let a = 1.01e-75;
+        let sys = FuzzySystem::table1(Fou::new(a, a).unwrap());
+        let q = sys.sets2().active(-1.8e-132);
+        assert_eq!((q.index, q.left, q.right), (0, 1.8e-132, 1.0));
+        // rule (sigma1 Z, sigma2 N) -> N fires with upper 1.8e-132 and lower alpha1 alpha2 times
+        // that, 1.8e-282: normal, no underflow
+        let (lower, upper) = sys.firing_intervals(0.0, -1.8e-132)[1];
+        assert_eq!((lower, upper), (a * (a * 1.8e-132), 1.8e-132));
+        assert!(lower.is_normal() && (lower / (a * a * upper) - 1.0).abs() < 4.0 * f64::EPSILON);
+        // yl: upper on N (1.8e-132) against lower on Z (1.02e-150), -1 to rounding; yr: the
+        // reverse, -1.8e-282
+        let (yl, yr) = sys.type_reduce(0.0, -1.8e-132);
+        assert_eq!(yl, -1.0);
+        assert!((yr / (-lower) - 1.0).abs() < 4.0 * f64::EPSILON, "{yr}");
+        assert_eq!(sys.evaluate(0.0, -1.8e-132), -0.5);
+        let closed = crate::fuzzy::closed_form::fuzzy_map(0.0, -1.8e-132, sys.fou());
+        assert_eq!(closed, -0.5);
+    }
+
+    /// A lower degree that underflows cannot change the answer: every candidate of eq. (12)
+    /// holds the rule with the largest upper degree `W >= 1/4` at least at its lower degree
+    /// `alpha1 alpha2 W >= 2.5e-151`, so a weight below `2^-1022` moves a mean by under 1e-157
+    /// of the consequent range.
+    #[test]
+    fn underflowing_lower_degrees_change_nothing() {
+        let sys = FuzzySystem::table1(Fou::new(1e-150, 1.0).unwrap());
+        let f = sys.firing_intervals(0.0, -1e-300);
+        assert_eq!(f[1].0, 0.0); // (1e-150 * 1) * (1 * 1e-300) underflows
+        assert_eq!(f[1].1, 1e-300);
+        let (yl, yr) = sys.type_reduce(0.0, -1e-300);
+        let closed = crate::fuzzy::closed_form::type_reduce(0.0, -1e-300, sys.fou());
+        assert!(
+            (yl - closed.0).abs() <= 4.0 * f64::EPSILON * yl.abs(),
+            "{yl} {closed:?}"
+        );
+        assert_eq!(yr, closed.1);
+        // yl = -1e-300 / (1e-300 + 1e-150) = -1e-150: the N rule still weighs in
+        assert!((yl / -1e-150 - 1.0).abs() < 1e-14, "{yl}");
+    }
+
     #[test]
     fn mismatched_grid_is_rejected() {
         let r = FuzzySystem::new(

@@ -33,8 +33,7 @@ fn assert_matches_km(s1: f64, s2: f64, f: Fou) {
     let (yl, yr) = km(s1, s2, f);
     let (cl, cr) = type_reduce(s1, s2, f);
     let phi = fuzzy_map(s1, s2, f);
-    // 1e-12, or the rounding bound where that is larger (alpha1 alpha2 < 3.5e-3)
-    let tol = round_tol(f.product()).max(1e-12);
+    let tol = 8.0 * f64::EPSILON;
     assert!(
         (yl - cl).abs() <= tol,
         "yl at ({s1}, {s2}), {f:?}: km {yl} closed {cl}"
@@ -415,5 +414,51 @@ fn audit_of_the_printed_contours() {
                 );
             }
         }
+    }
+}
+
+/// Inputs near the kinks of the memberships, where a membership is tiny: 0, +-10^-x down to the
+/// subnormals, 1 - 10^-x, and ordinary values.
+fn hostile_input() -> impl Strategy<Value = f64> {
+    let sign = prop::bool::ANY.prop_map(|neg| if neg { -1.0 } else { 1.0 });
+    prop_oneof![
+        1 => Just(0.0),
+        3 => (sign.clone(), 0.0..323.0f64).prop_map(|(s, x)| s * 10f64.powf(-x)),
+        1 => (sign, 1.0..17.0f64).prop_map(|(s, x)| s * (1.0 - 10f64.powf(-x))),
+        1 => -1.5..1.5f64,
+    ]
+}
+
+/// FOU parameters down to the smallest accepted product, 1e-150, log-uniformly.
+fn thin_fou() -> impl Strategy<Value = Fou> {
+    (0.0..=150.0f64, 0.0..=1.0f64).prop_map(|(total, split)| {
+        let (a1, a2) = (
+            10f64.powf(-total * split),
+            10f64.powf(-total * (1.0 - split)),
+        );
+        Fou::new(a1, a2)
+            .or_else(|_| Fou::new(a1, 1e-150 / a1))
+            .unwrap()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// The definition (rule base, memberships of eq. 6, exact KM) and the closed form agree to a
+    /// few ulps of the output range [-1, 1] at inputs whose memberships are tiny or subnormal and
+    /// for FOUs as thin as accepted: no membership or lower degree cancels or underflows into a
+    /// different answer.
+    #[test]
+    fn fuzzy_system_equals_closed_form_at_tiny_inputs_and_tiny_alphas(
+        s1 in hostile_input(), s2 in hostile_input(), f in thin_fou()
+    ) {
+        let (yl, yr) = km(s1, s2, f);
+        let (cl, cr) = type_reduce(s1, s2, f);
+        let phi = FuzzySystem::table1(f).evaluate(s1, s2);
+        let tol = 8.0 * f64::EPSILON;
+        prop_assert!((yl - cl).abs() <= tol, "yl {} vs closed form {}", yl, cl);
+        prop_assert!((yr - cr).abs() <= tol, "yr {} vs closed form {}", yr, cr);
+        prop_assert!((phi - fuzzy_map(s1, s2, f)).abs() <= tol, "phi {} vs closed form {}", phi, fuzzy_map(s1, s2, f));
     }
 }
