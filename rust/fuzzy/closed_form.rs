@@ -28,7 +28,8 @@
 //! * Eqs. (15)-(16) each hold in one quadrant only (or nowhere); [`super::printed`] keeps them
 //!   verbatim and the tests record where each one holds.
 use super::error::FuzzyError;
-use super::sets::Fou;
+use super::sets::{Fou, MIN_ALPHA_PRODUCT};
+use crate::error::{Expected, ParamError};
 
 /// Regions of eq. (13): `Omega1` below `omega12`, `Omega2` between the contours, `Omega3` above
 /// `omega23`. A point on `omega12` is in `Omega1` and a point on `omega23` in `Omega3`, as in
@@ -232,23 +233,53 @@ pub fn gradient(s1: f64, s2: f64, fou: Fou) -> (f64, f64) {
     (part(dx), part(dy))
 }
 
-/// Eq. (18): the aggressiveness `(sqrt 2 / 2)(a + 1/a)`, `a = alpha1 alpha2`. It is the slope of
-/// phi at the origin along `(1, 1)/sqrt 2` (and along `-(1, 1)/sqrt 2`): a one-sided directional
-/// derivative, because phi has a kink at the origin and no gradient there.
-pub fn aggressiveness(fou: Fou) -> f64 {
-    let a = fou.product();
+/// Eq. (18) of the product `a = alpha1 alpha2`.
+const fn eq18(a: f64) -> f64 {
     std::f64::consts::FRAC_1_SQRT_2 * (a + 1.0 / a)
 }
 
-/// The inverse of eq. (18): the product `alpha1 * alpha2` in (0, 1] whose aggressiveness is
-/// `value`. Needs `value >= sqrt(2)` (the type-1 value); the other root `> 1` is not an FOU.
+/// Eq. (18): the aggressiveness `(sqrt 2 / 2)(a + 1/a)`, `a = alpha1 alpha2`. It is the slope of
+/// phi at the origin along `(1, 1)/sqrt 2` (and along `-(1, 1)/sqrt 2`): a one-sided directional
+/// derivative, because phi has a kink at the origin and no gradient there. Finite for every
+/// [`Fou`]: at most [`MAX_AGGRESSIVENESS`].
+pub fn aggressiveness(fou: Fou) -> f64 {
+    eq18(fou.product())
+}
+
+/// The aggressiveness of the thinnest FOU accepted, eq. (18) at `alpha1 alpha2 =`
+/// [`MIN_ALPHA_PRODUCT`] (about 7.07e149): the largest value
+/// [`alpha_product_for_aggressiveness`] accepts.
+pub const MAX_AGGRESSIVENESS: f64 = eq18(MIN_ALPHA_PRODUCT);
+
+/// The inverse of eq. (18): the product `alpha1 * alpha2` in [`MIN_ALPHA_PRODUCT`, 1] whose
+/// aggressiveness is `value`. The domain is what accepted FOUs reach: `value` in
+/// `[sqrt(2), MAX_AGGRESSIVENESS]`, from the type-1 FOU to the thinnest one (the other root of
+/// `a + 1/a = k`, `> 1`, is not an FOU, and a larger `value` would need a product below
+/// `MIN_ALPHA_PRODUCT`); anything else is a [`FuzzyError::Param`] naming `value`. Eq. (18) of the
+/// result gives `value` back to a few ulps.
 pub fn alpha_product_for_aggressiveness(value: f64) -> Result<f64, FuzzyError> {
-    crate::check::at_least("value", value, std::f64::consts::SQRT_2)?;
+    use std::f64::consts::SQRT_2;
+    if !(SQRT_2..=MAX_AGGRESSIVENESS).contains(&value) {
+        return Err(ParamError::new(
+            "value",
+            value,
+            Expected::Custom(
+                format!(
+                    "must be finite and in [{SQRT_2}, {MAX_AGGRESSIVENESS:e}], the \
+                     aggressiveness of the type-1 FOU up to that of the thinnest accepted, \
+                     alpha1 * alpha2 = {MIN_ALPHA_PRODUCT:e}"
+                )
+                .into(),
+            ),
+        )
+        .into());
+    }
     // a + 1/a = k; the root in (0, 1] is (k - sqrt(k^2 - 4)) / 2 = 2 / (k + sqrt(k^2 - 4)),
-    // written without cancellation and without squaring k (which overflows beyond ~1e154)
-    let k = std::f64::consts::SQRT_2 * value;
+    // written without cancellation and without squaring k; k <= 1e150, so nothing overflows.
+    // The clamp keeps rounding at either end of the domain inside [MIN_ALPHA_PRODUCT, 1].
+    let k = SQRT_2 * value;
     let root = ((1.0 - 2.0 / k) * (1.0 + 2.0 / k)).max(0.0).sqrt();
-    Ok((2.0 / (k * (1.0 + root))).min(1.0))
+    Ok((2.0 / (k * (1.0 + root))).clamp(MIN_ALPHA_PRODUCT, 1.0))
 }
 
 #[cfg(test)]

@@ -10,7 +10,8 @@ pub use crate::error::ParamError;
 pub enum FuzzyError {
     /// A parameter outside its domain: an FOU parameter `alpha_j` of eq. (10) outside (0, 1],
     /// their product below [`crate::fuzzy::sets::MIN_ALPHA_PRODUCT`], bad cores, a bad rule
-    /// grid, an aggressiveness below sqrt(2).
+    /// grid, an aggressiveness outside [sqrt(2),
+    /// [`crate::fuzzy::closed_form::MAX_AGGRESSIVENESS`]].
     #[error(transparent)]
     Param(#[from] ParamError),
     /// A firing interval that is not 0 <= lower <= upper < inf.

@@ -233,15 +233,32 @@ fn aggressiveness_inverse_round_trips_and_rejects_unreachable_values() {
         at_type1 <= 1.0 && 1.0 - at_type1 <= 4.0 * f64::EPSILON.sqrt(),
         "{at_type1}"
     );
-    for bad in [1.0, -3.0, f64::NAN, f64::INFINITY] {
+    for bad in [1.0, -3.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert!(alpha_product_for_aggressiveness(bad).is_err());
     }
-    // huge targets: a ~ 1 / (sqrt(2) value), no overflow to 0
-    for g in [1e200, 1e300] {
+    // huge targets: a ~ 1 / (sqrt(2) value), no overflow to 0, down to the thinnest FOU
+    for g in [1e100, 1e149, MAX_AGGRESSIVENESS] {
         let a = alpha_product_for_aggressiveness(g).unwrap();
         assert!(
             (a * g * std::f64::consts::SQRT_2 - 1.0).abs() < 1e-15,
             "{g}: {a}"
+        );
+    }
+    assert_eq!(
+        alpha_product_for_aggressiveness(MAX_AGGRESSIVENESS),
+        Ok(crate::fuzzy::sets::MIN_ALPHA_PRODUCT)
+    );
+    // beyond it the product would be no valid FOU (it returned 0.0 from 6e307 on, where
+    // sqrt(2) * value overflowed, and products below 1e-150 before that)
+    for g in [MAX_AGGRESSIVENESS.next_up(), 1e200, 6e307, f64::MAX] {
+        let e = alpha_product_for_aggressiveness(g).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "invalid value = {g:?}: must be finite and in [1.4142135623730951, \
+                 7.071067811865476e149], the aggressiveness of the type-1 FOU up to that of the \
+                 thinnest accepted, alpha1 * alpha2 = 1e-150"
+            )
         );
     }
 }
@@ -460,5 +477,53 @@ proptest! {
         prop_assert!((yl - cl).abs() <= tol, "yl {} vs closed form {}", yl, cl);
         prop_assert!((yr - cr).abs() <= tol, "yr {} vs closed form {}", yr, cr);
         prop_assert!((phi - fuzzy_map(s1, s2, f)).abs() <= tol, "phi {} vs closed form {}", phi, fuzzy_map(s1, s2, f));
+    }
+}
+
+/// The largest aggressiveness an accepted FOU reaches: eq. (18) at the thinnest product.
+fn thinnest_aggressiveness() -> f64 {
+    let max = aggressiveness(Fou::new(crate::fuzzy::sets::MIN_ALPHA_PRODUCT, 1.0).unwrap());
+    assert_eq!(max, MAX_AGGRESSIVENESS);
+    max
+}
+
+fn ulps_apart(a: f64, b: f64) -> u64 {
+    (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// Every accepted target, sqrt(2) up to the aggressiveness of the thinnest FOU, has an
+    /// inverse that is a valid FOU product in [MIN_ALPHA_PRODUCT, 1], and eq. (18) of it gives
+    /// the target back to a few ulps (log-uniform targets, and targets just above sqrt(2) where
+    /// the inverse is ill-conditioned).
+    #[test]
+    fn aggressiveness_inverse_is_a_valid_fou_and_round_trips_over_the_whole_accepted_range(
+        t in 0.0..=1.0f64, near in 1.0..17.0f64, which in 0..3u8
+    ) {
+        let max = thinnest_aggressiveness();
+        let v = match which {
+            0 => std::f64::consts::SQRT_2 * (max / std::f64::consts::SQRT_2).powf(t),
+            1 => std::f64::consts::SQRT_2 * (1.0 + 10f64.powf(-near)),
+            _ => max * (1.0 - 10f64.powf(-near)),
+        }
+        .clamp(std::f64::consts::SQRT_2, max);
+        let a = alpha_product_for_aggressiveness(v).unwrap();
+        prop_assert!((crate::fuzzy::sets::MIN_ALPHA_PRODUCT..=1.0).contains(&a), "{} -> {}", v, a);
+        let back = aggressiveness(Fou::new(a, 1.0).unwrap());
+        prop_assert!(ulps_apart(back, v) <= 4, "{} -> {} -> {} ({} ulps)", v, a, back, ulps_apart(back, v));
+    }
+
+    /// Beyond the aggressiveness of the thinnest FOU the inverse would be no valid FOU product:
+    /// a parameter error naming `value` and stating the largest accepted value.
+    #[test]
+    fn aggressiveness_beyond_the_thinnest_fou_is_an_error_naming_value(t in 0.0..=1.0f64) {
+        let max = thinnest_aggressiveness();
+        let v = (max * (f64::MAX / max).powf(t)).max(max.next_up());
+        let e = alpha_product_for_aggressiveness(v).unwrap_err();
+        let FuzzyError::Param(p) = e else { panic!("{e:?}") };
+        prop_assert_eq!(p.name.as_ref(), "value");
+        prop_assert!(p.to_string().contains(&format!("{max:e}")), "{}", p);
     }
 }
