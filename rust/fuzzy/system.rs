@@ -153,6 +153,7 @@ impl FuzzySystem {
 mod tests {
     use super::*;
     use crate::fuzzy::type_reduction::karnik_mendel;
+    use proptest::prelude::*;
 
     #[test]
     fn fast_path_equals_km_over_all_rules() {
@@ -234,6 +235,105 @@ mod tests {
         assert_eq!(yr, closed.1);
         // yl = -1e-300 / (1e-300 + 1e-150) = -1e-150: the N rule still weighs in
         assert!((yl / -1e-150 - 1.0).abs() < 1e-14, "{yl}");
+    }
+
+    /// A finite float from anywhere in the range, either sign.
+    fn any_finite() -> impl Strategy<Value = f64> {
+        (0u64..0x7ff0_0000_0000_0000, any::<bool>()).prop_map(|(b, neg)| {
+            if neg {
+                -f64::from_bits(b)
+            } else {
+                f64::from_bits(b)
+            }
+        })
+    }
+
+    /// Cores at any scale (spacings from 1e-300 to 1e300) and offset.
+    fn cores(n: usize) -> impl Strategy<Value = Vec<f64>> {
+        (
+            -300.0..300.0f64,
+            prop::collection::vec(0.1..10.0f64, n - 1),
+            -1.0..1.0f64,
+        )
+            .prop_map(|(e, widths, offset)| {
+                let scale = 10f64.powf(e);
+                let mut c = vec![offset * scale * 10.0];
+                for w in widths {
+                    c.push(c[c.len() - 1] + w * scale);
+                }
+                c
+            })
+    }
+
+    fn any_system() -> impl Strategy<Value = FuzzySystem> {
+        (2usize..5, 2usize..5)
+            .prop_flat_map(|(n1, n2)| {
+                (
+                    cores(n1),
+                    cores(n2),
+                    prop::collection::vec(
+                        prop_oneof![any_finite(), -2.0..2.0f64, Just(f64::MAX), Just(-f64::MAX)],
+                        n1 * n2,
+                    ),
+                    0.0..=150.0f64,
+                    0.0..=1.0f64,
+                )
+            })
+            .prop_filter_map("valid cores", |(c1, c2, rules, total, split)| {
+                let (n1, n2) = (c1.len(), c2.len());
+                let a1 = 10f64.powf(-total * split);
+                let a2 = (10f64.powf(-total * (1.0 - split)))
+                    .max(1e-150 / a1)
+                    .min(1.0);
+                FuzzySystem::new(
+                    Partition::new("cores1", c1).ok()?,
+                    Partition::new("cores2", c2).ok()?,
+                    RuleBase::new(n1, n2, rules).ok()?,
+                    Fou::new(a1, a2).ok()?,
+                )
+                .ok()
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Any valid system (cores at any scale, consequents up to f64::MAX, FOUs down to the
+        /// thinnest) at any finite input, on a core, next to one or beyond the edges: a finite
+        /// output within the consequents, equal to eq. (12) over every rule of the grid (the
+        /// active-pair fast path loses nothing) to rounding of the largest consequent.
+        #[test]
+        fn every_finite_input_gives_a_finite_output_equal_to_km_over_all_rules(
+            sys in any_system(), x in any_finite(), y in any_finite(),
+            at in (0usize..5, 0usize..5, -3i32..=3)
+        ) {
+            // half the inputs sit on or a few ulps beside a core
+            let near = |p: &Partition, k: usize, d: i32| {
+                let c = p.cores()[k % p.len()];
+                f64::from_bits((c.to_bits() as i64 + d as i64) as u64)
+            };
+            let (s1, s2) = if at.2 % 2 == 0 {
+                (near(sys.sets1(), at.0, at.2), near(sys.sets2(), at.1, at.2))
+            } else {
+                (x, y)
+            };
+            let (yl, yr) = sys.type_reduce(s1, s2);
+            let phi = sys.evaluate(s1, s2);
+            let c = sys.rules().consequents();
+            let (cmin, cmax) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |m, &v| (m.0.min(v), m.1.max(v)));
+            for v in [yl, yr, phi] {
+                prop_assert!(v.is_finite() && cmin <= v && v <= cmax, "{} outside [{}, {}]", v, cmin, cmax);
+            }
+            let all: Vec<Firing> = sys
+                .firing_intervals(s1, s2)
+                .iter()
+                .zip(c)
+                .map(|(&(lower, upper), &consequent)| Firing { lower, upper, consequent })
+                .collect();
+            let (kl, kr) = karnik_mendel(&all).unwrap();
+            let tol = 64.0 * f64::EPSILON * cmin.abs().max(cmax.abs());
+            prop_assert!((yl - kl).abs() <= tol && (yr - kr).abs() <= tol, "({}, {}) vs ({}, {})", yl, yr, kl, kr);
+        }
     }
 
     #[test]
