@@ -153,6 +153,7 @@ impl FuzzySystem {
 mod tests {
     use super::*;
     use crate::fuzzy::type_reduction::karnik_mendel;
+    use proptest::prelude::*;
 
     #[test]
     fn fast_path_equals_km_over_all_rules() {
@@ -188,6 +189,150 @@ mod tests {
                     "({s1}, {s2})"
                 );
             }
+        }
+    }
+
+    /// The case: with `alpha1 = alpha2 = 1.01e-75` the map climbs from 0 to -0.5 within
+    /// `|sigma2| ~ 1e-150`, so at `(0, -1.8e-132)` it is -0.5; the membership `1 - t` of N
+    /// cancelled to 0 there and the output was 0.
+    #[test]
+    fn tiny_input_with_a_thin_fou_keeps_its_membership_and_its_value() {
+        let a = 1.01e-75;
+        let sys = FuzzySystem::table1(Fou::new(a, a).unwrap());
+        let q = sys.sets2().active(-1.8e-132);
+        assert_eq!((q.index, q.left, q.right), (0, 1.8e-132, 1.0));
+        // rule (sigma1 Z, sigma2 N) -> N fires with upper 1.8e-132 and lower alpha1 alpha2 times
+        // that, 1.8e-282: normal, no underflow
+        let (lower, upper) = sys.firing_intervals(0.0, -1.8e-132)[1];
+        assert_eq!((lower, upper), (a * (a * 1.8e-132), 1.8e-132));
+        assert!(lower.is_normal() && (lower / (a * a * upper) - 1.0).abs() < 4.0 * f64::EPSILON);
+        // yl: upper on N (1.8e-132) against lower on Z (1.02e-150), -1 to rounding; yr: the
+        // reverse, -1.8e-282
+        let (yl, yr) = sys.type_reduce(0.0, -1.8e-132);
+        assert_eq!(yl, -1.0);
+        assert!((yr / (-lower) - 1.0).abs() < 4.0 * f64::EPSILON, "{yr}");
+        assert_eq!(sys.evaluate(0.0, -1.8e-132), -0.5);
+        let closed = crate::fuzzy::closed_form::fuzzy_map(0.0, -1.8e-132, sys.fou());
+        assert_eq!(closed, -0.5);
+    }
+
+    /// A lower degree that underflows cannot change the answer: every candidate of eq. (12)
+    /// holds the rule with the largest upper degree `W >= 1/4` at least at its lower degree
+    /// `alpha1 alpha2 W >= 2.5e-151`, so a weight below `2^-1022` moves a mean by under 1e-157
+    /// of the consequent range.
+    #[test]
+    fn underflowing_lower_degrees_change_nothing() {
+        let sys = FuzzySystem::table1(Fou::new(1e-150, 1.0).unwrap());
+        let f = sys.firing_intervals(0.0, -1e-300);
+        assert_eq!(f[1].0, 0.0); // (1e-150 * 1) * (1 * 1e-300) underflows
+        assert_eq!(f[1].1, 1e-300);
+        let (yl, yr) = sys.type_reduce(0.0, -1e-300);
+        let closed = crate::fuzzy::closed_form::type_reduce(0.0, -1e-300, sys.fou());
+        assert!(
+            (yl - closed.0).abs() <= 4.0 * f64::EPSILON * yl.abs(),
+            "{yl} {closed:?}"
+        );
+        assert_eq!(yr, closed.1);
+        // yl = -1e-300 / (1e-300 + 1e-150) = -1e-150: the N rule still weighs in
+        assert!((yl / -1e-150 - 1.0).abs() < 1e-14, "{yl}");
+    }
+
+    /// A finite float from anywhere in the range, either sign.
+    fn any_finite() -> impl Strategy<Value = f64> {
+        (0u64..0x7ff0_0000_0000_0000, any::<bool>()).prop_map(|(b, neg)| {
+            if neg {
+                -f64::from_bits(b)
+            } else {
+                f64::from_bits(b)
+            }
+        })
+    }
+
+    /// Cores at any scale (spacings from 1e-300 to 1e300) and offset.
+    fn cores(n: usize) -> impl Strategy<Value = Vec<f64>> {
+        (
+            -300.0..300.0f64,
+            prop::collection::vec(0.1..10.0f64, n - 1),
+            -1.0..1.0f64,
+        )
+            .prop_map(|(e, widths, offset)| {
+                let scale = 10f64.powf(e);
+                let mut c = vec![offset * scale * 10.0];
+                for w in widths {
+                    c.push(c[c.len() - 1] + w * scale);
+                }
+                c
+            })
+    }
+
+    fn any_system() -> impl Strategy<Value = FuzzySystem> {
+        (2usize..5, 2usize..5)
+            .prop_flat_map(|(n1, n2)| {
+                (
+                    cores(n1),
+                    cores(n2),
+                    prop::collection::vec(
+                        prop_oneof![any_finite(), -2.0..2.0f64, Just(f64::MAX), Just(-f64::MAX)],
+                        n1 * n2,
+                    ),
+                    0.0..=150.0f64,
+                    0.0..=1.0f64,
+                )
+            })
+            .prop_filter_map("valid cores", |(c1, c2, rules, total, split)| {
+                let (n1, n2) = (c1.len(), c2.len());
+                let a1 = 10f64.powf(-total * split);
+                let a2 = (10f64.powf(-total * (1.0 - split)))
+                    .max(1e-150 / a1)
+                    .min(1.0);
+                FuzzySystem::new(
+                    Partition::new("cores1", c1).ok()?,
+                    Partition::new("cores2", c2).ok()?,
+                    RuleBase::new(n1, n2, rules).ok()?,
+                    Fou::new(a1, a2).ok()?,
+                )
+                .ok()
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Any valid system (cores at any scale, consequents up to f64::MAX, FOUs down to the
+        /// thinnest) at any finite input, on a core, next to one or beyond the edges: a finite
+        /// output within the consequents, equal to eq. (12) over every rule of the grid (the
+        /// active-pair fast path loses nothing) to rounding of the largest consequent.
+        #[test]
+        fn every_finite_input_gives_a_finite_output_equal_to_km_over_all_rules(
+            sys in any_system(), x in any_finite(), y in any_finite(),
+            at in (0usize..5, 0usize..5, -3i32..=3)
+        ) {
+            // half the inputs sit on or a few ulps beside a core
+            let near = |p: &Partition, k: usize, d: i32| {
+                let c = p.cores()[k % p.len()];
+                f64::from_bits((c.to_bits() as i64 + d as i64) as u64)
+            };
+            let (s1, s2) = if at.2 % 2 == 0 {
+                (near(sys.sets1(), at.0, at.2), near(sys.sets2(), at.1, at.2))
+            } else {
+                (x, y)
+            };
+            let (yl, yr) = sys.type_reduce(s1, s2);
+            let phi = sys.evaluate(s1, s2);
+            let c = sys.rules().consequents();
+            let (cmin, cmax) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |m, &v| (m.0.min(v), m.1.max(v)));
+            for v in [yl, yr, phi] {
+                prop_assert!(v.is_finite() && cmin <= v && v <= cmax, "{} outside [{}, {}]", v, cmin, cmax);
+            }
+            let all: Vec<Firing> = sys
+                .firing_intervals(s1, s2)
+                .iter()
+                .zip(c)
+                .map(|(&(lower, upper), &consequent)| Firing { lower, upper, consequent })
+                .collect();
+            let (kl, kr) = karnik_mendel(&all).unwrap();
+            let tol = 64.0 * f64::EPSILON * cmin.abs().max(cmax.abs());
+            prop_assert!((yl - kl).abs() <= tol && (yr - kr).abs() <= tol, "({}, {}) vs ({}, {})", yl, yr, kl, kr);
         }
     }
 
