@@ -610,8 +610,14 @@ def test_thin_fous_stay_exact_and_underflowing_ones_are_rejected():
 
 
 def test_aggressiveness_inverse_of_huge_targets_does_not_overflow():
-    a = it2fpid.alpha_product_for_aggressiveness([1e200, 1e300])
-    assert np.allclose(a * np.array([1e200, 1e300]) * np.sqrt(2), 1.0, rtol=1e-15, atol=0)
+    # the domain ends at eq. (18) of the thinnest accepted FOU (alpha1 alpha2 = 1e-150)
+    v = np.array([1e100, 7e149])
+    a = it2fpid.alpha_product_for_aggressiveness(v)
+    assert np.allclose(a * v * np.sqrt(2), 1.0, rtol=1e-15, atol=0)
+    assert np.all(a >= 1e-150)
+    for beyond in (7.1e149, 1e200, 1e300, 1.7e308):
+        with pytest.raises(ValueError, match="value"):
+            it2fpid.alpha_product_for_aggressiveness(beyond)
 
 
 def test_scalar_alphas_with_extra_axes_broadcast_like_numpy():
