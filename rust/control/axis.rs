@@ -44,14 +44,23 @@ pub trait AxisController {
         Ok(self.step(e, de, dt))
     }
 
+    /// The controller's whole memory, for the defaults below.
+    fn memory(&mut self) -> &mut AxisState;
+
     /// Clear the integral and filter states.
-    fn reset(&mut self);
+    fn reset(&mut self) {
+        *self.memory() = AxisState::default();
+    }
 
     /// The controller's memory.
     fn state(&self) -> AxisState;
 
     /// Overwrite the memory (to restore a checkpoint). Finite values only.
-    fn set_state(&mut self, state: AxisState) -> Result<(), ParamError>;
+    fn set_state(&mut self, state: AxisState) -> Result<(), ParamError> {
+        state.validate()?;
+        *self.memory() = state;
+        Ok(())
+    }
 }
 
 /// The memory of an axis controller: all a checkpoint needs.

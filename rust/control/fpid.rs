@@ -106,18 +106,12 @@ impl AxisController for Fpid {
         self.gains.ka * phi + self.gains.kb * integral
     }
 
-    fn reset(&mut self) {
-        self.state = AxisState::default();
+    fn memory(&mut self) -> &mut AxisState {
+        &mut self.state
     }
 
     fn state(&self) -> AxisState {
         self.state
-    }
-
-    fn set_state(&mut self, state: AxisState) -> Result<(), ParamError> {
-        state.validate()?;
-        self.state = state;
-        Ok(())
     }
 }
 

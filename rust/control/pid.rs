@@ -45,17 +45,11 @@ impl AxisController for Pid {
         self.kp * e + self.ki * integral + self.kd * de
     }
 
-    fn reset(&mut self) {
-        self.state = AxisState::default();
+    fn memory(&mut self) -> &mut AxisState {
+        &mut self.state
     }
 
     fn state(&self) -> AxisState {
         self.state
-    }
-
-    fn set_state(&mut self, state: AxisState) -> Result<(), ParamError> {
-        state.validate()?;
-        self.state = state;
-        Ok(())
     }
 }

@@ -3,6 +3,7 @@ use thiserror::Error;
 
 use crate::control::SourceError;
 use crate::error::ParamError;
+use crate::uav::error::HoverInfeasible;
 use crate::uav::{Diverged, VehicleError};
 
 /// What can stop a flight (or a study made of flights).
@@ -12,16 +13,8 @@ pub enum FlightError {
     #[error(transparent)]
     Param(#[from] ParamError),
     /// The vehicle cannot hover within its motor limits.
-    #[error(
-        "hover is infeasible: rotor {rotor} would need {speed} rad/s, outside \
-         [min_rotor_speed, max_rotor_speed]"
-    )]
-    HoverInfeasible {
-        /// The first rotor out of limits.
-        rotor: usize,
-        /// The speed it would need \[rad/s\].
-        speed: f64,
-    },
+    #[error(transparent)]
+    HoverInfeasible(#[from] HoverInfeasible),
     /// The state became non-finite or left the envelope.
     #[error(transparent)]
     Diverged(#[from] Diverged),
@@ -40,9 +33,7 @@ impl From<VehicleError> for FlightError {
     fn from(e: VehicleError) -> Self {
         match e {
             VehicleError::Param(p) => FlightError::Param(p),
-            VehicleError::HoverInfeasible { rotor, speed } => {
-                FlightError::HoverInfeasible { rotor, speed }
-            }
+            VehicleError::HoverInfeasible(h) => FlightError::HoverInfeasible(h),
             VehicleError::Diverged(d) => FlightError::Diverged(d),
         }
     }

@@ -3,7 +3,7 @@
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 
 use super::allocation::Allocator;
-use super::error::VehicleError;
+use super::error::{HoverInfeasible, VehicleError};
 use super::params::Y6Params;
 use super::state::State;
 use crate::error::ParamError;
@@ -52,10 +52,11 @@ impl Y6 {
         let q = self.allocator.squared_speeds_unconstrained(&u);
         let (lo, hi) = self.allocator.squared_speed_limits();
         if let Some(rotor) = q.iter().position(|&x| x < lo || x > hi) {
-            return Err(VehicleError::HoverInfeasible {
+            return Err(HoverInfeasible {
                 rotor,
                 speed: q[rotor].max(0.0).sqrt(),
-            });
+            }
+            .into());
         }
         Ok(q.map(f64::sqrt))
     }
