@@ -6,22 +6,63 @@
 //! `numpy.asarray` (to learn its dtype) and a cast of real dtypes to float64 in numpy's C code.
 //! When every input of an element-wise function is a scalar, the kernel runs once and the
 //! result is a numpy scalar, as a ufunc gives. No `unsafe`: the crate forbids it.
-use numpy::ndarray::{aview0, ArrayD, ArrayViewD, Dimension, IxDyn, ShapeError};
+//!
+//! Hostile sizes and times (issue "Hostile input"):
+//!
+//! * **The output bound.** Every output is counted before anything is allocated or computed,
+//!   the way numpy and ndarray count it: the product of its non-zero axis lengths (so an empty
+//!   array of absurd shape is refused too). That count must be at most [`MAX_ELEMENTS`] =
+//!   `isize::MAX / 8` (2**60 - 1 on 64-bit), so that each float64 output fits in `isize::MAX`
+//!   bytes, the largest object Rust and numpy can allocate. A larger count, or one whose
+//!   product overflows, is a `ValueError` naming the function, the inputs and their shapes (as
+//!   numpy's "array is too big"). Within the bound, an output that cannot be allocated
+//!   (`try_reserve_exact` fails) is a `MemoryError` naming the function, the shape and the
+//!   size (as numpy's "Unable to allocate ..."). Both are raised before any work.
+//! * **Validation is O(distinct memory).** [`Input::distinct`] collapses the zero-stride axes of
+//!   an input to length 1 (exact: those elements are one and the same), so checking a broadcast
+//!   view of 2**40 alphas reads one value. A zero-stride view of another dtype is collapsed
+//!   before numpy casts it to float64, so the cast is O(distinct memory) too.
+//! * **Ctrl-C.** A call of at least [`INTERRUPT_MIN`] output elements runs without the GIL
+//!   through [`interruptible`], in chunks of [`CHUNK`] elements with a look at the cancel flag
+//!   between chunks; an interrupted call drops its partial output and raises the signal
+//!   handler's exception (KeyboardInterrupt). Smaller calls keep the direct path (the GIL is
+//!   released from [`DETACH_MIN`] elements on).
+use std::collections::TryReserveError;
+
+use numpy::ndarray::{aview0, ArrayD, ArrayView1, ArrayViewD, Axis, Dimension, IxDyn, ShapeError};
 use numpy::{
     dtype, AllowTypeChange, Element, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn,
     PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods, ToPyArray,
 };
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyFloat, PyInt};
+use pyo3::types::{PyFloat, PyInt, PySlice, PyTuple};
+
+use super::interrupt::interruptible;
+use crate::sim::Cancel;
 
 /// Below this many elements the GIL is kept: releasing it costs more than it saves.
-const DETACH_MIN: usize = 4096;
+pub const DETACH_MIN: usize = 4096;
 
 /// Arrays up to this many elements are copied, in and out: cheaper than numpy's borrow registry
 /// on the way in and than a Rust-owned buffer object on the way out.
 const COPY_MAX: usize = 1024;
+
+/// The largest element count of one output (and of one input gathered into a vector):
+/// `isize::MAX / 8`, i.e. 2**60 - 1 on 64-bit, so that a float64 array of it takes at most
+/// `isize::MAX` bytes, the most Rust and numpy can allocate. Beyond it: `ValueError`.
+pub const MAX_ELEMENTS: usize = isize::MAX as usize / 8;
+
+/// From this many output elements on, a call runs through [`interruptible`] in chunks.
+pub const INTERRUPT_MIN: usize = 1 << 20;
+
+/// Output elements computed between two looks at the cancel flag (and gathered at a time from
+/// a strided input): small enough to stay in cache, large enough that the look costs nothing.
+pub const CHUNK: usize = 1 << 14;
+
+// a call too small to release the GIL is one chunk
+const _: () = assert!(DETACH_MIN <= CHUNK && CHUNK < INTERRUPT_MIN);
 
 fn short_repr(obj: &Bound<'_, PyAny>) -> String {
     let r = obj
@@ -35,6 +76,79 @@ fn short_repr(obj: &Bound<'_, PyAny>) -> String {
     }
 }
 
+/// A shape as Python prints it: `()`, `(5,)`, `(2, 3)`.
+pub fn tuple(shape: &[usize]) -> String {
+    match shape {
+        [] => "()".into(),
+        [d] => format!("({d},)"),
+        _ => {
+            let d: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+            format!("({})", d.join(", "))
+        }
+    }
+}
+
+/// The number of elements of `shape`, saturating (a zero axis anywhere gives 0).
+fn count(shape: &[usize]) -> usize {
+    if shape.contains(&0) {
+        return 0;
+    }
+    shape.iter().fold(1usize, |p, &d| p.saturating_mul(d))
+}
+
+/// A byte count as numpy prints it in its MemoryError: "7.28 TiB".
+fn bytes(n: u128) -> String {
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB", "ZiB"];
+    let mut x = n as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{n} bytes")
+    } else {
+        format!("{x:.2} {}", units[u])
+    }
+}
+
+/// The `MemoryError` of `function` failing to allocate `what`: `arrays` arrays of `shape` and
+/// `dtype` (`item_bytes` each element), with the size, as numpy words its own.
+pub fn memory_error(
+    function: &str,
+    what: &str,
+    arrays: usize,
+    shape: &[usize],
+    (dtype, item_bytes): (&str, usize),
+) -> PyErr {
+    let total = count(shape) as u128 * item_bytes as u128 * arrays as u128;
+    let which = match arrays {
+        1 => "an array".to_owned(),
+        k => format!("{k} arrays"),
+    };
+    PyMemoryError::new_err(format!(
+        "{function}: unable to allocate {} for {what}, {which} with shape {} and data type {dtype}",
+        bytes(total),
+        tuple(shape)
+    ))
+}
+
+/// An empty vector with room for exactly `n` elements of `dtype`, or the [`memory_error`] of
+/// `function` allocating `what` (one array of `shape`).
+pub fn try_vec<T>(
+    function: &str,
+    what: &str,
+    shape: &[usize],
+    dtype: &str,
+    n: usize,
+) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_: TryReserveError| {
+        memory_error(function, what, 1, shape, (dtype, std::mem::size_of::<T>()))
+    })?;
+    Ok(v)
+}
+
 /// The shape of a scalar. An empty slice into real memory: the usual dangling one turns `==` of
 /// two shapes into a masked load from an unmapped page, a microcode assist of ~70 ns on x86.
 static NO_AXES: [usize; 1] = [0];
@@ -43,8 +157,16 @@ static NO_AXES: [usize; 1] = [0];
 /// copy when small, else a read-only borrow of the caller's array (or of a cast of it).
 pub enum Input<'py> {
     Scalar(f64),
-    Copy { values: Vec<f64>, shape: IxDyn },
-    Array(PyReadonlyArrayDyn<'py, f64>),
+    Copy {
+        values: Vec<f64>,
+        shape: IxDyn,
+    },
+    /// `logical`: the caller's shape when the array holds only its distinct memory (its
+    /// zero-stride axes were collapsed to length 1 before a cast); `None`: the array's own.
+    Array {
+        array: PyReadonlyArrayDyn<'py, f64>,
+        logical: Option<IxDyn>,
+    },
 }
 
 impl Input<'_> {
@@ -53,15 +175,19 @@ impl Input<'_> {
     pub fn scalar(&self) -> Option<f64> {
         match self {
             Input::Scalar(v) => Some(*v),
-            Input::Copy { .. } | Input::Array(_) => None,
+            Input::Copy { .. } | Input::Array { .. } => None,
         }
     }
 
+    /// The shape of the input as the caller gave it.
     pub fn shape(&self) -> &[usize] {
         match self {
             Input::Scalar(_) => &NO_AXES[..0],
             Input::Copy { shape, .. } => shape.slice(),
-            Input::Array(a) => a.shape(),
+            Input::Array {
+                logical: Some(s), ..
+            } => s.slice(),
+            Input::Array { array, .. } => array.shape(),
         }
     }
 
@@ -69,11 +195,12 @@ impl Input<'_> {
         self.shape().len()
     }
 
+    /// The number of elements of [`Input::shape`].
     pub fn len(&self) -> usize {
         match self {
             Input::Scalar(_) => 1,
             Input::Copy { values, .. } => values.len(),
-            Input::Array(a) => a.len(),
+            Input::Array { .. } => count(self.shape()),
         }
     }
 
@@ -82,46 +209,68 @@ impl Input<'_> {
         match self {
             Input::Scalar(v) => Some(std::slice::from_ref(v)),
             Input::Copy { values, .. } => Some(values),
-            Input::Array(a) if a.is_c_contiguous() => a.as_slice().ok(),
-            Input::Array(_) => None,
+            Input::Array {
+                array,
+                logical: None,
+            } if array.is_c_contiguous() => array.as_slice().ok(),
+            Input::Array { .. } => None,
         }
     }
 
-    /// All the values, in C order.
-    pub fn values(&self) -> Values<'_> {
-        match self.as_slice() {
-            Some(s) => Values::Slice(s.iter()),
-            None => Values::Strided(self.as_array().into_iter()),
-        }
-    }
-
-    /// The values as an array view (0-d for a scalar).
-    pub fn as_array(&self) -> ArrayViewD<'_, f64> {
+    /// The distinct memory of the input: its values with every zero-stride axis collapsed to
+    /// length 1 (0-d for a scalar). Exact for anything that depends on the set of values (a
+    /// check, a minimum), and O(distinct elements) to visit. Broadcasts back to
+    /// [`Input::shape`].
+    pub fn distinct(&self) -> ArrayViewD<'_, f64> {
         match self {
             Input::Scalar(v) => aview0(v).into_dyn(),
             // cannot fail: the copy was made with this shape
             Input::Copy { values, shape } => ArrayViewD::from_shape(shape.clone(), values)
                 .unwrap_or_else(|_| aview0(&f64::NAN).into_dyn()),
-            Input::Array(a) => a.as_array(),
+            Input::Array { array, .. } => {
+                let mut v = array.as_array();
+                for ax in 0..v.ndim() {
+                    if v.strides()[ax] == 0 && v.shape()[ax] > 1 {
+                        v.collapse_axis(Axis(ax), 0);
+                    }
+                }
+                v
+            }
         }
     }
-}
 
-/// Iterator over the values of an [`Input`].
-pub enum Values<'a> {
-    Slice(std::slice::Iter<'a, f64>),
-    Strided(numpy::ndarray::iter::Iter<'a, f64, IxDyn>),
-}
-
-impl<'a> Iterator for Values<'a> {
-    type Item = &'a f64;
-
-    #[inline]
-    fn next(&mut self) -> Option<&'a f64> {
-        match self {
-            Values::Slice(it) => it.next(),
-            Values::Strided(it) => it.next(),
+    /// Visit every distinct value (see [`Input::distinct`]): straight from the slice when the
+    /// input is laid out as one, else from the collapsed view.
+    pub fn for_each_distinct<E>(&self, mut f: impl FnMut(f64) -> Result<(), E>) -> Result<(), E> {
+        match self.as_slice() {
+            Some(s) => s.iter().try_for_each(|&x| f(x)),
+            None => self.distinct().iter().try_for_each(|&x| f(x)),
         }
+    }
+
+    /// Every value in C order, in a vector of its own (a `MemoryError` of `function` naming
+    /// `name` if it cannot be had).
+    pub fn to_vec(&self, function: &str, name: &str) -> PyResult<Vec<f64>> {
+        let shape = self.shape();
+        let n = self.len();
+        if n > MAX_ELEMENTS {
+            return Err(PyValueError::new_err(format!(
+                "{function}: {name} has shape {}: too many elements (at most {MAX_ELEMENTS})",
+                tuple(shape)
+            )));
+        }
+        let mut out = try_vec(function, name, shape, "float64", n)?;
+        match self.as_slice() {
+            Some(s) => out.extend_from_slice(s),
+            None => {
+                let d = self.distinct();
+                let b = d
+                    .broadcast(IxDyn(shape))
+                    .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?;
+                out.extend(b.iter().copied());
+            }
+        }
+        Ok(out)
     }
 }
 
@@ -194,11 +343,60 @@ fn not_a_python_number<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Inp
     if let Ok(a) = arr.cast::<PyArrayDyn<f64>>() {
         return from_f64_array(name, obj, a);
     }
-    // arr.astype(float64) in C: PyArray_FromAny with a forced cast, a new aligned array
+    cast_to_f64(name, obj, &arr)
+}
+
+/// `arr.astype(float64)` in C (PyArray_FromAny with a forced cast, a new aligned array) as an
+/// [`Input`]; of its distinct memory only when it has zero-stride axes.
+fn cast_to_f64<'py>(
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+    arr: &Bound<'py, PyUntypedArray>,
+) -> PyResult<Input<'py>> {
+    if let Some(small) = collapse_zero_strides(arr).map_err(|e| restate(name, obj, e))? {
+        let like = small
+            .extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
+            .map_err(|e| restate(name, obj, e))?;
+        let array = like
+            .try_readonly()
+            .map_err(|e| PyValueError::new_err(not_real(name, obj, &format!(" ({e})"))))?;
+        return Ok(Input::Array {
+            array,
+            logical: Some(IxDyn(arr.shape())),
+        });
+    }
     let like = arr
         .extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
         .map_err(|e| restate(name, obj, e))?;
     from_f64_array(name, obj, &like)
+}
+
+/// `arr[i0, i1, ...]` with `0:1` on every zero-stride axis longer than 1 and `:` elsewhere (a
+/// view of its distinct memory), through `ndarray.__getitem__` itself; `None` if there is no
+/// such axis or the array is small enough to cast as it is.
+fn collapse_zero_strides<'py>(
+    arr: &Bound<'py, PyUntypedArray>,
+) -> PyResult<Option<Bound<'py, PyUntypedArray>>> {
+    let (shape, strides) = (arr.shape(), arr.strides());
+    let zero = |(&d, &s): (&usize, &isize)| s == 0 && d > 1;
+    if count(shape) <= COPY_MAX || !shape.iter().zip(strides).any(zero) {
+        return Ok(None);
+    }
+    let py = arr.py();
+    let index: Vec<Bound<'py, PySlice>> = shape
+        .iter()
+        .zip(strides)
+        .map(|d| match zero(d) {
+            true => PySlice::new(py, 0, 1, 1),
+            false => PySlice::full(py),
+        })
+        .collect();
+    static GETITEM: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let view = GETITEM
+        .import(py, "numpy", "ndarray")?
+        .getattr("__getitem__")?
+        .call1((arr, PyTuple::new(py, index)?))?;
+    Ok(Some(view.cast_into::<PyUntypedArray>()?))
 }
 
 /// A float64 ndarray as an [`Input`]: a scalar if 0-d, a copy if small, else a read-only borrow
@@ -209,10 +407,13 @@ fn from_f64_array<'py>(
     a: &Bound<'py, PyArrayDyn<f64>>,
 ) -> PyResult<Input<'py>> {
     if !a.is_aligned() {
+        if collapse_zero_strides(a.as_untyped())?.is_some() {
+            return cast_to_f64(name, obj, a.as_untyped());
+        }
         return from_f64_array(name, obj, &a.cast_array::<f64>(false)?);
     }
     let shape = a.shape();
-    if shape.iter().product::<usize>() <= COPY_MAX {
+    if count(shape) <= COPY_MAX {
         let values = match a.is_c_contiguous() {
             true => a.to_vec().ok(),
             false => None,
@@ -225,7 +426,10 @@ fn from_f64_array<'py>(
         return Ok(Input::Copy { values, shape });
     }
     a.try_readonly()
-        .map(Input::Array)
+        .map(|array| Input::Array {
+            array,
+            logical: None,
+        })
         .map_err(|e| PyValueError::new_err(not_real(name, obj, &format!(" ({e})"))))
 }
 
@@ -239,15 +443,47 @@ pub fn broadcast_shape(shapes: &[(&str, &[usize])]) -> PyResult<Vec<usize>> {
             if *o == 1 {
                 *o = d;
             } else if d != 1 && d != *o {
-                let all: Vec<String> = shapes.iter().map(|(n, s)| format!("{n} {s:?}")).collect();
                 return Err(PyValueError::new_err(format!(
                     "shapes do not broadcast together: {}",
-                    all.join(", ")
+                    named_shapes(shapes)
                 )));
             }
         }
     }
     Ok(out)
+}
+
+fn named_shapes(shapes: &[(&str, &[usize])]) -> String {
+    let all: Vec<String> = shapes
+        .iter()
+        .map(|(n, s)| format!("{n} {}", tuple(s)))
+        .collect();
+    all.join(", ")
+}
+
+/// The element count of an output of `shape` (the broadcast of the named `inputs`), or a
+/// `ValueError` naming `function`, the inputs and their shapes when it exceeds
+/// [`MAX_ELEMENTS`] (counted as numpy does: the product of the non-zero axis lengths).
+pub fn output_len(function: &str, inputs: &[(&str, &[usize])], shape: &[usize]) -> PyResult<usize> {
+    let nonzero = shape
+        .iter()
+        .filter(|&&d| d != 0)
+        .try_fold(1usize, |p, &d| p.checked_mul(d));
+    match nonzero {
+        Some(n) if n <= MAX_ELEMENTS => Ok(if shape.contains(&0) { 0 } else { n }),
+        _ => {
+            let n = match nonzero {
+                Some(n) => n.to_string(),
+                None => "more than 2**64".into(),
+            };
+            Err(PyValueError::new_err(format!(
+                "{function}: {} broadcast to shape {} ({n} elements): the output would be too \
+                 big (at most {MAX_ELEMENTS} = isize::MAX / 8 elements)",
+                named_shapes(inputs),
+                tuple(shape)
+            )))
+        }
+    }
 }
 
 /// Run `work` without the GIL when the job is large enough to be worth it.
@@ -259,7 +495,24 @@ pub fn maybe_detach<T: Send>(py: Python<'_>, n: usize, work: impl FnOnce() -> T 
     }
 }
 
-/// One input of an element-wise kernel, after broadcasting.
+/// `work` (given the cancel flag to poll, if any) in the way its size calls for: with the GIL
+/// below [`DETACH_MIN`] elements, without it below [`INTERRUPT_MIN`], through
+/// [`interruptible`] from there on. `None` from the work means it saw the flag: the signal
+/// handler's exception is raised (KeyboardInterrupt if, oddly, there is none).
+pub fn run_sized<T: Send>(
+    py: Python<'_>,
+    n: usize,
+    work: impl FnOnce(Option<&Cancel>) -> Option<T> + Send,
+) -> PyResult<T> {
+    let out = if n >= INTERRUPT_MIN {
+        interruptible(py, |cancel| work(Some(cancel)))?
+    } else {
+        maybe_detach(py, n, || work(None))
+    };
+    out.ok_or_else(|| PyKeyboardInterrupt::new_err("interrupted"))
+}
+
+/// One input of an element-wise kernel over a chunk: a constant, or one value per point.
 #[derive(Clone, Copy)]
 pub enum Src<'a> {
     Scalar(f64),
@@ -276,42 +529,352 @@ impl Src<'_> {
     }
 }
 
-/// The inputs as `Src`s when no real broadcasting is needed (each input is one element or
-/// already the full size `n` in C order); `None` otherwise.
-#[inline]
-pub fn direct<'a, const N: usize>(inputs: [&'a Input<'_>; N], n: usize) -> Option<[Src<'a>; N]> {
-    let mut out = [Src::Scalar(0.0); N];
-    for (o, a) in out.iter_mut().zip(inputs) {
-        let s = a.as_slice()?;
-        *o = match s.len() {
-            1 => Src::Scalar(s[0]),
-            // same count + broadcastable means same shape up to leading 1s: same element order
-            len if len == n => Src::Slice(s),
-            _ => return None,
-        };
-    }
-    Some(out)
+/// Where the values of one input come from, over the whole broadcast.
+enum Feed<'a> {
+    /// One distinct value.
+    Scalar(f64),
+    /// Already the full size, in C order.
+    Slice(&'a [f64]),
+    /// Anything else: the rows (last axis) of its broadcast view, gathered a chunk at a time
+    /// into the buffer.
+    Strided(Box<Rows<'a>>),
 }
 
-/// `f` over `n` points of [`direct`] inputs.
-fn run_direct<const N: usize, O, F>(src: [Src<'_>; N], n: usize, f: &F) -> Vec<O>
+/// A broadcast view read row by row: the current row and the position in it.
+struct Rows<'a> {
+    rows: numpy::ndarray::iter::LanesIter<'a, f64, IxDyn>,
+    row: Option<ArrayView1<'a, f64>>,
+    pos: usize,
+    buf: Vec<f64>,
+}
+
+impl Rows<'_> {
+    /// The next `len` values into the buffer: a row of stride 0 (a broadcast axis) is a fill,
+    /// a contiguous one a copy, and only rows of other strides are iterated.
+    fn gather(&mut self, len: usize) {
+        self.buf.clear();
+        while self.buf.len() < len {
+            let row = match &self.row {
+                Some(r) if self.pos < r.len() => r,
+                _ => match self.rows.next() {
+                    Some(r) => {
+                        self.pos = 0;
+                        &*self.row.insert(r)
+                    }
+                    // cannot happen (the view has every point); NaN rather than a short slice
+                    None => break,
+                },
+            };
+            let k = (len - self.buf.len()).min(row.len() - self.pos);
+            let range = self.pos..self.pos + k;
+            if row.strides()[0] == 0 {
+                self.buf.resize(self.buf.len() + k, row[0]);
+            } else if let Some(s) = row.to_slice() {
+                self.buf.extend_from_slice(&s[range]);
+            } else {
+                self.buf.extend(
+                    row.slice_axis(Axis(0), numpy::ndarray::Slice::from(range))
+                        .iter()
+                        .copied(),
+                );
+            }
+            self.pos += k;
+        }
+        self.buf.resize(len, f64::NAN);
+    }
+}
+
+impl Feed<'_> {
+    /// The values of points `start..start + len`, which must follow the previous chunk's.
+    #[inline]
+    fn chunk(&mut self, start: usize, len: usize) -> Src<'_> {
+        match self {
+            Feed::Scalar(v) => Src::Scalar(*v),
+            Feed::Slice(s) => Src::Slice(&s[start..start + len]),
+            Feed::Strided(r) => {
+                r.gather(len);
+                Src::Slice(&r.buf)
+            }
+        }
+    }
+}
+
+/// The output buffers of an element-wise kernel: room for `n` points reserved up front, then
+/// filled in order a chunk at a time.
+pub trait Sink: Send + Sized {
+    /// What the kernel gives for one point.
+    type Item;
+    /// The number of output arrays, their numpy dtype and its size, for messages.
+    const ARRAYS: usize;
+    const DTYPE: (&'static str, usize);
+    /// Empty buffers with room for exactly `n` points.
+    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError>;
+    /// Append the items (at most the room left).
+    fn push_all<I: Iterator<Item = Self::Item>>(&mut self, items: I);
+}
+
+/// A plain numpy element type of an output, with its name.
+pub trait OutElem: Element + Copy + Send {
+    const DTYPE: &'static str;
+}
+
+impl OutElem for f64 {
+    const DTYPE: &'static str = "float64";
+}
+
+impl OutElem for i8 {
+    const DTYPE: &'static str = "int8";
+}
+
+impl<T: OutElem> Sink for Vec<T> {
+    type Item = T;
+    const ARRAYS: usize = 1;
+    const DTYPE: (&'static str, usize) = (T::DTYPE, std::mem::size_of::<T>());
+
+    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError> {
+        if n <= COPY_MAX {
+            return Ok(Vec::with_capacity(n)); // a few bytes: the cheaper call
+        }
+        let mut v = Vec::new();
+        v.try_reserve_exact(n)?;
+        Ok(v)
+    }
+
+    #[inline]
+    fn push_all<I: Iterator<Item = T>>(&mut self, items: I) {
+        Extend::extend(self, items)
+    }
+}
+
+/// Two float64 outputs of one shape (e.g. `(yl, yr)`): interleaved when small (one buffer, split
+/// when copied out, as cheap as one output), else each in its own buffer (no copy out, and no
+/// third buffer at the peak).
+pub enum Pairs {
+    Small(Vec<(f64, f64)>),
+    Split(Vec<f64>, Vec<f64>),
+}
+
+impl Sink for Pairs {
+    type Item = (f64, f64);
+    const ARRAYS: usize = 2;
+    const DTYPE: (&'static str, usize) = ("float64", 8);
+
+    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError> {
+        if n <= COPY_MAX {
+            return Ok(Pairs::Small(Vec::with_capacity(n)));
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        a.try_reserve_exact(n)?;
+        b.try_reserve_exact(n)?;
+        Ok(Pairs::Split(a, b))
+    }
+
+    /// Split ones through a block of pairs on the stack, then two copies: pushing to both
+    /// vectors in the kernel's loop would spill its registers at every element (twice as slow).
+    #[inline]
+    fn push_all<I: Iterator<Item = (f64, f64)>>(&mut self, mut items: I) {
+        const BLOCK: usize = 64;
+        let (a, b) = match self {
+            Pairs::Small(v) => return v.extend(items),
+            Pairs::Split(a, b) => (a, b),
+        };
+        let mut block = [(0.0, 0.0); BLOCK];
+        loop {
+            let mut k = 0;
+            for (slot, item) in block.iter_mut().zip(&mut items) {
+                *slot = item;
+                k += 1;
+            }
+            a.extend(block[..k].iter().map(|p| p.0));
+            b.extend(block[..k].iter().map(|p| p.1));
+            if k < BLOCK {
+                break;
+            }
+        }
+    }
+}
+
+/// The result of an element-wise function: one item for all-scalar input (a numpy scalar out,
+/// as a ufunc gives), else the output shape and buffers.
+pub enum Mapped<S: Sink> {
+    Scalar(S::Item),
+    Array(Vec<usize>, S),
+}
+
+/// Run `kernel(out, chunk, len)` over the broadcast of `inputs` to `shape` (`n` points), a chunk
+/// of at most [`CHUNK`] / `width` points at a time, in C order; `width` is the output elements
+/// per point (the cost measure of [`run_sized`]). The chunk gives each input as a constant or as
+/// a slice of `len` values (strided inputs are gathered into a buffer first).
+pub fn run_broadcast<const N: usize, S, K>(
+    py: Python<'_>,
+    inputs: [&Input<'_>; N],
+    shape: &[usize],
+    n: usize,
+    width: usize,
+    out: S,
+    kernel: K,
+) -> PyResult<S>
 where
-    F: Fn([f64; N]) -> O,
+    S: Send,
+    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
 {
-    // every input a full slice: cut to `n` first, the loop has neither dispatch nor bounds
-    // checks (about twice as fast for a kernel of a few ns)
+    // the common case, each input one value or all of them in order, builds no view
+    let (direct, all) = direct(inputs, n);
+    if all {
+        let feeds = direct.map(|d| match d {
+            Some(Src::Slice(s)) => Feed::Slice(s),
+            Some(Src::Scalar(x)) => Feed::Scalar(x),
+            None => Feed::Scalar(f64::NAN), // cannot happen: all are direct
+        });
+        return run_feeds(py, feeds, n, width, out, &kernel);
+    }
+    run_strided(py, inputs, direct, shape, n, width, out, &kernel)
+}
+
+/// Each input as a constant (one value) or as all `n` values in C order, where it is so; and
+/// whether every one is.
+#[inline(always)]
+fn direct<'a, const N: usize>(
+    inputs: [&'a Input<'_>; N],
+    n: usize,
+) -> ([Option<Src<'a>>; N], bool) {
+    let mut direct: [Option<Src<'_>>; N] = [None; N];
+    let mut all = true;
+    for (d, a) in direct.iter_mut().zip(inputs) {
+        *d = match a.as_slice() {
+            Some(&[x]) => Some(Src::Scalar(x)),
+            // same count + broadcastable means same shape up to leading 1s: same element order
+            Some(s) if s.len() == n => Some(Src::Slice(s)),
+            _ => None,
+        };
+        all &= d.is_some();
+    }
+    (direct, all)
+}
+
+/// [`run_broadcast`] when some input is neither one value nor all of them in order: those are
+/// read through their broadcast views (one value: a constant; else row by row).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn run_strided<const N: usize, S, K>(
+    py: Python<'_>,
+    inputs: [&Input<'_>; N],
+    direct: [Option<Src<'_>>; N],
+    shape: &[usize],
+    n: usize,
+    width: usize,
+    out: S,
+    kernel: &K,
+) -> PyResult<S>
+where
+    S: Send,
+    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
+{
+    let mut direct = direct;
+    let mut views: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|_| None);
+    for ((a, d), v) in inputs.iter().zip(direct.iter_mut()).zip(views.iter_mut()) {
+        if d.is_none() {
+            let m = a.distinct();
+            match m.len() {
+                1 => *d = m.iter().next().map(|&x| Src::Scalar(x)),
+                _ => *v = Some(m),
+            }
+        }
+    }
+    let mut broadcast: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|_| None);
+    for (b, v) in broadcast.iter_mut().zip(&views) {
+        if let Some(v) = v {
+            // cannot fail: the caller broadcast these shapes and bounded the count
+            *b = Some(
+                v.broadcast(IxDyn(shape))
+                    .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?,
+            );
+        }
+    }
+    let buf_len = n.min(CHUNK);
+    let feeds: [Feed<'_>; N] = std::array::from_fn(|i| match (direct[i], &broadcast[i]) {
+        (Some(Src::Scalar(x)), _) => Feed::Scalar(x),
+        (Some(Src::Slice(s)), _) => Feed::Slice(s),
+        (None, Some(b)) => Feed::Strided(Box::new(Rows {
+            rows: b.rows().into_iter(),
+            row: None,
+            pos: 0,
+            buf: Vec::with_capacity(buf_len),
+        })),
+        (None, None) => Feed::Scalar(f64::NAN), // cannot happen: every input got a feed
+    });
+    run_feeds(py, feeds, n, width, out, kernel)
+}
+
+/// The chunk loop of [`run_broadcast`], sized by [`run_sized`].
+fn run_feeds<const N: usize, S, K>(
+    py: Python<'_>,
+    mut feeds: [Feed<'_>; N],
+    n: usize,
+    width: usize,
+    mut out: S,
+    kernel: &K,
+) -> PyResult<S>
+where
+    S: Send,
+    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
+{
+    let step = (CHUNK / width.max(1)).max(1);
+    let total = n.saturating_mul(width);
+    if total < DETACH_MIN && n <= step {
+        // one chunk with the GIL: no closure to run it
+        let src = feeds.each_mut().map(|f| f.chunk(0, n));
+        kernel(&mut out, src, n);
+        return Ok(out);
+    }
+    run_sized(py, total, move |cancel| {
+        let mut start = 0;
+        while start < n {
+            if cancel.is_some_and(|c| c.is_cancelled()) {
+                return None;
+            }
+            let len = step.min(n - start);
+            let src = feeds.each_mut().map(|f| f.chunk(start, len));
+            kernel(&mut out, src, len);
+            start += len;
+        }
+        Some(out)
+    })
+}
+
+/// `f` over `len` points of a chunk, appended to `out`.
+#[inline(always)]
+fn extend_chunk<const N: usize, S, F>(out: &mut S, src: [Src<'_>; N], len: usize, f: &F)
+where
+    S: Sink,
+    F: Fn([f64; N]) -> S::Item,
+{
+    // every input a full slice: cut to `len` first, the loop has neither dispatch nor bounds
+    // checks (about twice as fast for a kernel of a few ns); one or two slices are zipped, which
+    // lets the compiler vectorise the kernel
     let mut slices: [&[f64]; N] = [&[]; N];
     let all = src.iter().zip(slices.iter_mut()).all(|(s, o)| match s {
-        Src::Slice(v) if v.len() >= n => {
-            *o = &v[..n];
+        Src::Slice(v) if v.len() >= len => {
+            *o = &v[..len];
             true
         }
         _ => false,
     });
-    if all {
-        (0..n).map(|i| f(slices.map(|s| s[i]))).collect()
+    if all && N == 1 {
+        let x: &[f64] = slices.first().copied().unwrap_or_default();
+        out.push_all(x.iter().map(|&x| f([x; N])));
+    } else if all && N == 2 {
+        let (x, y): (&[f64], &[f64]) = (
+            slices.first().copied().unwrap_or_default(),
+            slices.get(1).copied().unwrap_or_default(),
+        );
+        let xy = x.iter().zip(y);
+        out.push_all(xy.map(|(&x, &y)| f(std::array::from_fn(|k| if k == 0 { x } else { y }))));
+    } else if all {
+        // `move`: the slices by value, so the loop keeps them in registers (and vectorises)
+        out.push_all((0..len).map(move |i| f(slices.map(|s| s[i]))));
     } else {
-        (0..n).map(|i| f(src.map(|s| s.at(i)))).collect()
+        out.push_all((0..len).map(move |i| f(src.map(|s| s.at(i)))));
     }
 }
 
@@ -324,77 +887,78 @@ fn all_scalars<const N: usize>(inputs: &[(&str, &Input<'_>); N]) -> Option<[f64;
     Some(x)
 }
 
-/// Apply `f` element-wise over broadcast inputs, in C order. Returns the shape and the values.
-/// All-scalar inputs call `f` once and give shape `()`.
-pub fn map_elementwise<const N: usize, O, F>(
+/// Apply `f` element-wise over broadcast inputs, in C order, into the outputs `S` (a `Vec` of
+/// float64 or int8, or [`Pairs`]). All-scalar inputs call `f` once. The output is counted and
+/// allocated before `f` runs ([`output_len`], [`MAX_ELEMENTS`]; `MemoryError` naming
+/// `function` if it cannot be had), and large calls answer Ctrl-C ([`run_sized`]).
+pub fn map_elementwise<const N: usize, S, F>(
     py: Python<'_>,
+    function: &str,
     inputs: [(&str, &Input<'_>); N],
     f: F,
-) -> PyResult<(Vec<usize>, Vec<O>)>
+) -> PyResult<Mapped<S>>
 where
-    O: Copy + Default + Send,
-    F: Fn([f64; N]) -> O + Sync,
+    S: Sink,
+    F: Fn([f64; N]) -> S::Item + Sync,
 {
     if let Some(x) = all_scalars(&inputs) {
-        return Ok((Vec::new(), vec![f(x)]));
+        return Ok(Mapped::Scalar(f(x)));
     }
     let shapes: [(&str, &[usize]); N] = inputs.map(|(n, a)| (n, a.shape()));
     let shape = broadcast_shape(&shapes)?;
-    let n: usize = shape.iter().product();
-    if let Some(src) = direct(inputs.map(|(_, a)| a), n) {
-        return Ok((shape, maybe_detach(py, n, || run_direct(src, n, &f))));
-    }
-    let views: [ArrayViewD<'_, f64>; N] = inputs.map(|(_, a)| a.as_array());
-    let mut broadcast = Vec::with_capacity(N);
-    for v in &views {
-        // cannot fail: broadcast_shape accepted these shapes
-        let b = v
-            .broadcast(IxDyn(&shape))
-            .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?;
-        broadcast.push(b);
-    }
-    let out = maybe_detach(py, n, || {
-        let mut out = vec![O::default(); n];
-        let mut iters: Vec<_> = broadcast.iter().map(|b| b.iter()).collect();
-        for o in out.iter_mut() {
-            let mut x = [0.0; N];
-            for (xi, it) in x.iter_mut().zip(iters.iter_mut()) {
-                *xi = it.next().copied().unwrap_or(f64::NAN);
-            }
-            *o = f(x);
+    let n = output_len(function, &shapes, &shape)?;
+    let out = S::try_with_capacity(n)
+        .map_err(|_| memory_error(function, "the output", S::ARRAYS, &shape, S::DTYPE))?;
+    let mut out = out;
+    if n < DETACH_MIN {
+        // a small call on direct inputs: the kernel's loop right here, as cheap as it gets
+        if let (src, true) = direct(inputs.map(|(_, a)| a), n) {
+            let src = src.map(|s| s.unwrap_or(Src::Scalar(f64::NAN)));
+            extend_chunk(&mut out, src, n, &f);
+            return Ok(Mapped::Array(shape, out));
         }
-        out
-    });
-    Ok((shape, out))
-}
-
-/// A float64 result: an ndarray of `shape`, or a numpy scalar for shape `()`, like a ufunc.
-pub fn to_py<'py>(
-    py: Python<'py>,
-    shape: Vec<usize>,
-    values: Vec<f64>,
-) -> PyResult<Bound<'py, PyAny>> {
-    scalar_or_array(py, shape, values)
-}
-
-/// Same as [`to_py`] for any plain numpy element type (f64, i8, ...).
-pub fn scalar_or_array<'py, T>(
-    py: Python<'py>,
-    shape: Vec<usize>,
-    values: Vec<T>,
-) -> PyResult<Bound<'py, PyAny>>
-where
-    T: Element + Copy + IntoPyObject<'py>,
-{
-    match (shape.len(), &values[..]) {
-        (0, &[v]) => numpy_scalar(py, v),
-        (0, _) => Err(PyValueError::new_err("internal: a scalar of many values")),
-        (_, v) if v.len() <= COPY_MAX => small_array(py, &shape, v),
-        _ => Ok(ArrayD::from_shape_vec(IxDyn(&shape), values)
-            .map_err(internal)?
-            .into_pyarray(py)
-            .into_any()),
     }
+    let out = run_broadcast(
+        py,
+        inputs.map(|(_, a)| a),
+        &shape,
+        n,
+        1,
+        out,
+        |out: &mut S, src, len| extend_chunk(out, src, len, &f),
+    )?;
+    Ok(Mapped::Array(shape, out))
+}
+
+/// A float64 result: an ndarray, or a numpy scalar for all-scalar input, like a ufunc.
+pub fn to_py<'py>(py: Python<'py>, m: Mapped<Vec<f64>>) -> PyResult<Bound<'py, PyAny>> {
+    mapped_to_py(py, m)
+}
+
+/// Same as [`to_py`] for any plain output element type (f64, i8).
+pub fn mapped_to_py<'py, T>(py: Python<'py>, m: Mapped<Vec<T>>) -> PyResult<Bound<'py, PyAny>>
+where
+    T: OutElem + IntoPyObject<'py>,
+{
+    match m {
+        Mapped::Scalar(v) => numpy_scalar(py, v),
+        Mapped::Array(shape, values) => array_to_py(py, &shape, values),
+    }
+}
+
+/// An ndarray of `shape` holding `values` (a copy if small, else the vector itself).
+pub fn array_to_py<'py, T: Element + Copy>(
+    py: Python<'py>,
+    shape: &[usize],
+    values: Vec<T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if values.len() <= COPY_MAX && !shape.is_empty() {
+        return small_array(py, shape, &values);
+    }
+    Ok(ArrayD::from_shape_vec(IxDyn(shape), values)
+        .map_err(internal)?
+        .into_pyarray(py)
+        .into_any())
 }
 
 fn internal(e: ShapeError) -> PyErr {
@@ -429,17 +993,20 @@ where
 /// Pairs of results up to this many are split on the stack.
 const STACK_MAX: usize = 64;
 
-/// Split a vector of pairs into two results of the same shape.
+/// Two results of the same shape (numpy scalars for all-scalar input).
 pub fn pair_to_py<'py>(
     py: Python<'py>,
-    shape: Vec<usize>,
-    values: Vec<(f64, f64)>,
+    m: Mapped<Pairs>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let (shape, values) = match m {
+        Mapped::Scalar((a, b)) => return Ok((numpy_scalar(py, a)?, numpy_scalar(py, b)?)),
+        Mapped::Array(shape, Pairs::Split(a, b)) => {
+            return Ok((array_to_py(py, &shape, a)?, array_to_py(py, &shape, b)?));
+        }
+        Mapped::Array(shape, Pairs::Small(v)) => (shape, v),
+    };
     let n = values.len();
-    if let (0, &[(a, b)]) = (shape.len(), &values[..]) {
-        return Ok((numpy_scalar(py, a)?, numpy_scalar(py, b)?));
-    }
-    if n <= STACK_MAX {
+    if n <= STACK_MAX && !shape.is_empty() {
         // each half through a buffer on the stack, copied out
         let mut buf = [0.0; STACK_MAX];
         let half = |buf: &mut [f64; STACK_MAX], pick: fn(&(f64, f64)) -> f64| {
@@ -451,5 +1018,5 @@ pub fn pair_to_py<'py>(
         return Ok((half(&mut buf, |p| p.0)?, half(&mut buf, |p| p.1)?));
     }
     let (a, b): (Vec<f64>, Vec<f64>) = values.into_iter().unzip();
-    Ok((to_py(py, shape.clone(), a)?, to_py(py, shape, b)?))
+    Ok((array_to_py(py, &shape, a)?, array_to_py(py, &shape, b)?))
 }

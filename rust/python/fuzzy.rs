@@ -1,7 +1,13 @@
 //! Bindings of the fuzzy core (issue "Fuzzy map core"): the Table I closed form, the general
 //! Karnik-Mendel system and the analysis functions of Section III.
+//!
+//! Conversion and dispatch only: every element-wise function goes through
+//! [`map_elementwise`] (outputs counted and allocated before any work, Ctrl-C answered in large
+//! calls), and every check of an array argument visits its distinct memory only
+//! ([`Input::distinct`]).
 use super::arrays::{
-    as_f64, direct, map_elementwise, maybe_detach, pair_to_py, scalar_or_array, to_py, Input,
+    array_to_py, as_f64, broadcast_shape, map_elementwise, mapped_to_py, output_len, pair_to_py,
+    run_broadcast, to_py, try_vec, Input, Mapped, Sink, Src,
 };
 use crate::fuzzy::{
     closed_form,
@@ -11,26 +17,39 @@ use crate::fuzzy::{
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// Every element of an alpha array must be a valid FOU parameter (eq. 10).
-fn check_alphas(name: &'static str, a: &Arr<'_>) -> PyResult<()> {
-    for &v in a.values() {
-        check_alpha(name, v)?;
-    }
-    Ok(())
-}
-
 type Arr<'py> = Input<'py>;
+
+/// Every element of an alpha array must be a valid FOU parameter (eq. 10); returns the
+/// smallest. Only the distinct memory is read: a broadcast view of 2**40 alphas is one check.
+fn check_alphas(name: &'static str, a: &Arr<'_>) -> PyResult<f64> {
+    let mut min = 1.0f64;
+    a.for_each_distinct(|v| {
+        min = min.min(check_alpha(name, v)?);
+        Ok::<(), crate::fuzzy::FuzzyError>(())
+    })?;
+    Ok(min)
+}
 
 /// Both FOU parameters as arrays, every element checked (eq. 10).
 fn alphas<'py>(alpha1: &Bound<'py, PyAny>, alpha2: &Bound<'py, PyAny>) -> PyResult<[Arr<'py>; 2]> {
     let a1 = as_f64("alpha1", alpha1)?;
     let a2 = as_f64("alpha2", alpha2)?;
-    check_alphas("alpha1", &a1)?;
-    check_alphas("alpha2", &a2)?;
+    let min1 = check_alphas("alpha1", &a1)?;
+    let min2 = check_alphas("alpha2", &a2)?;
     // the smallest pair bounds every broadcast pair from below (conservative if they never meet)
-    let min = |a: &Arr<'_>| a.values().copied().fold(1.0, f64::min);
-    check_product(min(&a1), min(&a2))?;
+    check_product(min1, min2)?;
     Ok([a1, a2])
+}
+
+/// The one FOU of every point when both alphas hold a single value and add no axes to the
+/// broadcast of the `ndim`-dimensional inputs (then they take no part in it).
+fn one_fou(a1: &Arr<'_>, a2: &Arr<'_>, ndim: usize) -> Option<Fou> {
+    let single = |a: &Arr<'_>| match a.scalar() {
+        Some(v) => Some(v),
+        None if a.len() == 1 && a.ndim() <= ndim => a.distinct().iter().next().copied(),
+        None => None,
+    };
+    Some(Fou::new_unchecked(single(a1)?, single(a2)?))
 }
 
 fn inputs4<'py>(
@@ -44,25 +63,28 @@ fn inputs4<'py>(
 }
 
 /// `f(s1, s2, fou)` element-wise over the four broadcast inputs of the plane functions.
-fn over_plane<'py, O, F>(
+fn over_plane<'py, S, F>(
     py: Python<'py>,
+    function: &str,
     [s1, s2, alpha1, alpha2]: [&Bound<'py, PyAny>; 4],
     f: F,
-) -> PyResult<(Vec<usize>, Vec<O>)>
+) -> PyResult<Mapped<S>>
 where
-    O: Copy + Default + Send,
-    F: Fn(f64, f64, Fou) -> O + Sync,
+    S: Sink,
+    F: Fn(f64, f64, Fou) -> S::Item + Sync,
 {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
-    if let (Some(p), Some(q)) = (a1.scalar(), a2.scalar()) {
-        // scalar alphas take no part in the broadcast: one FOU for every point
-        let fou = Fou::new_unchecked(p, q);
-        return map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| f(x, y, fou));
+    if let Some(fou) = one_fou(&a1, &a2, s1.ndim().max(s2.ndim())) {
+        // single alphas take no part in the broadcast: one FOU for every point
+        return map_elementwise(py, function, [("s1", &s1), ("s2", &s2)], move |[x, y]| {
+            f(x, y, fou)
+        });
     }
     map_elementwise(
         py,
+        function,
         [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| f(x, y, Fou::new_unchecked(p, q)),
+        move |[x, y, p, q]| f(x, y, Fou::new_unchecked(p, q)),
     )
 }
 
@@ -80,33 +102,22 @@ pub fn fuzzy_map<'py>(
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
-    // the hot path: two full-size contiguous inputs and scalar alphas -> the vectorised slice kernel
-    // (alphas with more axes than s1 would add leading axes: left to the general path)
-    if a1.len() == 1
-        && a2.len() == 1
-        && s1.shape() == s2.shape()
-        && a1.ndim().max(a2.ndim()) <= s1.ndim()
-    {
-        let n = s1.len();
-        if let Some([super::arrays::Src::Slice(x), super::arrays::Src::Slice(y), _, _]) =
-            direct([&s1, &s2, &a1, &a2], n)
-        {
-            let first = |a: &Arr<'_>| a.values().next().copied().unwrap_or(f64::NAN);
-            let fou = Fou::new(first(&a1), first(&a2))?;
-            let out = maybe_detach(py, n, || {
-                let mut out = vec![0.0; n];
-                closed_form::fuzzy_map_slice(x, y, fou, &mut out);
-                out
-            });
-            return to_py(py, s1.shape().to_vec(), out);
+    // the hot path: one FOU, so two inputs and the product hoisted out of the loop
+    let out = match one_fou(&a1, &a2, s1.ndim().max(s2.ndim())) {
+        Some(fou) => {
+            let a = fou.product();
+            map_elementwise(py, "fuzzy_map", [("s1", &s1), ("s2", &s2)], move |[x, y]| {
+                closed_form::fuzzy_map_product(x, y, a)
+            })?
         }
-    }
-    let (shape, out) = map_elementwise(
-        py,
-        [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, y, p, q]| closed_form::fuzzy_map_product(x, y, p * q),
-    )?;
-    to_py(py, shape, out)
+        None => map_elementwise(
+            py,
+            "fuzzy_map",
+            [("s1", &s1), ("s2", &s2), ("alpha1", &a1), ("alpha2", &a2)],
+            |[x, y, p, q]| closed_form::fuzzy_map_product(x, y, p * q),
+        )?,
+    };
+    to_py(py, out)
 }
 
 /// (yl, yr): the type-reduced interval of eq. (12) for Table I, in closed form. Broadcasts.
@@ -118,8 +129,13 @@ pub fn type_reduce<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], closed_form::type_reduce)?;
-    pair_to_py(py, shape, out)
+    let out = over_plane(
+        py,
+        "type_reduce",
+        [s1, s2, alpha1, alpha2],
+        closed_form::type_reduce,
+    )?;
+    pair_to_py(py, out)
 }
 
 /// Region of eq. (13): 1, 2 or 3 for Omega1, Omega2, Omega3 (int8); 0 where an input is NaN.
@@ -131,10 +147,10 @@ pub fn region<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], |x, y, fou| {
+    let out: Mapped<Vec<i8>> = over_plane(py, "region", [s1, s2, alpha1, alpha2], |x, y, fou| {
         closed_form::region(x, y, fou).map_or(0i8, |r| r as i8)
     })?;
-    scalar_or_array(py, shape, out)
+    mapped_to_py(py, out)
 }
 
 /// (omega12(s1), omega23(s1)): the switching contours of eq. (17), corrected (the printed omega12
@@ -148,12 +164,18 @@ pub fn contours<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let [a1, a2] = alphas(alpha1, alpha2)?;
     let s1 = as_f64("s1", s1)?;
-    let (shape, out) = map_elementwise(
-        py,
-        [("s1", &s1), ("alpha1", &a1), ("alpha2", &a2)],
-        |[x, p, q]| closed_form::contours(x, Fou::new_unchecked(p, q)),
-    )?;
-    pair_to_py(py, shape, out)
+    let out = match one_fou(&a1, &a2, s1.ndim()) {
+        Some(fou) => map_elementwise(py, "contours", [("s1", &s1)], move |[x]| {
+            closed_form::contours(x, fou)
+        })?,
+        None => map_elementwise(
+            py,
+            "contours",
+            [("s1", &s1), ("alpha1", &a1), ("alpha2", &a2)],
+            |[x, p, q]| closed_form::contours(x, Fou::new_unchecked(p, q)),
+        )?,
+    };
+    pair_to_py(py, out)
 }
 
 /// (dphi/ds1, dphi/ds2) where phi is differentiable; NaN on its kink set (the axes, the edges
@@ -166,8 +188,13 @@ pub fn gradient<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let (shape, out) = over_plane(py, [s1, s2, alpha1, alpha2], closed_form::gradient)?;
-    pair_to_py(py, shape, out)
+    let out = over_plane(
+        py,
+        "gradient",
+        [s1, s2, alpha1, alpha2],
+        closed_form::gradient,
+    )?;
+    pair_to_py(py, out)
 }
 
 /// Eq. (18): (sqrt(2)/2)(a + 1/a) with a = alpha1 * alpha2, the slope of phi at the origin along
@@ -179,10 +206,13 @@ pub fn aggressiveness<'py>(
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let [a1, a2] = alphas(alpha1, alpha2)?;
-    let (shape, out) = map_elementwise(py, [("alpha1", &a1), ("alpha2", &a2)], |[p, q]| {
-        closed_form::aggressiveness(Fou::new_unchecked(p, q))
-    })?;
-    to_py(py, shape, out)
+    let out = map_elementwise(
+        py,
+        "aggressiveness",
+        [("alpha1", &a1), ("alpha2", &a2)],
+        |[p, q]| closed_form::aggressiveness(Fou::new_unchecked(p, q)),
+    )?;
+    to_py(py, out)
 }
 
 /// The inverse of eq. (18): the product alpha1 * alpha2 in (0, 1] with the given aggressiveness
@@ -193,13 +223,14 @@ pub fn alpha_product_for_aggressiveness<'py>(
     value: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let v = as_f64("value", value)?;
-    for &g in v.as_array().iter() {
-        closed_form::alpha_product_for_aggressiveness(g)?;
-    }
-    let (shape, out) = map_elementwise(py, [("value", &v)], |[g]| {
-        closed_form::alpha_product_for_aggressiveness(g).unwrap_or(f64::NAN)
-    })?;
-    to_py(py, shape, out)
+    v.for_each_distinct(|g| closed_form::alpha_product_for_aggressiveness(g).map(|_| ()))?;
+    let out = map_elementwise(
+        py,
+        "alpha_product_for_aggressiveness",
+        [("value", &v)],
+        |[g]| closed_form::alpha_product_for_aggressiveness(g).unwrap_or(f64::NAN),
+    )?;
+    to_py(py, out)
 }
 
 /// (yl, yr) of eq. (12) for arbitrary rules: 1-D arrays of lower and upper firing degrees and
@@ -224,17 +255,24 @@ pub fn karnik_mendel(
             c.shape()
         )));
     }
-    let rules: Vec<Firing> = l
-        .as_array()
-        .iter()
-        .zip(u.as_array().iter())
-        .zip(c.as_array().iter())
-        .map(|((&lower, &upper), &consequent)| Firing {
-            lower,
-            upper,
-            consequent,
-        })
-        .collect();
+    const FUNCTION: &str = "karnik_mendel";
+    let (l, u, c) = (
+        l.to_vec(FUNCTION, "lower")?,
+        u.to_vec(FUNCTION, "upper")?,
+        c.to_vec(FUNCTION, "consequents")?,
+    );
+    let n = l.len();
+    let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
+    rules.extend(
+        l.iter()
+            .zip(&u)
+            .zip(&c)
+            .map(|((&lower, &upper), &consequent)| Firing {
+                lower,
+                upper,
+                consequent,
+            }),
+    );
     Ok(crate::fuzzy::karnik_mendel(&rules)?)
 }
 
@@ -262,12 +300,16 @@ fn cores_or_uniform(
                     arr.shape()
                 )));
             }
-            Ok(Partition::new(
-                name,
-                arr.as_array().iter().copied().collect(),
-            )?)
+            Ok(Partition::new(name, arr.to_vec("FuzzySystem", name)?)?)
         }
     }
+}
+
+/// The lower and upper firing degrees of `FuzzySystem.firing`, filled point by point.
+struct Firings {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    buf: Vec<(f64, f64)>,
 }
 
 #[pymethods]
@@ -293,7 +335,7 @@ impl PyFuzzySystem {
                     )));
                 }
                 let (n2, n1) = (arr.shape()[0], arr.shape()[1]);
-                RuleBase::new(n1, n2, arr.as_array().iter().copied().collect())?
+                RuleBase::new(n1, n2, arr.to_vec("FuzzySystem", "rules")?)?
             }
         };
         let sets1 = cores_or_uniform("cores1", cores1, rules.n1())?;
@@ -316,19 +358,19 @@ impl PyFuzzySystem {
     #[getter]
     fn rules<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let r = self.inner.rules();
-        scalar_or_array(py, vec![r.n2(), r.n1()], r.consequents().to_vec())
+        array_to_py(py, &[r.n2(), r.n1()], r.consequents().to_vec())
     }
 
     #[getter]
     fn cores1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let c = self.inner.sets1().cores();
-        scalar_or_array(py, vec![c.len()], c.to_vec())
+        array_to_py(py, &[c.len()], c.to_vec())
     }
 
     #[getter]
     fn cores2<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let c = self.inner.sets2().cores();
-        scalar_or_array(py, vec![c.len()], c.to_vec())
+        array_to_py(py, &[c.len()], c.to_vec())
     }
 
     /// phi = (yl + yr) / 2 of eq. (11). Broadcasts s1 against s2; NaN in, NaN out.
@@ -339,10 +381,13 @@ impl PyFuzzySystem {
         s2: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
-        let (shape, out) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| {
-            self.inner.evaluate(x, y)
-        })?;
-        to_py(py, shape, out)
+        let out = map_elementwise(
+            py,
+            "FuzzySystem.evaluate",
+            [("s1", &s1), ("s2", &s2)],
+            |[x, y]| self.inner.evaluate(x, y),
+        )?;
+        to_py(py, out)
     }
 
     /// (yl, yr) of eq. (12) by exact Karnik-Mendel. Broadcasts s1 against s2.
@@ -353,39 +398,59 @@ impl PyFuzzySystem {
         s2: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
-        let (shape, out) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| {
-            self.inner.type_reduce(x, y)
-        })?;
-        pair_to_py(py, shape, out)
+        let out = map_elementwise(
+            py,
+            "FuzzySystem.type_reduce",
+            [("s1", &s1), ("s2", &s2)],
+            |[x, y]| self.inner.type_reduce(x, y),
+        )?;
+        pair_to_py(py, out)
     }
 
     /// (lower, upper) firing degrees of eq. (5) of every rule, each of shape
-    /// broadcast(s1, s2).shape + (n2, n1), laid out like `rules`.
+    /// broadcast(s1, s2).shape + (n2, n1), laid out like `rules`. Both outputs are counted
+    /// (at most [`super::arrays::MAX_ELEMENTS`] elements each) and allocated before any work.
     fn firing<'py>(
         &self,
         py: Python<'py>,
         s1: &Bound<'py, PyAny>,
         s2: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        const FUNCTION: &str = "FuzzySystem.firing";
         let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
-        let (shape, points) = map_elementwise(py, [("s1", &s1), ("s2", &s2)], |[x, y]| (x, y))?;
+        let shapes = [("s1", s1.shape()), ("s2", s2.shape())];
+        let shape = broadcast_shape(&shapes)?;
         let (n1, n2) = (self.inner.rules().n1(), self.inner.rules().n2());
         let m = n1 * n2;
-        let mut buf = vec![(0.0, 0.0); m];
-        let (mut lower, mut upper) = (
-            Vec::with_capacity(points.len() * m),
-            Vec::with_capacity(points.len() * m),
-        );
-        for &(x, y) in &points {
-            self.inner.firing_intervals_into(x, y, &mut buf);
-            lower.extend(buf.iter().map(|f| f.0));
-            upper.extend(buf.iter().map(|f| f.1));
-        }
-        let mut full = shape;
+        let mut full = shape.clone();
         full.extend([n2, n1]);
+        let total = output_len(FUNCTION, &shapes, &full)?;
+        // m >= 1 (a partition has sets), so the points are at most the output elements
+        let points = total.checked_div(m).unwrap_or(0);
+        let out = Firings {
+            lower: try_vec(FUNCTION, "lower", &full, "float64", total)?,
+            upper: try_vec(FUNCTION, "upper", &full, "float64", total)?,
+            buf: vec![(0.0, 0.0); m],
+        };
+        let inner = &self.inner;
+        let out = run_broadcast(
+            py,
+            [&s1, &s2],
+            &shape,
+            points,
+            m,
+            out,
+            |o: &mut Firings, [x, y]: [Src<'_>; 2], len| {
+                for i in 0..len {
+                    inner.firing_intervals_into(x.at(i), y.at(i), &mut o.buf);
+                    o.lower.extend(o.buf.iter().map(|f| f.0));
+                    o.upper.extend(o.buf.iter().map(|f| f.1));
+                }
+            },
+        )?;
         Ok((
-            scalar_or_array(py, full.clone(), lower)?,
-            scalar_or_array(py, full, upper)?,
+            array_to_py(py, &full, out.lower)?,
+            array_to_py(py, &full, out.upper)?,
         ))
     }
 
