@@ -354,10 +354,17 @@ fn cast_to_f64<'py>(
     arr: &Bound<'py, PyUntypedArray>,
 ) -> PyResult<Input<'py>> {
     if let Some(small) = collapse_zero_strides(arr).map_err(|e| restate(name, obj, e))? {
-        let like = small
-            .extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
-            .map_err(|e| restate(name, obj, e))?;
-        let array = like
+        let cast = match small.cast::<PyArrayDyn<f64>>() {
+            // an unaligned float64 view, which numpy would hand over as it is: an aligned copy
+            Ok(a) => a.cast_array::<f64>(false)?,
+            Err(_) => small
+                .extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
+                .map_err(|e| restate(name, obj, e))?
+                .as_any()
+                .cast::<PyArrayDyn<f64>>()?
+                .clone(),
+        };
+        let array = cast
             .try_readonly()
             .map_err(|e| PyValueError::new_err(not_real(name, obj, &format!(" ({e})"))))?;
         return Ok(Input::Array {
