@@ -14,7 +14,7 @@ use crate::fuzzy::{
     sets::{check_alpha, check_product},
     Firing, Fou, FuzzySystem, Partition, RuleBase,
 };
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 type Arr<'py> = Input<'py>;
@@ -305,6 +305,20 @@ fn cores_or_uniform(
     }
 }
 
+/// A real scalar argument (a Python or numpy number, or a 0-d array), 1 if None or absent.
+fn scalar_arg(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(1.0);
+    };
+    match as_f64(name, obj)? {
+        Input::Scalar(v) => Ok(v),
+        a => Err(PyTypeError::new_err(format!(
+            "{name} must be a real number, got an array of shape {}",
+            super::arrays::tuple(a.shape())
+        ))),
+    }
+}
+
 /// The lower and upper firing degrees of `FuzzySystem.firing`, filled point by point.
 struct Firings {
     lower: Vec<f64>,
@@ -314,16 +328,21 @@ struct Firings {
 
 #[pymethods]
 impl PyFuzzySystem {
+    /// `alpha1` and `alpha2` are read like the element-wise functions read theirs (so that a
+    /// huge int is a TypeError naming it, not an OverflowError); None keeps the default 1.
     #[new]
-    #[pyo3(signature = (rules=None, alpha1=1.0, alpha2=1.0, *, cores1=None, cores2=None))]
+    #[pyo3(
+        signature = (rules=None, alpha1=None, alpha2=None, *, cores1=None, cores2=None),
+        text_signature = "(rules=None, alpha1=1.0, alpha2=1.0, *, cores1=None, cores2=None)"
+    )]
     fn new(
         rules: Option<&Bound<'_, PyAny>>,
-        alpha1: f64,
-        alpha2: f64,
+        alpha1: Option<&Bound<'_, PyAny>>,
+        alpha2: Option<&Bound<'_, PyAny>>,
         cores1: Option<&Bound<'_, PyAny>>,
         cores2: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let fou = Fou::new(alpha1, alpha2)?;
+        let fou = Fou::new(scalar_arg("alpha1", alpha1)?, scalar_arg("alpha2", alpha2)?)?;
         let rules = match rules {
             None => RuleBase::table1(),
             Some(r) => {
