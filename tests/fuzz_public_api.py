@@ -25,7 +25,7 @@ The inputs run in worker subprocesses; the parent counts, per input:
 * nonfinite: a NaN or inf in the output of a call whose numeric inputs were all finite
   (the documented NaN of `gradient` on its kink set excepted).
 
-Findings in KNOWN (core numerics being fixed in other branches) are counted apart. The
+Findings in KNOWN (open findings, listed in the closing note of the issue) are counted apart. The
 exit status is 1 if anything else was found, else 0.
 """
 
@@ -54,18 +54,10 @@ OUTCOMES = ("ok", "expected", "panic", "abort", "hang", "unexpected", "nonfinite
 FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 
 # (target, outcome, regex on the detail, why): findings outside the binding's conversion code,
-# reported and left to their owners (core numerics being fixed in other branches, and the
+# reported and left open (documented findings, and the
 # other binding files); counted and shown as known, not as new findings. Remove an entry when
 # its fix lands.
 KNOWN: list[tuple[str, str, str, str]] = [
-    ("karnik_mendel", "nonfinite", "", "Karnik-Mendel on extreme weights (core, being fixed)"),
-    ("FuzzySystem", "nonfinite", "", "FuzzySystem at tiny inputs (core, being fixed)"),
-    (
-        "alpha_product_for_aggressiveness",
-        "nonfinite",
-        "",
-        "alpha_product_for_aggressiveness of huge values (core, being fixed)",
-    ),
     (
         "contours",
         "nonfinite",
@@ -78,13 +70,6 @@ KNOWN: list[tuple[str, str, str, str]] = [
         "OverflowError: int too large to convert to float",
         "ints beyond float64 in f64 parameters of control/sim/uav/study (other binding files)",
     ),
-    ("PID", "nonfinite", "C.step", "PID.step: integral or filtered rate overflows (core control)"),
-    (
-        "FuzzyPID",
-        "nonfinite",
-        "C.step",
-        "FuzzyPID.step: integral * kb overflows (core control)",
-    ),
     (
         "Tricopter",
         "nonfinite",
@@ -96,12 +81,6 @@ KNOWN: list[tuple[str, str, str, str]] = [
         "nonfinite",
         "V.command",
         "VelocityController.command: NaN for |angular_velocity| ~ 1e155 (core control)",
-    ),
-    (
-        "VelocitySteps",
-        "abort",
-        "exit status -6",
-        "VelocitySteps(times of 2**45 zero-stride elements): convert.rs vector_arg collects it",
     ),
 ]
 
@@ -1397,7 +1376,7 @@ def main(argv=None):
         f"panics: {counts['panic']}, aborts: {counts['abort']}, hangs: {counts['hang']}, "
         f"unexpected exceptions: {counts['unexpected']}, "
         f"non-finite outputs from finite inputs: {counts['nonfinite']} "
-        f"(known, fixed elsewhere: {counts['known']})"
+        f"(known: {counts['known']})"
     )
     if args.json:
         with open(args.json, "w") as fh:

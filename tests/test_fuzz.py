@@ -1,7 +1,7 @@
 """The fuzzing target (tests/fuzz_public_api.py) with a small budget: random hostile inputs at
 every public function, in worker subprocesses, must give no panic, abort, hang, unexpected
 exception or non-finite output from finite input (findings listed in its KNOWN table, core
-numerics being fixed elsewhere, are counted apart). Run it yourself with a large budget:
+findings left open, are counted apart). Run it yourself with a large budget:
 
     python tests/fuzz_public_api.py --n 200000 --seed 1
 """

@@ -37,11 +37,27 @@ pub trait AxisController {
 
     /// [`AxisController::step`] with its inputs checked first: a NaN or infinite error would
     /// poison the integral for good, so it is rejected and the state left untouched.
+    /// An output that overflows (a huge error, rate or step driving the integral or the
+    /// filter to infinity) is refused too, with the state restored.
     fn try_step(&mut self, e: f64, de: f64, dt: f64) -> Result<f64, ParamError> {
         check::positive("dt", dt)?;
         check::finite("e", e)?;
         check::finite("de", de)?;
-        Ok(self.step(e, de, dt))
+        let before = *self.memory();
+        let v = self.step(e, de, dt);
+        let after = *self.memory();
+        if v.is_finite() && after.validate().is_ok() {
+            return Ok(v);
+        }
+        *self.memory() = before;
+        Err(ParamError::formatted(
+            "e, de, dt",
+            format!("{e:e}, {de:e}, {dt:e}"),
+            crate::error::Expected::Custom(
+                "overflow the controller (its output or state would not be finite); state kept"
+                    .into(),
+            ),
+        ))
     }
 
     /// The controller's whole memory, for the defaults below.

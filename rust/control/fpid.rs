@@ -248,6 +248,15 @@ mod tests {
             "a rejected sample leaves the state untouched"
         );
         assert!(c.try_step(0.1, 0.0, 0.01).is_ok());
+        // an overflowing integral is refused and the state kept
+        c.try_step(1.0, 0.0, 1e308).unwrap(); // the integral is now ~1e308
+        let before = c.state();
+        let e = c.try_step(1.0, 0.0, 1e308).unwrap_err();
+        assert_eq!(e.name, "e, de, dt");
+        assert_eq!(c.state(), before);
+        let mut p = crate::control::Pid::new(1.0, 1.0, 1.0, AxisOptions::default()).unwrap();
+        assert!(p.try_step(1e308, 1e308, 1e308).is_err());
+        assert_eq!(p.state(), AxisState::default());
     }
 
     #[test]

@@ -32,6 +32,21 @@ fn about_type(e: PyErr, obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> P
     }
 }
 
+/// The elements of `view` in row-major order, allocated with `try_reserve_exact` so that a
+/// huge (e.g. zero-stride) input is a `MemoryError` naming it, never an abort.
+fn collect(view: numpy::ndarray::ArrayViewD<'_, f64>, name: &str) -> PyResult<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(view.len()).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{name}: unable to allocate {} float64 elements for an array of shape {:?}",
+            view.len(),
+            view.shape()
+        ))
+    })?;
+    v.extend(view.iter().copied());
+    Ok(v)
+}
+
 /// An array-like of reals with the exact `shape` (row-major), all finite.
 pub fn array_arg(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
@@ -50,7 +65,7 @@ pub fn array_arg(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResul
             view.shape()
         )));
     }
-    let v: Vec<f64> = view.iter().copied().collect();
+    let v = collect(view, name)?;
     if !v.iter().all(|x| x.is_finite()) {
         return Err(PyValueError::new_err(format!(
             "invalid {name} = {}: must be finite (no NaN/inf)",
@@ -73,7 +88,7 @@ pub fn vector_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
             view.shape()
         )));
     }
-    Ok(view.iter().copied().collect())
+    collect(view, name)
 }
 
 /// A (3,) vector.
