@@ -137,12 +137,15 @@ def test_axis_controllers_continue_bit_identically_after_a_round_trip(cls):
     a = make()
     for e, de in rng.normal(size=(40, 2)):
         a.step(e, de, 0.01)
-    for b in _roundtrips(a):
+    copies = _roundtrips(a)
+    for b in copies:
         assert (b.integral, b.rate) == (a.integral, a.rate)
-        c = copy.deepcopy(a)  # the original continues from a copy, so both start equal
-        for e, de in rng.normal(size=(40, 2)):
-            assert b.step(e, de, 0.01) == c.step(e, de, 0.01)
-    assert repr(pickle.loads(pickle.dumps(a))) == repr(a)
+        assert repr(b) == repr(a)
+    # the reference is the original itself, stepped after the copies were taken
+    inputs = rng.normal(size=(40, 2))
+    expected = [a.step(e, de, 0.01) for e, de in inputs]
+    for b in copies:
+        assert [b.step(e, de, 0.01) for e, de in inputs] == expected
 
 
 def test_axis_controller_state_is_readable_and_writable():
@@ -163,13 +166,15 @@ def test_tricopter_continues_bit_identically_after_a_round_trip():
     w = t.hover_rotor_speeds() * 1.01
     for _ in range(50):
         t.step(w, 1e-3)
-    for u in _roundtrips(t):
-        assert u.time == t.time and u.params["mass"] == 1.7
-        v = copy.deepcopy(t)
+    copies = _roundtrips(t)
+    for _ in range(50):  # the reference is the original itself, stepped after the copies
+        t.step(w, 1e-3)
+    for u in copies:
+        assert u.params["mass"] == 1.7
         for _ in range(50):
             u.step(w, 1e-3)
-            v.step(w, 1e-3)
-        for k, x in v.state.items():
+        assert u.time == t.time
+        for k, x in t.state.items():
             np.testing.assert_array_equal(u.state[k], x)
 
 

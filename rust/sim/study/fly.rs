@@ -67,8 +67,11 @@ pub fn fly_with<C: AxisController + Clone>(
         .clone()
         .unwrap_or_else(|| GeometricGains::for_vehicle(vehicle.params()));
     let controller = VelocityController::new(&vehicle, gains)?;
-    vehicle.hover_rotor_speeds()?;
-    let initial = vehicle.hover_state(reference.sample(0.0).0);
+    let initial = crate::uav::State {
+        position: reference.sample(0.0).0,
+        rotor_speeds: vehicle.hover_rotor_speeds()?,
+        ..crate::uav::State::default()
+    };
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
