@@ -1,8 +1,11 @@
 //! Throughput of the fuzzy map: the Table I closed form over slices and the general exact
 //! Karnik-Mendel system, on 1e6 points of [-1.2, 1.2]^2 (a fixed LCG, so every run sees the same
-//! data). `cargo bench --bench fuzzy_map`; criterion reports elements per second.
+//! data), at every CPU dispatch level this machine has (`baseline` = the portable x86-64 build,
+//! SSE2; `v2` SSE4.2; `v3` AVX2; `v4` AVX-512; see rust/simd.rs). `cargo bench --bench
+//! fuzzy_map`; criterion reports elements per second.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use it2fpid::fuzzy::{closed_form, Fou, FuzzySystem};
+use it2fpid::simd::Level;
 use std::hint::black_box;
 
 fn points(n: usize) -> (Vec<f64>, Vec<f64>) {
@@ -25,7 +28,26 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("fuzzy_map_1e6");
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(30);
-    for alpha in [0.3, 0.5, 0.9] {
+    let fou = Fou::new(0.5, 0.5).unwrap();
+    let system = FuzzySystem::table1(fou);
+    for level in Level::available() {
+        group.bench_function(BenchmarkId::new("closed_form", level.name()), |b| {
+            b.iter(|| {
+                closed_form::fuzzy_map_slice_at(
+                    level,
+                    black_box(&s1),
+                    black_box(&s2),
+                    fou,
+                    &mut out,
+                )
+            })
+        });
+        group.bench_function(BenchmarkId::new("karnik_mendel", level.name()), |b| {
+            b.iter(|| system.evaluate_slice_at(level, black_box(&s1), black_box(&s2), &mut out))
+        });
+    }
+    // the FOU changes the branch mix, not the work: two more at the selected level
+    for alpha in [0.3, 0.9] {
         let fou = Fou::new(alpha, alpha).unwrap();
         group.bench_with_input(BenchmarkId::new("closed_form", alpha), &fou, |b, &fou| {
             b.iter(|| closed_form::fuzzy_map_slice(black_box(&s1), black_box(&s2), fou, &mut out))
@@ -34,13 +56,7 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(
             BenchmarkId::new("karnik_mendel", alpha),
             &system,
-            |b, system| {
-                b.iter(|| {
-                    for ((o, &x), &y) in out.iter_mut().zip(black_box(&s1)).zip(black_box(&s2)) {
-                        *o = system.evaluate(x, y);
-                    }
-                })
-            },
+            |b, system| b.iter(|| system.evaluate_slice(black_box(&s1), black_box(&s2), &mut out)),
         );
     }
     group.finish();

@@ -12,7 +12,8 @@
 //!   controller and the geometric SE(3) velocity controller.
 //! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies.
 //!
-//! The Python binding (cargo feature `python`) sits above all of them.
+//! [`simd`] (runtime CPU dispatch of the hot loops) is a leaf any of them may use. The Python
+//! binding (cargo feature `python`) sits above all of them.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -22,6 +23,7 @@ pub mod error;
 pub mod fuzzy;
 pub mod reference;
 pub mod sim;
+pub mod simd;
 pub mod uav;
 
 #[cfg(feature = "python")]

@@ -30,6 +30,7 @@
 use super::error::FuzzyError;
 use super::sets::{Fou, MIN_ALPHA_PRODUCT};
 use crate::error::{Expected, ParamError};
+use crate::simd::{self, Level};
 
 /// Regions of eq. (13): `Omega1` below `omega12`, `Omega2` between the contours, `Omega3` above
 /// `omega23`. A point on `omega12` is in `Omega1` and a point on `omega23` in `Omega3`, as in
@@ -87,7 +88,7 @@ fn fractions(u: ClassSums, a: f64) -> (f64, f64, f64, f64) {
 }
 
 /// `(yl, yr)` of eq. (12) for Table I in closed form. NaN in, NaN out.
-#[inline]
+#[inline(always)]
 pub fn type_reduce(s1: f64, s2: f64, fou: Fou) -> (f64, f64) {
     let (nl, dl, nr, dr) = fractions(class_sums(s1, s2), fou.product());
     if s1.is_nan() || s2.is_nan() {
@@ -116,14 +117,44 @@ pub fn fuzzy_map(s1: f64, s2: f64, fou: Fou) -> f64 {
     fuzzy_map_product(s1, s2, fou.product())
 }
 
-/// `phi` over slices: `out[i] = phi(s1[i], s2[i])`. Branch-free, so the compiler vectorises it.
-/// Panics if the lengths differ (callers check shapes first).
+/// `phi` over slices: `out[i] = phi(s1[i], s2[i])`, at the CPU's widest vector level
+/// ([`crate::simd::selected`]). Branch-free, so the compiler vectorises it; every level gives
+/// the bits of [`fuzzy_map`]. Panics if the lengths differ (callers check shapes first).
 pub fn fuzzy_map_slice(s1: &[f64], s2: &[f64], fou: Fou, out: &mut [f64]) {
-    assert!(s1.len() == out.len() && s2.len() == out.len());
+    fuzzy_map_slice_at(simd::selected(), s1, s2, fou, out)
+}
+
+/// [`fuzzy_map_slice`] at a given [`Level`] (for tests and benchmarks of each level).
+pub fn fuzzy_map_slice_at(level: Level, s1: &[f64], s2: &[f64], fou: Fou, out: &mut [f64]) {
     let a = fou.product();
-    for ((o, &x), &y) in out.iter_mut().zip(s1).zip(s2) {
-        *o = fuzzy_map_product(x, y, a);
-    }
+    simd::map2(level, s1, s2, out, move |x, y| fuzzy_map_product(x, y, a));
+}
+
+/// `(yl, yr)` over slices, at the [`crate::simd::selected`] level; the bits of
+/// [`type_reduce`]. Panics if the lengths differ.
+pub fn type_reduce_slice(s1: &[f64], s2: &[f64], fou: Fou, yl: &mut [f64], yr: &mut [f64]) {
+    type_reduce_slice_at(simd::selected(), s1, s2, fou, yl, yr)
+}
+
+/// [`type_reduce_slice`] at a given [`Level`].
+pub fn type_reduce_slice_at(
+    level: Level,
+    s1: &[f64],
+    s2: &[f64],
+    fou: Fou,
+    yl: &mut [f64],
+    yr: &mut [f64],
+) {
+    let n = yl.len();
+    assert!(s1.len() == n && s2.len() == n && yr.len() == n);
+    level.run(
+        #[inline(always)]
+        move || {
+            for (((l, r), &x), &y) in yl.iter_mut().zip(yr.iter_mut()).zip(s1).zip(s2) {
+                (*l, *r) = type_reduce(x, y, fou);
+            }
+        },
+    )
 }
 
 /// The switching contours `(omega12(s1), omega23(s1))` of eq. (17), corrected:

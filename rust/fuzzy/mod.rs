@@ -6,7 +6,10 @@
 //! reduction ([`type_reduction`], eq. 12), assembled in [`system`]. The closed form of the paper
 //! (eqs. 13-18) is in [`closed_form`], corrected where the printed text is wrong; the formulas as
 //! printed are kept verbatim in [`printed`] so that tests can show where each one holds.
+mod batch;
 pub mod closed_form;
+#[cfg(test)]
+mod dispatch_tests;
 pub mod error;
 pub mod printed;
 pub mod rules;

@@ -4,10 +4,12 @@
 //! This is the definition every closed form is tested against, so it is computed literally:
 //! lower firing degrees are products of lower memberships, never `alpha1 * alpha2` times an upper
 //! degree (that identity is a finding, checked by tests, not an assumption).
+use super::batch::Batch;
 use super::error::FuzzyError;
 use super::rules::RuleBase;
 use super::sets::{Fou, Partition};
 use super::type_reduction::{centre, km_sorted, Firing};
+use crate::simd::{self, Level};
 
 /// A double-input IT2 fuzzy system over any `n2 x n1` grid of singleton consequents.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,6 +18,9 @@ pub struct FuzzySystem {
     sets2: Partition,
     rules: RuleBase,
     fou: Fou,
+    /// The tables of the vectorised many-point form (a function of the fields above), if the
+    /// partitions are small enough for it.
+    batch: Option<Box<Batch>>,
 }
 
 impl FuzzySystem {
@@ -41,21 +46,26 @@ impl FuzzySystem {
             )
             .into());
         }
+        let batch = Batch::new(&sets1, &sets2, &rules, fou).map(Box::new);
         Ok(FuzzySystem {
             sets1,
             sets2,
             rules,
             fou,
+            batch,
         })
     }
 
     /// The paper's system: N/Z/P on both inputs and the rules of Table I.
     pub fn table1(fou: Fou) -> Self {
+        let (sets1, sets2, rules) = (Partition::npz(), Partition::npz(), RuleBase::table1());
+        let batch = Batch::new(&sets1, &sets2, &rules, fou).map(Box::new);
         FuzzySystem {
-            sets1: Partition::npz(),
-            sets2: Partition::npz(),
-            rules: RuleBase::table1(),
+            sets1,
+            sets2,
+            rules,
             fou,
+            batch,
         }
     }
 
@@ -143,14 +153,76 @@ impl FuzzySystem {
     }
 
     /// Eq. (11): the crisp output phi.
+    #[inline]
     pub fn evaluate(&self, s1: f64, s2: f64) -> f64 {
         let (yl, yr) = self.type_reduce(s1, s2);
         centre(yl, yr)
     }
+
+    /// [`Self::evaluate`] over slices, `out[i] = phi(s1[i], s2[i])`, at the CPU's widest vector
+    /// level ([`crate::simd::selected`]); the same bits at every level. Panics if the lengths
+    /// differ.
+    pub fn evaluate_slice(&self, s1: &[f64], s2: &[f64], out: &mut [f64]) {
+        self.evaluate_slice_at(simd::selected(), s1, s2, out)
+    }
+
+    /// [`Self::evaluate_slice`] at a given [`Level`] (for tests and benchmarks of each level).
+    pub fn evaluate_slice_at(&self, level: Level, s1: &[f64], s2: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        assert!(
+            s1.len() == n && s2.len() == n,
+            "evaluate_slice: lengths differ"
+        );
+        match self.batch.as_deref() {
+            // the tables by value: the loop then reads nothing that a store to `out` could change
+            Some(&batch) => level.run(
+                #[inline(always)]
+                move || batch.evaluate(s1, s2, out, |x, y| self.evaluate(x, y)),
+            ),
+            None => simd::map2(level, s1, s2, out, |x, y| self.evaluate(x, y)),
+        }
+    }
+
+    /// [`Self::type_reduce`] over slices, `(yl[i], yr[i])` at `(s1[i], s2[i])`, at the
+    /// [`crate::simd::selected`] level; the same bits at every level. Panics if the lengths
+    /// differ.
+    pub fn type_reduce_slice(&self, s1: &[f64], s2: &[f64], yl: &mut [f64], yr: &mut [f64]) {
+        self.type_reduce_slice_at(simd::selected(), s1, s2, yl, yr)
+    }
+
+    /// [`Self::type_reduce_slice`] at a given [`Level`].
+    pub fn type_reduce_slice_at(
+        &self,
+        level: Level,
+        s1: &[f64],
+        s2: &[f64],
+        yl: &mut [f64],
+        yr: &mut [f64],
+    ) {
+        let n = yl.len();
+        assert!(
+            s1.len() == n && s2.len() == n && yr.len() == n,
+            "type_reduce_slice: lengths differ"
+        );
+        match self.batch.as_deref() {
+            Some(&batch) => level.run(
+                #[inline(always)]
+                move || batch.type_reduce(s1, s2, yl, yr, |x, y| self.type_reduce(x, y)),
+            ),
+            None => level.run(
+                #[inline(always)]
+                move || {
+                    for (((l, r), &x), &y) in yl.iter_mut().zip(yr.iter_mut()).zip(s1).zip(s2) {
+                        (*l, *r) = self.type_reduce(x, y);
+                    }
+                },
+            ),
+        }
+    }
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::fuzzy::type_reduction::karnik_mendel;
     use proptest::prelude::*;
@@ -265,7 +337,7 @@ mod tests {
             })
     }
 
-    fn any_system() -> impl Strategy<Value = FuzzySystem> {
+    pub(crate) fn any_system() -> impl Strategy<Value = FuzzySystem> {
         (2usize..5, 2usize..5)
             .prop_flat_map(|(n1, n2)| {
                 (

@@ -181,12 +181,12 @@ pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
 }
 
 /// The common scale needs `W >= 2^-1000` (so that `2^-e` is one normal factor)...
-const COMMON_MIN_W: f64 = f64::from_bits((1023 - 1000) << 52);
+pub(super) const COMMON_MIN_W: f64 = f64::from_bits((1023 - 1000) << 52);
 /// ... `C` in `[2^-100, 2^100]`...
-const COMMON_MIN_C: f64 = f64::from_bits((1023 - 100) << 52);
-const COMMON_MAX_C: f64 = f64::from_bits((1023 + 100) << 52);
+pub(super) const COMMON_MIN_C: f64 = f64::from_bits((1023 - 100) << 52);
+pub(super) const COMMON_MAX_C: f64 = f64::from_bits((1023 + 100) << 52);
 /// ... and every positive candidate denominator at least `2^-450` once `W` is in [1/2, 1).
-const COMMON_MIN_DENOMINATOR: f64 = f64::from_bits((1023 - 450) << 52);
+pub(super) const COMMON_MIN_DENOMINATOR: f64 = f64::from_bits((1023 - 450) << 52);
 
 /// The binary exponent `e` with `x` in `[2^(e-1), 2^e)`, for finite `x > 0` (subnormals too).
 #[inline(always)]
