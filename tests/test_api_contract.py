@@ -91,6 +91,7 @@ BAD_VALUES = [
     (lambda: it2fpid.fly(0.5, 0.5, n_waypoints=10**9), "n_waypoints"),
     (lambda: it2fpid.fly(0.5, 0.5, controller="lqr"), "controller"),
     (lambda: it2fpid.sweep(kp=[1.0] * 400, kd=[1.0] * 400), "gains"),
+    (lambda: it2fpid.set_num_threads(0), "invalid n = 0"),
 ]
 
 
@@ -108,6 +109,7 @@ WRONG_TYPES = [
     (lambda: it2fpid.fly(0.5, 0.5, reference=3), "reference"),
     (lambda: it2fpid.fly(0.5, 0.5, vehicle=[1, 2]), "vehicle"),
     (lambda: it2fpid.Tricopter().step("fast", 1e-3), "rotor_speed_commands"),
+    (lambda: it2fpid.set_num_threads(2.5), "n must be an int"),
 ]
 
 

@@ -35,9 +35,11 @@ divergence limits). :func:`control_system` turns a :class:`FuzzyPID` into a pyth
 ``nlsys`` (``control`` extra).
 
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
-return float64 (``region``: int8). Python's error convention: a wrong type or an unknown
-keyword raises ``TypeError``, a bad value ``ValueError``; both name the parameter. Every class
-pickles and copies with its full state.
+return float64 (``region``: int8). Large calls run on :func:`get_num_threads` threads
+(:func:`set_num_threads`; ``RAYON_NUM_THREADS`` at import) with the widest vector
+instructions the CPU has, giving the same bits as one thread and plain SSE2. Python's error
+convention: a wrong type or an unknown keyword raises ``TypeError``, a bad value
+``ValueError``; both name the parameter. Every class pickles and copies with its full state.
 """
 
 from ._core import (
@@ -61,10 +63,12 @@ from ._core import (
     contours,
     fly,
     fuzzy_map,
+    get_num_threads,
     gradient,
     karnik_mendel,
     region,
     reproduce,
+    set_num_threads,
     simulate,
     sweep,
     type_reduce,
@@ -93,10 +97,12 @@ __all__ = [
     "control_system",
     "fly",
     "fuzzy_map",
+    "get_num_threads",
     "gradient",
     "karnik_mendel",
     "region",
     "reproduce",
+    "set_num_threads",
     "simulate",
     "state_vector",
     "sweep",

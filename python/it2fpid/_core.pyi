@@ -27,6 +27,22 @@ CLAIMS: list[str]
 ENVELOPE: dict[str, float]
 """Divergence limits: max_position [m], max_velocity [m/s], max_angular_velocity [rad/s]."""
 
+# --- threads and CPU dispatch of the element-wise functions ------------------------------
+def set_num_threads(n: int) -> None:
+    """Split large element-wise calls (and the FuzzySystem methods) over n threads, 1..=1024.
+
+    1 is the serial code; the results are the same bits for every n. At import the count is
+    RAYON_NUM_THREADS if that is a positive integer, else the number of CPUs. `sweep` keeps
+    rayon's global pool (RAYON_NUM_THREADS alone)."""
+
+def get_num_threads() -> int:
+    """The number of threads set (see set_num_threads)."""
+
+def _simd_paths() -> list[str]: ...
+def _simd_path() -> str: ...
+def _set_simd_path(name: str | None) -> None: ...
+
+# --- the fuzzy map ------------------------------------------------------------------------
 def fuzzy_map(s1: ArrayLike, s2: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike) -> FloatOut: ...
 def type_reduce(
     s1: ArrayLike, s2: ArrayLike, alpha1: ArrayLike, alpha2: ArrayLike

@@ -536,7 +536,50 @@ impl Src<'_> {
     }
 }
 
-/// Where the values of one input come from, over the whole broadcast.
+/// Points per block when a constant input is spread into a block on the stack.
+const BLOCK: usize = 256;
+
+/// `f(start, len, slices)` over the `len` points of a chunk, every input as a slice of the
+/// points `start..start + len`: the whole chunk at once when every input is a slice, else in
+/// blocks of [`BLOCK`] points with each constant spread over a block on the stack (so that the
+/// kernels have one loop shape, the one the compiler vectorises).
+#[inline(always)]
+pub fn for_slices<const N: usize>(
+    src: [Src<'_>; N],
+    len: usize,
+    mut f: impl FnMut(usize, usize, [&[f64]; N]),
+) {
+    let mut slices: [&[f64]; N] = [&[]; N];
+    let all = src.iter().zip(slices.iter_mut()).all(|(s, o)| match s {
+        Src::Slice(v) if v.len() >= len => {
+            *o = &v[..len];
+            true
+        }
+        _ => false,
+    });
+    if all {
+        return f(0, len, slices);
+    }
+    let blocks: [[f64; BLOCK]; N] = src.map(|s| match s {
+        Src::Scalar(c) => [c; BLOCK],
+        Src::Slice(_) => [0.0; BLOCK],
+    });
+    let mut start = 0;
+    while start < len {
+        let l = BLOCK.min(len - start);
+        let mut sl: [&[f64]; N] = [&[]; N];
+        for ((o, s), b) in sl.iter_mut().zip(&src).zip(&blocks) {
+            *o = match s {
+                Src::Slice(v) => v.get(start..start + l).unwrap_or(&b[..l]),
+                Src::Scalar(_) => &b[..l],
+            };
+        }
+        f(start, l, sl);
+        start += l;
+    }
+}
+
+/// Where the values of one input come from, over a span of points.
 enum Feed<'a> {
     /// One distinct value.
     Scalar(f64),
@@ -592,7 +635,8 @@ impl Rows<'_> {
 }
 
 impl Feed<'_> {
-    /// The values of points `start..start + len`, which must follow the previous chunk's.
+    /// The values of points `start..start + len` of the span, which must follow the previous
+    /// chunk's.
     #[inline]
     fn chunk(&mut self, start: usize, len: usize) -> Src<'_> {
         match self {
@@ -606,22 +650,8 @@ impl Feed<'_> {
     }
 }
 
-/// The output buffers of an element-wise kernel: room for `n` points reserved up front, then
-/// filled in order a chunk at a time.
-pub trait Sink: Send + Sized {
-    /// What the kernel gives for one point.
-    type Item;
-    /// The number of output arrays, their numpy dtype and its size, for messages.
-    const ARRAYS: usize;
-    const DTYPE: (&'static str, usize);
-    /// Empty buffers with room for exactly `n` points.
-    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError>;
-    /// Append the items (at most the room left).
-    fn push_all<I: Iterator<Item = Self::Item>>(&mut self, items: I);
-}
-
 /// A plain numpy element type of an output, with its name.
-pub trait OutElem: Element + Copy + Send {
+pub trait OutElem: Element + Copy + Send + Sync + Default {
     const DTYPE: &'static str;
 }
 
@@ -633,109 +663,308 @@ impl OutElem for i8 {
     const DTYPE: &'static str = "int8";
 }
 
-impl<T: OutElem> Sink for Vec<T> {
-    type Item = T;
+/// The output elements of a span of points, one slice per output array (`b` is empty when
+/// there is one output). Disjoint spans can be written by different threads.
+pub struct Outs<'a, T> {
+    pub a: &'a mut [T],
+    pub b: &'a mut [T],
+}
+
+impl<'a, T> Outs<'a, T> {
+    /// The first `mid` elements of each output and the rest.
+    fn split_at(self, mid: usize) -> (Outs<'a, T>, Outs<'a, T>) {
+        let (a0, a1) = self.a.split_at_mut(mid.min(self.a.len()));
+        let (b0, b1) = self.b.split_at_mut(mid.min(self.b.len()));
+        (Outs { a: a0, b: b0 }, Outs { a: a1, b: b1 })
+    }
+
+    /// Elements `start..start + len` of each output.
+    #[inline(always)]
+    pub fn sub(&mut self, start: usize, len: usize) -> Outs<'_, T> {
+        let a_len = self.a.len();
+        let b_len = self.b.len();
+        Outs {
+            a: &mut self.a[start.min(a_len)..(start + len).min(a_len)],
+            b: &mut self.b[start.min(b_len)..(start + len).min(b_len)],
+        }
+    }
+}
+
+/// What an element-wise kernel gives for one point: a value (f64, i8) or two (f64, f64).
+pub trait Item: Copy + Send {
+    /// The element type of the output arrays.
+    type Elem: OutElem;
+    /// The number of output arrays.
+    const ARRAYS: usize;
+    /// The items into the outputs, in order (as many as the shorter of the two).
+    fn store(out: Outs<'_, Self::Elem>, items: impl Iterator<Item = Self>);
+}
+
+impl Item for f64 {
+    type Elem = f64;
     const ARRAYS: usize = 1;
-    const DTYPE: (&'static str, usize) = (T::DTYPE, std::mem::size_of::<T>());
 
-    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError> {
-        if n <= COPY_MAX {
-            return Ok(Vec::with_capacity(n)); // a few bytes: the cheaper call
+    #[inline(always)]
+    fn store(out: Outs<'_, f64>, items: impl Iterator<Item = f64>) {
+        for (o, v) in out.a.iter_mut().zip(items) {
+            *o = v;
         }
-        let mut v = Vec::new();
-        v.try_reserve_exact(n)?;
-        Ok(v)
-    }
-
-    #[inline]
-    fn push_all<I: Iterator<Item = T>>(&mut self, items: I) {
-        Extend::extend(self, items)
     }
 }
 
-/// Two float64 outputs of one shape (e.g. `(yl, yr)`): interleaved when small (one buffer, split
-/// when copied out, as cheap as one output), else each in its own buffer (no copy out, and no
-/// third buffer at the peak).
-pub enum Pairs {
-    Small(Vec<(f64, f64)>),
-    Split(Vec<f64>, Vec<f64>),
+impl Item for i8 {
+    type Elem = i8;
+    const ARRAYS: usize = 1;
+
+    #[inline(always)]
+    fn store(out: Outs<'_, i8>, items: impl Iterator<Item = i8>) {
+        for (o, v) in out.a.iter_mut().zip(items) {
+            *o = v;
+        }
+    }
 }
 
-impl Sink for Pairs {
-    type Item = (f64, f64);
+impl Item for (f64, f64) {
+    type Elem = f64;
     const ARRAYS: usize = 2;
-    const DTYPE: (&'static str, usize) = ("float64", 8);
 
-    fn try_with_capacity(n: usize) -> Result<Self, TryReserveError> {
-        if n <= COPY_MAX {
-            return Ok(Pairs::Small(Vec::with_capacity(n)));
-        }
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        a.try_reserve_exact(n)?;
-        b.try_reserve_exact(n)?;
-        Ok(Pairs::Split(a, b))
-    }
-
-    /// Split ones through a block of pairs on the stack, then two copies: pushing to both
-    /// vectors in the kernel's loop would spill its registers at every element (twice as slow).
-    #[inline]
-    fn push_all<I: Iterator<Item = (f64, f64)>>(&mut self, mut items: I) {
-        const BLOCK: usize = 64;
-        let (a, b) = match self {
-            Pairs::Small(v) => return v.extend(items),
-            Pairs::Split(a, b) => (a, b),
-        };
-        let mut block = [(0.0, 0.0); BLOCK];
-        loop {
-            let mut k = 0;
-            for (slot, item) in block.iter_mut().zip(&mut items) {
-                *slot = item;
-                k += 1;
-            }
-            a.extend(block[..k].iter().map(|p| p.0));
-            b.extend(block[..k].iter().map(|p| p.1));
-            if k < BLOCK {
-                break;
-            }
+    #[inline(always)]
+    fn store(out: Outs<'_, f64>, items: impl Iterator<Item = (f64, f64)>) {
+        for ((a, b), (x, y)) in out.a.iter_mut().zip(out.b.iter_mut()).zip(items) {
+            *a = x;
+            *b = y;
         }
     }
 }
 
-/// The result of an element-wise function: one item for all-scalar input (a numpy scalar out,
-/// as a ufunc gives), else the output shape and buffers.
-pub enum Mapped<S: Sink> {
-    Scalar(S::Item),
-    Array(Vec<usize>, S),
+/// One output array before it is handed to Python: a vector when small (copied out, cheaper
+/// than a numpy-owned buffer), else an array numpy allocated (written in place, no copy, and
+/// numpy asks the kernel for huge pages for it, which saves most of the page faults of a first
+/// touch: about 40 % of a 1e7-point call on this project's machine).
+enum Buf<'py, T: OutElem> {
+    Small(Vec<T>),
+    Numpy(Bound<'py, PyArrayDyn<T>>),
 }
 
-/// Run `kernel(out, chunk, len)` over the broadcast of `inputs` to `shape` (`n` points), a chunk
-/// of at most [`CHUNK`] / `width` points at a time, in C order; `width` is the output elements
-/// per point (the cost measure of [`run_sized`]). The chunk gives each input as a constant or as
-/// a slice of `len` values (strided inputs are gathered into a buffer first).
-pub fn run_broadcast<const N: usize, S, K>(
-    py: Python<'_>,
-    inputs: [&Input<'_>; N],
+/// The output arrays of one call, allocated before any work.
+pub struct Bufs<'py, T: OutElem> {
+    py: Python<'py>,
+    shape: Vec<usize>,
+    a: Buf<'py, T>,
+    b: Option<Buf<'py, T>>,
+}
+
+/// An uninitialised-looking numpy array (`numpy.empty`) of `shape` and element `T`; numpy's
+/// MemoryError is restated as [`memory_error`] of `function`.
+fn numpy_empty<'py, T: OutElem>(
+    py: Python<'py>,
+    function: &str,
+    what: &str,
+    arrays: usize,
     shape: &[usize],
-    n: usize,
-    width: usize,
-    out: S,
-    kernel: K,
-) -> PyResult<S>
-where
-    S: Send,
-    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
-{
-    // the common case, each input one value or all of them in order, builds no view
-    let (direct, all) = direct(inputs, n);
-    if all {
-        let feeds = direct.map(|d| match d {
-            Some(Src::Slice(s)) => Feed::Slice(s),
-            Some(Src::Scalar(x)) => Feed::Scalar(x),
-            None => Feed::Scalar(f64::NAN), // cannot happen: all are direct
-        });
-        return run_feeds(py, feeds, n, width, out, &kernel);
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    static EMPTY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let arr = EMPTY
+        .import(py, "numpy", "empty")?
+        .call1((PyTuple::new(py, shape)?, dtype::<T>(py)))
+        .map_err(|e| match e.is_instance_of::<PyMemoryError>(py) {
+            true => memory_error(
+                function,
+                what,
+                arrays,
+                shape,
+                (T::DTYPE, std::mem::size_of::<T>()),
+            ),
+            false => e,
+        })?;
+    Ok(arr.cast_into::<PyArrayDyn<T>>()?)
+}
+
+impl<'py, T: OutElem> Bufs<'py, T> {
+    /// `arrays` (1 or 2) outputs of `shape` (`n` elements each), or the [`memory_error`] of
+    /// `function` naming `what`.
+    pub fn new(
+        py: Python<'py>,
+        function: &str,
+        what: &str,
+        arrays: usize,
+        shape: &[usize],
+        n: usize,
+    ) -> PyResult<Self> {
+        let one = || -> PyResult<Buf<'py, T>> {
+            if n <= COPY_MAX {
+                return Ok(Buf::Small(vec![T::default(); n]));
+            }
+            numpy_empty(py, function, what, arrays, shape).map(Buf::Numpy)
+        };
+        Ok(Bufs {
+            py,
+            shape: shape.to_vec(),
+            a: one()?,
+            b: if arrays > 1 { Some(one()?) } else { None },
+        })
     }
-    run_strided(py, inputs, direct, shape, n, width, out, &kernel)
+
+    /// `f` given every element of the outputs to write.
+    pub fn fill<R>(&mut self, f: impl FnOnce(Outs<'_, T>) -> R) -> PyResult<R> {
+        let mut ga = Guard::new(&mut self.a)?;
+        let mut gb = match &mut self.b {
+            Some(b) => Some(Guard::new(b)?),
+            None => None,
+        };
+        let a = ga.slice()?;
+        let b = match &mut gb {
+            Some(g) => g.slice()?,
+            None => &mut [],
+        };
+        Ok(f(Outs { a, b }))
+    }
+
+    /// The arrays, to Python.
+    pub fn into_py(self) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+        let (py, shape) = (self.py, &self.shape);
+        let to_py = |buf: Buf<'py, T>| match buf {
+            Buf::Numpy(arr) => Ok(arr.into_any()),
+            Buf::Small(v) => array_to_py(py, shape, v),
+        };
+        let b = match self.b {
+            Some(b) => Some(to_py(b)?),
+            None => None,
+        };
+        Ok((to_py(self.a)?, b))
+    }
+}
+
+/// A buffer borrowed for writing: the vector, or numpy's write lock on the array.
+enum Guard<'a, 'py, T: OutElem> {
+    Small(&'a mut Vec<T>),
+    Numpy(numpy::PyReadwriteArrayDyn<'py, T>),
+}
+
+impl<'a, 'py, T: OutElem> Guard<'a, 'py, T> {
+    fn new(buf: &'a mut Buf<'py, T>) -> PyResult<Self> {
+        Ok(match buf {
+            Buf::Small(v) => Guard::Small(v),
+            Buf::Numpy(arr) => Guard::Numpy(
+                arr.try_readwrite()
+                    .map_err(|e| PyValueError::new_err(format!("internal: {e}")))?,
+            ),
+        })
+    }
+
+    fn slice(&mut self) -> PyResult<&mut [T]> {
+        match self {
+            Guard::Small(v) => Ok(v.as_mut_slice()),
+            Guard::Numpy(rw) => rw
+                .as_slice_mut()
+                .map_err(|e| PyValueError::new_err(format!("internal: {e}"))),
+        }
+    }
+}
+
+/// The inputs of an element-wise call, each as a constant, as all its values in C order, or
+/// as its broadcast view (read row by row); and the unit a call can be cut at: one point when
+/// no input needs a view, else one index of the first axis (the view is cut along it).
+struct Plan<'a, const N: usize> {
+    direct: [Option<Src<'a>>; N],
+    /// The distinct memory of each input that is neither (broadcast to `shape` by each span).
+    views: [Option<ArrayViewD<'a, f64>>; N],
+    shape: &'a [usize],
+    n: usize,
+    unit: usize,
+}
+
+impl<'a, const N: usize> Plan<'a, N> {
+    fn new(inputs: [&'a Input<'_>; N], shape: &'a [usize], n: usize) -> PyResult<Self> {
+        let (mut direct, all) = direct(inputs, n);
+        let mut views: [Option<ArrayViewD<'a, f64>>; N] = std::array::from_fn(|_| None);
+        if !all {
+            for ((a, d), v) in inputs.iter().zip(direct.iter_mut()).zip(views.iter_mut()) {
+                if d.is_some() {
+                    continue;
+                }
+                let m = a.distinct();
+                if m.len() == 1 {
+                    *d = m.iter().next().map(|&x| Src::Scalar(x));
+                } else if m.broadcast(IxDyn(shape)).is_none() {
+                    // cannot happen: the caller broadcast these shapes
+                    return Err(PyValueError::new_err("internal: broadcast failed"));
+                } else {
+                    *v = Some(m);
+                }
+            }
+        }
+        let strided = views.iter().any(Option::is_some);
+        let unit = match shape.first() {
+            Some(&d0) if strided && d0 > 0 => n / d0,
+            _ => 1,
+        };
+        Ok(Plan {
+            direct,
+            views,
+            shape,
+            n,
+            unit: unit.max(1),
+        })
+    }
+
+    /// The number of units the points can be cut into.
+    fn units(&self) -> usize {
+        self.n / self.unit
+    }
+
+    /// `kernel` over points `start..end` (multiples of the unit, or `end = n`), a chunk of
+    /// `step` points at a time, writing `width` elements per point into `out` (the span's
+    /// part of the outputs); false if it saw the cancel flag.
+    #[allow(clippy::too_many_arguments)]
+    fn run_span<T, K>(
+        &self,
+        start: usize,
+        end: usize,
+        mut out: Outs<'_, T>,
+        width: usize,
+        step: usize,
+        cancel: Option<&Cancel>,
+        kernel: &K,
+    ) -> bool
+    where
+        K: Fn(Outs<'_, T>, [Src<'_>; N], usize) + Sync,
+    {
+        let unit = self.unit;
+        // this span's rows of each broadcast view (`broadcast` cannot fail: checked in `new`)
+        let views: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|i| {
+            let v = self.views[i].as_ref()?.broadcast(IxDyn(self.shape))?;
+            Some(v.slice_axis_move(
+                Axis(0),
+                numpy::ndarray::Slice::from(start / unit..end.div_ceil(unit)),
+            ))
+        });
+        let len = end - start;
+        let mut feeds: [Feed<'_>; N] = std::array::from_fn(|i| match (self.direct[i], &views[i]) {
+            (Some(Src::Scalar(x)), _) => Feed::Scalar(x),
+            (Some(Src::Slice(s)), _) => Feed::Slice(&s[start..end]),
+            (None, Some(v)) => Feed::Strided(Box::new(Rows {
+                rows: v.rows().into_iter(),
+                row: None,
+                pos: 0,
+                buf: Vec::with_capacity(len.min(step)),
+            })),
+            (None, None) => Feed::Scalar(f64::NAN), // cannot happen: every input has a feed
+        });
+        let mut pos = 0;
+        while pos < len {
+            if cancel.is_some_and(|c| c.is_cancelled()) {
+                return false;
+            }
+            let l = step.min(len - pos);
+            let (chunk, rest) = out.split_at(l * width);
+            out = rest;
+            let src = feeds.each_mut().map(|f| f.chunk(pos, l));
+            kernel(chunk, src, l);
+            pos += l;
+        }
+        true
+    }
 }
 
 /// Each input as a constant (one value) or as all `n` values in C order, where it is so; and
@@ -759,130 +988,75 @@ fn direct<'a, const N: usize>(
     (direct, all)
 }
 
-/// [`run_broadcast`] when some input is neither one value nor all of them in order: those are
-/// read through their broadcast views (one value: a constant; else row by row).
-#[inline(never)]
+/// Run `kernel(out, chunk, len)` over the broadcast of `inputs` to `shape` (`n` points), a
+/// chunk of at most [`CHUNK`] / `width` points at a time, in C order; `width` is the output
+/// elements per point (and the cost measure of [`run_sized`]). The chunk gives each input as
+/// a constant or as a slice of `len` values (strided inputs are gathered into a buffer first)
+/// and the outputs as the `len * width` elements of those points.
+///
+/// From [`super::threads::PAR_MIN`] output elements on, with more than one thread set, the
+/// points are cut into spans run on the threads' pool; each span runs the same chunk loop
+/// on its own part of the outputs, so the result is the serial one bit for bit.
 #[allow(clippy::too_many_arguments)]
-fn run_strided<const N: usize, S, K>(
+pub fn run_broadcast<const N: usize, T, K>(
     py: Python<'_>,
     inputs: [&Input<'_>; N],
-    direct: [Option<Src<'_>>; N],
     shape: &[usize],
     n: usize,
     width: usize,
-    out: S,
+    out: Outs<'_, T>,
     kernel: &K,
-) -> PyResult<S>
+) -> PyResult<()>
 where
-    S: Send,
-    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
+    T: Send,
+    K: Fn(Outs<'_, T>, [Src<'_>; N], usize) + Sync,
 {
-    let mut direct = direct;
-    let mut views: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|_| None);
-    for ((a, d), v) in inputs.iter().zip(direct.iter_mut()).zip(views.iter_mut()) {
-        if d.is_none() {
-            let m = a.distinct();
-            match m.len() {
-                1 => *d = m.iter().next().map(|&x| Src::Scalar(x)),
-                _ => *v = Some(m),
-            }
-        }
-    }
-    let mut broadcast: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|_| None);
-    for (b, v) in broadcast.iter_mut().zip(&views) {
-        if let Some(v) = v {
-            // cannot fail: the caller broadcast these shapes and bounded the count
-            *b = Some(
-                v.broadcast(IxDyn(shape))
-                    .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?,
-            );
-        }
-    }
-    let buf_len = n.min(CHUNK);
-    let feeds: [Feed<'_>; N] = std::array::from_fn(|i| match (direct[i], &broadcast[i]) {
-        (Some(Src::Scalar(x)), _) => Feed::Scalar(x),
-        (Some(Src::Slice(s)), _) => Feed::Slice(s),
-        (None, Some(b)) => Feed::Strided(Box::new(Rows {
-            rows: b.rows().into_iter(),
-            row: None,
-            pos: 0,
-            buf: Vec::with_capacity(buf_len),
-        })),
-        (None, None) => Feed::Scalar(f64::NAN), // cannot happen: every input got a feed
-    });
-    run_feeds(py, feeds, n, width, out, kernel)
-}
-
-/// The chunk loop of [`run_broadcast`], sized by [`run_sized`].
-fn run_feeds<const N: usize, S, K>(
-    py: Python<'_>,
-    mut feeds: [Feed<'_>; N],
-    n: usize,
-    width: usize,
-    mut out: S,
-    kernel: &K,
-) -> PyResult<S>
-where
-    S: Send,
-    K: Fn(&mut S, [Src<'_>; N], usize) + Sync,
-{
+    let plan = Plan::new(inputs, shape, n)?;
     let step = (CHUNK / width.max(1)).max(1);
     let total = n.saturating_mul(width);
     if total < DETACH_MIN && n <= step {
-        // one chunk with the GIL: no closure to run it
-        let src = feeds.each_mut().map(|f| f.chunk(0, n));
-        kernel(&mut out, src, n);
-        return Ok(out);
+        // one chunk with the GIL
+        plan.run_span(0, n, out, width, step, None, kernel);
+        return Ok(());
     }
+    let threads = super::threads::num_threads();
+    let spans = super::threads::spans(total, n, plan.units(), threads, step);
+    let pool = match spans {
+        1 => None,
+        _ => super::threads::pool(),
+    };
     run_sized(py, total, move |cancel| {
+        let Some(pool) = pool else {
+            return plan
+                .run_span(0, n, out, width, step, cancel, kernel)
+                .then_some(());
+        };
+        // span boundaries at whole units, as even as they can be
+        let units = plan.units();
+        let mut parts = Vec::with_capacity(spans);
+        let mut rest = out;
         let mut start = 0;
-        while start < n {
-            if cancel.is_some_and(|c| c.is_cancelled()) {
-                return None;
-            }
-            let len = step.min(n - start);
-            let src = feeds.each_mut().map(|f| f.chunk(start, len));
-            kernel(&mut out, src, len);
-            start += len;
+        for k in 1..=spans {
+            let end = if k == spans {
+                n
+            } else {
+                (units * k / spans) * plan.unit
+            };
+            let (part, tail) = rest.split_at((end - start) * width);
+            parts.push((start, end, part));
+            rest = tail;
+            start = end;
         }
-        Some(out)
+        let plan = &plan;
+        let done = pool.install(|| {
+            use rayon::prelude::*;
+            parts
+                .into_par_iter()
+                .map(|(s, e, part)| plan.run_span(s, e, part, width, step, cancel, kernel))
+                .reduce(|| true, |a, b| a && b)
+        });
+        done.then_some(())
     })
-}
-
-/// `f` over `len` points of a chunk, appended to `out`.
-#[inline(always)]
-fn extend_chunk<const N: usize, S, F>(out: &mut S, src: [Src<'_>; N], len: usize, f: &F)
-where
-    S: Sink,
-    F: Fn([f64; N]) -> S::Item,
-{
-    // every input a full slice: cut to `len` first, the loop has neither dispatch nor bounds
-    // checks (about twice as fast for a kernel of a few ns); one or two slices are zipped, which
-    // lets the compiler vectorise the kernel
-    let mut slices: [&[f64]; N] = [&[]; N];
-    let all = src.iter().zip(slices.iter_mut()).all(|(s, o)| match s {
-        Src::Slice(v) if v.len() >= len => {
-            *o = &v[..len];
-            true
-        }
-        _ => false,
-    });
-    if all && N == 1 {
-        let x: &[f64] = slices.first().copied().unwrap_or_default();
-        out.push_all(x.iter().map(|&x| f([x; N])));
-    } else if all && N == 2 {
-        let (x, y): (&[f64], &[f64]) = (
-            slices.first().copied().unwrap_or_default(),
-            slices.get(1).copied().unwrap_or_default(),
-        );
-        let xy = x.iter().zip(y);
-        out.push_all(xy.map(|(&x, &y)| f(std::array::from_fn(|k| if k == 0 { x } else { y }))));
-    } else if all {
-        // `move`: the slices by value, so the loop keeps them in registers (and vectorises)
-        out.push_all((0..len).map(move |i| f(slices.map(|s| s[i]))));
-    } else {
-        out.push_all((0..len).map(move |i| f(src.map(|s| s.at(i)))));
-    }
 }
 
 /// The values of `inputs` when every one is a scalar.
@@ -894,62 +1068,121 @@ fn all_scalars<const N: usize>(inputs: &[(&str, &Input<'_>); N]) -> Option<[f64;
     Some(x)
 }
 
-/// Apply `f` element-wise over broadcast inputs, in C order, into the outputs `S` (a `Vec` of
-/// float64 or int8, or [`Pairs`]). All-scalar inputs call `f` once. The output is counted and
-/// allocated before `f` runs ([`output_len`], [`MAX_ELEMENTS`]; `MemoryError` naming
-/// `function` if it cannot be had), and large calls answer Ctrl-C ([`run_sized`]).
-pub fn map_elementwise<const N: usize, S, F>(
-    py: Python<'_>,
+/// The result of an element-wise function: one item for all-scalar input (a numpy scalar out,
+/// as a ufunc gives), else the output arrays.
+pub enum Mapped<'py, I> {
+    Scalar(I),
+    Arrays(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>),
+}
+
+/// An element-wise function over broadcast inputs, with a kernel of its own: `one` for
+/// all-scalar input, else `kernel(out, chunk, len)` over chunks of the broadcast (see
+/// [`run_broadcast`]), writing one item per point into `I::ARRAYS` outputs. The outputs are
+/// counted and allocated before any work ([`output_len`], [`MAX_ELEMENTS`]; `MemoryError`
+/// naming `function` if they cannot be had), and large calls answer Ctrl-C ([`run_sized`]).
+pub fn map_with<'py, const N: usize, I, K>(
+    py: Python<'py>,
     function: &str,
     inputs: [(&str, &Input<'_>); N],
-    f: F,
-) -> PyResult<Mapped<S>>
+    one: impl FnOnce([f64; N]) -> I,
+    kernel: K,
+) -> PyResult<Mapped<'py, I>>
 where
-    S: Sink,
-    F: Fn([f64; N]) -> S::Item + Sync,
+    I: Item,
+    K: Fn(Outs<'_, I::Elem>, [Src<'_>; N], usize) + Sync,
 {
     if let Some(x) = all_scalars(&inputs) {
-        return Ok(Mapped::Scalar(f(x)));
+        return Ok(Mapped::Scalar(one(x)));
     }
     let shapes: [(&str, &[usize]); N] = inputs.map(|(n, a)| (n, a.shape()));
     let shape = broadcast_shape(&shapes)?;
     let n = output_len(function, &shapes, &shape)?;
-    let out = S::try_with_capacity(n)
-        .map_err(|_| memory_error(function, "the output", S::ARRAYS, &shape, S::DTYPE))?;
-    let mut out = out;
-    if n < DETACH_MIN {
-        // a small call on direct inputs: the kernel's loop right here, as cheap as it gets
-        if let (src, true) = direct(inputs.map(|(_, a)| a), n) {
-            let src = src.map(|s| s.unwrap_or(Src::Scalar(f64::NAN)));
-            extend_chunk(&mut out, src, n, &f);
-            return Ok(Mapped::Array(shape, out));
+    let mut bufs = Bufs::<I::Elem>::new(py, function, "the output", I::ARRAYS, &shape, n)?;
+    bufs.fill(|out| {
+        if n < DETACH_MIN {
+            // a small call on direct inputs: the kernel right here, as cheap as it gets
+            if let (src, true) = direct(inputs.map(|(_, a)| a), n) {
+                kernel(out, src.map(|s| s.unwrap_or(Src::Scalar(f64::NAN))), n);
+                return Ok(());
+            }
         }
-    }
-    let out = run_broadcast(
-        py,
-        inputs.map(|(_, a)| a),
-        &shape,
-        n,
-        1,
-        out,
-        |out: &mut S, src, len| extend_chunk(out, src, len, &f),
-    )?;
-    Ok(Mapped::Array(shape, out))
+        run_broadcast(py, inputs.map(|(_, a)| a), &shape, n, 1, out, &kernel)
+    })??;
+    let (a, b) = bufs.into_py()?;
+    Ok(Mapped::Arrays(a, b))
+}
+
+/// Apply `f` element-wise over broadcast inputs, in C order, into float64 or int8 outputs (one,
+/// or two for a pair), at the CPU dispatch level of [`crate::simd::selected`]. All-scalar
+/// inputs call `f` once. See [`map_with`] for the sizes and Ctrl-C.
+///
+/// `f` is copied into each chunk's loop (it must be `Copy`: capture values or shared
+/// references): a value the loop reads through a reference could, for all the compiler knows,
+/// change with each store to the output, and that alone stops it from vectorising the loop.
+pub fn map_elementwise<'py, const N: usize, I, F>(
+    py: Python<'py>,
+    function: &str,
+    inputs: [(&str, &Input<'_>); N],
+    f: F,
+) -> PyResult<Mapped<'py, I>>
+where
+    I: Item,
+    F: Fn([f64; N]) -> I + Copy + Sync,
+{
+    map_with(py, function, inputs, f, move |out, src, len| {
+        crate::simd::dispatch(
+            #[inline(always)]
+            move || fill(out, src, len, f),
+        )
+    })
+}
+
+/// `f` over the `len` points of a chunk, into `out`.
+#[inline(always)]
+fn fill<const N: usize, I, F>(mut out: Outs<'_, I::Elem>, src: [Src<'_>; N], len: usize, f: F)
+where
+    I: Item,
+    F: Fn([f64; N]) -> I + Copy,
+{
+    // `move`: `f` is read from the closure itself, which no store to `out` can change (a
+    // reference to `f` would not say so, and the loop would not vectorise)
+    // and inlined, so that it is compiled for the dispatch level
+    for_slices(
+        src,
+        len,
+        #[inline(always)]
+        move |start, l, s| {
+            let out = out.sub(start, l);
+            // one or two inputs are zipped, which lets the compiler vectorise the kernel
+            match N {
+                1 => {
+                    let x: &[f64] = s.first().copied().unwrap_or_default();
+                    I::store(out, x.iter().map(|&x| f([x; N])));
+                }
+                2 => {
+                    let x: &[f64] = s.first().copied().unwrap_or_default();
+                    let y: &[f64] = s.get(1).copied().unwrap_or_default();
+                    let xy = x.iter().zip(y);
+                    I::store(
+                        out,
+                        xy.map(|(&x, &y)| f(std::array::from_fn(|k| if k == 0 { x } else { y }))),
+                    );
+                }
+                // the slices by value, so the loop keeps them in registers
+                _ => I::store(out, (0..l).map(move |i| f(s.map(|v| v[i])))),
+            }
+        },
+    );
 }
 
 /// A float64 result: an ndarray, or a numpy scalar for all-scalar input, like a ufunc.
-pub fn to_py<'py>(py: Python<'py>, m: Mapped<Vec<f64>>) -> PyResult<Bound<'py, PyAny>> {
-    mapped_to_py(py, m)
-}
-
-/// Same as [`to_py`] for any plain output element type (f64, i8).
-pub fn mapped_to_py<'py, T>(py: Python<'py>, m: Mapped<Vec<T>>) -> PyResult<Bound<'py, PyAny>>
+pub fn to_py<'py, T>(py: Python<'py>, m: Mapped<'py, T>) -> PyResult<Bound<'py, PyAny>>
 where
-    T: OutElem + IntoPyObject<'py>,
+    T: Item + Element + IntoPyObject<'py>,
 {
     match m {
         Mapped::Scalar(v) => numpy_scalar(py, v),
-        Mapped::Array(shape, values) => array_to_py(py, &shape, values),
+        Mapped::Arrays(a, _) => Ok(a),
     }
 }
 
@@ -997,33 +1230,14 @@ where
     dtype::<T>(py).typeobj().call1((v,))
 }
 
-/// Pairs of results up to this many are split on the stack.
-const STACK_MAX: usize = 64;
-
 /// Two results of the same shape (numpy scalars for all-scalar input).
 pub fn pair_to_py<'py>(
     py: Python<'py>,
-    m: Mapped<Pairs>,
+    m: Mapped<'py, (f64, f64)>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let (shape, values) = match m {
-        Mapped::Scalar((a, b)) => return Ok((numpy_scalar(py, a)?, numpy_scalar(py, b)?)),
-        Mapped::Array(shape, Pairs::Split(a, b)) => {
-            return Ok((array_to_py(py, &shape, a)?, array_to_py(py, &shape, b)?));
-        }
-        Mapped::Array(shape, Pairs::Small(v)) => (shape, v),
-    };
-    let n = values.len();
-    if n <= STACK_MAX && !shape.is_empty() {
-        // each half through a buffer on the stack, copied out
-        let mut buf = [0.0; STACK_MAX];
-        let half = |buf: &mut [f64; STACK_MAX], pick: fn(&(f64, f64)) -> f64| {
-            for (b, p) in buf.iter_mut().zip(&values) {
-                *b = pick(p);
-            }
-            small_array(py, &shape, &buf[..n])
-        };
-        return Ok((half(&mut buf, |p| p.0)?, half(&mut buf, |p| p.1)?));
+    match m {
+        Mapped::Scalar((a, b)) => Ok((numpy_scalar(py, a)?, numpy_scalar(py, b)?)),
+        Mapped::Arrays(a, Some(b)) => Ok((a, b)),
+        Mapped::Arrays(..) => Err(PyValueError::new_err("internal: one output of two")),
     }
-    let (a, b): (Vec<f64>, Vec<f64>) = values.into_iter().unzip();
-    Ok((array_to_py(py, &shape, a)?, array_to_py(py, &shape, b)?))
 }

@@ -6,8 +6,8 @@
 //! calls), and every check of an array argument visits its distinct memory only
 //! ([`Input::distinct`]).
 use super::arrays::{
-    array_to_py, as_f64, broadcast_shape, map_elementwise, mapped_to_py, output_len, pair_to_py,
-    run_broadcast, to_py, try_vec, Input, Mapped, Sink, Src,
+    array_to_py, as_f64, broadcast_shape, for_slices, map_elementwise, map_with, output_len,
+    pair_to_py, run_broadcast, to_py, try_vec, Bufs, Input, Item, Mapped, Outs, Src,
 };
 use crate::fuzzy::{
     closed_form,
@@ -63,15 +63,15 @@ fn inputs4<'py>(
 }
 
 /// `f(s1, s2, fou)` element-wise over the four broadcast inputs of the plane functions.
-fn over_plane<'py, S, F>(
+fn over_plane<'py, I, F>(
     py: Python<'py>,
     function: &str,
     [s1, s2, alpha1, alpha2]: [&Bound<'py, PyAny>; 4],
     f: F,
-) -> PyResult<Mapped<S>>
+) -> PyResult<Mapped<'py, I>>
 where
-    S: Sink,
-    F: Fn(f64, f64, Fou) -> S::Item + Sync,
+    I: Item,
+    F: Fn(f64, f64, Fou) -> I + Copy + Sync,
 {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
     if let Some(fou) = one_fou(&a1, &a2, s1.ndim().max(s2.ndim())) {
@@ -147,10 +147,10 @@ pub fn region<'py>(
     alpha1: &Bound<'py, PyAny>,
     alpha2: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let out: Mapped<Vec<i8>> = over_plane(py, "region", [s1, s2, alpha1, alpha2], |x, y, fou| {
+    let out: Mapped<'_, i8> = over_plane(py, "region", [s1, s2, alpha1, alpha2], |x, y, fou| {
         closed_form::region(x, y, fou).map_or(0i8, |r| r as i8)
     })?;
-    mapped_to_py(py, out)
+    to_py(py, out)
 }
 
 /// (omega12(s1), omega23(s1)): the switching contours of eq. (17), corrected (the printed omega12
@@ -319,13 +319,6 @@ fn scalar_arg(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
     }
 }
 
-/// The lower and upper firing degrees of `FuzzySystem.firing`, filled point by point.
-struct Firings {
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-    buf: Vec<(f64, f64)>,
-}
-
 #[pymethods]
 impl PyFuzzySystem {
     /// `alpha1` and `alpha2` are read like the element-wise functions read theirs (so that a
@@ -400,11 +393,18 @@ impl PyFuzzySystem {
         s2: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
-        let out = map_elementwise(
+        let inner = &self.inner;
+        // the core's many-point form (vectorised, dispatched per CPU level) on each chunk
+        let out = map_with(
             py,
             "FuzzySystem.evaluate",
             [("s1", &s1), ("s2", &s2)],
-            |[x, y]| self.inner.evaluate(x, y),
+            |[x, y]| inner.evaluate(x, y),
+            |mut out: Outs<'_, f64>, src, len| {
+                for_slices(src, len, |start, l, [x, y]| {
+                    inner.evaluate_slice(x, y, out.sub(start, l).a)
+                })
+            },
         )?;
         to_py(py, out)
     }
@@ -417,11 +417,18 @@ impl PyFuzzySystem {
         s2: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (s1, s2) = (as_f64("s1", s1)?, as_f64("s2", s2)?);
-        let out = map_elementwise(
+        let inner = &self.inner;
+        let out = map_with(
             py,
             "FuzzySystem.type_reduce",
             [("s1", &s1), ("s2", &s2)],
-            |[x, y]| self.inner.type_reduce(x, y),
+            |[x, y]| inner.type_reduce(x, y),
+            |mut out: Outs<'_, f64>, src, len| {
+                for_slices(src, len, |start, l, [x, y]| {
+                    let o = out.sub(start, l);
+                    inner.type_reduce_slice(x, y, o.a, o.b)
+                })
+            },
         )?;
         pair_to_py(py, out)
     }
@@ -446,31 +453,31 @@ impl PyFuzzySystem {
         let total = output_len(FUNCTION, &shapes, &full)?;
         // m >= 1 (a partition has sets), so the points are at most the output elements
         let points = total.checked_div(m).unwrap_or(0);
-        let out = Firings {
-            lower: try_vec(FUNCTION, "lower", &full, "float64", total)?,
-            upper: try_vec(FUNCTION, "upper", &full, "float64", total)?,
-            buf: vec![(0.0, 0.0); m],
-        };
+        let mut bufs = Bufs::<f64>::new(py, FUNCTION, "lower and upper", 2, &full, total)?;
         let inner = &self.inner;
-        let out = run_broadcast(
-            py,
-            [&s1, &s2],
-            &shape,
-            points,
-            m,
-            out,
-            |o: &mut Firings, [x, y]: [Src<'_>; 2], len| {
-                for i in 0..len {
-                    inner.firing_intervals_into(x.at(i), y.at(i), &mut o.buf);
-                    o.lower.extend(o.buf.iter().map(|f| f.0));
-                    o.upper.extend(o.buf.iter().map(|f| f.1));
-                }
-            },
-        )?;
-        Ok((
-            array_to_py(py, &full, out.lower)?,
-            array_to_py(py, &full, out.upper)?,
-        ))
+        bufs.fill(|out| {
+            run_broadcast(
+                py,
+                [&s1, &s2],
+                &shape,
+                points,
+                m,
+                out,
+                &|out: Outs<'_, f64>, [x, y]: [Src<'_>; 2], len| {
+                    let mut buf = vec![(0.0, 0.0); m];
+                    let lanes = out.a.chunks_exact_mut(m).zip(out.b.chunks_exact_mut(m));
+                    for (i, (lower, upper)) in lanes.take(len).enumerate() {
+                        inner.firing_intervals_into(x.at(i), y.at(i), &mut buf);
+                        for ((l, u), f) in lower.iter_mut().zip(upper.iter_mut()).zip(&buf) {
+                            (*l, *u) = *f;
+                        }
+                    }
+                },
+            )
+        })??;
+        let (lower, upper) = bufs.into_py()?;
+        let upper = upper.ok_or_else(|| PyValueError::new_err("internal: one output of two"))?;
+        Ok((lower, upper))
     }
 
     /// The constructor arguments, for pickling and copying (the system has no memory).

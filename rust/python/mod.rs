@@ -14,6 +14,7 @@ mod fuzzy;
 mod interrupt;
 mod sim;
 mod study;
+mod threads;
 mod uav;
 
 #[pymodule]
@@ -35,7 +36,50 @@ mod _core {
     #[pymodule_export]
     use super::study::{fly, reproduce, sweep};
     #[pymodule_export]
+    use super::threads::{get_num_threads, set_num_threads};
+    #[pymodule_export]
     use super::uav::PyTricopter;
+
+    /// The CPU dispatch levels this machine has, narrowest first (hidden: for tests and
+    /// benchmarks). `baseline` is the portable x86-64 build (SSE2), `v2` SSE4.2, `v3` AVX2,
+    /// `v4` AVX-512; every level gives the same bits.
+    #[pyfunction]
+    fn _simd_paths() -> Vec<&'static str> {
+        crate::simd::Level::available()
+            .into_iter()
+            .map(|l| l.name())
+            .collect()
+    }
+
+    /// The level the kernels run at now.
+    #[pyfunction]
+    fn _simd_path() -> &'static str {
+        crate::simd::selected().name()
+    }
+
+    /// Run the kernels at level `name` from now on (`None`: the best one again); a level this
+    /// CPU lacks, or an unknown name, is a ValueError.
+    #[pyfunction]
+    #[pyo3(signature = (name))]
+    fn _set_simd_path(name: Option<&str>) -> PyResult<()> {
+        use crate::simd::{set_forced, Level};
+        let level = match name {
+            None => None,
+            Some(n) => Some(Level::from_name(n).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "unknown path {n:?}: one of {:?}",
+                    Level::ALL.map(Level::name)
+                ))
+            })?),
+        };
+        set_forced(level).map_err(|l| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "this CPU has no {} path (it has {:?})",
+                l.name(),
+                _simd_paths()
+            ))
+        })
+    }
 
     use crate::sim::study::{
         CLAIMS, DEFAULT_GAINS, DEFAULT_SWEEP_GRID, PAPER_SETTINGS, PAPER_TABLE_II,
@@ -46,6 +90,8 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         let py = m.py();
+        // RAYON_NUM_THREADS is read at import, as rayon reads it when its pool starts
+        super::threads::init();
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         let settings = PyDict::new(py);
         for s in PAPER_SETTINGS {
