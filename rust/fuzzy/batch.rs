@@ -18,9 +18,9 @@
 //! consequents beyond `2^±100`) is flagged and recomputed by the one-point code, so the result
 //! is always that code's, bit for bit (the tests check it at every [`crate::simd::Level`]).
 use super::sets::Partition;
-use super::type_reduction::{
-    centre, COMMON_MAX_C, COMMON_MIN_C, COMMON_MIN_DENOMINATOR, COMMON_MIN_W,
-};
+#[cfg(doc)]
+use super::type_reduction::centre;
+use super::type_reduction::{COMMON_MAX_C, COMMON_MIN_C, COMMON_MIN_DENOMINATOR, COMMON_MIN_W};
 use super::{Fou, RuleBase};
 
 /// The most cores per input this form covers; a larger partition uses the one-point code.
@@ -173,27 +173,38 @@ impl Batch {
         let cell = (k2 * self.segments1 + k1) & (CELLS - 1);
         let (order, cons) = (self.order[cell], self.consequents[cell]);
         let (a1, a2) = (self.alpha1, self.alpha2);
-        // the sorted rules: lower, upper, consequent
+        // the sorted rules' degrees; `a1 * m1` and `a2 * m2` are the same products whichever
+        // rule they end up in, so they are formed once
+        let (al1, ar1, al2, ar2) = (a1 * l1, a1 * r1, a2 * l2, a2 * r2);
         let mut lower = [0.0; 4];
         let mut upper = [0.0; 4];
         for t in 0..4 {
             let j = order >> (2 * t);
-            let m1 = if j & 1 != 0 { r1 } else { l1 };
-            let m2 = if j & 2 != 0 { r2 } else { l2 };
-            lower[t] = (a1 * m1) * (a2 * m2);
+            let (right1, right2) = (j & 1 != 0, j & 2 != 0);
+            let (m1, am1) = if right1 { (r1, ar1) } else { (l1, al1) };
+            let (m2, am2) = if right2 { (r2, ar2) } else { (l2, al2) };
+            lower[t] = am1 * am2;
             upper[t] = m1 * m2;
         }
-        // km_sorted: the scan of the firing rules
-        let (mut w_max, mut c_min, mut c_max) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-        let (mut l_max, mut u_first, mut u_last) = (0.0f64, 0.0f64, 0.0f64);
+        // km_sorted's scan of the firing rules (upper > 0). The rules are sorted by consequent,
+        // so the first firing one holds the smallest; a positive lower degree implies a
+        // positive upper one (each factor of it is at most the upper degree's), and the
+        // maxima start at 0, so those two need no test of firing.
+        let (mut w_max, mut l_max) = (0.0f64, 0.0f64);
+        let (mut u_first, mut c_min) = (0.0f64, f64::INFINITY);
+        let (mut u_last, mut c_max) = (0.0f64, f64::NEG_INFINITY);
+        for t in (0..4).rev() {
+            let fires = upper[t] > 0.0;
+            u_first = if fires { upper[t] } else { u_first };
+            c_min = if fires { cons[t] } else { c_min };
+        }
         for t in 0..4 {
             let (lo, up, c) = (lower[t], upper[t], cons[t]);
             let fires = up > 0.0;
-            u_first = if fires && w_max == 0.0 { up } else { u_first };
             u_last = if fires { up } else { u_last };
-            w_max = if fires && up > w_max { up } else { w_max };
-            l_max = if fires && lo > l_max { lo } else { l_max };
-            c_min = if fires && c < c_min { c } else { c_min };
+            w_max = if up > w_max { up } else { w_max };
+            l_max = if lo > l_max { lo } else { l_max };
+            // the first of tied maxima, as the one-point code keeps it (0.0 and -0.0 tie)
             c_max = if fires && c > c_max { c } else { c_max };
         }
         let single = c_min == c_max;
@@ -201,35 +212,43 @@ impl Batch {
         // the common scale, 2^-e for w_max in [2^(e-1), 2^e), from the bits of a normal w_max
         let biased = ((w_max.to_bits() >> 52) & 0x7ff).clamp(1, 2044);
         let scale = f64::from_bits((2045 - biased) << 52);
-        let t = COMMON_MIN_DENOMINATOR;
-        let (l, u0, u1) = (l_max * scale, u_first * scale, u_last * scale);
+        // the common-scale search where the one-point code takes it with a positive lower
+        // degree (l >= t > 0); its other case, every lower degree 0, is left to that code
         let common = (COMMON_MIN_W..=MAX_W).contains(&w_max)
             && (COMMON_MIN_C..=COMMON_MAX_C).contains(&c_abs)
-            && (l >= t || (l_max == 0.0 && u0 >= t && u1 >= t));
-        // search() with the common scale
+            && l_max * scale >= COMMON_MIN_DENOMINATOR;
+        // search() with the common scale. With a positive lower degree every candidate's
+        // denominator is positive (the all-lower one is at least l > 0 and the walks only add
+        // `upper - lower >= 0`), so each offer is taken unless the best so far is as good.
         let (mut n0, mut d0) = (0.0f64, 0.0f64);
         for t in 0..4 {
             let w = lower[t] * scale;
             n0 += w * cons[t];
             d0 += w;
         }
-        let mut left = Best::NONE;
-        let mut right = Best::NONE;
-        left.offer(n0, d0, true);
-        right.offer(n0, d0, false);
+        let (mut left, mut right) = ((n0, d0), (n0, d0));
         let (mut n, mut d) = (n0, d0);
         for t in 0..4 {
             let w = (upper[t] - lower[t]) * scale;
             n += w * cons[t];
             d += w;
-            left.offer(n, d, true);
+            // the one-point code keeps its best when n * bd >= bn * d
+            left = if n * left.1 >= left.0 * d {
+                left
+            } else {
+                (n, d)
+            };
         }
         let (mut n, mut d) = (n0, d0);
         for t in (0..4).rev() {
             let w = (upper[t] - lower[t]) * scale;
             n += w * cons[t];
             d += w;
-            right.offer(n, d, false);
+            right = if n * right.1 <= right.0 * d {
+                right
+            } else {
+                (n, d)
+            };
         }
         let clamp = |y: f64| {
             if y < c_min {
@@ -240,9 +259,8 @@ impl Batch {
                 y
             }
         };
-        let (yl, yr) = (clamp(left.n / left.d), clamp(right.n / right.d));
-        let found = left.some && right.some;
-        let ok = !s1.is_nan() && !s2.is_nan() && w_max > 0.0 && (single || (common && found));
+        let (yl, yr) = (clamp(left.0 / left.1), clamp(right.0 / right.1));
+        let ok = !s1.is_nan() && !s2.is_nan() && w_max > 0.0 && (single || common);
         let y = if single { (c_min, c_min) } else { (yl, yr) };
         (y, ok)
     }
@@ -271,15 +289,13 @@ impl Batch {
             .zip(s1.chunks(BLOCK))
             .zip(s2.chunks(BLOCK))
         {
-            block.fill::<INNER>(&self, x, y);
-            for ((((o, &l), &r), &f), (&x, &y)) in o
-                .iter_mut()
-                .zip(&block.yl)
-                .zip(&block.yr)
-                .zip(&block.ok)
-                .zip(x.iter().zip(y))
-            {
-                *o = if f { centre(l, r) } else { one(x, y) };
+            block.fill_centre::<INNER>(&self, x, y);
+            // a copy (vectorised), then the rare flagged points
+            o.copy_from_slice(&block.yl[..o.len()]);
+            for (((o, &f), &x), &y) in o.iter_mut().zip(&block.ok).zip(x).zip(y) {
+                if !f {
+                    *o = one(x, y);
+                }
             }
         }
     }
@@ -349,38 +365,19 @@ impl Block {
             ((*l, *r), *f) = batch.point::<INNER>(x, y);
         }
     }
-}
 
-/// The best candidate of one search so far (`better` of the one-point code, as selects).
-#[derive(Clone, Copy)]
-struct Best {
-    n: f64,
-    d: f64,
-    some: bool,
-}
-
-impl Best {
-    const NONE: Best = Best {
-        n: 0.0,
-        d: 0.0,
-        some: false,
-    };
-
-    /// Take `(n, d)` unless its denominator is not positive or the best so far is at least as
-    /// good (n/d < bn/bd <=> n bd < bn d, both denominators positive).
+    /// The centre `phi` of eq. (11) at each point, into `yl`. [`centre`] is `f64::midpoint`,
+    /// which is `(yl + yr) / 2` unless an end exceeds `f64::MAX / 2` in magnitude: those
+    /// points are flagged too.
     #[inline(always)]
-    fn offer(&mut self, n: f64, d: f64, lower: bool) {
-        let keep = self.some
-            && if lower {
-                n * self.d >= self.n * d
-            } else {
-                n * self.d <= self.n * d
-            };
-        // `d > 0` is `!(d <= 0)` of the one-point code: no denominator here is NaN
-        let take = d > 0.0 && !keep;
-        self.n = if take { n } else { self.n };
-        self.d = if take { d } else { self.d };
-        self.some |= take;
+    fn fill_centre<const INNER: usize>(&mut self, batch: &Batch, x: &[f64], y: &[f64]) {
+        const HI: f64 = f64::MAX / 2.0;
+        let slots = self.yl.iter_mut().zip(&mut self.ok);
+        for ((phi, f), (&x, &y)) in slots.zip(x.iter().zip(y)) {
+            let ((l, r), good) = batch.point::<INNER>(x, y);
+            *phi = (l + r) / 2.0;
+            *f = good && l.abs() <= HI && r.abs() <= HI;
+        }
     }
 }
 

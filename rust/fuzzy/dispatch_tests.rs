@@ -219,6 +219,26 @@ fn the_km_system_gives_the_same_bits_at_every_level() {
     for fou in fous() {
         check_system(&FuzzySystem::table1(fou), &x, &y);
     }
+    // ties of 0.0 and -0.0 (equal, different bits: which one a minimum or maximum keeps
+    // shows), ties of the largest consequent, one consequent everywhere
+    for rules in [
+        vec![0.0, -0.0, 0.0, -0.0, 1.0, -0.0, 0.0, 0.0, -1.0],
+        vec![-0.0, 0.0, -0.0, 0.0, -0.0, 0.0, 1.0, 1.0, 1.0],
+        vec![1.0, 1.0, 0.5, 1.0, 1.0, 1.0, 0.5, 1.0, 1.0],
+        vec![-0.0; 9],
+        vec![2.5; 9],
+    ] {
+        for fou in [Fou::new(0.5, 0.5).unwrap(), Fou::type1()] {
+            let sys = FuzzySystem::new(
+                Partition::npz(),
+                Partition::npz(),
+                RuleBase::new(3, 3, rules.clone()).unwrap(),
+                fou,
+            )
+            .unwrap();
+            check_system(&sys, &x, &y);
+        }
+    }
     // grids of every size the vector form covers and beyond it, uneven cores, ties among
     // consequents, consequents beyond 2^100 and below 2^-100 (the tracked search)
     for (n1, n2) in [(2, 2), (2, 5), (4, 3), (5, 5), (8, 8), (8, 9), (12, 3)] {
