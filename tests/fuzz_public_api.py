@@ -1110,6 +1110,16 @@ def sweep_case(g, c):
     c.call("sweep", it2fpid.sweep, **kw)
 
 
+def threads_case(g, c):
+    # a valid count, a call large enough to be split over the threads, then a hostile count
+    c.call("set_num_threads", it2fpid.set_num_threads, g.pick([1, 2, 3, 8, np.int64(2)]))
+    sh = bshapes(g, 2) if g.p(0.5) else [(g.pick([70_000, 300_001]),), ()]
+    c.call("fuzzy_map", it2fpid.fuzzy_map, g.real(sh[0]), g.real(sh[1]), 0.5, g.alpha(()))
+    c.call("get_num_threads", it2fpid.get_num_threads)
+    bad = [0, -1, 1025, 10**100, 2.0, "2", None, True, np.float64(2), [2], 3, g.real(())]
+    c.call("set_num_threads", it2fpid.set_num_threads, g.pick(bad))
+
+
 # (weight, builder): the element-wise functions get most inputs, as they are the cheapest
 TARGETS = {
     "fuzzy_map": (10, plane_case("fuzzy_map")),
@@ -1131,6 +1141,7 @@ TARGETS = {
     "fly": (2, fly_case),
     "reproduce": (1, reproduce_case),
     "sweep": (1, sweep_case),
+    "set_num_threads": (2, threads_case),
 }
 
 
