@@ -4,8 +4,9 @@
 
 Prints median evaluations per second of `it2fpid.fuzzy_map` (Table I closed form),
 `it2fpid.FuzzySystem.evaluate` (general rule grid, exact Karnik-Mendel) and a numpy
-implementation of the same closed form, with the ratios. One core: the core is single-threaded.
-The numpy baseline lives here only as a yardstick; it also checks that both agree.
+implementation of the same closed form, with the ratios. One thread (`set_num_threads(1)`; for
+two threads and the memory floor see benches/bench_threads.py). The numpy baseline lives here
+only as a yardstick; it also checks that both agree.
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ def main():
     s1 = rng.uniform(-1.2, 1.2, args.n)
     s2 = rng.uniform(-1.2, 1.2, args.n)
     alpha = 0.5
+    threads = it2fpid.get_num_threads()
+    it2fpid.set_num_threads(1)
     system = it2fpid.FuzzySystem(None, alpha, alpha)
     ours = it2fpid.fuzzy_map(s1, s2, alpha, alpha)
     assert np.max(np.abs(ours - numpy_closed_form(s1, s2, alpha * alpha))) <= 1e-12
@@ -69,8 +72,9 @@ def main():
             lambda: numpy_closed_form(s1, s2, alpha * alpha), args.n, args.repeat
         ),
     }
+    it2fpid.set_num_threads(threads)
     base = rates["numpy closed form (baseline)"]
-    print(f"n = {args.n} float64 points, median of {args.repeat} runs, one core")
+    print(f"n = {args.n} float64 points, median of {args.repeat} runs, one thread")
     for name, r in rates.items():
         print(f"{name:42s} {r / 1e6:9.1f} M evals/s   {r / base:6.2f}x numpy")
 

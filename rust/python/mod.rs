@@ -36,7 +36,7 @@ mod _core {
     #[pymodule_export]
     use super::study::{fly, reproduce, sweep};
     #[pymodule_export]
-    use super::threads::{get_num_threads, set_num_threads};
+    use super::threads::{_set_par_min, get_num_threads, set_num_threads};
     #[pymodule_export]
     use super::uav::PyTricopter;
 

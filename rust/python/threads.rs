@@ -25,6 +25,9 @@ use crate::error::{Expected, ParamError};
 /// the cheapest kernel, `fuzzy_map`; see README "Speed").
 pub const PAR_MIN: usize = 1 << 16;
 
+/// [`PAR_MIN`], or what `_core._set_par_min` set (hidden: to measure the threshold again).
+static PAR_MIN_SET: AtomicUsize = AtomicUsize::new(PAR_MIN);
+
 /// The most threads `set_num_threads` accepts.
 pub const MAX_THREADS: usize = 1024;
 
@@ -107,11 +110,11 @@ fn build(threads: usize) -> Result<ThreadPool, rayon::ThreadPoolBuildError> {
 }
 
 /// How many spans to cut a call of `points` points into, for `threads` threads: 1 below
-/// [`PAR_MIN`] output `elements` or with one thread, else at most [`SPANS_PER_THREAD`] per
+/// [`PAR_MIN`] output `elements` (or the hidden override) or with one thread, else at most [`SPANS_PER_THREAD`] per
 /// thread, at most `units` (the pieces the points can be cut into) and at most one per `step`
 /// points (a chunk between two looks at the cancel flag).
 pub fn spans(elements: usize, points: usize, units: usize, threads: usize, step: usize) -> usize {
-    if threads <= 1 || elements < PAR_MIN || units < 2 {
+    if threads <= 1 || elements < PAR_MIN_SET.load(Ordering::Relaxed) || units < 2 {
         return 1;
     }
     let chunks = points.div_ceil(step.max(1));
@@ -184,4 +187,12 @@ pub fn set_num_threads(n: &Bound<'_, PyAny>) -> PyResult<()> {
 #[pyfunction]
 pub fn get_num_threads() -> usize {
     num_threads()
+}
+
+/// `_set_par_min(n)` (hidden, for benchmarks): split calls from `n` output elements on
+/// (`None`: [`PAR_MIN`] again); the results do not change, only the speed.
+#[pyfunction]
+#[pyo3(signature = (n))]
+pub fn _set_par_min(n: Option<usize>) {
+    PAR_MIN_SET.store(n.unwrap_or(PAR_MIN), Ordering::Relaxed);
 }
