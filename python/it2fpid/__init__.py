@@ -24,7 +24,9 @@ Y6 coaxial tricopter and inner loop of the case study (Section IV-A, Fig. 6):
 
 The case study (Section IV): :func:`fly` one flight of three DI-IT2-FPID position
 sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Table II,
-:func:`sweep` gain sets against the claims of Section IV-C; :class:`FuzzyPID` (and the
+:func:`sweep` gain sets against the claims of Section IV-C, :func:`calibrate` the paper's
+unknown setup to Table II (``PRESETS``: the calibrated default and the saturated setup;
+``METRIC_CHOICES``: the metric definitions, any of them a valid ``metrics=``); :class:`FuzzyPID` (and the
 :class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
 the ``plot`` extra, imported only when used).
 
@@ -45,9 +47,12 @@ from ._core import (
     DEFAULT_GAINS,
     DEFAULT_SWEEP,
     ENVELOPE,
+    METRIC_CHOICES,
     PAPER_SETTINGS,
     PAPER_TABLE_II,
     PID,
+    PRESETS,
+    TABLE_ENTRIES,
     FlightDivergedError,
     FuzzyPID,
     FuzzySystem,
@@ -58,6 +63,7 @@ from ._core import (
     __version__,
     aggressiveness,
     alpha_product_for_aggressiveness,
+    calibrate,
     contours,
     fly,
     fuzzy_map,
@@ -76,9 +82,12 @@ __all__ = [
     "DEFAULT_GAINS",
     "DEFAULT_SWEEP",
     "ENVELOPE",
+    "METRIC_CHOICES",
     "PAPER_SETTINGS",
     "PAPER_TABLE_II",
     "PID",
+    "PRESETS",
+    "TABLE_ENTRIES",
     "FlightDivergedError",
     "FuzzyPID",
     "FuzzySystem",
@@ -89,6 +98,7 @@ __all__ = [
     "__version__",
     "aggressiveness",
     "alpha_product_for_aggressiveness",
+    "calibrate",
     "contours",
     "control_system",
     "fly",

@@ -19,7 +19,15 @@ PAPER_SETTINGS: dict[str, tuple[float, float]]
 PAPER_TABLE_II: dict[str, dict[str, float | None]]
 """Table II as printed: mse, overshoot, rise_time, settling_time (None: "-") per setting."""
 DEFAULT_GAINS: dict[str, float]
-"""kp, kd, ka, kb used by fly / reproduce unless given."""
+"""kp, kd, ka, kb used by fly / reproduce unless given (the default preset's)."""
+PRESETS: dict[str, dict[str, Any]]
+"""Named setups ("calibrated", the default, and "saturated"): kp, kd, ka, kb, reference
+("step" / "line"), speed (None for a step), metric (a name of METRIC_CHOICES), definitions."""
+METRIC_CHOICES: list[str]
+"""The stated list of metric definitions calibrate chooses from, named
+events/error/rise/origin (e.g. "all/mse/10-90/step"); any of them is a valid metrics=."""
+TABLE_ENTRIES: list[str]
+"""The eleven entries of Table II calibrate matches, in order."""
 DEFAULT_SWEEP: dict[str, list[float]]
 """The default sweep grid: the values of kp, kd, ka, kb (400 gain sets)."""
 CLAIMS: list[str]
@@ -235,25 +243,63 @@ def simulate(
 
 # An unknown keyword is a TypeError naming it and listing the known ones.
 
+#   preset: "calibrated" (default) or "saturated" (PRESETS): gains, reference and metric
+#     definitions, applied before the other keywords
+#   metrics: a dict of metric definitions (MetricDefinitions keys, any subset) or a name of
+#     METRIC_CHOICES
+
+class MetricDefinitions(TypedDict, total=False):
+    """What the metrics mean (every key optional in metrics=; all present in results)."""
+
+    name: str  # the METRIC_CHOICES name, or "custom" (output only)
+    axes: str  # counted axes, letters of "xyz" ("xyz")
+    min_step: float  # smallest counted step |delta| [m] (0)
+    max_step: float  # largest counted step [m] (inf)
+    origin: Literal["step", "arrival"]  # time origin of an event ("step")
+    rise: tuple[float, float] | Literal["10-90", "0-100"]  # rise levels ((0.1, 0.9))
+    band: float  # settling band, fraction of the step (0.05)
+    error: Literal["mse", "rms", "mae"]  # the first row of Table II ("mse")
+    tail: float  # window at the end of each hover for the residual oscillation [s] (2)
+    divergence_factor: float  # unstable if |p* - p| > this x the largest step (2)
+    growth_factor: float  # unstable if the residual oscillation grows by more (1.05)
+
 class StepEvent(TypedDict):
     """One reference step on one axis."""
 
     axis: Literal["x", "y", "z"]
-    t0: float  # step time [s]
+    t0: float  # the event's time origin (step time, or arrival) [s]
     delta: float  # target - start [m]
     overshoot: float  # [m]
-    rise_time: float | None  # 10-90 % [s]; None: never reached 90 %
-    settling_time: float | None  # 5 % band [s]; None: never settled
+    rise_time: float | None  # [s]; None: never reached the upper rise level
+    settling_time: float | None  # from t0 [s]; None: never settled
+    crossings: int  # crossings of the target from outside the band to outside it
+    residual: float  # half peak-to-peak over the last `tail` seconds [m]
+    offset: float  # mean of (y - target) sign(delta) over that window [m] (< 0: short)
+    growth: float  # peak-to-peak there over the one of the window before
 
 class Metrics(TypedDict):
     """Table II for one flight (see docs/case_study.md for the definitions)."""
 
-    mse: float  # mean squared error [m^2]
-    overshoot: float  # mean over the step events [m]
+    mse: float  # mean squared error [m^2], every axis, whatever the definitions
+    error: float  # the first row under the definitions (error_kind, counted axes)
+    error_kind: Literal["mse", "rms", "mae"]
+    overshoot: float  # mean over the counted step events [m]
     rise_time: float | None  # mean [s]; None if any event never rose
     settling_time: float | None  # mean [s]; None if any event never settled
+    stable: bool
+    instability: str | None  # why the flight is unstable, None if stable
+    max_error: float  # largest |p* - p| [m]
     flight_time: float  # [s]
+    definitions: MetricDefinitions
     steps: list[StepEvent]
+
+class RelativeError(TypedDict):
+    """ours / paper - 1 per entry; None: never reached, or PS-1's settling time (paper "-")."""
+
+    error: float | None
+    overshoot: float | None
+    rise_time: float | None
+    settling_time: float | None
 
 class Table2Row(TypedDict):
     """One column of Table II as reproduced."""
@@ -264,11 +310,20 @@ class Table2Row(TypedDict):
     kd: float
     ka: float
     kb: float
+    reference: Literal["step", "line"]
+    speed: float | None
     mse: float
+    error: float
+    error_kind: Literal["mse", "rms", "mae"]
     overshoot: float
     rise_time: float | None
     settling_time: float | None
     flight_time: float
+    stable: bool
+    instability: str | None
+    metric: str
+    definitions: MetricDefinitions
+    relative_error: RelativeError
 
 class Flight(TypedDict):
     """One flight: the log of `simulate` (n samples at control_dt) plus the reference and
@@ -294,14 +349,51 @@ class Flight(TypedDict):
     kb: float
 
 class SweepResult(TypedDict):
-    """The claims, the fraction of gain sets where each holds, and every row (the gains,
-    PS-1..3 summaries, error or None, and which claims hold)."""
+    """The claims, the fraction of the stable gain sets where each holds, and every row (the
+    gains, PS-1..3 summaries with their stability, error or None, and which claims hold)."""
 
     claims: list[str]
-    fractions: dict[str, float]
+    fractions: dict[str, float]  # over the gain sets whose three flights are stable
     all_claims: float
     n_gain_sets: int
+    n_failed: int  # a flight stopped with an error (e.g. diverged)
+    n_unstable: int  # completed, but a flight is unstable (skipped by the fractions)
+    definitions: MetricDefinitions
     rows: list[dict[str, Any]]
+
+class CalibrationSetup(TypedDict):
+    kp: float
+    kd: float
+    ka: float
+    kb: float
+    reference: Literal["step", "line"]
+    speed: float | None
+    metric: str
+    definitions: MetricDefinitions
+
+class Robustness(TypedDict):
+    """The match under joint random perturbations of the gains by +-level."""
+
+    level: float
+    samples: int
+    unstable: int  # samples with an unstable or diverged flight (skipped below)
+    claim_fractions: dict[str, float]
+    all_claims: float
+    median_error: dict[str, float]  # per TABLE_ENTRIES, |ours / paper - 1|
+    worst_error: dict[str, float]
+    median_worst_entry: float
+    worst_worst_entry: float
+
+class Calibration(TypedDict):
+    setup: CalibrationSetup
+    objective: float
+    table: dict[str, dict[str, Any]]  # PS-1..3 summaries under the chosen definitions
+    relative_error: dict[str, float | None]  # per TABLE_ENTRIES
+    claims: dict[str, bool]
+    evaluations: int  # flight triples flown by the search
+    budget: int
+    seed: int
+    robustness: list[Robustness]  # +-10 % and +-20 %
 
 def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
     """One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the
@@ -319,7 +411,31 @@ def reproduce(
 
 def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
-    default DEFAULT_GAINS), PS-1..3 each, on both cores unless parallel=False."""
+    default the preset's), PS-1..3 each, on both cores unless parallel=False."""
+
+def calibrate(
+    *,
+    budget: int | None = None,
+    seed: int | None = None,
+    chains: int | None = None,
+    robustness_samples: int | None = None,
+    settle_penalty: float | None = None,
+    claim_penalty: float | None = None,
+    references: list[str] | None = None,
+    metrics: list[str] | None = None,
+    parallel: bool = True,
+    **kwargs: Any,
+) -> Calibration:
+    """Search kp, kd, ka, kb, the reference (step, or line and its speed) and the metric
+    definition (of METRIC_CHOICES, or the names given) for the closest match to Table II.
+
+    Objective: sum of ln(ours / paper)^2 over TABLE_ENTRIES, + settle_penalty (1) if PS-1
+    settles, + claim_penalty (0.5) per failed claim; unstable setups score 1000. Random points
+    (a quarter of the budget, 2000 flight triples by default), then `chains` (4) Nelder-Mead
+    chains; deterministic for a seed (0) and budget whatever the cores. Keyword arguments:
+    ranges kp, kd, ka, kb, speed as (lo, hi), and the flight's waypoints, n_waypoints,
+    hover_time, integral_limit, derivative_filter, physics_dt, control_dt, vehicle,
+    velocity_gains. Then robustness_samples (100) perturbed gain sets at +-10 % and +-20 %."""
 
 @final
 class FuzzyPID:

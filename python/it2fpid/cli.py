@@ -1,8 +1,12 @@
 """The ``it2fpid`` command line.
 
-* ``it2fpid reproduce [--json PATH] [--out DIR]``: fly PS-1, PS-2, PS-3 (Section IV) with the same
-  gains and print Table II beside the paper's figures; ``--out`` also saves the time series
-  (npz) and Figs. 7 and 8.
+* ``it2fpid reproduce [--preset NAME] [--json PATH] [--out DIR]``: fly PS-1, PS-2, PS-3
+  (Section IV) with the same setup (default: the calibrated preset) and print Table II beside
+  the paper's figures with the relative error of each entry; ``--out`` also saves the time
+  series (npz) and Figs. 7 and 8.
+* ``it2fpid calibrate [--budget N] [--seed S] [--json PATH]``: search the paper's unknown setup
+  (gains, reference, metric definition) for the closest match to Table II, and report the
+  match and its robustness to gain perturbations.
 * ``it2fpid sweep [--json PATH]``: fly the three settings over a grid of gains and report, for
   each claim of Section IV-C, the fraction of the grid where it holds.
 * ``it2fpid figures --out DIR [--svg]``: write Figs. 3, 4, 5, 7 and 8.
@@ -73,11 +77,16 @@ def demo(args: argparse.Namespace) -> int:
 
 
 ROWS = [
-    ("mse", "Mean squared error [m^2] (paper: [m])"),
+    ("error", None),
     ("overshoot", "Overshoot [m]"),
-    ("rise_time", "Rise time (10-90 %) [s]"),
-    ("settling_time", "Settling time (5 %) [s]"),
+    ("rise_time", "Rise time [s]"),
+    ("settling_time", "Settling time [s]"),
 ]
+ERROR_LABELS = {
+    "mse": "Mean squared error [m^2]",
+    "rms": "RMS error [m]",
+    "mae": "Mean absolute error [m]",
+}
 # the default sweep grid (5 x 5 x 4 x 4 = 400 gain sets), from the core
 SWEEP_GRID = _core.DEFAULT_SWEEP
 
@@ -86,20 +95,42 @@ def _cell(v: float | None) -> str:
     return "never" if v is None else f"{v:.3f}"
 
 
+def _percent(v: float | None) -> str:
+    return "" if v is None else f"{v:+.0%}"
+
+
 def format_table2(table: dict) -> str:
+    """Table II beside the paper's, the relative error of each entry, and the setup."""
     names = list(table)
-    head = f"{'':40s}" + "".join(f"{n:>10s}{'(paper)':>9s}" for n in names)
+    g = table[names[0]]
+    head = f"{'':34s}" + "".join(f"{n:>9s}{"(paper)":>9s}{"":>7s}" for n in names)
     lines = [head]
     for key, label in ROWS:
+        label = label or ERROR_LABELS[g["error_kind"]]
+        paper_key = "mse" if key == "error" else key
         cells = "".join(
-            f"{_cell(table[n][key]):>10s}{_cell(_core.PAPER_TABLE_II[n][key]):>9s}" for n in names
+            f"{_cell(table[n][key]):>9s}{_cell(_core.PAPER_TABLE_II[n][paper_key]):>9s}"
+            f"{_percent(table[n]["relative_error"][key]):>7s}"
+            for n in names
         )
-        lines.append(f"{label:40s}{cells}")
-    g = table[names[0]]
+        lines.append(f"{label:34s}{cells}")
+    if g["error_kind"] != "mse":
+        mse = "".join(f"{table[n]['mse']:>9.3f}{'':>15s}" for n in names)
+        lines.append(f"{'(mean squared error [m^2])':34s}{mse}")
+    d = g["definitions"]
+    rise = "-".join(f"{100 * v:.0f}" for v in d["rise"])
+    reference = "step" if g["reference"] == "step" else f"line at {g['speed']:.3g} m/s"
     lines.append(
-        f"gains (all three): kp = {g['kp']}, kd = {g['kd']}, ka = {g['ka']}, kb = {g['kb']}; "
-        f"flight time {g['flight_time']:.0f} s each"
+        f"gains (all three): kp = {g['kp']:.6g}, kd = {g['kd']:.6g}, ka = {g['ka']:.6g}, "
+        f"kb = {g['kb']:.6g}; {reference} reference; flight time {g['flight_time']:.0f} s each"
     )
+    lines.append(
+        f"metrics {g['metric']}: events on {d['axes']}, times from the {d['origin']}, "
+        f"rise {rise} %, settling band {100 * d['band']:.0f} %; % = ours / paper - 1"
+    )
+    for n in names:
+        if not table[n]["stable"]:
+            lines.append(f"{n} is UNSTABLE: {table[n]['instability']}")
     return "\n".join(lines)
 
 
@@ -159,11 +190,33 @@ def _write_json(path: str, data: dict, indent: int) -> None:
     print(f"wrote {p}")
 
 
-def _flight_kwargs(args: argparse.Namespace) -> dict:
-    kw = {k: getattr(args, k) for k in ("kp", "kd", "ka", "kb") if getattr(args, k) is not None}
-    kw["reference"] = args.reference
-    if args.reference == "line":
+def _metric_options(args: argparse.Namespace) -> dict | str | None:
+    """The metrics= argument from --metric and the single-definition flags."""
+    flags = {
+        k: getattr(args, k)
+        for k in ("axes", "origin", "rise", "band", "error")
+        if getattr(args, k, None) is not None
+    }
+    if args.metric is not None and flags:
+        raise UsageError(
+            "--metric names a whole definition; do not combine it with --" + next(iter(flags))
+        )
+    return args.metric if args.metric is not None else (flags or None)
+
+
+def _flight_kwargs(args: argparse.Namespace, gains: bool = True) -> dict:
+    kw: dict = {"preset": args.preset}
+    if gains:
+        kw.update(
+            {k: getattr(args, k) for k in ("kp", "kd", "ka", "kb") if getattr(args, k) is not None}
+        )
+    if args.reference is not None:
+        kw["reference"] = args.reference
+    if args.speed is not None:
         kw["speed"] = args.speed
+    metrics = _metric_options(args)
+    if metrics is not None:
+        kw["metrics"] = metrics
     return kw
 
 
@@ -173,7 +226,7 @@ def reproduce(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     table, flights = _core.reproduce(return_flights=True, **_flight_kwargs(args))
     elapsed = time.perf_counter() - t0
-    print("Table II: DI-IT2-FPID on the Y6, eq. (22) waypoints, " + args.reference + " reference")
+    print(f"Table II: DI-IT2-FPID on the Y6, eq. (22) waypoints, preset {args.preset}")
     print(format_table2(table))
     print(f"(three flights simulated in {elapsed:.3f} s of compute)")
     if args.json:
@@ -216,10 +269,7 @@ def sweep(args: argparse.Namespace) -> int:
     _check_file_option("--json", args.json)
     grid = {k: getattr(args, k) or v for k, v in SWEEP_GRID.items()}
     t0 = time.perf_counter()
-    extra = {"reference": args.reference}
-    if args.reference == "line":
-        extra["speed"] = args.speed
-    result = _core.sweep(parallel=not args.serial, **extra, **grid)
+    result = _core.sweep(parallel=not args.serial, **_flight_kwargs(args, gains=False), **grid)
     elapsed = time.perf_counter() - t0
     n = result["n_gain_sets"]
     print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({'serial' if args.serial else 'rayon'})")
@@ -227,17 +277,90 @@ def sweep(args: argparse.Namespace) -> int:
     for claim, frac in result["fractions"].items():
         print(f"  {frac:6.1%}  {claim}")
     print(f"  {result['all_claims']:6.1%}  all seven together")
-    failed = sum(1 for r in result["rows"] if r["error"] is not None)
-    if failed:
-        print(f"  ({failed} gain sets stopped with an error and count as failing every claim)")
+    if result["n_failed"] or result["n_unstable"]:
+        print(
+            f"  ({result['n_failed']} gain sets stopped with an error and "
+            f"{result['n_unstable']} flew an unstable flight; the fractions are over the "
+            f"{n - result['n_failed'] - result['n_unstable']} stable ones)"
+        )
     if args.json:
         _write_json(args.json, result, indent=1)
     return 0
 
 
+def calibrate(args: argparse.Namespace) -> int:
+    _check_file_option("--json", args.json)
+    t0 = time.perf_counter()
+    c = _core.calibrate(
+        budget=args.budget,
+        seed=args.seed,
+        chains=args.chains,
+        robustness_samples=args.samples,
+        parallel=not args.serial,
+    )
+    elapsed = time.perf_counter() - t0
+    print(format_calibration(c))
+    print(
+        f"({c['evaluations']} flight triples searched, "
+        f"{len(c['robustness']) * args.samples} for robustness, in {elapsed:.1f} s)"
+    )
+    if args.json:
+        _write_json(args.json, c, indent=1)
+    return 0
+
+
+def format_calibration(c: dict) -> str:
+    s = c["setup"]
+    reference = "step" if s["reference"] == "step" else f"line at {s['speed']:.6g} m/s"
+    lines = [
+        f"best setup: kp = {s['kp']!r}, kd = {s['kd']!r}, ka = {s['ka']!r}, kb = {s['kb']!r}",
+        f"            {reference} reference, metrics {s['metric']}; objective {c['objective']:.4f}",
+        f"{'entry':22s}{'ours':>9s}{'paper':>9s}{'error':>8s}",
+    ]
+    paper = _core.PAPER_TABLE_II
+    for entry in _core.TABLE_ENTRIES:
+        name, key = entry.split(" ")
+        ours = c["table"][name][key]
+        theirs = paper[name]["mse" if key == "error" else key]
+        lines.append(
+            f"{entry:22s}{_cell(ours):>9s}{_cell(theirs):>9s}"
+            f"{_percent(c['relative_error'][entry]):>8s}"
+        )
+    lines.append(f"PS-1 settling time: {_cell(c['table']['PS-1']['settling_time'])} (paper: -)")
+    held = sum(c["claims"].values())
+    lines.append(f"claims of Section IV-C: {held} of 7 hold")
+    for claim, ok in c["claims"].items():
+        lines.append(f"  {'yes' if ok else 'NO ':3s}  {claim}")
+    for r in c["robustness"]:
+        lines.append(
+            f"gains perturbed by +-{r['level']:.0%} ({r['samples']} sets, {r['unstable']} "
+            f"unstable): all claims {r['all_claims']:.0%}, worst entry error median "
+            f"{r['median_worst_entry']:.0%} / worst {r['worst_worst_entry']:.0%}"
+        )
+        lines.append("  claims: " + ", ".join(f"{f:.0%}" for f in r["claim_fractions"].values()))
+    return "\n".join(lines)
+
+
 def _add_flight_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--reference", choices=["step", "line"], default="step")
-    p.add_argument("--speed", type=float, default=1.0, help="line reference speed [m/s]")
+    p.add_argument(
+        "--preset",
+        choices=list(_core.PRESETS),
+        default=next(iter(_core.PRESETS)),
+        help="gains, reference and metric definitions (default: %(default)s)",
+    )
+    p.add_argument("--reference", choices=["step", "line"], help="default: the preset's")
+    p.add_argument("--speed", type=float, help="line reference speed [m/s]")
+    p.add_argument(
+        "--metric",
+        choices=_core.METRIC_CHOICES,
+        metavar="NAME",
+        help="a whole metric definition events/error/rise/origin (e.g. all/mse/10-90/step)",
+    )
+    p.add_argument("--axes", help="axes whose step events count, e.g. x or xyz")
+    p.add_argument("--origin", choices=["step", "arrival"], help="time origin of an event")
+    p.add_argument("--rise", choices=["10-90", "0-100"], help="rise-time levels [%%]")
+    p.add_argument("--band", type=float, help="settling band, a fraction of the step (0.05)")
+    p.add_argument("--error", choices=["mse", "rms", "mae"], help="the first row of Table II")
 
 
 def _positive_int(text: str) -> int:
@@ -261,7 +384,7 @@ def main(argv: list[str] | None = None) -> int:
     p_rep.add_argument("--out", metavar="DIR", help="save time series (npz) and Figs. 7-8")
     p_rep.add_argument("--svg", action="store_true", help="also write SVG figures")
     for g in ("kp", "kd", "ka", "kb"):
-        p_rep.add_argument(f"--{g}", type=float, help=f"FPID gain {g} (default: the swept one)")
+        p_rep.add_argument(f"--{g}", type=float, help=f"FPID gain {g} (default: the preset's)")
     _add_flight_options(p_rep)
     p_rep.set_defaults(func=reproduce)
     p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
@@ -271,6 +394,16 @@ def main(argv: list[str] | None = None) -> int:
         p_sw.add_argument(f"--{g}", type=float, nargs="+", help=f"values of {g} (default {values})")
     _add_flight_options(p_sw)
     p_sw.set_defaults(func=sweep)
+    p_cal = sub.add_parser("calibrate", help="match the paper's unknown setup to Table II")
+    p_cal.add_argument("--budget", type=int, default=2000, help="flight triples (2000)")
+    p_cal.add_argument("--seed", type=int, default=0)
+    p_cal.add_argument("--chains", type=int, default=4, help="Nelder-Mead chains (4)")
+    p_cal.add_argument(
+        "--samples", type=int, default=100, help="perturbed gain sets per robustness level"
+    )
+    p_cal.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    p_cal.add_argument("--json", metavar="PATH", help="write the result as JSON")
+    p_cal.set_defaults(func=calibrate)
     p_fig = sub.add_parser("figures", help="write Figs. 3, 4, 5, 7, 8 as PNG")
     p_fig.add_argument("--out", metavar="DIR", required=True)
     p_fig.add_argument("--svg", action="store_true")

@@ -12,6 +12,7 @@ mod convert;
 mod errors;
 mod fuzzy;
 mod interrupt;
+mod metrics;
 mod sim;
 mod study;
 mod uav;
@@ -33,12 +34,14 @@ mod _core {
     #[pymodule_export]
     use super::sim::{simulate, PyVelocitySteps, PyWaypoint};
     #[pymodule_export]
-    use super::study::{fly, reproduce, sweep};
+    use super::study::{calibrate, fly, reproduce, sweep};
     #[pymodule_export]
     use super::uav::PyTricopter;
 
+    use crate::reference::ReferenceKind;
     use crate::sim::study::{
-        CLAIMS, DEFAULT_GAINS, DEFAULT_SWEEP_GRID, PAPER_SETTINGS, PAPER_TABLE_II,
+        metric_choices, CLAIMS, DEFAULT_GAINS, DEFAULT_SWEEP_GRID, ENTRIES, PAPER_SETTINGS,
+        PAPER_TABLE_II, PRESETS,
     };
     use crate::uav::Envelope;
 
@@ -75,6 +78,38 @@ mod _core {
         }
         m.add("DEFAULT_SWEEP", grid)?;
         m.add("CLAIMS", CLAIMS.to_vec())?;
+        m.add("TABLE_ENTRIES", ENTRIES.to_vec())?;
+        let names: Vec<String> = metric_choices().into_iter().map(|c| c.name).collect();
+        m.add("METRIC_CHOICES", names)?;
+        let presets = PyDict::new(py);
+        for p in PRESETS {
+            let d = PyDict::new(py);
+            for (k, v) in [
+                ("kp", p.gains.kp),
+                ("kd", p.gains.kd),
+                ("ka", p.gains.ka),
+                ("kb", p.gains.kb),
+            ] {
+                d.set_item(k, v)?;
+            }
+            match p.kind {
+                ReferenceKind::Step => {
+                    d.set_item("reference", "step")?;
+                    d.set_item("speed", None::<f64>)?;
+                }
+                ReferenceKind::Line { speed } => {
+                    d.set_item("reference", "line")?;
+                    d.set_item("speed", speed)?;
+                }
+            }
+            d.set_item("metric", p.metric)?;
+            d.set_item(
+                "definitions",
+                super::metrics::metric_spec_dict(py, &p.metrics)?,
+            )?;
+            presets.set_item(p.name, d)?;
+        }
+        m.add("PRESETS", presets)?;
         let e = Envelope::default();
         let envelope = PyDict::new(py);
         envelope.set_item("max_position", e.max_position)?;

@@ -10,20 +10,22 @@ use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
+use super::metrics::{metric_name, metric_spec_dict, metric_spec_from, metrics_dict, summary_dict};
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::fuzzy::Fou;
 use crate::reference::{ReferenceKind, DEFAULT_LINE_SPEED};
-use crate::sim::metrics::FlightMetrics;
 use crate::sim::study::{
-    self, AxisKind, Flight, FlightSpec, Summary, SweepGrid, Waypoints, CLAIMS, DEFAULT_PID_GAINS,
-    PAPER_SETTINGS,
+    self, AxisKind, Flight, FlightSpec, Preset, SweepGrid, Waypoints, CLAIMS, DEFAULT_PID_GAINS,
+    ENTRIES, PAPER_SETTINGS, PRESET_NAMES,
 };
 use crate::sim::SimConfig;
 use crate::uav::Y6;
 
 /// The keyword arguments of `fly`, `reproduce` and `sweep`.
-const FLIGHT_KEYS: [&str; 17] = [
+const FLIGHT_KEYS: [&str; 19] = [
+    "preset",
+    "metrics",
     "kp",
     "kd",
     "ka",
@@ -61,7 +63,15 @@ fn apply_flight_kwargs(
     gain_lists: bool,
 ) -> PyResult<FlightSpec> {
     let Some(kw) = kwargs else { return Ok(spec) };
-    let (mut reference, mut speed) = (None, DEFAULT_LINE_SPEED);
+    // the preset first: the other keywords change it
+    if let Some(v) = kw.get_item("preset")?.filter(|v| !v.is_none()) {
+        let name = str_arg(&v, "preset")?;
+        let p = Preset::by_name(&name).ok_or_else(|| one_of("preset", &name, &PRESET_NAMES))?;
+        spec.gains = p.gains;
+        spec.course.kind = p.kind;
+        spec.metrics = p.metrics;
+    }
+    let (mut reference, mut speed) = (None, None);
     let (mut controller, mut pid_gains) = (None, DEFAULT_PID_GAINS);
     let (mut vehicle, mut velocity_gains) = (None, None);
     for (k, v) in kw.iter() {
@@ -74,6 +84,8 @@ fn apply_flight_kwargs(
         }
         let name = key.as_str();
         match name {
+            "preset" => {}
+            "metrics" => spec.metrics = metric_spec_from(&v, spec.metrics)?,
             "kp" | "kd" | "ka" | "kb" if gain_lists => {}
             "kp" => spec.gains.kp = f64_arg(&v, name)?,
             "kd" => spec.gains.kd = f64_arg(&v, name)?,
@@ -86,7 +98,7 @@ fn apply_flight_kwargs(
                     .map_err(|_| type_error(name, &v, "a tuple (kp, ki, kd) of real numbers"))?
             }
             "reference" => reference = Some(str_arg(&v, name)?),
-            "speed" => speed = f64_arg(&v, name)?,
+            "speed" => speed = Some(f64_arg(&v, name)?),
             "waypoints" => {
                 let n = v
                     .len()
@@ -123,9 +135,17 @@ fn apply_flight_kwargs(
     }
     // the attitude loop runs with the physics and the log at the position-control rate
     spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
+    // no `reference`: the preset's; `speed` alone changes a line's speed
+    let preset_speed = match spec.course.kind {
+        ReferenceKind::Line { speed } => Some(speed),
+        ReferenceKind::Step => None,
+    };
     spec.course.kind = match reference.as_deref() {
-        None | Some("step") => ReferenceKind::Step,
-        Some("line") => ReferenceKind::Line { speed },
+        None if preset_speed.is_none() => ReferenceKind::Step,
+        Some("step") => ReferenceKind::Step,
+        None | Some("line") => ReferenceKind::Line {
+            speed: speed.or(preset_speed).unwrap_or(DEFAULT_LINE_SPEED),
+        },
         Some(other) => return Err(one_of("reference", other, &["step", "line"])),
     };
     spec.axis = match controller.as_deref() {
@@ -162,35 +182,19 @@ fn spec_from(fou: Fou, kwargs: Option<&Bound<'_, PyDict>>, function: &str) -> Py
     Ok(spec)
 }
 
-fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("mse", s.mse)?;
-    d.set_item("overshoot", s.overshoot)?;
-    d.set_item("rise_time", s.rise_time)?;
-    d.set_item("settling_time", s.settling_time)?;
-    Ok(d)
-}
-
-fn metrics_dict<'py>(
-    py: Python<'py>,
-    m: &FlightMetrics,
-    flight_time: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = summary_dict(py, &Summary::from(m))?;
-    d.set_item("flight_time", flight_time)?;
-    let steps = PyList::empty(py);
-    for s in &m.steps {
-        let e = PyDict::new(py);
-        e.set_item("axis", ["x", "y", "z"][s.axis])?;
-        e.set_item("t0", s.t0)?;
-        e.set_item("delta", s.delta)?;
-        e.set_item("overshoot", s.overshoot)?;
-        e.set_item("rise_time", s.rise_time)?;
-        e.set_item("settling_time", s.settling_time)?;
-        steps.append(e)?;
+/// `reference` ("step" / "line") and `speed` (None for a step).
+fn put_reference(d: &Bound<'_, PyDict>, spec: &FlightSpec) -> PyResult<()> {
+    match spec.course.kind {
+        ReferenceKind::Step => {
+            d.set_item("reference", "step")?;
+            d.set_item("speed", None::<f64>)?;
+        }
+        ReferenceKind::Line { speed } => {
+            d.set_item("reference", "line")?;
+            d.set_item("speed", speed)?;
+        }
     }
-    d.set_item("steps", steps)?;
-    Ok(d)
+    Ok(())
 }
 
 fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
@@ -244,22 +248,38 @@ pub fn reproduce<'py>(
     let spec = spec_from(Fou::type1(), kwargs, "reproduce")?;
     let flights = interruptible(py, |c| study::reproduce_until(&spec, &|| c.is_cancelled()))??;
     let (table, all) = (PyDict::new(py), PyDict::new(py));
-    for pf in flights {
+    let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
+    let relative = study::relative_errors(&summaries);
+    for (i, pf) in flights.into_iter().enumerate() {
         let row = PyDict::new(py);
         row.set_item("alpha1", pf.setting.alpha)?;
         row.set_item("alpha2", pf.setting.alpha)?;
         put_gains(&row, &pf.spec.gains)?;
+        put_reference(&row, &pf.spec)?;
         let flight_time = pf.flight.log.t.last().copied().unwrap_or(0.0);
         let m = metrics_dict(py, &pf.flight.metrics, flight_time)?;
         for key in [
             "mse",
+            "error",
+            "error_kind",
             "overshoot",
             "rise_time",
             "settling_time",
             "flight_time",
+            "stable",
+            "instability",
         ] {
             row.set_item(key, m.get_item(key)?)?;
         }
+        row.set_item("metric", metric_name(&pf.spec.metrics))?;
+        row.set_item("definitions", m.get_item("definitions")?)?;
+        // ours / paper - 1 per entry; PS-1's settling time is the paper's "-": no ratio
+        let rel = PyDict::new(py);
+        rel.set_item("error", relative[i])?;
+        rel.set_item("overshoot", relative[3 + i])?;
+        rel.set_item("rise_time", relative[6 + i])?;
+        rel.set_item("settling_time", if i == 0 { None } else { relative[8 + i] })?;
+        row.set_item("relative_error", rel)?;
         table.set_item(pf.setting.name, row)?;
         if return_flights {
             all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
@@ -273,7 +293,7 @@ pub fn reproduce<'py>(
 }
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
-/// [`study::DEFAULT_GAINS`].
+/// the base spec (the preset's).
 fn gain_values(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
     match kw.map(|d| d.get_item(key)).transpose()?.flatten() {
         None => Ok(vec![default]),
@@ -296,7 +316,7 @@ pub fn sweep<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = apply_flight_kwargs(FlightSpec::default(), kwargs, "sweep", true)?;
     base.validate()?;
-    let d = study::DEFAULT_GAINS;
+    let d = base.gains;
     let (kp, kd, ka, kb) = (
         gain_values(kwargs, "kp", d.kp)?,
         gain_values(kwargs, "kd", d.kd)?,
@@ -320,6 +340,14 @@ pub fn sweep<'py>(
     out.set_item("fractions", fr)?;
     out.set_item("all_claims", all)?;
     out.set_item("n_gain_sets", rows.len())?;
+    let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
+    let unstable = rows
+        .iter()
+        .filter(|r| r.outcome.is_ok() && !r.is_stable())
+        .count();
+    out.set_item("n_failed", failed)?;
+    out.set_item("n_unstable", unstable)?;
+    out.set_item("definitions", metric_spec_dict(py, &base.metrics)?)?;
     let list = PyList::empty(py);
     for r in &rows {
         let d = PyDict::new(py);
@@ -337,5 +365,209 @@ pub fn sweep<'py>(
         list.append(d)?;
     }
     out.set_item("rows", list)?;
+    Ok(out)
+}
+
+/// An int argument in `lo..=hi`: `TypeError` if not an int, `ValueError` naming it if out of
+/// range.
+fn int_arg(v: &Bound<'_, PyAny>, name: &'static str, lo: u64, hi: u64) -> PyResult<u64> {
+    if !v.is_instance_of::<pyo3::types::PyInt>() || v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(type_error(name, v, "an int"));
+    }
+    let out = || -> PyErr {
+        crate::error::ParamError::formatted(
+            name,
+            super::errors::repr(v),
+            crate::error::Expected::IntegerIn(lo, hi),
+        )
+        .into()
+    };
+    let n = v.extract::<u64>().map_err(|_| out())?;
+    if n < lo || n > hi {
+        return Err(out());
+    }
+    Ok(n)
+}
+
+/// The keyword arguments of `calibrate` besides its own: the searched ranges and the parts
+/// of the flight that are not searched.
+const CALIBRATE_KEYS: [&str; 14] = [
+    "kp",
+    "kd",
+    "ka",
+    "kb",
+    "speed",
+    "waypoints",
+    "n_waypoints",
+    "hover_time",
+    "integral_limit",
+    "derivative_filter",
+    "physics_dt",
+    "control_dt",
+    "vehicle",
+    "velocity_gains",
+];
+
+fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
+    v.extract::<(f64, f64)>()
+        .map_err(|_| type_error(name, v, "a tuple (lo, hi) of real numbers"))
+}
+
+fn entry_dict<'py>(py: Python<'py>, values: &[f64; 11]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, v) in ENTRIES.iter().zip(values) {
+        d.set_item(*name, *v)?;
+    }
+    Ok(d)
+}
+
+fn claims_dict<'py>(py: Python<'py>, c: &[bool; 7]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, v) in CLAIMS.iter().zip(c) {
+        d.set_item(*name, *v)?;
+    }
+    Ok(d)
+}
+
+/// Search the paper's unknowns for the closest match to Table II. See the `.pyi` stub.
+#[pyfunction]
+#[pyo3(signature = (
+    *, budget=None, seed=None, chains=None, robustness_samples=None, settle_penalty=None,
+    claim_penalty=None, references=None, metrics=None, parallel=true, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate<'py>(
+    py: Python<'py>,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    robustness_samples: Option<&Bound<'py, PyAny>>,
+    settle_penalty: Option<&Bound<'py, PyAny>>,
+    claim_penalty: Option<&Bound<'py, PyAny>>,
+    references: Option<&Bound<'py, PyAny>>,
+    metrics: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut options = study::CalibrationOptions {
+        parallel,
+        ..Default::default()
+    };
+    let max = study::MAX_BUDGET as u64;
+    if let Some(v) = budget {
+        options.budget = int_arg(v, "budget", 1, max)? as usize;
+    }
+    if let Some(v) = seed {
+        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
+    }
+    if let Some(v) = chains {
+        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    }
+    if let Some(v) = robustness_samples {
+        options.robustness_samples = int_arg(v, "robustness_samples", 0, max)? as usize;
+    }
+    if let Some(v) = settle_penalty {
+        options.settle_penalty = f64_arg(v, "settle_penalty")?;
+    }
+    if let Some(v) = claim_penalty {
+        options.claim_penalty = f64_arg(v, "claim_penalty")?;
+    }
+    options.validate()?;
+    let mut space = study::CalibrationSpace::default();
+    if let Some(v) = references {
+        let names: Vec<String> = v
+            .extract()
+            .map_err(|_| type_error("references", v, "a list of \"step\" / \"line\""))?;
+        space.references = names
+            .iter()
+            .map(|n| match n.as_str() {
+                "step" => Ok(study::ReferenceChoice::Step),
+                "line" => Ok(study::ReferenceChoice::Line),
+                other => Err(one_of("references", other, &["step", "line"])),
+            })
+            .collect::<PyResult<_>>()?;
+    }
+    if let Some(v) = metrics {
+        let names: Vec<String> = v
+            .extract()
+            .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
+        let all = study::metric_choices();
+        space.metrics = names
+            .iter()
+            .map(|n| {
+                all.iter().find(|c| &c.name == n).cloned().ok_or_else(|| {
+                    PyErr::from(crate::error::ParamError::formatted(
+                        "metrics",
+                        format!("{n:?}"),
+                        crate::error::Expected::Custom(
+                            "must name definitions of it2fpid.METRIC_CHOICES".into(),
+                        ),
+                    ))
+                })
+            })
+            .collect::<PyResult<_>>()?;
+    }
+    let flight_kw = PyDict::new(py);
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            match key.as_str() {
+                "kp" => space.kp = range_arg(&v, "kp")?,
+                "kd" => space.kd = range_arg(&v, "kd")?,
+                "ka" => space.ka = range_arg(&v, "ka")?,
+                "kb" => space.kb = range_arg(&v, "kb")?,
+                "speed" => space.speed = range_arg(&v, "speed")?,
+                other if CALIBRATE_KEYS.contains(&other) => flight_kw.set_item(other, v)?,
+                other => return Err(unknown_keyword("calibrate", other, &CALIBRATE_KEYS)),
+            }
+        }
+    }
+    space.validate()?;
+    let base = apply_flight_kwargs(FlightSpec::default(), Some(&flight_kw), "calibrate", false)?;
+    base.validate()?;
+    let c = interruptible(py, |cancel| {
+        study::calibrate(&base, &space, &options, cancel)
+    })??;
+    let out = PyDict::new(py);
+    let setup = PyDict::new(py);
+    put_gains(&setup, &c.setup.gains)?;
+    put_reference(&setup, &c.setup.apply(&base))?;
+    setup.set_item("metric", c.setup.metric.name.clone())?;
+    setup.set_item("definitions", metric_spec_dict(py, &c.setup.metric.spec)?)?;
+    out.set_item("setup", setup)?;
+    out.set_item("objective", c.objective)?;
+    let table = PyDict::new(py);
+    for (s, row) in PAPER_SETTINGS.iter().zip(&c.table) {
+        table.set_item(s.name, summary_dict(py, row)?)?;
+    }
+    out.set_item("table", table)?;
+    let rel = PyDict::new(py);
+    for (name, v) in ENTRIES.iter().zip(c.relative_error) {
+        rel.set_item(*name, v)?;
+    }
+    out.set_item("relative_error", rel)?;
+    out.set_item("claims", claims_dict(py, &c.claims)?)?;
+    out.set_item("evaluations", c.evaluations)?;
+    out.set_item("budget", options.budget)?;
+    out.set_item("seed", options.seed)?;
+    let rob = PyList::empty(py);
+    for r in &c.robustness {
+        let d = PyDict::new(py);
+        d.set_item("level", r.level)?;
+        d.set_item("samples", r.samples)?;
+        d.set_item("unstable", r.unstable)?;
+        let f = PyDict::new(py);
+        for (name, v) in CLAIMS.iter().zip(r.claim_fractions) {
+            f.set_item(*name, v)?;
+        }
+        d.set_item("claim_fractions", f)?;
+        d.set_item("all_claims", r.all_claims)?;
+        d.set_item("median_error", entry_dict(py, &r.median_error)?)?;
+        d.set_item("worst_error", entry_dict(py, &r.worst_error)?)?;
+        d.set_item("median_worst_entry", r.median_worst_entry)?;
+        d.set_item("worst_worst_entry", r.worst_worst_entry)?;
+        rob.append(d)?;
+    }
+    out.set_item("robustness", rob)?;
     Ok(out)
 }

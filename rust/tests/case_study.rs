@@ -2,7 +2,7 @@
 use it2fpid::reference::{Reference, ReferenceKind};
 use it2fpid::sim::study::{
     claims, fly, gain_grid, sweep, AxisKind, Course, Flight, FlightSpec, Summary, SweepGrid,
-    Waypoints, PAPER_SETTINGS,
+    Waypoints, PAPER_SETTINGS, SATURATED,
 };
 use it2fpid::sim::Cancel;
 use nalgebra::Vector3;
@@ -71,13 +71,14 @@ fn every_waypoint_is_reached_and_held() {
 }
 
 #[test]
-fn ps1_oscillates_and_ps2_settles_with_the_default_gains() {
-    // the paper's "PS-1 has an oscillatory behaviour": with the default gains it keeps a limit
-    // cycle of several centimetres at every waypoint after the first step, while PS-2 settles
-    let spec1 = FlightSpec::with_alpha(0.3).unwrap();
+fn ps1_oscillates_and_ps2_settles_with_the_saturated_preset() {
+    // the paper's "PS-1 has an oscillatory behaviour": with the saturated preset it keeps a
+    // limit cycle of several centimetres at every waypoint after the first step, while PS-2
+    // settles
+    let spec1 = FlightSpec::preset(&SATURATED, PAPER_SETTINGS[0]);
     let e1 = end_of_hover_errors(&spec1, &fly(&spec1).unwrap(), 3.0);
     assert!(e1[1..].iter().all(|&e| e > 0.05), "PS-1: {e1:?}");
-    let spec2 = FlightSpec::with_alpha(0.5).unwrap();
+    let spec2 = FlightSpec::preset(&SATURATED, PAPER_SETTINGS[1]);
     let e2 = end_of_hover_errors(&spec2, &fly(&spec2).unwrap(), 1.0);
     assert!(e2.iter().all(|&e| e < 0.05), "PS-2: {e2:?}");
 }
@@ -113,9 +114,11 @@ fn parallel_sweep_equals_serial() {
 fn claims_follow_their_definitions() {
     let s = |mse, os, rise, settle| Summary {
         mse,
+        error: mse,
         overshoot: os,
         rise_time: rise,
         settling_time: settle,
+        stable: true,
     };
     let rows = [
         s(0.8, 0.4, Some(0.8), None),
@@ -129,6 +132,14 @@ fn claims_follow_their_definitions() {
         claims(&swapped),
         [false, false, false, false, false, true, true]
     );
+    // an unstable flight makes no claim hold
+    let mut shaky = rows;
+    shaky[2].stable = false;
+    assert_eq!(claims(&shaky), [false; 7]);
+    // the "mean squared error" claim compares the chosen first row
+    let mut rms = rows;
+    rms[1].error = 10.0;
+    assert!(!claims(&rms)[5]);
 }
 
 #[test]
@@ -243,4 +254,31 @@ fn a_course_too_long_to_log_blames_the_course_parameter() {
     let mut s = FlightSpec::default();
     s.course.waypoints = Waypoints::Paper(it2fpid::reference::MAX_PAPER_WAYPOINTS);
     assert!(s.validate().is_ok());
+}
+
+#[test]
+fn the_authors_ros_gains_are_unstable_on_this_plant_and_the_default_is_stable() {
+    // kp 1.0, kd 0.004, ka 0.077, kb 7.336: the authors' ROS node; the integral dominates and
+    // the oscillation grows over each hover
+    let mut spec = FlightSpec::with_alpha(0.5).unwrap();
+    spec.gains = it2fpid::control::FpidGains::new(1.0, 0.004, 0.077, 7.336).unwrap();
+    match fly(&spec) {
+        Ok(f) => {
+            let why = f
+                .metrics
+                .instability
+                .expect("the ROS gains must be flagged unstable");
+            eprintln!("ROS gains: {why}");
+        }
+        Err(e) => eprintln!("ROS gains: the flight diverged: {e}"),
+    }
+    for s in PAPER_SETTINGS {
+        let f = flight(s.alpha);
+        assert!(
+            f.metrics.is_stable(),
+            "{}: {:?}",
+            s.name,
+            f.metrics.instability
+        );
+    }
 }

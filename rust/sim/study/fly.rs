@@ -8,7 +8,7 @@ use crate::fuzzy::Fou;
 use crate::sim::engine::Simulator;
 use crate::sim::error::FlightError;
 use crate::sim::log::SimLog;
-use crate::sim::metrics::{flight_metrics, FlightMetrics};
+use crate::sim::metrics::{flight_metrics, FlightMetrics, MetricSpec, Step};
 use crate::uav::Y6;
 
 /// One flight: the log, the reference at the log times (n x 3) and its metrics.
@@ -18,8 +18,23 @@ pub struct Flight {
     pub log: SimLog,
     /// Reference position at the log times, `n x 3` row-major \[m\].
     pub reference: Vec<f64>,
-    /// Table II for this flight.
+    /// The course's segments, as the metrics see them.
+    pub steps: Vec<Step>,
+    /// Table II for this flight, under the spec's metric definitions.
     pub metrics: FlightMetrics,
+}
+
+impl Flight {
+    /// Table II for this flight under other definitions (no new flight needed).
+    pub fn metrics_under(&self, spec: &MetricSpec) -> FlightMetrics {
+        flight_metrics(
+            &self.log.t,
+            &self.log.position,
+            &self.reference,
+            &self.steps,
+            spec,
+        )
+    }
 }
 
 /// One column of the reproduction: the setting, the spec flown and the flight.
@@ -82,15 +97,21 @@ pub fn fly_with<C: AxisController + Clone>(
     for &t in &log.t {
         samples.extend_from_slice(reference.sample(t).0.as_slice());
     }
-    let steps: Vec<(f64, [f64; 3], [f64; 3])> = reference
+    let steps: Vec<Step> = reference
         .segments()
         .iter()
-        .map(|s| (s.t_start, s.from.into(), s.to.into()))
+        .map(|s| Step {
+            t_start: s.t_start,
+            t_arrive: s.t_start + s.travel,
+            from: s.from.into(),
+            to: s.to.into(),
+        })
         .collect();
-    let metrics = flight_metrics(&log.t, &log.position, &samples, &steps);
+    let metrics = flight_metrics(&log.t, &log.position, &samples, &steps, &spec.metrics);
     Ok(Flight {
         log,
         reference: samples,
+        steps,
         metrics,
     })
 }

@@ -4,15 +4,28 @@
 //!
 //! Every fact of the study is stated here once: the paper's settings, its Table II, the default
 //! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
+mod calibrate;
 mod fly;
+mod optim;
+mod random;
 mod spec;
 mod sweep;
+
+pub use calibrate::{
+    calibrate, entries, metric_choices, objective, paper_entries, relative_errors, Calibration,
+    CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Robustness, Setup,
+    ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
+};
+pub use optim::{nelder_mead, Minimum};
+pub use random::SplitMix64;
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
 pub use sweep::{claim_fractions, claims, gain_grid, sweep, Summary, SweepRow, MAX_GRID};
 
 use crate::control::FpidGains;
+use crate::reference::ReferenceKind;
+use crate::sim::metrics::{ErrorKind, MetricSpec};
 
 /// One of the paper's parameter settings (Section IV-C), `alpha1 = alpha2 = alpha`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,16 +87,75 @@ pub const PAPER_TABLE_II: [PaperRow; 3] = [
     },
 ];
 
-/// Gains used by the reproduction unless others are given: the same for all three settings.
-/// Chosen by the default `it2fpid sweep` grid (400 gain sets, `docs/case_study.md`) with a
-/// stated rule: among the gain sets where all seven claims of Section IV-C hold (1 of 400),
-/// the one with the lowest PS-2 mean squared error.
-pub const DEFAULT_GAINS: FpidGains = FpidGains {
-    kp: 1.0,
-    kd: 0.2,
-    ka: 8.0,
-    kb: 1.0,
+/// A named setup of the paper's flight: the gains (the same for PS-1..3), the reference and
+/// the metric definitions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preset {
+    /// "calibrated" or "saturated".
+    pub name: &'static str,
+    /// The gains.
+    pub gains: FpidGains,
+    /// Step or line reference.
+    pub kind: ReferenceKind,
+    /// Name of the metric definition ([`metric_choices`]).
+    pub metric: &'static str,
+    /// The metric definitions.
+    pub metrics: MetricSpec,
+}
+
+/// The reproduction's default: the best setup found by `it2fpid calibrate --budget 2000
+/// --seed 0` (the rule: take the calibration's result as it is; CI re-runs that command
+/// and checks that it still finds exactly this preset). Its residuals and robustness are in
+/// `docs/case_study.md`.
+pub const CALIBRATED: Preset = Preset {
+    name: "calibrated",
+    gains: FpidGains {
+        kp: 0.11052912086803579,
+        kd: 0.005000000000000002,
+        ka: 5.25749087876929,
+        kb: 0.02894597459938973,
+    },
+    kind: ReferenceKind::Step,
+    metric: "all/mae/10-90/step",
+    metrics: MetricSpec {
+        error: ErrorKind::Mae,
+        ..MetricSpec::DEFAULT
+    },
 };
+
+/// The reproduction of the previous round, kept as a result: gains kp = 1, kd = 0.2, ka = 8,
+/// kb = 1, chosen from the first sweep grid (the one gain set of 400 where all seven claims
+/// held), step reference, the default metric definitions. With kp = 1 the error input
+/// saturates over most of every step, so the FOU acts only in the last centimetres and the
+/// three settings fly almost alike.
+pub const SATURATED: Preset = Preset {
+    name: "saturated",
+    gains: FpidGains {
+        kp: 1.0,
+        kd: 0.2,
+        ka: 8.0,
+        kb: 1.0,
+    },
+    kind: ReferenceKind::Step,
+    metric: "all/mse/10-90/step",
+    metrics: MetricSpec::DEFAULT,
+};
+
+/// Every preset; the first is the default.
+pub const PRESETS: [Preset; 2] = [CALIBRATED, SATURATED];
+
+/// Their names, in the same order.
+pub const PRESET_NAMES: [&str; 2] = [PRESETS[0].name, PRESETS[1].name];
+
+impl Preset {
+    /// The preset named `name`.
+    pub fn by_name(name: &str) -> Option<&'static Preset> {
+        PRESETS.iter().find(|p| p.name == name)
+    }
+}
+
+/// Gains used by the reproduction unless others are given: the default preset's.
+pub const DEFAULT_GAINS: FpidGains = CALIBRATED.gains;
 
 /// `(kp, ki, kd)` of the PID baseline when none are given: a pure proportional law.
 pub const DEFAULT_PID_GAINS: (f64, f64, f64) = (1.0, 0.0, 0.0);
@@ -119,3 +191,19 @@ pub const CLAIMS: [&str; 7] = [
     "PS-2 has the lowest mean squared error",
     "PS-2 has the lowest settling time",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_preset_names_its_metric_definitions() {
+        let choices = metric_choices();
+        for p in PRESETS {
+            let c = choices.iter().find(|c| c.name == p.metric).expect(p.metric);
+            assert_eq!(c.spec, p.metrics, "{}", p.name);
+            assert_eq!(Preset::by_name(p.name), Some(&p));
+        }
+        assert_eq!(DEFAULT_GAINS, PRESETS[0].gains);
+    }
+}

@@ -1,12 +1,13 @@
 //! The specification of one flight, with the paper's flight as its `Default`.
 use nalgebra::Vector3;
 
-use super::{Setting, DEFAULT_GAINS, PAPER_SETTINGS};
+use super::{Preset, Setting, PAPER_SETTINGS, PRESETS};
 use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::reference::{Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS};
 use crate::sim::engine::SimConfig;
+use crate::sim::metrics::MetricSpec;
 use crate::uav::Y6Params;
 
 /// Which sub-controller flies each axis.
@@ -87,6 +88,8 @@ pub struct FlightSpec {
     /// Gains of the velocity controller; `None`: scaled to the vehicle
     /// ([`GeometricGains::for_vehicle`]).
     pub velocity_gains: Option<GeometricGains>,
+    /// The definitions of the metrics computed for the flight.
+    pub metrics: MetricSpec,
 }
 
 impl Default for FlightSpec {
@@ -96,22 +99,33 @@ impl Default for FlightSpec {
 }
 
 impl FlightSpec {
-    /// The paper's flight for one of its settings: default gains, 6 waypoints of eq. (22),
-    /// step reference, 1 kHz physics, 100 Hz position control.
+    /// The paper's flight for one of its settings with the default preset
+    /// ([`super::CALIBRATED`]): 6 waypoints of eq. (22), 1 kHz physics, 100 Hz position
+    /// control.
     pub fn paper(setting: Setting) -> Self {
+        FlightSpec::preset(&PRESETS[0], setting)
+    }
+
+    /// The paper's flight for one of its settings with a preset's gains, reference and
+    /// metric definitions.
+    pub fn preset(preset: &Preset, setting: Setting) -> Self {
         FlightSpec {
             axis: AxisKind::Fuzzy,
             fou: Fou::new_unchecked(setting.alpha, setting.alpha),
-            gains: DEFAULT_GAINS,
+            gains: preset.gains,
             options: AxisOptions::default(),
-            course: Course::default(),
+            course: Course {
+                kind: preset.kind,
+                ..Course::default()
+            },
             config: SimConfig::default(),
             vehicle: Y6Params::default(),
             velocity_gains: None,
+            metrics: preset.metrics,
         }
     }
 
-    /// The paper's flight with `alpha1 = alpha2 = alpha` (validated).
+    /// The paper's flight (default preset) with `alpha1 = alpha2 = alpha` (validated).
     pub fn with_alpha(alpha: f64) -> Result<Self, crate::fuzzy::FuzzyError> {
         Ok(FlightSpec {
             fou: Fou::new(alpha, alpha)?,
@@ -166,6 +180,7 @@ impl FlightSpec {
         self.config.ratios()?;
         self.check_length(&reference)?;
         self.options.validate()?;
+        self.metrics.validate()?;
         if let AxisKind::Pid { kp, ki, kd } = self.axis {
             Pid::new(kp, ki, kd, self.options)?;
         }

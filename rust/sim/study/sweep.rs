@@ -16,21 +16,28 @@ use crate::sim::metrics::FlightMetrics;
 pub struct Summary {
     /// Mean squared error \[m^2\].
     pub mse: f64,
+    /// The first row of Table II under the flight's metric definitions
+    /// ([`crate::sim::metrics::MetricSpec::error`]).
+    pub error: f64,
     /// Mean overshoot \[m\].
     pub overshoot: f64,
     /// Mean rise time \[s\]; `None`: some step never rose.
     pub rise_time: Option<f64>,
     /// Mean settling time \[s\]; `None`: some step never settled.
     pub settling_time: Option<f64>,
+    /// No [`crate::sim::metrics::Instability`].
+    pub stable: bool,
 }
 
 impl From<&FlightMetrics> for Summary {
     fn from(m: &FlightMetrics) -> Self {
         Summary {
             mse: m.mse,
+            error: m.error,
             overshoot: m.overshoot,
             rise_time: m.rise_time,
             settling_time: m.settling_time,
+            stable: m.is_stable(),
         }
     }
 }
@@ -52,12 +59,17 @@ fn time_key(t: Option<f64>) -> f64 {
     t.unwrap_or(f64::INFINITY)
 }
 
-/// Which claims of Section IV-C hold for the three summaries (strict inequalities).
+/// Which claims of Section IV-C hold for the three summaries (strict inequalities; the
+/// "mean squared error" claim compares the first row under the chosen definition, `error`).
+/// None holds when a flight is unstable.
 pub fn claims(s: &[Summary; 3]) -> [bool; 7] {
+    if !s.iter().all(|x| x.stable) {
+        return [false; 7];
+    }
     let rise = s.map(|x| time_key(x.rise_time));
     let settle = s.map(|x| time_key(x.settling_time));
     let os = s.map(|x| x.overshoot);
-    let mse = s.map(|x| x.mse);
+    let mse = s.map(|x| x.error);
     [
         rise[0] < rise[1] && rise[0] < rise[2],
         os[0] > os[1] && os[0] > os[2],
@@ -164,11 +176,22 @@ pub fn sweep(
     Ok(rows)
 }
 
-/// Fraction of rows where each claim holds, and where all of them hold together.
+impl SweepRow {
+    /// All three flights completed and are stable.
+    pub fn is_stable(&self) -> bool {
+        matches!(&self.outcome, Ok(s) if s.iter().all(|x| x.stable))
+    }
+}
+
+/// Fraction of the stable rows ([`SweepRow::is_stable`]; unstable and failed flights are
+/// counted apart by the caller and skipped here) where each claim holds, and where all of
+/// them hold together.
 pub fn claim_fractions(rows: &[SweepRow]) -> ([f64; 7], f64) {
+    let stable: Vec<&SweepRow> = rows.iter().filter(|r| r.is_stable()).collect();
+    let rows = stable;
     let n = rows.len().max(1) as f64;
     let mut f = [0.0; 7];
-    for r in rows {
+    for r in &rows {
         for (fi, &c) in f.iter_mut().zip(&r.claims) {
             *fi += c as u8 as f64 / n;
         }

@@ -1,0 +1,203 @@
+//! Metric definitions and results from and to Python: `metrics=` (a dict of definitions, or
+//! the name of one of the stated list), and the `metrics` dict of a flight.
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use super::convert::f64_arg;
+use super::errors::{type_error, unknown_keyword};
+use crate::error::{Expected, ParamError};
+use crate::sim::metrics::{ErrorKind, FlightMetrics, MetricSpec, StepMetrics, TimeOrigin};
+use crate::sim::study::{metric_choices, Summary};
+
+/// The keys of a `metrics=` dict.
+pub const METRIC_KEYS: [&str; 10] = [
+    "axes",
+    "min_step",
+    "max_step",
+    "origin",
+    "rise",
+    "band",
+    "error",
+    "tail",
+    "divergence_factor",
+    "growth_factor",
+];
+
+fn str_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    v.extract::<String>()
+        .map_err(|_| type_error(name, v, "a str"))
+}
+
+fn bad(name: &'static str, value: &str, expected: Expected) -> PyErr {
+    ParamError::formatted(name, format!("{value:?}"), expected).into()
+}
+
+/// `base` with the definitions of `obj` applied: a dict of [`METRIC_KEYS`], or the name of
+/// a definition of the stated list ("all/mse/10-90/step", ...). Validated.
+pub fn metric_spec_from(obj: &Bound<'_, PyAny>, base: MetricSpec) -> PyResult<MetricSpec> {
+    if let Ok(name) = obj.extract::<String>() {
+        let choices = metric_choices();
+        return match choices.iter().find(|c| c.name == name) {
+            Some(c) => Ok(c.spec),
+            None => Err(ParamError::formatted(
+                "metrics",
+                format!("{name:?}"),
+                Expected::Custom(
+                    format!(
+                        "must be a dict of definitions or one of the {} names of \
+                         it2fpid.METRIC_CHOICES (e.g. {:?})",
+                        choices.len(),
+                        choices[0].name
+                    )
+                    .into(),
+                ),
+            )
+            .into()),
+        };
+    }
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        type_error(
+            "metrics",
+            obj,
+            "a dict of metric definitions or a str naming one",
+        )
+    })?;
+    let mut m = base;
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| type_error("a key of metrics", &k, "a str"))?;
+        match key.as_str() {
+            "axes" => {
+                let s = str_of(&v, "metrics.axes")?;
+                let ok = !s.is_empty() && s.chars().all(|c| "xyz".contains(c));
+                if !ok {
+                    return Err(bad(
+                        "metrics.axes",
+                        &s,
+                        Expected::Custom(
+                            "must be letters of \"xyz\", e.g. \"x\" or \"xyz\"".into(),
+                        ),
+                    ));
+                }
+                m.axes = [s.contains('x'), s.contains('y'), s.contains('z')];
+            }
+            "min_step" => m.min_step = f64_arg(&v, "metrics.min_step")?,
+            "max_step" => m.max_step = f64_arg(&v, "metrics.max_step")?,
+            "origin" => {
+                let s = str_of(&v, "metrics.origin")?;
+                m.origin = TimeOrigin::from_name(&s)
+                    .ok_or_else(|| bad("metrics.origin", &s, Expected::OneOf(TimeOrigin::NAMES)))?;
+            }
+            "rise" => {
+                m.rise = if let Ok(s) = v.extract::<String>() {
+                    match s.as_str() {
+                        "10-90" => (0.1, 0.9),
+                        "0-100" => (0.0, 1.0),
+                        _ => {
+                            return Err(bad(
+                                "metrics.rise",
+                                &s,
+                                Expected::OneOf(&["10-90", "0-100"]),
+                            ))
+                        }
+                    }
+                } else {
+                    v.extract::<(f64, f64)>().map_err(|_| {
+                        type_error(
+                            "metrics.rise",
+                            &v,
+                            "\"10-90\", \"0-100\" or a tuple (lo, hi) of fractions",
+                        )
+                    })?
+                }
+            }
+            "band" => m.band = f64_arg(&v, "metrics.band")?,
+            "error" => {
+                let s = str_of(&v, "metrics.error")?;
+                m.error = ErrorKind::from_name(&s)
+                    .ok_or_else(|| bad("metrics.error", &s, Expected::OneOf(ErrorKind::NAMES)))?;
+            }
+            "tail" => m.tail = f64_arg(&v, "metrics.tail")?,
+            "divergence_factor" => m.divergence_factor = f64_arg(&v, "metrics.divergence_factor")?,
+            "growth_factor" => m.growth_factor = f64_arg(&v, "metrics.growth_factor")?,
+            other => return Err(unknown_keyword("metrics", other, &METRIC_KEYS)),
+        }
+    }
+    m.validate()?;
+    Ok(m)
+}
+
+/// The name of `m` in the stated list, or "custom".
+pub fn metric_name(m: &MetricSpec) -> String {
+    metric_choices()
+        .into_iter()
+        .find(|c| c.spec == *m)
+        .map_or_else(|| "custom".to_owned(), |c| c.name)
+}
+
+/// The definitions as a dict of [`METRIC_KEYS`] (plus `name`), accepted back by
+/// [`metric_spec_from`].
+pub fn metric_spec_dict<'py>(py: Python<'py>, m: &MetricSpec) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("name", metric_name(m))?;
+    d.set_item("axes", m.axes_name())?;
+    d.set_item("min_step", m.min_step)?;
+    d.set_item("max_step", m.max_step)?;
+    d.set_item("origin", m.origin.name())?;
+    d.set_item("rise", m.rise)?;
+    d.set_item("band", m.band)?;
+    d.set_item("error", m.error.name())?;
+    d.set_item("tail", m.tail)?;
+    d.set_item("divergence_factor", m.divergence_factor)?;
+    d.set_item("growth_factor", m.growth_factor)?;
+    Ok(d)
+}
+
+/// The four rows of Table II, the error and the stability of one flight.
+pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mse", s.mse)?;
+    d.set_item("error", s.error)?;
+    d.set_item("overshoot", s.overshoot)?;
+    d.set_item("rise_time", s.rise_time)?;
+    d.set_item("settling_time", s.settling_time)?;
+    d.set_item("stable", s.stable)?;
+    Ok(d)
+}
+
+fn step_dict<'py>(py: Python<'py>, s: &StepMetrics) -> PyResult<Bound<'py, PyDict>> {
+    let e = PyDict::new(py);
+    e.set_item("axis", ["x", "y", "z"][s.axis])?;
+    e.set_item("t0", s.t0)?;
+    e.set_item("delta", s.delta)?;
+    e.set_item("overshoot", s.overshoot)?;
+    e.set_item("rise_time", s.rise_time)?;
+    e.set_item("settling_time", s.settling_time)?;
+    e.set_item("crossings", s.crossings)?;
+    e.set_item("residual", s.residual)?;
+    e.set_item("offset", s.offset)?;
+    e.set_item("growth", s.growth)?;
+    Ok(e)
+}
+
+/// The `metrics` dict of a flight: the summary, `error_kind`, `flight_time`, `max_error`,
+/// `instability` (a sentence or None), `definitions` and the per-event `steps`.
+pub fn metrics_dict<'py>(
+    py: Python<'py>,
+    m: &FlightMetrics,
+    flight_time: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = summary_dict(py, &Summary::from(m))?;
+    d.set_item("error_kind", m.spec.error.name())?;
+    d.set_item("flight_time", flight_time)?;
+    d.set_item("max_error", m.max_error)?;
+    d.set_item("instability", m.instability.map(|i| i.to_string()))?;
+    d.set_item("definitions", metric_spec_dict(py, &m.spec)?)?;
+    let steps = PyList::empty(py);
+    for s in &m.steps {
+        steps.append(step_dict(py, s)?)?;
+    }
+    d.set_item("steps", steps)?;
+    Ok(d)
+}

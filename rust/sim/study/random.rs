@@ -1,0 +1,53 @@
+//! A small seeded random stream for the studies (SplitMix64, Steele, Lea and Flood, OOPSLA
+//! 2014): stream `k` of seed `s` is a pure function of `(s, k)`, so result `k` of a study
+//! never depends on how many others run, nor on the threads that run them.
+
+/// SplitMix64: 64-bit state, one add and a mix per draw.
+#[derive(Debug, Clone)]
+pub struct SplitMix64 {
+    state: u64,
+}
+
+const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
+
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl SplitMix64 {
+    /// Stream `stream` of `seed`: independent streams for independent parts of a study.
+    pub fn new(seed: u64, stream: u64) -> Self {
+        SplitMix64 {
+            state: mix(seed ^ mix(stream.wrapping_add(1).wrapping_mul(GOLDEN))),
+        }
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(GOLDEN);
+        mix(self.state)
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_are_reproducible_and_distinct() {
+        let a: Vec<u64> = (0..4).map(|_| SplitMix64::new(7, 3).next_u64()).collect();
+        assert!(a.windows(2).all(|w| w[0] == w[1]));
+        let mut s = SplitMix64::new(7, 3);
+        let mut t = SplitMix64::new(7, 4);
+        assert_ne!(s.next_u64(), t.next_u64());
+        let mean = (0..100_000).map(|_| s.uniform()).sum::<f64>() / 1e5;
+        assert!((mean - 0.5).abs() < 0.005, "{mean}");
+    }
+}
