@@ -26,8 +26,8 @@ The case study (Section IV): :func:`fly` one flight of three DI-IT2-FPID positio
 sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Table II,
 :func:`sweep` gain sets against the claims of Section IV-C, :func:`calibrate` the paper's
 unknown setup to Table II (``PRESETS``: the calibrated default and the saturated setup;
-``METRIC_CHOICES``: the metric definitions, any of them a valid ``metrics=``); :class:`FuzzyPID` (and the
-:class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
+``METRIC_CHOICES``: the metric definitions, any of them a valid ``metrics=``);
+:class:`FuzzyPID` (and the :class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
 the ``plot`` extra, imported only when used).
 
 The paper's facts and the study's defaults, stated once in the Rust core: ``PAPER_SETTINGS``

@@ -103,14 +103,14 @@ def format_table2(table: dict) -> str:
     """Table II beside the paper's, the relative error of each entry, and the setup."""
     names = list(table)
     g = table[names[0]]
-    head = f"{'':34s}" + "".join(f"{n:>9s}{"(paper)":>9s}{"":>7s}" for n in names)
+    head = f"{'':34s}" + "".join(f"{n:>9s}{'(paper)':>9s}{'':>7s}" for n in names)
     lines = [head]
     for key, label in ROWS:
         label = label or ERROR_LABELS[g["error_kind"]]
         paper_key = "mse" if key == "error" else key
         cells = "".join(
             f"{_cell(table[n][key]):>9s}{_cell(_core.PAPER_TABLE_II[n][paper_key]):>9s}"
-            f"{_percent(table[n]["relative_error"][key]):>7s}"
+            f"{_percent(table[n]['relative_error'][key]):>7s}"
             for n in names
         )
         lines.append(f"{label:34s}{cells}")
