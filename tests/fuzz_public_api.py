@@ -1085,9 +1085,69 @@ def study_kwargs(g: Gen):
         kw["vehicle"] = vehicle_params(g)
     if g.p(0.1):
         kw["velocity_gains"] = gains_dict(g)
+    if g.p(0.1):
+        kw["preset"] = g.pick(["calibrated", "saturated", "paper", 1, None])
+    if g.p(0.15):
+        kw["metrics"] = metric_definitions(g)
     if g.p(0.03):
         kw["unknown_option"] = 1
     return kw
+
+
+def metric_definitions(g):
+    """A metrics= argument: a name of the stated list, a dict of definitions, or junk."""
+    if g.p(0.3):
+        return g.pick(it2fpid.METRIC_CHOICES + ["all/mse", "", 3, None])
+    d = {}
+    if g.p(0.3):
+        d["axes"] = g.pick(["x", "xyz", "yz", "", "w", 1])
+    if g.p(0.2):
+        d["min_step"] = g.pick([0.0, 2.0, -1.0, math.nan, 1e308])
+    if g.p(0.2):
+        d["max_step"] = g.pick([5.0, None, math.inf, 0.5, math.nan, -1.0])
+    if g.p(0.2):
+        d["origin"] = g.pick(["step", "arrival", "start", None])
+    if g.p(0.3):
+        d["rise"] = g.pick(["10-90", "0-100", (0.2, 0.8), (0.9, 0.1), (0.0, 1.5), "5-95", 1])
+    if g.p(0.2):
+        d["band"] = g.pick([0.05, 0.02, 0.0, 1.0, 2.0, math.nan, TINY])
+    if g.p(0.3):
+        d["error"] = g.pick(["mse", "rms", "mae", "max", 0])
+    if g.p(0.2):
+        d["tail"] = g.pick([2.0, 0.5, 1e6, 0.0, -1.0, TINY])
+    if g.p(0.1):
+        d["divergence_factor"] = g.pick([2.0, 1.0, 0.5, math.inf])
+    if g.p(0.1):
+        d["growth_factor"] = g.pick([1.05, 1.0, 0.9, 1e308])
+    if g.p(0.05):
+        d["unknown_definition"] = 1
+    return d
+
+
+def calibrate_case(g, c):
+    """Small budgets only (each flight triple is ~35 ms of work)."""
+    def valid_or(good, bad):
+        return g.pick(good) if g.p(0.85) else g.pick(bad)
+
+    kw = {"chains": valid_or([1], [2, 0, 65, -1, 1.5, True])}
+    kw["budget"] = valid_or([4, 5, 8], [3, 0, -5, 10**30, 2.5, "8"])
+    kw["robustness_samples"] = valid_or([0, 1, 2], [-1, 10**30, 1.0])
+    kw["seed"] = valid_or([0, 1, 2**64 - 1], [2**64, -1, 0.5])
+    if g.p(0.3):
+        kw["references"] = g.pick([["step"], ["line"], [], ["spline"], "step"])
+    if g.p(0.3):
+        kw["metrics"] = g.pick([it2fpid.METRIC_CHOICES[:2], [], ["nope"], "all/mse/10-90/step"])
+    for key in ("kp", "kd", "ka", "kb", "speed"):
+        if g.p(0.1):
+            kw[key] = g.pick([(0.1, 1.0), (1.0, 0.1), (0.0, 1.0), (1e-300, 1e300), 1.0])
+    if g.p(0.2):
+        kw["settle_penalty"] = g.pick([0.0, -1.0, math.nan, 1e308])
+    if g.p(0.3):
+        kw["hover_time"] = g.pick([2.0, 3.0, 0.0, 1e6])
+    if g.p(0.05):
+        kw["controller"] = "pid"  # not a calibrate keyword: a TypeError
+    kw["parallel"] = g.pick([False, True])
+    c.call("calibrate", it2fpid.calibrate, **kw)
 
 
 def fly_case(g, c):
@@ -1131,6 +1191,7 @@ TARGETS = {
     "fly": (2, fly_case),
     "reproduce": (1, reproduce_case),
     "sweep": (1, sweep_case),
+    "calibrate": (0.3, calibrate_case),
 }
 
 

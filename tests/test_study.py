@@ -10,8 +10,9 @@ import pytest
 import it2fpid
 from it2fpid import cli
 
-KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "mse", "overshoot", "rise_time"]
-KEYS += ["settling_time", "flight_time"]
+KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "reference", "speed", "mse", "error"]
+KEYS += ["error_kind", "overshoot", "rise_time", "settling_time", "flight_time", "stable"]
+KEYS += ["instability", "metric", "definitions", "relative_error"]
 
 
 @pytest.fixture(scope="module")
@@ -59,10 +60,11 @@ def test_changing_alpha_changes_the_numbers(table_and_flights):
     assert same["metrics"]["mse"] == pytest.approx(table["PS-2"]["mse"], rel=1e-9)
 
 
-def test_default_gains_show_the_claims_of_section_iv_c(table_and_flights):
-    """With the swept default gains every claim holds (how they were chosen: docs)."""
-    t, _ = table_and_flights
+def test_the_saturated_preset_shows_the_claims_of_section_iv_c():
+    """With the saturated preset (the first round's default) every claim holds."""
+    t = it2fpid.reproduce(preset="saturated")
     p1, p2, p3 = t["PS-1"], t["PS-2"], t["PS-3"]
+    assert (p1["kp"], p1["kd"], p1["ka"], p1["kb"]) == (1.0, 0.2, 8.0, 1.0)
     assert p1["rise_time"] < p2["rise_time"] < p3["rise_time"]
     assert p1["overshoot"] > p2["overshoot"] > p3["overshoot"]
     assert p1["settling_time"] is None  # the paper's "-": PS-1 keeps oscillating
@@ -83,8 +85,12 @@ def test_sweep_parallel_equals_serial_and_counts_claims():
     ser = it2fpid.sweep(parallel=False, **grid)
     assert par == ser
     assert par["n_gain_sets"] == 8 and len(par["rows"]) == 8
+    # the fractions are over the gain sets whose three flights completed and are stable
+    stable = [r for r in par["rows"] if r["error"] is None and r["PS-1"]["stable"]]
+    stable = [r for r in stable if r["PS-2"]["stable"] and r["PS-3"]["stable"]]
+    assert len(stable) == 8 - par["n_failed"] - par["n_unstable"] > 0
     for i, claim in enumerate(par["claims"]):
-        frac = np.mean([r["claims"][i] for r in par["rows"]])
+        frac = np.mean([r["claims"][i] for r in stable])
         assert par["fractions"][claim] == pytest.approx(frac)
 
 

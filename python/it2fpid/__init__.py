@@ -27,8 +27,8 @@ sub-controllers through the eq. (22) waypoints, :func:`reproduce` PS-1..3 and Ta
 :func:`sweep` gain sets against the claims of Section IV-C, :func:`calibrate` the paper's
 unknown setup to Table II (``PRESETS``: the calibrated default and the saturated setup;
 ``METRIC_CHOICES``: the metric definitions, any of them a valid ``metrics=``);
-:class:`FuzzyPID` (and the :class:`PID` baseline) to step one axis yourself. Figures: ``it2fpid.plots`` (needs
-the ``plot`` extra, imported only when used).
+:class:`FuzzyPID` (and the :class:`PID` baseline) to step one axis yourself. Figures:
+``it2fpid.plots`` (needs the ``plot`` extra, imported only when used).
 
 The paper's facts and the study's defaults, stated once in the Rust core: ``PAPER_SETTINGS``
 (PS-1..3 as ``(alpha1, alpha2)``), ``PAPER_TABLE_II`` (the printed Table II), ``DEFAULT_GAINS``,

@@ -254,7 +254,7 @@ class MetricDefinitions(TypedDict, total=False):
     name: str  # the METRIC_CHOICES name, or "custom" (output only)
     axes: str  # counted axes, letters of "xyz" ("xyz")
     min_step: float  # smallest counted step |delta| [m] (0)
-    max_step: float  # largest counted step [m] (inf)
+    max_step: float | None  # largest counted step [m] (None: no bound)
     origin: Literal["step", "arrival"]  # time origin of an event ("step")
     rise: tuple[float, float] | Literal["10-90", "0-100"]  # rise levels ((0.1, 0.9))
     band: float  # settling band, fraction of the step (0.05)
@@ -379,10 +379,11 @@ class Robustness(TypedDict):
     unstable: int  # samples with an unstable or diverged flight (skipped below)
     claim_fractions: dict[str, float]
     all_claims: float
-    median_error: dict[str, float]  # per TABLE_ENTRIES, |ours / paper - 1|
-    worst_error: dict[str, float]
-    median_worst_entry: float
-    worst_worst_entry: float
+    # per TABLE_ENTRIES, |ours / paper - 1|; None: no stable sample, or a time never reached
+    median_error: dict[str, float | None]
+    worst_error: dict[str, float | None]
+    median_worst_entry: float | None
+    worst_worst_entry: float | None
 
 class Calibration(TypedDict):
     setup: CalibrationSetup

@@ -115,7 +115,7 @@ def format_table2(table: dict) -> str:
         )
         lines.append(f"{label:34s}{cells}")
     if g["error_kind"] != "mse":
-        mse = "".join(f"{table[n]['mse']:>9.3f}{'':>15s}" for n in names)
+        mse = "".join(f"{table[n]['mse']:>9.3f}{'':>16s}" for n in names)
         lines.append(f"{'(mean squared error [m^2])':34s}{mse}")
     d = g["definitions"]
     rise = "-".join(f"{100 * v:.0f}" for v in d["rise"])

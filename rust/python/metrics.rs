@@ -83,6 +83,8 @@ pub fn metric_spec_from(obj: &Bound<'_, PyAny>, base: MetricSpec) -> PyResult<Me
                 m.axes = [s.contains('x'), s.contains('y'), s.contains('z')];
             }
             "min_step" => m.min_step = f64_arg(&v, "metrics.min_step")?,
+            // None: no upper bound (an infinite float is accepted too, but never returned)
+            "max_step" if v.is_none() => m.max_step = f64::INFINITY,
             "max_step" => m.max_step = f64_arg(&v, "metrics.max_step")?,
             "origin" => {
                 let s = str_of(&v, "metrics.origin")?;
@@ -143,7 +145,7 @@ pub fn metric_spec_dict<'py>(py: Python<'py>, m: &MetricSpec) -> PyResult<Bound<
     d.set_item("name", metric_name(m))?;
     d.set_item("axes", m.axes_name())?;
     d.set_item("min_step", m.min_step)?;
-    d.set_item("max_step", m.max_step)?;
+    d.set_item("max_step", Some(m.max_step).filter(|x| x.is_finite()))?;
     d.set_item("origin", m.origin.name())?;
     d.set_item("rise", m.rise)?;
     d.set_item("band", m.band)?;

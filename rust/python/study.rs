@@ -413,10 +413,11 @@ fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
         .map_err(|_| type_error(name, v, "a tuple (lo, hi) of real numbers"))
 }
 
+/// Per entry; a non-finite statistic (no stable sample, or a time never reached) is None.
 fn entry_dict<'py>(py: Python<'py>, values: &[f64; 11]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, v) in ENTRIES.iter().zip(values) {
-        d.set_item(*name, *v)?;
+        d.set_item(*name, Some(*v).filter(|x| x.is_finite()))?;
     }
     Ok(d)
 }
@@ -564,8 +565,9 @@ pub fn calibrate<'py>(
         d.set_item("all_claims", r.all_claims)?;
         d.set_item("median_error", entry_dict(py, &r.median_error)?)?;
         d.set_item("worst_error", entry_dict(py, &r.worst_error)?)?;
-        d.set_item("median_worst_entry", r.median_worst_entry)?;
-        d.set_item("worst_worst_entry", r.worst_worst_entry)?;
+        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
+        d.set_item("median_worst_entry", finite(r.median_worst_entry))?;
+        d.set_item("worst_worst_entry", finite(r.worst_worst_entry))?;
         rob.append(d)?;
     }
     out.set_item("robustness", rob)?;

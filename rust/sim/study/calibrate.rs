@@ -629,7 +629,7 @@ fn robustness(
     let n = stable.len();
     let mut fractions = [0.0; 7];
     let mut all = 0.0;
-    let mut per_entry: Vec<Vec<f64>> = vec![Vec::with_capacity(n); 11];
+    let mut per_entry: Vec<Vec<f64>> = (0..11).map(|_| Vec::with_capacity(n)).collect();
     let mut worst_entry = Vec::with_capacity(n);
     for s in &stable {
         let c = claims(s);
