@@ -14,7 +14,8 @@ import statistics
 import time
 
 import it2fpid
-from it2fpid.cli import SWEEP_GRID
+
+SWEEP_GRID = it2fpid.DEFAULT_SWEEP
 
 
 def median_time(f, repeat):

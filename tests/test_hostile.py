@@ -69,7 +69,7 @@ def test_simulate_duration_beyond_the_log_limit_is_a_value_error():
 # --- Ctrl-C: every long loop answers within 0.5 s ---------------------------------------------
 
 LONG_CALLS = {
-    "fly": "it2fpid.fly(0.5, 0.5, n_waypoints=9999)",
+    "fly": "it2fpid.fly(0.5, 0.5, reference='step', n_waypoints=9999)",
     "sweep": "it2fpid.sweep(kp=[0.5, 1, 2, 4], kd=[0.1, 0.2, 0.5], ka=[2, 4, 8], kb=[0, 1])",
     "simulate": "it2fpid.simulate([0, 0, 0], 1e5, log_dt=1.0)",
     "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",

@@ -84,7 +84,7 @@ def test_step_size_filter_selects_the_1_m_steps_or_the_10_m_legs():
 
 def test_arrival_origin_starts_each_event_when_a_line_reference_arrives():
     kw = {"reference": "line", "speed": 2.0}
-    step = it2fpid.fly(0.5, 0.5, **kw)["metrics"]["steps"]
+    step = it2fpid.fly(0.5, 0.5, metrics={"origin": "step"}, **kw)["metrics"]["steps"]
     arrival = it2fpid.fly(0.5, 0.5, metrics={"origin": "arrival"}, **kw)["metrics"]["steps"]
     for a, b in zip(step, arrival):
         # 1 m at 2 m/s takes 0.5 s, 10 m takes 5 s
@@ -254,3 +254,23 @@ def test_calibration_reports_a_real_flight_and_its_objective(small_calibration):
 def test_bad_calibration_arguments_are_named(kwargs, exc, name):
     with pytest.raises(exc, match=name):
         it2fpid.calibrate(**{"budget": 8, "chains": 1, "robustness_samples": 0, **kwargs})
+
+
+def test_fig8_behaviours_hold_on_the_reproduction(flights):
+    """The paper's description of Fig. 8 as measurable criteria, stated before calibrating:
+    PS-1 is oscillatory (the most target crossings outside the band, the most overshoot);
+    PS-3 is slow (the longest rise, at least 1.5x PS-1's, the least overshoot); PS-2 is fast
+    without oscillation (rises before PS-3, fewer crossings than PS-1, settles, at most half
+    PS-1's overshoot)."""
+    m = {n: f["metrics"] for n, f in flights.items()}
+    crossings = {n: sum(s["crossings"] for s in v["steps"]) for n, v in m.items()}
+    os_ = {n: v["overshoot"] for n, v in m.items()}
+    rise = {n: v["rise_time"] for n, v in m.items()}
+    assert all(v["stable"] for v in m.values())
+    assert crossings["PS-1"] > max(crossings["PS-2"], crossings["PS-3"]), crossings
+    assert os_["PS-1"] > max(os_["PS-2"], os_["PS-3"]), os_
+    assert None not in rise.values()
+    assert rise["PS-3"] > max(rise["PS-1"], rise["PS-2"]) and rise["PS-3"] >= 1.5 * rise["PS-1"]
+    assert os_["PS-3"] < min(os_["PS-1"], os_["PS-2"]), os_
+    assert rise["PS-2"] < rise["PS-3"] and crossings["PS-2"] < crossings["PS-1"]
+    assert m["PS-2"]["settling_time"] is not None and os_["PS-2"] <= 0.5 * os_["PS-1"]

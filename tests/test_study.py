@@ -21,7 +21,7 @@ def table_and_flights():
 
 
 def test_fly_returns_the_time_series_and_metrics():
-    f = it2fpid.fly(0.5, 0.5)
+    f = it2fpid.fly(0.5, 0.5, reference="step")
     n = len(f["t"])
     assert n == 6001 and f["t"][-1] == pytest.approx(60.0)
     for key, shape in [("reference", (n, 3)), ("position", (n, 3)), ("velocity", (n, 3))]:
@@ -45,7 +45,9 @@ def test_reproduce_has_table2_for_three_settings(table_and_flights):
     for (name, row), alpha in zip(table.items(), [0.3, 0.5, 0.9]):
         assert list(row) == KEYS
         assert row["alpha1"] == row["alpha2"] == alpha
-        assert row["flight_time"] == pytest.approx(60.0)
+        # 60 s of hovers, plus the travel of a line reference: 23 m of legs
+        travel = 0.0 if row["reference"] == "step" else 23.0 / row["speed"]
+        assert row["flight_time"] == pytest.approx(60.0 + travel, abs=0.011)
         m = flights[name]["metrics"]
         assert (row["mse"], row["rise_time"]) == (m["mse"], m["rise_time"])
     json.dumps(table)  # plain data

@@ -29,7 +29,10 @@ events/error/rise/origin (e.g. "all/mse/10-90/step"); any of them is a valid met
 TABLE_ENTRIES: list[str]
 """The eleven entries of Table II calibrate matches, in order."""
 DEFAULT_SWEEP: dict[str, list[float]]
-"""The default sweep grid: the values of kp, kd, ka, kb (400 gain sets)."""
+"""The default sweep grid: the values of kp, kd, ka, kb (400 gain sets, each gain of the
+default preset times 0.5-2)."""
+SWEEP_GRIDS: dict[str, dict[str, list[float]]]
+"""The default sweep grid of each preset."""
 CLAIMS: list[str]
 """The seven claims of Section IV-C tested by sweep, in order."""
 ENVELOPE: dict[str, float]

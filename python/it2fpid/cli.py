@@ -87,8 +87,8 @@ ERROR_LABELS = {
     "rms": "RMS error [m]",
     "mae": "Mean absolute error [m]",
 }
-# the default sweep grid (5 x 5 x 4 x 4 = 400 gain sets), from the core
-SWEEP_GRID = _core.DEFAULT_SWEEP
+# the default sweep grid of each preset (5 x 5 x 4 x 4 = 400 gain sets), from the core
+SWEEP_GRIDS = _core.SWEEP_GRIDS
 
 
 def _cell(v: float | None) -> str:
@@ -267,7 +267,7 @@ def figures(args: argparse.Namespace) -> int:
 
 def sweep(args: argparse.Namespace) -> int:
     _check_file_option("--json", args.json)
-    grid = {k: getattr(args, k) or v for k, v in SWEEP_GRID.items()}
+    grid = {k: getattr(args, k) or v for k, v in SWEEP_GRIDS[args.preset].items()}
     t0 = time.perf_counter()
     result = _core.sweep(parallel=not args.serial, **_flight_kwargs(args, gains=False), **grid)
     elapsed = time.perf_counter() - t0
@@ -390,8 +390,10 @@ def main(argv: list[str] | None = None) -> int:
     p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
     p_sw.add_argument("--json", metavar="PATH", help="write every row as JSON")
     p_sw.add_argument("--serial", action="store_true", help="one core instead of rayon")
-    for g, values in SWEEP_GRID.items():
-        p_sw.add_argument(f"--{g}", type=float, nargs="+", help=f"values of {g} (default {values})")
+    for g in ("kp", "kd", "ka", "kb"):
+        p_sw.add_argument(
+            f"--{g}", type=float, nargs="+", help=f"values of {g} (default: the preset's x 0.5-2)"
+        )
     _add_flight_options(p_sw)
     p_sw.set_defaults(func=sweep)
     p_cal = sub.add_parser("calibrate", help="match the paper's unknown setup to Table II")

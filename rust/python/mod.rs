@@ -40,7 +40,7 @@ mod _core {
 
     use crate::reference::ReferenceKind;
     use crate::sim::study::{
-        metric_choices, CLAIMS, DEFAULT_GAINS, DEFAULT_SWEEP_GRID, ENTRIES, PAPER_SETTINGS,
+        metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
         PAPER_TABLE_II, PRESETS,
     };
     use crate::uav::Envelope;
@@ -71,12 +71,19 @@ mod _core {
             gains.set_item(k, v)?;
         }
         m.add("DEFAULT_GAINS", gains)?;
-        let d = DEFAULT_SWEEP_GRID;
-        let grid = PyDict::new(py);
-        for (k, v) in [("kp", d.kp), ("kd", d.kd), ("ka", d.ka), ("kb", d.kb)] {
-            grid.set_item(k, v.to_vec())?;
+        let grid_of = |g| -> PyResult<Bound<'_, PyDict>> {
+            let grid = PyDict::new(py);
+            for (k, v) in ["kp", "kd", "ka", "kb"].into_iter().zip(sweep_values(g)) {
+                grid.set_item(k, v)?;
+            }
+            Ok(grid)
+        };
+        m.add("DEFAULT_SWEEP", grid_of(DEFAULT_GAINS)?)?;
+        let grids = PyDict::new(py);
+        for p in PRESETS {
+            grids.set_item(p.name, grid_of(p.gains)?)?;
         }
-        m.add("DEFAULT_SWEEP", grid)?;
+        m.add("SWEEP_GRIDS", grids)?;
         m.add("CLAIMS", CLAIMS.to_vec())?;
         m.add("TABLE_ENTRIES", ENTRIES.to_vec())?;
         let names: Vec<String> = metric_choices().into_iter().map(|c| c.name).collect();

@@ -250,8 +250,10 @@ fn a_course_too_long_to_log_blames_the_course_parameter() {
     assert!(e.to_string().len() < 200, "{e}");
     let e = with(&|s| s.course.waypoints = Waypoints::Paper(20_000));
     assert_eq!(e.name, "n_waypoints", "{e}");
-    // the largest paper course is accepted
+    // the largest paper course is accepted with a step reference (a line reference adds its
+    // travel time, and at the default preset's 1.75 m/s that is over the log limit)
     let mut s = FlightSpec::default();
+    s.course.kind = ReferenceKind::Step;
     s.course.waypoints = Waypoints::Paper(it2fpid::reference::MAX_PAPER_WAYPOINTS);
     assert!(s.validate().is_ok());
 }

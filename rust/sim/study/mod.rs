@@ -25,7 +25,7 @@ pub use sweep::{claim_fractions, claims, gain_grid, sweep, Summary, SweepRow, MA
 
 use crate::control::FpidGains;
 use crate::reference::ReferenceKind;
-use crate::sim::metrics::{ErrorKind, MetricSpec};
+use crate::sim::metrics::{ErrorKind, MetricSpec, TimeOrigin};
 
 /// One of the paper's parameter settings (Section IV-C), `alpha1 = alpha2 = alpha`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,15 +110,19 @@ pub struct Preset {
 pub const CALIBRATED: Preset = Preset {
     name: "calibrated",
     gains: FpidGains {
-        kp: 0.11052912086803579,
-        kd: 0.005000000000000002,
-        ka: 5.25749087876929,
-        kb: 0.02894597459938973,
+        kp: 0.14583963424230098,
+        kd: 0.00026813886441910575,
+        ka: 4.50091078356877,
+        kb: 0.025274863935704488,
     },
-    kind: ReferenceKind::Step,
-    metric: "all/mae/10-90/step",
+    kind: ReferenceKind::Line {
+        speed: 1.751578287662468,
+    },
+    metric: "all/rms/0-100/arrival",
     metrics: MetricSpec {
-        error: ErrorKind::Mae,
+        error: ErrorKind::Rms,
+        rise: (0.0, 1.0),
+        origin: TimeOrigin::Arrival,
         ..MetricSpec::DEFAULT
     },
 };
@@ -173,13 +177,20 @@ pub struct SweepGrid<'a> {
     pub kb: &'a [f64],
 }
 
-/// The default sweep grid: 5 x 5 x 4 x 4 = 400 gain sets around [`DEFAULT_GAINS`].
-pub const DEFAULT_SWEEP_GRID: SweepGrid<'static> = SweepGrid {
-    kp: &[0.25, 0.5, 1.0, 2.0, 4.0],
-    kd: &[0.1, 0.2, 0.3, 0.5, 1.0],
-    ka: &[2.0, 4.0, 6.0, 8.0],
-    kb: &[0.0, 0.25, 0.5, 1.0],
-};
+/// The factors of each gain of a preset that the default sweep combines (kp, kd, ka, kb):
+/// 5 x 5 x 4 x 4 = 400 gain sets from half to twice each gain.
+pub const SWEEP_FACTORS: [&[f64]; 4] = [
+    &[0.5, 0.71, 1.0, 1.41, 2.0],
+    &[0.5, 0.71, 1.0, 1.41, 2.0],
+    &[0.5, 0.75, 1.0, 1.5],
+    &[0.5, 0.75, 1.0, 1.5],
+];
+
+/// The default sweep's values of kp, kd, ka, kb around `gains` ([`SWEEP_FACTORS`]).
+pub fn sweep_values(gains: FpidGains) -> [Vec<f64>; 4] {
+    let g = [gains.kp, gains.kd, gains.ka, gains.kb];
+    std::array::from_fn(|i| SWEEP_FACTORS[i].iter().map(|f| f * g[i]).collect())
+}
 
 /// The claims of Section IV-C, in this order.
 pub const CLAIMS: [&str; 7] = [
