@@ -1126,6 +1126,7 @@ def metric_definitions(g):
 
 def calibrate_case(g, c):
     """Small budgets only (each flight triple is ~35 ms of work)."""
+
     def valid_or(good, bad):
         return g.pick(good) if g.p(0.85) else g.pick(bad)
 
