@@ -388,12 +388,21 @@ class Robustness(TypedDict):
     median_worst_entry: float | None
     worst_worst_entry: float | None
 
+class CalibratedMatch(TypedDict):
+    setup: CalibrationSetup
+    objective: float
+    table: dict[str, dict[str, Any]]  # PS-1..3 summaries under the chosen definitions
+    relative_error: dict[str, float | None]  # per TABLE_ENTRIES
+    claims: dict[str, bool]
+
 class Calibration(TypedDict):
     setup: CalibrationSetup
     objective: float
     table: dict[str, dict[str, Any]]  # PS-1..3 summaries under the chosen definitions
     relative_error: dict[str, float | None]  # per TABLE_ENTRIES
     claims: dict[str, bool]
+    # the best setup flown that satisfies "all claims hold" / "PS-1 never settles" (or None)
+    alternatives: dict[str, CalibratedMatch | None]
     evaluations: int  # flight triples flown by the search
     budget: int
     seed: int

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import pathlib
 import sys
@@ -331,13 +332,31 @@ def format_calibration(c: dict) -> str:
     lines.append(f"claims of Section IV-C: {held} of 7 hold")
     for claim, ok in c["claims"].items():
         lines.append(f"  {'yes' if ok else 'NO ':3s}  {claim}")
+
+    def pct(v: float | None) -> str:
+        return "unbounded" if v is None or math.isinf(v) else f"{v:.0%}"
+
     for r in c["robustness"]:
         lines.append(
             f"gains perturbed by +-{r['level']:.0%} ({r['samples']} sets, {r['unstable']} "
             f"unstable): all claims {r['all_claims']:.0%}, worst entry error median "
-            f"{r['median_worst_entry']:.0%} / worst {r['worst_worst_entry']:.0%}"
+            f"{pct(r['median_worst_entry'])} / worst {pct(r['worst_worst_entry'])}"
         )
         lines.append("  claims: " + ", ".join(f"{f:.0%}" for f in r["claim_fractions"].values()))
+    for label, a in c["alternatives"].items():
+        if a is None:
+            lines.append(f"no setup flown had '{label}'")
+            continue
+        errors = [abs(v) if v is not None else math.inf for v in a["relative_error"].values()]
+        s = a["setup"]
+        lines.append(
+            f"best setup flown with '{label}': objective {a['objective']:.4f}, "
+            f"{sum(a['claims'].values())} of 7 claims, worst entry error {pct(max(errors))}"
+        )
+        lines.append(
+            f"  kp {s['kp']:.4g}, kd {s['kd']:.4g}, ka {s['ka']:.4g}, kb {s['kb']:.4g}, "
+            f"{s['reference']} reference, metrics {s['metric']}"
+        )
     return "\n".join(lines)
 
 

@@ -530,24 +530,15 @@ pub fn calibrate<'py>(
         study::calibrate(&base, &space, &options, cancel)
     })??;
     let out = PyDict::new(py);
-    let setup = PyDict::new(py);
-    put_gains(&setup, &c.setup.gains)?;
-    put_reference(&setup, &c.setup.apply(&base))?;
-    setup.set_item("metric", c.setup.metric.name.clone())?;
-    setup.set_item("definitions", metric_spec_dict(py, &c.setup.metric.spec)?)?;
-    out.set_item("setup", setup)?;
-    out.set_item("objective", c.objective)?;
-    let table = PyDict::new(py);
-    for (s, row) in PAPER_SETTINGS.iter().zip(&c.table) {
-        table.set_item(s.name, summary_dict(py, row)?)?;
-    }
-    out.set_item("table", table)?;
-    let rel = PyDict::new(py);
-    for (name, v) in ENTRIES.iter().zip(c.relative_error) {
-        rel.set_item(*name, v)?;
-    }
-    out.set_item("relative_error", rel)?;
-    out.set_item("claims", claims_dict(py, &c.claims)?)?;
+    put_match(
+        &out,
+        &base,
+        &c.setup,
+        c.objective,
+        &c.table,
+        &c.relative_error,
+        &c.claims,
+    )?;
     out.set_item("evaluations", c.evaluations)?;
     out.set_item("budget", options.budget)?;
     out.set_item("seed", options.seed)?;
@@ -571,5 +562,57 @@ pub fn calibrate<'py>(
         rob.append(d)?;
     }
     out.set_item("robustness", rob)?;
+    let alt = PyDict::new(py);
+    for (label, a) in &c.alternatives {
+        match a {
+            None => alt.set_item(*label, py.None())?,
+            Some(a) => {
+                let d = PyDict::new(py);
+                put_match(
+                    &d,
+                    &base,
+                    &a.setup,
+                    a.objective,
+                    &a.table,
+                    &a.relative_error,
+                    &a.claims,
+                )?;
+                alt.set_item(*label, d)?;
+            }
+        }
+    }
+    out.set_item("alternatives", alt)?;
     Ok(out)
+}
+
+/// `setup`, `objective`, `table`, `relative_error` and `claims` of a calibrated setup.
+fn put_match(
+    out: &Bound<'_, PyDict>,
+    base: &FlightSpec,
+    s: &study::Setup,
+    objective: f64,
+    table: &[study::Summary; 3],
+    relative_error: &[Option<f64>; 11],
+    claims: &[bool; 7],
+) -> PyResult<()> {
+    let py = out.py();
+    let setup = PyDict::new(py);
+    put_gains(&setup, &s.gains)?;
+    put_reference(&setup, &s.apply(base))?;
+    setup.set_item("metric", s.metric.name.clone())?;
+    setup.set_item("definitions", metric_spec_dict(py, &s.metric.spec)?)?;
+    out.set_item("setup", setup)?;
+    out.set_item("objective", objective)?;
+    let t = PyDict::new(py);
+    for (setting, row) in PAPER_SETTINGS.iter().zip(table) {
+        t.set_item(setting.name, summary_dict(py, row)?)?;
+    }
+    out.set_item("table", t)?;
+    let rel = PyDict::new(py);
+    for (name, v) in ENTRIES.iter().zip(relative_error) {
+        rel.set_item(*name, *v)?;
+    }
+    out.set_item("relative_error", rel)?;
+    out.set_item("claims", claims_dict(py, claims)?)?;
+    Ok(())
 }

@@ -241,6 +241,24 @@ pub struct Calibration {
     pub evaluations: usize,
     /// One report per [`ROBUSTNESS_LEVELS`].
     pub robustness: Vec<Robustness>,
+    /// For each constrained category of [`CATEGORIES`], the best setup the search flew that
+    /// satisfies it (`None`: none did), to say what the constraint costs.
+    pub alternatives: Vec<(&'static str, Option<Alternative>)>,
+}
+
+/// A setup and its match, without the robustness report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Alternative {
+    /// The setup.
+    pub setup: Setup,
+    /// Its objective.
+    pub objective: f64,
+    /// PS-1..3 under its definitions.
+    pub table: [Summary; 3],
+    /// Per entry of [`ENTRIES`], `ours / paper - 1`.
+    pub relative_error: [Option<f64>; 11],
+    /// Which claims hold.
+    pub claims: [bool; 7],
 }
 
 /// Table II entries of three summaries, in the order of [`ENTRIES`]; `None`: never reached.
@@ -436,27 +454,42 @@ impl Problem<'_> {
         }
     }
 
-    /// The objective of a point, the best definition's index.
-    fn score(&self, kind: ReferenceChoice, x: &[f64]) -> (f64, usize) {
+    /// Per category of [`CATEGORIES`] (the best overall, and the best under each
+    /// constraint), the objective of a point and the definition that gives it.
+    fn score(&self, kind: ReferenceChoice, x: &[f64]) -> [Option<(f64, usize)>; 3] {
         if self.cancel.is_cancelled() {
-            return (f64::INFINITY, 0);
+            return [Some((f64::INFINITY, 0)), None, None];
         }
         let spec = self.setup(kind, x, 0).apply(self.base);
         let Ok(flights) = triple(&spec, self.cancel) else {
-            return (INFEASIBLE, 0);
+            return [Some((INFEASIBLE, 0)), None, None];
         };
         let hover = self.base.course.hover_time;
-        let mut best = (f64::INFINITY, 0);
+        let mut best: [Option<(f64, usize)>; 3] = [None; 3];
         for (i, m) in self.space.metrics.iter().enumerate() {
-            let f = objective(&summaries(&flights, &m.spec), hover, self.options);
-            if f < best.0 {
-                best = (f, i);
+            let s = summaries(&flights, &m.spec);
+            let f = objective(&s, hover, self.options);
+            for (c, b) in best.iter_mut().enumerate() {
+                if in_category(c, &s) && b.is_none_or(|(v, _)| f < v) {
+                    *b = Some((f, i));
+                }
             }
         }
         best
     }
 
-    fn random_point(&self, k: usize) -> Scored {
+    fn scored(&self, kind: ReferenceChoice, x: &[f64]) -> [Option<Scored>; 3] {
+        self.score(kind, x).map(|c| {
+            c.map(|(f, metric)| Scored {
+                f,
+                kind,
+                x: x.to_vec(),
+                metric,
+            })
+        })
+    }
+
+    fn random_point(&self, k: usize) -> [Option<Scored>; 3] {
         let refs = &self.space.references;
         let kind = refs[k % refs.len()];
         let (lo, hi) = self.space.bounds(kind);
@@ -466,28 +499,47 @@ impl Problem<'_> {
             .zip(&hi)
             .map(|(l, h)| l + (h - l) * rng.uniform())
             .collect();
-        let (f, metric) = self.score(kind, &x);
-        Scored { f, kind, x, metric }
+        self.scored(kind, &x)
     }
 
-    fn chain(&self, j: usize, start: &Scored, budget: usize) -> (Scored, usize) {
+    /// A Nelder-Mead chain on the overall objective; it also keeps the best point of each
+    /// constrained category it passes through.
+    fn chain(&self, j: usize, start: &Scored, budget: usize) -> ([Option<Scored>; 3], usize) {
         let (lo, hi) = self.space.bounds(start.kind);
         let mut rng = SplitMix64::new(self.options.seed, (1u64 << 32) + j as u64);
-        let mut best = start.clone();
+        let mut best: [Option<Scored>; 3] = [Some(start.clone()), None, None];
         let mut f = |x: &[f64]| {
-            let (v, metric) = self.score(start.kind, x);
-            if v < best.f {
-                best = Scored {
-                    f: v,
-                    kind: start.kind,
-                    x: x.to_vec(),
-                    metric,
-                };
+            let found = self.scored(start.kind, x);
+            let v = found[0].as_ref().map_or(f64::INFINITY, |s| s.f);
+            for (b, s) in best.iter_mut().zip(found) {
+                keep_better(b, s);
             }
             v
         };
         let m = nelder_mead(&mut f, &start.x, &lo, &hi, 0.1, budget, &mut rng);
         (best, m.evaluations)
+    }
+}
+
+/// The categories of points a calibration reports: the best overall, and the best among the
+/// setups (with their definition) where all seven claims hold, and where PS-1 never settles.
+pub const CATEGORIES: [&str; 3] = ["best", "all claims hold", "PS-1 never settles"];
+
+fn in_category(c: usize, s: &[Summary; 3]) -> bool {
+    match c {
+        0 => true,
+        1 => claims(s).iter().all(|&x| x),
+        _ => s.iter().all(|x| x.stable) && s[0].settling_time.is_none(),
+    }
+}
+
+/// `b` becomes `s` if `s` is strictly better (so the first of equals stays: the reduction
+/// over a fixed order is deterministic).
+fn keep_better(b: &mut Option<Scored>, s: Option<Scored>) {
+    if let Some(s) = s {
+        if b.as_ref().is_none_or(|b| s.f < b.f) {
+            *b = Some(s);
+        }
     }
 }
 
@@ -530,16 +582,18 @@ pub fn calibrate(
     // the best random points of each reference type start the chains (ties: lower index)
     let mut starts: Vec<Scored> = Vec::with_capacity(options.chains);
     let refs = &space.references;
+    let overall: Vec<&Scored> = random.iter().filter_map(|r| r[0].as_ref()).collect();
     for j in 0..options.chains {
         let kind = refs[j % refs.len()];
         let taken = starts.iter().filter(|s| s.kind == kind).count();
-        let mut of_kind: Vec<&Scored> = random.iter().filter(|s| s.kind == kind).collect();
+        let mut of_kind: Vec<&Scored> =
+            overall.iter().copied().filter(|s| s.kind == kind).collect();
         of_kind.sort_by(|a, b| a.f.total_cmp(&b.f));
         let start = of_kind
             .get(taken)
             .or(of_kind.first())
             .map(|s| (*s).clone())
-            .unwrap_or_else(|| random[j % random.len()].clone());
+            .unwrap_or_else(|| overall[j % overall.len()].clone());
         starts.push(start);
     }
     let per_chain = (options.budget - n_random) / options.chains;
@@ -551,33 +605,53 @@ pub fn calibrate(
         return Err(FlightError::Interrupted { t: 0.0 });
     }
     let evaluations = n_random + chains.iter().map(|c| c.1).sum::<usize>();
-    let best = chains
-        .iter()
-        .map(|c| &c.0)
-        .chain(random.iter())
-        .fold(None::<&Scored>, |b, s| match b {
-            Some(b) if b.f <= s.f => Some(b),
-            _ => Some(s),
+    // chains first, then the random points, each in index order: a fixed order
+    let mut best: [Option<Scored>; 3] = [None, None, None];
+    for found in chains.iter().map(|c| &c.0).chain(random.iter()) {
+        for (b, s) in best.iter_mut().zip(found) {
+            keep_better(b, s.clone());
+        }
+    }
+    let [best, constrained @ ..] = best;
+    let best = best.expect("at least one point was evaluated");
+    let report = |s: &Scored| -> Result<Alternative, FlightError> {
+        let setup = problem.setup(s.kind, &s.x, s.metric);
+        let flights = triple(&setup.apply(base), cancel)?;
+        let table = summaries(&flights, &setup.metric.spec);
+        Ok(Alternative {
+            objective: objective(&table, base.course.hover_time, options),
+            relative_error: relative_errors(&table),
+            claims: claims(&table),
+            table,
+            setup,
         })
-        .cloned()
-        .expect("at least one point was evaluated");
-    let setup = problem.setup(best.kind, &best.x, best.metric);
-    let spec = setup.apply(base);
-    let flights = triple(&spec, cancel)?;
-    let table = summaries(&flights, &setup.metric.spec);
+    };
+    let alternatives = CATEGORIES[1..]
+        .iter()
+        .zip(&constrained)
+        .map(|(&label, s)| Ok((label, s.as_ref().map(report).transpose()?)))
+        .collect::<Result<Vec<_>, FlightError>>()?;
+    let Alternative {
+        setup,
+        table,
+        objective: f,
+        relative_error,
+        claims: held,
+    } = report(&best)?;
     let robustness = ROBUSTNESS_LEVELS
         .iter()
         .enumerate()
         .map(|(l, &level)| robustness(&problem, &setup, level, l, options))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Calibration {
-        objective: objective(&table, base.course.hover_time, options),
-        relative_error: relative_errors(&table),
-        claims: claims(&table),
+        objective: f,
+        relative_error,
+        claims: held,
         table,
         setup,
         evaluations,
         robustness,
+        alternatives,
     })
 }
 

@@ -12,9 +12,9 @@ mod spec;
 mod sweep;
 
 pub use calibrate::{
-    calibrate, entries, metric_choices, objective, paper_entries, relative_errors, Calibration,
-    CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Robustness, Setup,
-    ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
+    calibrate, entries, metric_choices, objective, paper_entries, relative_errors, Alternative,
+    Calibration, CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Robustness,
+    Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use optim::{nelder_mead, Minimum};
 pub use random::SplitMix64;
