@@ -264,7 +264,7 @@ class MetricDefinitions(TypedDict, total=False):
     error: Literal["mse", "rms", "mae"]  # the first row of Table II ("mse")
     tail: float  # window at the end of each hover for the residual oscillation [s] (2)
     divergence_factor: float  # unstable if |p* - p| > this x the largest step (2)
-    growth_factor: float  # unstable if the residual oscillation grows by more (1.05)
+    growth_factor: float  # unstable if the oscillation grows by more over the hover (1.5)
 
 class StepEvent(TypedDict):
     """One reference step on one axis."""

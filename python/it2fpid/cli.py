@@ -274,7 +274,9 @@ def sweep(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - t0
     n = result["n_gain_sets"]
     print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({'serial' if args.serial else 'rayon'})")
-    print("grid: " + ", ".join(f"{k} = {v}" for k, v in grid.items()))
+    print(
+        "grid: " + "; ".join(f"{k} = " + ", ".join(f"{x:.4g}" for x in v) for k, v in grid.items())
+    )
     for claim, frac in result["fractions"].items():
         print(f"  {frac:6.1%}  {claim}")
     print(f"  {result['all_claims']:6.1%}  all seven together")

@@ -17,8 +17,9 @@
 //!   for a response that creeps in from one side); `residual`, half the peak-to-peak of `y`
 //!   over the last `tail` seconds of the segment \[m\]; `offset`, the mean of
 //!   `(y - target) sign(delta)` over that window \[m\] (negative: still short of the target, a
-//!   creep; near 0 with a large residual: an oscillation); `growth`, the ratio of that
-//!   peak-to-peak to the one over the `tail` seconds before.
+//!   creep; near 0 with a large residual: an oscillation); `growth`, the peak-to-peak over the
+//!   last quarter of the segment over the one over its second quarter (an oscillation that
+//!   builds up during the hover has `growth > 1`).
 //!
 //! Aggregated over the counted events ([`MetricSpec::counts`]): the mean overshoot, and the
 //! mean rise and settling times, which are `None` (reported as "never") if any one event never
@@ -27,9 +28,10 @@
 //! the first row under the chosen [`ErrorKind`], over the counted axes.
 //!
 //! **Stability.** A flight is unstable ([`Instability`]) if any step event (counted or not) is
-//! a growing oscillation (`growth > growth_factor` with a residual larger than the band), or if
-//! the tracking error `|p* - p|` ever exceeds `divergence_factor` times the largest step of
-//! the course.
+//! a growing oscillation (`growth > growth_factor` with a residual larger than the band: the
+//! waypoint is an unstable equilibrium, even if the oscillation stays bounded by a limit
+//! cycle), or if the tracking error `|p* - p|` ever exceeds `divergence_factor` times the
+//! largest step of the course (a divergence).
 mod spec;
 
 pub use spec::{ErrorKind, MetricSpec, TimeOrigin};
@@ -55,8 +57,9 @@ pub struct StepMetrics {
     pub residual: f64,
     /// Mean of `(y - target) sign(delta)` over the last `tail` seconds \[m\].
     pub offset: f64,
-    /// Peak-to-peak over the last `tail` seconds over the one of the `tail` seconds before
-    /// (1 when there is no earlier window; infinite when that one was flat and this one is not).
+    /// Peak-to-peak over the last quarter of the segment over the one of its second quarter
+    /// (1 when a quarter holds no sample; infinite when the earlier one was flat and the last
+    /// one is not).
     pub growth: f64,
 }
 
@@ -94,8 +97,8 @@ impl std::fmt::Display for Instability {
         match self {
             Instability::GrowingOscillation { axis, t0, growth } => write!(
                 f,
-                "growing oscillation on {} after t = {t0} s (peak to peak x{growth:.3} over \
-                 the last window)",
+                "growing oscillation on {} after t = {t0} s (peak to peak x{growth:.3} from \
+                 the second to the last quarter of the hover)",
                 ["x", "y", "z"][*axis]
             ),
             Instability::ErrorBound { max_error, bound } => write!(
@@ -240,22 +243,22 @@ pub fn step_response(
     }
     let t_end = t[t.len() - 1];
     let last = t.partition_point(|&x| x < t_end - spec.tail);
-    let before = t.partition_point(|&x| x < t_end - 2.0 * spec.tail);
     let window = &y[last..];
-    let pp = peak_to_peak(window);
-    m.residual = pp / 2.0;
+    m.residual = peak_to_peak(window) / 2.0;
     m.offset = window.iter().map(|&v| (v - target) * sign).sum::<f64>() / window.len() as f64;
-    m.growth = if before == last {
+    // growth: the last quarter of the segment against its second quarter, 5 s apart in a 10 s
+    // hover, long enough that a sustained but irregular limit cycle does not read as growth
+    let quarter = |q: f64| t.partition_point(|&x| x < t0 + q * (t_end - t0));
+    let (q1, q2, q3) = (quarter(0.25), quarter(0.5), quarter(0.75));
+    let (early, late) = (peak_to_peak(&y[q1..q2]), peak_to_peak(&y[q3..]));
+    m.growth = if q1 == q2 || q3 == y.len() {
         1.0
+    } else if early > 0.0 {
+        late / early
+    } else if late > 0.0 {
+        f64::INFINITY
     } else {
-        let pp_before = peak_to_peak(&y[before..last]);
-        if pp_before > 0.0 {
-            pp / pp_before
-        } else if pp > 0.0 {
-            f64::INFINITY
-        } else {
-            1.0
-        }
+        1.0
     };
     m
 }
@@ -402,11 +405,11 @@ mod tests {
         assert!((m.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-6);
         assert!((m.settling_time.unwrap() - tau * 20f64.ln()).abs() < 1e-6);
         // a creep in from one side: no crossing; the residual and offset are the last 2 s of
-        // the exponential; it shrinks, so no growth
+        // the exponential; it shrinks, so no growth (exp(-5 s / tau) between the quarters)
         assert_eq!(m.crossings, 0);
         let tail = |s: f64| 3.0 * (-s / tau).exp();
         assert!((m.residual - (tail(18.0) - tail(20.0)) / 2.0).abs() < 1e-9);
-        assert!(m.offset < 0.0 && m.growth < 1.0);
+        assert!(m.offset < 0.0 && (m.growth - (-5.0f64 / tau).exp()).abs() < 1e-3);
         // 0-100 %: from the step to the first arrival, which an exponential never makes
         let full = MetricSpec {
             rise: (0.0, 1.0),
@@ -465,13 +468,14 @@ mod tests {
         assert!(m.crossings > 5 && m.settling_time.is_none());
         assert!((m.residual - 0.2).abs() < 1e-3 && m.offset.abs() < 0.05);
         assert!((m.growth - 1.0).abs() < 0.05 && !m.is_growing(&spec));
-        // a growing one: amplitude doubles every 2 s
+        // a growing one: amplitude doubles every 2 s, so x 2^(5/2) from the second quarter
+        // to the last
         let grow: Vec<f64> = t
             .iter()
             .map(|&s| 1.0 + 0.01 * (s * 2f64.ln() / 2.0).exp() * (6.0 * s).sin())
             .collect();
         let m = step_response(&t, &grow, 0.0, 1.0, &spec);
-        assert!(m.growth > 1.8 && m.is_growing(&spec), "{}", m.growth);
+        assert!(m.growth > 4.5 && m.is_growing(&spec), "{}", m.growth);
         // a creep: still 10 % short at the end, no crossing, negative offset
         let creep: Vec<f64> = t.iter().map(|&s| 0.9 * (1.0 - (-s).exp())).collect();
         let m = step_response(&t, &creep, 0.0, 1.0, &spec);

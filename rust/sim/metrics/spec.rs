@@ -104,9 +104,9 @@ pub struct MetricSpec {
     /// A flight whose tracking error `|p* - p|` ever exceeds this multiple of the largest step
     /// of its course is unstable (2).
     pub divergence_factor: f64,
-    /// An event whose residual oscillation (peak to peak over the last `tail` seconds) is more
-    /// than this factor larger than over the `tail` seconds before, and larger than the
-    /// band, is a growing oscillation: the flight is unstable (1.05).
+    /// An event whose oscillation grows by more than this factor from the second to the last
+    /// quarter of its segment (peak to peak), with a residual larger than the band, is a
+    /// growing oscillation: the flight is unstable (1.5).
     pub growth_factor: f64,
 }
 
@@ -128,7 +128,7 @@ impl MetricSpec {
         error: ErrorKind::Mse,
         tail: 2.0,
         divergence_factor: 2.0,
-        growth_factor: 1.05,
+        growth_factor: 1.5,
     };
 }
 
