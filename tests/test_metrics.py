@@ -274,3 +274,27 @@ def test_fig8_behaviours_hold_on_the_reproduction(flights):
     assert os_["PS-3"] < min(os_["PS-1"], os_["PS-2"]), os_
     assert rise["PS-2"] < rise["PS-3"] and crossings["PS-2"] < crossings["PS-1"]
     assert m["PS-2"]["settling_time"] is not None and os_["PS-2"] <= 0.5 * os_["PS-1"]
+
+
+def test_calibration_alternatives_satisfy_their_constraint(small_calibration):
+    alt = small_calibration["alternatives"]
+    assert list(alt) == ["all claims hold", "PS-1 never settles"]
+    if alt["all claims hold"] is not None:
+        assert all(alt["all claims hold"]["claims"].values())
+    if alt["PS-1 never settles"] is not None:
+        assert alt["PS-1 never settles"]["table"]["PS-1"]["settling_time"] is None
+    for a in alt.values():  # never better than the best: the best is over every point
+        assert a is None or a["objective"] >= small_calibration["objective"]
+
+
+def test_cli_calibrate_prints_the_match_and_writes_json(tmp_path, capsys):
+    from it2fpid import cli
+
+    path = tmp_path / "cal.json"
+    args = ["calibrate", "--budget", "8", "--chains", "1", "--samples", "1", "--json", str(path)]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    assert "best setup" in out and "claims of Section IV-C" in out and "PS-3 rise_time" in out
+    assert json.loads(path.read_text())["budget"] == 8
+    assert cli.main(["calibrate", "--budget", "2", "--chains", "1"]) == 2
+    assert "budget" in capsys.readouterr().err
