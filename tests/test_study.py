@@ -192,3 +192,13 @@ def test_review_edge_cases_of_the_case_study_api():
         with pytest.raises(ValueError, match=next(iter(bad))):
             c.step(args["e"], args["de"], 0.01)
     assert c.integral == 0.0  # the rejected samples left no trace
+
+
+def test_reproduce_in_parallel_equals_serial():
+    par = it2fpid.reproduce(return_flights=True)
+    ser = it2fpid.reproduce(return_flights=True, parallel=False)
+    assert par[0] == ser[0]
+    for name in par[1]:
+        for key, v in par[1][name].items():
+            if isinstance(v, np.ndarray):
+                assert np.array_equal(v, ser[1][name][key]), key

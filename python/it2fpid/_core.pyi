@@ -413,12 +413,15 @@ def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
     eq. (22) waypoints."""
 
 @overload
-def reproduce(*, return_flights: Literal[False] = False, **kwargs: Any) -> dict[str, Table2Row]:
-    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}."""
+def reproduce(
+    *, return_flights: Literal[False] = False, parallel: bool = True, **kwargs: Any
+) -> dict[str, Table2Row]:
+    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; the three flights on both
+    cores unless parallel=False (the result is the same)."""
 
 @overload
 def reproduce(
-    *, return_flights: Literal[True], **kwargs: Any
+    *, return_flights: Literal[True], parallel: bool = True, **kwargs: Any
 ) -> tuple[dict[str, Table2Row], dict[str, Flight]]:
     """Table II and the three flights."""
 

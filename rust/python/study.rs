@@ -239,14 +239,17 @@ pub fn fly<'py>(
 
 /// PS-1, PS-2, PS-3 with the same gains: Table II as a dict (and the flights when asked).
 #[pyfunction]
-#[pyo3(signature = (*, return_flights=false, **kwargs))]
+#[pyo3(signature = (*, return_flights=false, parallel=true, **kwargs))]
 pub fn reproduce<'py>(
     py: Python<'py>,
     return_flights: bool,
+    parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let spec = spec_from(Fou::type1(), kwargs, "reproduce")?;
-    let flights = interruptible(py, |c| study::reproduce_until(&spec, &|| c.is_cancelled()))??;
+    let flights = interruptible(py, |c| {
+        study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
+    })??;
     let (table, all) = (PyDict::new(py), PyDict::new(py));
     let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
     let relative = study::relative_errors(&summaries);

@@ -19,16 +19,15 @@
 //! space only, whatever the number of threads.
 use rayon::prelude::*;
 
-use super::fly::{fly_until, Flight};
+use super::fly::{reproduce_until, Flight};
 use super::optim::nelder_mead;
 use super::random::SplitMix64;
 use super::spec::FlightSpec;
 use super::sweep::{claims, Summary};
-use super::{PAPER_SETTINGS, PAPER_TABLE_II};
+use super::PAPER_TABLE_II;
 use crate::check;
 use crate::control::FpidGains;
 use crate::error::{Expected, ParamError};
-use crate::fuzzy::Fou;
 use crate::reference::ReferenceKind;
 use crate::sim::engine::Cancel;
 use crate::sim::error::FlightError;
@@ -409,17 +408,11 @@ struct Scored {
 
 /// Fly PS-1..3 with `spec` (the three flights in parallel).
 fn triple(spec: &FlightSpec, cancel: &Cancel) -> Result<[Flight; 3], FlightError> {
-    let interrupted = || cancel.is_cancelled();
-    let fly = |i: usize| {
-        let a = PAPER_SETTINGS[i].alpha;
-        let s = FlightSpec {
-            fou: Fou::new_unchecked(a, a),
-            ..spec.clone()
-        };
-        fly_until(&s, &interrupted)
-    };
-    let (f0, (f1, f2)) = rayon::join(|| fly(0), || rayon::join(|| fly(1), || fly(2)));
-    Ok([f0?, f1?, f2?])
+    let flights = reproduce_until(spec, true, &|| cancel.is_cancelled())?;
+    let [a, b, c]: [super::fly::PaperFlight; 3] = flights
+        .try_into()
+        .expect("reproduce flies the three settings");
+    Ok([a.flight, b.flight, c.flight])
 }
 
 fn summaries(flights: &[Flight; 3], m: &MetricSpec) -> [Summary; 3] {

@@ -116,29 +116,36 @@ pub fn fly_with<C: AxisController + Clone>(
     })
 }
 
-/// Fly PS-1, PS-2, PS-3 with the same everything else.
+/// Fly PS-1, PS-2, PS-3 with the same everything else, the three in parallel.
 pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
-    reproduce_until(base, &|| false)
+    reproduce_until(base, true, &|| false)
 }
 
-/// [`reproduce`], interruptible like [`fly_until`].
+/// [`reproduce`], interruptible like [`fly_until`]; `parallel`: the three flights on rayon's
+/// threads (each flight is deterministic and independent, so the result is the same).
 pub fn reproduce_until(
     base: &FlightSpec,
-    interrupted: &dyn Fn() -> bool,
+    parallel: bool,
+    interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<PaperFlight>, FlightError> {
-    PAPER_SETTINGS
-        .iter()
-        .map(|&setting| {
-            let spec = FlightSpec {
-                fou: Fou::new_unchecked(setting.alpha, setting.alpha),
-                ..base.clone()
-            };
-            let flight = fly_until(&spec, interrupted)?;
-            Ok(PaperFlight {
-                setting,
-                spec,
-                flight,
-            })
+    let one = |setting: Setting| -> Result<PaperFlight, FlightError> {
+        let spec = FlightSpec {
+            fou: Fou::new_unchecked(setting.alpha, setting.alpha),
+            ..base.clone()
+        };
+        let flight = fly_until(&spec, interrupted)?;
+        Ok(PaperFlight {
+            setting,
+            spec,
+            flight,
         })
-        .collect()
+    };
+    let [a, b, c] = PAPER_SETTINGS;
+    let (fa, fb, fc) = if parallel {
+        let (fa, (fb, fc)) = rayon::join(|| one(a), || rayon::join(|| one(b), || one(c)));
+        (fa, fb, fc)
+    } else {
+        (one(a), one(b), one(c))
+    };
+    Ok(vec![fa?, fb?, fc?])
 }
