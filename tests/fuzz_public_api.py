@@ -65,12 +65,6 @@ KNOWN: list[tuple[str, str, str, str]] = [
         "contours at |s1| = 1 when alpha1 * alpha2 < 1.1e-16: 1 - (1 - a) = 0 (core closed form)",
     ),
     (
-        "*",
-        "unexpected",
-        "OverflowError: int too large to convert to float",
-        "ints beyond float64 in f64 parameters of control/sim/uav/study (other binding files)",
-    ),
-    (
         "Tricopter",
         "nonfinite",
         "",

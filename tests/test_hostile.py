@@ -118,6 +118,103 @@ def test_keyboard_interrupt_during_argument_conversion_propagates():
             call()
 
 
+# --- ints beyond float64: a ValueError naming the parameter, whatever the parameter ------------
+
+HUGE = 10**400  # an int with no float64 value (|x| >= 2**1024)
+
+
+def _every_float_parameter(x):
+    """(parameter name, call with x in that parameter) for every float parameter."""
+    pid, fpid = it2fpid.PID(1, 0.1, 0.1), it2fpid.FuzzyPID(0.5, 0.5, 1, 0.2, 8, 1)
+    ctl, tri = it2fpid.VelocityController(), it2fpid.Tricopter()
+    fpid_args = dict(alpha1=0.5, alpha2=0.5, kp=1, kd=0.2, ka=8, kb=1)
+    pid_args = dict(kp=1, ki=0.1, kd=0.1)
+    calls = []
+    for name in fpid_args:
+        calls.append((name, lambda n=name: it2fpid.FuzzyPID(**{**fpid_args, n: x})))
+    for name in pid_args:
+        calls.append((name, lambda n=name: it2fpid.PID(**{**pid_args, n: x})))
+    for cls, args in ((it2fpid.FuzzyPID, fpid_args), (it2fpid.PID, pid_args)):
+        for name in ("integral_limit", "derivative_filter"):
+            calls.append((name, lambda c=cls, a=args, n=name: c(**a, **{n: x})))
+    for obj in (pid, fpid):
+        calls += [
+            ("e", lambda o=obj: o.step(x, 0.0, 0.01)),
+            ("de", lambda o=obj: o.step(0.0, x, 0.01)),
+            ("dt", lambda o=obj: o.step(0.0, 0.0, x)),
+            ("integral", lambda o=obj: setattr(o, "integral", x)),
+            ("rate", lambda o=obj: setattr(o, "rate", x)),
+            ("integral", lambda o=obj: o.__setstate__((x, None))),
+            ("rate", lambda o=obj: o.__setstate__((0.0, x))),
+        ]
+    calls += [
+        ("dt", lambda: tri.step(tri.hover_rotor_speeds(), x)),
+        ("time", lambda: tri.__setstate__((tri.state, x))),
+        ("desired_yaw", lambda: ctl.command({}, [0, 0, 0], x)),
+        ("gain", lambda: it2fpid.Waypoint([0, 0, 0], gain=x)),
+        ("max_speed", lambda: it2fpid.Waypoint([0, 0, 0], max_speed=x)),
+        ("yaw", lambda: it2fpid.Waypoint([0, 0, 0], yaw=x)),
+        ("yaws", lambda: it2fpid.VelocitySteps([0.0], [[0, 0, 0]], [x])),
+        ("duration", lambda: it2fpid.simulate([0, 0, 0], x)),
+        ("alpha1", lambda: it2fpid.fly(x, 0.5)),
+        ("alpha2", lambda: it2fpid.fly(0.5, x)),
+        ("mass", lambda: it2fpid.Tricopter(mass=x)),
+        ("motor_time_constant", lambda: it2fpid.Tricopter(motor_time_constant=x)),
+        ("max_rotor_speed", lambda: it2fpid.Tricopter(max_rotor_speed=x)),
+        ("k_v", lambda: it2fpid.VelocityController(k_v=x)),
+        ("max_tilt", lambda: it2fpid.VelocityController(max_tilt=x)),
+        ("mass", lambda: it2fpid.fly(0.5, 0.5, vehicle={"mass": x})),
+        ("speed", lambda: it2fpid.fly(0.5, 0.5, reference="line", speed=x)),
+        ("kp", lambda: it2fpid.sweep(kp=x)),
+        ("kd", lambda: it2fpid.sweep(kd=[1.0, x])),
+    ]
+    for name in ("physics_dt", "control_dt", "attitude_dt", "log_dt"):
+        calls.append((name, lambda n=name: it2fpid.simulate([0, 0, 0], 1.0, **{n: x})))
+    for name in ("kp", "hover_time", "integral_limit", "physics_dt"):
+        calls.append((name, lambda n=name: it2fpid.fly(0.5, 0.5, **{n: x})))
+    return calls
+
+
+@pytest.mark.parametrize("k", range(len(_every_float_parameter(HUGE))))
+@pytest.mark.parametrize("x", [HUGE, -(2**1024), 2**1100 + 1], ids=["1e400", "-2^1024", "2^1100+1"])
+def test_an_int_too_large_for_float64_is_a_value_error_naming_the_parameter(k, x):
+    name, call = _every_float_parameter(x)[k]
+    with pytest.raises(ValueError) as e:
+        call()
+    msg = str(e.value)
+    assert msg.startswith(f"invalid {name} = "), msg
+    assert "too large for float64" in msg, msg
+    assert isinstance(e.value.__cause__, OverflowError)  # the original, for the curious
+
+
+class Planted(Exception):
+    """Raised by an argument's own `__float__`: must come out unchanged."""
+
+
+@pytest.mark.parametrize("k", range(len(_every_float_parameter(HUGE))))
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, SystemExit, MemoryError, Planted])
+def test_exceptions_not_about_the_value_pass_every_float_parameter_unchanged(k, exc):
+    class Raising:
+        def __float__(self):
+            raise exc
+
+        def __array__(self, *a, **k):
+            raise exc
+
+    _, call = _every_float_parameter(Raising())[k]
+    with pytest.raises(exc):
+        call()
+
+
+def test_ints_within_float64_still_convert_correctly_rounded():
+    big = 2**1024 - 2**970 - 1  # rounds down to the largest finite float64
+    assert it2fpid.PID(big, 0, 0).__getnewargs_ex__()[0][0] == np.finfo(float).max
+    assert it2fpid.PID(10**30, 0, 0).__getnewargs_ex__()[0][0] == 1e30
+    assert it2fpid.PID(np.int64(3), np.float32(0.5), True).__getnewargs_ex__()[0] == (3, 0.5, 1)
+    with pytest.raises(ValueError, match="too large for float64"):
+        it2fpid.PID(2**1024 - 2**970, 0, 0)  # rounds up to 2**1024: no float64
+
+
 # --- extremes: never NaN or inf from finite input ---------------------------------------------
 
 

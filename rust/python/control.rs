@@ -6,7 +6,7 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{self, vec3_arg, vec_out};
+use super::convert::{self, f64_arg, f64_args, opt_f64_arg, vec3_arg, vec_out};
 use super::uav::{busy, state_from, vehicle_from};
 use crate::control::{
     AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid, VelocityCommand,
@@ -36,7 +36,13 @@ macro_rules! axis_pymethods {
 
             /// One sample: error e, error rate de, interval dt [s] > 0. Returns the output v.
             /// Non-finite inputs raise ValueError and leave the state untouched.
-            fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<f64> {
+            fn step(
+                &mut self,
+                e: &Bound<'_, PyAny>,
+                de: &Bound<'_, PyAny>,
+                dt: &Bound<'_, PyAny>,
+            ) -> PyResult<f64> {
+                f64_args!(e, de, dt);
                 Ok(self.inner.try_step(e, de, dt)?)
             }
 
@@ -52,9 +58,9 @@ macro_rules! axis_pymethods {
             }
 
             #[setter]
-            fn set_integral(&mut self, value: f64) -> PyResult<()> {
+            fn set_integral(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
                 let s = AxisState {
-                    integral: value,
+                    integral: f64_arg(value, "integral")?,
                     ..self.inner.state()
                 };
                 Ok(self.inner.set_state(s)?)
@@ -68,9 +74,9 @@ macro_rules! axis_pymethods {
             }
 
             #[setter]
-            fn set_rate(&mut self, value: Option<f64>) -> PyResult<()> {
+            fn set_rate(&mut self, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
                 let s = AxisState {
-                    rate: value,
+                    rate: opt_f64_arg(value, "rate")?,
                     ..self.inner.state()
                 };
                 Ok(self.inner.set_state(s)?)
@@ -82,10 +88,13 @@ macro_rules! axis_pymethods {
                 (s.integral, s.rate)
             }
 
-            fn __setstate__(&mut self, state: (f64, Option<f64>)) -> PyResult<()> {
+            fn __setstate__(
+                &mut self,
+                state: (Bound<'_, PyAny>, Option<Bound<'_, PyAny>>),
+            ) -> PyResult<()> {
                 Ok(self.inner.set_state(AxisState {
-                    integral: state.0,
-                    rate: state.1,
+                    integral: f64_arg(&state.0, "integral")?,
+                    rate: opt_f64_arg(state.1.as_ref(), "rate")?,
                 })?)
             }
         }
@@ -104,15 +113,16 @@ axis_pymethods!(PyFuzzyPid {
     #[pyo3(signature = (alpha1, alpha2, kp, kd, ka, kb, *, integral_limit=None, derivative_filter=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        alpha1: f64,
-        alpha2: f64,
-        kp: f64,
-        kd: f64,
-        ka: f64,
-        kb: f64,
-        integral_limit: Option<f64>,
-        derivative_filter: Option<f64>,
+        alpha1: &Bound<'_, PyAny>,
+        alpha2: &Bound<'_, PyAny>,
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        ka: &Bound<'_, PyAny>,
+        kb: &Bound<'_, PyAny>,
+        integral_limit: Option<&Bound<'_, PyAny>>,
+        derivative_filter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        f64_args!(alpha1, alpha2, kp, kd, ka, kb, ?integral_limit, ?derivative_filter);
         let options = AxisOptions {
             integral_limit,
             derivative_filter,
@@ -162,12 +172,13 @@ axis_pymethods!(PyPid {
     #[new]
     #[pyo3(signature = (kp, ki, kd, *, integral_limit=None, derivative_filter=None))]
     fn new(
-        kp: f64,
-        ki: f64,
-        kd: f64,
-        integral_limit: Option<f64>,
-        derivative_filter: Option<f64>,
+        kp: &Bound<'_, PyAny>,
+        ki: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        integral_limit: Option<&Bound<'_, PyAny>>,
+        derivative_filter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        f64_args!(kp, ki, kd, ?integral_limit, ?derivative_filter);
         let options = AxisOptions {
             integral_limit,
             derivative_filter,
@@ -274,8 +285,9 @@ impl PyVelocityController {
         py: Python<'py>,
         state: &Bound<'_, PyAny>,
         desired_velocity: &Bound<'_, PyAny>,
-        desired_yaw: Option<f64>,
+        desired_yaw: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        f64_args!(?desired_yaw);
         let s = state_from(&self.vehicle, Some(convert::dict_arg(state, "state")?))?;
         let v = vec3_arg(desired_velocity, "desired_velocity")?;
         let yaw = crate::check::finite("desired_yaw", desired_yaw.unwrap_or(0.0))?;

@@ -7,29 +7,89 @@
 //! MemoryError, ...) raised while converting propagate unchanged.
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use super::errors::{repr, type_error, unknown_keyword};
 use crate::control::GeometricGains;
+use crate::error::{Expected, ParamError};
 use crate::uav::{State, Y6Params};
 
-/// A float argument; anything that is not a real number is a `TypeError` naming it.
+/// A float argument: a Python float or int, a numpy scalar, anything with `__float__`. A
+/// wrong type is a `TypeError` naming it; an int beyond the float64 range (|x| >= 2**1024) a
+/// `ValueError` naming it and the value; any other exception (one raised by the object's own
+/// `__float__`, KeyboardInterrupt, ...) propagates unchanged. Every typed float parameter of the binding goes
+/// through here (directly or by [`f64_args!`]); pyo3's own `f64` extraction would let the
+/// `OverflowError` out without the parameter's name.
 pub fn f64_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    obj.extract::<f64>()
-        .map_err(|e| about_type(e, obj, name, "a real number"))
+    obj.extract::<f64>().map_err(|e| {
+        // a ValueError can only come from the object's own `__float__` / `__index__`
+        let e = if e.is_instance_of::<PyValueError>(obj.py()) {
+            e
+        } else {
+            about_type(e, obj, name, "a real number")
+        };
+        noted(e, obj.py(), name)
+    })
 }
 
-/// `e` if it is not about the value's type (KeyboardInterrupt, MemoryError, ...), else a
-/// `TypeError` naming the parameter.
+/// [`f64_arg`] of an optional argument; absent or `None` is `None`.
+pub fn opt_f64_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    match obj {
+        Some(o) if !o.is_none() => f64_arg(o, name).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// `let x = f64_arg(x, "x")?;` for each listed argument, so that the name in the error is
+/// the Python parameter's (pyo3 names a parameter after its Rust identifier). `?x` reads an
+/// optional argument with [`opt_f64_arg`].
+macro_rules! f64_args {
+    () => {};
+    (? $x:ident $(, $($rest:tt)*)?) => {
+        let $x = $crate::python::convert::opt_f64_arg($x, stringify!($x))?;
+        $($crate::python::convert::f64_args!($($rest)*);)?
+    };
+    ($x:ident $(, $($rest:tt)*)?) => {
+        let $x = $crate::python::convert::f64_arg($x, stringify!($x))?;
+        $($crate::python::convert::f64_args!($($rest)*);)?
+    };
+}
+pub(crate) use f64_args;
+
+/// `e` if it is not about the value (KeyboardInterrupt, MemoryError, SystemExit, an exception
+/// of the caller's own `__float__` / `__array__`, ...); a `ValueError` naming the parameter if
+/// the value does not fit in float64 (an `OverflowError`, e.g. an int of 2**1024 or more, on
+/// its own or as an element), else a `TypeError` naming the parameter.
 fn about_type(e: PyErr, obj: &Bound<'_, PyAny>, name: &str, expected: &str) -> PyErr {
     let py = obj.py();
-    if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) {
+    if e.is_instance_of::<PyOverflowError>(py) {
+        let err = PyErr::from(ParamError::formatted(
+            name.to_owned(),
+            repr(obj),
+            Expected::Custom(
+                "must be within the float64 range (|x| <= 1.7976931348623157e308), \
+                 too large for float64"
+                    .into(),
+            ),
+        ));
+        err.set_cause(py, Some(e));
+        err
+    } else if e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py) {
         type_error(name, obj, expected)
     } else {
         e
     }
+}
+
+/// `e` with the note "while processing '{name}'" that pyo3 adds to the errors of the arguments
+/// it extracts itself (PEP 678; shown in the traceback, matched by `pytest.raises`).
+fn noted(e: PyErr, py: Python<'_>, name: &str) -> PyErr {
+    let _ = e
+        .value(py)
+        .call_method1("add_note", (format!("while processing '{name}'"),));
+    e
 }
 
 /// The elements of `view` in row-major order, allocated with `try_reserve_exact` so that a

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use super::control::controller_from;
-use super::convert::{self, array_arg, f64_arg, vec3_arg, vec_out, vector_arg};
+use super::convert::{self, array_arg, f64_arg, f64_args, vec3_arg, vec_out, vector_arg};
 use super::interrupt::interruptible;
 use super::uav::{busy, state_from, vehicle_from};
 use crate::control::{
@@ -81,10 +81,11 @@ impl PyWaypoint {
     #[pyo3(signature = (position, gain=None, max_speed=None, yaw=None))]
     fn new(
         position: &Bound<'_, PyAny>,
-        gain: Option<f64>,
-        max_speed: Option<f64>,
-        yaw: Option<f64>,
+        gain: Option<&Bound<'_, PyAny>>,
+        max_speed: Option<&Bound<'_, PyAny>>,
+        yaw: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        f64_args!(?gain, ?max_speed, ?yaw);
         let target = vec3_arg(position, "position")?;
         let inner = Waypoint::new(
             target,
@@ -192,15 +193,16 @@ fn run_builtin<S: VelocitySource + Send>(
 pub fn simulate<'py>(
     py: Python<'py>,
     controller: &Bound<'py, PyAny>,
-    duration: f64,
-    physics_dt: Option<f64>,
-    control_dt: Option<f64>,
-    attitude_dt: Option<f64>,
-    log_dt: Option<f64>,
+    duration: &Bound<'py, PyAny>,
+    physics_dt: Option<&Bound<'py, PyAny>>,
+    control_dt: Option<&Bound<'py, PyAny>>,
+    attitude_dt: Option<&Bound<'py, PyAny>>,
+    log_dt: Option<&Bound<'py, PyAny>>,
     initial_state: Option<&Bound<'py, PyAny>>,
     vehicle: Option<&Bound<'py, PyAny>>,
     gains: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    f64_args!(duration, ?physics_dt, ?control_dt, ?attitude_dt, ?log_dt);
     let y6 = vehicle_from(vehicle)?;
     let ctl = controller_from(&y6, gains)?;
     // None is the core's default (and attitude_dt follows physics_dt, log_dt control_dt)

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use super::control::gains_from;
-use super::convert::{self, array_arg, f64_arg, vector_arg};
+use super::convert::{self, array_arg, f64_arg, f64_args, vector_arg};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
 use super::sim::log_to_dict;
@@ -224,10 +224,11 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
 #[pyo3(signature = (alpha1, alpha2, **kwargs))]
 pub fn fly<'py>(
     py: Python<'py>,
-    alpha1: f64,
-    alpha2: f64,
+    alpha1: &Bound<'py, PyAny>,
+    alpha2: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    f64_args!(alpha1, alpha2);
     let spec = spec_from(Fou::new(alpha1, alpha2)?, kwargs, "fly")?;
     let flight = interruptible(py, |c| study::fly_until(&spec, &|| c.is_cancelled()))??;
     flight_dict(py, flight, &spec)

@@ -2,7 +2,7 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{self, mat_out, vec4_arg, vec6_arg, vec_out};
+use super::convert::{self, f64_arg, f64_args, mat_out, vec4_arg, vec6_arg, vec_out};
 use super::errors::repr;
 use crate::uav::{Envelope, State, Y6};
 
@@ -52,7 +52,12 @@ impl PyTricopter {
 
     /// One RK4 step of `dt` seconds with rotor-speed commands (rad/s, clamped to the limits)
     /// held constant. On divergence the state is left unchanged.
-    fn step(&mut self, rotor_speed_commands: &Bound<'_, PyAny>, dt: f64) -> PyResult<()> {
+    fn step(
+        &mut self,
+        rotor_speed_commands: &Bound<'_, PyAny>,
+        dt: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        f64_args!(dt);
         let w = vec6_arg(rotor_speed_commands, "rotor_speed_commands")?;
         let mut next = self.state.clone();
         self.vehicle
@@ -136,10 +141,10 @@ impl PyTricopter {
         Ok((self.state(py)?, self.time))
     }
 
-    fn __setstate__(&mut self, state: (Bound<'_, PyDict>, f64)) -> PyResult<()> {
+    fn __setstate__(&mut self, state: (Bound<'_, PyDict>, Bound<'_, PyAny>)) -> PyResult<()> {
         let (s, time) = state;
         self.state = state_from(&self.vehicle, Some(&s))?;
-        self.time = crate::check::non_negative("time", time)?;
+        self.time = crate::check::non_negative("time", f64_arg(&time, "time")?)?;
         Ok(())
     }
 
