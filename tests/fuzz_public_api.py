@@ -59,12 +59,6 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # its fix lands.
 KNOWN: list[tuple[str, str, str, str]] = [
     (
-        "contours",
-        "nonfinite",
-        "",
-        "contours at |s1| = 1 when alpha1 * alpha2 < 1.1e-16: 1 - (1 - a) = 0 (core closed form)",
-    ),
-    (
         "Tricopter",
         "nonfinite",
         "",

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -231,6 +232,49 @@ def test_absurd_but_consistent_vehicles_are_accepted_and_errors_name_the_culprit
         it2fpid.Tricopter(moment_coefficients=[0.0] * 6)
     with pytest.raises(TypeError, match="key"):
         it2fpid.fly(0.5, 0.5, vehicle={1: 2.0})
+
+
+def _contours_exact(s1: float, alpha1: float, alpha2: float) -> tuple[Fraction, Fraction]:
+    """Eq. (17), corrected (as `rust/fuzzy/closed_form.rs`), in exact rational arithmetic."""
+    a = Fraction(alpha1) * Fraction(alpha2)
+    x = Fraction(min(max(s1, -1.0), 1.0))
+    if x < 0:
+        return -a * x / (1 + (1 - a) * x), -x / (a - (1 - a) * x)
+    return -x / (a + (1 - a) * x), -a * x / (1 - (1 - a) * x)
+
+
+NEAR_1 = 1.0 - 2.0**-53
+
+
+@pytest.mark.parametrize(
+    ("alpha1", "alpha2"),
+    [(1.0, 1.0), (0.3, 0.7), (1e-4, 1e-4), (1e-8, 1.1e-8), (1e-10, 1e-10), (1e-50, 1e-50)]
+    + [(1e-150, 1.0), (1e-75, 1.1e-75)],
+)
+def test_contours_are_close_to_the_exact_value_down_to_the_thinnest_fou(alpha1, alpha2):
+    s = [1.0, NEAR_1, 1 - 1e-9, 0.75, 0.5, 0.3, 1e-3, 1e-300, 0.0, 1.5]
+    s1 = np.array(s + [-x for x in s])
+    w12, w23 = it2fpid.contours(s1, alpha1, alpha2)
+    assert np.all(np.isfinite(w12)) and np.all(np.isfinite(w23))
+    for x, got in zip(s1, zip(w12, w23)):
+        for g, exact in zip(got, _contours_exact(float(x), alpha1, alpha2)):
+            # 5 roundings in the core, one more for alpha1 * alpha2; one subnormal ulp for
+            # results below the normal range
+            bound = Fraction(6, 2**53) * abs(exact) + Fraction(2) ** -1074
+            assert abs(Fraction(float(g)) - exact) <= bound, (x, g)
+    # the corners are exact: omega12(-1) = 1 and omega23(1) = -1 (inf before, for a < 1.1e-16)
+    assert it2fpid.contours(-1.0, alpha1, alpha2)[0] == 1.0
+    assert it2fpid.contours(1.0, alpha1, alpha2)[1] == -1.0
+    assert it2fpid.region(-1.0, 1.0, alpha1, alpha2) == 1
+    assert it2fpid.region(1.0, 1.0, alpha1, alpha2) == 3
+
+
+@pytest.mark.parametrize(("alpha1", "alpha2"), [(1e-150, 1e-150), (1e-300, 1.0), (5e-324, 1.0)])
+def test_contours_of_fous_thinner_than_accepted_are_refused(alpha1, alpha2):
+    # products below 1e-150 (1e-300, subnormal) are refused by every FOU function; the core's
+    # contours_product covers them too (rust/fuzzy/closed_form/tests.rs)
+    with pytest.raises(ValueError, match=r"alpha1 \* alpha2"):
+        it2fpid.contours(1.0, alpha1, alpha2)
 
 
 # --- the command line: one line, the option named, 2 for usage and 1 for failures -------------

@@ -132,17 +132,50 @@ pub fn fuzzy_map_slice(s1: &[f64], s2: &[f64], fou: Fou, out: &mut [f64]) {
 /// * `s1 >= 0`: `omega12 = -s1 / (a + (1 - a) s1)`, `omega23 = -a s1 / (1 - (1 - a) s1)`;
 ///
 /// with `a = alpha1 * alpha2`. `omega12` is where `yr = 0` and `omega23` where `yl = 0`
-/// (Lemma 1). `s1` is saturated to [-1, 1] first; NaN in, NaN out.
+/// (Lemma 1). `s1` is saturated to [-1, 1] first; NaN in, NaN out. See [`contours_product`]
+/// for the accuracy.
 #[inline]
 pub fn contours(s1: f64, fou: Fou) -> (f64, f64) {
-    let a = fou.product();
+    contours_product(s1, fou.product())
+}
+
+/// [`contours`] of the product `a = alpha1 * alpha2`, any `a` in (0, 1] (also below
+/// [`MIN_ALPHA_PRODUCT`], down to the subnormals).
+///
+/// Written without cancellation, so that each contour is within a few ulps (relative error at
+/// most about `5 * 2^-53`; the tests compare with exact rationals) of its exact value at every
+/// `s1` and `a`, and exactly -1 or 1 at the corners `|s1| = 1`: with `t = |s1|`, the
+/// denominator `1 - (1 - a) t` of the printed form cancels as `t -> 1` (to 0 when
+/// `a < 1.1e-16`: an infinite contour), so where `(1 - a) t > 1/2` it is summed instead as
+/// `(1 - t) + a t` (`1 - t` is exact there, both terms are >= 0); the other denominator,
+/// `a + (1 - a) t`, is a sum of non-negative terms already. For a subnormal `a` the product
+/// `a t` is formed at a scale of `2^600` (exact), so that it keeps its 53 bits.
+#[inline]
+pub fn contours_product(s1: f64, a: f64) -> (f64, f64) {
     let x = s1.clamp(-1.0, 1.0);
+    let t = x.abs();
     let b = 1.0 - a;
+    // omega12 for s1 < 0 and -omega23 for s1 >= 0: a t / (1 - b t)
+    let thin = {
+        let bt = b * t;
+        if bt <= 0.5 {
+            a * t / (1.0 - bt) // 1 - bt >= 1/2: no cancellation
+        } else if a >= 2.0 * f64::MIN_POSITIVE {
+            let p = a * t;
+            p / ((1.0 - t) + p) // t > 1/2: 1 - t is exact
+        } else {
+            const SCALE: f64 = f64::from_bits((1023 + 600) << 52); // 2^600
+            let p = (a * SCALE) * t;
+            p / ((1.0 - t) * SCALE + p)
+        }
+    };
+    // -omega12 for s1 >= 0 and omega23 for s1 < 0: t / (a + b t), both terms >= 0
+    let wide = t / (a + b * t);
     // `+ 0.0` turns the -0.0 at the origin into 0.0
     if x < 0.0 {
-        (-a * x / (1.0 + b * x), -x / (a - b * x))
+        (thin, wide)
     } else if x >= 0.0 {
-        (-x / (a + b * x) + 0.0, -a * x / (1.0 - b * x) + 0.0)
+        (-wide + 0.0, -thin + 0.0)
     } else {
         (f64::NAN, f64::NAN)
     }

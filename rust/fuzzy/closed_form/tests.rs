@@ -527,3 +527,157 @@ proptest! {
         prop_assert!(p.to_string().contains(&format!("{max:e}")), "{}", p);
     }
 }
+
+/// Double-double arithmetic (about 106 bits), for references of the contours.
+mod dd {
+    /// `x + y` exactly, as `(sum, error)`.
+    pub fn two_sum(x: f64, y: f64) -> (f64, f64) {
+        let s = x + y;
+        let v = s - x;
+        (s, (x - (s - v)) + (y - v))
+    }
+
+    /// `x * y` exactly (no underflow), as `(product, error)`.
+    pub fn two_prod(x: f64, y: f64) -> (f64, f64) {
+        let p = x * y;
+        (p, x.mul_add(y, -p))
+    }
+
+    pub fn add(x: (f64, f64), y: (f64, f64)) -> (f64, f64) {
+        let (s, e) = two_sum(x.0, y.0);
+        let e = e + x.1 + y.1;
+        two_sum(s, e)
+    }
+
+    pub fn mul(x: (f64, f64), y: f64) -> (f64, f64) {
+        let (p, e) = two_prod(x.0, y);
+        two_sum(p, e + x.1 * y)
+    }
+
+    pub fn div(x: (f64, f64), y: (f64, f64)) -> f64 {
+        let q = x.0 / y.0;
+        // one Newton correction: r = x - q y, q + r / y
+        let qy = mul(y, q);
+        let r = add(x, (-qy.0, -qy.1));
+        q + (r.0 + r.1) / y.0
+    }
+}
+
+/// `(omega12, omega23)` of eq. (17) to about 100 bits: `a t / ((1 - t) + a t)` and
+/// `t / (t + a (1 - t))`, `t = |s1|`, at a scale of 2^600 (exact) so that nothing underflows.
+fn contours_reference(s1: f64, a: f64) -> (f64, f64) {
+    let scale = 2f64.powi(600);
+    let x = s1.clamp(-1.0, 1.0);
+    let t = x.abs();
+    let c = dd::two_sum(1.0, -t); // 1 - t, exact
+    let c = (c.0 * scale, c.1 * scale);
+    let at = dd::two_prod(a * scale, t);
+    let thin = dd::div(at, dd::add(c, at));
+    let wide = dd::div((t * scale, 0.0), dd::add((t * scale, 0.0), dd::mul(c, a)));
+    if x < 0.0 {
+        (thin, wide)
+    } else {
+        (-wide + 0.0, -thin + 0.0)
+    }
+}
+
+/// `|x - reference| <= 5 u |reference|`, `u = 2^-53`: the bound of the summed-up roundings
+/// of `contours_product` (plus one subnormal ulp, for results below the normal range).
+fn assert_contour_close(x: f64, reference: f64, what: &str) {
+    let bound = 5.0 * f64::EPSILON / 2.0 * reference.abs() + 5e-324;
+    assert!(
+        x.is_finite() && (x - reference).abs() <= bound,
+        "{what}: {x:e} vs reference {reference:e} ({:.2} u)",
+        (x - reference).abs() / (f64::EPSILON / 2.0 * reference.abs())
+    );
+}
+
+const TINY_PRODUCTS: [f64; 12] = [
+    1.0,
+    0.5,
+    1e-8,
+    1.1e-16,
+    1e-20,
+    1e-100,
+    1e-150,
+    1e-300,
+    f64::MIN_POSITIVE,
+    1e-310,
+    1e-320,
+    5e-324,
+];
+
+#[test]
+fn contours_are_exact_at_the_corners_and_close_to_the_exact_value_at_tiny_products() {
+    let near1 = 1.0 - f64::EPSILON / 2.0;
+    let inputs = [
+        1.0,
+        near1,
+        1.0 - 1e-9,
+        0.75,
+        0.5 + f64::EPSILON,
+        0.5,
+        0.3,
+        1e-3,
+        1e-10,
+        1.5,
+    ];
+    for a in TINY_PRODUCTS {
+        // the corners: omega12(-1) = 1 and omega23(1) = -1 for every a (inf before the fix
+        // for a < 1.1e-16, where 1 - (1 - a) cancelled to 0)
+        assert_eq!(contours_product(-1.0, a).0, 1.0, "a = {a:e}");
+        assert_eq!(contours_product(1.0, a).1, -1.0, "a = {a:e}");
+        assert_eq!(contours_product(0.0, a), (0.0, 0.0));
+        for t in inputs {
+            for s1 in [t, -t] {
+                let (w12, w23) = contours_product(s1, a);
+                let (r12, r23) = contours_reference(s1, a);
+                assert_contour_close(w12, r12, &format!("omega12({s1}) at a = {a:e}"));
+                assert_contour_close(w23, r23, &format!("omega23({s1}) at a = {a:e}"));
+                assert!(w12 <= w23, "omega12 <= omega23 at {s1}, a = {a:e}");
+            }
+        }
+    }
+    // the checked path agrees, down to the smallest accepted product
+    for (a1, a2) in [(1e-10, 1e-10), (1e-150, 1.0), (1e-75, 1e-75)] {
+        let Ok(f) = Fou::new(a1, a2) else { continue };
+        for s1 in [-1.0, -near1, -0.5, 0.25, near1, 1.0] {
+            assert_eq!(contours(s1, f), contours_product(s1, a1 * a2));
+        }
+        assert_eq!(region(-1.0, 1.0, f), Some(Region::Omega1));
+        assert_eq!(region(1.0, -1.0, f), Some(Region::Omega1));
+        assert_eq!(region(-1.0, -1.0, f), Some(Region::Omega1));
+        assert_eq!(region(1.0, 1.0, f), Some(Region::Omega3));
+    }
+}
+
+#[test]
+fn type1_contours_are_the_antidiagonal_bit_for_bit() {
+    for i in -100..=100 {
+        let x = i as f64 / 100.0;
+        assert_eq!(contours_product(x, 1.0), (-x + 0.0, -x + 0.0));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// Any product in (0, 1] (log-uniform down to the subnormals) and any input, near the
+    /// corners included: both contours within 5 u of the ~100-bit reference.
+    #[test]
+    fn contours_are_close_to_the_exact_value_for_every_product(
+        la in 0.0..323.0f64, t in 0.0..=1.0f64, near in 1.0..16.0f64, which in 0..3u8, neg in prop::bool::ANY
+    ) {
+        let a = 10f64.powf(-la).max(5e-324);
+        let t = match which {
+            0 => t,
+            1 => 1.0 - 10f64.powf(-near),
+            _ => 10f64.powf(-near),
+        };
+        let s1 = if neg { -t } else { t };
+        let (w12, w23) = contours_product(s1, a);
+        let (r12, r23) = contours_reference(s1, a);
+        assert_contour_close(w12, r12, &format!("omega12({s1}) at a = {a:e}"));
+        assert_contour_close(w23, r23, &format!("omega23({s1}) at a = {a:e}"));
+    }
+}
