@@ -59,12 +59,6 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # its fix lands.
 KNOWN: list[tuple[str, str, str, str]] = [
     (
-        "Tricopter",
-        "nonfinite",
-        "",
-        "Tricopter.wrench of huge speeds, thrust_to_weight of a huge max_rotor_speed (core uav)",
-    ),
-    (
         "VelocityController",
         "nonfinite",
         "V.command",
@@ -821,6 +815,12 @@ def state_dict(g: Gen, hostile=0.2):
     return d
 
 
+def thrust_to_weight(t):
+    """`t.thrust_to_weight`; the documented +inf of a weightless vehicle (gravity 0) as None."""
+    r = t.thrust_to_weight
+    return None if r == math.inf and t.params["gravity"] == 0.0 else r
+
+
 def tricopter_case(g, c):
     params = vehicle_params(g)
     holder = {}
@@ -854,7 +854,7 @@ def tricopter_case(g, c):
                     holder["t"].time,
                     holder["t"].hover_rotor_speeds(),
                     holder["t"].allocation_matrix,
-                    holder["t"].thrust_to_weight,
+                    thrust_to_weight(holder["t"]),
                     it2fpid.Tricopter(**holder["t"].params).params,
                 ),
             )

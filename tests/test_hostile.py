@@ -4,6 +4,7 @@ Anything that could abort the interpreter runs in a subprocess."""
 
 from __future__ import annotations
 
+import math
 import pickle
 import signal
 import subprocess
@@ -224,6 +225,52 @@ def test_allocation_of_huge_wrenches_is_finite_and_within_limits():
     for w in ([1e308, 0, 0, 0], [0, 1e308, -1e308, 0], [-1e308, 1e308, 1e308, -1e308]):
         r = t.allocate(w)
         assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= t.params["max_rotor_speed"]))
+
+
+@pytest.mark.parametrize("speed", [-1.0, -1e-300, 838.0 * (1 + 2**-52), 1e154, 1e300])
+def test_wrench_refuses_speeds_outside_zero_and_the_maximum_naming_them(speed):
+    t = it2fpid.Tricopter()
+    w = np.full(6, 500.0)
+    w[3] = speed
+    with pytest.raises(ValueError, match=r"rotor_speeds\[3\]") as e:
+        t.wrench(w)
+    assert "max_rotor_speed" in str(e.value)
+    # the domain's ends are fine, and finite
+    for w in (np.zeros(6), np.full(6, t.params["max_rotor_speed"]), np.full(6, -0.0)):
+        assert np.all(np.isfinite(t.wrench(w)))
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {"max_rotor_speed": 1e155},
+        {"max_rotor_speed": 1e300},
+        {"max_rotor_speed": 1e101},
+        {"max_rotor_speed": 1e100, "thrust_coefficients": [1e10] * 6},
+        {"max_rotor_speed": 1e90, "mass": 1e-300, "gravity": 1e-100},
+    ],
+)
+def test_a_max_rotor_speed_that_would_overflow_is_refused_naming_it(params):
+    with pytest.raises(ValueError, match="invalid max_rotor_speed =") as e:
+        it2fpid.Tricopter(**params)
+    assert "thrust_to_weight" in str(e.value)
+
+
+@pytest.mark.parametrize("scale", [1e-20, 1e-6, 1.0, 1e10])
+def test_the_largest_accepted_max_rotor_speed_keeps_everything_finite(scale):
+    kf = np.asarray(it2fpid.Tricopter().params["thrust_coefficients"]) * scale
+    top = 1e100 if scale <= 1.0 else 1e94
+    t = it2fpid.Tricopter(thrust_coefficients=kf, max_rotor_speed=top)
+    assert np.isfinite(t.thrust_to_weight)
+    assert np.all(np.isfinite(t.wrench(np.full(6, top))))
+    for w in ([1e308, 0, 0, 0], [0, 1e308, -1e308, 0], [-1e308, 1e308, 1e308, -1e308]):
+        r = t.allocate(w)
+        assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= top))
+
+
+def test_thrust_to_weight_of_a_weightless_vehicle_is_inf_as_documented():
+    assert it2fpid.Tricopter(gravity=0.0).thrust_to_weight == math.inf
+    assert np.isfinite(it2fpid.Tricopter(gravity=1e-300).thrust_to_weight)
 
 
 def test_absurd_but_consistent_vehicles_are_accepted_and_errors_name_the_culprit():

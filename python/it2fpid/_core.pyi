@@ -93,7 +93,9 @@ class Tricopter:
     [N/(rad/s)^2] (lower-rotor loss included), moment_coefficients (6,)
     [N m/(rad/s)^2], motor_time_constant [s] (sets both of) motor_time_constant_up /
     motor_time_constant_down [s], min_rotor_speed / max_rotor_speed [rad/s],
-    gravity [m/s^2], linear_drag [N s/m]. Invalid values raise ValueError.
+    gravity [m/s^2], linear_drag [N s/m]. Invalid values raise ValueError, and so does a
+    max_rotor_speed so large that the full-speed thrust and moments or thrust_to_weight
+    would overflow.
     """
 
     def __new__(cls, **params: Any) -> Tricopter: ...
@@ -119,9 +121,12 @@ class Tricopter:
     def allocation_matrix(self) -> _F:
         """(4, 6) A with [thrust, Mx, My, Mz] = A @ rotor_speeds**2."""
     @property
-    def thrust_to_weight(self) -> float: ...
+    def thrust_to_weight(self) -> float:
+        """Maximum total thrust over weight: finite, inf for a weightless vehicle
+        (gravity = 0)."""
     def wrench(self, rotor_speeds: ArrayLike) -> _F:
-        """(4,) [thrust N, Mx, My, Mz N m] produced by (6,) rotor speeds."""
+        """(4,) [thrust N, Mx, My, Mz N m] produced by (6,) rotor speeds, each in
+        [0, max_rotor_speed] (else ValueError naming rotor_speeds[i])."""
     def allocate(self, wrench: ArrayLike) -> _F:
         """(6,) rotor speeds for a (4,) wrench, within motor limits. Priority on
         saturation: roll/pitch first (scaled, direction kept, only if no admissible thrust

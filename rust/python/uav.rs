@@ -97,20 +97,21 @@ impl PyTricopter {
         mat_out(py, self.vehicle.allocator().matrix())
     }
 
-    /// Maximum total thrust over weight.
+    /// Maximum total thrust over weight (finite; inf for a weightless vehicle, gravity = 0).
     #[getter]
     fn thrust_to_weight(&self) -> f64 {
         self.vehicle.params().thrust_to_weight()
     }
 
-    /// [thrust N, Mx, My, Mz N m] (4,) produced by rotor speeds (6,).
+    /// [thrust N, Mx, My, Mz N m] (4,) produced by rotor speeds (6,), each in
+    /// [0, max_rotor_speed] (else ValueError naming `rotor_speeds[i]`).
     fn wrench<'py>(
         &self,
         py: Python<'py>,
         rotor_speeds: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = vec6_arg(rotor_speeds, "rotor_speeds")?;
-        Ok(vec_out(py, self.vehicle.allocator().wrench(&w).as_slice()))
+        Ok(vec_out(py, self.vehicle.wrench(&w)?.as_slice()))
     }
 
     /// Rotor speeds (6,) for a wrench [thrust, Mx, My, Mz] (4,), with motor limits

@@ -28,7 +28,10 @@ pub use allocation::Allocator;
 pub use dynamics::MotorDecay;
 pub use envelope::{Diverged, DivergenceReason, Envelope};
 pub use error::VehicleError;
-pub use params::{defaults, Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS};
+pub use params::{
+    defaults, Matrix4x6, Matrix6x4, Y6Params, MAX_FULL_SPEED_WRENCH, MAX_ROTOR_SPEED_LIMIT,
+    NUM_ROTORS,
+};
 pub use state::State;
 pub use vehicle::Y6;
 

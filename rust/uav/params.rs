@@ -20,6 +20,15 @@ pub type Matrix4x6 = SMatrix<f64, 4, 6>;
 /// Pseudo-inverse of the allocation matrix: `[f; Mx; My; Mz]` -> squared rotor speeds.
 pub type Matrix6x4 = SMatrix<f64, 6, 4>;
 
+/// Largest accepted `max_rotor_speed` \[rad/s\] (1e100; real motors turn below 1e4). Squared
+/// speeds then stay below 1e200, far enough from overflow for every step of the allocation.
+pub const MAX_ROTOR_SPEED_LIMIT: f64 = 1e100;
+
+/// Largest accepted thrust (or moment) at full speed, `sum_i |A_ki| w_max^2` \[N, N m\]
+/// (1e200): every wrench of admissible rotor speeds, and every intermediate of the
+/// allocation, is then finite.
+pub const MAX_FULL_SPEED_WRENCH: f64 = 1e200;
+
 /// Default parameter values and their sources.
 pub mod defaults {
     /// Vehicle mass \[kg\]. RotorS `firefly.xacro` (AscTec Firefly), `mass = 1.5`.
@@ -192,6 +201,62 @@ impl Y6Params {
         }
         check::non_negative("gravity", self.gravity)?;
         check::non_negative("linear_drag", self.linear_drag)?;
+        self.check_full_speed()?;
+        Ok(())
+    }
+
+    /// `max_rotor_speed` at most [`MAX_ROTOR_SPEED_LIMIT`], and the thrust and moments at full
+    /// speed, `sum_i |A_ki| w_max^2` (which bound every wrench of speeds in
+    /// `[0, max_rotor_speed]`), at most [`MAX_FULL_SPEED_WRENCH`], with
+    /// [`Y6Params::thrust_to_weight`] finite. The thrust (or the ratio) out of range blames
+    /// `max_rotor_speed`, the roll/pitch moments `rotor_positions`, the yaw moment
+    /// `moment_coefficients`. (An allocation matrix that is not finite itself is the rotor
+    /// layout's fault, reported by the allocator.)
+    fn check_full_speed(&self) -> Result<(), ParamError> {
+        let a = self.allocation_matrix();
+        if !a.iter().all(|x| x.is_finite()) {
+            return Ok(());
+        }
+        let w2 = self.max_rotor_speed * self.max_rotor_speed;
+        let full = |k: usize| a.row(k).iter().map(|x| x.abs()).sum::<f64>() * w2;
+        let too_large = |x: f64| x > MAX_FULL_SPEED_WRENCH; // finite: w_max <= 1e100 checked first
+                                                            // gravity = 0: a weightless vehicle, thrust_to_weight = +inf (documented)
+        let ratio_ok = self.gravity == 0.0 || self.thrust_to_weight().is_finite();
+        let bound = format!("at most {MAX_FULL_SPEED_WRENCH:e}");
+        if self.max_rotor_speed > MAX_ROTOR_SPEED_LIMIT || too_large(full(0)) || !ratio_ok {
+            return Err(ParamError::custom(
+                "max_rotor_speed",
+                self.max_rotor_speed,
+                format!(
+                    "must be at most {MAX_ROTOR_SPEED_LIMIT:e} rad/s, with the full-speed \
+                     thrust sum(k_f) w_max^2 {bound} N and thrust_to_weight = sum(k_f) \
+                     w_max^2 / (mass gravity) finite"
+                ),
+            ));
+        }
+        if too_large(full(1).max(full(2))) {
+            return Err(ParamError::formatted(
+                "rotor_positions",
+                check::rows(&self.rotor_positions.transpose()),
+                Expected::Custom(
+                    format!(
+                        "must keep the full-speed roll and pitch moments \
+                         sum_i k_f,i |y_i| w_max^2 and sum_i k_f,i |x_i| w_max^2 {bound} N m"
+                    )
+                    .into(),
+                ),
+            ));
+        }
+        if too_large(full(3)) {
+            return Err(ParamError::new(
+                "moment_coefficients",
+                self.moment_coefficients.as_slice(),
+                Expected::Custom(
+                    format!("must keep the full-speed yaw moment sum_i k_m,i w_max^2 {bound} N m")
+                        .into(),
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -215,7 +280,9 @@ impl Y6Params {
     /// Total thrust at maximum rotor speed divided by weight (dimensionless).
     /// For the defaults: `3 * (1 + 0.7) * 8.54858e-6 * 838^2 / (1.5 * 9.81) = 2.08`
     /// (30.6 N available for 14.7 N weight, lower-rotor loss included); hover needs
-    /// 580.96 rad/s on every rotor, 69 % of the maximum.
+    /// 580.96 rad/s on every rotor, 69 % of the maximum. Finite for validated parameters
+    /// (`validate` bounds `max_rotor_speed` so), except `+inf` for a weightless vehicle
+    /// (`gravity = 0`).
     pub fn thrust_to_weight(&self) -> f64 {
         self.thrust_coefficients.sum() * self.max_rotor_speed.powi(2) / (self.mass * self.gravity)
     }

@@ -556,3 +556,124 @@ fn a_huge_request_allocates_like_a_merely_saturating_one() {
         );
     }
 }
+
+#[test]
+fn a_max_rotor_speed_whose_full_speed_wrench_overflows_is_refused_naming_it() {
+    let d = Y6Params::default;
+    for max in [1e154, 1e200, f64::MAX] {
+        let e = Y6::new(Y6Params {
+            max_rotor_speed: max,
+            ..d()
+        })
+        .unwrap_err();
+        assert_eq!(e.name, "max_rotor_speed", "{e}");
+        assert!(e.to_string().contains("thrust_to_weight"), "{e}");
+    }
+    // within the speed limit, but the full-speed thrust beyond 1e200 N: refused naming it
+    let e = Y6::new(Y6Params {
+        thrust_coefficients: Vector6::repeat(1e10),
+        max_rotor_speed: 1e100,
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "max_rotor_speed", "{e}");
+    // the ratio alone overflows (a featherweight vehicle): also refused naming it
+    let e = Y6::new(Y6Params {
+        mass: 1e-300,
+        gravity: 1e-10,
+        max_rotor_speed: 1e100,
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "max_rotor_speed", "{e}");
+    // a moment out of range blames its own parameter
+    let e = Y6::new(Y6Params {
+        rotor_positions: d().rotor_positions * 1e200,
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "rotor_positions", "{e}");
+    let e = Y6::new(Y6Params {
+        moment_coefficients: Vector6::repeat(1e200),
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "moment_coefficients", "{e}");
+    // the largest accepted speeds keep everything finite, at any scale of the coefficients
+    for (kf, max) in [(8.5e-6, 1e100), (1e-20, 1e100), (1e10, 1e94)] {
+        let v = Y6::new(Y6Params {
+            thrust_coefficients: Vector6::repeat(kf),
+            max_rotor_speed: max,
+            ..d()
+        })
+        .unwrap();
+        assert!(v.params().thrust_to_weight().is_finite());
+        let u = v.wrench(&Vector6::repeat(max)).unwrap();
+        assert!(u.iter().all(|x| x.is_finite()), "{u:?}");
+    }
+    // a weightless vehicle: thrust_to_weight is +inf, as documented
+    let t = torque_free_vehicle().params().thrust_to_weight();
+    assert_eq!(t, f64::INFINITY);
+}
+
+#[test]
+fn wrench_takes_rotor_speeds_within_zero_and_the_maximum_only() {
+    let v = y6();
+    let max = v.params().max_rotor_speed;
+    let w = Vector6::new(0.0, 100.0, 200.0, 300.0, 400.0, max);
+    assert_eq!(v.wrench(&w).unwrap(), v.allocator().wrench(&w));
+    for (i, bad) in [
+        (0, -1.0),
+        (2, -0.0 - f64::MIN_POSITIVE),
+        (3, max.next_up()),
+        (4, 1e155),
+        (5, f64::NAN),
+        (1, f64::INFINITY),
+    ] {
+        let mut w = Vector6::repeat(500.0);
+        w[i] = bad;
+        let e = v.wrench(&w).unwrap_err();
+        assert_eq!(e.name, format!("rotor_speeds[{i}]"), "{e}");
+        assert!(e.to_string().contains("max_rotor_speed"), "{e}");
+    }
+    // -0.0 is a stopped rotor
+    assert!(v.wrench(&Vector6::repeat(-0.0)).is_ok());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Over the whole accepted range of speed and coefficient scales (up to the limits of
+    /// `Y6Params::validate`), the full-speed wrench, thrust_to_weight and the allocation of
+    /// any finite wrench (1e308 entries included) are finite, the allocation within limits.
+    #[test]
+    fn every_accepted_scale_of_speeds_and_coefficients_stays_finite(
+        lk in -20.0..20.0f64, lw in -5.0..110.0f64, lu in prop::array::uniform4(-3.0..308.0f64),
+        signs in prop::array::uniform4(prop::bool::ANY)
+    ) {
+        let d = Y6Params::default();
+        let kf = 10f64.powf(lk);
+        let p = Y6Params {
+            thrust_coefficients: d.thrust_coefficients * (kf / 8.548_58e-6),
+            moment_coefficients: d.moment_coefficients * (kf / 8.548_58e-6),
+            max_rotor_speed: 10f64.powf(lw),
+            ..d
+        };
+        let Ok(v) = Y6::new(p.clone()) else {
+            // refused only beyond the documented limits
+            let w2 = p.max_rotor_speed.powi(2);
+            prop_assert!(p.max_rotor_speed > MAX_ROTOR_SPEED_LIMIT
+                || p.thrust_coefficients.sum() * w2 > MAX_FULL_SPEED_WRENCH, "{:?}", p);
+            return Ok(());
+        };
+        let max = p.max_rotor_speed;
+        prop_assert!(p.thrust_to_weight().is_finite());
+        prop_assert!(v.wrench(&Vector6::repeat(max)).unwrap().iter().all(|x| x.is_finite()));
+        let u = Vector4::from_fn(|i, _| {
+            let x = 10f64.powf(lu[i]).min(f64::MAX);
+            if signs[i] { -x } else { x }
+        });
+        let w = v.allocator().allocate(&u);
+        prop_assert!(w.iter().all(|&x| x.is_finite() && (0.0..=max).contains(&x)), "{:?} -> {:?}", u, w);
+    }
+}

@@ -6,7 +6,7 @@ use super::allocation::Allocator;
 use super::error::{HoverInfeasible, VehicleError};
 use super::params::Y6Params;
 use super::state::State;
-use crate::error::ParamError;
+use crate::error::{Expected, ParamError};
 
 /// A Y6 vehicle: validated parameters plus quantities derived once at construction.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,6 +42,22 @@ impl Y6 {
     /// The control allocator built from the parameters.
     pub fn allocator(&self) -> &Allocator {
         &self.allocator
+    }
+
+    /// Wrench `[f; Mx; My; Mz]` (N, N m) produced by rotor speeds `w` (rad/s), each in
+    /// `[0, max_rotor_speed]` (speeds are non-negative, the spin sign is a parameter; beyond
+    /// the maximum no motor of this vehicle turns), else a [`ParamError`] naming
+    /// `rotor_speeds[i]`. On that domain the wrench is finite (see [`Y6Params::validate`]).
+    pub fn wrench(&self, rotor_speeds: &Vector6<f64>) -> Result<Vector4<f64>, ParamError> {
+        let max = self.params.max_rotor_speed;
+        if let Some(i) = rotor_speeds.iter().position(|&w| !(0.0..=max).contains(&w)) {
+            return Err(ParamError::new(
+                format!("rotor_speeds[{i}]"),
+                rotor_speeds[i],
+                Expected::Custom(format!("must lie within [0, max_rotor_speed = {max}]").into()),
+            ));
+        }
+        Ok(self.allocator.wrench(rotor_speeds))
     }
 
     /// Rotor speeds (rad/s) producing thrust `m g` and zero moment, i.e. hover.
