@@ -57,14 +57,7 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # reported and left open (documented findings, and the
 # other binding files); counted and shown as known, not as new findings. Remove an entry when
 # its fix lands.
-KNOWN: list[tuple[str, str, str, str]] = [
-    (
-        "VelocityController",
-        "nonfinite",
-        "V.command",
-        "VelocityController.command: NaN for |angular_velocity| ~ 1e155 (core control)",
-    ),
-]
+KNOWN: list[tuple[str, str, str, str]] = []
 
 
 class Planted(Exception):

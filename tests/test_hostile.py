@@ -273,6 +273,27 @@ def test_thrust_to_weight_of_a_weightless_vehicle_is_inf_as_documented():
     assert np.isfinite(it2fpid.Tricopter(gravity=1e-300).thrust_to_weight)
 
 
+@pytest.mark.parametrize("w", [1e155, 1e200, 1e308, np.finfo(float).max])
+@pytest.mark.parametrize("gains", [{}, {"k_v": 1e300, "k_r": 1e300, "k_omega": 1e300}])
+def test_velocity_controller_commands_are_finite_for_any_finite_state(w, gains):
+    ctl = it2fpid.VelocityController(**gains)
+    top = ctl.params["max_rotor_speed"]
+    rot = np.array([[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]])
+    for omega in ([w, 0, 0], [w, -w, 0.5 * w], [0.3 * w, 0.5 * w, -0.8 * w]):
+        for v, vd in (([0, 0, 0], [0, 0, 0]), ([1e308] * 3, [-1e308] * 3), ([w, 0, 0], [0, 0, 1])):
+            state = {"angular_velocity": omega, "velocity": v, "rotation": rot}
+            r = ctl.command(state, vd, 0.5)
+            assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= top)), (omega, v, r)
+
+
+def test_a_flight_from_a_wildly_spinning_start_logs_finite_commands():
+    # (before: NaN rotor commands in the log of the first sample)
+    log = it2fpid.simulate([0, 0, 0], 0.0, initial_state={"angular_velocity": [1e308, 0, 1e308]})
+    assert np.all(np.isfinite(log["rotor_commands"]))
+    with pytest.raises(it2fpid.FlightDivergedError):
+        it2fpid.simulate([0, 0, 0], 0.01, initial_state={"angular_velocity": [1e155, 0, 0]})
+
+
 def test_absurd_but_consistent_vehicles_are_accepted_and_errors_name_the_culprit():
     it2fpid.Tricopter(thrust_coefficients=[1e10] * 6)  # hover at tiny speeds: a valid model
     with pytest.raises(ValueError, match="moment_coefficients"):

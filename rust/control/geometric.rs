@@ -222,6 +222,47 @@ pub fn attitude_error(rd_t_r: &Matrix3<f64>) -> Vector3<f64> {
     n * (1.0 - cos).max(0.0).sqrt()
 }
 
+/// `floor(log2 |x|)` for a normal `x` (the biased exponent, so -1023 for 0 and subnormals).
+#[inline]
+fn exponent(x: f64) -> i32 {
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
+}
+
+/// `2^n` for `n` in `[-1022, 1023]`, exactly.
+#[inline]
+fn pow2(n: i32) -> f64 {
+    f64::from_bits(((n + 1023) as u64) << 52)
+}
+
+/// `x 2^n` for any `n` (0 or infinity beyond the float range), in exact power-of-two steps.
+fn ldexp(mut x: f64, mut n: i32) -> f64 {
+    while n > 1000 {
+        x *= pow2(1000);
+        n -= 1000;
+        if !x.is_finite() || x == 0.0 {
+            return x;
+        }
+    }
+    while n < -1000 {
+        x *= pow2(-1000);
+        n += 1000;
+        if x == 0.0 {
+            return x;
+        }
+    }
+    x * pow2(n)
+}
+
+/// `(v 2^-e, e)` with the largest component of `v 2^-e` in `[1, 2)` (`e = 0` for `v = 0`).
+fn scaled(v: &Vector3<f64>) -> (Vector3<f64>, i32) {
+    let m = v.amax();
+    if m == 0.0 {
+        return (*v, 0);
+    }
+    let e = exponent(m).max(-1022);
+    (v.map(|x| ldexp(x, -e)), e)
+}
+
 impl VelocityController {
     /// Controller for `vehicle` (its mass, inertia and allocation form the internal model).
     pub fn new(vehicle: &Y6, gains: GeometricGains) -> Result<Self, ParamError> {
@@ -249,22 +290,28 @@ impl VelocityController {
     }
 
     /// [`VelocityController::wrench`] with the heading precomputed.
+    ///
+    /// Finite for every finite state and command (and any validated gains and vehicle):
+    /// where `|a|` is beyond `[1e-150, 1e150]` (its squares would over- or underflow) the
+    /// acceleration is handled at a power-of-two scale, and a moment whose terms overflow
+    /// (e.g. the gyroscopic `Omega x J Omega` beyond `|Omega| ~ 1e154`) is summed at a common
+    /// power-of-two scale and, if it is beyond the float range, brought back to a magnitude of
+    /// 1e300 with its direction kept; the allocator saturates such requests anyway. Inside
+    /// those ranges the result is the plain formula, bit for bit.
     pub fn wrench_at(&self, state: &State, sp: &Setpoint) -> ControlOutput {
         let cmd = &sp.command;
         let g = &self.gains;
         let mut a = -g.k_v.component_mul(&(state.velocity - cmd.velocity)) + cmd.acceleration;
         a[2] = (a[2] + self.gravity).max(g.min_vertical_acceleration);
-        // Plain sqrt: libm's overflow-safe hypot is several times slower and |a| is small.
-        let horizontal = (a[0] * a[0] + a[1] * a[1]).sqrt();
-        let max_horizontal = a[2] * self.tan_max_tilt;
-        if horizontal > max_horizontal {
-            let s = max_horizontal / horizontal;
-            a[0] *= s;
-            a[1] *= s;
-        }
         let r = &state.rotation;
-        let thrust = (self.mass * a.dot(&r.column(2))).max(self.min_thrust);
-        let b3 = a.normalize();
+        // a[2] >= min_vertical_acceleration > 0; a may be infinite (k_v (v - v_d) overflows),
+        // never NaN
+        let (a, b3, thrust) = if a[2] >= 1e-150 && a.amax() <= 1e150 {
+            self.tilt_limited(a, r)
+        } else {
+            self.far_tilt_limited(a, r)
+        };
+        let thrust = thrust.min(f64::MAX).max(self.min_thrust);
         let b1c = &sp.heading;
         // b3 has a positive z component, so it is never parallel to the horizontal b1c.
         let b2 = b3.cross(b1c).normalize();
@@ -274,8 +321,11 @@ impl VelocityController {
         let e_r = attitude_error(&rd_t_r);
         let omega = &state.angular_velocity;
         let e_w = *omega;
-        let moment = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&e_w)
+        let mut moment = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&e_w)
             + omega.cross(&(self.inertia * omega));
+        if !moment.iter().all(|x| x.is_finite()) {
+            moment = self.far_moment(&e_r, omega);
+        }
         ControlOutput {
             thrust,
             moment,
@@ -283,6 +333,94 @@ impl VelocityController {
             desired_rotation: rd,
             attitude_error: e_r,
             angular_velocity_error: e_w,
+        }
+    }
+
+    /// The tilt limit on `a` (|a| in [1e-150, 1e150] or so, where squares neither over- nor
+    /// underflow), the thrust axis `b3 = a / |a|` and `m a . R e3` (before the floor).
+    #[inline(always)]
+    fn tilt_limited(
+        &self,
+        mut a: Vector3<f64>,
+        r: &Matrix3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>, f64) {
+        // Plain sqrt: libm's overflow-safe hypot is several times slower and |a| is small.
+        let horizontal = (a[0] * a[0] + a[1] * a[1]).sqrt();
+        let max_horizontal = a[2] * self.tan_max_tilt;
+        if horizontal > max_horizontal {
+            let s = max_horizontal / horizontal;
+            a[0] *= s;
+            a[1] *= s;
+        }
+        let thrust = self.mass * a.dot(&r.column(2));
+        (a, a.normalize(), thrust)
+    }
+
+    /// [`VelocityController::tilt_limited`] for any `a` with `a[2] > 0` (infinite components
+    /// read as +-`f64::MAX`): the horizontal part and the result at power-of-two scales of
+    /// their own, so that nothing over- or underflows; the acceleration returned is clamped
+    /// to the float range.
+    #[cold]
+    fn far_tilt_limited(
+        &self,
+        a: Vector3<f64>,
+        r: &Matrix3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>, f64) {
+        let a = a.map(|x| x.clamp(-f64::MAX, f64::MAX));
+        // the horizontal part as d 2^kxy, with |d| in [1, 2 sqrt 2) (less if subnormal)
+        let kxy = exponent(a[0].abs().max(a[1].abs())).max(-1022);
+        let d = nalgebra::Vector2::new(ldexp(a[0], -kxy), ldexp(a[1], -kxy));
+        let hd = d.norm();
+        let limited = hd > 0.0 && hd > ldexp(a[2], -kxy) * self.tan_max_tilt;
+        // the result as v 2^k, v of order 1 (its largest component in [1, 2 tan(max_tilt)])
+        let (v, k) = if limited {
+            // |a_xy| brought to a_z tan(max_tilt), at the scale of a_z
+            let k = exponent(a[2]).max(-1022);
+            let vz = ldexp(a[2], -k);
+            let s = vz * self.tan_max_tilt / hd;
+            (Vector3::new(d[0] * s, d[1] * s, vz), k)
+        } else {
+            let k = exponent(a.amax()).max(-1022);
+            (a.map(|x| ldexp(x, -k)), k)
+        };
+        let thrust = ldexp(self.mass * v.dot(&r.column(2)), k);
+        let a = v.map(|x| ldexp(x, k).clamp(-f64::MAX, f64::MAX));
+        (a, v.normalize(), thrust)
+    }
+
+    /// `-k_R e_R - k_Om Omega + Omega x J Omega` when the plain sum overflows: each term as
+    /// `2^E t` with `t` of order 1 (gains, `Omega` and `J` scaled by powers of two), summed at
+    /// the largest `E`; beyond the float range, scaled to magnitude 1e300, direction kept.
+    #[cold]
+    fn far_moment(&self, e_r: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
+        let g = &self.gains;
+        let (kr, ekr) = scaled(&g.k_r);
+        let (ko, eko) = scaled(&g.k_omega);
+        let (w, ew) = scaled(omega);
+        let ej = exponent(self.inertia.amax()).clamp(-1022, 1022);
+        let j = self.inertia * pow2(-ej);
+        let terms = [
+            (-kr.component_mul(e_r), ekr),
+            (-ko.component_mul(&w), eko + ew),
+            (w.cross(&(j * w)), 2 * ew + ej),
+        ];
+        // the scale of the largest non-zero term (a zero term, e.g. the gyroscopic one about
+        // a principal axis, has no scale)
+        let nonzero = |t: &&(Vector3<f64>, i32)| t.0.amax() > 0.0;
+        let Some(top) = terms.iter().filter(nonzero).map(|t| t.1).max() else {
+            return Vector3::zeros();
+        };
+        let sum: Vector3<f64> = terms
+            .iter()
+            .map(|(t, e)| t.map(|x| ldexp(x, e - top)))
+            .sum();
+        let (unit, e) = scaled(&sum);
+        if unit.amax() == 0.0 {
+            Vector3::zeros()
+        } else if top.saturating_add(e) < 1000 {
+            unit.map(|x| ldexp(x, top + e))
+        } else {
+            unit * (1e300 / unit.amax())
         }
     }
 
@@ -302,5 +440,220 @@ impl VelocityController {
             out.moment[1],
             out.moment[2],
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn controller(gains: GeometricGains, params: Y6Params) -> (VelocityController, Y6) {
+        let y6 = Y6::new(params).unwrap();
+        (VelocityController::new(&y6, gains).unwrap(), y6)
+    }
+
+    fn tilted() -> Matrix3<f64> {
+        *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.1).matrix()
+    }
+
+    /// The printed law, as it was computed before the far-range paths were added.
+    fn plain(c: &VelocityController, s: &State, cmd: &VelocityCommand) -> (f64, Vector3<f64>) {
+        let g = &c.gains;
+        let mut a = -g.k_v.component_mul(&(s.velocity - cmd.velocity)) + cmd.acceleration;
+        a[2] = (a[2] + c.gravity).max(g.min_vertical_acceleration);
+        let horizontal = (a[0] * a[0] + a[1] * a[1]).sqrt();
+        let max_horizontal = a[2] * c.tan_max_tilt;
+        if horizontal > max_horizontal {
+            let k = max_horizontal / horizontal;
+            a[0] *= k;
+            a[1] *= k;
+        }
+        let thrust = (c.mass * a.dot(&s.rotation.column(2))).max(c.min_thrust);
+        let b3 = a.normalize();
+        let b1c = Vector3::new(cmd.yaw.cos(), cmd.yaw.sin(), 0.0);
+        let b2 = b3.cross(&b1c).normalize();
+        let rd = Matrix3::from_columns(&[b2.cross(&b3), b2, b3]);
+        let e_r = attitude_error(&(rd.transpose() * s.rotation));
+        let w = &s.angular_velocity;
+        let m = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(w) + w.cross(&(c.inertia * w));
+        (thrust, m)
+    }
+
+    fn assert_finite_within_limits(c: &VelocityController, y6: &Y6, s: &State, v: Vector3<f64>) {
+        let out = c.wrench(s, &VelocityCommand::new(v, 0.7));
+        assert!(
+            out.thrust.is_finite() && out.moment.iter().all(|x| x.is_finite()),
+            "{out:?}"
+        );
+        assert!(out.acceleration.iter().all(|x| x.is_finite()), "{out:?}");
+        let w = c.command(s, &VelocityCommand::new(v, 0.7));
+        let max = y6.params().max_rotor_speed;
+        assert!(
+            w.iter().all(|&x| (0.0..=max).contains(&x)),
+            "{w:?} for {s:?}"
+        );
+    }
+
+    #[test]
+    fn ordinary_states_give_the_plain_law_bit_for_bit() {
+        let (c, _) = controller(GeometricGains::default(), Y6Params::default());
+        for (v, w, vd) in [
+            ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+            ([1.0, -2.0, 0.5], [0.3, -1.0, 2.0], [3.0, 0.0, -1.0]),
+            ([40.0, 10.0, -30.0], [50.0, -20.0, 10.0], [-5.0, 5.0, 0.0]),
+            ([1e-3, 0.0, 0.0], [900.0, 0.0, -900.0], [0.0, 0.0, 1e-3]),
+        ] {
+            let s = State {
+                velocity: Vector3::from(v),
+                angular_velocity: Vector3::from(w),
+                rotation: tilted(),
+                ..State::default()
+            };
+            let cmd = VelocityCommand::new(Vector3::from(vd), -0.4);
+            let out = c.wrench(&s, &cmd);
+            assert_eq!((out.thrust, out.moment), plain(&c, &s, &cmd));
+        }
+    }
+
+    #[test]
+    fn huge_angular_velocity_gives_finite_saturated_commands() {
+        let (c, y6) = controller(GeometricGains::default(), Y6Params::default());
+        for m in [1e150, 1e155, 1e200, 1e300, f64::MAX] {
+            for dir in [
+                [1.0, 0.0, 0.0],
+                [0.6, -0.8, 0.0],
+                [0.3, 0.5, -0.8],
+                [-1.0, 1.0, 1.0],
+            ] {
+                let s = State {
+                    angular_velocity: Vector3::from(dir) * m,
+                    rotation: tilted(),
+                    ..State::default()
+                };
+                assert_finite_within_limits(&c, &y6, &s, Vector3::zeros());
+            }
+        }
+        // along a principal axis the gyroscopic term vanishes: the damping alone remains,
+        // opposing the spin; k_omega |Omega| overflows: brought back to 1e300, direction kept
+        let s = State {
+            angular_velocity: Vector3::new(f64::MAX, 0.0, 0.0),
+            ..State::default()
+        };
+        let m = c.wrench(&s, &VelocityCommand::default()).moment;
+        assert_eq!(m, Vector3::new(-1e300, 0.0, 0.0));
+    }
+
+    #[test]
+    fn far_moment_is_the_plain_sum_where_that_is_finite() {
+        let (c, _) = controller(GeometricGains::default(), Y6Params::default());
+        let e_r = Vector3::new(0.3, -0.1, 0.7);
+        for w in [[1.0, 2.0, 3.0], [1e5, -3e4, 2e6], [1e100, 1e99, -1e100]] {
+            let w = Vector3::from(w);
+            let g = &c.gains;
+            let plain = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&w)
+                + w.cross(&(c.inertia * w));
+            let far = c.far_moment(&e_r, &w);
+            assert!(
+                (far - plain).amax() <= 1e-15 * plain.amax(),
+                "{far:?} vs {plain:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn extreme_gains_and_velocities_give_finite_commands() {
+        let d = GeometricGains::default();
+        let weightless = Y6Params {
+            gravity: 0.0,
+            ..Y6Params::default()
+        };
+        for (gains, params) in [
+            (
+                GeometricGains {
+                    k_v: Vector3::repeat(1e300),
+                    k_r: Vector3::repeat(f64::MAX),
+                    k_omega: Vector3::repeat(1e300),
+                    ..d.clone()
+                },
+                Y6Params::default(),
+            ),
+            (
+                GeometricGains {
+                    min_vertical_acceleration: 5e-324,
+                    k_v: Vector3::repeat(1e-300),
+                    ..d.clone()
+                },
+                weightless.clone(),
+            ),
+            (
+                GeometricGains {
+                    min_vertical_acceleration: 1e-300,
+                    max_tilt: std::f64::consts::FRAC_PI_2 * (1.0 - 1e-16),
+                    ..d.clone()
+                },
+                weightless,
+            ),
+        ] {
+            let (c, y6) = controller(gains, params);
+            for (v, vd) in [
+                (1e308, -1e308),
+                (f64::MAX, -f64::MAX),
+                (1e-300, 0.0),
+                (0.0, 0.0),
+                (1e200, 3.0),
+            ] {
+                for w in [0.0, 1e-300, 3.0, 1e160, f64::MAX] {
+                    let s = State {
+                        velocity: Vector3::new(v, -v, 0.5 * v),
+                        angular_velocity: Vector3::new(w, -w, 0.5 * w),
+                        rotation: tilted(),
+                        ..State::default()
+                    };
+                    assert_finite_within_limits(&c, &y6, &s, Vector3::new(vd, 0.0, -vd));
+                }
+            }
+        }
+    }
+
+    fn magnitude() -> impl Strategy<Value = f64> {
+        (prop::bool::ANY, -320.0..308.25f64)
+            .prop_map(|(neg, e)| if neg { -1.0 } else { 1.0 } * 10f64.powf(e).min(f64::MAX))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+
+        /// Any finite velocity, angular velocity and command (magnitudes log-uniform over the
+        /// whole float range) at any attitude: finite thrust and moment, rotor speeds within
+        /// the limits.
+        #[test]
+        fn every_finite_state_gives_finite_commands(
+            v in prop::array::uniform3(magnitude()), w in prop::array::uniform3(magnitude()),
+            vd in prop::array::uniform3(magnitude()), angles in prop::array::uniform3(-3.2..3.2f64),
+            kv in -300.0..300.0f64, kr in -300.0..300.0f64, kw in -300.0..300.0f64,
+            az in -323.0..300.0f64, zero_g in prop::bool::ANY
+        ) {
+            let d = GeometricGains::default();
+            let gains = GeometricGains {
+                k_v: Vector3::repeat(10f64.powf(kv)),
+                k_r: d.k_r * 10f64.powf(kr),
+                k_omega: d.k_omega * 10f64.powf(kw),
+                min_vertical_acceleration: 10f64.powf(az).max(5e-324),
+                ..d
+            };
+            let params = Y6Params {
+                gravity: if zero_g { 0.0 } else { 9.81 },
+                ..Y6Params::default()
+            };
+            let (c, y6) = controller(gains, params);
+            let s = State {
+                velocity: Vector3::from(v),
+                angular_velocity: Vector3::from(w),
+                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2]).matrix(),
+                ..State::default()
+            };
+            assert_finite_within_limits(&c, &y6, &s, Vector3::from(vd));
+        }
     }
 }
