@@ -9,6 +9,7 @@ import pickle
 import signal
 import subprocess
 import sys
+import threading
 import time
 from fractions import Fraction
 
@@ -101,6 +102,32 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
         p.kill()
     assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
     assert elapsed < 0.5, f"{elapsed:.3f} s"
+
+
+def test_karnik_mendel_of_millions_of_rules_releases_the_gil():
+    n = 2**22  # about a second: validation, sort and search run without the GIL
+    rng = np.random.default_rng(0)
+    u = rng.random(n)
+    lower, c = u * rng.random(n), rng.normal(size=n)
+    ticks, done = [], threading.Event()
+
+    def ticker():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.005)
+
+    th = threading.Thread(target=ticker)
+    th.start()
+    try:
+        t0 = time.perf_counter()
+        yl, yr = it2fpid.karnik_mendel(lower, u, c)
+        t1 = time.perf_counter()
+    finally:
+        done.set()
+        th.join()
+    assert yl < yr
+    inside = [t for t in ticks if t0 < t < t1]
+    assert len(inside) >= 0.25 * (t1 - t0) / 0.005, (len(inside), t1 - t0)
 
 
 def test_keyboard_interrupt_during_argument_conversion_propagates():

@@ -6,8 +6,8 @@
 //! calls), and every check of an array argument visits its distinct memory only
 //! ([`Input::distinct`]).
 use super::arrays::{
-    array_to_py, as_f64, broadcast_shape, map_elementwise, mapped_to_py, output_len, pair_to_py,
-    run_broadcast, to_py, try_vec, Input, Mapped, Sink, Src,
+    array_to_py, as_f64, broadcast_shape, map_elementwise, mapped_to_py, maybe_detach, output_len,
+    pair_to_py, run_broadcast, to_py, try_vec, Input, Mapped, Sink, Src,
 };
 use crate::fuzzy::{
     closed_form,
@@ -236,8 +236,14 @@ pub fn alpha_product_for_aggressiveness<'py>(
 /// (yl, yr) of eq. (12) for arbitrary rules: 1-D arrays of lower and upper firing degrees and
 /// consequents, any order. Exact: the optimum over every switch point. Raises ValueError when no
 /// rule fires (every upper degree 0) or an interval is invalid.
+///
+/// From [`super::arrays::DETACH_MIN`] rules on, the core's validation, sort and search run
+/// without the GIL (other Python threads go on). They do not poll for Ctrl-C: a
+/// KeyboardInterrupt is raised when the call ends (about 4 s for 2**24 rules), its result
+/// dropped.
 #[pyfunction]
 pub fn karnik_mendel(
+    py: Python<'_>,
     lower: &Bound<'_, PyAny>,
     upper: &Bound<'_, PyAny>,
     consequents: &Bound<'_, PyAny>,
@@ -273,7 +279,7 @@ pub fn karnik_mendel(
                 consequent,
             }),
     );
-    Ok(crate::fuzzy::karnik_mendel(&rules)?)
+    Ok(maybe_detach(py, n, || crate::fuzzy::karnik_mendel(&rules))?)
 }
 
 /// The general DI-IT2 fuzzy system of Section II: an (n2, n1) grid of singleton consequents
