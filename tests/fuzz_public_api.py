@@ -57,32 +57,7 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # reported and left open (documented findings, and the
 # other binding files); counted and shown as known, not as new findings. Remove an entry when
 # its fix lands.
-KNOWN: list[tuple[str, str, str, str]] = [
-    (
-        "contours",
-        "nonfinite",
-        "",
-        "contours at |s1| = 1 when alpha1 * alpha2 < 1.1e-16: 1 - (1 - a) = 0 (core closed form)",
-    ),
-    (
-        "*",
-        "unexpected",
-        "OverflowError: int too large to convert to float",
-        "ints beyond float64 in f64 parameters of control/sim/uav/study (other binding files)",
-    ),
-    (
-        "Tricopter",
-        "nonfinite",
-        "",
-        "Tricopter.wrench of huge speeds, thrust_to_weight of a huge max_rotor_speed (core uav)",
-    ),
-    (
-        "VelocityController",
-        "nonfinite",
-        "V.command",
-        "VelocityController.command: NaN for |angular_velocity| ~ 1e155 (core control)",
-    ),
-]
+KNOWN: list[tuple[str, str, str, str]] = []
 
 
 class Planted(Exception):
@@ -833,6 +808,12 @@ def state_dict(g: Gen, hostile=0.2):
     return d
 
 
+def thrust_to_weight(t):
+    """`t.thrust_to_weight`; the documented +inf of a weightless vehicle (gravity 0) as None."""
+    r = t.thrust_to_weight
+    return None if r == math.inf and t.params["gravity"] == 0.0 else r
+
+
 def tricopter_case(g, c):
     params = vehicle_params(g)
     holder = {}
@@ -866,7 +847,7 @@ def tricopter_case(g, c):
                     holder["t"].time,
                     holder["t"].hover_rotor_speeds(),
                     holder["t"].allocation_matrix,
-                    holder["t"].thrust_to_weight,
+                    thrust_to_weight(holder["t"]),
                     it2fpid.Tricopter(**holder["t"].params).params,
                 ),
             )

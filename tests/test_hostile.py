@@ -4,11 +4,14 @@ Anything that could abort the interpreter runs in a subprocess."""
 
 from __future__ import annotations
 
+import math
 import pickle
 import signal
 import subprocess
 import sys
+import threading
 import time
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -101,6 +104,32 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     assert elapsed < 0.5, f"{elapsed:.3f} s"
 
 
+def test_karnik_mendel_of_millions_of_rules_releases_the_gil():
+    n = 2**22  # about a second: validation, sort and search run without the GIL
+    rng = np.random.default_rng(0)
+    u = rng.random(n)
+    lower, c = u * rng.random(n), rng.normal(size=n)
+    ticks, done = [], threading.Event()
+
+    def ticker():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.005)
+
+    th = threading.Thread(target=ticker)
+    th.start()
+    try:
+        t0 = time.perf_counter()
+        yl, yr = it2fpid.karnik_mendel(lower, u, c)
+        t1 = time.perf_counter()
+    finally:
+        done.set()
+        th.join()
+    assert yl < yr
+    inside = [t for t in ticks if t0 < t < t1]
+    assert len(inside) >= 0.25 * (t1 - t0) / 0.005, (len(inside), t1 - t0)
+
+
 def test_keyboard_interrupt_during_argument_conversion_propagates():
     class Interrupting:
         def __float__(self):
@@ -118,6 +147,103 @@ def test_keyboard_interrupt_during_argument_conversion_propagates():
             call()
 
 
+# --- ints beyond float64: a ValueError naming the parameter, whatever the parameter ------------
+
+HUGE = 10**400  # an int with no float64 value (|x| >= 2**1024)
+
+
+def _every_float_parameter(x):
+    """(parameter name, call with x in that parameter) for every float parameter."""
+    pid, fpid = it2fpid.PID(1, 0.1, 0.1), it2fpid.FuzzyPID(0.5, 0.5, 1, 0.2, 8, 1)
+    ctl, tri = it2fpid.VelocityController(), it2fpid.Tricopter()
+    fpid_args = dict(alpha1=0.5, alpha2=0.5, kp=1, kd=0.2, ka=8, kb=1)
+    pid_args = dict(kp=1, ki=0.1, kd=0.1)
+    calls = []
+    for name in fpid_args:
+        calls.append((name, lambda n=name: it2fpid.FuzzyPID(**{**fpid_args, n: x})))
+    for name in pid_args:
+        calls.append((name, lambda n=name: it2fpid.PID(**{**pid_args, n: x})))
+    for cls, args in ((it2fpid.FuzzyPID, fpid_args), (it2fpid.PID, pid_args)):
+        for name in ("integral_limit", "derivative_filter"):
+            calls.append((name, lambda c=cls, a=args, n=name: c(**a, **{n: x})))
+    for obj in (pid, fpid):
+        calls += [
+            ("e", lambda o=obj: o.step(x, 0.0, 0.01)),
+            ("de", lambda o=obj: o.step(0.0, x, 0.01)),
+            ("dt", lambda o=obj: o.step(0.0, 0.0, x)),
+            ("integral", lambda o=obj: setattr(o, "integral", x)),
+            ("rate", lambda o=obj: setattr(o, "rate", x)),
+            ("integral", lambda o=obj: o.__setstate__((x, None))),
+            ("rate", lambda o=obj: o.__setstate__((0.0, x))),
+        ]
+    calls += [
+        ("dt", lambda: tri.step(tri.hover_rotor_speeds(), x)),
+        ("time", lambda: tri.__setstate__((tri.state, x))),
+        ("desired_yaw", lambda: ctl.command({}, [0, 0, 0], x)),
+        ("gain", lambda: it2fpid.Waypoint([0, 0, 0], gain=x)),
+        ("max_speed", lambda: it2fpid.Waypoint([0, 0, 0], max_speed=x)),
+        ("yaw", lambda: it2fpid.Waypoint([0, 0, 0], yaw=x)),
+        ("yaws", lambda: it2fpid.VelocitySteps([0.0], [[0, 0, 0]], [x])),
+        ("duration", lambda: it2fpid.simulate([0, 0, 0], x)),
+        ("alpha1", lambda: it2fpid.fly(x, 0.5)),
+        ("alpha2", lambda: it2fpid.fly(0.5, x)),
+        ("mass", lambda: it2fpid.Tricopter(mass=x)),
+        ("motor_time_constant", lambda: it2fpid.Tricopter(motor_time_constant=x)),
+        ("max_rotor_speed", lambda: it2fpid.Tricopter(max_rotor_speed=x)),
+        ("k_v", lambda: it2fpid.VelocityController(k_v=x)),
+        ("max_tilt", lambda: it2fpid.VelocityController(max_tilt=x)),
+        ("mass", lambda: it2fpid.fly(0.5, 0.5, vehicle={"mass": x})),
+        ("speed", lambda: it2fpid.fly(0.5, 0.5, reference="line", speed=x)),
+        ("kp", lambda: it2fpid.sweep(kp=x)),
+        ("kd", lambda: it2fpid.sweep(kd=[1.0, x])),
+    ]
+    for name in ("physics_dt", "control_dt", "attitude_dt", "log_dt"):
+        calls.append((name, lambda n=name: it2fpid.simulate([0, 0, 0], 1.0, **{n: x})))
+    for name in ("kp", "hover_time", "integral_limit", "physics_dt"):
+        calls.append((name, lambda n=name: it2fpid.fly(0.5, 0.5, **{n: x})))
+    return calls
+
+
+@pytest.mark.parametrize("k", range(len(_every_float_parameter(HUGE))))
+@pytest.mark.parametrize("x", [HUGE, -(2**1024), 2**1100 + 1], ids=["1e400", "-2^1024", "2^1100+1"])
+def test_an_int_too_large_for_float64_is_a_value_error_naming_the_parameter(k, x):
+    name, call = _every_float_parameter(x)[k]
+    with pytest.raises(ValueError) as e:
+        call()
+    msg = str(e.value)
+    assert msg.startswith(f"invalid {name} = "), msg
+    assert "too large for float64" in msg, msg
+    assert isinstance(e.value.__cause__, OverflowError)  # the original, for the curious
+
+
+class Planted(Exception):
+    """Raised by an argument's own `__float__`: must come out unchanged."""
+
+
+@pytest.mark.parametrize("k", range(len(_every_float_parameter(HUGE))))
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, SystemExit, MemoryError, Planted])
+def test_exceptions_not_about_the_value_pass_every_float_parameter_unchanged(k, exc):
+    class Raising:
+        def __float__(self):
+            raise exc
+
+        def __array__(self, *a, **k):
+            raise exc
+
+    _, call = _every_float_parameter(Raising())[k]
+    with pytest.raises(exc):
+        call()
+
+
+def test_ints_within_float64_still_convert_correctly_rounded():
+    big = 2**1024 - 2**970 - 1  # rounds down to the largest finite float64
+    assert it2fpid.PID(big, 0, 0).__getnewargs_ex__()[0][0] == np.finfo(float).max
+    assert it2fpid.PID(10**30, 0, 0).__getnewargs_ex__()[0][0] == 1e30
+    assert it2fpid.PID(np.int64(3), np.float32(0.5), True).__getnewargs_ex__()[0] == (3, 0.5, 1)
+    with pytest.raises(ValueError, match="too large for float64"):
+        it2fpid.PID(2**1024 - 2**970, 0, 0)  # rounds up to 2**1024: no float64
+
+
 # --- extremes: never NaN or inf from finite input ---------------------------------------------
 
 
@@ -128,12 +254,122 @@ def test_allocation_of_huge_wrenches_is_finite_and_within_limits():
         assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= t.params["max_rotor_speed"]))
 
 
+@pytest.mark.parametrize("speed", [-1.0, -1e-300, 838.0 * (1 + 2**-52), 1e154, 1e300])
+def test_wrench_refuses_speeds_outside_zero_and_the_maximum_naming_them(speed):
+    t = it2fpid.Tricopter()
+    w = np.full(6, 500.0)
+    w[3] = speed
+    with pytest.raises(ValueError, match=r"rotor_speeds\[3\]") as e:
+        t.wrench(w)
+    assert "max_rotor_speed" in str(e.value)
+    # the domain's ends are fine, and finite
+    for w in (np.zeros(6), np.full(6, t.params["max_rotor_speed"]), np.full(6, -0.0)):
+        assert np.all(np.isfinite(t.wrench(w)))
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {"max_rotor_speed": 1e155},
+        {"max_rotor_speed": 1e300},
+        {"max_rotor_speed": 1e101},
+        {"max_rotor_speed": 1e100, "thrust_coefficients": [1e10] * 6},
+        {"max_rotor_speed": 1e90, "mass": 1e-300, "gravity": 1e-100},
+    ],
+)
+def test_a_max_rotor_speed_that_would_overflow_is_refused_naming_it(params):
+    with pytest.raises(ValueError, match="invalid max_rotor_speed =") as e:
+        it2fpid.Tricopter(**params)
+    assert "thrust_to_weight" in str(e.value)
+
+
+@pytest.mark.parametrize("scale", [1e-20, 1e-6, 1.0, 1e10])
+def test_the_largest_accepted_max_rotor_speed_keeps_everything_finite(scale):
+    kf = np.asarray(it2fpid.Tricopter().params["thrust_coefficients"]) * scale
+    top = 1e100 if scale <= 1.0 else 1e94
+    t = it2fpid.Tricopter(thrust_coefficients=kf, max_rotor_speed=top)
+    assert np.isfinite(t.thrust_to_weight)
+    assert np.all(np.isfinite(t.wrench(np.full(6, top))))
+    for w in ([1e308, 0, 0, 0], [0, 1e308, -1e308, 0], [-1e308, 1e308, 1e308, -1e308]):
+        r = t.allocate(w)
+        assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= top))
+
+
+def test_thrust_to_weight_of_a_weightless_vehicle_is_inf_as_documented():
+    assert it2fpid.Tricopter(gravity=0.0).thrust_to_weight == math.inf
+    assert np.isfinite(it2fpid.Tricopter(gravity=1e-300).thrust_to_weight)
+
+
+@pytest.mark.parametrize("w", [1e155, 1e200, 1e308, np.finfo(float).max])
+@pytest.mark.parametrize("gains", [{}, {"k_v": 1e300, "k_r": 1e300, "k_omega": 1e300}])
+def test_velocity_controller_commands_are_finite_for_any_finite_state(w, gains):
+    ctl = it2fpid.VelocityController(**gains)
+    top = ctl.params["max_rotor_speed"]
+    rot = np.array([[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]])
+    for omega in ([w, 0, 0], [w, -w, 0.5 * w], [0.3 * w, 0.5 * w, -0.8 * w]):
+        for v, vd in (([0, 0, 0], [0, 0, 0]), ([1e308] * 3, [-1e308] * 3), ([w, 0, 0], [0, 0, 1])):
+            state = {"angular_velocity": omega, "velocity": v, "rotation": rot}
+            r = ctl.command(state, vd, 0.5)
+            assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= top)), (omega, v, r)
+
+
+def test_a_flight_from_a_wildly_spinning_start_logs_finite_commands():
+    # (before: NaN rotor commands in the log of the first sample)
+    log = it2fpid.simulate([0, 0, 0], 0.0, initial_state={"angular_velocity": [1e308, 0, 1e308]})
+    assert np.all(np.isfinite(log["rotor_commands"]))
+    with pytest.raises(it2fpid.FlightDivergedError):
+        it2fpid.simulate([0, 0, 0], 0.01, initial_state={"angular_velocity": [1e155, 0, 0]})
+
+
 def test_absurd_but_consistent_vehicles_are_accepted_and_errors_name_the_culprit():
     it2fpid.Tricopter(thrust_coefficients=[1e10] * 6)  # hover at tiny speeds: a valid model
     with pytest.raises(ValueError, match="moment_coefficients"):
         it2fpid.Tricopter(moment_coefficients=[0.0] * 6)
     with pytest.raises(TypeError, match="key"):
         it2fpid.fly(0.5, 0.5, vehicle={1: 2.0})
+
+
+def _contours_exact(s1: float, alpha1: float, alpha2: float) -> tuple[Fraction, Fraction]:
+    """Eq. (17), corrected (as `rust/fuzzy/closed_form.rs`), in exact rational arithmetic."""
+    a = Fraction(alpha1) * Fraction(alpha2)
+    x = Fraction(min(max(s1, -1.0), 1.0))
+    if x < 0:
+        return -a * x / (1 + (1 - a) * x), -x / (a - (1 - a) * x)
+    return -x / (a + (1 - a) * x), -a * x / (1 - (1 - a) * x)
+
+
+NEAR_1 = 1.0 - 2.0**-53
+
+
+@pytest.mark.parametrize(
+    ("alpha1", "alpha2"),
+    [(1.0, 1.0), (0.3, 0.7), (1e-4, 1e-4), (1e-8, 1.1e-8), (1e-10, 1e-10), (1e-50, 1e-50)]
+    + [(1e-150, 1.0), (1e-75, 1.1e-75)],
+)
+def test_contours_are_close_to_the_exact_value_down_to_the_thinnest_fou(alpha1, alpha2):
+    s = [1.0, NEAR_1, 1 - 1e-9, 0.75, 0.5, 0.3, 1e-3, 1e-300, 0.0, 1.5]
+    s1 = np.array(s + [-x for x in s])
+    w12, w23 = it2fpid.contours(s1, alpha1, alpha2)
+    assert np.all(np.isfinite(w12)) and np.all(np.isfinite(w23))
+    for x, got in zip(s1, zip(w12, w23)):
+        for g, exact in zip(got, _contours_exact(float(x), alpha1, alpha2)):
+            # 5 roundings in the core, one more for alpha1 * alpha2; one subnormal ulp for
+            # results below the normal range
+            bound = Fraction(6, 2**53) * abs(exact) + Fraction(2) ** -1074
+            assert abs(Fraction(float(g)) - exact) <= bound, (x, g)
+    # the corners are exact: omega12(-1) = 1 and omega23(1) = -1 (inf before, for a < 1.1e-16)
+    assert it2fpid.contours(-1.0, alpha1, alpha2)[0] == 1.0
+    assert it2fpid.contours(1.0, alpha1, alpha2)[1] == -1.0
+    assert it2fpid.region(-1.0, 1.0, alpha1, alpha2) == 1
+    assert it2fpid.region(1.0, 1.0, alpha1, alpha2) == 3
+
+
+@pytest.mark.parametrize(("alpha1", "alpha2"), [(1e-150, 1e-150), (1e-300, 1.0), (5e-324, 1.0)])
+def test_contours_of_fous_thinner_than_accepted_are_refused(alpha1, alpha2):
+    # products below 1e-150 (1e-300, subnormal) are refused by every FOU function; the core's
+    # contours_product covers them too (rust/fuzzy/closed_form/tests.rs)
+    with pytest.raises(ValueError, match=r"alpha1 \* alpha2"):
+        it2fpid.contours(1.0, alpha1, alpha2)
 
 
 # --- the command line: one line, the option named, 2 for usage and 1 for failures -------------

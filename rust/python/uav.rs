@@ -2,7 +2,7 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{self, mat_out, vec4_arg, vec6_arg, vec_out};
+use super::convert::{self, f64_arg, f64_args, mat_out, vec4_arg, vec6_arg, vec_out};
 use super::errors::repr;
 use crate::uav::{Envelope, State, Y6};
 
@@ -52,7 +52,12 @@ impl PyTricopter {
 
     /// One RK4 step of `dt` seconds with rotor-speed commands (rad/s, clamped to the limits)
     /// held constant. On divergence the state is left unchanged.
-    fn step(&mut self, rotor_speed_commands: &Bound<'_, PyAny>, dt: f64) -> PyResult<()> {
+    fn step(
+        &mut self,
+        rotor_speed_commands: &Bound<'_, PyAny>,
+        dt: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        f64_args!(dt);
         let w = vec6_arg(rotor_speed_commands, "rotor_speed_commands")?;
         let mut next = self.state.clone();
         self.vehicle
@@ -92,20 +97,21 @@ impl PyTricopter {
         mat_out(py, self.vehicle.allocator().matrix())
     }
 
-    /// Maximum total thrust over weight.
+    /// Maximum total thrust over weight (finite; inf for a weightless vehicle, gravity = 0).
     #[getter]
     fn thrust_to_weight(&self) -> f64 {
         self.vehicle.params().thrust_to_weight()
     }
 
-    /// [thrust N, Mx, My, Mz N m] (4,) produced by rotor speeds (6,).
+    /// [thrust N, Mx, My, Mz N m] (4,) produced by rotor speeds (6,), each in
+    /// [0, max_rotor_speed] (else ValueError naming `rotor_speeds[i]`).
     fn wrench<'py>(
         &self,
         py: Python<'py>,
         rotor_speeds: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = vec6_arg(rotor_speeds, "rotor_speeds")?;
-        Ok(vec_out(py, self.vehicle.allocator().wrench(&w).as_slice()))
+        Ok(vec_out(py, self.vehicle.wrench(&w)?.as_slice()))
     }
 
     /// Rotor speeds (6,) for a wrench [thrust, Mx, My, Mz] (4,), with motor limits
@@ -136,10 +142,10 @@ impl PyTricopter {
         Ok((self.state(py)?, self.time))
     }
 
-    fn __setstate__(&mut self, state: (Bound<'_, PyDict>, f64)) -> PyResult<()> {
+    fn __setstate__(&mut self, state: (Bound<'_, PyDict>, Bound<'_, PyAny>)) -> PyResult<()> {
         let (s, time) = state;
         self.state = state_from(&self.vehicle, Some(&s))?;
-        self.time = crate::check::non_negative("time", time)?;
+        self.time = crate::check::non_negative("time", f64_arg(&time, "time")?)?;
         Ok(())
     }
 
