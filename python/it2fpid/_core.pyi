@@ -283,7 +283,8 @@ class StepEvent(TypedDict):
     crossings: int  # crossings of the target from outside the band to outside it
     residual: float  # half peak-to-peak over the last `tail` seconds [m]
     offset: float  # mean of (y - target) sign(delta) over that window [m] (< 0: short)
-    growth: float  # peak-to-peak there over the one of the window before
+    growth: float | None  # peak-to-peak over the last quarter of the hover / the second's
+    # (None: the second quarter was flat)
 
 class Metrics(TypedDict):
     """Table II for one flight (see docs/case_study.md for the definitions)."""

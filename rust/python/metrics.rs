@@ -23,6 +23,30 @@ pub const METRIC_KEYS: [&str; 10] = [
     "growth_factor",
 ];
 
+/// A tuple (or list) of `N` real numbers, each read by [`f64_arg`] as `name[i]` (so an int
+/// beyond float64 is a `ValueError` naming it); anything else is a `TypeError` saying `what`.
+/// Exceptions that are not about the value (KeyboardInterrupt, ...) propagate.
+pub fn reals<const N: usize>(v: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<[f64; N]> {
+    let py = v.py();
+    let items: Vec<Bound<'_, PyAny>> = v.extract().map_err(|e: PyErr| {
+        if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py)
+            || e.is_instance_of::<pyo3::exceptions::PyValueError>(py)
+        {
+            type_error(name, v, what)
+        } else {
+            e
+        }
+    })?;
+    if items.len() != N {
+        return Err(type_error(name, v, what));
+    }
+    let mut out = [0.0; N];
+    for (o, x) in out.iter_mut().zip(&items) {
+        *o = f64_arg(x, name)?;
+    }
+    Ok(out)
+}
+
 fn str_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
     v.extract::<String>()
         .map_err(|_| type_error(name, v, "a str"))
@@ -105,13 +129,12 @@ pub fn metric_spec_from(obj: &Bound<'_, PyAny>, base: MetricSpec) -> PyResult<Me
                         }
                     }
                 } else {
-                    v.extract::<(f64, f64)>().map_err(|_| {
-                        type_error(
-                            "metrics.rise",
-                            &v,
-                            "\"10-90\", \"0-100\" or a tuple (lo, hi) of fractions",
-                        )
-                    })?
+                    let [lo, hi] = reals(
+                        &v,
+                        "metrics.rise",
+                        "\"10-90\", \"0-100\" or a tuple (lo, hi) of fractions",
+                    )?;
+                    (lo, hi)
                 }
             }
             "band" => m.band = f64_arg(&v, "metrics.band")?,
@@ -179,7 +202,8 @@ fn step_dict<'py>(py: Python<'py>, s: &StepMetrics) -> PyResult<Bound<'py, PyDic
     e.set_item("crossings", s.crossings)?;
     e.set_item("residual", s.residual)?;
     e.set_item("offset", s.offset)?;
-    e.set_item("growth", s.growth)?;
+    // infinite: the earlier quarter was flat (None, as JSON has no infinity)
+    e.set_item("growth", Some(s.growth).filter(|g| g.is_finite()))?;
     Ok(e)
 }
 

@@ -10,7 +10,9 @@ use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, f64_args, vector_arg};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
-use super::metrics::{metric_name, metric_spec_dict, metric_spec_from, metrics_dict, summary_dict};
+use super::metrics::{
+    metric_name, metric_spec_dict, metric_spec_from, metrics_dict, reals, summary_dict,
+};
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::fuzzy::Fou;
@@ -93,9 +95,8 @@ fn apply_flight_kwargs(
             "kb" => spec.gains.kb = f64_arg(&v, name)?,
             "controller" => controller = Some(str_arg(&v, name)?),
             "pid_gains" => {
-                pid_gains = v
-                    .extract::<(f64, f64, f64)>()
-                    .map_err(|_| type_error(name, &v, "a tuple (kp, ki, kd) of real numbers"))?
+                let [kp, ki, kd] = reals(&v, name, "a tuple (kp, ki, kd) of real numbers")?;
+                pid_gains = (kp, ki, kd)
             }
             "reference" => reference = Some(str_arg(&v, name)?),
             "speed" => speed = Some(f64_arg(&v, name)?),
@@ -413,8 +414,8 @@ const CALIBRATE_KEYS: [&str; 14] = [
 ];
 
 fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
-    v.extract::<(f64, f64)>()
-        .map_err(|_| type_error(name, v, "a tuple (lo, hi) of real numbers"))
+    let [lo, hi] = reals(v, name, "a tuple (lo, hi) of real numbers")?;
+    Ok((lo, hi))
 }
 
 /// Per entry; a non-finite statistic (no stable sample, or a time never reached) is None.

@@ -58,8 +58,8 @@ pub struct StepMetrics {
     /// Mean of `(y - target) sign(delta)` over the last `tail` seconds \[m\].
     pub offset: f64,
     /// Peak-to-peak over the last quarter of the segment over the one of its second quarter
-    /// (1 when a quarter holds no sample; infinite when the earlier one was flat and the last
-    /// one is not).
+    /// (1 when a quarter holds fewer than two samples; infinite when the earlier one was flat
+    /// and the last one is not).
     pub growth: f64,
 }
 
@@ -251,7 +251,8 @@ pub fn step_response(
     let quarter = |q: f64| t.partition_point(|&x| x < t0 + q * (t_end - t0));
     let (q1, q2, q3) = (quarter(0.25), quarter(0.5), quarter(0.75));
     let (early, late) = (peak_to_peak(&y[q1..q2]), peak_to_peak(&y[q3..]));
-    m.growth = if q1 == q2 || q3 == y.len() {
+    // a peak-to-peak needs two samples in each quarter
+    m.growth = if q2 < q1 + 2 || y.len() < q3 + 2 {
         1.0
     } else if early > 0.0 {
         late / early
