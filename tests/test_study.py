@@ -10,8 +10,9 @@ import pytest
 import it2fpid
 from it2fpid import cli
 
-KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "mse", "overshoot", "rise_time"]
-KEYS += ["settling_time", "flight_time"]
+KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "reference", "speed", "mse", "error"]
+KEYS += ["error_kind", "overshoot", "rise_time", "settling_time", "flight_time", "stable"]
+KEYS += ["instability", "metric", "definitions", "relative_error"]
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +21,7 @@ def table_and_flights():
 
 
 def test_fly_returns_the_time_series_and_metrics():
-    f = it2fpid.fly(0.5, 0.5)
+    f = it2fpid.fly(0.5, 0.5, reference="step")
     n = len(f["t"])
     assert n == 6001 and f["t"][-1] == pytest.approx(60.0)
     for key, shape in [("reference", (n, 3)), ("position", (n, 3)), ("velocity", (n, 3))]:
@@ -44,7 +45,9 @@ def test_reproduce_has_table2_for_three_settings(table_and_flights):
     for (name, row), alpha in zip(table.items(), [0.3, 0.5, 0.9]):
         assert list(row) == KEYS
         assert row["alpha1"] == row["alpha2"] == alpha
-        assert row["flight_time"] == pytest.approx(60.0)
+        # 60 s of hovers, plus the travel of a line reference: 23 m of legs
+        travel = 0.0 if row["reference"] == "step" else 23.0 / row["speed"]
+        assert row["flight_time"] == pytest.approx(60.0 + travel, abs=0.011)
         m = flights[name]["metrics"]
         assert (row["mse"], row["rise_time"]) == (m["mse"], m["rise_time"])
     json.dumps(table)  # plain data
@@ -59,10 +62,11 @@ def test_changing_alpha_changes_the_numbers(table_and_flights):
     assert same["metrics"]["mse"] == pytest.approx(table["PS-2"]["mse"], rel=1e-9)
 
 
-def test_default_gains_show_the_claims_of_section_iv_c(table_and_flights):
-    """With the swept default gains every claim holds (how they were chosen: docs)."""
-    t, _ = table_and_flights
+def test_the_saturated_preset_shows_the_claims_of_section_iv_c():
+    """With the saturated preset (the first round's default) every claim holds."""
+    t = it2fpid.reproduce(preset="saturated")
     p1, p2, p3 = t["PS-1"], t["PS-2"], t["PS-3"]
+    assert (p1["kp"], p1["kd"], p1["ka"], p1["kb"]) == (1.0, 0.2, 8.0, 1.0)
     assert p1["rise_time"] < p2["rise_time"] < p3["rise_time"]
     assert p1["overshoot"] > p2["overshoot"] > p3["overshoot"]
     assert p1["settling_time"] is None  # the paper's "-": PS-1 keeps oscillating
@@ -83,8 +87,12 @@ def test_sweep_parallel_equals_serial_and_counts_claims():
     ser = it2fpid.sweep(parallel=False, **grid)
     assert par == ser
     assert par["n_gain_sets"] == 8 and len(par["rows"]) == 8
+    # the fractions are over the gain sets whose three flights completed and are stable
+    stable = [r for r in par["rows"] if r["error"] is None and r["PS-1"]["stable"]]
+    stable = [r for r in stable if r["PS-2"]["stable"] and r["PS-3"]["stable"]]
+    assert len(stable) == 8 - par["n_failed"] - par["n_unstable"] > 0
     for i, claim in enumerate(par["claims"]):
-        frac = np.mean([r["claims"][i] for r in par["rows"]])
+        frac = np.mean([r["claims"][i] for r in stable])
         assert par["fractions"][claim] == pytest.approx(frac)
 
 
@@ -184,3 +192,13 @@ def test_review_edge_cases_of_the_case_study_api():
         with pytest.raises(ValueError, match=next(iter(bad))):
             c.step(args["e"], args["de"], 0.01)
     assert c.integral == 0.0  # the rejected samples left no trace
+
+
+def test_reproduce_in_parallel_equals_serial():
+    par = it2fpid.reproduce(return_flights=True)
+    ser = it2fpid.reproduce(return_flights=True, parallel=False)
+    assert par[0] == ser[0]
+    for name in par[1]:
+        for key, v in par[1][name].items():
+            if isinstance(v, np.ndarray):
+                assert np.array_equal(v, ser[1][name][key]), key

@@ -8,7 +8,7 @@ use crate::fuzzy::Fou;
 use crate::sim::engine::Simulator;
 use crate::sim::error::FlightError;
 use crate::sim::log::SimLog;
-use crate::sim::metrics::{flight_metrics, FlightMetrics};
+use crate::sim::metrics::{flight_metrics, FlightMetrics, MetricSpec, Step};
 use crate::uav::Y6;
 
 /// One flight: the log, the reference at the log times (n x 3) and its metrics.
@@ -18,8 +18,23 @@ pub struct Flight {
     pub log: SimLog,
     /// Reference position at the log times, `n x 3` row-major \[m\].
     pub reference: Vec<f64>,
-    /// Table II for this flight.
+    /// The course's segments, as the metrics see them.
+    pub steps: Vec<Step>,
+    /// Table II for this flight, under the spec's metric definitions.
     pub metrics: FlightMetrics,
+}
+
+impl Flight {
+    /// Table II for this flight under other definitions (no new flight needed).
+    pub fn metrics_under(&self, spec: &MetricSpec) -> FlightMetrics {
+        flight_metrics(
+            &self.log.t,
+            &self.log.position,
+            &self.reference,
+            &self.steps,
+            spec,
+        )
+    }
 }
 
 /// One column of the reproduction: the setting, the spec flown and the flight.
@@ -82,42 +97,55 @@ pub fn fly_with<C: AxisController + Clone>(
     for &t in &log.t {
         samples.extend_from_slice(reference.sample(t).0.as_slice());
     }
-    let steps: Vec<(f64, [f64; 3], [f64; 3])> = reference
+    let steps: Vec<Step> = reference
         .segments()
         .iter()
-        .map(|s| (s.t_start, s.from.into(), s.to.into()))
+        .map(|s| Step {
+            t_start: s.t_start,
+            t_arrive: s.t_start + s.travel,
+            from: s.from.into(),
+            to: s.to.into(),
+        })
         .collect();
-    let metrics = flight_metrics(&log.t, &log.position, &samples, &steps);
+    let metrics = flight_metrics(&log.t, &log.position, &samples, &steps, &spec.metrics);
     Ok(Flight {
         log,
         reference: samples,
+        steps,
         metrics,
     })
 }
 
-/// Fly PS-1, PS-2, PS-3 with the same everything else.
+/// Fly PS-1, PS-2, PS-3 with the same everything else, the three in parallel.
 pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
-    reproduce_until(base, &|| false)
+    reproduce_until(base, true, &|| false)
 }
 
-/// [`reproduce`], interruptible like [`fly_until`].
+/// [`reproduce`], interruptible like [`fly_until`]; `parallel`: the three flights on rayon's
+/// threads (each flight is deterministic and independent, so the result is the same).
 pub fn reproduce_until(
     base: &FlightSpec,
-    interrupted: &dyn Fn() -> bool,
+    parallel: bool,
+    interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<PaperFlight>, FlightError> {
-    PAPER_SETTINGS
-        .iter()
-        .map(|&setting| {
-            let spec = FlightSpec {
-                fou: Fou::new_unchecked(setting.alpha, setting.alpha),
-                ..base.clone()
-            };
-            let flight = fly_until(&spec, interrupted)?;
-            Ok(PaperFlight {
-                setting,
-                spec,
-                flight,
-            })
+    let one = |setting: Setting| -> Result<PaperFlight, FlightError> {
+        let spec = FlightSpec {
+            fou: Fou::new_unchecked(setting.alpha, setting.alpha),
+            ..base.clone()
+        };
+        let flight = fly_until(&spec, interrupted)?;
+        Ok(PaperFlight {
+            setting,
+            spec,
+            flight,
         })
-        .collect()
+    };
+    let [a, b, c] = PAPER_SETTINGS;
+    let (fa, fb, fc) = if parallel {
+        let (fa, (fb, fc)) = rayon::join(|| one(a), || rayon::join(|| one(b), || one(c)));
+        (fa, fb, fc)
+    } else {
+        (one(a), one(b), one(c))
+    };
+    Ok(vec![fa?, fb?, fc?])
 }
