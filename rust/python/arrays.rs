@@ -994,9 +994,10 @@ fn direct<'a, const N: usize>(
 /// a constant or as a slice of `len` values (strided inputs are gathered into a buffer first)
 /// and the outputs as the `len * width` elements of those points.
 ///
-/// From [`super::threads::PAR_MIN`] output elements on, with more than one thread set, the
-/// points are cut into spans run on the threads' pool; each span runs the same chunk loop
-/// on its own part of the outputs, so the result is the serial one bit for bit.
+/// From [`super::threads::PAR_MIN`] units of work on (`cost` per point: the time of one point
+/// in units of the cheapest kernel's, `fuzzy_map`'s), with more than one thread set, the
+/// points are cut into spans run on the threads' pool; each span runs the same chunk loop on
+/// its own part of the outputs, so the result is the serial one bit for bit.
 #[allow(clippy::too_many_arguments)]
 pub fn run_broadcast<const N: usize, T, K>(
     py: Python<'_>,
@@ -1004,6 +1005,7 @@ pub fn run_broadcast<const N: usize, T, K>(
     shape: &[usize],
     n: usize,
     width: usize,
+    cost: usize,
     out: Outs<'_, T>,
     kernel: &K,
 ) -> PyResult<()>
@@ -1020,7 +1022,8 @@ where
         return Ok(());
     }
     let threads = super::threads::num_threads();
-    let spans = super::threads::spans(total, n, plan.units(), threads, step);
+    let work = n.saturating_mul(cost);
+    let spans = super::threads::spans(work, n, plan.units(), threads, step);
     let pool = match spans {
         1 => None,
         _ => super::threads::pool(),
@@ -1079,11 +1082,13 @@ pub enum Mapped<'py, I> {
 /// all-scalar input, else `kernel(out, chunk, len)` over chunks of the broadcast (see
 /// [`run_broadcast`]), writing one item per point into `I::ARRAYS` outputs. The outputs are
 /// counted and allocated before any work ([`output_len`], [`MAX_ELEMENTS`]; `MemoryError`
-/// naming `function` if they cannot be had), and large calls answer Ctrl-C ([`run_sized`]).
+/// naming `function` if they cannot be had), and large calls answer Ctrl-C ([`run_sized`]);
+/// `cost` is the work of one point for the split over threads (see [`run_broadcast`]).
 pub fn map_with<'py, const N: usize, I, K>(
     py: Python<'py>,
     function: &str,
     inputs: [(&str, &Input<'_>); N],
+    cost: usize,
     one: impl FnOnce([f64; N]) -> I,
     kernel: K,
 ) -> PyResult<Mapped<'py, I>>
@@ -1106,7 +1111,7 @@ where
                 return Ok(());
             }
         }
-        run_broadcast(py, inputs.map(|(_, a)| a), &shape, n, 1, out, &kernel)
+        run_broadcast(py, inputs.map(|(_, a)| a), &shape, n, 1, cost, out, &kernel)
     })??;
     let (a, b) = bufs.into_py()?;
     Ok(Mapped::Arrays(a, b))
@@ -1129,7 +1134,7 @@ where
     I: Item,
     F: Fn([f64; N]) -> I + Copy + Sync,
 {
-    map_with(py, function, inputs, f, move |out, src, len| {
+    map_with(py, function, inputs, 1, f, move |out, src, len| {
         crate::simd::dispatch(
             #[inline(always)]
             move || fill(out, src, len, f),

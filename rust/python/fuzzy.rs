@@ -19,6 +19,10 @@ use pyo3::prelude::*;
 
 type Arr<'py> = Input<'py>;
 
+/// The time of one point of the exact-KM system in units of one of the closed form (about 8
+/// on this project's machine), for the split of a call over threads.
+const KM_COST: usize = 8;
+
 /// Every element of an alpha array must be a valid FOU parameter (eq. 10); returns the
 /// smallest. Only the distinct memory is read: a broadcast view of 2**40 alphas is one check.
 fn check_alphas(name: &'static str, a: &Arr<'_>) -> PyResult<f64> {
@@ -405,6 +409,7 @@ impl PyFuzzySystem {
             py,
             "FuzzySystem.evaluate",
             [("s1", &s1), ("s2", &s2)],
+            KM_COST,
             |[x, y]| inner.evaluate(x, y),
             |mut out: Outs<'_, f64>, src, len| {
                 for_slices(src, len, |start, l, [x, y]| {
@@ -428,6 +433,7 @@ impl PyFuzzySystem {
             py,
             "FuzzySystem.type_reduce",
             [("s1", &s1), ("s2", &s2)],
+            KM_COST,
             |[x, y]| inner.type_reduce(x, y),
             |mut out: Outs<'_, f64>, src, len| {
                 for_slices(src, len, |start, l, [x, y]| {
@@ -467,6 +473,7 @@ impl PyFuzzySystem {
                 [&s1, &s2],
                 &shape,
                 points,
+                m,
                 m,
                 out,
                 &|out: Outs<'_, f64>, [x, y]: [Src<'_>; 2], len| {

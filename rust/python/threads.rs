@@ -1,7 +1,7 @@
 //! The worker threads of the element-wise functions (issue "Speed near the machine's limit"):
 //! `it2fpid.set_num_threads(n)` / `get_num_threads()`, read from `RAYON_NUM_THREADS` at import.
 //!
-//! A large element-wise call (at least [`PAR_MIN`] output elements) is cut into contiguous
+//! A large element-wise call (at least [`PAR_MIN`] units of work) is cut into contiguous
 //! spans of points, each computed by the same serial kernel on a thread of this module's rayon
 //! pool, so the result is the serial one bit for bit: every point is computed by the same code
 //! whichever thread runs it, and each span writes only its own part of the output. One thread
@@ -20,9 +20,11 @@ use rayon::{ThreadPool, ThreadPoolBuilder};
 
 use crate::error::{Expected, ParamError};
 
-/// From this many output elements on, a call is split over the threads (measured on the
-/// project's 2-core machine: below it, waking the second thread costs about what it saves for
-/// the cheapest kernel, `fuzzy_map`; see README "Speed").
+/// From this much work on, a call is split over the threads: points times their cost, in
+/// units of one point of `fuzzy_map`, the cheapest kernel (an exact-KM point counts 8, a point
+/// of `FuzzySystem.firing` one per rule). 2^16 of them take about 100 us on one core of this
+/// project's machine, several times the cost of waking the pool; below it the split would save
+/// little, and on a shared machine a second thread that is not running at once only delays.
 pub const PAR_MIN: usize = 1 << 16;
 
 /// [`PAR_MIN`], or what `_core._set_par_min` set (hidden: to measure the threshold again).
@@ -110,11 +112,11 @@ fn build(threads: usize) -> Result<ThreadPool, rayon::ThreadPoolBuildError> {
 }
 
 /// How many spans to cut a call of `points` points into, for `threads` threads: 1 below
-/// [`PAR_MIN`] output `elements` (or the hidden override) or with one thread, else at most [`SPANS_PER_THREAD`] per
-/// thread, at most `units` (the pieces the points can be cut into) and at most one per `step`
-/// points (a chunk between two looks at the cancel flag).
-pub fn spans(elements: usize, points: usize, units: usize, threads: usize, step: usize) -> usize {
-    if threads <= 1 || elements < PAR_MIN_SET.load(Ordering::Relaxed) || units < 2 {
+/// [`PAR_MIN`] units of `work` (or the hidden override) or with one thread, else at most
+/// [`SPANS_PER_THREAD`] per thread, at most `units` (the pieces the points can be cut into)
+/// and at most one per `step` points (a chunk between two looks at the cancel flag).
+pub fn spans(work: usize, points: usize, units: usize, threads: usize, step: usize) -> usize {
+    if threads <= 1 || work < PAR_MIN_SET.load(Ordering::Relaxed) || units < 2 {
         return 1;
     }
     let chunks = points.div_ceil(step.max(1));
@@ -189,7 +191,7 @@ pub fn get_num_threads() -> usize {
     num_threads()
 }
 
-/// `_set_par_min(n)` (hidden, for benchmarks): split calls from `n` output elements on
+/// `_set_par_min(n)` (hidden, for benchmarks): split calls from `n` units of work on
 /// (`None`: [`PAR_MIN`] again); the results do not change, only the speed.
 #[pyfunction]
 #[pyo3(signature = (n))]
