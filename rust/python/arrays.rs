@@ -16,8 +16,9 @@
 //!   bytes, the largest object Rust and numpy can allocate. A larger count, or one whose
 //!   product overflows, is a `ValueError` naming the function, the inputs and their shapes (as
 //!   numpy's "array is too big"). Within the bound, an output that cannot be allocated
-//!   (`try_reserve_exact` fails) is a `MemoryError` naming the function, the shape and the
-//!   size (as numpy's "Unable to allocate ..."). Both are raised before any work.
+//!   (`numpy.empty`, or `try_reserve_exact` of a vector, fails) is a `MemoryError` naming the
+//!   function, the shape and the size (as numpy's "Unable to allocate ..."). Both are raised
+//!   before any work.
 //! * **Validation is O(distinct memory).** [`Input::distinct`] collapses the zero-stride axes of
 //!   an input to length 1 (exact: those elements are one and the same), so checking a broadcast
 //!   view of 2**40 alphas reads one value. A zero-stride view of another dtype is collapsed
@@ -27,6 +28,18 @@
 //!   between chunks; an interrupted call drops its partial output and raises the signal
 //!   handler's exception (KeyboardInterrupt). Smaller calls keep the direct path (the GIL is
 //!   released from [`DETACH_MIN`] elements on).
+//!
+//! Speed (issue "Speed near the machine's limit"):
+//!
+//! * **Outputs in place.** An output of more than [`COPY_MAX`] elements is a `numpy.empty`
+//!   array written in place ([`Bufs`]): numpy asks the kernel for huge pages for it, which
+//!   saves most of the cost of the first touch of fresh memory (on this project's machine 4 KiB
+//!   page faults alone cost as much as the whole `np.add` of 1e7 points).
+//! * **CPU dispatch.** Each chunk of [`map_elementwise`] runs at the level of
+//!   [`crate::simd::selected`] (AVX-512, AVX2, ... copies of the same loop, the same bits).
+//! * **Threads.** A call of enough work is cut into spans of whole chunks run on the pool of
+//!   [`super::threads`], each span writing its own part of the outputs ([`run_broadcast`]);
+//!   the result is the serial one bit for bit.
 use std::collections::TryReserveError;
 
 use numpy::ndarray::{aview0, ArrayD, ArrayView1, ArrayViewD, Axis, Dimension, IxDyn, ShapeError};
@@ -747,9 +760,9 @@ enum Buf<'py, T: OutElem> {
 }
 
 /// The output arrays of one call, allocated before any work.
-pub struct Bufs<'py, T: OutElem> {
+pub struct Bufs<'py, 's, T: OutElem> {
     py: Python<'py>,
-    shape: Vec<usize>,
+    shape: &'s [usize],
     a: Buf<'py, T>,
     b: Option<Buf<'py, T>>,
 }
@@ -780,7 +793,7 @@ fn numpy_empty<'py, T: OutElem>(
     Ok(arr.cast_into::<PyArrayDyn<T>>()?)
 }
 
-impl<'py, T: OutElem> Bufs<'py, T> {
+impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
     /// `arrays` (1 or 2) outputs of `shape` (`n` elements each), or the [`memory_error`] of
     /// `function` naming `what`.
     pub fn new(
@@ -788,7 +801,7 @@ impl<'py, T: OutElem> Bufs<'py, T> {
         function: &str,
         what: &str,
         arrays: usize,
-        shape: &[usize],
+        shape: &'s [usize],
         n: usize,
     ) -> PyResult<Self> {
         let one = || -> PyResult<Buf<'py, T>> {
@@ -799,7 +812,7 @@ impl<'py, T: OutElem> Bufs<'py, T> {
         };
         Ok(Bufs {
             py,
-            shape: shape.to_vec(),
+            shape,
             a: one()?,
             b: if arrays > 1 { Some(one()?) } else { None },
         })
@@ -822,7 +835,7 @@ impl<'py, T: OutElem> Bufs<'py, T> {
 
     /// The arrays, to Python.
     pub fn into_py(self) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
-        let (py, shape) = (self.py, &self.shape);
+        let (py, shape) = (self.py, self.shape);
         let to_py = |buf: Buf<'py, T>| match buf {
             Buf::Numpy(arr) => Ok(arr.into_any()),
             Buf::Small(v) => array_to_py(py, shape, v),
@@ -1135,12 +1148,19 @@ where
     F: Fn([f64; N]) -> I + Copy + Sync,
 {
     map_with(py, function, inputs, 1, f, move |out, src, len| {
+        // a few points: not worth the look at the CPU level
+        if len < DISPATCH_MIN {
+            return fill(out, src, len, f);
+        }
         crate::simd::dispatch(
             #[inline(always)]
             move || fill(out, src, len, f),
         )
     })
 }
+
+/// Chunks of fewer points run the baseline copy of the kernel without dispatch.
+const DISPATCH_MIN: usize = 64;
 
 /// `f` over the `len` points of a chunk, into `out`.
 #[inline(always)]
