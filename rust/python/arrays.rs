@@ -550,7 +550,7 @@ impl Src<'_> {
 }
 
 /// Points per block when a constant input is spread into a block on the stack.
-const BLOCK: usize = 256;
+const BLOCK: usize = 128;
 
 /// `f(start, len, slices)` over the `len` points of a chunk, every input as a slice of the
 /// points `start..start + len`: the whole chunk at once when every input is a slice, else in
@@ -755,9 +755,14 @@ impl Item for (f64, f64) {
 /// numpy asks the kernel for huge pages for it, which saves most of the page faults of a first
 /// touch: about 40 % of a 1e7-point call on this project's machine).
 enum Buf<'py, T: OutElem> {
+    /// Up to [`INLINE`] elements: on the stack, no allocation at all.
+    Inline([T; INLINE], usize),
     Small(Vec<T>),
     Numpy(Bound<'py, PyArrayDyn<T>>),
 }
+
+/// Outputs of at most this many elements are kept on the stack until copied out.
+const INLINE: usize = 16;
 
 /// The output arrays of one call, allocated before any work.
 pub struct Bufs<'py, 's, T: OutElem> {
@@ -796,6 +801,7 @@ fn numpy_empty<'py, T: OutElem>(
 impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
     /// `arrays` (1 or 2) outputs of `shape` (`n` elements each), or the [`memory_error`] of
     /// `function` naming `what`.
+    #[inline]
     pub fn new(
         py: Python<'py>,
         function: &str,
@@ -806,6 +812,9 @@ impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
     ) -> PyResult<Self> {
         let one = || -> PyResult<Buf<'py, T>> {
             if n <= COPY_MAX {
+                if n <= INLINE {
+                    return Ok(Buf::Inline([T::default(); INLINE], n));
+                }
                 return Ok(Buf::Small(vec![T::default(); n]));
             }
             numpy_empty(py, function, what, arrays, shape).map(Buf::Numpy)
@@ -819,6 +828,7 @@ impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
     }
 
     /// `f` given every element of the outputs to write.
+    #[inline]
     pub fn fill<R>(&mut self, f: impl FnOnce(Outs<'_, T>) -> R) -> PyResult<R> {
         let mut ga = Guard::new(&mut self.a)?;
         let mut gb = match &mut self.b {
@@ -834,10 +844,12 @@ impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
     }
 
     /// The arrays, to Python.
+    #[inline]
     pub fn into_py(self) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
         let (py, shape) = (self.py, self.shape);
         let to_py = |buf: Buf<'py, T>| match buf {
             Buf::Numpy(arr) => Ok(arr.into_any()),
+            Buf::Inline(v, n) => small_array(py, shape, &v[..n]),
             Buf::Small(v) => array_to_py(py, shape, v),
         };
         let b = match self.b {
@@ -850,13 +862,16 @@ impl<'py, 's, T: OutElem> Bufs<'py, 's, T> {
 
 /// A buffer borrowed for writing: the vector, or numpy's write lock on the array.
 enum Guard<'a, 'py, T: OutElem> {
+    Inline(&'a mut [T]),
     Small(&'a mut Vec<T>),
     Numpy(numpy::PyReadwriteArrayDyn<'py, T>),
 }
 
 impl<'a, 'py, T: OutElem> Guard<'a, 'py, T> {
+    #[inline]
     fn new(buf: &'a mut Buf<'py, T>) -> PyResult<Self> {
         Ok(match buf {
+            Buf::Inline(v, n) => Guard::Inline(&mut v[..*n]),
             Buf::Small(v) => Guard::Small(v),
             Buf::Numpy(arr) => Guard::Numpy(
                 arr.try_readwrite()
@@ -865,8 +880,10 @@ impl<'a, 'py, T: OutElem> Guard<'a, 'py, T> {
         })
     }
 
+    #[inline]
     fn slice(&mut self) -> PyResult<&mut [T]> {
         match self {
+            Guard::Inline(v) => Ok(v),
             Guard::Small(v) => Ok(v.as_mut_slice()),
             Guard::Numpy(rw) => rw
                 .as_slice_mut()
