@@ -1132,6 +1132,25 @@ where
     let shapes: [(&str, &[usize]); N] = inputs.map(|(n, a)| (n, a.shape()));
     let shape = broadcast_shape(&shapes)?;
     let n = output_len(function, &shapes, &shape)?;
+    if n <= INLINE {
+        // a few points on direct inputs: outputs on this stack frame, copied out
+        if let (src, true) = direct(inputs.map(|(_, a)| a), n) {
+            let mut a = [I::Elem::default(); INLINE];
+            let mut b = [I::Elem::default(); INLINE];
+            let b_len = if I::ARRAYS > 1 { n } else { 0 };
+            let out = Outs {
+                a: &mut a[..n],
+                b: &mut b[..b_len],
+            };
+            kernel(out, src.map(|s| s.unwrap_or(Src::Scalar(f64::NAN))), n);
+            let first = small_array(py, &shape, &a[..n])?;
+            let second = match I::ARRAYS > 1 {
+                true => Some(small_array(py, &shape, &b[..n])?),
+                false => None,
+            };
+            return Ok(Mapped::Arrays(first, second));
+        }
+    }
     let mut bufs = Bufs::<I::Elem>::new(py, function, "the output", I::ARRAYS, &shape, n)?;
     bufs.fill(|out| {
         if n < DETACH_MIN {
