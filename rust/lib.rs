@@ -20,6 +20,7 @@ pub mod check;
 pub mod control;
 pub mod error;
 pub mod fuzzy;
+pub mod random;
 pub mod reference;
 pub mod sim;
 pub mod uav;

@@ -1132,6 +1132,27 @@ def calibrate_case(g, c):
     c.call("calibrate", it2fpid.calibrate, **kw)
 
 
+def dryden_case(g, c):
+    def valid_or(good, bad):
+        return g.pick(good) if g.p(0.85) else g.pick(bad)
+
+    kw = {
+        "airspeed": valid_or([1.0, 10.0, TINY, 1e300], [0.0, -1.0, math.nan, math.inf, "5"]),
+        "altitude": valid_or([0.0, 1.0, 300.0], [-1.0, 400.0, math.nan, math.inf]),
+    }
+    if g.p(0.3):
+        kw["intensity"] = g.pick(["light", "moderate", "severe", "none", 1, None])
+    if g.p(0.3):
+        kw["sigma"] = g.pick([(1.0, 1.0, 1.0), (0.0, 0.0, 0.0), (1e300, 1.0, 1.0), (1.0,), "x"])
+    if g.p(0.3):
+        kw["length_scales"] = g.pick([(1.0, 1.0, 1.0), (TINY, 1.0, 1.0), (1e300,) * 3, (0,) * 3])
+    if g.p(0.3):
+        kw["seed"] = g.pick([0, 2**64 - 1, -1, 2**64, 1.5, None])
+    n = valid_or([0, 1, 100, 5000], [-1, 10**12, 1.5, "3"])
+    dt = valid_or([0.01, 1.0, TINY, 1e300], [0.0, -0.01, math.nan])
+    c.call("dryden_gusts", it2fpid.dryden_gusts, n, dt, **kw)
+
+
 def fly_case(g, c):
     c.call("fly", it2fpid.fly, alpha_scalar(g), alpha_scalar(g), **study_kwargs(g))
 
@@ -1174,6 +1195,7 @@ TARGETS = {
     "reproduce": (1, reproduce_case),
     "sweep": (1, sweep_case),
     "calibrate": (0.3, calibrate_case),
+    "dryden_gusts": (2, dryden_case),
 }
 
 

@@ -33,7 +33,8 @@ unknown setup to Table II (``PRESETS``: the calibrated default and the saturated
 The paper's facts and the study's defaults, stated once in the Rust core: ``PAPER_SETTINGS``
 (PS-1..3 as ``(alpha1, alpha2)``), ``PAPER_TABLE_II`` (the printed Table II), ``DEFAULT_GAINS``,
 ``DEFAULT_SWEEP`` (the default sweep grid), ``CLAIMS`` (of Section IV-C) and ``ENVELOPE`` (the
-divergence limits). :func:`control_system` turns a :class:`FuzzyPID` into a python-control
+divergence limits). :func:`dryden_gusts` samples Dryden turbulence (MIL-F-8785C, low altitude).
+:func:`control_system` turns a :class:`FuzzyPID` into a python-control
 ``nlsys`` (``control`` extra).
 
 All array functions broadcast like numpy ufuncs, accept scalars, lists and any real dtype, and
@@ -66,6 +67,7 @@ from ._core import (
     alpha_product_for_aggressiveness,
     calibrate,
     contours,
+    dryden_gusts,
     fly,
     fuzzy_map,
     gradient,
@@ -103,6 +105,7 @@ __all__ = [
     "calibrate",
     "contours",
     "control_system",
+    "dryden_gusts",
     "fly",
     "fuzzy_map",
     "gradient",

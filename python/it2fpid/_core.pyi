@@ -414,6 +414,25 @@ class Calibration(TypedDict):
     seed: int
     robustness: list[Robustness]  # +-10 % and +-20 %
 
+def dryden_gusts(
+    n: int,
+    dt: float,
+    *,
+    airspeed: float,
+    altitude: float,
+    intensity: Literal["light", "moderate", "severe"] | None = None,
+    sigma: tuple[float, float, float] | None = None,
+    length_scales: tuple[float, float, float] | None = None,
+    seed: int | None = None,
+) -> NDArray[np.float64]:
+    """n samples, dt [s] apart, of Dryden turbulence (u, v, w) [m/s], an (n, 3) array: the
+    low-altitude form of MIL-F-8785C / MIL-HDBK-1797 for a vehicle at airspeed [m/s] (> 0)
+    through a frozen field at altitude [m] (<= 304.8 m; below 10 ft the 10 ft values),
+    intensity "light" (default), "moderate" or "severe"; sigma = (su, sv, sw) [m/s] and
+    length_scales = (Lu, Lv, Lw) [m] override the tables. Exactly discretised shaping filters
+    (the samples have the continuous autocovariance at every lag), seeded (seed 0 default;
+    u, v, w from their own streams), Ctrl-C interruptible."""
+
 def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
     """One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the
     eq. (22) waypoints."""

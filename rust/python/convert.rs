@@ -319,3 +319,24 @@ pub fn dict_arg<'a, 'py>(
     obj.cast::<PyDict>()
         .map_err(|_| type_error(name, obj, "a dict"))
 }
+
+/// An int argument in `lo..=hi`: `TypeError` if not an int, `ValueError` naming it if out of
+/// range.
+pub fn int_arg(v: &Bound<'_, PyAny>, name: &'static str, lo: u64, hi: u64) -> PyResult<u64> {
+    if !v.is_instance_of::<pyo3::types::PyInt>() || v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(type_error(name, v, "an int"));
+    }
+    let out = || -> PyErr {
+        crate::error::ParamError::formatted(
+            name,
+            repr(v),
+            crate::error::Expected::IntegerIn(lo, hi),
+        )
+        .into()
+    };
+    let n = v.extract::<u64>().map_err(|_| out())?;
+    if n < lo || n > hi {
+        return Err(out());
+    }
+    Ok(n)
+}

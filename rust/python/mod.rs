@@ -16,6 +16,7 @@ mod metrics;
 mod sim;
 mod study;
 mod uav;
+mod wind;
 
 #[pymodule]
 mod _core {
@@ -37,6 +38,8 @@ mod _core {
     use super::study::{calibrate, fly, reproduce, sweep};
     #[pymodule_export]
     use super::uav::PyTricopter;
+    #[pymodule_export]
+    use super::wind::dryden_gusts;
 
     use crate::reference::ReferenceKind;
     use crate::sim::study::{

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use super::control::gains_from;
-use super::convert::{self, array_arg, f64_arg, f64_args, vector_arg};
+use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
 use super::metrics::{
@@ -371,27 +371,6 @@ pub fn sweep<'py>(
     }
     out.set_item("rows", list)?;
     Ok(out)
-}
-
-/// An int argument in `lo..=hi`: `TypeError` if not an int, `ValueError` naming it if out of
-/// range.
-fn int_arg(v: &Bound<'_, PyAny>, name: &'static str, lo: u64, hi: u64) -> PyResult<u64> {
-    if !v.is_instance_of::<pyo3::types::PyInt>() || v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(type_error(name, v, "an int"));
-    }
-    let out = || -> PyErr {
-        crate::error::ParamError::formatted(
-            name,
-            super::errors::repr(v),
-            crate::error::Expected::IntegerIn(lo, hi),
-        )
-        .into()
-    };
-    let n = v.extract::<u64>().map_err(|_| out())?;
-    if n < lo || n > hi {
-        return Err(out());
-    }
-    Ok(n)
 }
 
 /// The keyword arguments of `calibrate` besides its own: the searched ranges and the parts

@@ -23,6 +23,7 @@ pub mod params;
 pub mod so3;
 pub mod state;
 pub mod vehicle;
+pub mod wind;
 
 pub use allocation::Allocator;
 pub use dynamics::MotorDecay;

@@ -21,13 +21,13 @@ use rayon::prelude::*;
 
 use super::fly::{reproduce_until, Flight};
 use super::optim::nelder_mead;
-use super::random::SplitMix64;
 use super::spec::FlightSpec;
 use super::sweep::{claims, Summary};
 use super::PAPER_TABLE_II;
 use crate::check;
 use crate::control::FpidGains;
 use crate::error::{Expected, ParamError};
+use crate::random::SplitMix64;
 use crate::reference::ReferenceKind;
 use crate::sim::engine::Cancel;
 use crate::sim::error::FlightError;

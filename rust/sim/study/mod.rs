@@ -7,7 +7,6 @@
 mod calibrate;
 mod fly;
 mod optim;
-mod random;
 mod spec;
 mod sweep;
 
@@ -17,7 +16,6 @@ pub use calibrate::{
     Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use optim::{nelder_mead, Minimum};
-pub use random::SplitMix64;
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};

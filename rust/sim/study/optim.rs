@@ -3,7 +3,7 @@
 //! restarts when the simplex collapses. Points outside the box are projected onto it before
 //! they are evaluated, so every evaluation is inside. Deterministic: the same start, box and
 //! budget give the same sequence of evaluations.
-use super::random::SplitMix64;
+use crate::random::SplitMix64;
 
 /// Best point found and how many evaluations it took.
 #[derive(Debug, Clone, PartialEq)]

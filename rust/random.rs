@@ -1,6 +1,6 @@
-//! A small seeded random stream for the studies (SplitMix64, Steele, Lea and Flood, OOPSLA
-//! 2014): stream `k` of seed `s` is a pure function of `(s, k)`, so result `k` of a study
-//! never depends on how many others run, nor on the threads that run them.
+//! Seeded random streams for the studies and the wind (SplitMix64, Steele, Lea and Flood,
+//! OOPSLA 2014): stream `k` of seed `s` is a pure function of `(s, k)`, so result `k` of a
+//! study never depends on how many others run, nor on the threads that run them.
 
 /// SplitMix64: 64-bit state, one add and a mix per draw.
 #[derive(Debug, Clone)]
@@ -34,6 +34,14 @@ impl SplitMix64 {
     pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
+
+    /// A standard normal deviate (Box-Muller, one of the pair: the stream stays a pure
+    /// function of the draw count).
+    pub fn normal(&mut self) -> f64 {
+        // 1 - u is in (0, 1]: the logarithm is finite
+        let r = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
+        r * (std::f64::consts::TAU * self.uniform()).cos()
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +57,10 @@ mod tests {
         assert_ne!(s.next_u64(), t.next_u64());
         let mean = (0..100_000).map(|_| s.uniform()).sum::<f64>() / 1e5;
         assert!((mean - 0.5).abs() < 0.005, "{mean}");
+        // normal deviates: mean 0, variance 1 (100k draws: standard errors 0.003 and 0.0045)
+        let z: Vec<f64> = (0..100_000).map(|_| s.normal()).collect();
+        let m = z.iter().sum::<f64>() / 1e5;
+        let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 1e5;
+        assert!(m.abs() < 0.015 && (v - 1.0).abs() < 0.025, "{m} {v}");
     }
 }

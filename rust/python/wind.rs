@@ -1,0 +1,68 @@
+//! Turbulence from Python: `dryden_gusts`.
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+
+use super::convert::{f64_arg, int_arg};
+use super::errors::type_error;
+use super::interrupt::interruptible;
+use super::metrics::reals;
+use crate::error::{Expected, ParamError};
+use crate::uav::wind::{self, Dryden, Intensity, MAX_GUST_SAMPLES};
+
+/// `n` samples `dt` seconds apart of Dryden turbulence `(u, v, w)` [m/s], an `(n, 3)` array.
+/// See the `.pyi` stub.
+#[pyfunction]
+#[pyo3(signature = (
+    n, dt, *, airspeed, altitude, intensity=None, sigma=None, length_scales=None, seed=None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn dryden_gusts<'py>(
+    py: Python<'py>,
+    n: &Bound<'py, PyAny>,
+    dt: &Bound<'py, PyAny>,
+    airspeed: &Bound<'py, PyAny>,
+    altitude: &Bound<'py, PyAny>,
+    intensity: Option<&Bound<'py, PyAny>>,
+    sigma: Option<&Bound<'py, PyAny>>,
+    length_scales: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = int_arg(n, "n", 0, MAX_GUST_SAMPLES as u64)? as usize;
+    let dt = f64_arg(dt, "dt")?;
+    let airspeed = f64_arg(airspeed, "airspeed")?;
+    let altitude = f64_arg(altitude, "altitude")?;
+    let intensity = match intensity.filter(|v| !v.is_none()) {
+        None => Intensity::Light,
+        Some(v) => {
+            let name: String = v
+                .extract()
+                .map_err(|_| type_error("intensity", v, "a str"))?;
+            Intensity::from_name(&name).ok_or_else(|| {
+                PyErr::from(ParamError::formatted(
+                    "intensity",
+                    format!("{name:?}"),
+                    Expected::OneOf(Intensity::NAMES),
+                ))
+            })?
+        }
+    };
+    let triple = |v: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<[f64; 3]>> {
+        v.filter(|v| !v.is_none())
+            .map(|v| reals::<3>(v, name, "a tuple of three real numbers"))
+            .transpose()
+    };
+    let sigma = triple(sigma, "sigma")?;
+    let length = triple(length_scales, "length_scales")?;
+    let seed = match seed.filter(|v| !v.is_none()) {
+        None => 0,
+        Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
+    };
+    let field = Dryden::low_altitude(airspeed, altitude, intensity, sigma, length)?;
+    let samples = interruptible(py, |c| {
+        wind::dryden_gusts(n, dt, &field, seed, &|| c.is_cancelled())
+    })??;
+    let Some(samples) = samples else {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(()));
+    };
+    Ok(PyArray1::from_vec(py, samples).reshape([n, 3])?.into_any())
+}
