@@ -41,7 +41,6 @@ mod _core {
     #[pymodule_export]
     use super::wind::dryden_gusts;
 
-    use crate::reference::ReferenceKind;
     use crate::sim::study::{
         metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
         PAPER_TABLE_II, PRESETS,
@@ -94,24 +93,8 @@ mod _core {
         let presets = PyDict::new(py);
         for p in PRESETS {
             let d = PyDict::new(py);
-            for (k, v) in [
-                ("kp", p.gains.kp),
-                ("kd", p.gains.kd),
-                ("ka", p.gains.ka),
-                ("kb", p.gains.kb),
-            ] {
-                d.set_item(k, v)?;
-            }
-            match p.kind {
-                ReferenceKind::Step => {
-                    d.set_item("reference", "step")?;
-                    d.set_item("speed", None::<f64>)?;
-                }
-                ReferenceKind::Line { speed } => {
-                    d.set_item("reference", "line")?;
-                    d.set_item("speed", speed)?;
-                }
-            }
+            super::study::put_gains(&d, &p.gains)?;
+            super::study::put_reference(&d, p.kind)?;
             d.set_item("metric", p.metric)?;
             d.set_item(
                 "definitions",

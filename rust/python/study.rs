@@ -184,8 +184,8 @@ fn spec_from(fou: Fou, kwargs: Option<&Bound<'_, PyDict>>, function: &str) -> Py
 }
 
 /// `reference` ("step" / "line") and `speed` (None for a step).
-fn put_reference(d: &Bound<'_, PyDict>, spec: &FlightSpec) -> PyResult<()> {
-    match spec.course.kind {
+pub(super) fn put_reference(d: &Bound<'_, PyDict>, kind: ReferenceKind) -> PyResult<()> {
+    match kind {
         ReferenceKind::Step => {
             d.set_item("reference", "step")?;
             d.set_item("speed", None::<f64>)?;
@@ -198,7 +198,7 @@ fn put_reference(d: &Bound<'_, PyDict>, spec: &FlightSpec) -> PyResult<()> {
     Ok(())
 }
 
-fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
+pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
     d.set_item("kp", g.kp)?;
     d.set_item("kd", g.kd)?;
     d.set_item("ka", g.ka)?;
@@ -260,7 +260,7 @@ pub fn reproduce<'py>(
         row.set_item("alpha1", pf.setting.alpha)?;
         row.set_item("alpha2", pf.setting.alpha)?;
         put_gains(&row, &pf.spec.gains)?;
-        put_reference(&row, &pf.spec)?;
+        put_reference(&row, pf.spec.course.kind)?;
         let flight_time = pf.flight.log.t.last().copied().unwrap_or(0.0);
         let m = metrics_dict(py, &pf.flight.metrics, flight_time)?;
         for key in [
@@ -516,7 +516,6 @@ pub fn calibrate<'py>(
     let out = PyDict::new(py);
     put_match(
         &out,
-        &base,
         &c.setup,
         c.objective,
         &c.table,
@@ -554,7 +553,6 @@ pub fn calibrate<'py>(
                 let d = PyDict::new(py);
                 put_match(
                     &d,
-                    &base,
                     &a.setup,
                     a.objective,
                     &a.table,
@@ -572,7 +570,6 @@ pub fn calibrate<'py>(
 /// `setup`, `objective`, `table`, `relative_error` and `claims` of a calibrated setup.
 fn put_match(
     out: &Bound<'_, PyDict>,
-    base: &FlightSpec,
     s: &study::Setup,
     objective: f64,
     table: &[study::Summary; 3],
@@ -582,7 +579,7 @@ fn put_match(
     let py = out.py();
     let setup = PyDict::new(py);
     put_gains(&setup, &s.gains)?;
-    put_reference(&setup, &s.apply(base))?;
+    put_reference(&setup, s.kind)?;
     setup.set_item("metric", s.metric.name.clone())?;
     setup.set_item("definitions", metric_spec_dict(py, &s.metric.spec)?)?;
     out.set_item("setup", setup)?;
