@@ -74,6 +74,8 @@ def test_simulate_duration_beyond_the_log_limit_is_a_value_error():
 LONG_CALLS = {
     "fly": "it2fpid.fly(0.5, 0.5, reference='step', n_waypoints=9999)",
     "sweep": "it2fpid.sweep(kp=[0.5, 1, 2, 4], kd=[0.1, 0.2, 0.5], ka=[2, 4, 8], kb=[0, 1])",
+    "calibrate": "it2fpid.calibrate(budget=2000)",
+    "dryden_gusts": "it2fpid.dryden_gusts(3 * 10**7, 0.01, airspeed=5.0, altitude=10.0)",
     "simulate": "it2fpid.simulate([0, 0, 0], 1e5, log_dt=1.0)",
     "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",
     "callable, 1000 s between calls": (

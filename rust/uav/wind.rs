@@ -254,7 +254,15 @@ pub fn dryden_gusts(
             Expected::IntegerIn(0, MAX_GUST_SAMPLES as u64),
         ));
     }
-    let mut out = vec![0.0; 3 * n];
+    let mut out = Vec::new();
+    out.try_reserve_exact(3 * n).map_err(|e| {
+        ParamError::new(
+            "n",
+            n,
+            Expected::Custom(format!("{n} x 3 samples cannot be allocated ({e})").into()),
+        )
+    })?;
+    out.resize(3 * n, 0.0);
     for i in 0..3 {
         let tau = field.length[i] / field.airspeed;
         if !(tau.is_finite() && tau > 0.0) {
