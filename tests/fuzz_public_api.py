@@ -478,6 +478,8 @@ def describe(x, depth=0) -> str:
         if type(x) is not np.ndarray:
             flags.append(type(x).__name__)
         extra = f"  # {', '.join(flags)}" if flags else ""
+        if x.size == 0:  # (tolist of an empty (100, 1000, 1000, 0) array takes 30 s)
+            return f"np.empty({x.shape}, dtype={str(x.dtype)!r}){extra}"
         if x.size <= 12 and x.dtype.kind != "V":
             return f"np.array({x.tolist()!r}, dtype={str(x.dtype)!r}){extra}".replace(
                 "inf", "np.inf"
