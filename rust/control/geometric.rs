@@ -650,7 +650,8 @@ mod tests {
             let s = State {
                 velocity: Vector3::from(v),
                 angular_velocity: Vector3::from(w),
-                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2]).matrix(),
+                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2])
+                    .matrix(),
                 ..State::default()
             };
             assert_finite_within_limits(&c, &y6, &s, Vector3::from(vd));

@@ -19,9 +19,9 @@ use crate::uav::{State, Y6Params};
 /// A float argument: a Python float or int, a numpy scalar, anything with `__float__`. A
 /// wrong type is a `TypeError` naming it; an int beyond the float64 range (|x| >= 2**1024) a
 /// `ValueError` naming it and the value; any other exception (one raised by the object's own
-/// `__float__`, KeyboardInterrupt, ...) propagates unchanged. Every typed float parameter of the binding goes
-/// through here (directly or by [`f64_args!`]); pyo3's own `f64` extraction would let the
-/// `OverflowError` out without the parameter's name.
+/// `__float__`, KeyboardInterrupt, ...) propagates unchanged. Every typed float parameter of
+/// the binding goes through here (directly or by [`f64_args!`]); pyo3's own `f64` extraction
+/// would let the `OverflowError` out without the parameter's name.
 pub fn f64_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     obj.extract::<f64>().map_err(|e| {
         // a ValueError can only come from the object's own `__float__` / `__index__`

@@ -219,8 +219,9 @@ impl Y6Params {
         }
         let w2 = self.max_rotor_speed * self.max_rotor_speed;
         let full = |k: usize| a.row(k).iter().map(|x| x.abs()).sum::<f64>() * w2;
-        let too_large = |x: f64| x > MAX_FULL_SPEED_WRENCH; // finite: w_max <= 1e100 checked first
-                                                            // gravity = 0: a weightless vehicle, thrust_to_weight = +inf (documented)
+        // (finite where it is asked: w_max <= MAX_ROTOR_SPEED_LIMIT is checked first)
+        let too_large = |x: f64| x > MAX_FULL_SPEED_WRENCH;
+        // gravity = 0: a weightless vehicle, thrust_to_weight = +inf (documented)
         let ratio_ok = self.gravity == 0.0 || self.thrust_to_weight().is_finite();
         let bound = format!("at most {MAX_FULL_SPEED_WRENCH:e}");
         if self.max_rotor_speed > MAX_ROTOR_SPEED_LIMIT || too_large(full(0)) || !ratio_ok {
