@@ -57,7 +57,15 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # reported and left open (documented findings, and the
 # other binding files); counted and shown as known, not as new findings. Remove an entry when
 # its fix lands.
-KNOWN: list[tuple[str, str, str, str]] = []
+KNOWN: list[tuple[str, str, str, str]] = [
+    (
+        "simulate",
+        "hang",
+        r"simulate\(.*, 100000000\.0",
+        "a 1e8 s flight logged every 1000 s: 5e10-1e11 physics steps, inside the documented "
+        "1e12-step limit (hours of work; Ctrl-C stops it)",
+    ),
+]
 
 
 class Planted(Exception):
@@ -322,7 +330,8 @@ class Gen:
             return np.broadcast_to(row, a.shape)
         if k < 0.78:
             return a.view(NdSub)
-        if k < 0.84 and a.size <= 2000:
+        # (an empty array of shape (100, 1000, 1000, 0) is 1e8 nested lists: 45 s)
+        if k < 0.84 and a.size <= 2000 and math.prod(a.shape[:-1]) <= 2000:
             try:
                 return a.tolist()
             except Exception:
@@ -1313,8 +1322,9 @@ def main(argv=None):
     groups: dict = defaultdict(list)
     known = Counter()
     for i, target, outcome, detail in sorted(results, key=lambda r: r[0]):
-        if outcome in ("hang", "abort"):  # the worker could not say which target: rebuild it
-            target = build_case(args.seed, i, targets).target
+        if outcome in ("hang", "abort"):  # the worker could not say which input: rebuild it
+            c = build_case(args.seed, i, targets)
+            target, detail = c.target, f"{detail}: {c.describe()[:300]}"
         why = known_reason(target, outcome, detail) if outcome in FINDINGS else None
         if why:
             known[why] += 1
