@@ -57,7 +57,15 @@ FINDINGS = ("panic", "abort", "hang", "unexpected", "nonfinite")
 # reported and left open (documented findings, and the
 # other binding files); counted and shown as known, not as new findings. Remove an entry when
 # its fix lands.
-KNOWN: list[tuple[str, str, str, str]] = []
+KNOWN: list[tuple[str, str, str, str]] = [
+    (
+        "simulate",
+        "hang",
+        r"simulate\(.*, 100000000\.0",
+        "a 1e8 s flight logged every 1000 s: 5e10-1e11 physics steps, inside the documented "
+        "1e12-step limit (hours of work; Ctrl-C stops it)",
+    ),
+]
 
 
 class Planted(Exception):
@@ -322,7 +330,8 @@ class Gen:
             return np.broadcast_to(row, a.shape)
         if k < 0.78:
             return a.view(NdSub)
-        if k < 0.84 and a.size <= 2000:
+        # (an empty array of shape (100, 1000, 1000, 0) is 1e8 nested lists: 45 s)
+        if k < 0.84 and a.size <= 2000 and math.prod(a.shape[:-1]) <= 2000:
             try:
                 return a.tolist()
             except Exception:
@@ -478,6 +487,8 @@ def describe(x, depth=0) -> str:
         if type(x) is not np.ndarray:
             flags.append(type(x).__name__)
         extra = f"  # {', '.join(flags)}" if flags else ""
+        if x.size == 0:  # (tolist of an empty (100, 1000, 1000, 0) array takes 30 s)
+            return f"np.empty({x.shape}, dtype={str(x.dtype)!r}){extra}"
         if x.size <= 12 and x.dtype.kind != "V":
             return f"np.array({x.tolist()!r}, dtype={str(x.dtype)!r}){extra}".replace(
                 "inf", "np.inf"
@@ -1132,6 +1143,27 @@ def calibrate_case(g, c):
     c.call("calibrate", it2fpid.calibrate, **kw)
 
 
+def dryden_case(g, c):
+    def valid_or(good, bad):
+        return g.pick(good) if g.p(0.85) else g.pick(bad)
+
+    kw = {
+        "airspeed": valid_or([1.0, 10.0, TINY, 1e300], [0.0, -1.0, math.nan, math.inf, "5"]),
+        "altitude": valid_or([0.0, 1.0, 300.0], [-1.0, 400.0, math.nan, math.inf]),
+    }
+    if g.p(0.3):
+        kw["intensity"] = g.pick(["light", "moderate", "severe", "none", 1, None])
+    if g.p(0.3):
+        kw["sigma"] = g.pick([(1.0, 1.0, 1.0), (0.0, 0.0, 0.0), (1e300, 1.0, 1.0), (1.0,), "x"])
+    if g.p(0.3):
+        kw["length_scales"] = g.pick([(1.0, 1.0, 1.0), (TINY, 1.0, 1.0), (1e300,) * 3, (0,) * 3])
+    if g.p(0.3):
+        kw["seed"] = g.pick([0, 2**64 - 1, -1, 2**64, 1.5, None])
+    n = valid_or([0, 1, 100, 5000], [-1, 10**12, 1.5, "3"])
+    dt = valid_or([0.01, 1.0, TINY, 1e300], [0.0, -0.01, math.nan])
+    c.call("dryden_gusts", it2fpid.dryden_gusts, n, dt, **kw)
+
+
 def fly_case(g, c):
     c.call("fly", it2fpid.fly, alpha_scalar(g), alpha_scalar(g), **study_kwargs(g))
 
@@ -1185,6 +1217,7 @@ TARGETS = {
     "sweep": (1, sweep_case),
     "set_num_threads": (2, threads_case),
     "calibrate": (0.3, calibrate_case),
+    "dryden_gusts": (2, dryden_case),
 }
 
 
@@ -1384,8 +1417,9 @@ def main(argv=None):
     groups: dict = defaultdict(list)
     known = Counter()
     for i, target, outcome, detail in sorted(results, key=lambda r: r[0]):
-        if outcome in ("hang", "abort"):  # the worker could not say which target: rebuild it
-            target = build_case(args.seed, i, targets).target
+        if outcome in ("hang", "abort"):  # the worker could not say which input: rebuild it
+            c = build_case(args.seed, i, targets)
+            target, detail = c.target, f"{detail}: {c.describe()[:300]}"
         why = known_reason(target, outcome, detail) if outcome in FINDINGS else None
         if why:
             known[why] += 1

@@ -17,6 +17,7 @@ mod sim;
 mod study;
 mod threads;
 mod uav;
+mod wind;
 
 #[pymodule]
 mod _core {
@@ -40,6 +41,8 @@ mod _core {
     use super::threads::{_set_par_min, get_num_threads, set_num_threads};
     #[pymodule_export]
     use super::uav::PyTricopter;
+    #[pymodule_export]
+    use super::wind::dryden_gusts;
 
     /// The CPU dispatch levels this machine has, narrowest first (hidden: for tests and
     /// benchmarks). `baseline` is the portable x86-64 build (SSE2), `v2` SSE4.2, `v3` AVX2,
@@ -82,7 +85,6 @@ mod _core {
         })
     }
 
-    use crate::reference::ReferenceKind;
     use crate::sim::study::{
         metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
         PAPER_TABLE_II, PRESETS,
@@ -137,24 +139,8 @@ mod _core {
         let presets = PyDict::new(py);
         for p in PRESETS {
             let d = PyDict::new(py);
-            for (k, v) in [
-                ("kp", p.gains.kp),
-                ("kd", p.gains.kd),
-                ("ka", p.gains.ka),
-                ("kb", p.gains.kb),
-            ] {
-                d.set_item(k, v)?;
-            }
-            match p.kind {
-                ReferenceKind::Step => {
-                    d.set_item("reference", "step")?;
-                    d.set_item("speed", None::<f64>)?;
-                }
-                ReferenceKind::Line { speed } => {
-                    d.set_item("reference", "line")?;
-                    d.set_item("speed", speed)?;
-                }
-            }
+            super::study::put_gains(&d, &p.gains)?;
+            super::study::put_reference(&d, p.kind)?;
             d.set_item("metric", p.metric)?;
             d.set_item(
                 "definitions",
