@@ -133,7 +133,7 @@ pub fn gain_grid(grid: &SweepGrid<'_>) -> Result<Vec<FpidGains>, ParamError> {
     Ok(out)
 }
 
-fn sweep_one(base: &FlightSpec, gains: FpidGains, parallel: bool, cancel: &Cancel) -> SweepRow {
+fn sweep_one(base: &FlightSpec, gains: FpidGains, cancel: &Cancel) -> SweepRow {
     let spec = FlightSpec {
         gains,
         ..base.clone()
@@ -142,7 +142,8 @@ fn sweep_one(base: &FlightSpec, gains: FpidGains, parallel: bool, cancel: &Cance
     let outcome = if cancel.is_cancelled() {
         Err(FlightError::Interrupted { t: 0.0 })
     } else {
-        reproduce_until(&spec, parallel, &interrupted)
+        // the gain sets are the unit of parallel work: the three flights of one run in turn
+        reproduce_until(&spec, false, &interrupted)
             .map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)))
     };
     let claims = outcome.as_ref().map_or([false; 7], claims);
@@ -165,12 +166,10 @@ pub fn sweep(
 ) -> Result<Vec<SweepRow>, FlightError> {
     let rows: Vec<SweepRow> = if parallel {
         grid.par_iter()
-            .map(|&g| sweep_one(base, g, true, cancel))
+            .map(|&g| sweep_one(base, g, cancel))
             .collect()
     } else {
-        grid.iter()
-            .map(|&g| sweep_one(base, g, false, cancel))
-            .collect()
+        grid.iter().map(|&g| sweep_one(base, g, cancel)).collect()
     };
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
