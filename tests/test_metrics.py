@@ -160,12 +160,9 @@ def test_the_authors_ros_gains_are_reported_unstable():
     """kp 1.0, kd 0.004, ka 0.077, kb 7.336 (the authors' ROS node): the oscillation grows on
     this plant; the flight is marked unstable with its reason, and a sweep counts it."""
     ros = {"kp": 1.0, "kd": 0.004, "ka": 0.077, "kb": 7.336}
-    try:
-        m = it2fpid.fly(0.5, 0.5, **ros)["metrics"]
-    except it2fpid.FlightDivergedError:  # diverging is a louder way to be unstable
-        return
-    assert not m["stable"]
-    assert "exceeds" in m["instability"] or "growing" in m["instability"]
+    m = it2fpid.fly(0.5, 0.5, **ros)["metrics"]
+    assert not m["stable"] and m["max_error"] > 100.0
+    assert "exceeds" in m["instability"]
     s = it2fpid.sweep(**ros)
     assert s["n_unstable"] + s["n_failed"] == 1 and s["rows"][0]["claims"] == [False] * 7
 

@@ -451,12 +451,9 @@ pub fn calibrate<'py>(
     if let Some(v) = robustness_samples {
         options.robustness_samples = int_arg(v, "robustness_samples", 0, max)? as usize;
     }
-    if let Some(v) = settle_penalty {
-        options.settle_penalty = f64_arg(v, "settle_penalty")?;
-    }
-    if let Some(v) = claim_penalty {
-        options.claim_penalty = f64_arg(v, "claim_penalty")?;
-    }
+    f64_args!(?settle_penalty, ?claim_penalty);
+    options.settle_penalty = settle_penalty.unwrap_or(options.settle_penalty);
+    options.claim_penalty = claim_penalty.unwrap_or(options.claim_penalty);
     options.validate()?;
     let mut space = study::CalibrationSpace::default();
     if let Some(v) = references {

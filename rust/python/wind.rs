@@ -2,7 +2,7 @@
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
-use super::convert::{f64_arg, int_arg};
+use super::convert::{f64_args, int_arg};
 use super::errors::type_error;
 use super::interrupt::interruptible;
 use super::metrics::reals;
@@ -28,9 +28,7 @@ pub fn dryden_gusts<'py>(
     seed: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let n = int_arg(n, "n", 0, MAX_GUST_SAMPLES as u64)? as usize;
-    let dt = f64_arg(dt, "dt")?;
-    let airspeed = f64_arg(airspeed, "airspeed")?;
-    let altitude = f64_arg(altitude, "altitude")?;
+    f64_args!(dt, airspeed, altitude);
     let intensity = match intensity.filter(|v| !v.is_none()) {
         None => Intensity::Light,
         Some(v) => {

@@ -264,16 +264,15 @@ fn the_authors_ros_gains_are_unstable_on_this_plant_and_the_default_is_stable() 
     // the oscillation grows over each hover
     let mut spec = FlightSpec::with_alpha(0.5).unwrap();
     spec.gains = it2fpid::control::FpidGains::new(1.0, 0.004, 0.077, 7.336).unwrap();
-    match fly(&spec) {
-        Ok(f) => {
-            let why = f
-                .metrics
-                .instability
-                .expect("the ROS gains must be flagged unstable");
-            eprintln!("ROS gains: {why}");
-        }
-        Err(e) => eprintln!("ROS gains: the flight diverged: {e}"),
-    }
+    let f = fly(&spec).expect("the flight completes (inside the envelope)");
+    assert!(
+        matches!(
+            f.metrics.instability,
+            Some(it2fpid::sim::metrics::Instability::ErrorBound { max_error, .. }) if max_error > 100.0
+        ),
+        "{:?}",
+        f.metrics.instability
+    );
     for s in PAPER_SETTINGS {
         let f = flight(s.alpha);
         assert!(
