@@ -99,6 +99,13 @@ impl ParamError {
     ) -> Self {
         Self::new(name, value, Expected::Custom(expected.into()))
     }
+
+    /// The same error with `prefix` before the name (`"wind."` + `"sigma[0]"`): a part's
+    /// validation named from the whole's point of view.
+    pub fn prefixed(mut self, prefix: &str) -> Self {
+        self.name = format!("{prefix}{}", self.name).into();
+        self
+    }
 }
 
 impl fmt::Display for ParamError {

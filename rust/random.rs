@@ -42,6 +42,16 @@ impl SplitMix64 {
         let r = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
         r * (std::f64::consts::TAU * self.uniform()).cos()
     }
+
+    /// Three standard normal deviates (both of two Box-Muller pairs but the last: four
+    /// uniforms, always, so the stream stays a pure function of the draw count).
+    pub fn normal3(&mut self) -> [f64; 3] {
+        let r1 = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
+        let (s1, c1) = (std::f64::consts::TAU * self.uniform()).sin_cos();
+        let r2 = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
+        let c2 = (std::f64::consts::TAU * self.uniform()).cos();
+        [r1 * c1, r1 * s1, r2 * c2]
+    }
 }
 
 #[cfg(test)]
@@ -62,5 +72,14 @@ mod tests {
         let m = z.iter().sum::<f64>() / 1e5;
         let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 1e5;
         assert!(m.abs() < 0.015 && (v - 1.0).abs() < 0.025, "{m} {v}");
+        // normal3: each coordinate N(0, 1), the first two (one pair) uncorrelated
+        let z: Vec<[f64; 3]> = (0..100_000).map(|_| s.normal3()).collect();
+        for i in 0..3 {
+            let m = z.iter().map(|x| x[i]).sum::<f64>() / 1e5;
+            let v = z.iter().map(|x| (x[i] - m).powi(2)).sum::<f64>() / 1e5;
+            assert!(m.abs() < 0.015 && (v - 1.0).abs() < 0.025, "{i}: {m} {v}");
+        }
+        let c = z.iter().map(|x| x[0] * x[1]).sum::<f64>() / 1e5;
+        assert!(c.abs() < 0.015, "{c}");
     }
 }

@@ -121,7 +121,10 @@ class Tricopter:
     [N/(rad/s)^2] (lower-rotor loss included), moment_coefficients (6,)
     [N m/(rad/s)^2], motor_time_constant [s] (sets both of) motor_time_constant_up /
     motor_time_constant_down [s], min_rotor_speed / max_rotor_speed [rad/s],
-    gravity [m/s^2], linear_drag [N s/m]. Invalid values raise ValueError, and so does a
+    gravity [m/s^2], linear_drag [N s/m] (force -c v_a, v_a the air-relative velocity),
+    rotor_drag [N s/m per rad/s] (RotorS rotor drag, -k_d sum(w_i) times v_a in the rotor
+    plane; 0 by default, ``ROTORS_ROTOR_DRAG`` in the uncertainty studies). Invalid values
+    raise ValueError, and so does a
     max_rotor_speed so large that the full-speed thrust and moments or thrust_to_weight
     would overflow.
     """

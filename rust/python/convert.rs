@@ -272,6 +272,7 @@ dict_table! {
         "max_rotor_speed" => max_rotor_speed: f64_arg, f64_out;
         "gravity" => gravity: f64_arg, f64_out;
         "linear_drag" => linear_drag: f64_arg, f64_out;
+        "rotor_drag" => rotor_drag: f64_arg, f64_out;
     }
 }
 

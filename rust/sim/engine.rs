@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
 
+use super::disturbance::Environment;
 use super::error::FlightError;
 use super::log::{SimLog, MAX_LOG_SAMPLES};
 use crate::check;
@@ -249,6 +250,27 @@ impl Simulator {
         duration: f64,
         interrupted: &dyn Fn() -> bool,
     ) -> Result<&SimLog, FlightError> {
+        self.run_in(
+            source,
+            initial,
+            duration,
+            interrupted,
+            &mut Environment::none(),
+        )
+    }
+
+    /// [`Simulator::run_until`] in `environment`: the vehicle flies through its wind and the
+    /// source and the controller see its measurements; the log and the envelope see the truth.
+    /// Build the environment with [`crate::sim::Disturbance::environment`] for this
+    /// simulator's rates.
+    pub fn run_in<S: VelocitySource + ?Sized>(
+        &mut self,
+        source: &mut S,
+        initial: &State,
+        duration: f64,
+        interrupted: &dyn Fn() -> bool,
+        environment: &mut Environment,
+    ) -> Result<&SimLog, FlightError> {
         self.vehicle.validate_state(initial)?;
         let n_steps = self.config.steps(duration)?;
         let Ratios {
@@ -266,8 +288,9 @@ impl Simulator {
         let mut w_cmd = self.state.rotor_speeds;
         for k in 0..=n_steps {
             let t = k as f64 * dt;
+            let seen = environment.measure(k, &self.state);
             if k % ctl_every == 0 {
-                cmd = source.desired_velocity(t, self.config.control_dt, &self.state)?;
+                cmd = source.desired_velocity(t, self.config.control_dt, seen)?;
                 if !cmd.is_finite() {
                     return Err(ParamError::new(
                         format!("desired velocity command at t = {t} s"),
@@ -279,7 +302,7 @@ impl Simulator {
                 setpoint = Setpoint::new(cmd);
             }
             if k % att_every == 0 {
-                w_cmd = self.controller.command_at(&self.state, &setpoint);
+                w_cmd = self.controller.command_at(seen, &setpoint);
             }
             if k % log_every == 0 {
                 self.log.push(t, &self.state, &cmd, &w_cmd);
@@ -290,7 +313,9 @@ impl Simulator {
             if k % INTERRUPT_EVERY == 0 && k > 0 && interrupted() {
                 return Err(FlightError::Interrupted { t });
             }
-            self.vehicle.step_with(&mut self.state, &w_cmd, &decay);
+            let wind = environment.wind(k, t);
+            self.vehicle
+                .step_in_wind(&mut self.state, &w_cmd, &decay, &wind);
             self.config
                 .envelope
                 .check((k + 1) as f64 * dt, &self.state)?;

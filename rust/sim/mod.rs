@@ -1,12 +1,14 @@
 //! The composer: the closed-loop engine, its log and metrics, and the studies of Section IV.
 //! The only module that puts reference, controllers and plant together.
 
+pub mod disturbance;
 pub mod engine;
 pub mod error;
 pub mod log;
 pub mod metrics;
 pub mod study;
 
+pub use disturbance::{Disturbance, Environment};
 pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
 pub use log::{SimLog, MAX_LOG_SAMPLES};

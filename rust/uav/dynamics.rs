@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! p'     = v
-//! v'     = (f / m) R e3 - g e3 - (c / m) v                  f = sum_i k_f,i w_i^2
+//! v'     = (f / m) R e3 - g e3 + F_d / m                    f = sum_i k_f,i w_i^2
+//! F_d    = -c v_a - k_d (sum_i w_i) (v_a - (v_a . z_b) z_b)  v_a = v - w_wind, z_b = R e3
 //! R'     = R hat(Omega)
 //! J Om'  = M - Omega x J Omega                              M = (A (w∘w))[1..4]
 //! w_i'   = (w_cmd,i - w_i) / tau_i      tau_i = tau_up if w_cmd,i > w_i else tau_down
@@ -13,6 +14,10 @@
 //! The motor equation is linear with the command held constant over a physics step
 //! (zero-order hold), so it is solved exactly: `w(s) = w_cmd + (w0 - w_cmd) exp(-s / tau)`.
 //! `w` approaches `w_cmd` monotonically, so the up/down choice cannot change within a step.
+//! The drag `F_d` acts on the velocity relative to the air (`w_wind`, world, held constant over
+//! a step: the wind is sampled at the wind rate and held, [`crate::uav::wind::WindField`]):
+//! linear drag `c` and the rotor drag of RotorS `k_d` ([`super::Y6Params::rotor_drag`]), the
+//! rotor speeds taken at each stage like the wrench.
 //! The rigid body is integrated by classical RK4 with the rotor wrench evaluated at the
 //! exact stage times `0, h/2, h`, which keeps the scheme fourth order. After each step
 //! `R` is pulled back to SO(3) with one Newton-Schulz iteration `R <- R (3I - R^T R) / 2`,
@@ -51,17 +56,28 @@ struct Deriv {
 
 impl Y6 {
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn rigid_body_derivative(
         &self,
         v: &Vector3<f64>,
         r: &Matrix3<f64>,
         omega: &Vector3<f64>,
         wrench: &Vector4<f64>,
+        wind: &Vector3<f64>,
+        speed_sum: f64,
     ) -> Deriv {
         let p = &self.params;
         let moment = Vector3::new(wrench[1], wrench[2], wrench[3]);
         let j_omega = p.inertia * omega;
-        let mut dv = r.column(2) * (wrench[0] * self.inv_mass) - v * self.drag_per_mass;
+        let z_b = r.column(2);
+        let v_a = v - wind;
+        let mut dv = z_b * (wrench[0] * self.inv_mass) - v_a * self.drag_per_mass;
+        // a branch, not a multiplication by 0: without rotor drag the flight is bit-identical
+        // to the model without the term
+        if p.rotor_drag != 0.0 {
+            let in_plane = v_a - z_b * z_b.dot(&v_a);
+            dv -= in_plane * (p.rotor_drag * speed_sum * self.inv_mass);
+        }
         dv[2] -= p.gravity;
         Deriv {
             dp: *v,
@@ -93,6 +109,18 @@ impl Y6 {
     /// [`Y6::step`] with the motor decay factors precomputed for a fixed step `decay.dt`
     /// (two `exp` calls are a noticeable part of one step).
     pub fn step_with(&self, state: &mut State, commands: &Vector6<f64>, decay: &MotorDecay) {
+        self.step_in_wind(state, commands, decay, &Vector3::zeros());
+    }
+
+    /// [`Y6::step_with`] in a wind `wind` (world \[m/s\], held over the step): the drag acts on
+    /// the velocity relative to the air.
+    pub fn step_in_wind(
+        &self,
+        state: &mut State,
+        commands: &Vector6<f64>,
+        decay: &MotorDecay,
+        wind: &Vector3<f64>,
+    ) {
         let p = &self.params;
         let h = decay.dt;
         // Exact first-order motor response at s = h/2 and s = h.
@@ -111,23 +139,34 @@ impl Y6 {
         let uh = self.allocator.wrench(&w_half);
         let u1 = self.allocator.wrench(&w_full);
 
+        let (s0, sh, s1) = (w0.sum(), w_half.sum(), w_full.sum());
         let (v, r, om) = (state.velocity, state.rotation, state.angular_velocity);
-        let k1 = self.rigid_body_derivative(&v, &r, &om, &u0);
+        let k1 = self.rigid_body_derivative(&v, &r, &om, &u0, wind, s0);
         let hh = 0.5 * h;
         let k2 = self.rigid_body_derivative(
             &(v + k1.dv * hh),
             &(r + k1.dr * hh),
             &(om + k1.dw * hh),
             &uh,
+            wind,
+            sh,
         );
         let k3 = self.rigid_body_derivative(
             &(v + k2.dv * hh),
             &(r + k2.dr * hh),
             &(om + k2.dw * hh),
             &uh,
+            wind,
+            sh,
         );
-        let k4 =
-            self.rigid_body_derivative(&(v + k3.dv * h), &(r + k3.dr * h), &(om + k3.dw * h), &u1);
+        let k4 = self.rigid_body_derivative(
+            &(v + k3.dv * h),
+            &(r + k3.dr * h),
+            &(om + k3.dw * h),
+            &u1,
+            wind,
+            s1,
+        );
         let h6 = h / 6.0;
         state.position += (k1.dp + (k2.dp + k3.dp) * 2.0 + k4.dp) * h6;
         state.velocity += (k1.dv + (k2.dv + k3.dv) * 2.0 + k4.dv) * h6;

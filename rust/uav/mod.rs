@@ -13,19 +13,24 @@
 //!   applies a reaction moment `-d_i k_m,i w_i^2` about `z_body` to the airframe.
 //!
 //! Files, bottom up: [`params`] (and their sources), [`so3`], [`state`], [`envelope`],
-//! [`allocation`], [`vehicle`] (the validated `Y6`), [`dynamics`] (its equations of motion).
+//! [`allocation`], [`vehicle`] (the validated `Y6`), [`dynamics`] (its equations of motion);
+//! the environment: [`wind`] (Dryden turbulence, gusts), [`atmosphere`] (the wind the vehicle
+//! flies through), [`sensors`] (what the controllers measure).
 
 pub mod allocation;
+pub mod atmosphere;
 pub mod dynamics;
 pub mod envelope;
 pub mod error;
 pub mod params;
+pub mod sensors;
 pub mod so3;
 pub mod state;
 pub mod vehicle;
 pub mod wind;
 
 pub use allocation::Allocator;
+pub use atmosphere::{Wind, WindField};
 pub use dynamics::MotorDecay;
 pub use envelope::{Diverged, DivergenceReason, Envelope};
 pub use error::VehicleError;
@@ -33,6 +38,7 @@ pub use params::{
     defaults, Matrix4x6, Matrix6x4, Y6Params, MAX_FULL_SPEED_WRENCH, MAX_ROTOR_SPEED_LIMIT,
     NUM_ROTORS,
 };
+pub use sensors::{Noise, Sensors};
 pub use state::State;
 pub use vehicle::Y6;
 

@@ -66,6 +66,14 @@ pub mod defaults {
     pub const GRAVITY: f64 = 9.81;
     /// Linear translational drag coefficient \[N s/m\] (`F = -c v`); off by default.
     pub const LINEAR_DRAG: f64 = 0.0;
+    /// Rotor drag coefficient `k_d` \[N s/m per rad/s\] of the force law of
+    /// [`super::Y6Params::rotor_drag`]; off by default (the reproduction of Table II flies without
+    /// it, as it was calibrated). [`ROTORS_ROTOR_DRAG`] is the firefly's value.
+    pub const ROTOR_DRAG: f64 = 0.0;
+    /// RotorS `firefly.xacro` (`multirotor_base.xacro` motor plugin),
+    /// `rotor_drag_coefficient = 8.06428e-05` \[N s/m per rad/s\]: about 0.26 N s/m for the six
+    /// rotors at hover. The default of the uncertainty studies (wind acts through it).
+    pub const ROTORS_ROTOR_DRAG: f64 = 8.064_28e-5;
 }
 
 /// Physical parameters of a Y6 (or any six-rotor vehicle with body-z thrust axes).
@@ -97,8 +105,15 @@ pub struct Y6Params {
     pub max_rotor_speed: f64,
     /// Gravitational acceleration, acting along `-z_world` \[m/s^2\].
     pub gravity: f64,
-    /// Linear drag coefficient, force `-c v` in the world frame \[N s/m\].
+    /// Linear drag coefficient, force `-c v_a` in the world frame \[N s/m\], with `v_a = v - w`
+    /// the velocity relative to the air (`w` the wind).
     pub linear_drag: f64,
+    /// Rotor (blade-flapping and induced) drag coefficient `k_d` \[N s/m per rad/s\]: the force
+    /// `-k_d (sum_i w_i) (v_a - (v_a . z_b) z_b)`, proportional to the rotor speeds and to the
+    /// air-relative velocity in the rotor plane. The model of RotorS (Furrer et al., "RotorS - A
+    /// Modular Gazebo MAV Simulator Framework", 2016, `gazebo_motor_model.cpp`; Martin and
+    /// Salaun, ICRA 2010, for the physics).
+    pub rotor_drag: f64,
 }
 
 impl Default for Y6Params {
@@ -149,6 +164,7 @@ impl Default for Y6Params {
             max_rotor_speed: MAX_ROTOR_SPEED,
             gravity: GRAVITY,
             linear_drag: LINEAR_DRAG,
+            rotor_drag: ROTOR_DRAG,
         }
     }
 }
@@ -201,6 +217,15 @@ impl Y6Params {
         }
         check::non_negative("gravity", self.gravity)?;
         check::non_negative("linear_drag", self.linear_drag)?;
+        check::non_negative("rotor_drag", self.rotor_drag)?;
+        // the drag force per unit air speed at full rotor speed stays far from overflow
+        if self.rotor_drag * NUM_ROTORS as f64 * self.max_rotor_speed > MAX_FULL_SPEED_WRENCH {
+            return Err(ParamError::custom(
+                "rotor_drag",
+                self.rotor_drag,
+                format!("times 6 max_rotor_speed must be at most {MAX_FULL_SPEED_WRENCH:e} N s/m"),
+            ));
+        }
         self.check_full_speed()?;
         Ok(())
     }

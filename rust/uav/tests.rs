@@ -677,3 +677,59 @@ proptest! {
         prop_assert!(w.iter().all(|&x| x.is_finite() && (0.0..=max).contains(&x)), "{:?} -> {:?}", u, w);
     }
 }
+
+/// Drag acts on the air-relative velocity: a level vehicle at hover thrust, at rest in a
+/// steady wind, accelerates at `(c + k_d sum w) w / m` downwind (rotor drag: the wind lies in
+/// the rotor plane) and its speed tends to the wind's; a vertical wind feels no rotor drag.
+#[test]
+fn drag_acts_on_the_velocity_relative_to_the_air() {
+    let (c, kd) = (0.2, defaults::ROTORS_ROTOR_DRAG);
+    let v = Y6::new(Y6Params {
+        linear_drag: c,
+        rotor_drag: kd,
+        ..Y6Params::default()
+    })
+    .unwrap();
+    let hover = v.hover_rotor_speeds().unwrap();
+    let decay = v.motor_decay(1e-3);
+    let wind = Vector3::new(3.0, -1.0, 0.0);
+    let mut s = hover_state(&v);
+    v.step_in_wind(&mut s, &hover, &decay, &wind);
+    let a = s.velocity / 1e-3;
+    let expected = wind * (c + kd * hover.sum()) / v.params().mass;
+    assert!(
+        (a - expected).norm() < 1e-3 * expected.norm(),
+        "{a} vs {expected}"
+    );
+    // the horizontal speed relaxes to the wind's (time constant m / (c + k_d sum w) ~ 3 s)
+    let mut s = hover_state(&v);
+    for _ in 0..30_000 {
+        v.step_in_wind(&mut s, &hover, &decay, &wind);
+    }
+    let drift = Vector3::new(s.velocity.x, s.velocity.y, 0.0);
+    assert!((drift - wind).norm() < 0.01 * wind.norm(), "{drift}");
+    // an updraught: linear drag only (it is along the rotor axis)
+    let up = Vector3::new(0.0, 0.0, 2.0);
+    let mut s = hover_state(&v);
+    v.step_in_wind(&mut s, &hover, &decay, &up);
+    let az = s.velocity.z / 1e-3;
+    assert!(
+        (az / (c * 2.0 / v.params().mass) - 1.0).abs() < 1e-3,
+        "{az}"
+    );
+    // calm air: the same bits as the step without wind
+    let (mut a, mut b) = (hover_state(&v), hover_state(&v));
+    let cmd = Vector6::new(700.0, 500.0, 650.0, 560.0, 450.0, 620.0);
+    for _ in 0..100 {
+        v.step_with(&mut a, &cmd, &decay);
+        v.step_in_wind(&mut b, &cmd, &decay, &Vector3::zeros());
+    }
+    assert_eq!(a, b);
+    // a rotor drag that could overflow is refused, named
+    let e = Y6::new(Y6Params {
+        rotor_drag: 1e300,
+        ..Y6Params::default()
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("rotor_drag"), "{e}");
+}

@@ -231,6 +231,64 @@ impl Component {
     }
 }
 
+/// One component of a Dryden field as a running process: its filter, its state and its random
+/// stream. The samples are the field's at `0, dt, 2 dt, ...`; no allocation per sample.
+#[derive(Debug, Clone)]
+pub(crate) struct ComponentProcess {
+    comp: Component,
+    z: Vector2<f64>,
+    rng: SplitMix64,
+}
+
+impl ComponentProcess {
+    /// Component `i` (0, 1, 2 for u, v, w) of `field` sampled every `dt`, drawing from stream
+    /// `stream` of `seed`. The first sample is drawn from the stationary distribution.
+    pub(crate) fn new(
+        i: usize,
+        field: &Dryden,
+        dt: f64,
+        seed: u64,
+        stream: u64,
+    ) -> Result<Self, ParamError> {
+        let tau = field.length[i] / field.airspeed;
+        if !(tau.is_finite() && tau > 0.0) {
+            return Err(ParamError::new(
+                format!("length_scales[{i}]"),
+                field.length[i],
+                Expected::Custom(
+                    format!(
+                        "over airspeed = {} m/s gives a time scale outside (0, inf)",
+                        field.airspeed
+                    )
+                    .into(),
+                ),
+            ));
+        }
+        let comp = Component::new(i == 0, field.sigma[i], tau, dt);
+        let mut rng = SplitMix64::new(seed, stream);
+        let z = comp.draw(&comp.p, &mut rng);
+        Ok(ComponentProcess { comp, z, rng })
+    }
+
+    /// The current sample \[m/s\]; the process then moves on by `dt`.
+    #[inline]
+    pub(crate) fn next_sample(&mut self) -> f64 {
+        let y = self.comp.c.dot(&self.z);
+        self.z = self.comp.phi * self.z + self.comp.draw(&self.comp.q, &mut self.rng);
+        y
+    }
+}
+
+impl Component {
+    /// `l xi` with `xi` standard normal (one deviate for a first-order filter, two else).
+    #[inline]
+    fn draw(&self, l: &Matrix2<f64>, rng: &mut SplitMix64) -> Vector2<f64> {
+        let a = rng.normal();
+        let b = if self.order == 2 { rng.normal() } else { 0.0 };
+        l * Vector2::new(a, b)
+    }
+}
+
 /// Most samples [`dryden_gusts`] returns (3 x 8 B each: 2.4 GB).
 pub const MAX_GUST_SAMPLES: usize = 100_000_000;
 
@@ -264,34 +322,12 @@ pub fn dryden_gusts(
     })?;
     out.resize(3 * n, 0.0);
     for i in 0..3 {
-        let tau = field.length[i] / field.airspeed;
-        if !(tau.is_finite() && tau > 0.0) {
-            return Err(ParamError::new(
-                format!("length_scales[{i}]"),
-                field.length[i],
-                Expected::Custom(
-                    format!(
-                        "over airspeed = {} m/s gives a time scale outside (0, inf)",
-                        field.airspeed
-                    )
-                    .into(),
-                ),
-            ));
-        }
-        let comp = Component::new(i == 0, field.sigma[i], tau, dt);
-        let mut rng = SplitMix64::new(seed, i as u64);
-        let draw = |l: &Matrix2<f64>, rng: &mut SplitMix64| -> Vector2<f64> {
-            let a = rng.normal();
-            let b = if comp.order == 2 { rng.normal() } else { 0.0 };
-            l * Vector2::new(a, b)
-        };
-        let mut z = draw(&comp.p, &mut rng);
+        let mut process = ComponentProcess::new(i, field, dt, seed, i as u64)?;
         for k in 0..n {
             if k % 65536 == 65535 && interrupted() {
                 return Ok(None);
             }
-            out[3 * k + i] = comp.c.dot(&z);
-            z = comp.phi * z + draw(&comp.q, &mut rng);
+            out[3 * k + i] = process.next_sample();
         }
     }
     Ok(Some(out))
@@ -316,6 +352,23 @@ pub struct Gust {
 }
 
 impl Gust {
+    /// Amplitude finite (each component at most [`MAX_SIGMA`]), length and airspeed finite and
+    /// positive, start finite. `name` prefixes the parameter names (`"wind.gusts[0]"`).
+    pub fn validate(&self, name: &str) -> Result<(), ParamError> {
+        check::all_finite(format!("{name}.amplitude"), self.amplitude.as_slice())?;
+        if let Some(a) = self.amplitude.iter().find(|a| a.abs() > MAX_SIGMA) {
+            return Err(ParamError::new(
+                format!("{name}.amplitude"),
+                *a,
+                Expected::Custom(format!("must be at most {MAX_SIGMA:e} m/s").into()),
+            ));
+        }
+        check::positive(format!("{name}.length"), self.length)?;
+        check::positive(format!("{name}.airspeed"), self.airspeed)?;
+        check::finite(format!("{name}.start"), self.start)?;
+        Ok(())
+    }
+
     /// The gust velocity at time `t` \[s\].
     pub fn at(&self, t: f64) -> Vector3<f64> {
         let x = (t - self.start) * self.airspeed;

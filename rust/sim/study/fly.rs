@@ -87,10 +87,20 @@ pub fn fly_with<C: AxisController + Clone>(
         rotor_speeds: vehicle.hover_rotor_speeds()?,
         ..crate::uav::State::default()
     };
+    let ratios = spec.config.ratios()?;
+    let mut environment = spec
+        .disturbance
+        .environment(spec.config.physics_dt, &ratios)?;
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
-    sim.run_until(&mut position, &initial, duration, interrupted)?;
+    sim.run_in(
+        &mut position,
+        &initial,
+        duration,
+        interrupted,
+        &mut environment,
+    )?;
     let reference = position.reference();
     let log = sim.take_log();
     let mut samples = Vec::with_capacity(3 * log.len());

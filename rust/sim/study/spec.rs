@@ -6,6 +6,7 @@ use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::reference::{Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS};
+use crate::sim::disturbance::Disturbance;
 use crate::sim::engine::SimConfig;
 use crate::sim::metrics::MetricSpec;
 use crate::uav::Y6Params;
@@ -90,6 +91,8 @@ pub struct FlightSpec {
     pub velocity_gains: Option<GeometricGains>,
     /// The definitions of the metrics computed for the flight.
     pub metrics: MetricSpec,
+    /// Wind, sensor noise and their seed and run; `Default`: none (the paper's flight).
+    pub disturbance: Disturbance,
 }
 
 impl Default for FlightSpec {
@@ -122,6 +125,7 @@ impl FlightSpec {
             vehicle: Y6Params::default(),
             velocity_gains: None,
             metrics: preset.metrics,
+            disturbance: Disturbance::default(),
         }
     }
 
@@ -189,6 +193,7 @@ impl FlightSpec {
         if let Some(g) = &self.velocity_gains {
             g.validate()?;
         }
+        self.disturbance.validate()?;
         Ok(reference)
     }
 }

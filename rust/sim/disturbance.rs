@@ -1,0 +1,123 @@
+//! The random environment of one flight: the wind it flies through and the noise on what its
+//! controllers measure, with the seed and the run index their random streams come from.
+//!
+//! **Streams.** Run `k` of seed `s` draws its turbulence `u, v, w` from streams `8k, 8k + 1,
+//! 8k + 2` of `s` and its sensor noise from stream `8k + 3` ([`crate::random::SplitMix64`]):
+//! flight `k` of a Monte Carlo is a pure function of `(s, k)` and its inputs, whatever the
+//! number of flights, their order or the threads that run them; two controllers flown with
+//! the same `(s, k)` meet the same gusts and the same sensor errors (paired runs).
+use nalgebra::Vector3;
+
+use super::engine::Ratios;
+use crate::error::{Expected, ParamError};
+use crate::uav::{Noise, Sensors, State, Wind, WindField};
+
+/// Streams per run (room for future processes).
+const STREAMS_PER_RUN: u64 = 8;
+
+/// Largest run index (the streams of every run stay distinct).
+pub const MAX_RUN: u64 = u64::MAX / STREAMS_PER_RUN - 1;
+
+/// Wind, sensor noise, seed and run of one flight. `Default`: calm air, exact sensors.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Disturbance {
+    /// The wind.
+    pub wind: Wind,
+    /// The sensor noise.
+    pub noise: Noise,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Run index (the realisation) within the seed.
+    pub run: u64,
+}
+
+impl Disturbance {
+    /// Calm air and exact sensors: the flight is the undisturbed one, bit for bit.
+    pub fn is_none(&self) -> bool {
+        self.wind.is_calm() && self.noise.is_off()
+    }
+
+    /// Every part valid (names: `wind.*`, `noise.*`, `run`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.wind.validate()?;
+        self.noise.validate()?;
+        if self.run > MAX_RUN {
+            return Err(ParamError::new(
+                "run",
+                self.run,
+                Expected::IntegerIn(0, MAX_RUN),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The running wind and sensors for a loop of physics step `physics_dt` and `ratios`:
+    /// the wind is sampled (and held) every position-control period.
+    pub fn environment(&self, physics_dt: f64, ratios: &Ratios) -> Result<Environment, ParamError> {
+        self.validate()?;
+        let base = self.run * STREAMS_PER_RUN;
+        let wind = if self.wind.is_calm() {
+            None
+        } else {
+            let dt = physics_dt * ratios.control as f64;
+            Some(self.wind.field(dt, self.seed, base)?)
+        };
+        let sensors = if self.noise.is_off() {
+            None
+        } else {
+            Some(Sensors::new(
+                &self.noise,
+                physics_dt,
+                ratios.control,
+                ratios.attitude,
+                self.seed,
+                base + 3,
+            )?)
+        };
+        Ok(Environment {
+            wind,
+            wind_every: ratios.control.max(1),
+            sensors,
+            current: Vector3::zeros(),
+        })
+    }
+}
+
+/// A [`Disturbance`] running inside the simulator loop (no allocation per step).
+#[derive(Debug, Clone, Default)]
+pub struct Environment {
+    wind: Option<WindField>,
+    wind_every: usize,
+    sensors: Option<Sensors>,
+    current: Vector3<f64>,
+}
+
+impl Environment {
+    /// Calm air, exact sensors.
+    pub fn none() -> Self {
+        Environment {
+            wind_every: 1,
+            ..Environment::default()
+        }
+    }
+
+    /// The wind \[m/s, world\] over physics step `k` (starting at time `t`).
+    #[inline]
+    pub fn wind(&mut self, k: usize, t: f64) -> Vector3<f64> {
+        if let Some(f) = &mut self.wind {
+            if k % self.wind_every == 0 {
+                self.current = f.sample(t);
+            }
+        }
+        self.current
+    }
+
+    /// What the controllers see at step `k` of the true state `truth`.
+    #[inline]
+    pub fn measure<'a>(&'a mut self, k: usize, truth: &'a State) -> &'a State {
+        match &mut self.sensors {
+            Some(s) => s.measure(k, truth),
+            None => truth,
+        }
+    }
+}

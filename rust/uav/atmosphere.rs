@@ -1,0 +1,253 @@
+//! The air the vehicle flies through: a steady mean wind, Dryden turbulence
+//! ([`super::wind`]) and discrete "1 - cosine" gusts, summed in the world frame; the wind acts on
+//! the vehicle through its drag on the air-relative velocity ([`super::dynamics`]).
+//!
+//! **Axes of the turbulence.** The Dryden components are along the mean wind: `u` along its
+//! horizontal direction (world `+x` in a calm or vertical mean wind), `v` horizontal and to the
+//! left of `u` (`z x u`), `w` up. The field is frozen and carried past the vehicle at
+//! `airspeed` (Taylor's hypothesis): for a hovering vehicle the mean wind speed, at least
+//! [`MIN_AIRSPEED`].
+//!
+//! **Sampling.** A [`WindField`] is sampled at a fixed period (the position-control period in
+//! the flights) and held between samples: the turbulence samples are the exact process values
+//! at the sample times (exact discretisation), the gusts are evaluated at the sample times.
+//!
+//! **Mean wind of an intensity** ([`mean_wind_speed`]): the wind-shear profile of MIL-F-8785C,
+//! `u(h) = W20 ln(h / z0) / ln(20 / z0)` with `h`, `z0` in feet and `z0 = 0.15 ft` (flight phase
+//! Category C, near the ground), `h` clamped to the low-altitude range's 10 ft floor.
+use nalgebra::{Matrix3, Vector3};
+
+use super::wind::{ComponentProcess, Dryden, Gust, Intensity, MAX_SIGMA};
+use crate::check;
+use crate::error::{Expected, ParamError};
+
+/// Least airspeed through the frozen turbulence \[m/s\] when the mean wind is weaker (a
+/// hovering vehicle in calm air still moves through it at its own speed, of this order).
+pub const MIN_AIRSPEED: f64 = 1.0;
+
+/// Most gusts a wind may hold (each is evaluated at every wind sample).
+pub const MAX_GUSTS: usize = 1000;
+
+/// Feet per metre.
+const PER_FT: f64 = 1.0 / 0.3048;
+/// Surface roughness of the wind-shear model, Category C \[ft\].
+const Z0_FT: f64 = 0.15;
+
+/// The mean wind speed \[m/s\] at `altitude` \[m\] for `intensity` (its `W20`), by the
+/// MIL-F-8785C wind-shear profile (module documentation).
+pub fn mean_wind_speed(altitude: f64, intensity: Intensity) -> f64 {
+    let h = (altitude * PER_FT).max(10.0);
+    intensity.w20() * (h / Z0_FT).ln() / (20.0 / Z0_FT).ln()
+}
+
+/// A wind: mean + turbulence + gusts. `Default` is calm air.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Wind {
+    /// Steady mean wind, world \[m/s\].
+    pub mean: Vector3<f64>,
+    /// Dryden turbulence (its `airspeed`, intensities and length scales), along the axes of the
+    /// module documentation; `None`: none.
+    pub turbulence: Option<Dryden>,
+    /// Discrete gusts, world.
+    pub gusts: Vec<Gust>,
+}
+
+impl Wind {
+    /// The standard's wind of `intensity` at `altitude` \[m\]: a mean wind of
+    /// [`mean_wind_speed`] along `direction` (world, normalised; horizontal in practice) and the
+    /// low-altitude Dryden field of that intensity carried at the mean wind speed.
+    pub fn of_intensity(
+        intensity: Intensity,
+        altitude: f64,
+        direction: Vector3<f64>,
+    ) -> Result<Wind, ParamError> {
+        check::non_negative("altitude", altitude)?;
+        check::all_finite("direction", direction.as_slice())?;
+        let n = direction.norm();
+        if !(n > 0.0 && n.is_finite()) {
+            return Err(ParamError::new(
+                "direction",
+                direction.as_slice(),
+                Expected::Custom("must be a non-zero vector".into()),
+            ));
+        }
+        let speed = mean_wind_speed(altitude, intensity);
+        let turbulence =
+            Dryden::low_altitude(speed.max(MIN_AIRSPEED), altitude, intensity, None, None)?;
+        Ok(Wind {
+            mean: direction / n * speed,
+            turbulence: Some(turbulence),
+            gusts: Vec::new(),
+        })
+    }
+
+    /// No wind at all.
+    pub fn is_calm(&self) -> bool {
+        self.mean == Vector3::zeros() && self.turbulence.is_none() && self.gusts.is_empty()
+    }
+
+    /// Every part valid; parameters are named `wind.mean`, `wind.turbulence...`,
+    /// `wind.gusts[k]...`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::all_finite("wind.mean", self.mean.as_slice())?;
+        if let Some(a) = self.mean.iter().find(|a| a.abs() > MAX_SIGMA) {
+            return Err(ParamError::new(
+                "wind.mean",
+                *a,
+                Expected::Custom(format!("must be at most {MAX_SIGMA:e} m/s").into()),
+            ));
+        }
+        if let Some(t) = &self.turbulence {
+            t.validate().map_err(|e| e.prefixed("wind.turbulence."))?;
+        }
+        if self.gusts.len() > MAX_GUSTS {
+            return Err(ParamError::formatted(
+                "wind.gusts",
+                format!("{} gusts", self.gusts.len()),
+                Expected::Custom(format!("must hold at most {MAX_GUSTS} gusts").into()),
+            ));
+        }
+        for (k, g) in self.gusts.iter().enumerate() {
+            g.validate(&format!("wind.gusts[{k}]"))?;
+        }
+        Ok(())
+    }
+
+    /// The turbulence axes `u, v, w` as the columns of a rotation (module documentation).
+    pub fn turbulence_axes(&self) -> Matrix3<f64> {
+        let h = Vector3::new(self.mean.x, self.mean.y, 0.0);
+        let n = h.norm();
+        let u = if n > 0.0 && n.is_finite() {
+            h / n
+        } else {
+            Vector3::x()
+        };
+        let w = Vector3::z();
+        Matrix3::from_columns(&[u, w.cross(&u), w])
+    }
+
+    /// The running field, sampled every `dt` \[s\], its turbulence drawn from streams
+    /// `stream, stream + 1, stream + 2` of `seed` (u, v, w). Allocates (the gusts) here, never
+    /// per sample.
+    pub fn field(&self, dt: f64, seed: u64, stream: u64) -> Result<WindField, ParamError> {
+        check::positive("dt", dt)?;
+        self.validate()?;
+        let turbulence = match &self.turbulence {
+            None => None,
+            Some(d) => Some([
+                ComponentProcess::new(0, d, dt, seed, stream)?,
+                ComponentProcess::new(1, d, dt, seed, stream + 1)?,
+                ComponentProcess::new(2, d, dt, seed, stream + 2)?,
+            ]),
+        };
+        Ok(WindField {
+            mean: self.mean,
+            axes: self.turbulence_axes(),
+            turbulence,
+            gusts: self.gusts.clone(),
+        })
+    }
+}
+
+/// A [`Wind`] running: call [`WindField::sample`] at `0, dt, 2 dt, ...`.
+#[derive(Debug, Clone)]
+pub struct WindField {
+    mean: Vector3<f64>,
+    axes: Matrix3<f64>,
+    turbulence: Option<[ComponentProcess; 3]>,
+    gusts: Vec<Gust>,
+}
+
+impl WindField {
+    /// The wind at the next sample time `t` \[s\] (world, m/s); the turbulence moves on by one
+    /// period.
+    #[inline]
+    pub fn sample(&mut self, t: f64) -> Vector3<f64> {
+        let mut w = self.mean;
+        if let Some([u, v, z]) = &mut self.turbulence {
+            w += self.axes * Vector3::new(u.next_sample(), v.next_sample(), z.next_sample());
+        }
+        for g in &self.gusts {
+            w += g.at(t);
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::uav::wind::dryden_gusts;
+
+    #[test]
+    fn the_field_is_the_generator_in_the_mean_wind_axes() {
+        let d = Dryden::low_altitude(5.0, 30.0, Intensity::Moderate, None, None).unwrap();
+        let mean = Vector3::new(0.0, 3.0, 0.0);
+        let wind = Wind {
+            mean,
+            turbulence: Some(d),
+            gusts: vec![],
+        };
+        let (dt, n, seed) = (0.01, 500, 42);
+        let uvw = dryden_gusts(n, dt, &d, seed, &|| false).unwrap().unwrap();
+        let mut f = wind.field(dt, seed, 0).unwrap();
+        for k in 0..n {
+            let w = f.sample(k as f64 * dt);
+            // u along +y (the mean), v along z x y = -x, w up
+            let (u, v, z) = (uvw[3 * k], uvw[3 * k + 1], uvw[3 * k + 2]);
+            assert_eq!(w, Vector3::new(-v, 3.0 + u, z), "{k}");
+        }
+    }
+
+    #[test]
+    fn gusts_add_and_bad_parts_are_named() {
+        let g = Gust {
+            amplitude: Vector3::new(2.0, 0.0, 0.0),
+            length: 10.0,
+            start: 1.0,
+            airspeed: 5.0,
+            symmetric: false,
+        };
+        let wind = Wind {
+            mean: Vector3::new(1.0, 0.0, 0.0),
+            turbulence: None,
+            gusts: vec![g],
+        };
+        let mut f = wind.field(0.5, 0, 0).unwrap();
+        let w: Vec<f64> = (0..8).map(|k| f.sample(k as f64 * 0.5).x).collect();
+        assert_eq!(w[0], 1.0);
+        assert_eq!(w[7], 3.0);
+        let bad = Wind {
+            gusts: vec![Gust { length: -1.0, ..g }],
+            ..Wind::default()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("wind.gusts[0].length"));
+        let bad = Wind {
+            mean: Vector3::new(f64::NAN, 0.0, 0.0),
+            ..Wind::default()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("wind.mean"));
+    }
+
+    #[test]
+    fn the_shear_profile_gives_w20_at_20_ft() {
+        let w = mean_wind_speed(20.0 / PER_FT, Intensity::Light);
+        assert!((w - Intensity::Light.w20()).abs() < 1e-12);
+        // below 10 ft: the 10 ft value, less than W20
+        assert_eq!(
+            mean_wind_speed(0.5, Intensity::Severe),
+            mean_wind_speed(3.048, Intensity::Severe)
+        );
+        assert!(mean_wind_speed(1.0, Intensity::Severe) < Intensity::Severe.w20());
+        let w = Wind::of_intensity(Intensity::Light, 1.0, Vector3::new(2.0, 0.0, 0.0)).unwrap();
+        assert!((w.mean.norm() - mean_wind_speed(1.0, Intensity::Light)).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,381 @@
+//! What the controllers see: the true state plus sensor noise, sampled at the sensors' rates
+//! and optionally delayed. The metrics always use the truth.
+//!
+//! **Model** (each coordinate independent, all seeded):
+//! * position (GNSS): `p_m = p + b + sigma_p n`, with `b` a first-order Gauss-Markov bias of
+//!   stationary deviation `sigma_b` and correlation time `T`, exactly discretised over the
+//!   sample period `h`: `b' = e b + sigma_b sqrt(1 - e^2) xi`, `e = exp(-h / T)`, `b(0)` drawn
+//!   from the stationary law;
+//! * velocity (GNSS): `v_m = v + sigma_v n`;
+//! * attitude: `R_m = R exp(hat(sigma_a n))` (a small rotation about a random body axis);
+//! * angular rate (gyro): `Omega_m = Omega + sigma_r n`;
+//! * `n`, `xi` standard normal, fresh at every sample.
+//!
+//! Position and velocity are sampled every GNSS period (or at every position-control sample
+//! when no GNSS rate is given) and held in between; attitude and rate at every attitude-loop
+//! sample. A delay `d` hands the controllers the measurement taken `d` earlier (the first
+//! measurement before that). No allocation after [`Sensors::new`].
+//!
+//! **Consumer defaults** ([`Noise::CONSUMER`]): GNSS per the u-blox NEO-M8 data sheet
+//! (UBX-15031086: horizontal accuracy 2.5 m CEP, i.e. about 2 m per axis, velocity accuracy
+//! 0.05 m/s, navigation rate up to 10 Hz), the position error split into 2 m of slowly
+//! varying bias (correlation time 60 s, the time scale of the satellite geometry and
+//! ionosphere) and 0.2 m of white jitter; gyro: the ADIS16448 of the RotorS IMU plugin, noise
+//! density 3.394e-4 rad/s/sqrt(Hz), i.e. 0.0107 rad/s at 1 kHz; attitude: 0.5 degree per
+//! axis, the order of the static pitch/roll accuracy of consumer MEMS attitude estimators.
+use nalgebra::{Matrix3, Vector3};
+
+use super::so3::hat;
+use super::state::State;
+use crate::check;
+use crate::error::{Expected, ParamError};
+use crate::random::SplitMix64;
+
+/// Longest measurement delay \[s\] (the delay line holds one state per physics step).
+pub const MAX_DELAY: f64 = 10.0;
+
+/// Standard deviations, rates and delay of the sensors. `Default`: no noise at all.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Noise {
+    /// White noise on each position coordinate \[m\].
+    pub position: f64,
+    /// Stationary deviation of the Gauss-Markov position bias, each coordinate \[m\].
+    pub position_bias: f64,
+    /// Correlation time of the bias \[s\] (> 0; unused without a bias).
+    pub bias_time: f64,
+    /// White noise on each velocity coordinate \[m/s\].
+    pub velocity: f64,
+    /// Attitude noise, each body axis \[rad\].
+    pub attitude: f64,
+    /// Angular-rate noise, each body axis \[rad/s\].
+    pub rate: f64,
+    /// GNSS rate (position and velocity) \[Hz\]; `None`: at every position-control sample.
+    pub gnss_rate: Option<f64>,
+    /// Measurement delay \[s\], a multiple of the physics step (0: none).
+    pub delay: f64,
+}
+
+/// Largest standard deviation accepted (samples reach ~8 sigma and must stay finite).
+pub const MAX_SIGMA: f64 = 1e100;
+
+impl Noise {
+    /// A consumer GNSS receiver and MEMS IMU (module documentation).
+    pub const CONSUMER: Noise = Noise {
+        position: 0.2,
+        position_bias: 2.0,
+        bias_time: 60.0,
+        velocity: 0.05,
+        attitude: 0.5 * std::f64::consts::PI / 180.0,
+        rate: 0.010_7,
+        gnss_rate: Some(10.0),
+        delay: 0.0,
+    };
+
+    /// Every deviation scaled by `k` (rates, correlation time and delay kept).
+    pub fn scaled(&self, k: f64) -> Noise {
+        Noise {
+            position: self.position * k,
+            position_bias: self.position_bias * k,
+            velocity: self.velocity * k,
+            attitude: self.attitude * k,
+            rate: self.rate * k,
+            ..*self
+        }
+    }
+
+    /// No noise and no delay: the controllers see the truth.
+    pub fn is_off(&self) -> bool {
+        self.position == 0.0
+            && self.position_bias == 0.0
+            && self.velocity == 0.0
+            && self.attitude == 0.0
+            && self.rate == 0.0
+            && self.gnss_rate.is_none()
+            && self.delay == 0.0
+    }
+
+    /// Deviations finite, `>= 0` and at most [`MAX_SIGMA`]; `bias_time > 0` when there is a
+    /// bias; `gnss_rate > 0`; `0 <= delay <= MAX_DELAY`. Names are `noise.<field>`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, v) in [
+            ("noise.position", self.position),
+            ("noise.position_bias", self.position_bias),
+            ("noise.velocity", self.velocity),
+            ("noise.attitude", self.attitude),
+            ("noise.rate", self.rate),
+        ] {
+            check::non_negative(name, v)?;
+            if v > MAX_SIGMA {
+                return Err(ParamError::new(
+                    name,
+                    v,
+                    Expected::Custom(format!("must be at most {MAX_SIGMA:e}").into()),
+                ));
+            }
+        }
+        if self.position_bias > 0.0 {
+            check::positive("noise.bias_time", self.bias_time)?;
+        } else {
+            check::non_negative("noise.bias_time", self.bias_time)?;
+        }
+        if let Some(r) = self.gnss_rate {
+            check::positive("noise.gnss_rate", r)?;
+        }
+        check::non_negative("noise.delay", self.delay)?;
+        if self.delay > MAX_DELAY {
+            return Err(ParamError::new(
+                "noise.delay",
+                self.delay,
+                Expected::Custom(format!("must be at most {MAX_DELAY} s").into()),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `period / dt` as an integer >= 1 (within 1e-6), else an error naming `name`.
+fn steps_of(name: &'static str, shown: f64, period: f64, dt: f64) -> Result<usize, ParamError> {
+    let r = period / dt;
+    let n = r.round();
+    if !(n >= 1.0 && (r - n).abs() <= 1e-6 * n && n <= 1e9) {
+        return Err(ParamError::new(
+            name,
+            shown,
+            Expected::Custom(
+                format!("must make a period that is a multiple (>= 1) of physics_dt = {dt} s")
+                    .into(),
+            ),
+        ));
+    }
+    Ok(n as usize)
+}
+
+/// The sensors running: call [`Sensors::measure`] at every physics step `k = 0, 1, ...`.
+#[derive(Debug, Clone)]
+pub struct Sensors {
+    noise: Noise,
+    gnss_every: usize,
+    imu_every: usize,
+    bias: Vector3<f64>,
+    bias_decay: f64,
+    bias_step: f64,
+    rng: SplitMix64,
+    /// The latest noisy measurement (held between samples).
+    current: State,
+    /// The delayed measurement handed out.
+    out: State,
+    /// Delay line: the measurements of the last `delay` steps, oldest at `head`.
+    line: Vec<State>,
+    head: usize,
+}
+
+impl Sensors {
+    /// Sensors for a loop with physics step `physics_dt` \[s\], the position controller every
+    /// `control_every` steps and the attitude loop every `attitude_every` steps, drawing from
+    /// stream `stream` of `seed`.
+    pub fn new(
+        noise: &Noise,
+        physics_dt: f64,
+        control_every: usize,
+        attitude_every: usize,
+        seed: u64,
+        stream: u64,
+    ) -> Result<Self, ParamError> {
+        noise.validate()?;
+        check::positive("physics_dt", physics_dt)?;
+        let gnss_every = match noise.gnss_rate {
+            None => control_every.max(1),
+            Some(r) => steps_of("noise.gnss_rate", r, 1.0 / r, physics_dt)?,
+        };
+        let delay_steps = if noise.delay == 0.0 {
+            0
+        } else {
+            steps_of("noise.delay", noise.delay, noise.delay, physics_dt)?
+        };
+        let h = gnss_every as f64 * physics_dt;
+        let bias_decay = if noise.position_bias > 0.0 {
+            (-h / noise.bias_time).exp()
+        } else {
+            0.0
+        };
+        let mut rng = SplitMix64::new(seed, stream);
+        let b = rng.normal3();
+        let mut line = Vec::new();
+        line.try_reserve_exact(delay_steps).map_err(|e| {
+            ParamError::new(
+                "noise.delay",
+                noise.delay,
+                Expected::Custom(format!("the delay line cannot be allocated ({e})").into()),
+            )
+        })?;
+        Ok(Sensors {
+            noise: *noise,
+            gnss_every,
+            imu_every: attitude_every.max(1),
+            bias: Vector3::from(b) * noise.position_bias,
+            bias_decay,
+            bias_step: noise.position_bias * (1.0 - bias_decay * bias_decay).max(0.0).sqrt(),
+            rng,
+            current: State::default(),
+            out: State::default(),
+            line,
+            head: 0,
+        })
+    }
+
+    /// The measurement the controllers see at physics step `k`, given the true state then.
+    pub fn measure(&mut self, k: usize, truth: &State) -> &State {
+        let n = &self.noise;
+        if k % self.gnss_every == 0 {
+            if k > 0 && n.position_bias > 0.0 {
+                let xi = Vector3::from(self.rng.normal3());
+                self.bias = self.bias * self.bias_decay + xi * self.bias_step;
+            }
+            let e = Vector3::from(self.rng.normal3());
+            self.current.position = truth.position + self.bias + e * n.position;
+            let e = Vector3::from(self.rng.normal3());
+            self.current.velocity = truth.velocity + e * n.velocity;
+        }
+        if k % self.imu_every == 0 {
+            let a = Vector3::from(self.rng.normal3()) * n.attitude;
+            self.current.rotation = truth.rotation * exp_so3(&a);
+            let e = Vector3::from(self.rng.normal3());
+            self.current.angular_velocity = truth.angular_velocity + e * n.rate;
+        }
+        self.current.rotor_speeds = truth.rotor_speeds;
+        let delay = self.line.capacity();
+        if delay == 0 {
+            return &self.current;
+        }
+        if self.line.len() < delay {
+            // younger than the delay: the first measurement stands in
+            self.line.push(self.current.clone());
+            return &self.line[0];
+        }
+        // the line holds steps k - delay .. k - 1, the oldest at `head`: it goes out, the
+        // newest takes its slot
+        self.out.clone_from(&self.line[self.head]);
+        self.line[self.head].clone_from(&self.current);
+        self.head = (self.head + 1) % delay;
+        &self.out
+    }
+}
+
+/// `exp(hat(a))` by Rodrigues' formula (a rotation by `|a|` about `a`).
+fn exp_so3(a: &Vector3<f64>) -> Matrix3<f64> {
+    let th = a.norm();
+    if th < 1e-8 {
+        // second order: exact to rounding for such angles
+        let k = hat(a);
+        return Matrix3::identity() + k + k * k * 0.5;
+    }
+    let k = hat(&(a / th));
+    let (s, c) = th.sin_cos();
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::uav::so3::vee;
+
+    fn moving(k: usize) -> State {
+        State {
+            position: Vector3::new(k as f64 * 1e-3, 2.0, -1.0),
+            velocity: Vector3::new(1.0, 0.0, 0.5),
+            ..State::default()
+        }
+    }
+
+    #[test]
+    fn deviations_match_and_the_bias_is_gauss_markov() {
+        let noise = Noise {
+            position: 0.3,
+            position_bias: 0.0,
+            velocity: 0.1,
+            attitude: 0.02,
+            rate: 0.05,
+            ..Noise::default()
+        };
+        let mut s = Sensors::new(&noise, 1e-3, 1, 1, 7, 0).unwrap();
+        let n = 200_000;
+        let (mut ep, mut ev, mut ea, mut er) = (0.0, 0.0, 0.0, 0.0);
+        for k in 0..n {
+            let t = moving(k);
+            let m = s.measure(k, &t);
+            ep += (m.position - t.position).norm_squared();
+            ev += (m.velocity - t.velocity).norm_squared();
+            ea += vee(&(t.rotation.transpose() * m.rotation)).norm_squared();
+            er += (m.angular_velocity - t.angular_velocity).norm_squared();
+        }
+        let sd = |sum: f64| (sum / (3 * n) as f64).sqrt();
+        // 6e5 squared deviates: the sample deviation is within 0.5 % (3.5 standard errors)
+        for (got, want) in [(sd(ep), 0.3), (sd(ev), 0.1), (sd(ea), 0.02), (sd(er), 0.05)] {
+            assert!((got / want - 1.0).abs() < 0.005, "{got} vs {want}");
+        }
+        // the bias alone: stationary deviation and lag-one correlation exp(-h / T)
+        let noise = Noise {
+            position_bias: 2.0,
+            bias_time: 0.5,
+            gnss_rate: Some(10.0),
+            ..Noise::default()
+        };
+        let mut s = Sensors::new(&noise, 1e-3, 10, 1, 3, 0).unwrap();
+        let b: Vec<f64> = (0..2_000_000)
+            .step_by(100)
+            .map(|k| s.measure(k, &State::default()).position.x)
+            .collect();
+        // measure() is called only at GNSS samples here; the bias steps once per call
+        let m = b.len() as f64;
+        let var = b.iter().map(|x| x * x).sum::<f64>() / m;
+        let lag = b.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (m - 1.0) / var;
+        assert!((var.sqrt() / 2.0 - 1.0).abs() < 0.05, "{}", var.sqrt());
+        assert!((lag - (-0.1f64 / 0.5).exp()).abs() < 0.03, "{lag}");
+    }
+
+    #[test]
+    fn measurements_are_held_between_gnss_samples_and_delayed() {
+        let noise = Noise {
+            position: 0.1,
+            gnss_rate: Some(50.0),
+            ..Noise::default()
+        };
+        let mut s = Sensors::new(&noise, 1e-3, 10, 1, 1, 0).unwrap();
+        let m: Vec<State> = (0..100).map(|k| s.measure(k, &moving(k)).clone()).collect();
+        assert!(m[..20].iter().all(|x| x.position == m[0].position));
+        assert_ne!(m[20].position, m[19].position);
+        // the same stream with a 5 ms delay: step k shows step k - 5 (the first before that)
+        let delayed = Noise {
+            delay: 5e-3,
+            ..noise
+        };
+        let mut s = Sensors::new(&delayed, 1e-3, 10, 1, 1, 0).unwrap();
+        for k in 0..100 {
+            let d = s.measure(k, &moving(k)).clone();
+            assert_eq!(d, m[k.saturating_sub(5)], "{k}");
+        }
+        // bad values are named
+        let bad = |n: Noise| Sensors::new(&n, 1e-3, 10, 1, 0, 0).unwrap_err().to_string();
+        assert!(bad(Noise {
+            velocity: -1.0,
+            ..noise
+        })
+        .contains("noise.velocity"));
+        assert!(bad(Noise {
+            gnss_rate: Some(300.0),
+            ..noise
+        })
+        .contains("noise.gnss_rate"));
+        assert!(bad(Noise {
+            delay: 11.0,
+            ..noise
+        })
+        .contains("noise.delay"));
+        assert!(bad(Noise {
+            position_bias: 1.0,
+            bias_time: 0.0,
+            ..noise
+        })
+        .contains("bias_time"));
+    }
+}
