@@ -105,7 +105,7 @@ impl Environment {
     #[inline]
     pub fn wind(&mut self, k: usize, t: f64) -> Vector3<f64> {
         if let Some(f) = &mut self.wind {
-            if k % self.wind_every == 0 {
+            if k.is_multiple_of(self.wind_every) {
                 self.current = f.sample(t);
             }
         }

@@ -226,7 +226,7 @@ impl Sensors {
     /// The measurement the controllers see at physics step `k`, given the true state then.
     pub fn measure(&mut self, k: usize, truth: &State) -> &State {
         let n = &self.noise;
-        if k % self.gnss_every == 0 {
+        if k.is_multiple_of(self.gnss_every) {
             if k > 0 && n.position_bias > 0.0 {
                 let xi = Vector3::from(self.rng.normal3());
                 self.bias = self.bias * self.bias_decay + xi * self.bias_step;
@@ -236,7 +236,7 @@ impl Sensors {
             let e = Vector3::from(self.rng.normal3());
             self.current.velocity = truth.velocity + e * n.velocity;
         }
-        if k % self.imu_every == 0 {
+        if k.is_multiple_of(self.imu_every) {
             let a = Vector3::from(self.rng.normal3()) * n.attitude;
             self.current.rotation = truth.rotation * exp_so3(&a);
             let e = Vector3::from(self.rng.normal3());
