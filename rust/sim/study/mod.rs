@@ -1,21 +1,31 @@
 //! The case study of Section IV: fly the Y6 with three DI-IT2-FPID position sub-controllers
 //! through the eq. (22) waypoints ([`fly`]), compute Table II for PS-1..3 ([`reproduce`]), and
-//! sweep gains for the claims of Section IV-C ([`sweep`]).
+//! sweep gains for the claims of Section IV-C ([`sweep`]); and the paper's future work: tune
+//! controllers alike ([`tune`]) and compare them under wind and sensor noise ([`montecarlo`]).
 //!
 //! Every fact of the study is stated here once: the paper's settings, its Table II, the default
 //! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
 mod calibrate;
 mod fly;
+mod montecarlo;
 mod optim;
 mod spec;
+mod stats;
 mod sweep;
+mod tune;
 
 pub use calibrate::{
     calibrate, entries, metric_choices, objective, paper_entries, relative_errors, Alternative,
     Calibration, CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Robustness,
     Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
+pub use montecarlo::{
+    default_contenders, montecarlo, Contender, ControllerSummary, MonteCarlo, PairedDifference,
+    Run, MAX_FLIGHTS, QUANTITIES,
+};
 pub use optim::{nelder_mead, Minimum};
+pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
+pub use tune::{tune, tuning_cost, TuneKind, TuneOptions, Tuned, MAX_TUNE_BUDGET};
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};

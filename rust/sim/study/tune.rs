@@ -1,0 +1,288 @@
+//! Tuning a controller's gains on a course, the same way for the DI-IT2-FPID, the type-1 FPID
+//! and the PID, so that comparisons are between equally tuned controllers.
+//!
+//! **Cost** of a flight: `error + w overshoot`, with `error` the first row of the spec's metric
+//! definitions (by default of the calibrated preset: the RMS tracking error over all axes, m)
+//! and `overshoot` its mean overshoot over the counted steps (m), `w` =
+//! [`TuneOptions::overshoot_weight`] (default 1); an unstable or failed flight costs
+//! [`super::INFEASIBLE`].
+//!
+//! **Search**: the gains in a log box (the fuzzy PID's `kp, kd, ka, kb` in the calibration's
+//! box, [`super::CalibrationSpace`]; the PID's `kp` in `[0.05, 20]` 1/s, `ki` in `[1e-4, 10]`
+//! 1/s^2, `kd` in `[1e-4, 2]`), and `alpha` in `[0.05, 1]` when it is free; Nelder-Mead chains
+//! ([`super::nelder_mead`]) in parallel, the first from the given gains, the others from
+//! seeded random points, the budget split evenly. Deterministic for `(seed, budget, chains)`
+//! whatever the threads.
+use rayon::prelude::*;
+
+use super::calibrate::{CalibrationSpace, INFEASIBLE};
+use super::fly::fly_until;
+use super::montecarlo::Contender;
+use super::optim::nelder_mead;
+use super::spec::{AxisKind, FlightSpec};
+use crate::check;
+use crate::control::FpidGains;
+use crate::error::{Expected, ParamError};
+use crate::fuzzy::Fou;
+use crate::random::SplitMix64;
+use crate::sim::error::FlightError;
+use crate::sim::metrics::FlightMetrics;
+use crate::sim::Cancel;
+
+/// Which law to tune.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TuneKind {
+    /// The fuzzy PID at `alpha1 = alpha2 = alpha` (1: type-1), or with alpha searched too
+    /// (`None`).
+    Fuzzy {
+        /// The FOU parameter, or `None` for free.
+        alpha: Option<f64>,
+    },
+    /// The PID.
+    Pid,
+}
+
+/// Budget, seed and cost weight of a tuning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TuneOptions {
+    /// Flights the search may fly.
+    pub budget: usize,
+    /// Seed of the chains' random starts and restarts.
+    pub seed: u64,
+    /// Weight `w` of the mean overshoot in the cost \[1\].
+    pub overshoot_weight: f64,
+    /// Nelder-Mead chains (run in parallel).
+    pub chains: usize,
+    /// Run the chains on rayon's threads (same result either way).
+    pub parallel: bool,
+}
+
+impl Default for TuneOptions {
+    fn default() -> Self {
+        TuneOptions {
+            budget: 300,
+            seed: 0,
+            overshoot_weight: 1.0,
+            chains: 2,
+            parallel: true,
+        }
+    }
+}
+
+/// Largest budget of one tuning.
+pub const MAX_TUNE_BUDGET: usize = 1_000_000;
+
+impl TuneOptions {
+    /// `chains >= 1`, `budget >= 10 chains` and at most [`MAX_TUNE_BUDGET`], weight finite
+    /// and `>= 0`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if !(1..=64).contains(&self.chains) {
+            return Err(ParamError::new(
+                "chains",
+                self.chains,
+                Expected::IntegerIn(1, 64),
+            ));
+        }
+        let least = 10 * self.chains;
+        if self.budget < least || self.budget > MAX_TUNE_BUDGET {
+            return Err(ParamError::new(
+                "budget",
+                self.budget,
+                Expected::IntegerIn(least as u64, MAX_TUNE_BUDGET as u64),
+            ));
+        }
+        check::non_negative("overshoot_weight", self.overshoot_weight)?;
+        Ok(())
+    }
+}
+
+/// The cost of a flight's metrics (module documentation).
+pub fn tuning_cost(m: &FlightMetrics, overshoot_weight: f64) -> f64 {
+    if m.instability.is_some() {
+        return INFEASIBLE;
+    }
+    let c = m.error + overshoot_weight * m.overshoot;
+    if c.is_finite() {
+        c.min(INFEASIBLE)
+    } else {
+        INFEASIBLE
+    }
+}
+
+/// What a tuning found.
+#[derive(Debug, Clone)]
+pub struct Tuned {
+    /// The tuned controller.
+    pub contender: Contender,
+    /// Its cost.
+    pub cost: f64,
+    /// Its metrics on the course.
+    pub metrics: FlightMetrics,
+    /// The cost of the starting gains.
+    pub initial_cost: f64,
+    /// Flights flown.
+    pub evaluations: usize,
+}
+
+const PID_BOX: ([f64; 3], [f64; 3]) = ([0.05, 1e-4, 1e-4], [20.0, 10.0, 2.0]);
+const ALPHA_BOX: (f64, f64) = (0.05, 1.0);
+
+struct Problem<'a> {
+    base: &'a FlightSpec,
+    kind: TuneKind,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    options: &'a TuneOptions,
+    cancel: &'a Cancel,
+    name: &'a str,
+}
+
+impl Problem<'_> {
+    /// The controller at search point `x` (log10 gains, then alpha).
+    fn contender(&self, x: &[f64]) -> Contender {
+        let g = |i: usize| 10f64.powf(x[i]);
+        match self.kind {
+            TuneKind::Pid => Contender::pid(self.name, g(0), g(1), g(2)),
+            TuneKind::Fuzzy { alpha } => {
+                let a = alpha.unwrap_or_else(|| x[4]);
+                Contender {
+                    name: self.name.to_string(),
+                    axis: AxisKind::Fuzzy,
+                    fou: Fou::new_unchecked(a, a),
+                    gains: FpidGains {
+                        kp: g(0),
+                        kd: g(1),
+                        ka: g(2),
+                        kb: g(3),
+                    },
+                }
+            }
+        }
+    }
+
+    fn flight(&self, x: &[f64]) -> Option<FlightMetrics> {
+        if self.cancel.is_cancelled() {
+            return None;
+        }
+        fly_until(&self.contender(x).apply(self.base), &|| {
+            self.cancel.is_cancelled()
+        })
+        .ok()
+        .map(|f| f.metrics)
+    }
+
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.flight(x).map_or(INFEASIBLE, |m| {
+            tuning_cost(&m, self.options.overshoot_weight)
+        })
+    }
+}
+
+/// Tune `kind` on `base`'s course (and its disturbance, if any) from `start` (its gains; its
+/// alpha when alpha is free). `name` names the result.
+pub fn tune(
+    base: &FlightSpec,
+    kind: TuneKind,
+    start: &Contender,
+    name: &str,
+    options: &TuneOptions,
+    cancel: &Cancel,
+) -> Result<Tuned, FlightError> {
+    options.validate()?;
+    base.validate()?;
+    if let TuneKind::Fuzzy { alpha: Some(a) } = kind {
+        Fou::new(a, a)
+            .map_err(|e| ParamError::new("alpha", a, Expected::Custom(e.to_string().into())))?;
+    }
+    let space = CalibrationSpace::default();
+    let log = |r: (f64, f64)| (r.0.log10(), r.1.log10());
+    let (mut lo, mut hi): (Vec<f64>, Vec<f64>) = match kind {
+        TuneKind::Pid => (
+            PID_BOX.0.iter().map(|v| v.log10()).collect(),
+            PID_BOX.1.iter().map(|v| v.log10()).collect(),
+        ),
+        TuneKind::Fuzzy { .. } => [space.kp, space.kd, space.ka, space.kb]
+            .into_iter()
+            .map(log)
+            .unzip(),
+    };
+    if let TuneKind::Fuzzy { alpha: None } = kind {
+        lo.push(ALPHA_BOX.0);
+        hi.push(ALPHA_BOX.1);
+    }
+    let problem = Problem {
+        base,
+        kind,
+        lo,
+        hi,
+        options,
+        cancel,
+        name,
+    };
+    let mut x0: Vec<f64> = match (kind, start.axis) {
+        (TuneKind::Pid, AxisKind::Pid { kp, ki, kd }) => vec![kp, ki, kd],
+        (TuneKind::Pid, AxisKind::Fuzzy) => {
+            let (kp, ki, kd) = super::DEFAULT_PID_GAINS;
+            vec![kp, ki, kd]
+        }
+        (TuneKind::Fuzzy { .. }, _) => {
+            let g = start.gains;
+            vec![g.kp, g.kd, g.ka, g.kb]
+        }
+    };
+    for (i, v) in x0.iter_mut().enumerate() {
+        // a zero gain is the box's floor
+        *v = v.max(10f64.powf(problem.lo[i])).log10();
+    }
+    if let TuneKind::Fuzzy { alpha: None } = kind {
+        x0.push(start.alpha().clamp(ALPHA_BOX.0, ALPHA_BOX.1));
+    }
+    let initial_cost = problem.cost(&x0);
+    let per_chain = (options.budget - 1) / options.chains;
+    let chain = |j: usize| {
+        let mut rng = SplitMix64::new(options.seed, j as u64);
+        let x = if j == 0 {
+            x0.clone()
+        } else {
+            (0..x0.len())
+                .map(|i| problem.lo[i] + rng.uniform() * (problem.hi[i] - problem.lo[i]))
+                .collect()
+        };
+        let mut f = |x: &[f64]| problem.cost(x);
+        nelder_mead(
+            &mut f,
+            &x,
+            &problem.lo,
+            &problem.hi,
+            0.15,
+            per_chain,
+            &mut rng,
+        )
+    };
+    let idx: Vec<usize> = (0..options.chains).collect();
+    let found: Vec<_> = if options.parallel {
+        idx.par_iter().map(|&j| chain(j)).collect()
+    } else {
+        idx.iter().map(|&j| chain(j)).collect()
+    };
+    if cancel.is_cancelled() {
+        return Err(FlightError::Interrupted { t: 0.0 });
+    }
+    let evaluations = 1 + found.iter().map(|m| m.evaluations).sum::<usize>();
+    // the start, then the chains in order: strict improvement only (a fixed reduction)
+    let mut best = (x0.clone(), initial_cost);
+    for m in &found {
+        if m.f < best.1 {
+            best = (m.x.clone(), m.f);
+        }
+    }
+    let contender = problem.contender(&best.0);
+    let flight = fly_until(&contender.apply(base), &|| cancel.is_cancelled())?;
+    Ok(Tuned {
+        cost: tuning_cost(&flight.metrics, options.overshoot_weight),
+        metrics: flight.metrics,
+        contender,
+        initial_cost,
+        evaluations,
+    })
+}
