@@ -17,6 +17,7 @@ mod sim;
 mod study;
 mod threads;
 mod uav;
+mod uncertainty;
 mod wind;
 
 #[pymodule]
@@ -41,6 +42,8 @@ mod _core {
     use super::threads::{_set_par_min, get_num_threads, set_num_threads};
     #[pymodule_export]
     use super::uav::PyTricopter;
+    #[pymodule_export]
+    use super::uncertainty::{montecarlo, tune};
     #[pymodule_export]
     use super::wind::dryden_gusts;
 

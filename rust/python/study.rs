@@ -25,7 +25,7 @@ use crate::sim::SimConfig;
 use crate::uav::Y6;
 
 /// The keyword arguments of `fly`, `reproduce` and `sweep`.
-const FLIGHT_KEYS: [&str; 19] = [
+const FLIGHT_KEYS: [&str; 23] = [
     "preset",
     "metrics",
     "kp",
@@ -45,6 +45,10 @@ const FLIGHT_KEYS: [&str; 19] = [
     "control_dt",
     "vehicle",
     "velocity_gains",
+    "wind",
+    "noise",
+    "seed",
+    "run",
 ];
 
 fn str_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
@@ -58,7 +62,7 @@ fn one_of(name: &'static str, value: &str, names: &'static [&'static str]) -> Py
 
 /// `spec` with the keyword arguments applied (a missing key or `None` keeps the default).
 /// `sweep` passes `gain_lists = true`: its gains are lists, read by [`sweep_grid`].
-fn apply_flight_kwargs(
+pub(super) fn apply_flight_kwargs(
     mut spec: FlightSpec,
     kwargs: Option<&Bound<'_, PyDict>>,
     function: &str,
@@ -76,6 +80,7 @@ fn apply_flight_kwargs(
     let (mut reference, mut speed) = (None, None);
     let (mut controller, mut pid_gains) = (None, DEFAULT_PID_GAINS);
     let (mut vehicle, mut velocity_gains) = (None, None);
+    let (mut wind, mut noise) = (None, None);
     for (k, v) in kw.iter() {
         let key: String = k.extract()?;
         if v.is_none() {
@@ -131,6 +136,12 @@ fn apply_flight_kwargs(
             "control_dt" => spec.config.control_dt = f64_arg(&v, name)?,
             "vehicle" => vehicle = Some(convert::dict_arg(&v, name)?.clone()),
             "velocity_gains" => velocity_gains = Some(convert::dict_arg(&v, name)?.clone()),
+            "wind" => wind = Some(v.clone()),
+            "noise" => noise = Some(v.clone()),
+            "seed" => spec.disturbance.seed = int_arg(&v, "seed", 0, u64::MAX)?,
+            "run" => {
+                spec.disturbance.run = int_arg(&v, "run", 0, crate::sim::disturbance::MAX_RUN)?
+            }
             _ => return Err(unknown_keyword(function, name, &FLIGHT_KEYS)),
         }
     }
@@ -157,8 +168,24 @@ fn apply_flight_kwargs(
         }
         Some(other) => return Err(one_of("controller", other, &["fpid", "pid"])),
     };
+    if let Some(w) = &wind {
+        let altitude = super::uncertainty::course_altitude(&spec);
+        spec.disturbance.wind = super::uncertainty::wind_from(Some(w), altitude)?;
+        // the wind acts through drag: a windy flight's default vehicle has RotorS rotor drag
+        if !spec.disturbance.wind.is_calm() {
+            spec.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
+        }
+    }
+    if let Some(n) = &noise {
+        spec.disturbance.noise = super::uncertainty::noise_from(Some(n))?;
+    }
     if let Some(d) = vehicle {
+        // a dict without `rotor_drag` keeps the default of this flight (see above)
+        let drag = spec.vehicle.rotor_drag;
         spec.vehicle = convert::params_from(Some(&d))?;
+        if !d.contains("rotor_drag")? {
+            spec.vehicle.rotor_drag = drag;
+        }
     }
     if let Some(d) = velocity_gains {
         let y6 = Y6::new(spec.vehicle.clone())?;

@@ -200,7 +200,7 @@ pub fn montecarlo(
         .into());
     }
     let flights = (contenders.len() as u128) * (n_runs as u128);
-    if n_runs < 1 || n_runs > MAX_RUN || flights > MAX_FLIGHTS as u128 {
+    if !(1..=MAX_RUN).contains(&n_runs) || flights > MAX_FLIGHTS as u128 {
         return Err(ParamError::new(
             "n_runs",
             n_runs,

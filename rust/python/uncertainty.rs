@@ -1,0 +1,657 @@
+//! Wind, sensor noise, tuning and Monte Carlo from Python: `wind=` and `noise=` of every
+//! flight, `tune`, `montecarlo`. Dicts in, dicts out; the core validates and flies.
+use nalgebra::Vector3;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+
+use super::convert::{dict_arg, f64_arg, f64_args, int_arg};
+use super::errors::{type_error, unknown_keyword};
+use super::interrupt::interruptible;
+use super::metrics::{metrics_dict, reals};
+use crate::error::{Expected, ParamError};
+use crate::sim::study::{
+    self, AxisKind, Contender, FlightSpec, MonteCarlo, Stat, TuneKind, TuneOptions, Waypoints,
+    QUANTITIES,
+};
+use crate::uav::atmosphere::MIN_AIRSPEED;
+use crate::uav::wind::{Dryden, Gust, Intensity};
+use crate::uav::{Noise, Wind};
+
+fn name_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    v.extract::<String>()
+        .map_err(|_| type_error(name, v, "a str"))
+}
+
+fn intensity_of(name: &str, param: &'static str) -> PyResult<Intensity> {
+    Intensity::from_name(name).ok_or_else(|| {
+        ParamError::formatted(
+            param,
+            format!("{name:?}"),
+            Expected::OneOf(Intensity::NAMES),
+        )
+        .into()
+    })
+}
+
+/// The altitude of a course's start \[m\] (the turbulence tables' altitude by default).
+pub fn course_altitude(spec: &FlightSpec) -> f64 {
+    match &spec.course.waypoints {
+        Waypoints::Paper(_) => crate::reference::paper_waypoints(1)[0].z,
+        Waypoints::Custom(w) => w.first().map_or(0.0, |p| p.z),
+    }
+    .max(0.0)
+}
+
+const WIND_KEYS: [&str; 5] = ["mean", "turbulence", "altitude", "airspeed", "gusts"];
+const TURBULENCE_KEYS: [&str; 3] = ["intensity", "sigma", "length_scales"];
+const GUST_KEYS: [&str; 5] = ["amplitude", "length", "start", "airspeed", "symmetric"];
+/// The wind levels of `wind="..."`.
+pub const WIND_LEVELS: [&str; 4] = ["calm", "light", "moderate", "severe"];
+
+/// `wind=`: `None` or `"calm"`; `"light"`, `"moderate"`, `"severe"` (the standard's mean wind
+/// and turbulence at the course's altitude, along +x); or a dict (see the stub).
+pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> {
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(Wind::default());
+    };
+    if v.is_instance_of::<PyString>() {
+        let name = name_of(v, "wind")?;
+        if name == "calm" {
+            return Ok(Wind::default());
+        }
+        let i = Intensity::from_name(&name).ok_or_else(|| {
+            PyErr::from(ParamError::formatted(
+                "wind",
+                format!("{name:?}"),
+                Expected::OneOf(&WIND_LEVELS),
+            ))
+        })?;
+        return Ok(Wind::of_intensity(i, altitude, Vector3::x())?);
+    }
+    let d = dict_arg(v, "wind")?;
+    for k in d.keys() {
+        let k = name_of(&k, "wind key")?;
+        if !WIND_KEYS.contains(&k.as_str()) {
+            return Err(unknown_keyword("wind", &k, &WIND_KEYS));
+        }
+    }
+    let get = |k: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        Ok(d.get_item(k)?.filter(|v| !v.is_none()))
+    };
+    let mean = match get("mean")? {
+        None => Vector3::zeros(),
+        Some(m) => Vector3::from(reals::<3>(
+            &m,
+            "wind.mean",
+            "a tuple of three real numbers",
+        )?),
+    };
+    let altitude = match get("altitude")? {
+        None => altitude,
+        Some(a) => f64_arg(&a, "wind.altitude")?,
+    };
+    let airspeed = match get("airspeed")? {
+        None => mean.norm().max(MIN_AIRSPEED),
+        Some(a) => f64_arg(&a, "wind.airspeed")?,
+    };
+    let turbulence = match get("turbulence")? {
+        None => None,
+        Some(t) if t.is_instance_of::<PyString>() => {
+            let i = intensity_of(&name_of(&t, "wind.turbulence")?, "wind.turbulence")?;
+            Some(
+                Dryden::low_altitude(airspeed, altitude, i, None, None)
+                    .map_err(|e| e.prefixed("wind."))?,
+            )
+        }
+        Some(t) => {
+            let td = dict_arg(&t, "wind.turbulence")?;
+            for k in td.keys() {
+                let k = name_of(&k, "wind.turbulence key")?;
+                if !TURBULENCE_KEYS.contains(&k.as_str()) {
+                    return Err(unknown_keyword("wind.turbulence", &k, &TURBULENCE_KEYS));
+                }
+            }
+            let tget = |k: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+                Ok(td.get_item(k)?.filter(|v| !v.is_none()))
+            };
+            let i = match tget("intensity")? {
+                None => Intensity::Light,
+                Some(n) => intensity_of(
+                    &name_of(&n, "wind.turbulence.intensity")?,
+                    "wind.turbulence.intensity",
+                )?,
+            };
+            let triple = |k: &str, name: &str| -> PyResult<Option<[f64; 3]>> {
+                tget(k)?
+                    .map(|v| reals::<3>(&v, name, "a tuple of three real numbers"))
+                    .transpose()
+            };
+            let sigma = triple("sigma", "wind.turbulence.sigma")?;
+            let length = triple("length_scales", "wind.turbulence.length_scales")?;
+            Some(
+                Dryden::low_altitude(airspeed, altitude, i, sigma, length)
+                    .map_err(|e| e.prefixed("wind.turbulence."))?,
+            )
+        }
+    };
+    let mut gusts = Vec::new();
+    if let Some(g) = get("gusts")? {
+        let list = g
+            .cast::<PyList>()
+            .map_err(|_| type_error("wind.gusts", &g, "a list of dicts"))?;
+        if list.len() > crate::uav::atmosphere::MAX_GUSTS {
+            return Err(ParamError::formatted(
+                "wind.gusts",
+                format!("{} gusts", list.len()),
+                Expected::Custom(
+                    format!(
+                        "must hold at most {} gusts",
+                        crate::uav::atmosphere::MAX_GUSTS
+                    )
+                    .into(),
+                ),
+            )
+            .into());
+        }
+        for (k, item) in list.iter().enumerate() {
+            let name = format!("wind.gusts[{k}]");
+            let gd = dict_arg(&item, &name)?;
+            for key in gd.keys() {
+                let key = name_of(&key, &format!("{name} key"))?;
+                if !GUST_KEYS.contains(&key.as_str()) {
+                    return Err(unknown_keyword(&name, &key, &GUST_KEYS));
+                }
+            }
+            let need = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+                gd.get_item(key)?.filter(|v| !v.is_none()).ok_or_else(|| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("{name} needs {key:?}"))
+                })
+            };
+            let amplitude = Vector3::from(reals::<3>(
+                &need("amplitude")?,
+                &format!("{name}.amplitude"),
+                "a tuple of three real numbers",
+            )?);
+            let length = f64_arg(&need("length")?, &format!("{name}.length"))?;
+            let start = match gd.get_item("start")?.filter(|v| !v.is_none()) {
+                None => 0.0,
+                Some(s) => f64_arg(&s, &format!("{name}.start"))?,
+            };
+            let gust_airspeed = match gd.get_item("airspeed")?.filter(|v| !v.is_none()) {
+                None => airspeed,
+                Some(s) => f64_arg(&s, &format!("{name}.airspeed"))?,
+            };
+            let symmetric = match gd.get_item("symmetric")?.filter(|v| !v.is_none()) {
+                None => false,
+                Some(s) => s
+                    .extract::<bool>()
+                    .map_err(|_| type_error(&format!("{name}.symmetric"), &s, "a bool"))?,
+            };
+            gusts.push(Gust {
+                amplitude,
+                length,
+                start,
+                airspeed: gust_airspeed,
+                symmetric,
+            });
+        }
+    }
+    let wind = Wind {
+        mean,
+        turbulence,
+        gusts,
+    };
+    wind.validate()?;
+    Ok(wind)
+}
+
+/// A [`Wind`] as the dict [`wind_from`] reads back.
+pub fn wind_dict<'py>(py: Python<'py>, w: &Wind) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mean", (w.mean.x, w.mean.y, w.mean.z))?;
+    match &w.turbulence {
+        None => d.set_item("turbulence", None::<f64>)?,
+        Some(t) => {
+            let td = PyDict::new(py);
+            td.set_item("sigma", (t.sigma[0], t.sigma[1], t.sigma[2]))?;
+            td.set_item("length_scales", (t.length[0], t.length[1], t.length[2]))?;
+            d.set_item("turbulence", td)?;
+            d.set_item("airspeed", t.airspeed)?;
+        }
+    }
+    let gusts = PyList::empty(py);
+    for g in &w.gusts {
+        let gd = PyDict::new(py);
+        gd.set_item("amplitude", (g.amplitude.x, g.amplitude.y, g.amplitude.z))?;
+        gd.set_item("length", g.length)?;
+        gd.set_item("start", g.start)?;
+        gd.set_item("airspeed", g.airspeed)?;
+        gd.set_item("symmetric", g.symmetric)?;
+        gusts.append(gd)?;
+    }
+    d.set_item("gusts", gusts)?;
+    Ok(d)
+}
+
+const NOISE_KEYS: [&str; 8] = [
+    "position",
+    "position_bias",
+    "bias_time",
+    "velocity",
+    "attitude",
+    "rate",
+    "gnss_rate",
+    "delay",
+];
+
+/// `noise=`: `None` or `"off"`; `"consumer"` ([`Noise::CONSUMER`]); or a dict of
+/// [`NOISE_KEYS`] (omitted: off; `bias_time` 60 s, `gnss_rate` every control sample).
+pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(Noise::default());
+    };
+    if v.is_instance_of::<PyString>() {
+        return match name_of(v, "noise")?.as_str() {
+            "off" => Ok(Noise::default()),
+            "consumer" => Ok(Noise::CONSUMER),
+            other => Err(ParamError::formatted(
+                "noise",
+                format!("{other:?}"),
+                Expected::OneOf(&["off", "consumer"]),
+            )
+            .into()),
+        };
+    }
+    let d = dict_arg(v, "noise")?;
+    let mut n = Noise {
+        bias_time: Noise::CONSUMER.bias_time,
+        ..Noise::default()
+    };
+    for (k, val) in d.iter() {
+        let k = name_of(&k, "noise key")?;
+        if !NOISE_KEYS.contains(&k.as_str()) {
+            return Err(unknown_keyword("noise", &k, &NOISE_KEYS));
+        }
+        if val.is_none() {
+            continue;
+        }
+        let x = f64_arg(&val, &format!("noise.{k}"))?;
+        match k.as_str() {
+            "position" => n.position = x,
+            "position_bias" => n.position_bias = x,
+            "bias_time" => n.bias_time = x,
+            "velocity" => n.velocity = x,
+            "attitude" => n.attitude = x,
+            "rate" => n.rate = x,
+            "gnss_rate" => n.gnss_rate = Some(x),
+            _ => n.delay = x,
+        }
+    }
+    n.validate()?;
+    Ok(n)
+}
+
+/// A [`Noise`] as the dict [`noise_from`] reads back.
+pub fn noise_dict<'py>(py: Python<'py>, n: &Noise) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("position", n.position)?;
+    d.set_item("position_bias", n.position_bias)?;
+    d.set_item("bias_time", n.bias_time)?;
+    d.set_item("velocity", n.velocity)?;
+    d.set_item("attitude", n.attitude)?;
+    d.set_item("rate", n.rate)?;
+    d.set_item("gnss_rate", n.gnss_rate)?;
+    d.set_item("delay", n.delay)?;
+    Ok(d)
+}
+
+/// The names `controllers` may use.
+pub const CONTENDER_NAMES: [&str; 5] = ["PS-1", "PS-2", "PS-3", "T1", "PID"];
+const CONTENDER_KEYS: [&str; 8] = [
+    "name",
+    "controller",
+    "alpha",
+    "kp",
+    "kd",
+    "ka",
+    "kb",
+    "pid_gains",
+];
+
+/// A named controller with `base`'s fuzzy gains (PS-1..3, T1) or the default PID.
+fn named_contender(name: &str, base: &FlightSpec) -> PyResult<Contender> {
+    let all = study::default_contenders();
+    let i = CONTENDER_NAMES
+        .iter()
+        .position(|n| *n == name)
+        .ok_or_else(|| {
+            PyErr::from(ParamError::formatted(
+                "controllers",
+                format!("{name:?}"),
+                Expected::OneOf(&CONTENDER_NAMES),
+            ))
+        })?;
+    let mut c = all[i].clone();
+    if let AxisKind::Fuzzy = c.axis {
+        c.gains = base.gains;
+    }
+    Ok(c)
+}
+
+/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of [`CONTENDER_KEYS`]
+/// (`controller` "fpid" (default) or "pid"; `alpha` default 1, the type-1 FPID; missing gains:
+/// `base`'s).
+pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyResult<Contender> {
+    let what = format!("controllers[{k}]");
+    if v.is_instance_of::<PyString>() {
+        return named_contender(&name_of(v, &what)?, base);
+    }
+    let d = dict_arg(v, &what)?;
+    let mut name = format!("controller {k}");
+    let (mut kind, mut alpha, mut gains) = ("fpid".to_string(), 1.0, base.gains);
+    let mut pid = study::DEFAULT_PID_GAINS;
+    for (key, val) in d.iter() {
+        let key = name_of(&key, &format!("{what} key"))?;
+        if !CONTENDER_KEYS.contains(&key.as_str()) {
+            return Err(unknown_keyword(&what, &key, &CONTENDER_KEYS));
+        }
+        if val.is_none() {
+            continue;
+        }
+        let field = format!("{what}.{key}");
+        match key.as_str() {
+            "name" => name = name_of(&val, &field)?,
+            "controller" => kind = name_of(&val, &field)?,
+            "alpha" => alpha = f64_arg(&val, &field)?,
+            "kp" => gains.kp = f64_arg(&val, &field)?,
+            "kd" => gains.kd = f64_arg(&val, &field)?,
+            "ka" => gains.ka = f64_arg(&val, &field)?,
+            "kb" => gains.kb = f64_arg(&val, &field)?,
+            _ => {
+                let [a, b, c] = reals::<3>(&val, &field, "a tuple (kp, ki, kd) of real numbers")?;
+                pid = (a, b, c);
+            }
+        }
+    }
+    match kind.as_str() {
+        "fpid" => {
+            crate::control::FpidGains::new(gains.kp, gains.kd, gains.ka, gains.kb)
+                .map_err(|e| e.prefixed(&format!("{what}.")))?;
+            Ok(Contender::fuzzy(&name, alpha, gains)
+                .map_err(|e| e.prefixed(&format!("{what}.")))?)
+        }
+        "pid" => {
+            let (a, b, c) = pid;
+            crate::control::Pid::new(a, b, c, base.options)
+                .map_err(|e| e.prefixed(&format!("{what}.")))?;
+            Ok(Contender::pid(&name, a, b, c))
+        }
+        other => Err(ParamError::formatted(
+            format!("{what}.controller"),
+            format!("{other:?}"),
+            Expected::OneOf(&["fpid", "pid"]),
+        )
+        .into()),
+    }
+}
+
+/// A controller as the dict [`contender_from`] reads back.
+pub fn contender_dict<'py>(py: Python<'py>, c: &Contender) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("name", &c.name)?;
+    match c.axis {
+        AxisKind::Fuzzy => {
+            d.set_item("controller", "fpid")?;
+            d.set_item("alpha", c.fou.alpha1())?;
+            super::study::put_gains(&d, &c.gains)?;
+        }
+        AxisKind::Pid { kp, ki, kd } => {
+            d.set_item("controller", "pid")?;
+            d.set_item("pid_gains", (kp, ki, kd))?;
+        }
+    }
+    Ok(d)
+}
+
+fn stat_dict<'py>(py: Python<'py>, s: &Stat) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f = |x: f64| Some(x).filter(|x| x.is_finite());
+    d.set_item("n", s.n)?;
+    d.set_item("mean", f(s.mean))?;
+    d.set_item("std", f(s.std))?;
+    d.set_item("ci", (f(s.ci.0), f(s.ci.1)))?;
+    Ok(d)
+}
+
+/// The keywords `montecarlo` and `tune` take for themselves.
+const STUDY_KEYS: [&str; 3] = ["wind", "noise", "seed"];
+
+/// The base spec of a study: the fly options, the vehicle with RotorS rotor drag unless the
+/// options set `rotor_drag`, and `wind`, `noise`, `seed`.
+fn study_spec(
+    kwargs: Option<&Bound<'_, PyDict>>,
+    function: &str,
+    wind: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+) -> PyResult<FlightSpec> {
+    if let Some(kw) = kwargs {
+        for k in STUDY_KEYS.iter().chain(&["run"]) {
+            if kw.contains(k)? {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{function}() takes {k:?} as its own keyword only once"
+                )));
+            }
+        }
+    }
+    let mut base = FlightSpec::default();
+    base.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
+    let mut spec = super::study::apply_flight_kwargs(base, kwargs, function, false)?;
+    spec.disturbance.wind = wind_from(wind, course_altitude(&spec))?;
+    spec.disturbance.noise = noise_from(noise)?;
+    spec.disturbance.seed = seed;
+    spec.validate()?;
+    Ok(spec)
+}
+
+fn runs_list<'py>(py: Python<'py>, mc: &MonteCarlo) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    for r in &mc.runs {
+        let d = PyDict::new(py);
+        d.set_item("controller", &mc.contenders[r.controller].name)?;
+        d.set_item("run", r.run)?;
+        for (q, name) in QUANTITIES.iter().enumerate().take(5) {
+            d.set_item(*name, r.quantity(q))?;
+        }
+        d.set_item("stable", r.quantity(5) == Some(1.0))?;
+        match &r.outcome {
+            Ok(m) => {
+                d.set_item("instability", m.instability.map(|i| i.to_string()))?;
+                d.set_item("failed", None::<String>)?;
+            }
+            Err(msg) => {
+                d.set_item("instability", "the flight failed")?;
+                d.set_item("failed", msg)?;
+            }
+        }
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// The units of the summarised quantities for a spec whose error is `error_unit`.
+fn units<'py>(py: Python<'py>, error_unit: &str) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (q, u) in QUANTITIES.iter().zip([error_unit, "m", "m", "s", "s", "1"]) {
+        d.set_item(*q, u)?;
+    }
+    Ok(d)
+}
+
+/// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
+#[pyfunction]
+#[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo<'py>(
+    py: Python<'py>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    n_runs: Option<&Bound<'py, PyAny>>,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n_runs = match n_runs.filter(|v| !v.is_none()) {
+        None => 100,
+        Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
+    };
+    let seed = match seed.filter(|v| !v.is_none()) {
+        None => 0,
+        Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
+    };
+    let spec = study_spec(kwargs, "montecarlo", wind, noise, seed)?;
+    let contenders: Vec<Contender> = match controllers.filter(|v| !v.is_none()) {
+        None => CONTENDER_NAMES
+            .iter()
+            .map(|n| named_contender(n, &spec))
+            .collect::<PyResult<_>>()?,
+        Some(v) if v.is_instance_of::<PyString>() => {
+            return Err(type_error("controllers", v, "a list of names or dicts"))
+        }
+        Some(v) => {
+            let items: Vec<Bound<'py, PyAny>> = v
+                .try_iter()
+                .map_err(|_| type_error("controllers", v, "a list of names or dicts"))?
+                .collect::<PyResult<_>>()?;
+            items
+                .iter()
+                .enumerate()
+                .map(|(k, item)| contender_from(item, k, &spec))
+                .collect::<PyResult<_>>()?
+        }
+    };
+    let mc = interruptible(py, |c| {
+        study::montecarlo(&spec, &contenders, n_runs, parallel, c)
+    })??;
+    let d = PyDict::new(py);
+    let cs = PyList::empty(py);
+    for c in &mc.contenders {
+        cs.append(contender_dict(py, c)?)?;
+    }
+    d.set_item("controllers", cs)?;
+    d.set_item("n_runs", n_runs)?;
+    d.set_item("seed", seed)?;
+    d.set_item("wind", wind_dict(py, &spec.disturbance.wind)?)?;
+    d.set_item("noise", noise_dict(py, &spec.disturbance.noise)?)?;
+    d.set_item("quantities", QUANTITIES.to_vec())?;
+    let unit = if spec.metrics.error.name() == "mse" {
+        "m^2"
+    } else {
+        "m"
+    };
+    d.set_item("error_kind", spec.metrics.error.name())?;
+    d.set_item("units", units(py, unit)?)?;
+    d.set_item("confidence", study::CONFIDENCE)?;
+    d.set_item("runs", runs_list(py, &mc)?)?;
+    let summary = PyDict::new(py);
+    for s in &mc.summaries {
+        let sd = PyDict::new(py);
+        sd.set_item("n_failed", s.n_failed)?;
+        for (q, st) in QUANTITIES.iter().zip(&s.stats) {
+            sd.set_item(*q, stat_dict(py, st)?)?;
+        }
+        summary.set_item(&s.name, sd)?;
+    }
+    d.set_item("summary", summary)?;
+    let diffs = PyList::empty(py);
+    for p in &mc.differences {
+        let pd = stat_dict(py, &p.stat)?;
+        pd.set_item("a", &mc.contenders[p.a].name)?;
+        pd.set_item("b", &mc.contenders[p.b].name)?;
+        pd.set_item("quantity", QUANTITIES[p.quantity])?;
+        diffs.append(pd)?;
+    }
+    d.set_item("differences", diffs)?;
+    Ok(d)
+}
+
+/// Tune one controller's gains on the course. See the stub.
+#[pyfunction]
+#[pyo3(signature = (
+    controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+    chains=None, parallel=true, wind=None, noise=None, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune<'py>(
+    py: Python<'py>,
+    controller: Option<&Bound<'py, PyAny>>,
+    free_alpha: bool,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    overshoot_weight: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut options = TuneOptions {
+        parallel,
+        ..TuneOptions::default()
+    };
+    if let Some(v) = chains.filter(|v| !v.is_none()) {
+        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    }
+    if let Some(v) = budget.filter(|v| !v.is_none()) {
+        options.budget = int_arg(v, "budget", 1, study::MAX_TUNE_BUDGET as u64)? as usize;
+    }
+    if let Some(v) = seed.filter(|v| !v.is_none()) {
+        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
+    }
+    f64_args!(?overshoot_weight);
+    if let Some(w) = overshoot_weight {
+        options.overshoot_weight = w;
+    }
+    options.validate()?;
+    let spec = study_spec(kwargs, "tune", wind, noise, 0)?;
+    let start = match controller.filter(|v| !v.is_none()) {
+        None => named_contender("PS-2", &spec)?,
+        Some(v) => contender_from(v, 0, &spec)
+            .map_err(|e| rename(py, e, "controllers[0]", "controller"))?,
+    };
+    let kind = match start.axis {
+        AxisKind::Pid { .. } => TuneKind::Pid,
+        AxisKind::Fuzzy if free_alpha => TuneKind::Fuzzy { alpha: None },
+        AxisKind::Fuzzy => TuneKind::Fuzzy {
+            alpha: Some(start.fou.alpha1()),
+        },
+    };
+    let name = start.name.clone();
+    let t = interruptible(py, |c| study::tune(&spec, kind, &start, &name, &options, c))??;
+    let d = PyDict::new(py);
+    d.set_item("controller", contender_dict(py, &t.contender)?)?;
+    d.set_item("cost", t.cost)?;
+    d.set_item("initial_cost", t.initial_cost)?;
+    d.set_item("evaluations", t.evaluations)?;
+    d.set_item("free_alpha", free_alpha)?;
+    d.set_item("budget", options.budget)?;
+    d.set_item("seed", options.seed)?;
+    d.set_item("overshoot_weight", options.overshoot_weight)?;
+    let flight_time = spec.course.reference()?.duration();
+    d.set_item("metrics", metrics_dict(py, &t.metrics, flight_time)?)?;
+    Ok(d)
+}
+
+/// The same exception with `from` replaced by `to` in its message (the single controller of
+/// `tune` is `controller`, not `controllers[0]`).
+fn rename(py: Python<'_>, e: PyErr, from: &str, to: &str) -> PyErr {
+    let msg = e.value(py).to_string().replace(from, to);
+    if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
+        pyo3::exceptions::PyTypeError::new_err(msg)
+    } else if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
+        pyo3::exceptions::PyValueError::new_err(msg)
+    } else {
+        e
+    }
+}
