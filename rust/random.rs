@@ -43,14 +43,36 @@ impl SplitMix64 {
         r * (std::f64::consts::TAU * self.uniform()).cos()
     }
 
-    /// Three standard normal deviates (both of two Box-Muller pairs but the last: four
-    /// uniforms, always, so the stream stays a pure function of the draw count).
+    /// Fill `out` with standard normal deviates, two per Marsaglia polar draw (Marsaglia and
+    /// Bray, SIAM Review 6, 1964: no trigonometry, which matters at a kilohertz per flight);
+    /// for an odd length the last pair's second deviate is dropped. The number of uniforms
+    /// consumed depends on the rejections, so the stream stays a pure function of the calls.
+    #[inline]
+    pub fn fill_normal(&mut self, out: &mut [f64]) {
+        for pair in out.chunks_mut(2) {
+            let (u, v, s) = loop {
+                let u = 2.0 * self.uniform() - 1.0;
+                let v = 2.0 * self.uniform() - 1.0;
+                let s = u * u + v * v;
+                // s = 0 has probability 2^-106 and would divide by zero
+                if s < 1.0 && s > 0.0 {
+                    break (u, v, s);
+                }
+            };
+            let f = (-2.0 * s.ln() / s).sqrt();
+            pair[0] = u * f;
+            if let Some(second) = pair.get_mut(1) {
+                *second = v * f;
+            }
+        }
+    }
+
+    /// Three standard normal deviates ([`SplitMix64::fill_normal`]).
+    #[inline]
     pub fn normal3(&mut self) -> [f64; 3] {
-        let r1 = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
-        let (s1, c1) = (std::f64::consts::TAU * self.uniform()).sin_cos();
-        let r2 = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
-        let c2 = (std::f64::consts::TAU * self.uniform()).cos();
-        [r1 * c1, r1 * s1, r2 * c2]
+        let mut z = [0.0; 3];
+        self.fill_normal(&mut z);
+        z
     }
 }
 
@@ -72,7 +94,7 @@ mod tests {
         let m = z.iter().sum::<f64>() / 1e5;
         let v = z.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 1e5;
         assert!(m.abs() < 0.015 && (v - 1.0).abs() < 0.025, "{m} {v}");
-        // normal3: each coordinate N(0, 1), the first two (one pair) uncorrelated
+        // normal3 (polar pairs): each coordinate N(0, 1), the first two (one pair) uncorrelated
         let z: Vec<[f64; 3]> = (0..100_000).map(|_| s.normal3()).collect();
         for i in 0..3 {
             let m = z.iter().map(|x| x[i]).sum::<f64>() / 1e5;

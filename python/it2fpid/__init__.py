@@ -34,6 +34,15 @@ The paper's facts and the study's defaults, stated once in the Rust core: ``PAPE
 (PS-1..3 as ``(alpha1, alpha2)``), ``PAPER_TABLE_II`` (the printed Table II), ``DEFAULT_GAINS``,
 ``DEFAULT_SWEEP`` (the default sweep grid), ``CLAIMS`` (of Section IV-C) and ``ENVELOPE`` (the
 divergence limits). :func:`dryden_gusts` samples Dryden turbulence (MIL-F-8785C, low altitude).
+
+Uncertainty (the paper's future work): every flight takes ``wind=`` (``"light"``,
+``"moderate"``, ``"severe"`` or a dict: mean wind, Dryden turbulence, 1-cosine gusts; it acts
+through the rotor drag of RotorS) and ``noise=`` (``"consumer"`` or a dict of standard
+deviations: GNSS position with a Gauss-Markov bias, velocity, attitude, gyro, a rate and a
+delay), seeded by ``seed=`` and ``run=``. :func:`tune` tunes a DI-IT2-FPID (alpha fixed or
+free), the type-1 FPID or the PID with the same cost and search; :func:`montecarlo` flies
+controllers through the same random realisations and summarises them with bootstrap intervals
+and paired differences. ``it2fpid robustness`` runs the standard study.
 :func:`control_system` turns a :class:`FuzzyPID` into a python-control
 ``nlsys`` (``control`` extra).
 
@@ -47,16 +56,21 @@ convention: a wrong type or an unknown keyword raises ``TypeError``, a bad value
 
 from ._core import (
     CLAIMS,
+    CONTROLLERS,
     DEFAULT_GAINS,
     DEFAULT_SWEEP,
     ENVELOPE,
     METRIC_CHOICES,
+    MONTECARLO_QUANTITIES,
+    NOISE_PRESETS,
     PAPER_SETTINGS,
     PAPER_TABLE_II,
     PID,
     PRESETS,
+    ROTORS_ROTOR_DRAG,
     SWEEP_GRIDS,
     TABLE_ENTRIES,
+    WIND_LEVELS,
     FlightDivergedError,
     FuzzyPID,
     FuzzySystem,
@@ -75,17 +89,26 @@ from ._core import (
     get_num_threads,
     gradient,
     karnik_mendel,
+    montecarlo,
     region,
     reproduce,
     set_num_threads,
     simulate,
     sweep,
+    tune,
     type_reduce,
 )
 from .interop import control_system, state_vector
 
 __all__ = [
     "CLAIMS",
+    "CONTROLLERS",
+    "MONTECARLO_QUANTITIES",
+    "NOISE_PRESETS",
+    "ROTORS_ROTOR_DRAG",
+    "WIND_LEVELS",
+    "montecarlo",
+    "tune",
     "DEFAULT_GAINS",
     "DEFAULT_SWEEP",
     "SWEEP_GRIDS",

@@ -37,6 +37,16 @@ CLAIMS: list[str]
 """The seven claims of Section IV-C tested by sweep, in order."""
 ENVELOPE: dict[str, float]
 """Divergence limits: max_position [m], max_velocity [m/s], max_angular_velocity [rad/s]."""
+WIND_LEVELS: list[str]
+"""The names wind= takes: "calm", "light", "moderate", "severe" (MIL-F-8785C intensities)."""
+NOISE_PRESETS: dict[str, NoiseSpec]
+"""Sensor presets: "consumer" (u-blox NEO-M8 GNSS, ADIS16448 gyro; see rust/uav/sensors.rs)."""
+ROTORS_ROTOR_DRAG: float
+"""RotorS firefly rotor_drag_coefficient [N s/m per rad/s]: the drag windy flights use."""
+CONTROLLERS: list[str]
+"""The controller names montecarlo and tune take: PS-1..3, T1 (type-1 FPID), PID."""
+MONTECARLO_QUANTITIES: list[str]
+"""What montecarlo summarises per controller, in order."""
 
 # --- threads and CPU dispatch of the element-wise functions ------------------------------
 def set_num_threads(n: int) -> None:
@@ -268,6 +278,12 @@ def simulate(
 #   physics_dt [s] (0.001), control_dt [s] (0.01; also the log period)
 #   controller: "fpid" (default) or "pid" with pid_gains = (kp, ki, kd) (the baseline)
 #   vehicle: Tricopter parameter dict; velocity_gains: VelocityController gain dict
+#   wind: None / "calm", "light", "moderate", "severe" (the MIL-F-8785C mean wind by the shear
+#     profile at the course's altitude, along +x, and the low-altitude Dryden turbulence of that
+#     intensity) or a WindSpec dict. A windy flight's default vehicle has RotorS rotor drag
+#     (ROTORS_ROTOR_DRAG) unless vehicle sets rotor_drag: the wind acts through drag.
+#   noise: None / "off", "consumer" (NOISE_PRESETS) or a NoiseSpec dict (omitted keys: off)
+#   seed (0), run (0): the random streams of the wind and the noise (run k of seed s)
 
 # An unknown keyword is a TypeError naming it and listing the known ones.
 
@@ -275,6 +291,100 @@ def simulate(
 #     definitions, applied before the other keywords
 #   metrics: a dict of metric definitions (MetricDefinitions keys, any subset) or a name of
 #     METRIC_CHOICES
+
+class TurbulenceSpec(TypedDict, total=False):
+    intensity: Literal["light", "moderate", "severe"]  # the tables' intensity ("light")
+    sigma: tuple[float, float, float]  # (su, sv, sw) [m/s], overrides the tables
+    length_scales: tuple[float, float, float]  # (Lu, Lv, Lw) [m], overrides the tables
+
+class GustSpec(TypedDict, total=False):
+    amplitude: tuple[float, float, float]  # peak gust velocity, world [m/s] (required)
+    length: float  # gust length [m] (required)
+    start: float  # start time [s] (0)
+    airspeed: float  # speed through the gust [m/s] (the wind's airspeed)
+    symmetric: bool  # a bump that returns to zero instead of a held ramp (False)
+
+class WindSpec(TypedDict, total=False):
+    """wind= as a dict (every key optional; results echo it with every key)."""
+
+    mean: tuple[float, float, float]  # steady wind, world [m/s] ((0, 0, 0))
+    turbulence: Literal["light", "moderate", "severe"] | TurbulenceSpec | None
+    altitude: float  # altitude of the turbulence tables [m] (the course's start)
+    airspeed: float  # speed of the frozen field past the vehicle [m/s] (max(|mean|, 1))
+    gusts: list[GustSpec]  # "1 - cosine" gusts
+
+class NoiseSpec(TypedDict, total=False):
+    """noise= as a dict of standard deviations (omitted: 0)."""
+
+    position: float  # white GNSS position noise, each axis [m]
+    position_bias: float  # Gauss-Markov GNSS bias, stationary deviation [m]
+    bias_time: float  # its correlation time [s] (60)
+    velocity: float  # velocity noise [m/s]
+    attitude: float  # attitude noise about each body axis [rad]
+    rate: float  # gyro noise [rad/s]
+    gnss_rate: float | None  # GNSS rate [Hz], held between samples (None: every control step)
+    delay: float  # measurement delay [s], a multiple of physics_dt (0)
+
+class ControllerSetting(TypedDict, total=False):
+    """A controller of montecarlo / tune (or one of CONTROLLERS by name)."""
+
+    name: str
+    controller: Literal["fpid", "pid"]  # ("fpid")
+    alpha: float  # alpha1 = alpha2 of the FPID (1: type-1)
+    kp: float
+    kd: float
+    ka: float
+    kb: float  # FPID gains (default: the preset's)
+    pid_gains: tuple[float, float, float]  # (kp, ki, kd) of the PID ((1, 0, 0))
+
+class Stat(TypedDict):
+    n: int  # runs where the quantity is defined
+    mean: float | None
+    std: float | None  # sample standard deviation
+    ci: tuple[float | None, float | None]  # 95 % percentile-bootstrap interval of the mean
+
+class MonteCarloRun(TypedDict):
+    controller: str
+    run: int
+    error: float | None
+    overshoot: float | None
+    max_error: float | None
+    rise_time: float | None
+    settling_time: float | None
+    stable: bool
+    bounded: bool  # completed with the error within the spec's bound
+    instability: str | None
+    failed: str | None  # why the flight stopped (a divergence), else None
+
+class PairedDifference(Stat):
+    a: str
+    b: str
+    quantity: str  # of MONTECARLO_QUANTITIES; the statistic is of a - b over paired runs
+
+class MonteCarloResult(TypedDict):
+    controllers: list[ControllerSetting]
+    n_runs: int
+    seed: int
+    wind: WindSpec
+    noise: NoiseSpec
+    quantities: list[str]
+    error_kind: str
+    units: dict[str, str]
+    confidence: float
+    runs: list[MonteCarloRun]
+    summary: dict[str, dict[str, Any]]  # name -> {"n_failed": int, quantity: Stat}
+    differences: list[PairedDifference]
+
+class TuneResult(TypedDict):
+    controller: ControllerSetting  # the tuned controller, a valid controllers= item
+    cost: float  # error + overshoot_weight x overshoot of the tuned gains
+    initial_cost: float  # the same of the starting gains
+    evaluations: int
+    free_alpha: bool
+    budget: int
+    seed: int
+    overshoot_weight: float
+    metrics: Metrics
 
 class MetricDefinitions(TypedDict, total=False):
     """What the metrics mean (every key optional in metrics=; all present in results)."""
@@ -473,6 +583,46 @@ def reproduce(
 def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
     default the preset's), PS-1..3 each, on both cores unless parallel=False."""
+
+def montecarlo(
+    controllers: list[str | ControllerSetting] | None = None,
+    n_runs: int | None = None,
+    *,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    parallel: bool = True,
+    **kwargs: Any,
+) -> MonteCarloResult:
+    """Fly each controller (None: CONTROLLERS) through runs 0..n_runs-1 (100) of seed (0):
+    run k of every controller meets the same wind and sensor noise (paired), whatever n_runs
+    and the threads. The vehicle has RotorS rotor drag unless vehicle= sets rotor_drag.
+    Per-run metrics (no time series) and per controller the mean, standard deviation and 95 %
+    bootstrap interval of each MONTECARLO_QUANTITIES entry, and paired differences a - b for
+    every pair. Other keywords: those of fly. n_runs < 1 or a bad value is a ValueError naming
+    it; Ctrl-C stops it (KeyboardInterrupt)."""
+
+def tune(
+    controller: str | ControllerSetting | None = None,
+    *,
+    free_alpha: bool = False,
+    budget: int | None = None,
+    seed: int | None = None,
+    overshoot_weight: float | None = None,
+    chains: int | None = None,
+    parallel: bool = True,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    **kwargs: Any,
+) -> TuneResult:
+    """Tune a controller's gains (None: "PS-2"; a name of CONTROLLERS or a setting, whose gains
+    start the search) on the course given by the fly keywords, with RotorS rotor drag.
+
+    Cost: error + overshoot_weight (1) x mean overshoot; unstable flights cost 1000. The FPID's
+    kp, kd, ka, kb (and alpha when free_alpha) or the PID's kp, ki, kd in a log box, `chains`
+    (2) Nelder-Mead chains from the start and seeded random points, budget (300) flights in
+    all; deterministic for a seed (0) whatever the threads. The same search for every
+    controller, so that comparisons are between equally tuned controllers."""
 
 def calibrate(
     *,

@@ -158,6 +158,17 @@ mod _core {
         envelope.set_item("max_velocity", e.max_velocity)?;
         envelope.set_item("max_angular_velocity", e.max_angular_velocity)?;
         m.add("ENVELOPE", envelope)?;
+        // the uncertainty studies: wind levels, the sensor presets, the drag they fly with
+        m.add("WIND_LEVELS", super::uncertainty::WIND_LEVELS.to_vec())?;
+        let noise = PyDict::new(py);
+        noise.set_item(
+            "consumer",
+            super::uncertainty::noise_dict(py, &crate::uav::Noise::CONSUMER)?,
+        )?;
+        m.add("NOISE_PRESETS", noise)?;
+        m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;
+        m.add("CONTROLLERS", super::uncertainty::CONTENDER_NAMES.to_vec())?;
+        m.add("MONTECARLO_QUANTITIES", crate::sim::study::QUANTITIES.to_vec())?;
         Ok(())
     }
 }

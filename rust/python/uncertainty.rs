@@ -464,6 +464,7 @@ fn runs_list<'py>(py: Python<'py>, mc: &MonteCarlo) -> PyResult<Bound<'py, PyLis
             d.set_item(*name, r.quantity(q))?;
         }
         d.set_item("stable", r.quantity(5) == Some(1.0))?;
+        d.set_item("bounded", r.quantity(6) == Some(1.0))?;
         match &r.outcome {
             Ok(m) => {
                 d.set_item("instability", m.instability.map(|i| i.to_string()))?;
@@ -482,7 +483,10 @@ fn runs_list<'py>(py: Python<'py>, mc: &MonteCarlo) -> PyResult<Bound<'py, PyLis
 /// The units of the summarised quantities for a spec whose error is `error_unit`.
 fn units<'py>(py: Python<'py>, error_unit: &str) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (q, u) in QUANTITIES.iter().zip([error_unit, "m", "m", "s", "s", "1"]) {
+    for (q, u) in QUANTITIES
+        .iter()
+        .zip([error_unit, "m", "m", "s", "s", "1", "1"])
+    {
         d.set_item(*q, u)?;
     }
     Ok(d)

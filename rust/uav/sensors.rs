@@ -224,6 +224,7 @@ impl Sensors {
     }
 
     /// The measurement the controllers see at physics step `k`, given the true state then.
+    /// A deviation of 0 draws nothing (so a sensor without noise costs nothing).
     pub fn measure(&mut self, k: usize, truth: &State) -> &State {
         let n = &self.noise;
         if k.is_multiple_of(self.gnss_every) {
@@ -231,16 +232,44 @@ impl Sensors {
                 let xi = Vector3::from(self.rng.normal3());
                 self.bias = self.bias * self.bias_decay + xi * self.bias_step;
             }
-            let e = Vector3::from(self.rng.normal3());
-            self.current.position = truth.position + self.bias + e * n.position;
-            let e = Vector3::from(self.rng.normal3());
-            self.current.velocity = truth.velocity + e * n.velocity;
+            self.current.position = truth.position + self.bias;
+            self.current.velocity = truth.velocity;
+            match (n.position > 0.0, n.velocity > 0.0) {
+                (false, false) => {}
+                (true, false) => {
+                    self.current.position += Vector3::from(self.rng.normal3()) * n.position
+                }
+                (false, true) => {
+                    self.current.velocity += Vector3::from(self.rng.normal3()) * n.velocity
+                }
+                (true, true) => {
+                    let mut e = [0.0; 6];
+                    self.rng.fill_normal(&mut e);
+                    self.current.position += Vector3::new(e[0], e[1], e[2]) * n.position;
+                    self.current.velocity += Vector3::new(e[3], e[4], e[5]) * n.velocity;
+                }
+            }
         }
         if k.is_multiple_of(self.imu_every) {
-            let a = Vector3::from(self.rng.normal3()) * n.attitude;
-            self.current.rotation = truth.rotation * exp_so3(&a);
-            let e = Vector3::from(self.rng.normal3());
-            self.current.angular_velocity = truth.angular_velocity + e * n.rate;
+            self.current.rotation = truth.rotation;
+            self.current.angular_velocity = truth.angular_velocity;
+            match (n.attitude > 0.0, n.rate > 0.0) {
+                (false, false) => {}
+                (true, false) => {
+                    let a = Vector3::from(self.rng.normal3()) * n.attitude;
+                    self.current.rotation = truth.rotation * exp_so3(&a);
+                }
+                (false, true) => {
+                    self.current.angular_velocity += Vector3::from(self.rng.normal3()) * n.rate
+                }
+                (true, true) => {
+                    let mut e = [0.0; 6];
+                    self.rng.fill_normal(&mut e);
+                    let a = Vector3::new(e[0], e[1], e[2]) * n.attitude;
+                    self.current.rotation = truth.rotation * exp_so3(&a);
+                    self.current.angular_velocity += Vector3::new(e[3], e[4], e[5]) * n.rate;
+                }
+            }
         }
         self.current.rotor_speeds = truth.rotor_speeds;
         let delay = self.line.capacity();

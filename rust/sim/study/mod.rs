@@ -25,7 +25,9 @@ pub use montecarlo::{
 };
 pub use optim::{nelder_mead, Minimum};
 pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
-pub use tune::{tune, tuning_cost, TuneKind, TuneOptions, Tuned, MAX_TUNE_BUDGET};
+pub use tune::{
+    tune, tuning_cost, TuneKind, TuneOptions, Tuned, FPID_BOX, MAX_TUNE_BUDGET, PID_BOX,
+};
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};

@@ -18,7 +18,7 @@ use crate::fuzzy::Fou;
 use crate::random::SplitMix64;
 use crate::sim::disturbance::MAX_RUN;
 use crate::sim::error::FlightError;
-use crate::sim::metrics::FlightMetrics;
+use crate::sim::metrics::{FlightMetrics, Instability};
 use crate::sim::Cancel;
 
 /// One controller of a comparison: a name, the axis law and its parameters.
@@ -103,14 +103,19 @@ pub const MAX_FLIGHTS: usize = 10_000_000;
 
 /// The quantities summarised, in this order: the metric spec's error (m or m^2), the mean
 /// overshoot (m), the largest tracking error (m), the mean rise and settling times (s; over
-/// the runs that rose / settled) and stability (1 stable, 0 not).
-pub const QUANTITIES: [&str; 6] = [
+/// the runs that rose / settled), stability (1 stable, 0 not: the metric spec's test, a
+/// growing oscillation or an error bound) and boundedness (1 when the flight completed with
+/// its tracking error within the spec's error bound). Under sensor noise the
+/// growing-oscillation test also flags a vehicle that wanders after a drifting GNSS bias, so
+/// the breakdown of a controller under disturbances is read from `bounded`.
+pub const QUANTITIES: [&str; 7] = [
     "error",
     "overshoot",
     "max_error",
     "rise_time",
     "settling_time",
     "stable",
+    "bounded",
 ];
 
 /// One flight of a Monte Carlo: its metrics, or why it ended early (a divergence).
@@ -130,15 +135,20 @@ impl Run {
     pub fn quantity(&self, q: usize) -> Option<f64> {
         let m = match &self.outcome {
             Ok(m) => m,
-            Err(_) => return (q == 5).then_some(0.0),
+            Err(_) => return (q >= 5).then_some(0.0),
         };
+        let yes = |b: bool| Some(if b { 1.0 } else { 0.0 });
         match q {
             0 => Some(m.error),
             1 => Some(m.overshoot),
             2 => Some(m.max_error),
             3 => m.rise_time,
             4 => m.settling_time,
-            _ => Some(if m.instability.is_none() { 1.0 } else { 0.0 }),
+            5 => yes(m.instability.is_none()),
+            _ => yes(!matches!(
+                m.instability,
+                Some(Instability::ErrorBound { .. })
+            )),
         }
     }
 }

@@ -7,15 +7,15 @@
 //! [`TuneOptions::overshoot_weight`] (default 1); an unstable or failed flight costs
 //! [`super::INFEASIBLE`].
 //!
-//! **Search**: the gains in a log box (the fuzzy PID's `kp, kd, ka, kb` in the calibration's
-//! box, [`super::CalibrationSpace`]; the PID's `kp` in `[0.05, 20]` 1/s, `ki` in `[1e-4, 10]`
-//! 1/s^2, `kd` in `[1e-4, 2]`), and `alpha` in `[0.05, 1]` when it is free; Nelder-Mead chains
+//! **Search**: the gains in a log box ([`FPID_BOX`], [`PID_BOX`]: a decade or more beyond the
+//! calibration's box on each side that tuning reached), and `alpha` in `[0.05, 1]` when it is
+//! free; Nelder-Mead chains
 //! ([`super::nelder_mead`]) in parallel, the first from the given gains, the others from
 //! seeded random points, the budget split evenly. Deterministic for `(seed, budget, chains)`
 //! whatever the threads.
 use rayon::prelude::*;
 
-use super::calibrate::{CalibrationSpace, INFEASIBLE};
+use super::calibrate::INFEASIBLE;
 use super::fly::fly_until;
 use super::montecarlo::Contender;
 use super::optim::nelder_mead;
@@ -124,7 +124,11 @@ pub struct Tuned {
     pub evaluations: usize,
 }
 
-const PID_BOX: ([f64; 3], [f64; 3]) = ([0.05, 1e-4, 1e-4], [20.0, 10.0, 2.0]);
+/// The fuzzy PID's box: `kp` \[1/m\], `kd` \[s/m\], `ka` \[m/s\], `kb` \[m/s^2\], lower then
+/// upper bounds.
+pub const FPID_BOX: ([f64; 4], [f64; 4]) = ([1e-3, 1e-4, 0.1, 1e-4], [20.0, 5.0, 200.0, 10.0]);
+/// The PID's box: `kp` \[1/s\], `ki` \[1/s^2\], `kd` \[1\].
+pub const PID_BOX: ([f64; 3], [f64; 3]) = ([0.05, 1e-4, 1e-4], [20.0, 10.0, 10.0]);
 const ALPHA_BOX: (f64, f64) = (0.05, 1.0);
 
 struct Problem<'a> {
@@ -194,17 +198,10 @@ pub fn tune(
         Fou::new(a, a)
             .map_err(|e| ParamError::new("alpha", a, Expected::Custom(e.to_string().into())))?;
     }
-    let space = CalibrationSpace::default();
-    let log = |r: (f64, f64)| (r.0.log10(), r.1.log10());
-    let (mut lo, mut hi): (Vec<f64>, Vec<f64>) = match kind {
-        TuneKind::Pid => (
-            PID_BOX.0.iter().map(|v| v.log10()).collect(),
-            PID_BOX.1.iter().map(|v| v.log10()).collect(),
-        ),
-        TuneKind::Fuzzy { .. } => [space.kp, space.kd, space.ka, space.kb]
-            .into_iter()
-            .map(log)
-            .unzip(),
+    let log = |b: &[f64]| -> Vec<f64> { b.iter().map(|v| v.log10()).collect() };
+    let (mut lo, mut hi) = match kind {
+        TuneKind::Pid => (log(&PID_BOX.0), log(&PID_BOX.1)),
+        TuneKind::Fuzzy { .. } => (log(&FPID_BOX.0), log(&FPID_BOX.1)),
     };
     if let TuneKind::Fuzzy { alpha: None } = kind {
         lo.push(ALPHA_BOX.0);
