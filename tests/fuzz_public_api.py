@@ -1081,9 +1081,68 @@ def study_kwargs(g: Gen):
         kw["preset"] = g.pick(["calibrated", "saturated", "paper", 1, None])
     if g.p(0.15):
         kw["metrics"] = metric_definitions(g)
+    if g.p(0.1):
+        kw["wind"] = wind_spec(g)
+    if g.p(0.1):
+        kw["noise"] = noise_spec(g)
+    if g.p(0.05):
+        kw["seed"] = g.pick([0, 1, 2**64 - 1, -1, 2**64, 1.5])
     if g.p(0.03):
         kw["unknown_option"] = 1
     return kw
+
+
+def wind_spec(g: Gen):
+    if g.p(0.4):
+        return g.pick(["calm", "light", "moderate", "severe", "gale", 3, None])
+    d: dict = {}
+    if g.p(0.5):
+        d["mean"] = g.pick([(2.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1e300, 0, 0), (math.nan, 0, 0), 1])
+    if g.p(0.5):
+        d["turbulence"] = g.pick(
+            [
+                "light",
+                "severe",
+                "none",
+                {"sigma": (1.0, 1.0, 1.0)},
+                {"sigma": (-1.0, 1.0, 1.0)},
+                {"length_scales": (1e-300, 1.0, 1.0)},
+                {"intensity": "moderate", "sigma": (1e300, 0, 0)},
+                {"unknown": 1},
+            ]
+        )
+    if g.p(0.2):
+        d["altitude"] = g.pick([1.0, 0.0, -1.0, 1e6, math.nan])
+    if g.p(0.2):
+        d["airspeed"] = g.pick([5.0, 1e-300, 0.0, math.inf])
+    if g.p(0.3):
+        d["gusts"] = g.pick(
+            [
+                [{"amplitude": (3.0, 0, 0), "length": 10.0, "start": 0.01}],
+                [{"amplitude": (3.0, 0, 0), "length": 1e-300, "symmetric": True}],
+                [{"amplitude": (3.0, 0, 0)}],
+                [{"length": 1.0, "amplitude": (1e300, 0, 0)}],
+                "gust",
+                [1],
+            ]
+        )
+    if g.p(0.05):
+        d["strength"] = 1
+    return d
+
+
+def noise_spec(g: Gen):
+    if g.p(0.3):
+        return g.pick(["consumer", "off", "military", 0, None])
+    keys = ["position", "position_bias", "bias_time", "velocity", "attitude", "rate"]
+    d: dict = {k: g.pick([0.0, 0.1, 1.0, 1e300, -1.0, math.nan]) for k in keys if g.p(0.3)}
+    if g.p(0.2):
+        d["gnss_rate"] = g.pick([10.0, 100.0, 1000.0, 3000.0, 0.0, None])
+    if g.p(0.2):
+        d["delay"] = g.pick([0.0, 0.01, 0.0105, 11.0, -1.0])
+    if g.p(0.05):
+        d["jitter"] = 1
+    return d
 
 
 def metric_definitions(g):
@@ -1164,6 +1223,54 @@ def dryden_case(g, c):
     c.call("dryden_gusts", it2fpid.dryden_gusts, n, dt, **kw)
 
 
+def montecarlo_case(g, c):
+    kw = study_kwargs(g)
+    kw.pop("seed", None)
+    wind, noise = kw.pop("wind", None), kw.pop("noise", None)
+    controllers = g.pick(
+        [
+            None,
+            ["PS-1", "PID"],
+            ["T1"],
+            [{"controller": "pid", "pid_gains": (1.0, 0.1, 0.2)}],
+            [{"alpha": 0.4, "kp": 0.2}],
+            [{"alpha": 0.0}],
+            ["PS-9"],
+            [],
+            "PS-1",
+            [{"gain": 1}],
+        ]
+    )
+    n_runs = g.pick([1, 2, 0, -1, 1.5, 10**20, None])
+    c.call(
+        "montecarlo",
+        it2fpid.montecarlo,
+        controllers,
+        n_runs,
+        wind=wind,
+        noise=noise,
+        seed=g.pick([0, 3, -1]),
+        parallel=g.pick([True, False]),
+        **kw,
+    )
+
+
+def tune_case(g, c):
+    kw = study_kwargs(g)
+    kw.pop("seed", None)
+    c.call(
+        "tune",
+        it2fpid.tune,
+        g.pick(["PS-1", "T1", "PID", None, {"alpha": 0.5}, "X", 1]),
+        free_alpha=g.pick([False, True]),
+        budget=g.pick([20, 21, 5, 0, -1, 10**9]),
+        seed=g.pick([0, 1, -1]),
+        overshoot_weight=g.pick([None, 0.0, 2.0, -1.0, math.nan]),
+        chains=g.pick([None, 1, 2, 0]),
+        **kw,
+    )
+
+
 def fly_case(g, c):
     c.call("fly", it2fpid.fly, alpha_scalar(g), alpha_scalar(g), **study_kwargs(g))
 
@@ -1218,6 +1325,8 @@ TARGETS = {
     "set_num_threads": (2, threads_case),
     "calibrate": (0.3, calibrate_case),
     "dryden_gusts": (2, dryden_case),
+    "montecarlo": (0.5, montecarlo_case),
+    "tune": (0.3, tune_case),
 }
 
 

@@ -77,6 +77,8 @@ LONG_CALLS = {
     "calibrate": "it2fpid.calibrate(budget=2000)",
     "dryden_gusts": "it2fpid.dryden_gusts(3 * 10**7, 0.01, airspeed=5.0, altitude=10.0)",
     "simulate": "it2fpid.simulate([0, 0, 0], 1e5, log_dt=1.0)",
+    "montecarlo": "it2fpid.montecarlo(None, 1000, wind='light', noise='consumer')",
+    "tune": "it2fpid.tune('PS-1', budget=5000)",
     "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",
     "callable, 1000 s between calls": (
         "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
