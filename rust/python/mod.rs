@@ -168,7 +168,10 @@ mod _core {
         m.add("NOISE_PRESETS", noise)?;
         m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;
         m.add("CONTROLLERS", super::uncertainty::CONTENDER_NAMES.to_vec())?;
-        m.add("MONTECARLO_QUANTITIES", crate::sim::study::QUANTITIES.to_vec())?;
+        m.add(
+            "MONTECARLO_QUANTITIES",
+            crate::sim::study::QUANTITIES.to_vec(),
+        )?;
         Ok(())
     }
 }

@@ -145,3 +145,44 @@ fn fuzzy_pid_position_loop_allocates_nothing_per_step() {
         "a 60 s fuzzy-PID flight allocated {n} times after reserve()"
     );
 }
+
+#[test]
+fn wind_turbulence_gusts_noise_and_delay_allocate_nothing_per_step() {
+    use it2fpid::sim::Disturbance;
+    use it2fpid::uav::wind::{Gust, Intensity};
+    use it2fpid::uav::{Noise, Wind};
+    let mut wind = Wind::of_intensity(Intensity::Severe, 1.0, Vector3::new(1.0, 1.0, 0.0)).unwrap();
+    wind.gusts.push(Gust {
+        amplitude: Vector3::new(0.0, 3.0, 0.0),
+        length: 20.0,
+        start: 5.0,
+        airspeed: 10.0,
+        symmetric: true,
+    });
+    let disturbance = Disturbance {
+        wind,
+        noise: Noise {
+            delay: 0.02,
+            ..Noise::CONSUMER
+        },
+        seed: 7,
+        run: 3,
+    };
+    let mut sim = simulator();
+    let x0 = State {
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let config = *sim.config();
+    let mut env = disturbance
+        .environment(config.physics_dt, &config.ratios().unwrap())
+        .unwrap();
+    let mut hover = ConstantVelocity(VelocityCommand::default());
+    sim.reserve(60.0).unwrap();
+    let (n, r) = allocations(|| {
+        sim.run_in(&mut hover, &x0, 60.0, &|| false, &mut env)
+            .map(|l| l.len())
+    });
+    assert_eq!(r.unwrap(), 6001);
+    assert_eq!(n, 0, "{n} allocations during a disturbed 60 s flight");
+}
