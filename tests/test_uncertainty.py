@@ -71,10 +71,25 @@ def test_a_position_bias_moves_the_true_vehicle_the_other_way():
     # a bias held constant (correlation time far beyond the flight): the controller brings the
     # measurement to the waypoint, so the truth ends about -bias away; the metrics see the truth
     noise = {"position_bias": 0.5, "bias_time": 1e9}
-    a = it2fpid.fly(0.5, 0.5, n_waypoints=1, hover_time=20.0, noise=noise, controller="pid",
-                    pid_gains=(1.0, 0.5, 0.0))
-    b = it2fpid.fly(0.5, 0.5, n_waypoints=1, hover_time=20.0, noise=noise, controller="pid",
-                    pid_gains=(1.0, 0.5, 0.0), seed=1)
+    a = it2fpid.fly(
+        0.5,
+        0.5,
+        n_waypoints=1,
+        hover_time=20.0,
+        noise=noise,
+        controller="pid",
+        pid_gains=(1.0, 0.5, 0.0),
+    )
+    b = it2fpid.fly(
+        0.5,
+        0.5,
+        n_waypoints=1,
+        hover_time=20.0,
+        noise=noise,
+        controller="pid",
+        pid_gains=(1.0, 0.5, 0.0),
+        seed=1,
+    )
     off_a = a["position"][-1] - a["reference"][-1]
     off_b = b["position"][-1] - b["reference"][-1]
     assert 0.05 < np.linalg.norm(off_a) < 3.0 and not np.allclose(off_a, off_b)
@@ -94,9 +109,7 @@ def test_montecarlo_is_paired_deterministic_and_run_k_does_not_depend_on_n_runs(
     assert all(e5[k] == e3[k] for k in e3)
     assert len({e5[("PS-1", k)] for k in range(5)}) == 5  # the realisations differ
     # the pairing: a paired difference is the mean of the per-run differences
-    d = next(
-        x for x in five["differences"] if x["quantity"] == "error" and x["a"] == "PS-1"
-    )
+    d = next(x for x in five["differences"] if x["quantity"] == "error" and x["a"] == "PS-1")
     want = np.mean([e5[("PS-1", k)] - e5[("PID", k)] for k in range(5)])
     assert d["n"] == 5 and math.isclose(d["mean"], want, rel_tol=1e-12, abs_tol=1e-15)
     s = five["summary"]["PS-1"]["error"]

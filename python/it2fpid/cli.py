@@ -9,6 +9,10 @@
   match and its robustness to gain perturbations.
 * ``it2fpid sweep [--json PATH]``: fly the three settings over a grid of gains and report, for
   each claim of Section IV-C, the fraction of the grid where it holds.
+* ``it2fpid robustness [--runs N] [--budget N] [--seed S] [--json PATH] [--csv PATH]
+  [--out DIR]``: tune PS-1..3, the type-1 FPID and the PID alike, fly them through paired
+  Monte Carlo runs over wind levels and sensor-noise levels, print the table, write the JSON,
+  the CSV and the figure (``robustness.png`` in ``--out``).
 * ``it2fpid figures --out DIR [--svg]``: write Figs. 3, 4, 5, 7 and 8.
 * ``it2fpid demo``: the fuzzy map, its regions and contours as text, and the check of the closed
   form against exact Karnik-Mendel.
@@ -362,6 +366,69 @@ def format_calibration(c: dict) -> str:
     return "\n".join(lines)
 
 
+def robustness(args: argparse.Namespace) -> int:
+    from . import robustness as study
+
+    _check_file_option("--json", args.json)
+    _check_file_option("--csv", args.csv)
+    _check_dir_option("--out", args.out)
+    t0 = time.perf_counter()
+    result = study.run(
+        n_runs=args.runs,
+        budget=args.budget,
+        seed=args.seed,
+        wind_levels=args.wind_levels,
+        noise_scales=args.noise_scales,
+        parallel=not args.serial,
+        progress=lambda msg: print(msg, flush=True),
+        preset=args.preset,
+    )
+    elapsed = time.perf_counter() - t0
+    n_flights = len(result["conditions"]) * len(result["tuned"]) * args.runs
+    kind = result["error_kind"]
+    print(
+        f"\n{kind} error [{result['units']['error']}], mean and 95 % interval over {args.runs} "
+        f"paired runs; 'bounded': flights whose error stayed within the spec's bound"
+    )
+    print(study.table(result))
+    print("breakdown (first level with < 95 % bounded flights):")
+    for name, b in study.breakdown(result).items():
+        print(f"  {name:5s} wind: {b['wind'] or 'none'}; noise: {b['noise'] or 'none'}")
+    print(f"({n_flights} Monte Carlo flights and the tuning in {elapsed:.1f} s)")
+    if args.json:
+        _write_json(args.json, result, indent=1)
+    if args.csv:
+        p = pathlib.Path(args.csv)
+        with _writing("--csv", args.csv):
+            p.parent.mkdir(parents=True, exist_ok=True)
+            tmp = p.with_name(p.name + ".part")
+            tmp.write_text(study.to_csv(result))
+            os.replace(tmp, p)
+        print(f"wrote {p}")
+    if args.out:
+        out = pathlib.Path(args.out)
+        try:
+            from .plots import robustness as figure
+        except ImportError as e:  # matplotlib is the optional `plot` extra
+            print(f"figure skipped ({e}); install it2fpid[plot]", file=sys.stderr)
+            return 0
+        with _writing("--out", args.out):
+            out.mkdir(parents=True, exist_ok=True)
+            figure(result).savefig(out / "robustness.png", dpi=120)
+        print(f"wrote {out / 'robustness.png'}")
+    return 0
+
+
+def _noise_scale(text: str) -> float:
+    try:
+        k = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(k) and k >= 0):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
+    return k
+
+
 def _add_flight_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preset",
@@ -427,6 +494,33 @@ def main(argv: list[str] | None = None) -> int:
     p_cal.add_argument("--serial", action="store_true", help="one core instead of rayon")
     p_cal.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p_cal.set_defaults(func=calibrate)
+    p_rob = sub.add_parser(
+        "robustness", help="tune five controllers alike and compare them under wind and noise"
+    )
+    p_rob.add_argument("--runs", type=_positive_int, default=20, help="paired runs (20)")
+    p_rob.add_argument("--budget", type=int, default=300, help="tuning flights each (300)")
+    p_rob.add_argument("--seed", type=int, default=0)
+    p_rob.add_argument(
+        "--wind-levels", nargs="+", choices=_core.WIND_LEVELS, default=list(_core.WIND_LEVELS)
+    )
+    p_rob.add_argument(
+        "--noise-scales",
+        nargs="+",
+        type=_noise_scale,
+        default=[0.0, 0.1, 0.25, 0.5, 1.0],
+        help="fractions of the consumer GNSS/IMU noise (0 0.1 0.25 0.5 1)",
+    )
+    p_rob.add_argument(
+        "--preset",
+        choices=list(_core.PRESETS),
+        default=next(iter(_core.PRESETS)),
+        help="the course and metric definitions (default: %(default)s)",
+    )
+    p_rob.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    p_rob.add_argument("--json", metavar="PATH", help="write the result as JSON")
+    p_rob.add_argument("--csv", metavar="PATH", help="write the summary table as CSV")
+    p_rob.add_argument("--out", metavar="DIR", help="write robustness.png")
+    p_rob.set_defaults(func=robustness)
     p_fig = sub.add_parser("figures", help="write Figs. 3, 4, 5, 7, 8 as PNG")
     p_fig.add_argument("--out", metavar="DIR", required=True)
     p_fig.add_argument("--svg", action="store_true")

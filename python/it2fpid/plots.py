@@ -11,6 +11,8 @@ regions and contours are exactly what :func:`it2fpid.fuzzy_map`, :func:`it2fpid.
 * :func:`sections` - phi along a line through the origin, eq. (18) slope marked (Fig. 5).
 * :func:`trajectory_3d` - 3D paths of flights against the reference (Fig. 7).
 * :func:`axes` - x, y, z against time with the reference (Fig. 8).
+* :func:`robustness` - a metric against the disturbance level per controller, with its 95 %
+  intervals, and the fraction of bounded flights (the result of ``it2fpid robustness``).
 
 Each artist that carries plotted data has a ``gid`` (``"regions"``, ``"omega12"``, ``"omega23"``,
 ``"surface"``, ``"section"``, ``"tangent"``, ``"reference"``, ``"flight"``) and each figure has an
@@ -37,7 +39,7 @@ except ImportError as exc:  # pragma: no cover - exercised only without matplotl
 
 from . import _core
 
-__all__ = ["axes", "regions", "sections", "surfaces", "trajectory_3d"]
+__all__ = ["axes", "regions", "robustness", "sections", "surfaces", "trajectory_3d"]
 
 # the paper's parameter settings PS-1, PS-2, PS-3 (Section IV-C), from the core
 PAPER_ALPHAS: tuple[tuple[float, float], ...] = tuple(_core.PAPER_SETTINGS.values())
@@ -443,4 +445,51 @@ def axes(flights: Mapping[str, Mapping[str, Any]]) -> Figure:
         "t": {k: v[0] for k, v in arrays.items()},
         "position": {k: v[1] for k, v in arrays.items()},
     }
+    return fig
+
+
+def robustness(result: Mapping[str, Any], quantity: str = "error") -> Figure:
+    """``quantity`` (mean and 95 % bootstrap interval over the runs) against the wind level
+    and against the sensor-noise scale, one line per controller, and below each the fraction
+    of flights that stayed bounded. ``result`` is :func:`it2fpid.robustness.run`'s."""
+    names = [t["controller"]["name"] for t in result["tuned"]]
+    fig = Figure(figsize=(11.0, 7.0), layout="constrained")
+    grid = fig.subplots(2, 2, sharex="col")
+    data: dict[str, Any] = {}
+    unit = (result.get("units") or {}).get(quantity, "")
+    for col, axis in enumerate(("wind", "noise")):
+        conds = [c for c in result["conditions"] if c["axis"] == axis]
+        if axis == "noise":
+            # calm air with exact sensors is the first wind condition
+            conds = [c for c in result["conditions"] if c["axis"] == "wind"][:1] + conds
+        labels = [str(c["level"]) if i or axis == "wind" else "0" for i, c in enumerate(conds)]
+        x = np.arange(len(conds), dtype=float)
+        top, bottom = grid[0, col], grid[1, col]
+        for k, name in enumerate(names):
+            shift = (k - (len(names) - 1) / 2) * 0.06
+            stats = [c["summary"][name][quantity] for c in conds]
+            mean = np.array([np.nan if s["mean"] is None else s["mean"] for s in stats])
+            lo = np.array([np.nan if s["ci"][0] is None else s["ci"][0] for s in stats])
+            hi = np.array([np.nan if s["ci"][1] is None else s["ci"][1] for s in stats])
+            bounded = np.array([c["summary"][name]["bounded"]["mean"] for c in conds])
+            top.errorbar(
+                x + shift,
+                mean,
+                yerr=[mean - lo, hi - mean],
+                marker="o",
+                capsize=3,
+                label=name,
+                gid="robustness",
+            )
+            bottom.plot(x + shift, bounded, marker="o", label=name, gid="bounded")
+            data[f"{axis}/{name}"] = {"mean": mean, "ci": (lo, hi), "bounded": bounded}
+        top.set_title("wind level (MIL-F-8785C)" if axis == "wind" else "sensor noise (x consumer)")
+        top.set_ylabel(f"{quantity} [{unit}]")
+        bottom.set_ylabel("bounded flights")
+        bottom.set_ylim(-0.05, 1.05)
+        bottom.set_xticks(x, labels)
+        top.grid(alpha=0.3)
+        bottom.grid(alpha=0.3)
+    grid[0, 0].legend(fontsize=8)
+    fig.it2fpid_data = data  # type: ignore[attr-defined]
     return fig
