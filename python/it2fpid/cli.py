@@ -393,7 +393,7 @@ def robustness(args: argparse.Namespace) -> int:
     print(study.table(result))
     print("breakdown (first level with < 95 % bounded flights):")
     for name, b in study.breakdown(result).items():
-        print(f"  {name:5s} wind: {b['wind'] or 'none'}; noise: {b['noise'] or 'none'}")
+        print("  " + f"{name:5s} " + "; ".join(f"{a}: {b[a] or 'none'}" for a in b))
     print(f"({n_flights} Monte Carlo flights and the tuning in {elapsed:.1f} s)")
     if args.json:
         _write_json(args.json, result, indent=1)
@@ -507,8 +507,8 @@ def main(argv: list[str] | None = None) -> int:
         "--noise-scales",
         nargs="+",
         type=_noise_scale,
-        default=[0.0, 0.1, 0.25, 0.5, 1.0],
-        help="fractions of the consumer GNSS/IMU noise (0 0.1 0.25 0.5 1)",
+        default=[0.25, 0.5, 1.0, 2.0, 4.0],
+        help="multiples of the consumer GNSS/IMU noise (0.25 0.5 1 2 4)",
     )
     p_rob.add_argument(
         "--preset",

@@ -453,13 +453,21 @@ def robustness(result: Mapping[str, Any], quantity: str = "error") -> Figure:
     and against the sensor-noise scale, one line per controller, and below each the fraction
     of flights that stayed bounded. ``result`` is :func:`it2fpid.robustness.run`'s."""
     names = [t["controller"]["name"] for t in result["tuned"]]
-    fig = Figure(figsize=(11.0, 7.0), layout="constrained")
-    grid = fig.subplots(2, 2, sharex="col")
+    axes_present = [
+        a for a in ("wind", "noise", "jitter") if any(c["axis"] == a for c in result["conditions"])
+    ]
+    fig = Figure(figsize=(5.0 * len(axes_present), 7.0), layout="constrained")
+    grid = fig.subplots(2, len(axes_present), sharex="col", squeeze=False)
     data: dict[str, Any] = {}
     unit = (result.get("units") or {}).get(quantity, "")
-    for col, axis in enumerate(("wind", "noise")):
+    titles = {
+        "wind": "wind level (MIL-F-8785C)",
+        "noise": "sensor noise (x consumer)",
+        "jitter": "sensor noise without GNSS bias (x consumer)",
+    }
+    for col, axis in enumerate(axes_present):
         conds = [c for c in result["conditions"] if c["axis"] == axis]
-        if axis == "noise":
+        if axis != "wind":
             # calm air with exact sensors is the first wind condition
             conds = [c for c in result["conditions"] if c["axis"] == "wind"][:1] + conds
         labels = [str(c["level"]) if i or axis == "wind" else "0" for i, c in enumerate(conds)]
@@ -483,7 +491,7 @@ def robustness(result: Mapping[str, Any], quantity: str = "error") -> Figure:
             )
             bottom.plot(x + shift, bounded, marker="o", label=name, gid="bounded")
             data[f"{axis}/{name}"] = {"mean": mean, "ci": (lo, hi), "bounded": bounded}
-        top.set_title("wind level (MIL-F-8785C)" if axis == "wind" else "sensor noise (x consumer)")
+        top.set_title(titles[axis])
         top.set_ylabel(f"{quantity} [{unit}]")
         bottom.set_ylabel("bounded flights")
         bottom.set_ylim(-0.05, 1.05)

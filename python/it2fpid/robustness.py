@@ -5,9 +5,13 @@ conditions", with every controller tuned alike.
 1. Tune PS-1, PS-2, PS-3 (the DI-IT2-FPID at alpha 0.3, 0.5, 0.9), the type-1 FPID (alpha 1)
    and the PID on the calm, noiseless course with :func:`it2fpid.tune` (the same cost, search,
    budget and seed for each).
-2. Fly the five through paired Monte Carlo runs (:func:`it2fpid.montecarlo`) along two axes:
-   the wind levels of ``WIND_LEVELS`` (mean wind and Dryden turbulence of MIL-F-8785C) with
-   exact sensors, and the consumer sensor noise scaled by ``NOISE_SCALES`` in calm air.
+2. Fly the five through paired Monte Carlo runs (:func:`it2fpid.montecarlo`) along three
+   axes: the wind levels of ``WIND_LEVELS`` (mean wind and Dryden turbulence of MIL-F-8785C)
+   with exact sensors; in calm air, the consumer sensor noise scaled by ``NOISE_SCALES``
+   ("noise": GNSS white noise and its slowly drifting bias, velocity, attitude and gyro noise);
+   and the same without the GNSS bias ("jitter"). The bias is a navigation error every
+   controller follows alike (the truth ends about -bias from the waypoint), so "jitter" is what
+   measures a controller's own sensitivity to noise.
 
 Only composition lives here: the flights, the tuning, the statistics are the Rust core's.
 """
@@ -25,14 +29,17 @@ __all__ = ["NOISE_SCALES", "WIND_LEVELS", "rows", "run", "table"]
 
 WIND_LEVELS: tuple[str, ...] = tuple(_core.WIND_LEVELS)
 # fractions of the consumer GNSS/IMU of NOISE_PRESETS ("consumer" = 1)
-NOISE_SCALES: tuple[float, ...] = (0.0, 0.1, 0.25, 0.5, 1.0)
+NOISE_SCALES: tuple[float, ...] = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0)
+AXES: tuple[str, ...] = ("wind", "noise", "jitter")
 CONTROLLERS: tuple[str, ...] = tuple(_core.CONTROLLERS)
 
 
-def _scaled_noise(k: float) -> dict:
+def _scaled_noise(k: float, bias: bool = True) -> dict:
     c = dict(_core.NOISE_PRESETS["consumer"])
     for key in ("position", "position_bias", "velocity", "attitude", "rate"):
         c[key] = c[key] * k
+    if not bias:
+        c["position_bias"] = 0.0
     return c
 
 
@@ -40,15 +47,16 @@ def conditions(
     wind_levels: Sequence[str] = WIND_LEVELS, noise_scales: Sequence[float] = NOISE_SCALES
 ) -> list[dict[str, Any]]:
     """The study's conditions: each wind level with exact sensors, then each noise scale > 0
-    in calm air."""
+    in calm air, with the GNSS bias ("noise") and without it ("jitter")."""
     out: list[dict[str, Any]] = [
         {"axis": "wind", "level": w, "wind": w, "noise": None} for w in wind_levels
     ]
-    out += [
-        {"axis": "noise", "level": k, "wind": None, "noise": _scaled_noise(k)}
-        for k in noise_scales
-        if k > 0
-    ]
+    for axis, bias in (("noise", True), ("jitter", False)):
+        out += [
+            {"axis": axis, "level": k, "wind": None, "noise": _scaled_noise(k, bias)}
+            for k in noise_scales
+            if k > 0
+        ]
     return out
 
 
@@ -182,7 +190,7 @@ def breakdown(result: dict[str, Any], threshold: float = 0.95) -> dict[str, dict
     out: dict[str, dict[str, Any]] = {}
     for c in result["conditions"]:
         for name, s in c["summary"].items():
-            axes = out.setdefault(name, {"wind": None, "noise": None})
+            axes = out.setdefault(name, dict.fromkeys(AXES))
             if axes[c["axis"]] is None and s["bounded"]["mean"] < threshold:
                 axes[c["axis"]] = c["level"]
     return out
