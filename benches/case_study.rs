@@ -1,8 +1,10 @@
 //! The case study's cost: one reproduction (PS-1..3, three 60 s flights at 1 kHz physics and
-//! 100 Hz control) and a small sweep, serial and parallel. `cargo bench --bench case_study`.
+//! 100 Hz control), a small sweep, serial and parallel, and one 60 s flight calm and under
+//! severe wind with consumer sensor noise (the cost the disturbances add).
+//! `cargo bench --bench case_study`.
 //! The full 400-set sweep is timed by `benches/bench_case_study.py`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use it2fpid::sim::study::{gain_grid, reproduce, sweep, FlightSpec, SweepGrid};
+use it2fpid::sim::study::{fly, gain_grid, reproduce, sweep, FlightSpec, SweepGrid};
 use it2fpid::sim::Cancel;
 use std::hint::black_box;
 
@@ -26,6 +28,23 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("sweep_16_rayon", |b| {
         b.iter(|| sweep(&base, black_box(&grid), true, &Cancel::new()).unwrap())
+    });
+    group.sample_size(20);
+    let mut calm = FlightSpec::default();
+    calm.vehicle.rotor_drag = it2fpid::uav::defaults::ROTORS_ROTOR_DRAG;
+    let mut windy = calm.clone();
+    windy.disturbance.wind = it2fpid::uav::Wind::of_intensity(
+        it2fpid::uav::wind::Intensity::Severe,
+        1.0,
+        nalgebra::Vector3::x(),
+    )
+    .unwrap();
+    windy.disturbance.noise = it2fpid::uav::Noise::CONSUMER;
+    group.bench_function("flight_60s_calm", |b| {
+        b.iter(|| fly(black_box(&calm)).unwrap())
+    });
+    group.bench_function("flight_60s_severe_wind_consumer_noise", |b| {
+        b.iter(|| fly(black_box(&windy)).unwrap())
     });
     group.finish();
 }
