@@ -1241,32 +1241,42 @@ def montecarlo_case(g, c):
             [{"gain": 1}],
         ]
     )
-    n_runs = g.pick([1, 2, 0, -1, 1.5, 10**20, None])
+
+    def valid_or(good, bad):
+        return g.pick(good) if g.p(0.85) else g.pick(bad)
+
+    if g.p(0.5):
+        kw.pop("controller", None), kw.pop("pid_gains", None)
     c.call(
         "montecarlo",
         it2fpid.montecarlo,
-        controllers,
-        n_runs,
+        controllers if g.p(0.3) else valid_or([None, ["PS-1", "PID"], ["T1"]], [["PS-9"]]),
+        valid_or([1, 2], [0, -1, 1.5, 10**20, None]),
         wind=wind,
         noise=noise,
-        seed=g.pick([0, 3, -1]),
+        seed=valid_or([0, 3], [-1, 2**64]),
         parallel=g.pick([True, False]),
         **kw,
     )
 
 
 def tune_case(g, c):
+    def valid_or(good, bad):
+        return g.pick(good) if g.p(0.9) else g.pick(bad)
+
     kw = study_kwargs(g)
     kw.pop("seed", None)
+    if g.p(0.8):
+        kw.pop("controller", None), kw.pop("pid_gains", None)
     c.call(
         "tune",
         it2fpid.tune,
-        g.pick(["PS-1", "T1", "PID", None, {"alpha": 0.5}, "X", 1]),
+        valid_or(["PS-1", "T1", "PID", None, {"alpha": 0.5}], ["X", 1, {"alpha": 0}]),
         free_alpha=g.pick([False, True]),
-        budget=g.pick([20, 21, 5, 0, -1, 10**9]),
-        seed=g.pick([0, 1, -1]),
-        overshoot_weight=g.pick([None, 0.0, 2.0, -1.0, math.nan]),
-        chains=g.pick([None, 1, 2, 0]),
+        budget=valid_or([20, 21, 30], [5, 0, -1, 10**9]),
+        seed=valid_or([0, 1], [-1, 2**64]),
+        overshoot_weight=valid_or([None, 0.0, 2.0], [-1.0, math.nan]),
+        chains=valid_or([None, 1, 2], [0, 65]),
         **kw,
     )
 

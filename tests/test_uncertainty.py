@@ -180,6 +180,8 @@ def test_bad_disturbances_are_value_errors_naming_the_parameter(kwargs, name):
         (lambda: it2fpid.montecarlo([], 1), ValueError, "controllers"),
         (lambda: it2fpid.montecarlo("PS-1", 1), TypeError, "controllers"),
         (lambda: it2fpid.montecarlo(None, 1, run=3), TypeError, "run"),
+        (lambda: it2fpid.montecarlo(None, 1, controller="pid"), TypeError, "controller"),
+        (lambda: it2fpid.tune("PID", pid_gains=(1, 0, 0)), TypeError, "pid_gains"),
         (lambda: it2fpid.montecarlo(None, 1, noise={"jitter": 1}), TypeError, "jitter"),
         (lambda: it2fpid.montecarlo(None, 1, wind={"strength": 1}), TypeError, "strength"),
         (lambda: it2fpid.tune("PS-1", budget=5), ValueError, "budget"),

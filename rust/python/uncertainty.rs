@@ -436,10 +436,19 @@ fn study_spec(
     seed: u64,
 ) -> PyResult<FlightSpec> {
     if let Some(kw) = kwargs {
-        for k in STUDY_KEYS.iter().chain(&["run"]) {
+        for k in STUDY_KEYS {
             if kw.contains(k)? {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                     "{function}() takes {k:?} as its own keyword only once"
+                )));
+            }
+        }
+        // the study chooses these itself: the runs, and the controllers from its own argument
+        for k in ["run", "controller", "pid_gains"] {
+            if kw.contains(k)? {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{function}() got an unexpected keyword argument {k:?}: the runs are the \
+                     study's and the controllers are given by its first argument"
                 )));
             }
         }
