@@ -20,8 +20,8 @@ pub use calibrate::{
     Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use montecarlo::{
-    default_contenders, montecarlo, Contender, ControllerSummary, MonteCarlo, PairedDifference,
-    Run, MAX_FLIGHTS, QUANTITIES,
+    default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSummary,
+    MonteCarlo, PairedDifference, Run, RunValues, MAX_FLIGHTS, QUANTITIES,
 };
 pub use optim::{nelder_mead, Minimum};
 pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
@@ -31,7 +31,9 @@ pub use tune::{
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
-pub use sweep::{claim_fractions, claims, gain_grid, sweep, Summary, SweepRow, MAX_GRID};
+pub use sweep::{
+    claim_fractions, claims, fractions_of, gain_grid, sweep, Summary, SweepRow, MAX_GRID,
+};
 
 use crate::control::FpidGains;
 use crate::reference::ReferenceKind;

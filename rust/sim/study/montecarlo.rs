@@ -190,16 +190,12 @@ pub struct MonteCarlo {
     pub differences: Vec<PairedDifference>,
 }
 
-/// Fly every controller through runs `0..n_runs` of `base.disturbance.seed` (`base`'s
-/// disturbance, its `run` replaced by each `k`) and summarise. `cancel` stops the study with
-/// [`FlightError::Interrupted`].
-pub fn montecarlo(
+/// Check a study's controllers and run count; the specs each controller flies.
+fn specs_of(
     base: &FlightSpec,
     contenders: &[Contender],
     n_runs: u64,
-    parallel: bool,
-    cancel: &Cancel,
-) -> Result<MonteCarlo, FlightError> {
+) -> Result<Vec<FlightSpec>, FlightError> {
     base.validate()?;
     if contenders.is_empty() {
         return Err(ParamError::formatted(
@@ -224,16 +220,28 @@ pub fn montecarlo(
         )
         .into());
     }
-    let specs = contenders
+    contenders
         .iter()
         .map(|c| {
             let s = c.apply(base);
-            s.validate().map(|_| s)
+            s.validate().map(|_| s).map_err(FlightError::from)
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    let n = n_runs as usize;
+        .collect()
+}
+
+/// Runs `runs` (a part of `0..n_runs`) of every controller, controller-major: the unit of work
+/// of a distributed Monte Carlo. Each flight depends only on its inputs and `(seed, k)`, so any
+/// split of the runs gives the same flights as [`montecarlo`].
+pub fn montecarlo_runs(
+    base: &FlightSpec,
+    contenders: &[Contender],
+    runs: std::ops::Range<u64>,
+    parallel: bool,
+    cancel: &Cancel,
+) -> Result<Vec<Run>, FlightError> {
+    let specs = specs_of(base, contenders, runs.end.max(1))?;
     let work: Vec<(usize, u64)> = (0..contenders.len())
-        .flat_map(|c| (0..n_runs).map(move |k| (c, k)))
+        .flat_map(|c| runs.clone().map(move |k| (c, k)))
         .collect();
     let one = |&(c, k): &(usize, u64)| -> Result<Run, FlightError> {
         let mut spec = specs[c].clone();
@@ -250,7 +258,7 @@ pub fn montecarlo(
             outcome,
         })
     };
-    let runs: Vec<Run> = if parallel {
+    let out: Vec<Run> = if parallel {
         work.par_iter().map(one).collect::<Result<_, _>>()?
     } else {
         work.iter().map(one).collect::<Result<_, _>>()?
@@ -258,36 +266,66 @@ pub fn montecarlo(
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
     }
-    let seed = base.disturbance.seed;
+    Ok(out)
+}
+
+/// What the summary needs of one flight: its [`QUANTITIES`] and whether it failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunValues {
+    /// [`Run::quantity`] of every quantity.
+    pub values: [Option<f64>; QUANTITIES.len()],
+    /// The flight stopped early.
+    pub failed: bool,
+}
+
+impl Run {
+    /// The values the summary uses.
+    pub fn values(&self) -> RunValues {
+        RunValues {
+            values: std::array::from_fn(|q| self.quantity(q)),
+            failed: self.outcome.is_err(),
+        }
+    }
+}
+
+/// Summaries and paired differences of `runs` (controller-major, `n` runs each) with the
+/// bootstrap streams of `seed`: the same for a local and a distributed study.
+pub fn summarise(
+    names: &[String],
+    runs: &[RunValues],
+    n: usize,
+    seed: u64,
+) -> (Vec<ControllerSummary>, Vec<PairedDifference>) {
     // the bootstrap streams: far from the flights' (8k + j), one per summary
     let boot = |i: u64| SplitMix64::new(seed, u64::MAX - i);
     let of = |c: usize| &runs[c * n..(c + 1) * n];
-    let summaries = (0..contenders.len())
+    let nq = QUANTITIES.len();
+    let summaries = (0..names.len())
         .map(|c| {
             let rs = of(c);
             ControllerSummary {
-                name: contenders[c].name.clone(),
-                n_failed: rs.iter().filter(|r| r.outcome.is_err()).count(),
-                stats: (0..QUANTITIES.len())
+                name: names[c].clone(),
+                n_failed: rs.iter().filter(|r| r.failed).count(),
+                stats: (0..nq)
                     .map(|q| {
-                        let x: Vec<f64> = rs.iter().filter_map(|r| r.quantity(q)).collect();
-                        Stat::of(&x, &mut boot((c * QUANTITIES.len() + q) as u64))
+                        let x: Vec<f64> = rs.iter().filter_map(|r| r.values[q]).collect();
+                        Stat::of(&x, &mut boot((c * nq + q) as u64))
                     })
                     .collect(),
             }
         })
         .collect();
     let mut differences = Vec::new();
-    let m = contenders.len();
+    let m = names.len();
     for a in 0..m {
         for b in a + 1..m {
-            for q in 0..QUANTITIES.len() {
+            for q in 0..nq {
                 let d: Vec<f64> = of(a)
                     .iter()
                     .zip(of(b))
-                    .filter_map(|(x, y)| Some(x.quantity(q)? - y.quantity(q)?))
+                    .filter_map(|(x, y)| Some(x.values[q]? - y.values[q]?))
                     .collect();
-                let i = (m * QUANTITIES.len()) + ((a * m + b) * QUANTITIES.len() + q);
+                let i = (m * nq) + ((a * m + b) * nq + q);
                 differences.push(PairedDifference {
                     a,
                     b,
@@ -297,6 +335,25 @@ pub fn montecarlo(
             }
         }
     }
+    (summaries, differences)
+}
+
+/// Fly every controller through runs `0..n_runs` of `base.disturbance.seed` (`base`'s
+/// disturbance, its `run` replaced by each `k`) and summarise. `cancel` stops the study with
+/// [`FlightError::Interrupted`].
+pub fn montecarlo(
+    base: &FlightSpec,
+    contenders: &[Contender],
+    n_runs: u64,
+    parallel: bool,
+    cancel: &Cancel,
+) -> Result<MonteCarlo, FlightError> {
+    specs_of(base, contenders, n_runs)?;
+    let runs = montecarlo_runs(base, contenders, 0..n_runs, parallel, cancel)?;
+    let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
+    let values: Vec<RunValues> = runs.iter().map(Run::values).collect();
+    let (summaries, differences) =
+        summarise(&names, &values, n_runs as usize, base.disturbance.seed);
     Ok(MonteCarlo {
         contenders: contenders.to_vec(),
         runs,

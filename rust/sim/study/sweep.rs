@@ -188,15 +188,20 @@ impl SweepRow {
 /// counted apart by the caller and skipped here) where each claim holds, and where all of
 /// them hold together.
 pub fn claim_fractions(rows: &[SweepRow]) -> ([f64; 7], f64) {
-    let stable: Vec<&SweepRow> = rows.iter().filter(|r| r.is_stable()).collect();
-    let rows = stable;
+    fractions_of(rows.iter().map(|r| (r.is_stable(), r.claims)))
+}
+
+/// [`claim_fractions`] of rows given as `(stable, claims)`, in order (a distributed sweep
+/// gathers its rows so).
+pub fn fractions_of(rows: impl Iterator<Item = (bool, [bool; 7])>) -> ([f64; 7], f64) {
+    let rows: Vec<[bool; 7]> = rows.filter(|r| r.0).map(|r| r.1).collect();
     let n = rows.len().max(1) as f64;
     let mut f = [0.0; 7];
     for r in &rows {
-        for (fi, &c) in f.iter_mut().zip(&r.claims) {
+        for (fi, &c) in f.iter_mut().zip(r) {
             *fi += c as u8 as f64 / n;
         }
     }
-    let all = rows.iter().filter(|r| r.claims.iter().all(|&c| c)).count() as f64 / n;
+    let all = rows.iter().filter(|r| r.iter().all(|&c| c)).count() as f64 / n;
     (f, all)
 }
