@@ -89,15 +89,14 @@ from ._core import (
     get_num_threads,
     gradient,
     karnik_mendel,
-    montecarlo,
     region,
     reproduce,
     set_num_threads,
     simulate,
-    sweep,
     tune,
     type_reduce,
 )
+from .distributed import montecarlo, sweep
 from .interop import control_system, state_vector
 
 __all__ = [

@@ -37,13 +37,13 @@ mod _core {
     #[pymodule_export]
     use super::sim::{simulate, PyVelocitySteps, PyWaypoint};
     #[pymodule_export]
-    use super::study::{calibrate, fly, reproduce, sweep};
+    use super::study::{_sweep_result, _sweep_rows, calibrate, fly, reproduce, sweep};
     #[pymodule_export]
     use super::threads::{_set_par_min, get_num_threads, set_num_threads};
     #[pymodule_export]
     use super::uav::PyTricopter;
     #[pymodule_export]
-    use super::uncertainty::{montecarlo, tune};
+    use super::uncertainty::{_montecarlo_result, _montecarlo_runs, montecarlo, tune};
     #[pymodule_export]
     use super::wind::dryden_gusts;
 

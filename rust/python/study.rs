@@ -337,15 +337,8 @@ fn gain_values(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyRes
     }
 }
 
-/// Fly PS-1..3 for every combination of the given gain values (each a number or a list),
-/// on both cores unless `parallel=False`; report which claims of Section IV-C hold.
-#[pyfunction]
-#[pyo3(signature = (*, parallel=true, **kwargs))]
-pub fn sweep<'py>(
-    py: Python<'py>,
-    parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+/// The base spec and the gain sets of a `sweep` call.
+fn sweep_setup(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(FlightSpec, Vec<FpidGains>)> {
     let base = apply_flight_kwargs(FlightSpec::default(), kwargs, "sweep", true)?;
     base.validate()?;
     let d = base.gains;
@@ -361,27 +354,12 @@ pub fn sweep<'py>(
         ka: &ka,
         kb: &kb,
     })?;
-    let rows = interruptible(py, |c| study::sweep(&base, &grid, parallel, c))??;
-    let (fractions, all) = study::claim_fractions(&rows);
-    let out = PyDict::new(py);
-    out.set_item("claims", CLAIMS.to_vec())?;
-    let fr = PyDict::new(py);
-    for (name, f) in CLAIMS.iter().zip(fractions) {
-        fr.set_item(*name, f)?;
-    }
-    out.set_item("fractions", fr)?;
-    out.set_item("all_claims", all)?;
-    out.set_item("n_gain_sets", rows.len())?;
-    let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
-    let unstable = rows
-        .iter()
-        .filter(|r| r.outcome.is_ok() && !r.is_stable())
-        .count();
-    out.set_item("n_failed", failed)?;
-    out.set_item("n_unstable", unstable)?;
-    out.set_item("definitions", metric_spec_dict(py, &base.metrics)?)?;
+    Ok((base, grid))
+}
+
+fn rows_list<'py>(py: Python<'py>, rows: &[study::SweepRow]) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
-    for r in &rows {
+    for r in rows {
         let d = PyDict::new(py);
         put_gains(&d, &r.gains)?;
         match &r.outcome {
@@ -396,8 +374,112 @@ pub fn sweep<'py>(
         d.set_item("claims", r.claims.to_vec())?;
         list.append(d)?;
     }
+    Ok(list)
+}
+
+/// The result dict of `sweep` from its rows in grid order (flown here or gathered from
+/// workers): `(stable, claims)` of each row is all the fractions need.
+fn sweep_result<'py>(
+    py: Python<'py>,
+    base: &FlightSpec,
+    list: Bound<'py, PyList>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut pairs = Vec::with_capacity(list.len());
+    let (mut failed, mut unstable) = (0usize, 0usize);
+    for item in list.iter() {
+        let d = convert::dict_arg(&item, "rows[]")?;
+        let claims: Vec<bool> = d
+            .get_item("claims")?
+            .ok_or_else(|| pyo3::exceptions::PyValueError::new_err("a row without claims"))?
+            .extract()?;
+        let claims: [bool; 7] = claims
+            .try_into()
+            .map_err(|_| pyo3::exceptions::PyValueError::new_err("a row without 7 claims"))?;
+        let ok = d.get_item("error")?.is_none_or(|e| e.is_none());
+        let mut stable = ok;
+        if ok {
+            for setting in PAPER_SETTINGS {
+                let s = d.get_item(setting.name)?.ok_or_else(|| {
+                    pyo3::exceptions::PyValueError::new_err("a row without its settings")
+                })?;
+                stable &= s.get_item("stable")?.is_truthy()?;
+            }
+        }
+        failed += !ok as usize;
+        unstable += (ok && !stable) as usize;
+        pairs.push((stable, claims));
+    }
+    let (fractions, all) = study::fractions_of(pairs.into_iter());
+    let out = PyDict::new(py);
+    out.set_item("claims", CLAIMS.to_vec())?;
+    let fr = PyDict::new(py);
+    for (name, f) in CLAIMS.iter().zip(fractions) {
+        fr.set_item(*name, f)?;
+    }
+    out.set_item("fractions", fr)?;
+    out.set_item("all_claims", all)?;
+    out.set_item("n_gain_sets", list.len())?;
+    out.set_item("n_failed", failed)?;
+    out.set_item("n_unstable", unstable)?;
+    out.set_item("definitions", metric_spec_dict(py, &base.metrics)?)?;
     out.set_item("rows", list)?;
     Ok(out)
+}
+
+/// Fly PS-1..3 for every combination of the given gain values (each a number or a list),
+/// on both cores unless `parallel=False`; report which claims of Section IV-C hold.
+#[pyfunction]
+#[pyo3(signature = (*, parallel=true, **kwargs))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (base, grid) = sweep_setup(kwargs)?;
+    let rows = interruptible(py, |c| study::sweep(&base, &grid, parallel, c))??;
+    let list = rows_list(py, &rows)?;
+    sweep_result(py, &base, list)
+}
+
+/// Rows `start..stop` of a `sweep` call's grid, and the grid's size: the unit of work of a
+/// distributed sweep. `stop = start` checks the arguments and flies nothing.
+#[pyfunction]
+#[pyo3(signature = (start, stop, *, parallel=true, **kwargs))]
+pub fn _sweep_rows<'py>(
+    py: Python<'py>,
+    start: usize,
+    stop: usize,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(usize, Bound<'py, PyList>)> {
+    let (base, grid) = sweep_setup(kwargs)?;
+    if start > stop || stop > grid.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "invalid rows {start}..{stop}: must lie within 0..{} (the gain sets)",
+            grid.len()
+        )));
+    }
+    let rows = interruptible(py, |c| study::sweep(&base, &grid[start..stop], parallel, c))??;
+    Ok((grid.len(), rows_list(py, &rows)?))
+}
+
+/// The result of a `sweep` call from its rows, gathered in grid order.
+#[pyfunction]
+#[pyo3(signature = (rows, **kwargs))]
+pub fn _sweep_result<'py>(
+    py: Python<'py>,
+    rows: Bound<'py, PyList>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (base, grid) = sweep_setup(kwargs)?;
+    if rows.len() != grid.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "invalid rows: {} rows for {} gain sets",
+            rows.len(),
+            grid.len()
+        )));
+    }
+    sweep_result(py, &base, rows)
 }
 
 /// The keyword arguments of `calibrate` besides its own: the searched ranges and the parts

@@ -10,8 +10,7 @@ use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{
-    self, AxisKind, Contender, FlightSpec, MonteCarlo, Stat, TuneKind, TuneOptions, Waypoints,
-    QUANTITIES,
+    self, AxisKind, Contender, FlightSpec, Stat, TuneKind, TuneOptions, Waypoints, QUANTITIES,
 };
 use crate::uav::atmosphere::MIN_AIRSPEED;
 use crate::uav::wind::{Dryden, Gust, Intensity};
@@ -463,11 +462,15 @@ fn study_spec(
     Ok(spec)
 }
 
-fn runs_list<'py>(py: Python<'py>, mc: &MonteCarlo) -> PyResult<Bound<'py, PyList>> {
+fn runs_list<'py>(
+    py: Python<'py>,
+    contenders: &[Contender],
+    runs: &[study::Run],
+) -> PyResult<Bound<'py, PyList>> {
     let out = PyList::empty(py);
-    for r in &mc.runs {
+    for r in runs {
         let d = PyDict::new(py);
-        d.set_item("controller", &mc.contenders[r.controller].name)?;
+        d.set_item("controller", &contenders[r.controller].name)?;
         d.set_item("run", r.run)?;
         for (q, name) in QUANTITIES.iter().enumerate().take(5) {
             d.set_item(*name, r.quantity(q))?;
@@ -501,20 +504,21 @@ fn units<'py>(py: Python<'py>, error_unit: &str) -> PyResult<Bound<'py, PyDict>>
     Ok(d)
 }
 
-/// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
-#[pyfunction]
-#[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo<'py>(
-    py: Python<'py>,
-    controllers: Option<&Bound<'py, PyAny>>,
-    n_runs: Option<&Bound<'py, PyAny>>,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+/// Everything `montecarlo` reads from its arguments: the spec, the controllers, `n_runs`.
+struct McSetup {
+    spec: FlightSpec,
+    contenders: Vec<Contender>,
+    n_runs: u64,
+}
+
+fn mc_setup(
+    controllers: Option<&Bound<'_, PyAny>>,
+    n_runs: Option<&Bound<'_, PyAny>>,
+    wind: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<McSetup> {
     let n_runs = match n_runs.filter(|v| !v.is_none()) {
         None => 100,
         Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
@@ -533,7 +537,7 @@ pub fn montecarlo<'py>(
             return Err(type_error("controllers", v, "a list of names or dicts"))
         }
         Some(v) => {
-            let items: Vec<Bound<'py, PyAny>> = v
+            let items: Vec<Bound<'_, PyAny>> = v
                 .try_iter()
                 .map_err(|_| type_error("controllers", v, "a list of names or dicts"))?
                 .collect::<PyResult<_>>()?;
@@ -544,12 +548,109 @@ pub fn montecarlo<'py>(
                 .collect::<PyResult<_>>()?
         }
     };
-    let mc = interruptible(py, |c| {
-        study::montecarlo(&spec, &contenders, n_runs, parallel, c)
-    })??;
+    // the summary is keyed by name
+    for (k, c) in contenders.iter().enumerate() {
+        if contenders[..k].iter().any(|d| d.name == c.name) {
+            return Err(ParamError::formatted(
+                format!("controllers[{k}].name"),
+                format!("{:?}", c.name),
+                Expected::Custom("must differ from the other controllers' names".into()),
+            )
+            .into());
+        }
+    }
+    Ok(McSetup {
+        spec,
+        contenders,
+        n_runs,
+    })
+}
+
+fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
+    match d.get_item(key)? {
+        None => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "invalid runs: a record without {key:?}"
+        ))),
+        Some(v) if v.is_none() => Ok(None),
+        Some(v) => Ok(Some(f64_arg(&v, &format!("runs[].{key}"))?)),
+    }
+}
+
+/// The result dict of `montecarlo` from the run records (in any order; each (controller,
+/// run) exactly once): the same bits whether the records were flown here or on workers.
+fn mc_result<'py>(
+    py: Python<'py>,
+    setup: &McSetup,
+    records: &Bound<'py, PyList>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let McSetup {
+        spec,
+        contenders,
+        n_runs,
+    } = setup;
+    let n = *n_runs as usize;
+    let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
+    let mut slots: Vec<Option<(study::RunValues, Bound<'py, PyAny>)>> =
+        (0..names.len() * n).map(|_| None).collect();
+    for item in records.iter() {
+        let d = dict_arg(&item, "runs[]")?;
+        let name: String = name_of(
+            &d.get_item("controller")?.ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err("a run without controller")
+            })?,
+            "runs[].controller",
+        )?;
+        let c = names.iter().position(|x| *x == name).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!("a run of unknown controller {name:?}"))
+        })?;
+        let k = match d.get_item("run")? {
+            Some(v) => int_arg(&v, "runs[].run", 0, n as u64 - 1)? as usize,
+            None => return Err(pyo3::exceptions::PyValueError::new_err("a run without run")),
+        };
+        let mut values = [None; QUANTITIES.len()];
+        for (q, key) in QUANTITIES.iter().enumerate().take(5) {
+            values[q] = get_f64(d, key)?;
+        }
+        let flag = |key: &str| -> PyResult<f64> {
+            Ok(
+                if d.get_item(key)?
+                    .is_some_and(|v| v.is_truthy().unwrap_or(false))
+                {
+                    1.0
+                } else {
+                    0.0
+                },
+            )
+        };
+        values[5] = Some(flag("stable")?);
+        values[6] = Some(flag("bounded")?);
+        let failed = d.get_item("failed")?.is_some_and(|v| !v.is_none());
+        let slot = &mut slots[c * n + k];
+        if slot.is_some() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "run {k} of {name:?} given twice"
+            )));
+        }
+        *slot = Some((study::RunValues { values, failed }, item.clone()));
+    }
+    let mut values = Vec::with_capacity(slots.len());
+    let ordered = PyList::empty(py);
+    for (i, s) in slots.into_iter().enumerate() {
+        let (v, rec) = s.ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "run {} of {:?} is missing",
+                i % n,
+                names[i / n]
+            ))
+        })?;
+        values.push(v);
+        ordered.append(rec)?;
+    }
+    let seed = spec.disturbance.seed;
+    let (summaries, differences) = study::summarise(&names, &values, n, seed);
     let d = PyDict::new(py);
     let cs = PyList::empty(py);
-    for c in &mc.contenders {
+    for c in contenders {
         cs.append(contender_dict(py, c)?)?;
     }
     d.set_item("controllers", cs)?;
@@ -566,9 +667,9 @@ pub fn montecarlo<'py>(
     d.set_item("error_kind", spec.metrics.error.name())?;
     d.set_item("units", units(py, unit)?)?;
     d.set_item("confidence", study::CONFIDENCE)?;
-    d.set_item("runs", runs_list(py, &mc)?)?;
+    d.set_item("runs", ordered)?;
     let summary = PyDict::new(py);
-    for s in &mc.summaries {
+    for s in &summaries {
         let sd = PyDict::new(py);
         sd.set_item("n_failed", s.n_failed)?;
         for (q, st) in QUANTITIES.iter().zip(&s.stats) {
@@ -578,15 +679,86 @@ pub fn montecarlo<'py>(
     }
     d.set_item("summary", summary)?;
     let diffs = PyList::empty(py);
-    for p in &mc.differences {
+    for p in &differences {
         let pd = stat_dict(py, &p.stat)?;
-        pd.set_item("a", &mc.contenders[p.a].name)?;
-        pd.set_item("b", &mc.contenders[p.b].name)?;
+        pd.set_item("a", &names[p.a])?;
+        pd.set_item("b", &names[p.b])?;
         pd.set_item("quantity", QUANTITIES[p.quantity])?;
         diffs.append(pd)?;
     }
     d.set_item("differences", diffs)?;
     Ok(d)
+}
+
+/// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
+#[pyfunction]
+#[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo<'py>(
+    py: Python<'py>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    n_runs: Option<&Bound<'py, PyAny>>,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    let runs = interruptible(py, |c| {
+        study::montecarlo_runs(&setup.spec, &setup.contenders, 0..setup.n_runs, parallel, c)
+    })??;
+    let records = runs_list(py, &setup.contenders, &runs)?;
+    mc_result(py, &setup, &records)
+}
+
+/// Runs `start..stop` of every controller of a `montecarlo` call, as its run records: the
+/// unit of work of a distributed Monte Carlo (`it2fpid.montecarlo(..., executor=...)`).
+/// `stop = start` checks the arguments and flies nothing.
+#[pyfunction]
+#[pyo3(signature = (controllers, n_runs, start, stop, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
+#[allow(clippy::too_many_arguments)]
+pub fn _montecarlo_runs<'py>(
+    py: Python<'py>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    n_runs: Option<&Bound<'py, PyAny>>,
+    start: u64,
+    stop: u64,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    if start > stop || stop > setup.n_runs {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "invalid runs {start}..{stop}: must lie within 0..n_runs = 0..{}",
+            setup.n_runs
+        )));
+    }
+    let runs = interruptible(py, |c| {
+        study::montecarlo_runs(&setup.spec, &setup.contenders, start..stop, parallel, c)
+    })??;
+    runs_list(py, &setup.contenders, &runs)
+}
+
+/// The result of a `montecarlo` call from its run records (gathered from workers).
+#[pyfunction]
+#[pyo3(signature = (controllers, n_runs, records, *, wind=None, noise=None, seed=None, **kwargs))]
+#[allow(clippy::too_many_arguments)]
+pub fn _montecarlo_result<'py>(
+    py: Python<'py>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    n_runs: Option<&Bound<'py, PyAny>>,
+    records: &Bound<'py, PyList>,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    mc_result(py, &setup, records)
 }
 
 /// Tune one controller's gains on the course. See the stub.

@@ -1,0 +1,156 @@
+"""Studies on many cores or machines: ``executor=``, ``chunk_size=`` and ``progress=`` for
+:func:`montecarlo` and :func:`sweep` (these are the package's ``it2fpid.montecarlo`` and
+``it2fpid.sweep``).
+
+``executor=None`` (default) runs on this machine's cores with rayon, as the core functions do.
+Any object with ``submit(fn, *args)`` returning futures (a ``concurrent.futures`` process pool,
+a ``dask.distributed.Client``) runs the study as chunks of flights on its workers: a chunk of
+runs of every controller for a Monte Carlo, a chunk of gain sets for a sweep. The chunk is the
+unit of work; every flight depends only on its inputs and seed, and the reduction (summaries,
+bootstrap intervals, claim fractions) is the core's, run here on the gathered records, so the
+result is the same bits as the local run whatever the chunking and the number of workers.
+
+``progress(done, total)`` is called as chunks finish (flights for a Monte Carlo, gain sets for
+a sweep); with a progress callable and no executor the chunks run here one after another.
+Ctrl-C cancels the chunks not yet finished and raises ``KeyboardInterrupt``; nothing partial is
+returned. The workers need ``it2fpid`` installed (the wheel: see the README).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from . import _core
+
+__all__ = ["montecarlo", "sweep"]
+
+# chunks per study when no chunk_size is given: enough to balance a few workers, few enough
+# that a chunk is long against a task's overhead (a few ms on a local Dask cluster)
+DEFAULT_CHUNKS = 16
+POLL = 0.02  # seconds between looks at the futures (and chances for Ctrl-C)
+
+Progress = Callable[[int, int], Any]
+
+
+def _montecarlo_chunk(args: tuple, kwargs: dict) -> list:
+    return _core._montecarlo_runs(*args, **kwargs)
+
+
+def _sweep_chunk(args: tuple, kwargs: dict) -> list:
+    return _core._sweep_rows(*args, **kwargs)[1]
+
+
+def _check_executor(executor: Any) -> None:
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            "executor must be None, a concurrent.futures.Executor or a "
+            f"dask.distributed.Client (anything with submit), got {type(executor).__name__}"
+        )
+
+
+def _chunks(total: int, chunk_size: int | None) -> list[tuple[int, int]]:
+    if chunk_size is None:
+        chunk_size = max(1, -(-total // DEFAULT_CHUNKS))
+    elif isinstance(chunk_size, bool) or not isinstance(chunk_size, int):
+        raise TypeError(f"chunk_size must be an int, got {type(chunk_size).__name__}")
+    elif chunk_size < 1:
+        raise ValueError(f"invalid chunk_size = {chunk_size}: must be an integer >= 1")
+    return [(a, min(a + chunk_size, total)) for a in range(0, total, chunk_size)]
+
+
+def _run(
+    executor: Any,
+    fn: Callable,
+    calls: Sequence[tuple[tuple, dict]],
+    weights: Sequence[int],
+    progress: Progress | None,
+) -> list:
+    """``fn(*call)`` for each call, on ``executor`` (None: here, in order), results in order."""
+    total = sum(weights)
+    done = 0
+    if progress is not None:
+        progress(0, total)
+    if executor is None:
+        out = []
+        for call, w in zip(calls, weights):
+            out.append(fn(*call))
+            done += w
+            if progress is not None:
+                progress(done, total)
+        return out
+    futures = [executor.submit(fn, *call) for call in calls]
+    results: list = [None] * len(futures)
+    pending = set(range(len(futures)))
+    try:
+        while pending:
+            for i in sorted(pending):
+                if futures[i].done():
+                    results[i] = futures[i].result()
+                    pending.discard(i)
+                    done += weights[i]
+                    if progress is not None:
+                        progress(done, total)
+            if pending:
+                time.sleep(POLL)
+    except BaseException:
+        # Ctrl-C (or a failed chunk): cancel what has not run, report nothing partial
+        for f in futures:
+            f.cancel()
+        raise
+    return results
+
+
+def montecarlo(
+    controllers: list | None = None,
+    n_runs: int | None = None,
+    *,
+    wind: Any = None,
+    noise: Any = None,
+    seed: int | None = None,
+    parallel: bool = True,
+    executor: Any = None,
+    chunk_size: int | None = None,
+    progress: Progress | None = None,
+    **kwargs: Any,
+) -> dict:
+    """:func:`it2fpid._core.montecarlo` (see its documentation), locally or on ``executor``
+    in chunks of ``chunk_size`` runs (default: n_runs / 16) of every controller; the same
+    result. On an executor each chunk runs on one core of its worker (the workers are the
+    parallelism); ``progress(done, total)`` counts runs."""
+    _check_executor(executor)
+    options = dict(kwargs, wind=wind, noise=noise, seed=seed)
+    if executor is None and progress is None:
+        return _core.montecarlo(controllers, n_runs, parallel=parallel, **options)
+    n = 100 if n_runs is None else n_runs
+    # the arguments are checked here, before any work is sent
+    _core._montecarlo_runs(controllers, n_runs, 0, 0, **options)
+    per_chunk = parallel if executor is None else False
+    chunks = _chunks(n, chunk_size)
+    calls = [((controllers, n_runs, a, b), dict(options, parallel=per_chunk)) for a, b in chunks]
+    records = _run(executor, _montecarlo_chunk, calls, [b - a for a, b in chunks], progress)
+    flat = [r for chunk in records for r in chunk]
+    return _core._montecarlo_result(controllers, n_runs, flat, **options)
+
+
+def sweep(
+    *,
+    parallel: bool = True,
+    executor: Any = None,
+    chunk_size: int | None = None,
+    progress: Progress | None = None,
+    **kwargs: Any,
+) -> dict:
+    """:func:`it2fpid._core.sweep` (see its documentation), locally or on ``executor`` in
+    chunks of ``chunk_size`` gain sets (default: the grid / 16), each on one core of its
+    worker; the same result. ``progress(done, total)`` counts gain sets."""
+    _check_executor(executor)
+    if executor is None and progress is None:
+        return _core.sweep(parallel=parallel, **kwargs)
+    total, _ = _core._sweep_rows(0, 0, **kwargs)
+    per_chunk = parallel if executor is None else False
+    chunks = _chunks(total, chunk_size)
+    calls = [((a, b), dict(kwargs, parallel=per_chunk)) for a, b in chunks]
+    rows = _run(executor, _sweep_chunk, calls, [b - a for a, b in chunks], progress)
+    return _core._sweep_result([r for chunk in rows for r in chunk], **kwargs)

@@ -1,0 +1,112 @@
+"""Studies on executors: a process pool and a real two-worker Dask LocalCluster give the same
+result as the local run, whatever the chunking; progress is reported; bad executors and chunk
+sizes are refused; Ctrl-C cancels."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import it2fpid
+
+MC = dict(n_waypoints=3, hover_time=3.0, wind="light", noise="consumer", seed=4)
+SWEEP = dict(kp=[0.1, 0.2, 0.3], kd=[0.01, 0.02], n_waypoints=2, hover_time=3.0)
+
+
+@pytest.fixture(scope="module")
+def local():
+    return (
+        it2fpid.montecarlo(["PS-1", "PID"], 7, **MC),
+        it2fpid.sweep(**SWEEP),
+    )
+
+
+@pytest.fixture(scope="module")
+def pool():
+    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as ex:
+        yield ex
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def test_progress_chunks_give_the_local_result(local):
+    seen = []
+    mc = it2fpid.montecarlo(
+        ["PS-1", "PID"], 7, chunk_size=3, progress=lambda d, t: seen.append((d, t)), **MC
+    )
+    assert mc == local[0]
+    assert seen == [(0, 7), (3, 7), (6, 7), (7, 7)]
+    rows = []
+    sw = it2fpid.sweep(chunk_size=4, progress=lambda d, t: rows.append((d, t)), **SWEEP)
+    assert sw == local[1] and rows[-1] == (6, 6)
+
+
+@pytest.mark.parametrize("chunk", [1, 3, 100])
+def test_a_process_pool_gives_the_local_result(local, pool, chunk):
+    assert it2fpid.montecarlo(["PS-1", "PID"], 7, executor=pool, chunk_size=chunk, **MC) == local[0]
+    assert it2fpid.sweep(executor=pool, chunk_size=chunk, **SWEEP) == local[1]
+
+
+@pytest.mark.parametrize("chunk", [None, 2])
+def test_a_dask_local_cluster_gives_the_local_result(local, dask_client, chunk):
+    mc = it2fpid.montecarlo(["PS-1", "PID"], 7, executor=dask_client, chunk_size=chunk, **MC)
+    assert mc == local[0]
+    assert it2fpid.sweep(executor=dask_client, chunk_size=chunk, **SWEEP) == local[1]
+
+
+def test_bad_executors_and_chunks_are_refused_before_any_work():
+    with pytest.raises(TypeError, match="executor"):
+        it2fpid.montecarlo(None, 2, executor=object(), **MC)
+    with pytest.raises(ValueError, match="chunk_size"):
+        it2fpid.montecarlo(None, 2, chunk_size=0, progress=print, **MC)
+    with pytest.raises(TypeError, match="chunk_size"):
+        it2fpid.sweep(chunk_size=1.5, progress=print, **SWEEP)
+    # the study's own arguments are checked here, not on the workers
+    with pytest.raises(ValueError, match="n_runs"):
+        it2fpid.montecarlo(None, 0, progress=print, **MC)
+    with pytest.raises(ValueError, match="kp"):
+        it2fpid.sweep(kp=[-1.0], progress=print)
+
+
+def test_ctrl_c_cancels_a_distributed_study_promptly():
+    code = (
+        "import concurrent.futures as cf, multiprocessing as mp, it2fpid\n"
+        "if __name__ == '__main__':\n"
+        "    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context('spawn')) as ex:\n"
+        "        it2fpid.montecarlo(None, 200, executor=ex, chunk_size=5)  # warm the pool\n"
+        "        print('ready', flush=True)\n"
+        "        it2fpid.montecarlo(None, 4000, executor=ex, chunk_size=20)\n"
+    )
+    p = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(1.0)
+        assert p.poll() is None
+        t0 = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
+        elapsed = time.perf_counter() - t0
+    finally:
+        p.kill()
+    assert "KeyboardInterrupt" in err.strip().splitlines()[-1], err
+    # the main process stops at once; the pool's workers are interrupted with it and the
+    # executor shuts down (cancelling what had not started)
+    assert elapsed < 5.0, f"{elapsed:.2f} s"
