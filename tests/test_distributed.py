@@ -110,3 +110,22 @@ def test_ctrl_c_cancels_a_distributed_study_promptly():
     # the main process stops at once; the pool's workers are interrupted with it and the
     # executor shuts down (cancelling what had not started)
     assert elapsed < 5.0, f"{elapsed:.2f} s"
+
+
+def test_the_command_line_runs_a_sweep_on_a_scheduler_and_on_jobs(dask_client, tmp_path):
+    import json
+
+    from it2fpid import cli
+
+    grid = ["--kp", "0.1", "0.2", "--kd", "0.01", "--ka", "4", "--kb", "0.02", "0.04"]
+    outs = {}
+    for name, extra in {
+        "local": [],
+        "dask": ["--scheduler", dask_client.scheduler.address],
+        "jobs": ["--jobs", "2"],
+    }.items():
+        path = tmp_path / f"{name}.json"
+        assert cli.main(["sweep", *grid, *extra, "--json", str(path)]) == 0
+        outs[name] = json.loads(path.read_text())
+    assert outs["dask"] == outs["local"] == outs["jobs"]
+    assert cli.main(["sweep", "--jobs", "2", "--scheduler", "tcp://nowhere:1"]) == 2

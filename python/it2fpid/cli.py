@@ -270,14 +270,82 @@ def figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _executor(args: argparse.Namespace):
+    """Context: the executor of ``--jobs N`` (a process pool) or ``--scheduler ADDRESS`` (a
+    Dask client), else None (this machine's cores, rayon); and its description."""
+    import contextlib
+
+    @contextlib.contextmanager
+    def ctx():
+        jobs, address = getattr(args, "jobs", None), getattr(args, "scheduler", None)
+        if jobs is not None and address is not None:
+            raise UsageError("--jobs and --scheduler exclude each other")
+        if address is not None:
+            try:
+                from distributed import Client
+            except ImportError:
+                raise UsageError(
+                    "--scheduler needs Dask: pip install 'it2fpid[distributed]'"
+                ) from None
+            try:
+                client = Client(address, timeout=10)
+            except (OSError, TimeoutError) as e:
+                raise UsageError(f"--scheduler {address}: cannot connect ({e})") from None
+            try:
+                yield client, f"Dask scheduler {address}"
+            finally:
+                client.close()
+        elif jobs is not None and jobs > 1:
+            import concurrent.futures as cf
+            import multiprocessing as mp
+
+            # spawn, not fork: a forked child of a process with running threads may deadlock
+            with cf.ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
+                yield pool, f"{jobs} processes"
+        else:
+            yield None, "serial" if getattr(args, "serial", False) else "rayon"
+
+    return ctx()
+
+
+def _progress(desc: str):
+    """A progress callable drawing a tqdm bar on stderr (when tqdm is installed and stderr is
+    a terminal), and its closer."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(total=0, desc=desc, unit="", disable=None, file=sys.stderr, leave=False)
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return update, bar.close
+
+
 def sweep(args: argparse.Namespace) -> int:
+    from .distributed import sweep as run_sweep
+
     _check_file_option("--json", args.json)
     grid = {k: getattr(args, k) or v for k, v in SWEEP_GRIDS[args.preset].items()}
     t0 = time.perf_counter()
-    result = _core.sweep(parallel=not args.serial, **_flight_kwargs(args, gains=False), **grid)
+    progress, close = _progress("gain sets")
+    with _executor(args) as (executor, how):
+        try:
+            result = run_sweep(
+                parallel=not args.serial,
+                executor=executor,
+                progress=progress if executor is not None else None,
+                **_flight_kwargs(args, gains=False),
+                **grid,
+            )
+        finally:
+            close()
     elapsed = time.perf_counter() - t0
     n = result["n_gain_sets"]
-    print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({'serial' if args.serial else 'rayon'})")
+    print(f"{n} gain sets x 3 settings in {elapsed:.2f} s ({how})")
     print(
         "grid: " + "; ".join(f"{k} = " + ", ".join(f"{x:.4g}" for x in v) for k, v in grid.items())
     )
@@ -373,16 +441,18 @@ def robustness(args: argparse.Namespace) -> int:
     _check_file_option("--csv", args.csv)
     _check_dir_option("--out", args.out)
     t0 = time.perf_counter()
-    result = study.run(
-        n_runs=args.runs,
-        budget=args.budget,
-        seed=args.seed,
-        wind_levels=args.wind_levels,
-        noise_scales=args.noise_scales,
-        parallel=not args.serial,
-        progress=lambda msg: print(msg, flush=True),
-        preset=args.preset,
-    )
+    with _executor(args) as (executor, _how):
+        result = study.run(
+            n_runs=args.runs,
+            budget=args.budget,
+            seed=args.seed,
+            wind_levels=args.wind_levels,
+            noise_scales=args.noise_scales,
+            parallel=not args.serial,
+            progress=lambda msg: print(msg, flush=True),
+            executor=executor,
+            preset=args.preset,
+        )
     elapsed = time.perf_counter() - t0
     n_flights = len(result["conditions"]) * len(result["tuned"]) * args.runs
     kind = result["error_kind"]
@@ -451,6 +521,17 @@ def _add_flight_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--error", choices=["mse", "rms", "mae"], help="the first row of Table II")
 
 
+def _add_executor_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--jobs", type=_positive_int, metavar="N", help="run the flights on N worker processes"
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the flights on a Dask cluster (e.g. tcp://host:8786; needs it2fpid[distributed])",
+    )
+
+
 def _positive_int(text: str) -> int:
     try:
         n = int(text)
@@ -478,6 +559,7 @@ def main(argv: list[str] | None = None) -> int:
     p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
     p_sw.add_argument("--json", metavar="PATH", help="write every row as JSON")
     p_sw.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    _add_executor_options(p_sw)
     for g in ("kp", "kd", "ka", "kb"):
         p_sw.add_argument(
             f"--{g}", type=float, nargs="+", help=f"values of {g} (default: the preset's x 0.5-2)"
@@ -517,6 +599,7 @@ def main(argv: list[str] | None = None) -> int:
         help="the course and metric definitions (default: %(default)s)",
     )
     p_rob.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    _add_executor_options(p_rob)
     p_rob.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p_rob.add_argument("--csv", metavar="PATH", help="write the summary table as CSV")
     p_rob.add_argument("--out", metavar="DIR", help="write robustness.png")

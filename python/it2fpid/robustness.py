@@ -70,11 +70,15 @@ def run(
     controllers: Sequence[str] = CONTROLLERS,
     parallel: bool = True,
     progress: Callable[[str], None] | None = None,
+    executor: Any = None,
     **fly_options: Any,
 ) -> dict[str, Any]:
     """Tune ``controllers`` (names of ``it2fpid.CONTROLLERS``) and fly them through the
-    conditions. Returns the tuned settings, and per condition the Monte Carlo summary and
-    paired differences; JSON-ready."""
+    conditions (the Monte Carlo flights on ``executor``, see :mod:`it2fpid.distributed`).
+    Returns the tuned settings, and per condition the Monte Carlo summary and paired
+    differences; JSON-ready."""
+    from .distributed import montecarlo
+
     say = progress or (lambda _msg: None)
     tuned = []
     for name in controllers:
@@ -84,13 +88,14 @@ def run(
     settings = [t["controller"] for t in tuned]
     results = []
     for c in conditions(wind_levels, noise_scales):
-        mc = _core.montecarlo(
+        mc = montecarlo(
             settings,
             n_runs,
             wind=c["wind"],
             noise=c["noise"],
             seed=seed,
             parallel=parallel,
+            executor=executor,
             **fly_options,
         )
         say(f"flew {len(settings)} x {n_runs} runs, {c['axis']} {c['level']}")
