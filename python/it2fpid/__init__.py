@@ -42,7 +42,9 @@ return float64 (``region``: int8). Large calls run on :func:`get_num_threads` th
 (:func:`set_num_threads`; ``RAYON_NUM_THREADS`` at import) with the widest vector
 instructions the CPU has, giving the same bits as one thread and plain SSE2. Python's error
 convention: a wrong type or an unknown keyword raises ``TypeError``, a bad value
-``ValueError``; both name the parameter. Every class pickles and copies with its full state.
+``ValueError``; both name the parameter. Every class pickles and copies with its full state,
+and saves to JSON with it: ``obj.to_dict()`` / ``Class.from_dict(d)``, :func:`save` /
+:func:`load` (``it2fpid.io``).
 """
 
 from ._core import (
@@ -83,6 +85,7 @@ from ._core import (
     type_reduce,
 )
 from .interop import control_system, state_vector
+from .io import load, save
 
 __all__ = [
     "CLAIMS",
@@ -115,8 +118,10 @@ __all__ = [
     "get_num_threads",
     "gradient",
     "karnik_mendel",
+    "load",
     "region",
     "reproduce",
+    "save",
     "set_num_threads",
     "simulate",
     "state_vector",

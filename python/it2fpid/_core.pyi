@@ -97,6 +97,11 @@ class FuzzySystem:
         self, s1: ArrayLike, s2: ArrayLike
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> FuzzySystem: ...
 
 # --- Y6 tricopter simulator (rust/python/sim.rs) ---------------------------------------
 # Conventions: SI units, world ENU (z up), body FLU, `rotation` maps body -> world,
@@ -164,6 +169,11 @@ class Tricopter:
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
     def __getstate__(self) -> tuple[dict[str, _F], float]: ...
     def __setstate__(self, state: tuple[dict[str, ArrayLike], float], /) -> None: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Tricopter: ...
 
 @final
 class VelocityController:
@@ -194,6 +204,11 @@ class VelocityController:
     @property
     def params(self) -> dict[str, Any]: ...
     def __getnewargs_ex__(self) -> tuple[tuple[dict[str, Any]], dict[str, Any]]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> VelocityController: ...
 
 @final
 class VelocitySteps:
@@ -204,6 +219,11 @@ class VelocitySteps:
         cls, times: ArrayLike, velocities: ArrayLike, yaws: ArrayLike | None = None
     ) -> VelocitySteps: ...
     def __getnewargs__(self) -> tuple[_F, _F, _F]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> VelocitySteps: ...
 
 @final
 class Waypoint:
@@ -218,6 +238,11 @@ class Waypoint:
     ) -> Waypoint:
         """None takes the default: gain 1 [1/s], max_speed 2 [m/s], yaw 0 [rad]."""
     def __getnewargs__(self) -> tuple[_F, float, float, float]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Waypoint: ...
 
 def simulate(
     controller: Callable[[float, dict[str, _F]], _VelocityReturn]
@@ -530,6 +555,11 @@ class FuzzyPID:
     def __getnewargs_ex__(self) -> tuple[tuple[float, ...], dict[str, float | None]]: ...
     def __getstate__(self) -> tuple[float, float | None]: ...
     def __setstate__(self, state: tuple[float, float | None], /) -> None: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> FuzzyPID: ...
 
 @final
 class PID:
@@ -559,3 +589,8 @@ class PID:
     def __getnewargs_ex__(self) -> tuple[tuple[float, ...], dict[str, float | None]]: ...
     def __getstate__(self) -> tuple[float, float | None]: ...
     def __setstate__(self, state: tuple[float, float | None], /) -> None: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor arguments by name and the memory, as plain JSON types
+        (it2fpid.io; `from_dict` reads it back, `it2fpid.save` writes it)."""
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PID: ...

@@ -1,0 +1,291 @@
+"""Save and load: the classes as plain dicts and as versioned JSON files.
+
+* ``obj.to_dict()`` - a dict of plain JSON types (float, int, None, list, dict) holding the
+  constructor arguments, by their parameter names, and the memory of the object (the integral
+  and the derivative filter of a controller, the state and time of a vehicle), for
+  :class:`FuzzySystem`, :class:`FuzzyPID`, :class:`PID`, :class:`Tricopter`,
+  :class:`VelocityController`, :class:`VelocitySteps` and :class:`Waypoint`.
+* ``Class.from_dict(d)`` - the object back, continuing bit-identically (also in another
+  process: floats are written by ``repr`` and read back exactly).
+* :func:`save` and :func:`load` - a file ``{"schema": "it2fpid", "version": 1, "type":
+  "FuzzyPID", "data": obj.to_dict()}``, written atomically.
+
+There is one description of each object's state: the pickle protocol of the compiled class
+(``__getnewargs_ex__`` / ``__getnewargs__`` for the constructor arguments, ``__getstate__`` /
+``__setstate__`` for the memory). ``to_dict`` names those values after the constructor's
+parameters (its signature) and the entries of ``__getstate__`` after :data:`_MEMORY`;
+``from_dict`` calls the constructor and ``__setstate__``, so the core validates every value.
+
+Errors: a ``data`` or an object of the wrong Python type is a ``TypeError``; anything wrong
+inside a dict or a file - a missing, unknown, ill-typed or invalid field, another schema, a
+newer version, an unknown type - is a ``ValueError`` naming the field (or the file entry).
+A path that cannot be read or written raises the ``OSError`` as it comes.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import os
+import pathlib
+import secrets
+from typing import Any, Callable, Union
+
+import numpy as np
+
+from ._core import (
+    PID,
+    FuzzyPID,
+    FuzzySystem,
+    Tricopter,
+    VelocityController,
+    VelocitySteps,
+    Waypoint,
+)
+
+__all__ = ["SCHEMA", "VERSION", "load", "save"]
+
+SCHEMA = "it2fpid"
+"""The ``schema`` entry of every file."""
+VERSION = 1
+"""The file version written; :func:`load` reads this version and older ones."""
+
+# the classes, by the name of the file's "type" entry, with the names of the entries of
+# their __getstate__ tuple (empty: the object has no memory beyond its constructor arguments)
+_MEMORY: dict[str, tuple[type, tuple[str, ...]]] = {
+    "FuzzySystem": (FuzzySystem, ()),
+    "FuzzyPID": (FuzzyPID, ("integral", "rate")),
+    "PID": (PID, ("integral", "rate")),
+    "Tricopter": (Tricopter, ("state", "time")),
+    "VelocityController": (VelocityController, ()),
+    "VelocitySteps": (VelocitySteps, ()),
+    "Waypoint": (Waypoint, ()),
+}
+_NAMES = {cls: name for name, (cls, _) in _MEMORY.items()}
+
+Saveable = Union[FuzzySystem, FuzzyPID, PID, Tricopter, VelocityController, VelocitySteps, Waypoint]
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _type_name(obj: object) -> str:
+    name = _NAMES.get(type(obj))
+    if name is None:
+        raise TypeError(f"obj must be one of {', '.join(_MEMORY)}, got {type(obj).__name__}")
+    return name
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as lists and Python numbers (exact)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _fields(cls: type) -> tuple[inspect.Signature, tuple[str, ...]]:
+    """The constructor's signature and the names of the memory entries of ``cls``."""
+    return inspect.signature(cls), _MEMORY[_NAMES[cls]][1]
+
+
+def to_dict(self: Saveable) -> dict[str, Any]:
+    """The object as a dict of plain JSON types: every constructor argument by its name
+    (``**params`` / ``**gains`` as one dict entry) and the memory (``integral`` and ``rate`` of
+    a controller, ``state`` and ``time`` of a vehicle). ``type(obj).from_dict`` reads it."""
+    signature, memory = _fields(type(self))
+    if hasattr(self, "__getnewargs_ex__"):
+        args, kwargs = self.__getnewargs_ex__()
+    else:
+        args, kwargs = self.__getnewargs__(), {}
+    data = {k: _plain(v) for k, v in signature.bind(*args, **kwargs).arguments.items()}
+    if memory:
+        data.update(zip(memory, _plain(self.__getstate__())))
+    return data
+
+
+def _check_plain(owner: str, path: str, value: Any) -> None:
+    """Every leaf of a field is a number (not a bool) or None; lists and str-keyed dicts."""
+    if value is None or (isinstance(value, (int, float)) and not isinstance(value, bool)):
+        return
+    if isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_plain(owner, f"{path}[{i}]", v)
+        return
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise ValueError(f"invalid {owner}.{path}: a key is {k!r}, expected a str")
+            _check_plain(owner, f"{path}.{k}", v)
+        return
+    raise ValueError(
+        f"invalid {owner}.{path} = {value!r}: expected a number, null, a list or an object"
+    )
+
+
+def _same_keys(owner: str, path: str, given: Any, written: Any) -> None:
+    """The nested dicts of ``given`` have the keys ``to_dict`` writes, no more, no fewer."""
+    if not (isinstance(given, dict) and isinstance(written, dict)):
+        return
+    for k in given:
+        if k not in written:
+            raise ValueError(
+                f"invalid {owner}.{path}: unknown field {k!r}; expected the fields {list(written)}"
+            )
+    for k in written:
+        if k not in given:
+            raise ValueError(f"invalid {owner}.{path}: missing field {k!r}")
+        _same_keys(owner, f"{path}.{k}", given[k], written[k])
+
+
+def _default_dict(cls: type, signature: inspect.Signature) -> dict[str, Any] | None:
+    """``to_dict`` of ``cls()`` if every constructor parameter has a default, else None."""
+    if any(
+        p.default is inspect.Parameter.empty
+        and p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)
+        for p in signature.parameters.values()
+    ):
+        return None
+    return to_dict(cls())
+
+
+def from_dict(cls: type, data: dict[str, Any]) -> Any:
+    """The object described by ``data`` (as written by ``to_dict``), with its memory.
+
+    ``data`` is not modified. A non-dict ``data`` is a ``TypeError``; a missing or unknown
+    field, a field of a wrong type (a bool or a str for a number, ...) or an invalid value is a
+    ``ValueError`` naming the field."""
+    name = _NAMES[cls]
+    if not isinstance(data, dict):
+        raise TypeError(f"data must be a dict (from {name}.to_dict()), got {type(data).__name__}")
+    signature, memory = _fields(cls)
+    fields = [*signature.parameters, *memory]
+    for k in data:
+        if k not in fields:
+            raise ValueError(f"invalid {name} data: unknown field {k!r}; expected {fields}")
+    for k in fields:
+        if k not in data:
+            raise ValueError(f"invalid {name} data: missing field {k!r}")
+        _check_plain(name, k, data[k])
+    # the nested dicts (parameters, gains, state) against those of a default object, if the
+    # class has one, so that their unknown keys are named like the others
+    template = _default_dict(cls, signature)
+    if template is not None:
+        for k in fields:
+            _same_keys(name, k, data[k], template[k])
+    kwargs: dict[str, Any] = {}
+    for k, p in signature.parameters.items():
+        if p.kind is inspect.Parameter.VAR_KEYWORD:
+            if not isinstance(data[k], dict):
+                raise ValueError(f"invalid {name}.{k} = {data[k]!r}: expected an object")
+            kwargs.update(data[k])
+        else:
+            kwargs[k] = data[k]
+    try:
+        obj = cls(**kwargs)
+        if memory:
+            obj.__setstate__(tuple(data[k] for k in memory))
+    except (TypeError, ValueError) as e:
+        # the core's message names the parameter, which is the field
+        raise ValueError(f"invalid {name} data: {e}") from e
+    written = to_dict(obj)
+    for k in fields:
+        _same_keys(name, k, data[k], written[k])
+    return obj
+
+
+def _install() -> None:
+    """``to_dict`` and ``from_dict`` on each class (the methods of the stubs in _core.pyi)."""
+    for cls, _ in _MEMORY.values():
+        cls.to_dict = to_dict  # type: ignore[attr-defined]
+
+        def from_dict_method(cls: type, data: dict[str, Any]) -> Any:
+            return from_dict(cls, data)
+
+        from_dict_method.__doc__ = from_dict.__doc__
+        from_dict_method.__name__ = from_dict_method.__qualname__ = "from_dict"
+        cls.from_dict = classmethod(from_dict_method)  # type: ignore[attr-defined]
+
+
+_install()
+
+
+def atomic_write(path: PathLike, write: Callable[[str], None]) -> None:
+    """Call ``write(tmp)`` on a new file beside ``path``, then move it onto ``path`` in one
+    step (``os.replace``): readers see the old file or the whole new one, and an error leaves
+    no partial file (the temporary file is removed). The file gets the usual permissions
+    (0o666 less the umask). The folder must exist."""
+    p = pathlib.Path(path)
+    tmp = p.with_name(f".{p.name}.{secrets.token_hex(6)}.tmp")
+    os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+    try:
+        write(str(tmp))
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def save(obj: Saveable, path: PathLike) -> None:
+    """Write ``obj`` to ``path`` as JSON: ``{"schema": "it2fpid", "version": 1, "type":
+    "<class name>", "data": obj.to_dict()}``. The file is written atomically (a temporary file
+    beside it, then ``os.replace``), so an error leaves the old file or none. An object of
+    another class is a ``TypeError``; an unwritable path raises its ``OSError``."""
+    document = {"schema": SCHEMA, "version": VERSION, "type": _type_name(obj), "data": to_dict(obj)}
+    text = json.dumps(document, indent=1, allow_nan=False) + "\n"
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+
+    atomic_write(path, write)
+
+
+def load(path: PathLike) -> Saveable:
+    """The object saved in ``path`` by :func:`save`, with its memory (it continues
+    bit-identically). A missing or unreadable file raises its ``OSError``; a file that is not
+    JSON, of another schema, of a newer version, of an unknown type, or with a missing,
+    unknown or invalid field is a ``ValueError`` naming the file and the entry."""
+    text = pathlib.Path(path).read_text(encoding="utf-8")
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path}: not an it2fpid file: invalid JSON ({e})") from None
+    try:
+        return _from_document(document)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from e
+
+
+def _from_document(document: Any) -> Saveable:
+    if not isinstance(document, dict):
+        raise ValueError(
+            f"not an it2fpid file: expected a JSON object, got {type(document).__name__}"
+        )
+    keys = ["schema", "version", "type", "data"]
+    for k in document:
+        if k not in keys:
+            raise ValueError(f"invalid file entry {k!r}: unknown; expected {keys}")
+    for k in keys:
+        if k not in document:
+            raise ValueError(f"invalid file: missing entry {k!r}")
+    schema, version, name, data = (document[k] for k in keys)
+    if schema != SCHEMA:
+        raise ValueError(f"invalid schema = {schema!r}: expected {SCHEMA!r}")
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise ValueError(f"invalid version = {version!r}: expected an integer >= 1")
+    if version > VERSION:
+        raise ValueError(
+            f"invalid version = {version}: this it2fpid reads version {VERSION} or older; "
+            "the file was written by a newer it2fpid"
+        )
+    if name not in _MEMORY:
+        raise ValueError(f"invalid type = {name!r}: expected one of {list(_MEMORY)}")
+    if not isinstance(data, dict):
+        raise ValueError(f"invalid data = {data!r}: expected an object")
+    return from_dict(_MEMORY[name][0], data)
