@@ -44,7 +44,8 @@ instructions the CPU has, giving the same bits as one thread and plain SSE2. Pyt
 convention: a wrong type or an unknown keyword raises ``TypeError``, a bad value
 ``ValueError``; both name the parameter. Every class pickles and copies with its full state,
 and saves to JSON with it: ``obj.to_dict()`` / ``Class.from_dict(d)``, :func:`save` /
-:func:`load` (``it2fpid.io``).
+:func:`load` (``it2fpid.io``). :func:`to_frame` turns the results of the study into pandas
+DataFrames with units in the column names (``table`` extra).
 """
 
 from ._core import (
@@ -86,6 +87,7 @@ from ._core import (
 )
 from .interop import control_system, state_vector
 from .io import load, save
+from .table import to_frame
 
 __all__ = [
     "CLAIMS",
@@ -126,5 +128,6 @@ __all__ = [
     "simulate",
     "state_vector",
     "sweep",
+    "to_frame",
     "type_reduce",
 ]

@@ -9,6 +9,9 @@
   match and its robustness to gain perturbations.
 * ``it2fpid sweep [--json PATH]``: fly the three settings over a grid of gains and report, for
   each claim of Section IV-C, the fraction of the grid where it holds.
+* ``reproduce`` and ``sweep`` also write their table (``it2fpid.to_frame``, units in the
+  column names) with ``--csv PATH`` (needs the ``table`` extra) and ``--parquet PATH`` (and
+  pyarrow).
 * ``it2fpid figures --out DIR [--svg]``: write Figs. 3, 4, 5, 7 and 8.
 * ``it2fpid demo``: the fuzzy map, its regions and contours as text, and the check of the closed
   form against exact Karnik-Mendel.
@@ -184,11 +187,56 @@ def _writing(option: str, path: object):
 
 
 def _write_json(path: str, data: dict, indent: int) -> None:
+    from .io import atomic_write
+
     p = pathlib.Path(path)
+    text = json.dumps(data, indent=indent) + "\n"
     with _writing("--json", path):
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(json.dumps(data, indent=indent) + "\n")
+        atomic_write(p, lambda tmp: pathlib.Path(tmp).write_text(text))
     print(f"wrote {p}")
+
+
+# --csv / --parquet: the formats, the packages each needs and how to get them
+TABLE_FORMATS = {
+    "csv": [("pandas", "pip install 'it2fpid[table]'")],
+    "parquet": [("pandas", "pip install 'it2fpid[table]'"), ("pyarrow", "pip install pyarrow")],
+}
+
+
+def _add_table_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--csv", metavar="PATH", help="write the table as CSV (it2fpid[table])")
+    p.add_argument("--parquet", metavar="PATH", help="write the table as Parquet (+ pyarrow)")
+
+
+def _check_table_options(args: argparse.Namespace) -> None:
+    """Before any work: the paths are writable and the packages of the formats import."""
+    import importlib
+
+    for fmt, needs in TABLE_FORMATS.items():
+        path = getattr(args, fmt)
+        _check_file_option(f"--{fmt}", path)
+        for module, how in needs if path is not None else []:
+            try:
+                importlib.import_module(module)
+            except ImportError as e:
+                raise UsageError(f"--{fmt} {path}: needs {module} ({how}): {e}") from e
+
+
+def _write_tables(args: argparse.Namespace, result: dict) -> None:
+    """The table of ``result`` to the --csv / --parquet paths given (atomic writes)."""
+    paths = {fmt: getattr(args, fmt) for fmt in TABLE_FORMATS if getattr(args, fmt)}
+    if not paths:
+        return
+    from .table import to_frame, write_table
+
+    df = to_frame(result)
+    for fmt, path in paths.items():
+        p = pathlib.Path(path)
+        with _writing(f"--{fmt}", path):
+            p.parent.mkdir(parents=True, exist_ok=True)
+            write_table(df, str(p), fmt)
+        print(f"wrote {p}")
 
 
 def _metric_options(args: argparse.Namespace) -> dict | str | None:
@@ -223,6 +271,7 @@ def _flight_kwargs(args: argparse.Namespace, gains: bool = True) -> dict:
 
 def reproduce(args: argparse.Namespace) -> int:
     _check_file_option("--json", args.json)
+    _check_table_options(args)
     _check_dir_option("--out", args.out)
     t0 = time.perf_counter()
     table, flights = _core.reproduce(return_flights=True, **_flight_kwargs(args))
@@ -232,6 +281,7 @@ def reproduce(args: argparse.Namespace) -> int:
     print(f"(three flights simulated in {elapsed:.3f} s of compute)")
     if args.json:
         _write_json(args.json, table, indent=2)
+    _write_tables(args, table)
     if args.out:
         out = pathlib.Path(args.out)
         with _writing("--out", args.out):
@@ -268,6 +318,7 @@ def figures(args: argparse.Namespace) -> int:
 
 def sweep(args: argparse.Namespace) -> int:
     _check_file_option("--json", args.json)
+    _check_table_options(args)
     grid = {k: getattr(args, k) or v for k, v in SWEEP_GRIDS[args.preset].items()}
     t0 = time.perf_counter()
     result = _core.sweep(parallel=not args.serial, **_flight_kwargs(args, gains=False), **grid)
@@ -288,6 +339,7 @@ def sweep(args: argparse.Namespace) -> int:
         )
     if args.json:
         _write_json(args.json, result, indent=1)
+    _write_tables(args, result)
     return 0
 
 
@@ -404,6 +456,7 @@ def main(argv: list[str] | None = None) -> int:
     p_rep.add_argument("--json", metavar="PATH", help="write the table as JSON")
     p_rep.add_argument("--out", metavar="DIR", help="save time series (npz) and Figs. 7-8")
     p_rep.add_argument("--svg", action="store_true", help="also write SVG figures")
+    _add_table_options(p_rep)
     for g in ("kp", "kd", "ka", "kb"):
         p_rep.add_argument(f"--{g}", type=float, help=f"FPID gain {g} (default: the preset's)")
     _add_flight_options(p_rep)
@@ -411,6 +464,7 @@ def main(argv: list[str] | None = None) -> int:
     p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
     p_sw.add_argument("--json", metavar="PATH", help="write every row as JSON")
     p_sw.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    _add_table_options(p_sw)
     for g in ("kp", "kd", "ka", "kb"):
         p_sw.add_argument(
             f"--{g}", type=float, nargs="+", help=f"values of {g} (default: the preset's x 0.5-2)"
