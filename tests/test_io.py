@@ -6,6 +6,7 @@ ValueError naming the field."""
 from __future__ import annotations
 
 import copy
+import inspect
 import json
 import math
 import os
@@ -113,6 +114,17 @@ def test_the_dict_names_the_constructor_arguments_and_the_memory():
     assert d["params"]["mass"] == 1.7 and d["time"] == t.time > 0
     assert d["state"]["rotation"] == t.state["rotation"].tolist()
     assert list(it2fpid.VelocityController().to_dict()) == ["vehicle", "gains"]
+
+
+@pytest.mark.parametrize("name", sorted(OBJECTS))
+def test_the_field_names_are_the_constructor_parameters(name):
+    cls, parameters, _ = io._CLASSES[name]
+    try:
+        signature = inspect.signature(cls)
+    except ValueError:  # an abi3 class has no signature on Python 3.9
+        pytest.skip("no signature of a compiled class on this Python")
+    star = {inspect.Parameter.VAR_KEYWORD: "**"}
+    assert parameters == tuple(star.get(p.kind, "") + p.name for p in signature.parameters.values())
 
 
 def test_a_restored_controller_continues_bit_identically():

@@ -12,9 +12,10 @@
 
 There is one description of each object's state: the pickle protocol of the compiled class
 (``__getnewargs_ex__`` / ``__getnewargs__`` for the constructor arguments, ``__getstate__`` /
-``__setstate__`` for the memory). ``to_dict`` names those values after the constructor's
-parameters (its signature) and the entries of ``__getstate__`` after :data:`_MEMORY`;
-``from_dict`` calls the constructor and ``__setstate__``, so the core validates every value.
+``__setstate__`` for the memory). ``to_dict`` only names those values, after the constructor's
+parameters and the entries of ``__getstate__`` (:data:`_CLASSES`; a test holds the names to
+the constructors' signatures); ``from_dict`` calls the constructor and ``__setstate__``, so the
+core validates every value.
 
 Errors: a ``data`` or an object of the wrong Python type is a ``TypeError``; anything wrong
 inside a dict or a file - a missing, unknown, ill-typed or invalid field, another schema, a
@@ -24,7 +25,6 @@ A path that cannot be read or written raises the ``OSError`` as it comes.
 
 from __future__ import annotations
 
-import inspect
 import json
 import os
 import pathlib
@@ -50,18 +50,24 @@ SCHEMA = "it2fpid"
 VERSION = 1
 """The file version written; :func:`load` reads this version and older ones."""
 
-# the classes, by the name of the file's "type" entry, with the names of the entries of
-# their __getstate__ tuple (empty: the object has no memory beyond its constructor arguments)
-_MEMORY: dict[str, tuple[type, tuple[str, ...]]] = {
-    "FuzzySystem": (FuzzySystem, ()),
-    "FuzzyPID": (FuzzyPID, ("integral", "rate")),
-    "PID": (PID, ("integral", "rate")),
-    "Tricopter": (Tricopter, ("state", "time")),
-    "VelocityController": (VelocityController, ()),
-    "VelocitySteps": (VelocitySteps, ()),
-    "Waypoint": (Waypoint, ()),
+# the classes, by the name of the file's "type" entry, with the names of their constructor
+# parameters in order ("**name": the keyword arguments, kept as one dict) and of the entries
+# of their __getstate__ tuple (none: no memory beyond the constructor arguments). Named here,
+# not read with inspect.signature: a class of an abi3 module has no signature on Python 3.9.
+_CLASSES: dict[str, tuple[type, tuple[str, ...], tuple[str, ...]]] = {
+    "FuzzySystem": (FuzzySystem, ("rules", "alpha1", "alpha2", "cores1", "cores2"), ()),
+    "FuzzyPID": (
+        FuzzyPID,
+        ("alpha1", "alpha2", "kp", "kd", "ka", "kb", "integral_limit", "derivative_filter"),
+        ("integral", "rate"),
+    ),
+    "PID": (PID, ("kp", "ki", "kd", "integral_limit", "derivative_filter"), ("integral", "rate")),
+    "Tricopter": (Tricopter, ("**params",), ("state", "time")),
+    "VelocityController": (VelocityController, ("vehicle", "**gains"), ()),
+    "VelocitySteps": (VelocitySteps, ("times", "velocities", "yaws"), ()),
+    "Waypoint": (Waypoint, ("position", "gain", "max_speed", "yaw"), ()),
 }
-_NAMES = {cls: name for name, (cls, _) in _MEMORY.items()}
+_NAMES = {cls: name for name, (cls, _, _) in _CLASSES.items()}
 
 Saveable = Union[FuzzySystem, FuzzyPID, PID, Tricopter, VelocityController, VelocitySteps, Waypoint]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -70,7 +76,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 def _type_name(obj: object) -> str:
     name = _NAMES.get(type(obj))
     if name is None:
-        raise TypeError(f"obj must be one of {', '.join(_MEMORY)}, got {type(obj).__name__}")
+        raise TypeError(f"obj must be one of {', '.join(_CLASSES)}, got {type(obj).__name__}")
     return name
 
 
@@ -87,21 +93,28 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _fields(cls: type) -> tuple[inspect.Signature, tuple[str, ...]]:
-    """The constructor's signature and the names of the memory entries of ``cls``."""
-    return inspect.signature(cls), _MEMORY[_NAMES[cls]][1]
+def _fields(cls: type) -> tuple[list[str], str | None, tuple[str, ...]]:
+    """The named constructor parameters, the keyword-dict one (or None) and the memory."""
+    _, parameters, memory = _CLASSES[_NAMES[cls]]
+    named = [p for p in parameters if not p.startswith("**")]
+    rest = [p[2:] for p in parameters if p.startswith("**")]
+    return named, (rest[0] if rest else None), memory
 
 
 def to_dict(self: Saveable) -> dict[str, Any]:
     """The object as a dict of plain JSON types: every constructor argument by its name
     (``**params`` / ``**gains`` as one dict entry) and the memory (``integral`` and ``rate`` of
     a controller, ``state`` and ``time`` of a vehicle). ``type(obj).from_dict`` reads it."""
-    signature, memory = _fields(type(self))
+    named, rest, memory = _fields(type(self))
     if hasattr(self, "__getnewargs_ex__"):
         args, kwargs = self.__getnewargs_ex__()
     else:
         args, kwargs = self.__getnewargs__(), {}
-    data = {k: _plain(v) for k, v in signature.bind(*args, **kwargs).arguments.items()}
+    data = dict(zip(named, args))
+    data.update((k, v) for k, v in kwargs.items() if k in named)
+    if rest is not None:
+        data[rest] = {k: v for k, v in kwargs.items() if k not in named}
+    data = {k: _plain(data[k]) for k in [*named, *([rest] if rest else [])]}
     if memory:
         data.update(zip(memory, _plain(self.__getstate__())))
     return data
@@ -141,15 +154,12 @@ def _same_keys(owner: str, path: str, given: Any, written: Any) -> None:
         _same_keys(owner, f"{path}.{k}", given[k], written[k])
 
 
-def _default_dict(cls: type, signature: inspect.Signature) -> dict[str, Any] | None:
-    """``to_dict`` of ``cls()`` if every constructor parameter has a default, else None."""
-    if any(
-        p.default is inspect.Parameter.empty
-        and p.kind not in (inspect.Parameter.VAR_POSITIONAL, inspect.Parameter.VAR_KEYWORD)
-        for p in signature.parameters.values()
-    ):
+def _default_dict(cls: type) -> dict[str, Any] | None:
+    """``to_dict`` of ``cls()``, or None if the constructor has required arguments."""
+    try:
+        return to_dict(cls())
+    except TypeError:
         return None
-    return to_dict(cls())
 
 
 def from_dict(cls: type, data: dict[str, Any]) -> Any:
@@ -161,8 +171,8 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
     name = _NAMES[cls]
     if not isinstance(data, dict):
         raise TypeError(f"data must be a dict (from {name}.to_dict()), got {type(data).__name__}")
-    signature, memory = _fields(cls)
-    fields = [*signature.parameters, *memory]
+    named, rest, memory = _fields(cls)
+    fields = [*named, *([rest] if rest else []), *memory]
     for k in data:
         if k not in fields:
             raise ValueError(f"invalid {name} data: unknown field {k!r}; expected {fields}")
@@ -172,18 +182,15 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
         _check_plain(name, k, data[k])
     # the nested dicts (parameters, gains, state) against those of a default object, if the
     # class has one, so that their unknown keys are named like the others
-    template = _default_dict(cls, signature)
+    template = _default_dict(cls)
     if template is not None:
         for k in fields:
             _same_keys(name, k, data[k], template[k])
-    kwargs: dict[str, Any] = {}
-    for k, p in signature.parameters.items():
-        if p.kind is inspect.Parameter.VAR_KEYWORD:
-            if not isinstance(data[k], dict):
-                raise ValueError(f"invalid {name}.{k} = {data[k]!r}: expected an object")
-            kwargs.update(data[k])
-        else:
-            kwargs[k] = data[k]
+    kwargs = {k: data[k] for k in named}
+    if rest is not None:
+        if not isinstance(data[rest], dict):
+            raise ValueError(f"invalid {name}.{rest} = {data[rest]!r}: expected an object")
+        kwargs.update(data[rest])
     try:
         obj = cls(**kwargs)
         if memory:
@@ -199,7 +206,7 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
 
 def _install() -> None:
     """``to_dict`` and ``from_dict`` on each class (the methods of the stubs in _core.pyi)."""
-    for cls, _ in _MEMORY.values():
+    for cls, _, _ in _CLASSES.values():
         cls.to_dict = to_dict  # type: ignore[attr-defined]
 
         def from_dict_method(cls: type, data: dict[str, Any]) -> Any:
@@ -284,8 +291,8 @@ def _from_document(document: Any) -> Saveable:
             f"invalid version = {version}: this it2fpid reads version {VERSION} or older; "
             "the file was written by a newer it2fpid"
         )
-    if name not in _MEMORY:
-        raise ValueError(f"invalid type = {name!r}: expected one of {list(_MEMORY)}")
+    if name not in _CLASSES:
+        raise ValueError(f"invalid type = {name!r}: expected one of {list(_CLASSES)}")
     if not isinstance(data, dict):
         raise ValueError(f"invalid data = {data!r}: expected an object")
-    return from_dict(_MEMORY[name][0], data)
+    return from_dict(_CLASSES[name][0], data)
