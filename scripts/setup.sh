@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 extras="${1:-test,plot}"
+# a module built for one CPython version (before the abi3 build) would shadow the abi3 one
+rm -f python/it2fpid/_core.cpython-*.so
 if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv
 fi
