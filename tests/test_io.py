@@ -352,6 +352,13 @@ def test_load_of_a_file_that_is_not_json_is_a_value_error(tmp_path):
         it2fpid.load(path)
 
 
+def test_load_of_a_file_that_is_not_utf8_is_a_value_error(tmp_path):
+    path = tmp_path / "f.json"
+    path.write_bytes(b'{"schema": "\xff"}')
+    with pytest.raises(ValueError, match=r"not an it2fpid file: not UTF-8 text"):
+        it2fpid.load(path)
+
+
 def test_save_is_atomic(tmp_path, monkeypatch):
     path = tmp_path / "c.json"
     it2fpid.save(_pid(), path)

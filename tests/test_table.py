@@ -61,6 +61,8 @@ def test_reproduce_gives_one_row_per_setting_with_units(reproduced):
     assert df.attrs["kind"] == "reproduce"
     assert df.attrs["definitions"] == reproduced["PS-1"]["definitions"]
     assert df.attrs["paper"] == it2fpid.PAPER_TABLE_II
+    df.attrs["definitions"]["band"] = 0.5  # the frame shares nothing with the result
+    assert reproduced == before
 
 
 def test_reproduce_with_flights_gives_the_same_table(reproduced):

@@ -258,9 +258,11 @@ def load(path: PathLike) -> Saveable:
     bit-identically). A missing or unreadable file raises its ``OSError``; a file that is not
     JSON, of another schema, of a newer version, of an unknown type, or with a missing,
     unknown or invalid field is a ``ValueError`` naming the file and the entry."""
-    text = pathlib.Path(path).read_text(encoding="utf-8")
+    raw = pathlib.Path(path).read_bytes()
     try:
-        document = json.loads(text)
+        document = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not an it2fpid file: not UTF-8 text ({e})") from None
     except json.JSONDecodeError as e:
         raise ValueError(f"{path}: not an it2fpid file: invalid JSON ({e})") from None
     try:

@@ -28,6 +28,7 @@ pandas is imported only when a table is made.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable, Union
@@ -124,7 +125,7 @@ def _frame(
         if unit:
             units[label] = unit
     df = pd.DataFrame(data, index=pd.Index(index, name=index_name))
-    df.attrs.update(attrs)
+    df.attrs.update(copy.deepcopy(attrs))  # the frame shares nothing with the result
     df.attrs["units"] = units
     return df
 
