@@ -11,6 +11,7 @@ import json
 import math
 import os
 import pickle
+import stat
 import subprocess
 import sys
 
@@ -398,6 +399,28 @@ def test_atomic_write_leaves_nothing_when_the_writer_fails(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert mode == 0o666 & ~umask
+
+
+def test_atomic_write_keeps_a_link_and_writes_a_fifo_in_place(tmp_path):
+    import threading
+
+    target = tmp_path / "real.csv"
+    target.write_text("old")
+    (tmp_path / "link.csv").symlink_to(target)
+    it2fpid.save(_pid(), tmp_path / "link.csv")
+    assert (tmp_path / "link.csv").is_symlink()
+    assert json.loads(target.read_text())["type"] == "PID"
+    # a FIFO (like /dev/stdout or /dev/full) is not replaced by a regular file
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()), daemon=True)
+    reader.start()
+    it2fpid.save(_pid(), fifo)
+    reader.join(10)
+    assert json.loads(got[0])["type"] == "PID"
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "link.csv", "real.csv"]
 
 
 def test_a_file_written_by_hand_loads(tmp_path):

@@ -29,6 +29,7 @@ import json
 import os
 import pathlib
 import secrets
+import stat
 from typing import Any, Callable, Union
 
 import numpy as np
@@ -224,8 +225,17 @@ def atomic_write(path: PathLike, write: Callable[[str], None]) -> None:
     """Call ``write(tmp)`` on a new file beside ``path``, then move it onto ``path`` in one
     step (``os.replace``): readers see the old file or the whole new one, and an error leaves
     no partial file (the temporary file is removed). The file gets the usual permissions
-    (0o666 less the umask). The folder must exist."""
-    p = pathlib.Path(path)
+    (0o666 less the umask). The folder must exist. A symbolic link is kept (its target is
+    replaced); a path that is not a regular file (``/dev/stdout``, a FIFO, ``/dev/full``) is
+    written in place, as there is nothing to replace."""
+    try:
+        st = os.stat(path)  # follows links
+    except FileNotFoundError:
+        st = None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        write(os.fspath(path))
+        return
+    p = pathlib.Path(os.path.realpath(path) if st is not None else path)
     tmp = p.with_name(f".{p.name}.{secrets.token_hex(6)}.tmp")
     os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
     try:
