@@ -51,7 +51,10 @@ return float64 (``region``: int8). Large calls run on :func:`get_num_threads` th
 (:func:`set_num_threads`; ``RAYON_NUM_THREADS`` at import) with the widest vector
 instructions the CPU has, giving the same bits as one thread and plain SSE2. Python's error
 convention: a wrong type or an unknown keyword raises ``TypeError``, a bad value
-``ValueError``; both name the parameter. Every class pickles and copies with its full state.
+``ValueError``; both name the parameter. Every class pickles and copies with its full state,
+and saves to JSON with it: ``obj.to_dict()`` / ``Class.from_dict(d)``, :func:`save` /
+:func:`load` (``it2fpid.io``). :func:`to_frame` turns the results of the study into pandas
+DataFrames with units in the column names (``table`` extra).
 """
 
 from ._core import (
@@ -98,6 +101,8 @@ from ._core import (
 )
 from .distributed import montecarlo, sweep
 from .interop import control_system, state_vector
+from .io import load, save
+from .table import to_frame
 
 __all__ = [
     "CLAIMS",
@@ -137,11 +142,14 @@ __all__ = [
     "get_num_threads",
     "gradient",
     "karnik_mendel",
+    "load",
     "region",
     "reproduce",
+    "save",
     "set_num_threads",
     "simulate",
     "state_vector",
     "sweep",
+    "to_frame",
     "type_reduce",
 ]
