@@ -106,7 +106,8 @@ def test_ctrl_c_cancels_a_distributed_study_promptly():
         elapsed = time.perf_counter() - t0
     finally:
         p.kill()
-    assert "KeyboardInterrupt" in err.strip().splitlines()[-1], err
+    # the pool's workers may print their own tracebacks after the main process's
+    assert "KeyboardInterrupt" in err and p.returncode != 0, err
     # the main process stops at once; the pool's workers are interrupted with it and the
     # executor shuts down (cancelling what had not started)
     assert elapsed < 5.0, f"{elapsed:.2f} s"

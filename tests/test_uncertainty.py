@@ -192,3 +192,12 @@ def test_bad_disturbances_are_value_errors_naming_the_parameter(kwargs, name):
 def test_bad_study_arguments_name_the_parameter(call, exc, needle):
     with pytest.raises(exc, match=needle.replace("[", r"\[").replace("]", r"\]")):
         call()
+
+
+def test_a_montecarlo_is_a_table_of_flights():
+    pd = pytest.importorskip("pandas")
+    mc = it2fpid.montecarlo(["PS-1", "PID"], 3, **SHORT, wind="light")
+    df = it2fpid.to_frame(mc)
+    assert isinstance(df, pd.DataFrame) and len(df) == 6 and df.attrs["kind"] == "montecarlo"
+    assert list(df["error [m]"]) == [r["error"] for r in mc["runs"]]
+    assert df.attrs["summary"] == mc["summary"] and df["bounded"].all()

@@ -19,6 +19,9 @@ result                                 rows                                     
 ``fly()["metrics"]["steps"]`` (or      each step event of the flight: axis, t0,       steps
 ``fly()["metrics"]``)                  delta, overshoot, rise and settling times,
                                        oscillation measures
+``montecarlo()``                       each flight: controller, run, error,           montecarlo
+                                       overshoot, max_error, rise and settling
+                                       times, stable, bounded, failure
 =====================================  =============================================  ==========
 
 A new kind of result is one function decorated with ``@_kind(name, matches)``: ``matches``
@@ -228,10 +231,39 @@ def _steps(result: Any) -> pd.DataFrame:
     return _frame(columns, list(range(len(events))), "event", summary)
 
 
+# --- montecarlo: one row per flight --------------------------------------------------------
+MC_RUN = ("error", "overshoot", "max_error", "rise_time", "settling_time", "stable", "bounded")
+
+
+@_kind(
+    "montecarlo",
+    lambda r: isinstance(r, dict) and {"runs", "summary", "differences", "n_runs"} <= r.keys(),
+)
+def _montecarlo(result: dict[str, Any]) -> pd.DataFrame:
+    runs = result["runs"]
+    units = result.get("units") or {}
+    columns: list[Column] = [
+        ("controller", "controller", None, [r["controller"] for r in runs]),
+        ("run", "run", None, [r["run"] for r in runs]),
+    ]
+    columns += [
+        (k, k if k not in ("stable", "bounded") else "flag", units.get(k) if k not in
+         ("stable", "bounded") else None, [r[k] for r in runs])
+        for k in MC_RUN
+    ]  # fmt: skip
+    columns += [
+        ("instability", "instability", None, [r["instability"] for r in runs]),
+        ("failure", "failure", None, [r["failed"] for r in runs]),
+    ]
+    summary = {k: v for k, v in result.items() if k != "runs"}
+    return _frame(columns, list(range(len(runs))), "flight", summary)
+
+
 def to_frame(result: Any) -> pd.DataFrame:
     """``result`` as a pandas DataFrame with units in the column names (see the module).
 
-    ``result`` is what ``reproduce()``, ``sweep()`` or ``calibrate()`` returned, or the
+    ``result`` is what ``reproduce()``, ``sweep()``, ``calibrate()`` or ``montecarlo()``
+    (one row per flight; the summaries and paired differences in ``attrs``) returned, or the
     per-event metrics of a flight (``fly(...)["metrics"]["steps"]``, or its ``["metrics"]``
     whose summary goes to ``attrs``). ``result`` is not modified. Anything else is a
     ``TypeError``; without pandas an ``ImportError`` naming the ``table`` extra."""
