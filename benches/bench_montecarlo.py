@@ -3,7 +3,8 @@ same flights measured in the same run as its baseline.
 
     python benches/bench_montecarlo.py [--flights 1000] [--repeat 3]
 
-Flies `--flights` 60 s flights (the default course, PS-2, one controller) through light
+Flies `--flights` 60 s flights (the paper's course with a step reference: six waypoints, 10 s
+each; PS-2 with the default gains, one controller) through light
 turbulence with its mean wind and the consumer GNSS/IMU noise with `it2fpid.montecarlo` on
 every core, and the same flights in calm air with exact sensors; prints the median wall time of
 each, flights per second, real-time factor and the ratio disturbed / calm. Issue target: 1000
@@ -34,10 +35,12 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     n = args.flights
+    course = {"reference": "step"}  # 60 s exactly
     disturbed = median_time(
-        lambda: it2fpid.montecarlo(["PS-2"], n, wind="light", noise="consumer"), args.repeat
+        lambda: it2fpid.montecarlo(["PS-2"], n, wind="light", noise="consumer", **course),
+        args.repeat,
     )
-    calm = median_time(lambda: it2fpid.montecarlo(["PS-2"], n), args.repeat)
+    calm = median_time(lambda: it2fpid.montecarlo(["PS-2"], n, **course), args.repeat)
     simulated = 60.0 * n
     print(f"machine threads: {it2fpid.get_num_threads()}")
     for label, t in (("light wind + consumer noise", disturbed), ("calm, exact sensors", calm)):
