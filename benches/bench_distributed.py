@@ -46,14 +46,18 @@ def main():
     clusters = {}
     for workers in (1, 2):
         cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
         )
         clusters[workers] = (cluster, Client(cluster))
     try:
         if args.sweep:
-            t_local, local = median_time(lambda: it2fpid.sweep(), args.repeat)
+            t_local, local = median_time(
+                lambda: it2fpid.sweep(**it2fpid.DEFAULT_SWEEP), args.repeat
+            )
             client = clusters[2][1]
-            t_dask, dist = median_time(lambda: it2fpid.sweep(executor=client), args.repeat)
+            t_dask, dist = median_time(
+                lambda: it2fpid.sweep(executor=client, **it2fpid.DEFAULT_SWEEP), args.repeat
+            )
             print(
                 f"default sweep (400 gain sets x 3 flights): rayon {t_local:.2f} s, "
                 f"LocalCluster 2 workers {t_dask:.2f} s: overhead {t_dask / t_local - 1:+.1%} "
