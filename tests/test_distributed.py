@@ -70,6 +70,18 @@ def test_a_dask_local_cluster_gives_the_local_result(local, dask_client, chunk):
     assert it2fpid.sweep(executor=dask_client, chunk_size=chunk, **SWEEP) == local[1]
 
 
+def test_tune_chains_on_an_executor_give_the_local_result(pool, dask_client):
+    kw = dict(n_waypoints=2, hover_time=3.0, budget=30, seed=2)
+    local = it2fpid.tune("PS-1", **kw)
+    seen = []
+    assert it2fpid.tune("PS-1", progress=lambda d, t: seen.append((d, t)), **kw) == local
+    assert seen == [(0, 2), (1, 2), (2, 2)]
+    assert it2fpid.tune("PS-1", executor=pool, **kw) == local
+    assert it2fpid.tune("PS-1", executor=dask_client, chains=2, **kw) == local
+    pid = dict(kw, chains=3)
+    assert it2fpid.tune("PID", executor=dask_client, **pid) == it2fpid.tune("PID", **pid)
+
+
 def test_bad_executors_and_chunks_are_refused_before_any_work():
     with pytest.raises(TypeError, match="executor"):
         it2fpid.montecarlo(None, 2, executor=object(), **MC)
@@ -86,12 +98,16 @@ def test_bad_executors_and_chunks_are_refused_before_any_work():
 
 def test_ctrl_c_cancels_a_distributed_study_promptly():
     code = (
-        "import concurrent.futures as cf, multiprocessing as mp, it2fpid\n"
+        "import concurrent.futures as cf, multiprocessing as mp, sys, it2fpid\n"
         "if __name__ == '__main__':\n"
         "    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context('spawn')) as ex:\n"
         "        it2fpid.montecarlo(None, 200, executor=ex, chunk_size=5)  # warm the pool\n"
         "        print('ready', flush=True)\n"
-        "        it2fpid.montecarlo(None, 4000, executor=ex, chunk_size=20)\n"
+        "        try:\n"
+        "            it2fpid.montecarlo(None, 4000, executor=ex, chunk_size=20)\n"
+        "        except KeyboardInterrupt:\n"
+        "            print('interrupted', flush=True)\n"
+        "            raise\n"
     )
     p = subprocess.Popen(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -102,15 +118,16 @@ def test_ctrl_c_cancels_a_distributed_study_promptly():
         assert p.poll() is None
         t0 = time.perf_counter()
         p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=30)
+        line = p.stdout.readline().strip()
         elapsed = time.perf_counter() - t0
+        _, err = p.communicate(timeout=60)
     finally:
         p.kill()
-    # the pool's workers may print their own tracebacks after the main process's
+    # the study raises KeyboardInterrupt at once (the pending chunks cancelled); the caller's
+    # `with` then waits for its pool to shut down, which is the pool's business
+    assert line == "interrupted", err
+    assert elapsed < 0.5, f"{elapsed:.2f} s"
     assert "KeyboardInterrupt" in err and p.returncode != 0, err
-    # the main process stops at once; the pool's workers are interrupted with it and the
-    # executor shuts down (cancelling what had not started)
-    assert elapsed < 5.0, f"{elapsed:.2f} s"
 
 
 def test_the_command_line_runs_a_sweep_on_a_scheduler_and_on_jobs(dask_client, tmp_path):

@@ -96,10 +96,9 @@ from ._core import (
     reproduce,
     set_num_threads,
     simulate,
-    tune,
     type_reduce,
 )
-from .distributed import montecarlo, sweep
+from .distributed import montecarlo, sweep, tune
 from .interop import control_system, state_vector
 from .io import load, save
 from .table import to_frame

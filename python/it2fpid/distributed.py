@@ -1,11 +1,12 @@
 """Studies on many cores or machines: ``executor=``, ``chunk_size=`` and ``progress=`` for
-:func:`montecarlo` and :func:`sweep` (these are the package's ``it2fpid.montecarlo`` and
-``it2fpid.sweep``).
+:func:`montecarlo` and :func:`sweep`, ``executor=`` and ``progress=`` for :func:`tune` (these
+are the package's ``it2fpid.montecarlo``, ``it2fpid.sweep`` and ``it2fpid.tune``).
 
 ``executor=None`` (default) runs on this machine's cores with rayon, as the core functions do.
 Any object with ``submit(fn, *args)`` returning futures (a ``concurrent.futures`` process pool,
 a ``dask.distributed.Client``) runs the study as chunks of flights on its workers: a chunk of
-runs of every controller for a Monte Carlo, a chunk of gain sets for a sweep. The chunk is the
+runs of every controller for a Monte Carlo, a chunk of gain sets for a sweep, one Nelder-Mead
+chain for a tuning. The chunk is the
 unit of work; every flight depends only on its inputs and seed, and the reduction (summaries,
 bootstrap intervals, claim fractions) is the core's, run here on the gathered records, so the
 result is the same bits as the local run whatever the chunking and the number of workers.
@@ -20,11 +21,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from . import _core
 
-__all__ = ["montecarlo", "sweep"]
+if TYPE_CHECKING:  # pragma: no cover
+    from ._core import MonteCarloResult, SweepResult, TuneResult
+
+__all__ = ["montecarlo", "sweep", "tune"]
 
 # chunks per study when no chunk_size is given: enough to balance a few workers, few enough
 # that a chunk is long against a task's overhead (a few ms on a local Dask cluster)
@@ -40,6 +44,10 @@ def _montecarlo_chunk(args: tuple, kwargs: dict) -> list:
 
 def _sweep_chunk(args: tuple, kwargs: dict) -> list:
     return _core._sweep_rows(*args, **kwargs)[1]
+
+
+def _tune_chain(args: tuple, kwargs: dict) -> tuple:
+    return _core._tune_chain(*args, **kwargs)
 
 
 def _check_executor(executor: Any) -> None:
@@ -114,7 +122,7 @@ def montecarlo(
     chunk_size: int | None = None,
     progress: Progress | None = None,
     **kwargs: Any,
-) -> dict:
+) -> MonteCarloResult:
     """:func:`it2fpid._core.montecarlo` (see its documentation), locally or on ``executor``
     in chunks of ``chunk_size`` runs (default: n_runs / 16) of every controller; the same
     result. On an executor each chunk runs on one core of its worker (the workers are the
@@ -141,7 +149,7 @@ def sweep(
     chunk_size: int | None = None,
     progress: Progress | None = None,
     **kwargs: Any,
-) -> dict:
+) -> SweepResult:
     """:func:`it2fpid._core.sweep` (see its documentation), locally or on ``executor`` in
     chunks of ``chunk_size`` gain sets (default: the grid / 16), each on one core of its
     worker; the same result. ``progress(done, total)`` counts gain sets."""
@@ -154,3 +162,24 @@ def sweep(
     calls = [((a, b), dict(kwargs, parallel=per_chunk)) for a, b in chunks]
     rows = _run(executor, _sweep_chunk, calls, [b - a for a, b in chunks], progress)
     return _core._sweep_result([r for chunk in rows for r in chunk], **kwargs)
+
+
+def tune(
+    controller: Any = None,
+    *,
+    executor: Any = None,
+    progress: Progress | None = None,
+    parallel: bool = True,
+    **kwargs: Any,
+) -> TuneResult:
+    """:func:`it2fpid._core.tune` (see its documentation), locally or with each Nelder-Mead
+    chain a task on ``executor``; the same result. ``progress(done, total)`` counts chains."""
+    _check_executor(executor)
+    if executor is None and progress is None:
+        return _core.tune(controller, parallel=parallel, **kwargs)
+    n_chains = _core._tune_chain(None, controller, **kwargs)
+    # locally the chains run one after another (each flight on one core) so that progress
+    # can be told; on an executor, each on one core of its worker
+    calls = [((j, controller), dict(kwargs, parallel=False)) for j in range(n_chains)]
+    found = _run(executor, _tune_chain, calls, [1] * n_chains, progress)
+    return _core._tune_result(found, controller, parallel=parallel, **kwargs)

@@ -761,26 +761,29 @@ pub fn _montecarlo_result<'py>(
     mc_result(py, &setup, records)
 }
 
-/// Tune one controller's gains on the course. See the stub.
-#[pyfunction]
-#[pyo3(signature = (
-    controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-    chains=None, parallel=true, wind=None, noise=None, **kwargs
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn tune<'py>(
-    py: Python<'py>,
-    controller: Option<&Bound<'py, PyAny>>,
+/// Everything `tune` reads from its arguments.
+struct TuneSetup {
+    spec: FlightSpec,
+    kind: TuneKind,
+    start: Contender,
+    options: TuneOptions,
     free_alpha: bool,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    overshoot_weight: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn tune_setup(
+    py: Python<'_>,
+    controller: Option<&Bound<'_, PyAny>>,
+    free_alpha: bool,
+    budget: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    overshoot_weight: Option<&Bound<'_, PyAny>>,
+    chains: Option<&Bound<'_, PyAny>>,
     parallel: bool,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+    wind: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<TuneSetup> {
     let mut options = TuneOptions {
         parallel,
         ..TuneOptions::default()
@@ -812,20 +815,158 @@ pub fn tune<'py>(
             alpha: Some(start.fou.alpha1()),
         },
     };
-    let name = start.name.clone();
-    let t = interruptible(py, |c| study::tune(&spec, kind, &start, &name, &options, c))??;
+    Ok(TuneSetup {
+        spec,
+        kind,
+        start,
+        options,
+        free_alpha,
+    })
+}
+
+fn tune_dict<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("controller", contender_dict(py, &t.contender)?)?;
     d.set_item("cost", t.cost)?;
     d.set_item("initial_cost", t.initial_cost)?;
     d.set_item("evaluations", t.evaluations)?;
-    d.set_item("free_alpha", free_alpha)?;
-    d.set_item("budget", options.budget)?;
-    d.set_item("seed", options.seed)?;
-    d.set_item("overshoot_weight", options.overshoot_weight)?;
-    let flight_time = spec.course.reference()?.duration();
+    d.set_item("free_alpha", s.free_alpha)?;
+    d.set_item("budget", s.options.budget)?;
+    d.set_item("seed", s.options.seed)?;
+    d.set_item("overshoot_weight", s.options.overshoot_weight)?;
+    let flight_time = s.spec.course.reference()?.duration();
     d.set_item("metrics", metrics_dict(py, &t.metrics, flight_time)?)?;
     Ok(d)
+}
+
+/// Tune one controller's gains on the course. See the stub.
+#[pyfunction]
+#[pyo3(signature = (
+    controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+    chains=None, parallel=true, wind=None, noise=None, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune<'py>(
+    py: Python<'py>,
+    controller: Option<&Bound<'py, PyAny>>,
+    free_alpha: bool,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    overshoot_weight: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = tune_setup(
+        py,
+        controller,
+        free_alpha,
+        budget,
+        seed,
+        overshoot_weight,
+        chains,
+        parallel,
+        wind,
+        noise,
+        kwargs,
+    )?;
+    let name = s.start.name.clone();
+    let t = interruptible(py, |c| {
+        study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
+    })??;
+    tune_dict(py, &s, t)
+}
+
+/// Chain `j` of a `tune` call: `(x, cost, evaluations)`, the unit of work of a distributed
+/// tuning. `j = None` checks the arguments and returns the number of chains.
+#[pyfunction]
+#[pyo3(signature = (
+    j, controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+    chains=None, parallel=true, wind=None, noise=None, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn _tune_chain<'py>(
+    py: Python<'py>,
+    j: Option<usize>,
+    controller: Option<&Bound<'py, PyAny>>,
+    free_alpha: bool,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    overshoot_weight: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = tune_setup(
+        py,
+        controller,
+        free_alpha,
+        budget,
+        seed,
+        overshoot_weight,
+        chains,
+        parallel,
+        wind,
+        noise,
+        kwargs,
+    )?;
+    let Some(j) = j else {
+        return Ok(s.options.chains.into_pyobject(py)?.into_any());
+    };
+    let name = s.start.name.clone();
+    let m = interruptible(py, |c| {
+        study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
+    })??;
+    Ok((m.x, m.f, m.evaluations).into_pyobject(py)?.into_any())
+}
+
+/// The result of a `tune` call from its chains' `(x, cost, evaluations)`, in chain order.
+#[pyfunction]
+#[pyo3(signature = (
+    found, controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+    chains=None, parallel=true, wind=None, noise=None, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn _tune_result<'py>(
+    py: Python<'py>,
+    found: Vec<(Vec<f64>, f64, usize)>,
+    controller: Option<&Bound<'py, PyAny>>,
+    free_alpha: bool,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    overshoot_weight: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    wind: Option<&Bound<'py, PyAny>>,
+    noise: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = tune_setup(
+        py,
+        controller,
+        free_alpha,
+        budget,
+        seed,
+        overshoot_weight,
+        chains,
+        parallel,
+        wind,
+        noise,
+        kwargs,
+    )?;
+    let minima: Vec<study::Minimum> = found
+        .into_iter()
+        .map(|(x, f, evaluations)| study::Minimum { x, f, evaluations })
+        .collect();
+    let name = s.start.name.clone();
+    let t = interruptible(py, |c| {
+        study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
+    })??;
+    tune_dict(py, &s, t)
 }
 
 /// The same exception with `from` replaced by `to` in its message (the single controller of

@@ -26,7 +26,8 @@ pub use montecarlo::{
 pub use optim::{nelder_mead, Minimum};
 pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
 pub use tune::{
-    tune, tuning_cost, TuneKind, TuneOptions, Tuned, FPID_BOX, MAX_TUNE_BUDGET, PID_BOX,
+    tune, tune_chain, tune_finish, tuning_cost, TuneKind, TuneOptions, Tuned, FPID_BOX,
+    MAX_TUNE_BUDGET, PID_BOX,
 };
 
 pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};

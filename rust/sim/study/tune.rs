@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use super::calibrate::INFEASIBLE;
 use super::fly::fly_until;
 use super::montecarlo::Contender;
-use super::optim::nelder_mead;
+use super::optim::{nelder_mead, Minimum};
 use super::spec::{AxisKind, FlightSpec};
 use crate::check;
 use crate::control::FpidGains;
@@ -182,16 +182,20 @@ impl Problem<'_> {
     }
 }
 
-/// Tune `kind` on `base`'s course (and its disturbance, if any) from `start` (its gains; its
-/// alpha when alpha is free). `name` names the result.
-pub fn tune(
-    base: &FlightSpec,
+/// A tuning's search problem and its start, built once for the chains and the result.
+struct Setup<'a> {
+    problem: Problem<'a>,
+    x0: Vec<f64>,
+}
+
+fn setup<'a>(
+    base: &'a FlightSpec,
     kind: TuneKind,
     start: &Contender,
-    name: &str,
-    options: &TuneOptions,
-    cancel: &Cancel,
-) -> Result<Tuned, FlightError> {
+    name: &'a str,
+    options: &'a TuneOptions,
+    cancel: &'a Cancel,
+) -> Result<Setup<'a>, FlightError> {
     options.validate()?;
     base.validate()?;
     if let TuneKind::Fuzzy { alpha: Some(a) } = kind {
@@ -234,41 +238,81 @@ pub fn tune(
     if let TuneKind::Fuzzy { alpha: None } = kind {
         x0.push(start.alpha().clamp(ALPHA_BOX.0, ALPHA_BOX.1));
     }
-    let initial_cost = problem.cost(&x0);
-    let per_chain = (options.budget - 1) / options.chains;
-    let chain = |j: usize| {
-        let mut rng = SplitMix64::new(options.seed, j as u64);
-        let x = if j == 0 {
-            x0.clone()
-        } else {
-            (0..x0.len())
-                .map(|i| problem.lo[i] + rng.uniform() * (problem.hi[i] - problem.lo[i]))
-                .collect()
-        };
-        let mut f = |x: &[f64]| problem.cost(x);
-        nelder_mead(
-            &mut f,
-            &x,
-            &problem.lo,
-            &problem.hi,
-            0.15,
-            per_chain,
-            &mut rng,
+    Ok(Setup { problem, x0 })
+}
+
+/// Chain `j` of a tuning (of `options.chains`): from the start for `j = 0`, else from the
+/// seeded random point of stream `j`; `(budget - 1) / chains` flights. The unit of work of a
+/// distributed tuning: a pure function of its arguments.
+pub fn tune_chain(
+    base: &FlightSpec,
+    kind: TuneKind,
+    start: &Contender,
+    name: &str,
+    options: &TuneOptions,
+    j: usize,
+    cancel: &Cancel,
+) -> Result<Minimum, FlightError> {
+    let Setup { problem, x0 } = setup(base, kind, start, name, options, cancel)?;
+    if j >= options.chains {
+        return Err(ParamError::new(
+            "chain",
+            j,
+            Expected::IntegerIn(0, options.chains as u64 - 1),
         )
-    };
-    let idx: Vec<usize> = (0..options.chains).collect();
-    let found: Vec<_> = if options.parallel {
-        idx.par_iter().map(|&j| chain(j)).collect()
+        .into());
+    }
+    let per_chain = (options.budget - 1) / options.chains;
+    let mut rng = SplitMix64::new(options.seed, j as u64);
+    let x = if j == 0 {
+        x0
     } else {
-        idx.iter().map(|&j| chain(j)).collect()
+        (0..x0.len())
+            .map(|i| problem.lo[i] + rng.uniform() * (problem.hi[i] - problem.lo[i]))
+            .collect()
     };
+    let mut f = |x: &[f64]| problem.cost(x);
+    let m = nelder_mead(
+        &mut f,
+        &x,
+        &problem.lo,
+        &problem.hi,
+        0.15,
+        per_chain,
+        &mut rng,
+    );
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
     }
-    let evaluations = 1 + found.iter().map(|m| m.evaluations).sum::<usize>();
-    // the start, then the chains in order: strict improvement only (a fixed reduction)
+    Ok(m)
+}
+
+/// The result of a tuning from its chains (in chain order): the start, then the chains in
+/// order, strict improvement only (a fixed reduction); the best flown once more.
+pub fn tune_finish(
+    base: &FlightSpec,
+    kind: TuneKind,
+    start: &Contender,
+    name: &str,
+    options: &TuneOptions,
+    chains: &[Minimum],
+    cancel: &Cancel,
+) -> Result<Tuned, FlightError> {
+    let Setup { problem, x0 } = setup(base, kind, start, name, options, cancel)?;
+    if chains.len() != options.chains {
+        return Err(ParamError::new(
+            "chains",
+            chains.len(),
+            Expected::Custom(
+                format!("must be the results of all {} chains", options.chains).into(),
+            ),
+        )
+        .into());
+    }
+    let initial_cost = problem.cost(&x0);
+    let evaluations = 1 + chains.iter().map(|m| m.evaluations).sum::<usize>();
     let mut best = (x0.clone(), initial_cost);
-    for m in &found {
+    for m in chains {
         if m.f < best.1 {
             best = (m.x.clone(), m.f);
         }
@@ -282,4 +326,28 @@ pub fn tune(
         initial_cost,
         evaluations,
     })
+}
+
+/// Tune `kind` on `base`'s course (and its disturbance, if any) from `start` (its gains; its
+/// alpha when alpha is free). `name` names the result. The chains run in parallel unless
+/// `options.parallel` is false ([`tune_chain`], [`tune_finish`]: the same result).
+pub fn tune(
+    base: &FlightSpec,
+    kind: TuneKind,
+    start: &Contender,
+    name: &str,
+    options: &TuneOptions,
+    cancel: &Cancel,
+) -> Result<Tuned, FlightError> {
+    setup(base, kind, start, name, options, cancel)?;
+    let chain = |j: usize| tune_chain(base, kind, start, name, options, j, cancel);
+    let idx: Vec<usize> = (0..options.chains).collect();
+    let found: Vec<Minimum> = if options.parallel {
+        idx.par_iter()
+            .map(|&j| chain(j))
+            .collect::<Result<_, _>>()?
+    } else {
+        idx.iter().map(|&j| chain(j)).collect::<Result<_, _>>()?
+    };
+    tune_finish(base, kind, start, name, options, &found, cancel)
 }
