@@ -82,6 +82,16 @@ def test_tune_chains_on_an_executor_give_the_local_result(pool, dask_client):
     assert it2fpid.tune("PID", executor=dask_client, **pid) == it2fpid.tune("PID", **pid)
 
 
+def test_calibrate_on_an_executor_gives_the_local_result(pool, dask_client):
+    kw = dict(budget=40, chains=2, robustness_samples=3, seed=1, n_waypoints=2, hover_time=3.0)
+    local = it2fpid.calibrate(**kw)
+    seen = []
+    assert it2fpid.calibrate(chunk_size=3, progress=lambda d, t: seen.append((d, t)), **kw) == local
+    assert seen[0] == (0, 12) and seen[-1] == (12, 12)
+    assert it2fpid.calibrate(executor=pool, **kw) == local
+    assert it2fpid.calibrate(executor=dask_client, chunk_size=4, **kw) == local
+
+
 def test_bad_executors_and_chunks_are_refused_before_any_work():
     with pytest.raises(TypeError, match="executor"):
         it2fpid.montecarlo(None, 2, executor=object(), **MC)

@@ -84,7 +84,6 @@ from ._core import (
     __version__,
     aggressiveness,
     alpha_product_for_aggressiveness,
-    calibrate,
     contours,
     dryden_gusts,
     fly,
@@ -98,7 +97,7 @@ from ._core import (
     simulate,
     type_reduce,
 )
-from .distributed import montecarlo, sweep, tune
+from .distributed import calibrate, montecarlo, sweep, tune
 from .interop import control_system, state_vector
 from .io import load, save
 from .table import to_frame

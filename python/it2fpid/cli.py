@@ -416,15 +416,24 @@ def sweep(args: argparse.Namespace) -> int:
 
 
 def calibrate(args: argparse.Namespace) -> int:
+    from .distributed import calibrate as run_calibrate
+
     _check_file_option("--json", args.json)
     t0 = time.perf_counter()
-    c = _core.calibrate(
-        budget=args.budget,
-        seed=args.seed,
-        chains=args.chains,
-        robustness_samples=args.samples,
-        parallel=not args.serial,
-    )
+    progress, close = _progress("points and chains")
+    with _executor(args) as (executor, _how):
+        try:
+            c = run_calibrate(
+                budget=args.budget,
+                seed=args.seed,
+                chains=args.chains,
+                robustness_samples=args.samples,
+                parallel=not args.serial,
+                executor=executor,
+                progress=progress if executor is not None else None,
+            )
+        finally:
+            close()
     elapsed = time.perf_counter() - t0
     print(format_calibration(c))
     print(
@@ -629,6 +638,7 @@ def main(argv: list[str] | None = None) -> int:
         "--samples", type=int, default=100, help="perturbed gain sets per robustness level"
     )
     p_cal.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    _add_executor_options(p_cal)
     p_cal.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p_cal.set_defaults(func=calibrate)
     p_rob = sub.add_parser(

@@ -1,12 +1,14 @@
 """Studies on many cores or machines: ``executor=``, ``chunk_size=`` and ``progress=`` for
-:func:`montecarlo` and :func:`sweep`, ``executor=`` and ``progress=`` for :func:`tune` (these
-are the package's ``it2fpid.montecarlo``, ``it2fpid.sweep`` and ``it2fpid.tune``).
+:func:`montecarlo`, :func:`sweep` and :func:`calibrate`, ``executor=`` and ``progress=`` for
+:func:`tune` (these are the package's ``it2fpid.montecarlo``, ``sweep``, ``calibrate`` and
+``tune``).
 
 ``executor=None`` (default) runs on this machine's cores with rayon, as the core functions do.
 Any object with ``submit(fn, *args)`` returning futures (a ``concurrent.futures`` process pool,
 a ``dask.distributed.Client``) runs the study as chunks of flights on its workers: a chunk of
 runs of every controller for a Monte Carlo, a chunk of gain sets for a sweep, one Nelder-Mead
-chain for a tuning. The chunk is the
+chain for a tuning; a calibration sends chunks of its random points, then its chains, and
+reports (its best setups and their robustness, a few hundred flights) here. The chunk is the
 unit of work; every flight depends only on its inputs and seed, and the reduction (summaries,
 bootstrap intervals, claim fractions) is the core's, run here on the gathered records, so the
 result is the same bits as the local run whatever the chunking and the number of workers.
@@ -26,9 +28,9 @@ from typing import TYPE_CHECKING, Any
 from . import _core
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ._core import MonteCarloResult, SweepResult, TuneResult
+    from ._core import Calibration, MonteCarloResult, SweepResult, TuneResult
 
-__all__ = ["montecarlo", "sweep", "tune"]
+__all__ = ["calibrate", "montecarlo", "sweep", "tune"]
 
 # chunks per study when no chunk_size is given: enough to balance a few workers, few enough
 # that a chunk is long against a task's overhead (a few ms on a local Dask cluster)
@@ -48,6 +50,10 @@ def _sweep_chunk(args: tuple, kwargs: dict) -> list:
 
 def _tune_chain(args: tuple, kwargs: dict) -> tuple:
     return _core._tune_chain(*args, **kwargs)
+
+
+def _calibrate_phase(args: tuple, kwargs: dict) -> Any:
+    return _core._calibrate_phase(*args, **kwargs)
 
 
 def _check_executor(executor: Any) -> None:
@@ -183,3 +189,36 @@ def tune(
     calls = [((j, controller), dict(kwargs, parallel=False)) for j in range(n_chains)]
     found = _run(executor, _tune_chain, calls, [1] * n_chains, progress)
     return _core._tune_result(found, controller, parallel=parallel, **kwargs)
+
+
+def calibrate(
+    *,
+    parallel: bool = True,
+    executor: Any = None,
+    chunk_size: int | None = None,
+    progress: Progress | None = None,
+    **kwargs: Any,
+) -> Calibration:
+    """:func:`it2fpid._core.calibrate` (see its documentation), locally or on ``executor``:
+    its random points in chunks of ``chunk_size`` (default: a sixteenth), then one task per
+    Nelder-Mead chain; the report here. The same result. ``progress(done, total)`` counts
+    the random points and the chains."""
+    _check_executor(executor)
+    if executor is None and progress is None:
+        return _core.calibrate(parallel=parallel, **kwargs)
+    n_random, n_chains = _core._calibrate_phase("size", None, **kwargs)
+    per_chunk = parallel if executor is None else False
+    task = dict(kwargs, parallel=per_chunk)
+    chunks = _chunks(n_random, chunk_size)
+    total = n_random + n_chains
+
+    def report(offset: int) -> Progress | None:
+        return None if progress is None else (lambda d, _t: progress(offset + d, total))
+
+    calls = [(("random", (a, b)), task) for a, b in chunks]
+    parts = _run(executor, _calibrate_phase, calls, [b - a for a, b in chunks], report(0))
+    random = [f for part in parts for f in part]
+    starts = _core._calibrate_phase("starts", random, **kwargs)
+    calls = [(("chain", (j, starts[j])), task) for j in range(n_chains)]
+    chains = _run(executor, _calibrate_phase, calls, [1] * n_chains, report(n_random))
+    return _core._calibrate_phase("finish", (random, chains), parallel=parallel, **kwargs)

@@ -37,7 +37,9 @@ mod _core {
     #[pymodule_export]
     use super::sim::{simulate, PyVelocitySteps, PyWaypoint};
     #[pymodule_export]
-    use super::study::{_sweep_result, _sweep_rows, calibrate, fly, reproduce, sweep};
+    use super::study::{
+        _calibrate_phase, _sweep_result, _sweep_rows, calibrate, fly, reproduce, sweep,
+    };
     #[pymodule_export]
     use super::threads::{_set_par_min, get_num_threads, set_num_threads};
     #[pymodule_export]

@@ -523,41 +523,40 @@ fn claims_dict<'py>(py: Python<'py>, c: &[bool; 7]) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
-/// Search the paper's unknowns for the closest match to Table II. See the `.pyi` stub.
-#[pyfunction]
-#[pyo3(signature = (
-    *, budget=None, seed=None, chains=None, robustness_samples=None, settle_penalty=None,
-    claim_penalty=None, references=None, metrics=None, parallel=true, **kwargs
-))]
+/// The spec, the searched space and the options of a `calibrate` call.
 #[allow(clippy::too_many_arguments)]
-pub fn calibrate<'py>(
-    py: Python<'py>,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    robustness_samples: Option<&Bound<'py, PyAny>>,
-    settle_penalty: Option<&Bound<'py, PyAny>>,
-    claim_penalty: Option<&Bound<'py, PyAny>>,
-    references: Option<&Bound<'py, PyAny>>,
-    metrics: Option<&Bound<'py, PyAny>>,
+fn calibrate_setup(
+    py: Python<'_>,
+    budget: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    chains: Option<&Bound<'_, PyAny>>,
+    robustness_samples: Option<&Bound<'_, PyAny>>,
+    settle_penalty: Option<&Bound<'_, PyAny>>,
+    claim_penalty: Option<&Bound<'_, PyAny>>,
+    references: Option<&Bound<'_, PyAny>>,
+    metrics: Option<&Bound<'_, PyAny>>,
     parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(
+    FlightSpec,
+    study::CalibrationSpace,
+    study::CalibrationOptions,
+)> {
     let mut options = study::CalibrationOptions {
         parallel,
         ..Default::default()
     };
     let max = study::MAX_BUDGET as u64;
-    if let Some(v) = budget {
+    if let Some(v) = budget.filter(|v| !v.is_none()) {
         options.budget = int_arg(v, "budget", 1, max)? as usize;
     }
-    if let Some(v) = seed {
+    if let Some(v) = seed.filter(|v| !v.is_none()) {
         options.seed = int_arg(v, "seed", 0, u64::MAX)?;
     }
-    if let Some(v) = chains {
+    if let Some(v) = chains.filter(|v| !v.is_none()) {
         options.chains = int_arg(v, "chains", 1, 64)? as usize;
     }
-    if let Some(v) = robustness_samples {
+    if let Some(v) = robustness_samples.filter(|v| !v.is_none()) {
         options.robustness_samples = int_arg(v, "robustness_samples", 0, max)? as usize;
     }
     f64_args!(?settle_penalty, ?claim_penalty);
@@ -565,7 +564,7 @@ pub fn calibrate<'py>(
     options.claim_penalty = claim_penalty.unwrap_or(options.claim_penalty);
     options.validate()?;
     let mut space = study::CalibrationSpace::default();
-    if let Some(v) = references {
+    if let Some(v) = references.filter(|v| !v.is_none()) {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("references", v, "a list of \"step\" / \"line\""))?;
@@ -578,7 +577,7 @@ pub fn calibrate<'py>(
             })
             .collect::<PyResult<_>>()?;
     }
-    if let Some(v) = metrics {
+    if let Some(v) = metrics.filter(|v| !v.is_none()) {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
@@ -616,9 +615,14 @@ pub fn calibrate<'py>(
     space.validate()?;
     let base = apply_flight_kwargs(FlightSpec::default(), Some(&flight_kw), "calibrate", false)?;
     base.validate()?;
-    let c = interruptible(py, |cancel| {
-        study::calibrate(&base, &space, &options, cancel)
-    })??;
+    Ok((base, space, options))
+}
+
+fn calibration_dict<'py>(
+    py: Python<'py>,
+    c: &study::Calibration,
+    options: &study::CalibrationOptions,
+) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     put_match(
         &out,
@@ -671,6 +675,231 @@ pub fn calibrate<'py>(
     }
     out.set_item("alternatives", alt)?;
     Ok(out)
+}
+
+/// Search the paper's unknowns for the closest match to Table II. See the `.pyi` stub.
+#[pyfunction]
+#[pyo3(signature = (
+    *, budget=None, seed=None, chains=None, robustness_samples=None, settle_penalty=None,
+    claim_penalty=None, references=None, metrics=None, parallel=true, **kwargs
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate<'py>(
+    py: Python<'py>,
+    budget: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    chains: Option<&Bound<'py, PyAny>>,
+    robustness_samples: Option<&Bound<'py, PyAny>>,
+    settle_penalty: Option<&Bound<'py, PyAny>>,
+    claim_penalty: Option<&Bound<'py, PyAny>>,
+    references: Option<&Bound<'py, PyAny>>,
+    metrics: Option<&Bound<'py, PyAny>>,
+    parallel: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (base, space, options) = calibrate_setup(
+        py,
+        budget,
+        seed,
+        chains,
+        robustness_samples,
+        settle_penalty,
+        claim_penalty,
+        references,
+        metrics,
+        parallel,
+        kwargs,
+    )?;
+    let c = interruptible(py, |cancel| {
+        study::calibrate(&base, &space, &options, cancel)
+    })??;
+    calibration_dict(py, &c, &options)
+}
+
+fn scored_dict<'py>(py: Python<'py>, s: &study::Scored) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("f", s.f)?;
+    d.set_item(
+        "kind",
+        match s.kind {
+            study::ReferenceChoice::Step => "step",
+            study::ReferenceChoice::Line => "line",
+        },
+    )?;
+    d.set_item("x", s.x.clone())?;
+    d.set_item("metric", s.metric)?;
+    Ok(d)
+}
+
+fn scored_from(v: &Bound<'_, PyAny>) -> PyResult<study::Scored> {
+    let d = convert::dict_arg(v, "point")?;
+    let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(k)?
+            .ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("a point without {k}")))
+    };
+    Ok(study::Scored {
+        f: get("f")?.extract()?,
+        kind: match get("kind")?.extract::<String>()?.as_str() {
+            "step" => study::ReferenceChoice::Step,
+            _ => study::ReferenceChoice::Line,
+        },
+        x: get("x")?.extract()?,
+        metric: get("metric")?.extract()?,
+    })
+}
+
+fn found_list<'py>(py: Python<'py>, f: &study::Found) -> PyResult<Bound<'py, PyList>> {
+    let l = PyList::empty(py);
+    for s in f {
+        match s {
+            None => l.append(py.None())?,
+            Some(s) => l.append(scored_dict(py, s)?)?,
+        }
+    }
+    Ok(l)
+}
+
+fn found_from(v: &Bound<'_, PyAny>) -> PyResult<study::Found> {
+    let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+    if items.len() != 3 {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "a result without 3 categories",
+        ));
+    }
+    let one = |i: usize| -> PyResult<Option<study::Scored>> {
+        if items[i].is_none() {
+            Ok(None)
+        } else {
+            scored_from(&items[i]).map(Some)
+        }
+    };
+    Ok([one(0)?, one(1)?, one(2)?])
+}
+
+/// The keywords of `calibrate` itself (the others are the flight's and the space's).
+const CALIBRATE_OWN: [&str; 9] = [
+    "budget",
+    "seed",
+    "chains",
+    "robustness_samples",
+    "settle_penalty",
+    "claim_penalty",
+    "references",
+    "metrics",
+    "parallel",
+];
+
+/// One phase of a `calibrate` call (its keywords in `kwargs`), the units of work of a
+/// distributed calibration: `"size"` -> (random points, chains); `"random"`, data (start,
+/// stop) -> the points' results; `"starts"`, data the random results -> the chains' starts;
+/// `"chain"`, data (j, start) -> (result, flights); `"finish"`, data (random, chains) -> the
+/// result of `calibrate`.
+#[pyfunction]
+#[pyo3(signature = (phase, data, **kwargs))]
+pub fn _calibrate_phase<'py>(
+    py: Python<'py>,
+    phase: &str,
+    data: &Bound<'py, PyAny>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let own = PyDict::new(py);
+    let rest = PyDict::new(py);
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            if CALIBRATE_OWN.contains(&key.as_str()) {
+                own.set_item(k, v)?;
+            } else {
+                rest.set_item(k, v)?;
+            }
+        }
+    }
+    let g = |k: &str| own.get_item(k).ok().flatten();
+    let parallel = match g("parallel") {
+        Some(v) => v.is_truthy()?,
+        None => true,
+    };
+    let (base, space, options) = calibrate_setup(
+        py,
+        g("budget").as_ref(),
+        g("seed").as_ref(),
+        g("chains").as_ref(),
+        g("robustness_samples").as_ref(),
+        g("settle_penalty").as_ref(),
+        g("claim_penalty").as_ref(),
+        g("references").as_ref(),
+        g("metrics").as_ref(),
+        parallel,
+        Some(&rest),
+    )?;
+    match phase {
+        "size" => Ok((study::random_points(&options), options.chains)
+            .into_pyobject(py)?
+            .into_any()),
+        "random" => {
+            let (a, b): (usize, usize) = data.extract()?;
+            let n = study::random_points(&options);
+            if a > b || b > n {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "invalid points {a}..{b}: must lie within 0..{n}"
+                )));
+            }
+            let r = interruptible(py, |c| {
+                study::calibrate_random(&base, &space, &options, a..b, c)
+            })??;
+            let l = PyList::empty(py);
+            for f in &r {
+                l.append(found_list(py, f)?)?;
+            }
+            Ok(l.into_any())
+        }
+        "starts" => {
+            let random: Vec<study::Found> = data
+                .try_iter()?
+                .map(|f| found_from(&f?))
+                .collect::<PyResult<_>>()?;
+            let l = PyList::empty(py);
+            for s in study::calibrate_starts(&space, &options, &random) {
+                l.append(scored_dict(py, &s)?)?;
+            }
+            Ok(l.into_any())
+        }
+        "chain" => {
+            let (j, start): (usize, Bound<'py, PyAny>) = data.extract()?;
+            if j >= options.chains {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "invalid chain {j}: there are {}",
+                    options.chains
+                )));
+            }
+            let start = scored_from(&start)?;
+            let (found, n) = interruptible(py, |c| {
+                study::calibrate_chain(&base, &space, &options, j, &start, c)
+            })??;
+            Ok((found_list(py, &found)?, n).into_pyobject(py)?.into_any())
+        }
+        "finish" => {
+            let (random, chains): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
+            let random: Vec<study::Found> = random
+                .try_iter()?
+                .map(|f| found_from(&f?))
+                .collect::<PyResult<_>>()?;
+            let chains: Vec<(study::Found, usize)> = chains
+                .try_iter()?
+                .map(|c| {
+                    let (f, n): (Bound<'py, PyAny>, usize) = c?.extract()?;
+                    Ok((found_from(&f)?, n))
+                })
+                .collect::<PyResult<_>>()?;
+            let c = interruptible(py, |cancel| {
+                study::calibrate_finish(&base, &space, &options, &random, &chains, cancel)
+            })??;
+            Ok(calibration_dict(py, &c, &options)?.into_any())
+        }
+        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "unknown phase {other:?}"
+        ))),
+    }
 }
 
 /// `setup`, `objective`, `table`, `relative_error` and `claims` of a calibrated setup.

@@ -397,14 +397,23 @@ impl CalibrationOptions {
     }
 }
 
-/// One evaluated point.
-#[derive(Debug, Clone)]
-struct Scored {
-    f: f64,
-    kind: ReferenceChoice,
-    x: Vec<f64>,
-    metric: usize,
+/// One evaluated point of the search: its objective, reference type, coordinates (the logs of
+/// kp, kd, ka, kb and, for a line, its speed) and the index of its best metric definition in
+/// [`CalibrationSpace::metrics`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scored {
+    /// Objective.
+    pub f: f64,
+    /// Reference type.
+    pub kind: ReferenceChoice,
+    /// Coordinates (log scale).
+    pub x: Vec<f64>,
+    /// Index of the metric definition.
+    pub metric: usize,
 }
+
+/// The best point of each category of [`CATEGORIES`] that one evaluation, or one chain, found.
+pub type Found = [Option<Scored>; 3];
 
 /// Fly PS-1..3 with `spec` (the three flights in parallel).
 fn triple(spec: &FlightSpec, cancel: &Cancel) -> Result<[Flight; 3], FlightError> {
@@ -548,31 +557,53 @@ fn map_maybe_par<T: Sync, R: Send>(
     }
 }
 
-/// Search for the setup closest to Table II (see the module documentation), then report its
-/// robustness. `base` gives everything that is not searched (waypoints, hover time, vehicle,
-/// rates); `cancel` stops the search with [`FlightError::Interrupted`].
-pub fn calibrate(
-    base: &FlightSpec,
-    space: &CalibrationSpace,
-    options: &CalibrationOptions,
-    cancel: &Cancel,
-) -> Result<Calibration, FlightError> {
+fn validated<'a>(
+    base: &'a FlightSpec,
+    space: &'a CalibrationSpace,
+    options: &'a CalibrationOptions,
+    cancel: &'a Cancel,
+) -> Result<Problem<'a>, FlightError> {
     base.validate()?;
     space.validate()?;
     options.validate()?;
-    let problem = Problem {
+    Ok(Problem {
         base,
         space,
         options,
         cancel,
-    };
-    let n_random = options.budget / 4;
-    let ks: Vec<usize> = (0..n_random).collect();
+    })
+}
+
+/// Random points of the first phase: a quarter of the budget.
+pub fn random_points(options: &CalibrationOptions) -> usize {
+    options.budget / 4
+}
+
+/// Phase 1, points `ks` of the [`random_points`] seeded random points (each a pure function
+/// of its index): the unit of work of a distributed calibration.
+pub fn calibrate_random(
+    base: &FlightSpec,
+    space: &CalibrationSpace,
+    options: &CalibrationOptions,
+    ks: std::ops::Range<usize>,
+    cancel: &Cancel,
+) -> Result<Vec<Found>, FlightError> {
+    let problem = validated(base, space, options, cancel)?;
+    let ks: Vec<usize> = ks.collect();
     let random = map_maybe_par(&ks, options.parallel, |&k| problem.random_point(k));
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
     }
-    // the best random points of each reference type start the chains (ties: lower index)
+    Ok(random)
+}
+
+/// The chains' starts from all the random points (in index order): the best random points of
+/// each reference type (ties: lower index).
+pub fn calibrate_starts(
+    space: &CalibrationSpace,
+    options: &CalibrationOptions,
+    random: &[Found],
+) -> Vec<Scored> {
     let mut starts: Vec<Scored> = Vec::with_capacity(options.chains);
     let refs = &space.references;
     let overall: Vec<&Scored> = random.iter().filter_map(|r| r[0].as_ref()).collect();
@@ -589,17 +620,57 @@ pub fn calibrate(
             .unwrap_or_else(|| overall[j % overall.len()].clone());
         starts.push(start);
     }
-    let per_chain = (options.budget - n_random) / options.chains;
-    let idx: Vec<usize> = (0..options.chains).collect();
-    let chains = map_maybe_par(&idx, options.parallel, |&j| {
-        problem.chain(j, &starts[j], per_chain)
-    });
+    starts
+}
+
+/// Phase 2, chain `j` from `start` with its share of the budget: what it found and the
+/// flights it took; a unit of work of a distributed calibration.
+pub fn calibrate_chain(
+    base: &FlightSpec,
+    space: &CalibrationSpace,
+    options: &CalibrationOptions,
+    j: usize,
+    start: &Scored,
+    cancel: &Cancel,
+) -> Result<(Found, usize), FlightError> {
+    let problem = validated(base, space, options, cancel)?;
+    let per_chain = (options.budget - random_points(options)) / options.chains;
+    let out = problem.chain(j, start, per_chain);
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
     }
-    let evaluations = n_random + chains.iter().map(|c| c.1).sum::<usize>();
+    Ok(out)
+}
+
+/// Phase 3 from the random points and the chains (both in index order): the best setups,
+/// their Table II and the robustness report.
+pub fn calibrate_finish(
+    base: &FlightSpec,
+    space: &CalibrationSpace,
+    options: &CalibrationOptions,
+    random: &[Found],
+    chains: &[(Found, usize)],
+    cancel: &Cancel,
+) -> Result<Calibration, FlightError> {
+    let problem = validated(base, space, options, cancel)?;
+    if random.len() != random_points(options) || chains.len() != options.chains {
+        return Err(ParamError::formatted(
+            "phases",
+            format!("{} random points and {} chains", random.len(), chains.len()),
+            Expected::Custom(
+                format!(
+                    "must be all {} random points and all {} chains",
+                    random_points(options),
+                    options.chains
+                )
+                .into(),
+            ),
+        )
+        .into());
+    }
+    let evaluations = random.len() + chains.iter().map(|c| c.1).sum::<usize>();
     // chains first, then the random points, each in index order: a fixed order
-    let mut best: [Option<Scored>; 3] = [None, None, None];
+    let mut best: Found = [None, None, None];
     for found in chains.iter().map(|c| &c.0).chain(random.iter()) {
         for (b, s) in best.iter_mut().zip(found) {
             keep_better(b, s.clone());
@@ -646,6 +717,29 @@ pub fn calibrate(
         robustness,
         alternatives,
     })
+}
+
+/// Search for the setup closest to Table II (see the module documentation), then report its
+/// robustness. `base` gives everything that is not searched (waypoints, hover time, vehicle,
+/// rates); `cancel` stops the search with [`FlightError::Interrupted`]. The phases
+/// ([`calibrate_random`], [`calibrate_starts`], [`calibrate_chain`], [`calibrate_finish`])
+/// run here in turn, each in parallel unless `options.parallel` is false.
+pub fn calibrate(
+    base: &FlightSpec,
+    space: &CalibrationSpace,
+    options: &CalibrationOptions,
+    cancel: &Cancel,
+) -> Result<Calibration, FlightError> {
+    validated(base, space, options, cancel)?;
+    let random = calibrate_random(base, space, options, 0..random_points(options), cancel)?;
+    let starts = calibrate_starts(space, options, &random);
+    let idx: Vec<usize> = (0..options.chains).collect();
+    let chains = map_maybe_par(&idx, options.parallel, |&j| {
+        calibrate_chain(base, space, options, j, &starts[j], cancel)
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>, _>>()?;
+    calibrate_finish(base, space, options, &random, &chains, cancel)
 }
 
 fn median(v: &mut [f64]) -> f64 {

@@ -15,9 +15,10 @@ mod sweep;
 mod tune;
 
 pub use calibrate::{
-    calibrate, entries, metric_choices, objective, paper_entries, relative_errors, Alternative,
-    Calibration, CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Robustness,
-    Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
+    calibrate, calibrate_chain, calibrate_finish, calibrate_random, calibrate_starts, entries,
+    metric_choices, objective, paper_entries, random_points, relative_errors, Alternative,
+    Calibration, CalibrationOptions, CalibrationSpace, Found, MetricChoice, ReferenceChoice,
+    Robustness, Scored, Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use montecarlo::{
     default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSummary,
