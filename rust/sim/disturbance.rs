@@ -83,6 +83,31 @@ impl Disturbance {
     }
 }
 
+/// What the simulator loop asks of the world around the vehicle at physics step `k`: the
+/// wind over the step and the measurement the controllers see. Generic, so that a calm
+/// flight ([`Calm`]) compiles to the loop without any of it.
+pub trait Surroundings {
+    /// The wind \[m/s, world\] over physics step `k` (starting at time `t`).
+    fn wind(&mut self, k: usize, t: f64) -> Vector3<f64>;
+    /// What the controllers see at step `k` of the true state `truth`.
+    fn measure<'a>(&'a mut self, k: usize, truth: &'a State) -> &'a State;
+}
+
+/// Calm air and exact sensors.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Calm;
+
+impl Surroundings for Calm {
+    #[inline(always)]
+    fn wind(&mut self, _: usize, _: f64) -> Vector3<f64> {
+        Vector3::zeros()
+    }
+    #[inline(always)]
+    fn measure<'a>(&'a mut self, _: usize, truth: &'a State) -> &'a State {
+        truth
+    }
+}
+
 /// A [`Disturbance`] running inside the simulator loop (no allocation per step).
 #[derive(Debug, Clone, Default)]
 pub struct Environment {
@@ -101,9 +126,15 @@ impl Environment {
         }
     }
 
-    /// The wind \[m/s, world\] over physics step `k` (starting at time `t`).
+    /// Neither wind nor sensor noise: [`Calm`] flies the same.
+    pub fn is_calm(&self) -> bool {
+        self.wind.is_none() && self.sensors.is_none()
+    }
+}
+
+impl Surroundings for Environment {
     #[inline]
-    pub fn wind(&mut self, k: usize, t: f64) -> Vector3<f64> {
+    fn wind(&mut self, k: usize, t: f64) -> Vector3<f64> {
         if let Some(f) = &mut self.wind {
             if k.is_multiple_of(self.wind_every) {
                 self.current = f.sample(t);
@@ -112,9 +143,8 @@ impl Environment {
         self.current
     }
 
-    /// What the controllers see at step `k` of the true state `truth`.
     #[inline]
-    pub fn measure<'a>(&'a mut self, k: usize, truth: &'a State) -> &'a State {
+    fn measure<'a>(&'a mut self, k: usize, truth: &'a State) -> &'a State {
         match &mut self.sensors {
             Some(s) => s.measure(k, truth),
             None => truth,

@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
 
-use super::disturbance::Environment;
+use super::disturbance::{Calm, Surroundings};
 use super::error::FlightError;
 use super::log::{SimLog, MAX_LOG_SAMPLES};
 use crate::check;
@@ -250,26 +250,20 @@ impl Simulator {
         duration: f64,
         interrupted: &dyn Fn() -> bool,
     ) -> Result<&SimLog, FlightError> {
-        self.run_in(
-            source,
-            initial,
-            duration,
-            interrupted,
-            &mut Environment::none(),
-        )
+        self.run_in(source, initial, duration, interrupted, &mut Calm)
     }
 
     /// [`Simulator::run_until`] in `environment`: the vehicle flies through its wind and the
     /// source and the controller see its measurements; the log and the envelope see the truth.
     /// Build the environment with [`crate::sim::Disturbance::environment`] for this
     /// simulator's rates.
-    pub fn run_in<S: VelocitySource + ?Sized>(
+    pub fn run_in<S: VelocitySource + ?Sized, E: Surroundings>(
         &mut self,
         source: &mut S,
         initial: &State,
         duration: f64,
         interrupted: &dyn Fn() -> bool,
-        environment: &mut Environment,
+        environment: &mut E,
     ) -> Result<&SimLog, FlightError> {
         self.vehicle.validate_state(initial)?;
         let n_steps = self.config.steps(duration)?;

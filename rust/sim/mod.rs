@@ -8,7 +8,7 @@ pub mod log;
 pub mod metrics;
 pub mod study;
 
-pub use disturbance::{Disturbance, Environment};
+pub use disturbance::{Calm, Disturbance, Environment, Surroundings};
 pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
 pub use log::{SimLog, MAX_LOG_SAMPLES};

@@ -5,6 +5,7 @@ use crate::control::{
     AxisController, Fpid, GeometricGains, Pid, PositionController, VelocityController,
 };
 use crate::fuzzy::Fou;
+use crate::sim::disturbance::Calm;
 use crate::sim::engine::Simulator;
 use crate::sim::error::FlightError;
 use crate::sim::log::SimLog;
@@ -94,13 +95,17 @@ pub fn fly_with<C: AxisController + Clone>(
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
-    sim.run_in(
-        &mut position,
-        &initial,
-        duration,
-        interrupted,
-        &mut environment,
-    )?;
+    if environment.is_calm() {
+        sim.run_in(&mut position, &initial, duration, interrupted, &mut Calm)?;
+    } else {
+        sim.run_in(
+            &mut position,
+            &initial,
+            duration,
+            interrupted,
+            &mut environment,
+        )?;
+    }
     let reference = position.reference();
     let log = sim.take_log();
     let mut samples = Vec::with_capacity(3 * log.len());
