@@ -79,6 +79,11 @@ LONG_CALLS = {
     "simulate": "it2fpid.simulate([0, 0, 0], 1e5, log_dt=1.0)",
     "montecarlo": "it2fpid.montecarlo(None, 1000, wind='light', noise='consumer')",
     "tune": "it2fpid.tune('PS-1', budget=5000)",
+    # (setup, call): the setup runs before "ready"
+    "karnik_mendel": (
+        "import numpy as np; u = np.random.default_rng(0).random(2**25)",
+        "it2fpid.karnik_mendel(u / 2, u, u - 0.5)",
+    ),
     "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",
     "callable, 1000 s between calls": (
         "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
@@ -88,8 +93,10 @@ LONG_CALLS = {
 
 @pytest.mark.parametrize("name", sorted(LONG_CALLS))
 def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
+    call = LONG_CALLS[name]
+    setup, call = call if isinstance(call, tuple) else ("pass", call)
     p = subprocess.Popen(
-        [sys.executable, "-c", f"import it2fpid; print('ready', flush=True); {LONG_CALLS[name]}"],
+        [sys.executable, "-c", f"import it2fpid; {setup}; print('ready', flush=True); {call}"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -22,4 +22,4 @@ pub use error::FuzzyError;
 pub use rules::RuleBase;
 pub use sets::{Fou, Partition};
 pub use system::FuzzySystem;
-pub use type_reduction::{karnik_mendel, Firing};
+pub use type_reduction::{karnik_mendel, karnik_mendel_until, Firing, KM_POLL};

@@ -40,7 +40,24 @@ pub fn centre(yl: f64, yr: f64) -> f64 {
 /// (`BadFiring`, `BadConsequent`), and [`FuzzyError::NoRuleFires`] when every upper degree is 0,
 /// because then no weight vector has a positive sum and eq. (12) has no value.
 pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
+    karnik_mendel_until(rules, &|| false).map(|r| r.expect("never interrupted"))
+}
+
+/// Rules per poll of `interrupted` in [`karnik_mendel_until`] (a few milliseconds of work).
+pub const KM_POLL: usize = 1 << 18;
+
+/// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of work (validation, the
+/// sort and the walks) and returns `Ok(None)` when it says so: how Ctrl-C reaches a call of
+/// millions of rules. The sort is a stable merge sort of stably sorted runs of `KM_POLL`
+/// rules, so the order, and the result, are those of one stable sort.
+pub fn karnik_mendel_until(
+    rules: &[Firing],
+    interrupted: &dyn Fn() -> bool,
+) -> Result<Option<(f64, f64)>, FuzzyError> {
     for (index, r) in rules.iter().enumerate() {
+        if index % KM_POLL == KM_POLL - 1 && interrupted() {
+            return Ok(None);
+        }
         if !(r.lower >= 0.0 && r.lower <= r.upper && r.upper.is_finite()) {
             return Err(FuzzyError::BadFiring {
                 index,
@@ -55,9 +72,58 @@ pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
             });
         }
     }
-    let mut sorted = rules.to_vec();
-    sorted.sort_by(|a, b| a.consequent.total_cmp(&b.consequent));
-    km_sorted(&sorted).ok_or(FuzzyError::NoRuleFires)
+    let Some(sorted) = sorted_until(rules, interrupted) else {
+        return Ok(None);
+    };
+    if interrupted() {
+        return Ok(None);
+    }
+    km_sorted(&sorted).map(Some).ok_or(FuzzyError::NoRuleFires)
+}
+
+/// `rules` sorted by consequent (stable), polling `interrupted` between runs of [`KM_POLL`]
+/// rules; `None` when it said so.
+fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Option<Vec<Firing>> {
+    let key = |a: &Firing, b: &Firing| a.consequent.total_cmp(&b.consequent);
+    let mut v = rules.to_vec();
+    if v.len() <= KM_POLL {
+        v.sort_by(key);
+        return Some(v);
+    }
+    for run in v.chunks_mut(KM_POLL) {
+        if interrupted() {
+            return None;
+        }
+        run.sort_by(key);
+    }
+    // bottom-up merges of neighbouring runs, the left one first on ties: stable
+    let mut buf = v.clone();
+    let mut width = KM_POLL;
+    let n = v.len();
+    while width < n {
+        let mut start = 0;
+        while start < n {
+            let (mid, end) = ((start + width).min(n), (start + 2 * width).min(n));
+            let (mut i, mut j, mut k) = (start, mid, start);
+            while k < end {
+                if k % KM_POLL == 0 && interrupted() {
+                    return None;
+                }
+                if j >= end || (i < mid && key(&v[i], &v[j]) != std::cmp::Ordering::Greater) {
+                    buf[k] = v[i];
+                    i += 1;
+                } else {
+                    buf[k] = v[j];
+                    j += 1;
+                }
+                k += 1;
+            }
+            start = end;
+        }
+        std::mem::swap(&mut v, &mut buf);
+        width *= 2;
+    }
+    Some(v)
 }
 
 /// Eq. (12) on rules already sorted by consequent and already validated; `None` when no rule
@@ -470,6 +536,36 @@ mod tests {
             let b = karnik_mendel(&rules).unwrap();
             prop_assert_eq!(a, b);
         }
+    }
+
+    #[test]
+    fn the_interruptible_sort_is_the_stable_sort_and_stops_when_asked() {
+        // many ties (consequents from 17 values) over several runs of KM_POLL
+        let n = 3 * KM_POLL + 12_345;
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let rules: Vec<Firing> = (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                Firing {
+                    lower: u * 0.5,
+                    upper: u,
+                    consequent: ((x % 17) as f64 - 8.0) / 4.0,
+                }
+            })
+            .collect();
+        let mut want = rules.clone();
+        want.sort_by(|a, b| a.consequent.total_cmp(&b.consequent));
+        assert_eq!(sorted_until(&rules, &|| false).unwrap(), want);
+        assert_eq!(karnik_mendel(&rules).unwrap(), km_sorted(&want).unwrap());
+        let calls = std::cell::Cell::new(0);
+        let stop = || {
+            calls.set(calls.get() + 1);
+            calls.get() > 5
+        };
+        assert_eq!(karnik_mendel_until(&rules, &stop).unwrap(), None);
     }
 
     #[test]

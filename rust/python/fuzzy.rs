@@ -6,8 +6,8 @@
 //! calls), and every check of an array argument visits its distinct memory only
 //! ([`Input::distinct`]).
 use super::arrays::{
-    array_to_py, as_f64, broadcast_shape, for_slices, map_elementwise, map_with, maybe_detach,
-    output_len, pair_to_py, run_broadcast, to_py, try_vec, Bufs, Input, Item, Mapped, Outs, Src,
+    array_to_py, as_f64, broadcast_shape, for_slices, map_elementwise, map_with, output_len,
+    pair_to_py, run_broadcast, run_sized, to_py, try_vec, Bufs, Input, Item, Mapped, Outs, Src,
 };
 use crate::fuzzy::{
     closed_form,
@@ -242,9 +242,9 @@ pub fn alpha_product_for_aggressiveness<'py>(
 /// rule fires (every upper degree 0) or an interval is invalid.
 ///
 /// From [`super::arrays::DETACH_MIN`] rules on, the core's validation, sort and search run
-/// without the GIL (other Python threads go on). They do not poll for Ctrl-C: a
-/// KeyboardInterrupt is raised when the call ends (about 4 s for 2**24 rules), its result
-/// dropped.
+/// without the GIL (other Python threads go on); from [`super::arrays::INTERRUPT_MIN`] rules on
+/// they poll for Ctrl-C every [`crate::fuzzy::KM_POLL`] rules of work
+/// ([`crate::fuzzy::karnik_mendel_until`]).
 #[pyfunction]
 pub fn karnik_mendel(
     py: Python<'_>,
@@ -266,24 +266,53 @@ pub fn karnik_mendel(
         )));
     }
     const FUNCTION: &str = "karnik_mendel";
-    let (l, u, c) = (
-        l.to_vec(FUNCTION, "lower")?,
-        u.to_vec(FUNCTION, "upper")?,
-        c.to_vec(FUNCTION, "consequents")?,
-    );
-    let n = l.len();
-    let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
-    rules.extend(
-        l.iter()
-            .zip(&u)
-            .zip(&c)
-            .map(|((&lower, &upper), &consequent)| Firing {
-                lower,
-                upper,
-                consequent,
-            }),
-    );
-    Ok(maybe_detach(py, n, || crate::fuzzy::karnik_mendel(&rules))?)
+    let firing = |((&lower, &upper), &consequent): ((&f64, &f64), &f64)| Firing {
+        lower,
+        upper,
+        consequent,
+    };
+    let rules: Vec<Firing> = match (l.as_slice(), u.as_slice(), c.as_slice()) {
+        // contiguous float64 inputs are read in place, in chunks between which Ctrl-C is
+        // looked at (millions of rules take a noticeable time to gather)
+        (Some(l), Some(u), Some(c)) if l.len() == u.len() && l.len() == c.len() => {
+            let n = l.len();
+            if n > super::arrays::MAX_ELEMENTS {
+                return Err(PyValueError::new_err(format!(
+                    "{FUNCTION}: {n} rules: too many (at most {})",
+                    super::arrays::MAX_ELEMENTS
+                )));
+            }
+            let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
+            for start in (0..n).step_by(crate::fuzzy::KM_POLL) {
+                py.check_signals()?;
+                let end = (start + crate::fuzzy::KM_POLL).min(n);
+                rules.extend(
+                    l[start..end]
+                        .iter()
+                        .zip(&u[start..end])
+                        .zip(&c[start..end])
+                        .map(firing),
+                );
+            }
+            rules
+        }
+        _ => {
+            let (l, u, c) = (
+                l.to_vec(FUNCTION, "lower")?,
+                u.to_vec(FUNCTION, "upper")?,
+                c.to_vec(FUNCTION, "consequents")?,
+            );
+            let n = l.len();
+            let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
+            rules.extend(l.iter().zip(&u).zip(&c).map(firing));
+            rules
+        }
+    };
+    let n = rules.len();
+    Ok(run_sized(py, n, |cancel| {
+        let interrupted = || cancel.is_some_and(|c| c.is_cancelled());
+        crate::fuzzy::karnik_mendel_until(&rules, &interrupted).transpose()
+    })??)
 }
 
 /// The general DI-IT2 fuzzy system of Section II: an (n2, n1) grid of singleton consequents

@@ -104,6 +104,10 @@ mod _core {
         let py = m.py();
         // RAYON_NUM_THREADS is read at import, as rayon reads it when its pool starts
         super::threads::init();
+        // rust-numpy loads numpy's C API on first use, running Python code; a KeyboardInterrupt
+        // landing there would make it panic inside a user's call (seen: Ctrl-C during the
+        // first karnik_mendel of a process), so it is loaded here, at import, once
+        let _ = numpy::PyArray1::<f64>::zeros(py, [0], false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         let settings = PyDict::new(py);
         for s in PAPER_SETTINGS {
