@@ -48,8 +48,8 @@ def _sweep_chunk(args: tuple, kwargs: dict) -> list:
     return _core._sweep_rows(*args, **kwargs)[1]
 
 
-def _tune_chain(args: tuple, kwargs: dict) -> tuple:
-    return _core._tune_chain(*args, **kwargs)
+def _tune_phase(args: tuple, kwargs: dict) -> Any:
+    return _core._tune_phase(*args, **kwargs)
 
 
 def _calibrate_phase(args: tuple, kwargs: dict) -> Any:
@@ -183,12 +183,13 @@ def tune(
     _check_executor(executor)
     if executor is None and progress is None:
         return _core.tune(controller, parallel=parallel, **kwargs)
-    n_chains = _core._tune_chain(None, controller, **kwargs)
+    kwargs = dict(kwargs, controller=controller)
+    n_chains = _core._tune_phase("chains", None, **kwargs)
     # locally the chains run one after another (each flight on one core) so that progress
     # can be told; on an executor, each on one core of its worker
-    calls = [((j, controller), dict(kwargs, parallel=False)) for j in range(n_chains)]
-    found = _run(executor, _tune_chain, calls, [1] * n_chains, progress)
-    return _core._tune_result(found, controller, parallel=parallel, **kwargs)
+    calls = [(("chain", j), dict(kwargs, parallel=False)) for j in range(n_chains)]
+    found = _run(executor, _tune_phase, calls, [1] * n_chains, progress)
+    return _core._tune_phase("result", found, parallel=parallel, **kwargs)
 
 
 def calibrate(

@@ -45,9 +45,7 @@ mod _core {
     #[pymodule_export]
     use super::uav::PyTricopter;
     #[pymodule_export]
-    use super::uncertainty::{
-        _montecarlo_result, _montecarlo_runs, _tune_chain, _tune_result, montecarlo, tune,
-    };
+    use super::uncertainty::{_montecarlo_result, _montecarlo_runs, _tune_phase, montecarlo, tune};
     #[pymodule_export]
     use super::wind::dryden_gusts;
 

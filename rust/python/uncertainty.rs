@@ -879,94 +879,82 @@ pub fn tune<'py>(
     tune_dict(py, &s, t)
 }
 
-/// Chain `j` of a `tune` call: `(x, cost, evaluations)`, the unit of work of a distributed
-/// tuning. `j = None` checks the arguments and returns the number of chains.
+/// The keywords of `tune` itself (the others are the flight's).
+const TUNE_OWN: [&str; 9] = [
+    "controller",
+    "free_alpha",
+    "budget",
+    "seed",
+    "overshoot_weight",
+    "chains",
+    "parallel",
+    "wind",
+    "noise",
+];
+
+/// One phase of a `tune` call (its keywords in `kwargs`), the units of work of a distributed
+/// tuning: `"chains"` -> the number of chains; `"chain"`, data `j` -> `(x, cost, evaluations)`
+/// of chain `j`; `"result"`, data the chains' triples in order -> the result of `tune`.
 #[pyfunction]
-#[pyo3(signature = (
-    j, controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-    chains=None, parallel=true, wind=None, noise=None, **kwargs
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn _tune_chain<'py>(
+#[pyo3(signature = (phase, data, **kwargs))]
+pub fn _tune_phase<'py>(
     py: Python<'py>,
-    j: Option<usize>,
-    controller: Option<&Bound<'py, PyAny>>,
-    free_alpha: bool,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    overshoot_weight: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    parallel: bool,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
+    phase: &str,
+    data: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let (own, rest) = (PyDict::new(py), PyDict::new(py));
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            let to = if TUNE_OWN.contains(&key.as_str()) {
+                &own
+            } else {
+                &rest
+            };
+            to.set_item(k, v)?;
+        }
+    }
+    let g = |k: &str| own.get_item(k).ok().flatten();
+    let flag = |k: &str, default: bool| g(k).map_or(Ok(default), |v| v.is_truthy());
     let s = tune_setup(
         py,
-        controller,
-        free_alpha,
-        budget,
-        seed,
-        overshoot_weight,
-        chains,
-        parallel,
-        wind,
-        noise,
-        kwargs,
+        g("controller").as_ref(),
+        flag("free_alpha", false)?,
+        g("budget").as_ref(),
+        g("seed").as_ref(),
+        g("overshoot_weight").as_ref(),
+        g("chains").as_ref(),
+        flag("parallel", true)?,
+        g("wind").as_ref(),
+        g("noise").as_ref(),
+        Some(&rest),
     )?;
-    let Some(j) = j else {
-        return Ok(s.options.chains.into_pyobject(py)?.into_any());
-    };
     let name = s.start.name.clone();
-    let m = interruptible(py, |c| {
-        study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
-    })??;
-    Ok((m.x, m.f, m.evaluations).into_pyobject(py)?.into_any())
-}
-
-/// The result of a `tune` call from its chains' `(x, cost, evaluations)`, in chain order.
-#[pyfunction]
-#[pyo3(signature = (
-    found, controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-    chains=None, parallel=true, wind=None, noise=None, **kwargs
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn _tune_result<'py>(
-    py: Python<'py>,
-    found: Vec<(Vec<f64>, f64, usize)>,
-    controller: Option<&Bound<'py, PyAny>>,
-    free_alpha: bool,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    overshoot_weight: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    parallel: bool,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = tune_setup(
-        py,
-        controller,
-        free_alpha,
-        budget,
-        seed,
-        overshoot_weight,
-        chains,
-        parallel,
-        wind,
-        noise,
-        kwargs,
-    )?;
-    let minima: Vec<study::Minimum> = found
-        .into_iter()
-        .map(|(x, f, evaluations)| study::Minimum { x, f, evaluations })
-        .collect();
-    let name = s.start.name.clone();
-    let t = interruptible(py, |c| {
-        study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
-    })??;
-    tune_dict(py, &s, t)
+    match phase {
+        "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
+        "chain" => {
+            let j: usize = data.extract()?;
+            let m = interruptible(py, |c| {
+                study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
+            })??;
+            Ok((m.x, m.f, m.evaluations).into_pyobject(py)?.into_any())
+        }
+        "result" => {
+            let found: Vec<(Vec<f64>, f64, usize)> = data.extract()?;
+            let minima: Vec<study::Minimum> = found
+                .into_iter()
+                .map(|(x, f, evaluations)| study::Minimum { x, f, evaluations })
+                .collect();
+            let t = interruptible(py, |c| {
+                study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
+            })??;
+            Ok(tune_dict(py, &s, t)?.into_any())
+        }
+        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "unknown phase {other:?}"
+        ))),
+    }
 }
 
 /// The same exception with `from` replaced by `to` in its message (the single controller of
