@@ -422,3 +422,22 @@ def test_cli_debug_shows_the_traceback(tmp_path):
 def test_errors_pickle():
     for e in (ValueError("x"), it2fpid.FlightDivergedError("y")):
         assert str(pickle.loads(pickle.dumps(e))) == str(e)
+
+
+@pytest.mark.parametrize("x", [HUGE, -(2**1024)], ids=["1e400", "-2^1024"])
+def test_an_int_too_large_for_float64_inside_an_array_is_a_value_error_naming_it(x):
+    with pytest.raises(ValueError, match=r"^invalid s1 = .*too large for float64") as e:
+        it2fpid.fuzzy_map([0.1, x], 0.2, 0.5, 0.5)
+    assert isinstance(e.value.__cause__, OverflowError)
+    with pytest.raises(ValueError, match=r"^invalid upper = "):
+        it2fpid.karnik_mendel([0.1], [x], [0.0])
+
+
+def test_ints_beyond_64_bits_inside_an_array_round_like_float():
+    big = [2**70, -(2**65) + 1, 2**1024 - 2**970 - 1]
+    got = it2fpid.type_reduce(big, 0.0, 0.5, 0.5)
+    want = it2fpid.type_reduce(np.array([float(v) for v in big]), 0.0, 0.5, 0.5)
+    np.testing.assert_array_equal(got, want)
+    # an object array with something else than numbers is still a type error
+    with pytest.raises(TypeError, match="s1 must be real numbers"):
+        it2fpid.fuzzy_map(np.array([0.1, None], dtype=object), 0.2, 0.5, 0.5)

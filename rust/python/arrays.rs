@@ -349,6 +349,11 @@ fn not_a_python_number<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Inp
         }
     };
     let dt = arr.dtype();
+    if dt.kind() == b'O' {
+        if let Some(input) = object_numbers(name, obj, &arr)? {
+            return Ok(input);
+        }
+    }
     if !matches!(dt.kind(), b'b' | b'i' | b'u' | b'f') {
         let why = format!(" of dtype {dt}");
         return Err(PyTypeError::new_err(not_real(name, obj, &why)));
@@ -357,6 +362,39 @@ fn not_a_python_number<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Inp
         return from_f64_array(name, obj, a);
     }
     cast_to_f64(name, obj, &arr)
+}
+
+/// An object array of Python ints and floats (numpy keeps an int beyond 64 bits so) as
+/// float64, each correctly rounded as `float(x)` does; an int of 2**1024 or more is a
+/// `ValueError` naming the parameter, as for a scalar. `None` if some element is no Python
+/// number (the caller reports the dtype).
+fn object_numbers<'py>(
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+    arr: &Bound<'py, PyUntypedArray>,
+) -> PyResult<Option<Input<'py>>> {
+    let flat = arr.call_method0("ravel")?;
+    for x in flat.try_iter()? {
+        let x = x?;
+        if !(x.is_instance_of::<PyInt>() || x.is_instance_of::<PyFloat>()) {
+            return Ok(None);
+        }
+    }
+    let cast = match arr.call_method1("astype", ("float64",)) {
+        Ok(c) => c,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+            let err = PyValueError::new_err(format!(
+                "invalid {name} = {}: must be within the float64 range \
+                 (|x| <= 1.7976931348623157e308), an element is too large for float64",
+                short_repr(obj)
+            ));
+            err.set_cause(obj.py(), Some(e));
+            return Err(err);
+        }
+        Err(e) => return Err(e),
+    };
+    let a = cast.cast_into::<PyArrayDyn<f64>>()?;
+    from_f64_array(name, obj, &a).map(Some)
 }
 
 /// `arr.astype(float64)` in C (PyArray_FromAny with a forced cast, a new aligned array) as an
