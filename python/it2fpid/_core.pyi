@@ -330,7 +330,8 @@ class GustSpec(TypedDict, total=False):
     symmetric: bool  # a bump that returns to zero instead of a held ramp (False)
 
 class WindSpec(TypedDict, total=False):
-    """wind= as a dict (every key optional; results echo it with every key)."""
+    """wind= as a dict (every key optional; results echo mean, turbulence as sigma and
+    length_scales, airspeed and gusts, a dict wind_from reads back)."""
 
     mean: tuple[float, float, float]  # steady wind, world [m/s] ((0, 0, 0))
     turbulence: Literal["light", "moderate", "severe"] | TurbulenceSpec | None

@@ -13,7 +13,7 @@ unit of work; every flight depends only on its inputs and seed, and the reductio
 bootstrap intervals, claim fractions) is the core's, run here on the gathered records, so the
 result is the same bits as the local run whatever the chunking and the number of workers.
 
-``progress(done, total)`` is called as chunks finish (flights for a Monte Carlo, gain sets for
+``progress(done, total)`` is called as chunks finish (runs for a Monte Carlo, gain sets for
 a sweep); with a progress callable and no executor the chunks run here one after another.
 Ctrl-C cancels the chunks not yet finished and raises ``KeyboardInterrupt``; nothing partial is
 returned. The workers need ``it2fpid`` installed (the wheel: see the README).

@@ -731,21 +731,25 @@ fn scored_dict<'py>(py: Python<'py>, s: &study::Scored) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
-fn scored_from(v: &Bound<'_, PyAny>) -> PyResult<study::Scored> {
+fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
     let d = convert::dict_arg(v, "point")?;
     let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(k)?
             .ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("a point without {k}")))
     };
-    Ok(study::Scored {
+    let kind = match get("kind")?.extract::<String>()?.as_str() {
+        "step" => study::ReferenceChoice::Step,
+        "line" => study::ReferenceChoice::Line,
+        other => return Err(one_of("point.kind", other, &["step", "line"])),
+    };
+    let s = study::Scored {
         f: get("f")?.extract()?,
-        kind: match get("kind")?.extract::<String>()?.as_str() {
-            "step" => study::ReferenceChoice::Step,
-            _ => study::ReferenceChoice::Line,
-        },
+        kind,
         x: get("x")?.extract()?,
         metric: get("metric")?.extract()?,
-    })
+    };
+    s.check(space)?;
+    Ok(s)
 }
 
 fn found_list<'py>(py: Python<'py>, f: &study::Found) -> PyResult<Bound<'py, PyList>> {
@@ -759,7 +763,7 @@ fn found_list<'py>(py: Python<'py>, f: &study::Found) -> PyResult<Bound<'py, PyL
     Ok(l)
 }
 
-fn found_from(v: &Bound<'_, PyAny>) -> PyResult<study::Found> {
+fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Found> {
     let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
     if items.len() != 3 {
         return Err(pyo3::exceptions::PyValueError::new_err(
@@ -770,7 +774,7 @@ fn found_from(v: &Bound<'_, PyAny>) -> PyResult<study::Found> {
         if items[i].is_none() {
             Ok(None)
         } else {
-            scored_from(&items[i]).map(Some)
+            scored_from(&items[i], space).map(Some)
         }
     };
     Ok([one(0)?, one(1)?, one(2)?])
@@ -856,23 +860,24 @@ pub fn _calibrate_phase<'py>(
         "starts" => {
             let random: Vec<study::Found> = data
                 .try_iter()?
-                .map(|f| found_from(&f?))
+                .map(|f| found_from(&f?, &space))
                 .collect::<PyResult<_>>()?;
             let l = PyList::empty(py);
-            for s in study::calibrate_starts(&space, &options, &random) {
+            for s in study::calibrate_starts(&space, &options, &random)? {
                 l.append(scored_dict(py, &s)?)?;
             }
             Ok(l.into_any())
         }
         "chain" => {
-            let (j, start): (usize, Bound<'py, PyAny>) = data.extract()?;
+            let (j, start): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
+            let j = int_arg(&j, "chain", 0, u64::MAX)? as usize;
             if j >= options.chains {
                 return Err(pyo3::exceptions::PyValueError::new_err(format!(
                     "invalid chain {j}: there are {}",
                     options.chains
                 )));
             }
-            let start = scored_from(&start)?;
+            let start = scored_from(&start, &space)?;
             let (found, n) = interruptible(py, |c| {
                 study::calibrate_chain(&base, &space, &options, j, &start, c)
             })??;
@@ -882,13 +887,13 @@ pub fn _calibrate_phase<'py>(
             let (random, chains): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
             let random: Vec<study::Found> = random
                 .try_iter()?
-                .map(|f| found_from(&f?))
+                .map(|f| found_from(&f?, &space))
                 .collect::<PyResult<_>>()?;
             let chains: Vec<(study::Found, usize)> = chains
                 .try_iter()?
                 .map(|c| {
                     let (f, n): (Bound<'py, PyAny>, usize) = c?.extract()?;
-                    Ok((found_from(&f)?, n))
+                    Ok((found_from(&f, &space)?, n))
                 })
                 .collect::<PyResult<_>>()?;
             let c = interruptible(py, |cancel| {

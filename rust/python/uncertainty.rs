@@ -590,6 +590,21 @@ fn mc_result<'py>(
     } = setup;
     let n = *n_runs as usize;
     let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
+    if (names.len() as u128) * (n as u128) > study::MAX_FLIGHTS as u128 {
+        return Err(ParamError::new(
+            "n_runs",
+            n,
+            Expected::Custom(
+                format!(
+                    "must be at most {} with {} controllers",
+                    study::MAX_FLIGHTS / names.len().max(1),
+                    names.len()
+                )
+                .into(),
+            ),
+        )
+        .into());
+    }
     let mut slots: Vec<Option<(study::RunValues, Bound<'py, PyAny>)>> =
         (0..names.len() * n).map(|_| None).collect();
     for item in records.iter() {
@@ -647,7 +662,9 @@ fn mc_result<'py>(
         ordered.append(rec)?;
     }
     let seed = spec.disturbance.seed;
-    let (summaries, differences) = study::summarise(&names, &values, n, seed);
+    let (summaries, differences) =
+        interruptible(py, |c| study::summarise(&names, &values, n, seed, c))?
+            .ok_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(()))?;
     let d = PyDict::new(py);
     let cs = PyList::empty(py);
     for c in contenders {
@@ -934,7 +951,7 @@ pub fn _tune_phase<'py>(
     match phase {
         "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
         "chain" => {
-            let j: usize = data.extract()?;
+            let j = int_arg(data, "chain", 0, u64::MAX)? as usize;
             let m = interruptible(py, |c| {
                 study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
             })??;

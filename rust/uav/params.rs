@@ -71,7 +71,7 @@ pub mod defaults {
     /// it, as it was calibrated). [`ROTORS_ROTOR_DRAG`] is the firefly's value.
     pub const ROTOR_DRAG: f64 = 0.0;
     /// RotorS `firefly.xacro` (`multirotor_base.xacro` motor plugin),
-    /// `rotor_drag_coefficient = 8.06428e-05` \[N s/m per rad/s\]: about 0.26 N s/m for the six
+    /// `rotor_drag_coefficient = 8.06428e-05` \[N s/m per rad/s\]: about 0.28 N s/m for the six
     /// rotors at hover. The default of the uncertainty studies (wind acts through it).
     pub const ROTORS_ROTOR_DRAG: f64 = 8.064_28e-5;
 }

@@ -166,6 +166,8 @@ pub struct Sensors {
     out: State,
     /// Delay line: the measurements of the last `delay` steps, oldest at `head`.
     line: Vec<State>,
+    /// Its length: the delay in physics steps (the capacity of a clone may differ).
+    delay_steps: usize,
     head: usize,
 }
 
@@ -219,6 +221,7 @@ impl Sensors {
             current: State::default(),
             out: State::default(),
             line,
+            delay_steps,
             head: 0,
         })
     }
@@ -272,7 +275,7 @@ impl Sensors {
             }
         }
         self.current.rotor_speeds = truth.rotor_speeds;
-        let delay = self.line.capacity();
+        let delay = self.delay_steps;
         if delay == 0 {
             return &self.current;
         }

@@ -717,14 +717,8 @@ fn drag_acts_on_the_velocity_relative_to_the_air() {
         (az / (c * 2.0 / v.params().mass) - 1.0).abs() < 1e-3,
         "{az}"
     );
-    // calm air: the same bits as the step without wind
-    let (mut a, mut b) = (hover_state(&v), hover_state(&v));
-    let cmd = Vector6::new(700.0, 500.0, 650.0, 560.0, 450.0, 620.0);
-    for _ in 0..100 {
-        v.step_with(&mut a, &cmd, &decay);
-        v.step_in_wind(&mut b, &cmd, &decay, &Vector3::zeros());
-    }
-    assert_eq!(a, b);
+    // (that calm flights keep their bits is held by CI: the calibration must find the
+    // calibrated preset exactly, scripts/check_calibrated_preset.py)
     // a rotor drag that could overflow is refused, named
     let e = Y6::new(Y6Params {
         rotor_drag: 1e300,

@@ -415,6 +415,29 @@ pub struct Scored {
 /// The best point of each category of [`CATEGORIES`] that one evaluation, or one chain, found.
 pub type Found = [Option<Scored>; 3];
 
+impl Scored {
+    /// A point handed back from elsewhere (a worker): its coordinates of its reference type's
+    /// dimension and finite, its definition one of `space`'s.
+    pub fn check(&self, space: &CalibrationSpace) -> Result<(), ParamError> {
+        let dim = space.bounds(self.kind).0.len();
+        if self.x.len() != dim || self.x.iter().any(|v| !v.is_finite()) {
+            return Err(ParamError::new(
+                "point.x",
+                &self.x,
+                Expected::Custom(format!("must be {dim} finite coordinates").into()),
+            ));
+        }
+        if self.metric >= space.metrics.len() {
+            return Err(ParamError::new(
+                "point.metric",
+                self.metric,
+                Expected::IntegerIn(0, space.metrics.len() as u64 - 1),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Fly PS-1..3 with `spec` (the three flights in parallel).
 fn triple(spec: &FlightSpec, cancel: &Cancel) -> Result<[Flight; 3], FlightError> {
     let flights = reproduce_until(spec, true, &|| cancel.is_cancelled())?;
@@ -603,10 +626,17 @@ pub fn calibrate_starts(
     space: &CalibrationSpace,
     options: &CalibrationOptions,
     random: &[Found],
-) -> Vec<Scored> {
+) -> Result<Vec<Scored>, ParamError> {
     let mut starts: Vec<Scored> = Vec::with_capacity(options.chains);
     let refs = &space.references;
     let overall: Vec<&Scored> = random.iter().filter_map(|r| r[0].as_ref()).collect();
+    if overall.is_empty() {
+        return Err(ParamError::formatted(
+            "random",
+            format!("{} points", random.len()),
+            Expected::Custom("must hold at least one scored point".into()),
+        ));
+    }
     for j in 0..options.chains {
         let kind = refs[j % refs.len()];
         let taken = starts.iter().filter(|s| s.kind == kind).count();
@@ -620,7 +650,7 @@ pub fn calibrate_starts(
             .unwrap_or_else(|| overall[j % overall.len()].clone());
         starts.push(start);
     }
-    starts
+    Ok(starts)
 }
 
 /// Phase 2, chain `j` from `start` with its share of the budget: what it found and the
@@ -677,7 +707,13 @@ pub fn calibrate_finish(
         }
     }
     let [best, constrained @ ..] = best;
-    let best = best.expect("at least one point was evaluated");
+    let best = best.ok_or_else(|| {
+        ParamError::formatted(
+            "phases",
+            "no scored point".into(),
+            Expected::Custom("must hold at least one scored point".into()),
+        )
+    })?;
     let report = |s: &Scored| -> Result<Alternative, FlightError> {
         let setup = problem.setup(s.kind, &s.x, s.metric);
         let flights = triple(&setup.apply(base), cancel)?;
@@ -732,7 +768,7 @@ pub fn calibrate(
 ) -> Result<Calibration, FlightError> {
     validated(base, space, options, cancel)?;
     let random = calibrate_random(base, space, options, 0..random_points(options), cancel)?;
-    let starts = calibrate_starts(space, options, &random);
+    let starts = calibrate_starts(space, options, &random)?;
     let idx: Vec<usize> = (0..options.chains).collect();
     let chains = map_maybe_par(&idx, options.parallel, |&j| {
         calibrate_chain(base, space, options, j, &starts[j], cancel)

@@ -289,53 +289,70 @@ impl Run {
 }
 
 /// Summaries and paired differences of `runs` (controller-major, `n` runs each) with the
-/// bootstrap streams of `seed`: the same for a local and a distributed study.
+/// bootstrap streams of `seed`: the same for a local and a distributed study. Each statistic
+/// has its own stream, so they are computed in parallel (2000 resamples of `n` draws each);
+/// `cancel` is looked at before each one (`None` then).
 pub fn summarise(
     names: &[String],
     runs: &[RunValues],
     n: usize,
     seed: u64,
-) -> (Vec<ControllerSummary>, Vec<PairedDifference>) {
-    // the bootstrap streams: far from the flights' (8k + j), one per summary
+    cancel: &Cancel,
+) -> Option<(Vec<ControllerSummary>, Vec<PairedDifference>)> {
+    // the bootstrap streams: far from the flights' (8k + j), one per statistic
     let boot = |i: u64| SplitMix64::new(seed, u64::MAX - i);
     let of = |c: usize| &runs[c * n..(c + 1) * n];
-    let nq = QUANTITIES.len();
-    let summaries = (0..names.len())
-        .map(|c| {
-            let rs = of(c);
-            ControllerSummary {
-                name: names[c].clone(),
-                n_failed: rs.iter().filter(|r| r.failed).count(),
-                stats: (0..nq)
-                    .map(|q| {
-                        let x: Vec<f64> = rs.iter().filter_map(|r| r.values[q]).collect();
-                        Stat::of(&x, &mut boot((c * nq + q) as u64))
-                    })
-                    .collect(),
-            }
-        })
-        .collect();
-    let mut differences = Vec::new();
-    let m = names.len();
+    let (m, nq) = (names.len(), QUANTITIES.len());
+    // every statistic: (stream, controller a, controller b or None, quantity)
+    let mut jobs: Vec<(usize, usize, Option<usize>, usize)> = Vec::new();
+    for c in 0..m {
+        for q in 0..nq {
+            jobs.push((c * nq + q, c, None, q));
+        }
+    }
     for a in 0..m {
         for b in a + 1..m {
             for q in 0..nq {
-                let d: Vec<f64> = of(a)
-                    .iter()
-                    .zip(of(b))
-                    .filter_map(|(x, y)| Some(x.values[q]? - y.values[q]?))
-                    .collect();
-                let i = (m * nq) + ((a * m + b) * nq + q);
-                differences.push(PairedDifference {
-                    a,
-                    b,
-                    quantity: q,
-                    stat: Stat::of(&d, &mut boot(i as u64)),
-                });
+                jobs.push(((m * nq) + ((a * m + b) * nq + q), a, Some(b), q));
             }
         }
     }
-    (summaries, differences)
+    let stats: Vec<Option<Stat>> = jobs
+        .par_iter()
+        .map(|&(i, a, b, q)| {
+            if cancel.is_cancelled() {
+                return None;
+            }
+            let x: Vec<f64> = match b {
+                None => of(a).iter().filter_map(|r| r.values[q]).collect(),
+                Some(b) => of(a)
+                    .iter()
+                    .zip(of(b))
+                    .filter_map(|(x, y)| Some(x.values[q]? - y.values[q]?))
+                    .collect(),
+            };
+            Some(Stat::of(&x, &mut boot(i as u64)))
+        })
+        .collect();
+    let stats: Vec<Stat> = stats.into_iter().collect::<Option<_>>()?;
+    let summaries = (0..m)
+        .map(|c| ControllerSummary {
+            name: names[c].clone(),
+            n_failed: of(c).iter().filter(|r| r.failed).count(),
+            stats: stats[c * nq..(c + 1) * nq].to_vec(),
+        })
+        .collect();
+    let differences = jobs[m * nq..]
+        .iter()
+        .zip(&stats[m * nq..])
+        .map(|(&(_, a, b, q), st)| PairedDifference {
+            a,
+            b: b.unwrap_or(a),
+            quantity: q,
+            stat: *st,
+        })
+        .collect();
+    Some((summaries, differences))
 }
 
 /// Fly every controller through runs `0..n_runs` of `base.disturbance.seed` (`base`'s
@@ -352,8 +369,14 @@ pub fn montecarlo(
     let runs = montecarlo_runs(base, contenders, 0..n_runs, parallel, cancel)?;
     let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
     let values: Vec<RunValues> = runs.iter().map(Run::values).collect();
-    let (summaries, differences) =
-        summarise(&names, &values, n_runs as usize, base.disturbance.seed);
+    let (summaries, differences) = summarise(
+        &names,
+        &values,
+        n_runs as usize,
+        base.disturbance.seed,
+        cancel,
+    )
+    .ok_or(FlightError::Interrupted { t: 0.0 })?;
     Ok(MonteCarlo {
         contenders: contenders.to_vec(),
         runs,

@@ -182,6 +182,9 @@ impl Problem<'_> {
     }
 }
 
+/// First stream of the chains (streams `TUNE_STREAMS + j`), far from the flights' `8k + i`.
+const TUNE_STREAMS: u64 = 3 << 62;
+
 /// A tuning's search problem and its start, built once for the chains and the result.
 struct Setup<'a> {
     problem: Problem<'a>,
@@ -263,7 +266,9 @@ pub fn tune_chain(
         .into());
     }
     let per_chain = (options.budget - 1) / options.chains;
-    let mut rng = SplitMix64::new(options.seed, j as u64);
+    // a stream domain of its own: a flight's disturbance draws from streams 8k..8k+3 of the
+    // same seed (rust/sim/disturbance.rs)
+    let mut rng = SplitMix64::new(options.seed, TUNE_STREAMS + j as u64);
     let x = if j == 0 {
         x0
     } else {
@@ -306,6 +311,17 @@ pub fn tune_finish(
             Expected::Custom(
                 format!("must be the results of all {} chains", options.chains).into(),
             ),
+        )
+        .into());
+    }
+    if let Some(m) = chains
+        .iter()
+        .find(|m| m.x.len() != x0.len() || m.x.iter().any(|v| !v.is_finite()))
+    {
+        return Err(ParamError::new(
+            "chains[].x",
+            &m.x,
+            Expected::Custom(format!("must be {} finite coordinates", x0.len()).into()),
         )
         .into());
     }
