@@ -6,13 +6,16 @@
 //! * [`error`], [`check`]: the parameter error and the one set of checks that builds it.
 //! * [`fuzzy`]: Sections II-III, the DI-IT2-FLC: sets (eqs. 6-10), rules (Table I), exact
 //!   Karnik-Mendel (eq. 12), the closed form and its analysis (eqs. 13-18).
-//! * [`uav`]: Section IV-A, the Y6 coaxial tricopter: parameters, allocation, dynamics.
+//! * [`uav`]: Section IV-A, the Y6 coaxial tricopter: parameters, allocation, dynamics; and
+//!   the world it flies in (the paper's future work): wind, turbulence, gusts, sensors.
 //! * [`reference`]: Section IV-B, the eq. (22) waypoints as a step or line reference.
 //! * [`control`]: Fig. 2 and Fig. 6, the DI-IT2-FPID, the PID baseline, the position
 //!   controller and the geometric SE(3) velocity controller.
-//! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies.
+//! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies (the
+//!   reproduction, sweeps, calibration; tuning and Monte Carlo under disturbances).
 //!
-//! [`simd`] (runtime CPU dispatch of the hot loops) is a leaf any of them may use. The Python
+//! [`simd`] (runtime CPU dispatch of the hot loops) and [`random`] (seeded streams) are leaves
+//! any of them may use. The Python
 //! binding (cargo feature `python`) sits above all of them.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
