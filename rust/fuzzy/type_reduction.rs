@@ -46,9 +46,9 @@ pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
 /// Rules per poll of `interrupted` in [`karnik_mendel_until`] (a few milliseconds of work).
 pub const KM_POLL: usize = 1 << 18;
 
-/// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of work (validation, the
-/// sort and the walks) and returns `Ok(None)` when it says so: how Ctrl-C reaches a call of
-/// millions of rules. The sort is a stable merge sort of stably sorted runs of `KM_POLL`
+/// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of its validation and
+/// its sort, and once before the walks, and returns `Ok(None)` when it says so: how Ctrl-C
+/// reaches a call of millions of rules (the walks of [`km_sorted`] themselves do not poll). The sort is a stable merge sort of stably sorted runs of `KM_POLL`
 /// rules, so the order, and the result, are those of one stable sort.
 pub fn karnik_mendel_until(
     rules: &[Firing],

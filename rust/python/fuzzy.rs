@@ -243,8 +243,8 @@ pub fn alpha_product_for_aggressiveness<'py>(
 ///
 /// From [`super::arrays::DETACH_MIN`] rules on, the core's validation, sort and search run
 /// without the GIL (other Python threads go on); from [`super::arrays::INTERRUPT_MIN`] rules on
-/// they poll for Ctrl-C every [`crate::fuzzy::KM_POLL`] rules of work
-/// ([`crate::fuzzy::karnik_mendel_until`]).
+/// the validation and the sort poll for Ctrl-C every [`crate::fuzzy::KM_POLL`] rules
+/// ([`crate::fuzzy::karnik_mendel_until`]); the final walks over the sorted rules do not.
 #[pyfunction]
 pub fn karnik_mendel(
     py: Python<'_>,
