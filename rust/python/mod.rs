@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod arrays;
 mod control;
 mod convert;
+mod disturbance;
 mod errors;
 mod fuzzy;
 mod interrupt;
@@ -165,11 +166,11 @@ mod _core {
         envelope.set_item("max_angular_velocity", e.max_angular_velocity)?;
         m.add("ENVELOPE", envelope)?;
         // the uncertainty studies: wind levels, the sensor presets, the drag they fly with
-        m.add("WIND_LEVELS", super::uncertainty::WIND_LEVELS.to_vec())?;
+        m.add("WIND_LEVELS", super::disturbance::WIND_LEVELS.to_vec())?;
         let noise = PyDict::new(py);
         noise.set_item(
             "consumer",
-            super::uncertainty::noise_dict(py, &crate::uav::Noise::CONSUMER)?,
+            super::disturbance::noise_dict(py, &crate::uav::Noise::CONSUMER)?,
         )?;
         m.add("NOISE_PRESETS", noise)?;
         m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;

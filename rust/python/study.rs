@@ -169,15 +169,15 @@ pub(super) fn apply_flight_kwargs(
         Some(other) => return Err(one_of("controller", other, &["fpid", "pid"])),
     };
     if let Some(w) = &wind {
-        let altitude = super::uncertainty::course_altitude(&spec);
-        spec.disturbance.wind = super::uncertainty::wind_from(Some(w), altitude)?;
+        let altitude = super::disturbance::course_altitude(&spec);
+        spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
         // the wind acts through drag: a windy flight's default vehicle has RotorS rotor drag
         if !spec.disturbance.wind.is_calm() {
             spec.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
         }
     }
     if let Some(n) = &noise {
-        spec.disturbance.noise = super::uncertainty::noise_from(Some(n))?;
+        spec.disturbance.noise = super::disturbance::noise_from(Some(n))?;
     }
     if let Some(d) = vehicle {
         // a dict without `rotor_drag` keeps the default of this flight (see above)

@@ -8,7 +8,6 @@
 //! the same `(s, k)` meet the same gusts and the same sensor errors (paired runs).
 use nalgebra::Vector3;
 
-use super::engine::Ratios;
 use crate::error::{Expected, ParamError};
 use crate::uav::{Noise, Sensors, State, Wind, WindField};
 
@@ -51,15 +50,21 @@ impl Disturbance {
         Ok(())
     }
 
-    /// The running wind and sensors for a loop of physics step `physics_dt` and `ratios`:
-    /// the wind is sampled (and held) every position-control period.
-    pub fn environment(&self, physics_dt: f64, ratios: &Ratios) -> Result<Environment, ParamError> {
+    /// The running wind and sensors for a loop of physics step `physics_dt` whose position
+    /// controller runs every `control_every` steps and attitude loop every `attitude_every`
+    /// ([`crate::sim::Ratios`]): the wind is sampled (and held) every position-control period.
+    pub fn environment(
+        &self,
+        physics_dt: f64,
+        control_every: usize,
+        attitude_every: usize,
+    ) -> Result<Environment, ParamError> {
         self.validate()?;
         let base = self.run * STREAMS_PER_RUN;
         let wind = if self.wind.is_calm() {
             None
         } else {
-            let dt = physics_dt * ratios.control as f64;
+            let dt = physics_dt * control_every as f64;
             Some(self.wind.field(dt, self.seed, base)?)
         };
         let sensors = if self.noise.is_off() {
@@ -68,15 +73,15 @@ impl Disturbance {
             Some(Sensors::new(
                 &self.noise,
                 physics_dt,
-                ratios.control,
-                ratios.attitude,
+                control_every,
+                attitude_every,
                 self.seed,
                 base + 3,
             )?)
         };
         Ok(Environment {
             wind,
-            wind_every: ratios.control.max(1),
+            wind_every: control_every.max(1),
             sensors,
             current: Vector3::zeros(),
         })

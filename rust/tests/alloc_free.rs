@@ -174,8 +174,9 @@ fn wind_turbulence_gusts_noise_and_delay_allocate_nothing_per_step() {
         ..State::default()
     };
     let config = *sim.config();
+    let ratios = config.ratios().unwrap();
     let mut env = disturbance
-        .environment(config.physics_dt, &config.ratios().unwrap())
+        .environment(config.physics_dt, ratios.control, ratios.attitude)
         .unwrap();
     let mut hover = ConstantVelocity(VelocityCommand::default());
     sim.reserve(60.0).unwrap();

@@ -89,9 +89,9 @@ pub fn fly_with<C: AxisController + Clone>(
         ..crate::uav::State::default()
     };
     let ratios = spec.config.ratios()?;
-    let mut environment = spec
-        .disturbance
-        .environment(spec.config.physics_dt, &ratios)?;
+    let mut environment =
+        spec.disturbance
+            .environment(spec.config.physics_dt, ratios.control, ratios.attitude)?;
     let mut sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
     let mut position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
