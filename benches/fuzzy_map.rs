@@ -2,7 +2,8 @@
 //! Karnik-Mendel system, on 1e6 points of [-1.2, 1.2]^2 (a fixed LCG, so every run sees the same
 //! data), at every CPU dispatch level this machine has (`baseline` = the portable x86-64 build,
 //! SSE2; `v2` SSE4.2; `v3` AVX2; `v4` AVX-512; see rust/simd.rs). `cargo bench --bench
-//! fuzzy_map`; criterion reports elements per second.
+//! fuzzy_map`; criterion reports elements per second. `karnik_mendel_scalar` is the one-point
+//! `FuzzySystem::evaluate` in a loop.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use it2fpid::fuzzy::{closed_form, Fou, FuzzySystem};
 use it2fpid::simd::Level;
@@ -46,6 +47,15 @@ fn bench(c: &mut Criterion) {
             b.iter(|| system.evaluate_slice_at(level, black_box(&s1), black_box(&s2), &mut out))
         });
     }
+    // one point at a time: the scalar `evaluate` (sorting four rules, then `km_sorted`), the path
+    // of the Python scalar calls and of partitions too large for the batch tables
+    group.bench_function("karnik_mendel_scalar", |b| {
+        b.iter(|| {
+            for ((o, &x), &y) in out.iter_mut().zip(&s1).zip(&s2) {
+                *o = system.evaluate(black_box(x), black_box(y));
+            }
+        })
+    });
     // the FOU changes the branch mix, not the work: two more at the selected level
     for alpha in [0.3, 0.9] {
         let fou = Fou::new(alpha, alpha).unwrap();

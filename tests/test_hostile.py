@@ -80,6 +80,17 @@ LONG_CALLS = {
     "montecarlo": "it2fpid.montecarlo(None, 1000, wind='light', noise='consumer')",
     "tune": "it2fpid.tune('PS-1', budget=5000)",
     "callable": "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, log_dt=1.0)",
+    # 2**25 rules: seconds of gathering, validation, copy, sort and walks, each polled (and no
+    # panic: rust-numpy's lazy C-API load once panicked on a Ctrl-C here)
+    "karnik_mendel": (
+        "import numpy as np; u = np.random.default_rng(0).random(2**25); l, c = u / 2, u - 0.5",
+        "it2fpid.karnik_mendel(l, u, c)",
+    ),
+    "karnik_mendel, strided": (
+        "import numpy as np; u = np.random.default_rng(0).random(2**26)[::2]; "
+        "l, c = u / 2, u - 0.5",
+        "it2fpid.karnik_mendel(l, u, c)",
+    ),
     "callable, 1000 s between calls": (
         "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
     ),
@@ -107,33 +118,8 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     finally:
         p.kill()
     assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
-    assert elapsed < 0.5, f"{elapsed:.3f} s"
-
-
-def test_ctrl_c_during_karnik_mendel_of_millions_of_rules_is_a_keyboard_interrupt():
-    # validation, the sort and the gathering of the rules poll every 2**18 rules; the final
-    # walks over the sorted rules do not (README, "Limits and errors"), so the bound here is
-    # theirs, not 0.5 s; and no panic (rust-numpy's lazy C-API load once panicked on it)
-    code = (
-        "import numpy as np, it2fpid; u = np.random.default_rng(0).random(2**25); "
-        "print('ready', flush=True); it2fpid.karnik_mendel(u / 2, u, u - 0.5)"
-    )
-    p = subprocess.Popen(
-        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        assert p.stdout.readline().strip() == "ready"
-        time.sleep(1.0)
-        assert p.poll() is None, "the call ended before the signal"
-        t0 = time.perf_counter()
-        p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=30)
-        elapsed = time.perf_counter() - t0
-    finally:
-        p.kill()
-    assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
     assert "panicked" not in err, err
-    assert elapsed < 5.0, f"{elapsed:.3f} s"
+    assert elapsed < 0.5, f"{elapsed:.3f} s"
 
 
 def test_karnik_mendel_of_millions_of_rules_releases_the_gil():

@@ -43,13 +43,18 @@ pub fn karnik_mendel(rules: &[Firing]) -> Result<(f64, f64), FuzzyError> {
     karnik_mendel_until(rules, &|| false).map(|r| r.expect("never interrupted"))
 }
 
-/// Rules per poll of `interrupted` in [`karnik_mendel_until`] (a few milliseconds of work).
+/// Rules per poll of `interrupted` in [`karnik_mendel_until`] (about a millisecond of work).
 pub const KM_POLL: usize = 1 << 18;
 
-/// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of its validation and
-/// its sort, and once before the walks, and returns `Ok(None)` when it says so: how Ctrl-C
-/// reaches a call of millions of rules (the walks of [`km_sorted`] themselves do not poll). The sort is a stable merge sort of stably sorted runs of `KM_POLL`
-/// rules, so the order, and the result, are those of one stable sort.
+/// A long type reduction was asked to stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Stopped;
+
+/// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of every pass (the
+/// validation, the copy and the sort, the scan and the walks of [`km_sorted`]) and returns
+/// `Ok(None)` when it says so: how Ctrl-C reaches a call of millions of rules. The sort is a
+/// stable merge sort of stably sorted runs of `KM_POLL` rules, so the order, and the result,
+/// are those of one stable sort.
 pub fn karnik_mendel_until(
     rules: &[Firing],
     interrupted: &dyn Fn() -> bool,
@@ -72,32 +77,45 @@ pub fn karnik_mendel_until(
             });
         }
     }
-    let Some(sorted) = sorted_until(rules, interrupted) else {
+    let Ok(sorted) = sorted_until(rules, interrupted) else {
         return Ok(None);
     };
-    if interrupted() {
-        return Ok(None);
+    match km_sorted_until(&sorted, &interrupted) {
+        Ok(Some(y)) => Ok(Some(y)),
+        Ok(None) => Err(FuzzyError::NoRuleFires),
+        Err(Stopped) => Ok(None),
     }
-    km_sorted(&sorted).map(Some).ok_or(FuzzyError::NoRuleFires)
 }
 
-/// `rules` sorted by consequent (stable), polling `interrupted` between runs of [`KM_POLL`]
-/// rules; `None` when it said so.
-fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Option<Vec<Firing>> {
+/// A copy of `rules`, made [`KM_POLL`] rules at a time (the first touch of hundreds of
+/// megabytes takes a noticeable time of its own).
+fn copy_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, Stopped> {
+    let mut v = Vec::with_capacity(rules.len());
+    for chunk in rules.chunks(KM_POLL) {
+        if interrupted() {
+            return Err(Stopped);
+        }
+        v.extend_from_slice(chunk);
+    }
+    Ok(v)
+}
+
+/// `rules` sorted by consequent (stable), polling `interrupted` every [`KM_POLL`] rules.
+fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, Stopped> {
     let key = |a: &Firing, b: &Firing| a.consequent.total_cmp(&b.consequent);
-    let mut v = rules.to_vec();
+    let mut v = copy_until(rules, interrupted)?;
     if v.len() <= KM_POLL {
         v.sort_by(key);
-        return Some(v);
+        return Ok(v);
     }
     for run in v.chunks_mut(KM_POLL) {
         if interrupted() {
-            return None;
+            return Err(Stopped);
         }
         run.sort_by(key);
     }
     // bottom-up merges of neighbouring runs, the left one first on ties: stable
-    let mut buf = v.clone();
+    let mut buf = copy_until(&v, interrupted)?;
     let mut width = KM_POLL;
     let n = v.len();
     while width < n {
@@ -107,7 +125,7 @@ fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Option<Vec<
             let (mut i, mut j, mut k) = (start, mid, start);
             while k < end {
                 if k % KM_POLL == 0 && interrupted() {
-                    return None;
+                    return Err(Stopped);
                 }
                 if j >= end || (i < mid && key(&v[i], &v[j]) != std::cmp::Ordering::Greater) {
                     buf[k] = v[i];
@@ -123,7 +141,7 @@ fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Option<Vec<
         std::mem::swap(&mut v, &mut buf);
         width *= 2;
     }
-    Some(v)
+    Ok(v)
 }
 
 /// Eq. (12) on rules already sorted by consequent and already validated; `None` when no rule
@@ -174,12 +192,24 @@ fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Option<Vec<
 /// the tracked search for thinner FOUs, down to [`crate::fuzzy::sets::MIN_ALPHA_PRODUCT`].
 #[inline]
 pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
+    // `|| false` never stops, and the polls it leaves compile away (`karnik_mendel_scalar` of
+    // `cargo bench --bench fuzzy_map` measures this path)
+    km_sorted_until(rules, &|| false).unwrap_or(None)
+}
+
+/// [`km_sorted`] that asks `stop` every [`KM_POLL`] rules of its scan and of each walk.
+#[inline(always)]
+fn km_sorted_until<P: Fn() -> bool>(
+    rules: &[Firing],
+    stop: &P,
+) -> Result<Option<(f64, f64)>, Stopped> {
     let (mut w_max, mut c_min, mut c_max) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
     // the largest lower degree, and the upper degrees of the first and last firing rules: the
     // smallest positive candidate denominator of each walk is the sum of the lower degrees or,
     // when they are all 0, the upper degree of the first rule of the walk that fires
     let (mut l_max, mut u_first, mut u_last) = (0.0f64, 0.0f64, 0.0f64);
-    for r in rules {
+    for r in polled(rules.iter(), stop) {
+        let r = r?;
         // validated input (no NaN): plain comparisons make min and max
         if r.upper > 0.0 {
             if w_max == 0.0 {
@@ -201,11 +231,11 @@ pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
         }
     }
     if w_max <= 0.0 {
-        return None;
+        return Ok(None);
     }
     if c_min == c_max {
         // every weight vector gives this value
-        return Some((c_min, c_min));
+        return Ok(Some((c_min, c_min)));
     }
     let clamp = |y: f64| {
         if y < c_min {
@@ -222,8 +252,11 @@ pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
         let t = COMMON_MIN_DENOMINATOR;
         let (l, u0, u1) = (l_max * scale, u_first * scale, u_last * scale);
         if l >= t || (l_max == 0.0 && u0 >= t && u1 >= t) {
-            let (l, r) = search(rules, Common::new(scale), |r: &Firing| r.consequent)?;
-            return Some((clamp(l.0 / l.1), clamp(r.0 / r.1)));
+            let Some((l, r)) = search(rules, Common::new(scale), |r: &Firing| r.consequent, stop)?
+            else {
+                return Ok(None);
+            };
+            return Ok(Some((clamp(l.0 / l.1), clamp(r.0 / r.1))));
         }
     }
     let ec = exponent(c_abs);
@@ -237,13 +270,31 @@ pub fn km_sorted(rules: &[Firing]) -> Option<(f64, f64)> {
             0.0
         }
     };
-    let (l, r) = search(rules, Tracked::EMPTY, cons)?;
+    let Some((l, r)) = search(rules, Tracked::EMPTY, cons, stop)? else {
+        return Ok(None);
+    };
     let unscale = Pow2::new(ec);
     // a mean rounded up next to f64::MAX unscales to inf and clamps back
-    Some((
+    Ok(Some((
         clamp(unscale.apply(l.0 / l.1)),
         clamp(unscale.apply(r.0 / r.1)),
-    ))
+    )))
+}
+
+/// The items of `items` in order, an `Err(Stopped)` in their place once `stop` says so; asked
+/// before each run of [`KM_POLL`] items.
+#[inline(always)]
+fn polled<'a, P: Fn() -> bool>(
+    items: impl Iterator<Item = &'a Firing> + 'a,
+    stop: &'a P,
+) -> impl Iterator<Item = Result<&'a Firing, Stopped>> + 'a {
+    items.enumerate().map(move |(i, x)| {
+        if i % KM_POLL == KM_POLL - 1 && stop() {
+            Err(Stopped)
+        } else {
+            Ok(x)
+        }
+    })
 }
 
 /// The common scale needs `W >= 2^-1000` (so that `2^-e` is one normal factor)...
@@ -407,13 +458,15 @@ impl Acc for Tracked {
 
 /// The two walks of [`km_sorted`] with accumulator `A` (consequents from `cons`, already
 /// scaled): the winning pairs for `yl` and `yr`; `None` if no candidate has a positive
-/// denominator.
+/// denominator; `Err` once `stop` says so (asked every [`KM_POLL`] rules).
+type Winners = Option<((f64, f64), (f64, f64))>;
 #[inline(always)]
-fn search<A: Acc>(
+fn search<A: Acc, P: Fn() -> bool>(
     rules: &[Firing],
     zero: A,
     cons: impl Fn(&Firing) -> f64,
-) -> Option<((f64, f64), (f64, f64))> {
+    stop: &P,
+) -> Result<Winners, Stopped> {
     // a zero denominator (nothing fires at that switch point) is never a candidate
     let better = |best: &mut Option<(f64, f64)>, acc: &A, lower: bool| {
         let (n, d) = acc.pair();
@@ -429,26 +482,29 @@ fn search<A: Acc>(
         };
     };
     let mut at_lower = zero;
-    for r in rules {
+    for r in polled(rules.iter(), stop) {
+        let r = r?;
         at_lower.add(r.lower, cons(r));
     }
     let (mut left, mut right) = (None, None);
     better(&mut left, &at_lower, true);
     better(&mut right, &at_lower, false);
     let mut acc = at_lower;
-    for r in rules {
+    for r in polled(rules.iter(), stop) {
+        let r = r?;
         acc.add(r.upper - r.lower, cons(r));
         better(&mut left, &acc, true);
     }
     let mut acc = at_lower;
-    for r in rules.iter().rev() {
+    for r in polled(rules.iter().rev(), stop) {
+        let r = r?;
         acc.add(r.upper - r.lower, cons(r));
         better(&mut right, &acc, false);
     }
-    match (left, right) {
+    Ok(match (left, right) {
         (Some(l), Some(r)) => Some((l, r)),
         _ => None,
-    }
+    })
 }
 
 #[cfg(test)]
@@ -566,6 +622,27 @@ mod tests {
             calls.get() > 5
         };
         assert_eq!(karnik_mendel_until(&rules, &stop).unwrap(), None);
+        // the scan and the three walks over the sorted rules poll too: each of the four passes
+        // over 3.05 KM_POLL rules asks 3 times, and a stop at any of those polls is obeyed
+        let polls = std::cell::Cell::new(0);
+        let count = || {
+            polls.set(polls.get() + 1);
+            false
+        };
+        assert_eq!(km_sorted_until(&want, &count), Ok(km_sorted(&want)));
+        assert_eq!(polls.get(), 4 * 3);
+        for at in 1..=polls.get() {
+            let calls = std::cell::Cell::new(0);
+            let stop = || {
+                calls.set(calls.get() + 1);
+                calls.get() == at
+            };
+            assert_eq!(
+                km_sorted_until(&want, &stop),
+                Err(Stopped),
+                "stop at poll {at}"
+            );
+        }
     }
 
     #[test]
@@ -882,9 +959,9 @@ mod tests {
             let ec = exponent(c_abs);
             let sc = Pow2::new(-ec);
             let cons = |r: &Firing| if r.upper > 0.0 { sc.apply(r.consequent) } else { 0.0 };
-            let raw = search(&rules, Common::new(1.0), |r: &Firing| r.consequent).unwrap();
-            let common = search(&rules, Common::new(pow2(-exponent(w_max))), |r: &Firing| r.consequent).unwrap();
-            let tracked = search(&rules, Tracked::EMPTY, cons).unwrap();
+            let raw = search(&rules, Common::new(1.0), |r: &Firing| r.consequent, &|| false).unwrap().unwrap();
+            let common = search(&rules, Common::new(pow2(-exponent(w_max))), |r: &Firing| r.consequent, &|| false).unwrap().unwrap();
+            let tracked = search(&rules, Tracked::EMPTY, cons, &|| false).unwrap().unwrap();
             let ratio = |p: (f64, f64)| (p.0 / p.1).to_bits();
             let unscaled = |p: (f64, f64)| Pow2::new(ec).apply(p.0 / p.1).to_bits();
             prop_assert_eq!(ratio(raw.0), ratio(common.0));

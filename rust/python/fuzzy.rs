@@ -243,8 +243,9 @@ pub fn alpha_product_for_aggressiveness<'py>(
 ///
 /// From [`super::arrays::DETACH_MIN`] rules on, the core's validation, sort and search run
 /// without the GIL (other Python threads go on); from [`super::arrays::INTERRUPT_MIN`] rules on
-/// the validation and the sort poll for Ctrl-C every [`crate::fuzzy::KM_POLL`] rules
-/// ([`crate::fuzzy::karnik_mendel_until`]); the final walks over the sorted rules do not.
+/// every pass (the gathering of the inputs, the validation, the copy and the sort, the walks
+/// over the sorted rules) polls for Ctrl-C every [`crate::fuzzy::KM_POLL`] rules
+/// ([`crate::fuzzy::karnik_mendel_until`]).
 #[pyfunction]
 pub fn karnik_mendel(
     py: Python<'_>,
@@ -271,43 +272,50 @@ pub fn karnik_mendel(
         upper,
         consequent,
     };
-    let rules: Vec<Firing> = match (l.as_slice(), u.as_slice(), c.as_slice()) {
-        // contiguous float64 inputs are read in place, in chunks between which Ctrl-C is
-        // looked at (millions of rules take a noticeable time to gather)
-        (Some(l), Some(u), Some(c)) if l.len() == u.len() && l.len() == c.len() => {
-            let n = l.len();
-            if n > super::arrays::MAX_ELEMENTS {
-                return Err(PyValueError::new_err(format!(
-                    "{FUNCTION}: {n} rules: too many (at most {})",
-                    super::arrays::MAX_ELEMENTS
-                )));
-            }
-            let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
-            for start in (0..n).step_by(crate::fuzzy::KM_POLL) {
+    let n = l.len();
+    if n > super::arrays::MAX_ELEMENTS {
+        return Err(PyValueError::new_err(format!(
+            "{FUNCTION}: {n} rules: too many (at most {})",
+            super::arrays::MAX_ELEMENTS
+        )));
+    }
+    // the rules are gathered in chunks between which Ctrl-C is looked at (millions of rules
+    // take a noticeable time to gather): contiguous float64 inputs read in place, others
+    // (strided, broadcast) through their views
+    let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
+    const CHUNK: usize = crate::fuzzy::KM_POLL;
+    match (l.as_slice(), u.as_slice(), c.as_slice()) {
+        (Some(l), Some(u), Some(c)) => {
+            for ((l, u), c) in l.chunks(CHUNK).zip(u.chunks(CHUNK)).zip(c.chunks(CHUNK)) {
                 py.check_signals()?;
-                let end = (start + crate::fuzzy::KM_POLL).min(n);
-                rules.extend(
-                    l[start..end]
-                        .iter()
-                        .zip(&u[start..end])
-                        .zip(&c[start..end])
-                        .map(firing),
-                );
+                rules.extend(l.iter().zip(u).zip(c).map(firing));
             }
-            rules
         }
         _ => {
-            let (l, u, c) = (
-                l.to_vec(FUNCTION, "lower")?,
-                u.to_vec(FUNCTION, "upper")?,
-                c.to_vec(FUNCTION, "consequents")?,
+            let shape = numpy::ndarray::IxDyn(&[n]);
+            let (dl, du, dc) = (l.distinct(), u.distinct(), c.distinct());
+            let (bl, bu, bc) = (
+                dl.broadcast(shape.clone()),
+                du.broadcast(shape.clone()),
+                dc.broadcast(shape.clone()),
             );
-            let n = l.len();
-            let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
-            rules.extend(l.iter().zip(&u).zip(&c).map(firing));
-            rules
+            let (Some(bl), Some(bu), Some(bc)) = (bl, bu, bc) else {
+                return Err(PyValueError::new_err("internal: broadcast failed"));
+            };
+            for (k, rule) in bl
+                .iter()
+                .zip(bu.iter())
+                .zip(bc.iter())
+                .map(firing)
+                .enumerate()
+            {
+                if k % CHUNK == 0 {
+                    py.check_signals()?;
+                }
+                rules.push(rule);
+            }
         }
-    };
+    }
     let n = rules.len();
     Ok(run_sized(py, n, |cancel| {
         let interrupted = || cancel.is_some_and(|c| c.is_cancelled());
