@@ -440,7 +440,7 @@ def finite_input(x, depth=0) -> bool:
         if a.dtype.kind == "c":
             return bool(np.all(np.isfinite(a)))
         if a.dtype.kind == "O":
-            return all(finite_input(v, depth + 1) for v in a.reshape(-1)[:100])
+            return all(finite_input(v, depth + 1) for v in a.reshape(-1))
         return True
     if isinstance(x, (list, tuple)):
         return all(finite_input(v, depth + 1) for v in x)
