@@ -92,8 +92,9 @@ impl Disturbance {
 /// wind over the step and the measurement the controllers see. Generic, so that a calm
 /// flight ([`Calm`]) compiles to the loop without any of it.
 pub trait Surroundings {
-    /// The wind \[m/s, world\] over physics step `k` (starting at time `t`).
-    fn wind(&mut self, k: usize, t: f64) -> Vector3<f64>;
+    /// The wind \[m/s, world\] over physics step `k` (starting at time `t`); `None`: still air
+    /// (the step then skips the subtraction `v - 0`, which gives the same bits).
+    fn wind(&mut self, k: usize, t: f64) -> Option<Vector3<f64>>;
     /// What the controllers see at step `k` of the true state `truth`.
     fn measure<'a>(&'a mut self, k: usize, truth: &'a State) -> &'a State;
 }
@@ -104,8 +105,8 @@ pub struct Calm;
 
 impl Surroundings for Calm {
     #[inline(always)]
-    fn wind(&mut self, _: usize, _: f64) -> Vector3<f64> {
-        Vector3::zeros()
+    fn wind(&mut self, _: usize, _: f64) -> Option<Vector3<f64>> {
+        None
     }
     #[inline(always)]
     fn measure<'a>(&'a mut self, _: usize, truth: &'a State) -> &'a State {
@@ -139,13 +140,12 @@ impl Environment {
 
 impl Surroundings for Environment {
     #[inline]
-    fn wind(&mut self, k: usize, t: f64) -> Vector3<f64> {
-        if let Some(f) = &mut self.wind {
-            if k.is_multiple_of(self.wind_every) {
-                self.current = f.sample(t);
-            }
+    fn wind(&mut self, k: usize, t: f64) -> Option<Vector3<f64>> {
+        let f = self.wind.as_mut()?;
+        if k.is_multiple_of(self.wind_every) {
+            self.current = f.sample(t);
         }
-        self.current
+        Some(self.current)
     }
 
     #[inline]

@@ -280,10 +280,16 @@ impl Simulator {
         let mut cmd = VelocityCommand::default();
         let mut setpoint = Setpoint::new(cmd);
         let mut w_cmd = self.state.rotor_speeds;
+        // the wrench of the rotor speeds at the start of each step, handed on by the step
+        let mut wrench = self.vehicle.allocator().wrench(&self.state.rotor_speeds);
+        // steps until the next source sample, controller update and log sample: counters in
+        // place of `k % every == 0` (an integer division each, every step)
+        let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
         for k in 0..=n_steps {
             let t = k as f64 * dt;
             let seen = environment.measure(k, &self.state);
-            if k % ctl_every == 0 {
+            if ctl_in == 0 {
+                ctl_in = ctl_every;
                 cmd = source.desired_velocity(t, self.config.control_dt, seen)?;
                 if !cmd.is_finite() {
                     return Err(ParamError::new(
@@ -295,12 +301,17 @@ impl Simulator {
                 }
                 setpoint = Setpoint::new(cmd);
             }
-            if k % att_every == 0 {
+            ctl_in -= 1;
+            if att_in == 0 {
+                att_in = att_every;
                 w_cmd = self.controller.command_at(seen, &setpoint);
             }
-            if k % log_every == 0 {
+            att_in -= 1;
+            if log_in == 0 {
+                log_in = log_every;
                 self.log.push(t, &self.state, &cmd, &w_cmd);
             }
+            log_in -= 1;
             if k == n_steps {
                 break;
             }
@@ -308,8 +319,9 @@ impl Simulator {
                 return Err(FlightError::Interrupted { t });
             }
             let wind = environment.wind(k, t);
-            self.vehicle
-                .step_in_wind(&mut self.state, &w_cmd, &decay, &wind);
+            wrench = self
+                .vehicle
+                .advance(&mut self.state, &w_cmd, &decay, wind.as_ref(), &wrench);
             self.config
                 .envelope
                 .check((k + 1) as f64 * dt, &self.state)?;

@@ -55,6 +55,10 @@ struct Deriv {
 }
 
 impl Y6 {
+    /// The rigid-body derivative of the module equations at one RK4 stage. `wind: None` is
+    /// still air: `v_a = v` without the subtraction, the same bits as a zero wind (`x - (+0)` is
+    /// `x` for every `x`, `-0` and NaN included). The rotor drag's `sum_i w_i` of `speeds` is
+    /// only formed when `k_d != 0` (its one use).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn rigid_body_derivative(
@@ -63,20 +67,23 @@ impl Y6 {
         r: &Matrix3<f64>,
         omega: &Vector3<f64>,
         wrench: &Vector4<f64>,
-        wind: &Vector3<f64>,
-        speed_sum: f64,
+        wind: Option<&Vector3<f64>>,
+        speeds: &Vector6<f64>,
     ) -> Deriv {
         let p = &self.params;
         let moment = Vector3::new(wrench[1], wrench[2], wrench[3]);
         let j_omega = p.inertia * omega;
         let z_b = r.column(2);
-        let v_a = v - wind;
+        let v_a = match wind {
+            Some(w) => v - w,
+            None => *v,
+        };
         let mut dv = z_b * (wrench[0] * self.inv_mass) - v_a * self.drag_per_mass;
         // a branch, not a multiplication by 0: without rotor drag the flight is bit-identical
         // to the model without the term
         if p.rotor_drag != 0.0 {
             let in_plane = v_a - z_b * z_b.dot(&v_a);
-            dv -= in_plane * (p.rotor_drag * speed_sum * self.inv_mass);
+            dv -= in_plane * (p.rotor_drag * speeds.sum() * self.inv_mass);
         }
         dv[2] -= p.gravity;
         Deriv {
@@ -109,7 +116,8 @@ impl Y6 {
     /// [`Y6::step`] with the motor decay factors precomputed for a fixed step `decay.dt`
     /// (two `exp` calls are a noticeable part of one step).
     pub fn step_with(&self, state: &mut State, commands: &Vector6<f64>, decay: &MotorDecay) {
-        self.step_in_wind(state, commands, decay, &Vector3::zeros());
+        let u0 = self.allocator.wrench(&state.rotor_speeds);
+        self.advance(state, commands, decay, None, &u0);
     }
 
     /// [`Y6::step_with`] in a wind `wind` (world \[m/s\], held over the step): the drag acts on
@@ -121,6 +129,23 @@ impl Y6 {
         decay: &MotorDecay,
         wind: &Vector3<f64>,
     ) {
+        let u0 = self.allocator.wrench(&state.rotor_speeds);
+        self.advance(state, commands, decay, Some(wind), &u0);
+    }
+
+    /// One RK4 step (module equations) given `u0`, the wrench of `state.rotor_speeds`; returns
+    /// the wrench of the new rotor speeds, which is the `u0` of the next step: a loop that
+    /// passes it on evaluates two wrenches per step instead of three (the same expression of
+    /// the same speeds, so the same bits). `wind: None` is still air (the bits of a zero wind).
+    #[inline(always)]
+    pub(crate) fn advance(
+        &self,
+        state: &mut State,
+        commands: &Vector6<f64>,
+        decay: &MotorDecay,
+        wind: Option<&Vector3<f64>>,
+        u0: &Vector4<f64>,
+    ) -> Vector4<f64> {
         let p = &self.params;
         let h = decay.dt;
         // Exact first-order motor response at s = h/2 and s = h.
@@ -135,21 +160,20 @@ impl Y6 {
             w_half[i] = c + e * k;
             w_full[i] = c + e * (k * k);
         }
-        let u0 = self.allocator.wrench(&w0);
-        let uh = self.allocator.wrench(&w_half);
-        let u1 = self.allocator.wrench(&w_full);
 
-        let (s0, sh, s1) = (w0.sum(), w_half.sum(), w_full.sum());
+        // The stages in turn, each RK4 sum `k1 + 2 (k2 + k3) + k4` formed as soon as its terms
+        // exist (the same expression tree, so the same bits) so that fewer stages stay live.
         let (v, r, om) = (state.velocity, state.rotation, state.angular_velocity);
-        let k1 = self.rigid_body_derivative(&v, &r, &om, &u0, wind, s0);
+        let k1 = self.rigid_body_derivative(&v, &r, &om, u0, wind, &w0);
         let hh = 0.5 * h;
+        let uh = self.allocator.wrench(&w_half);
         let k2 = self.rigid_body_derivative(
             &(v + k1.dv * hh),
             &(r + k1.dr * hh),
             &(om + k1.dw * hh),
             &uh,
             wind,
-            sh,
+            &w_half,
         );
         let k3 = self.rigid_body_derivative(
             &(v + k2.dv * hh),
@@ -157,23 +181,29 @@ impl Y6 {
             &(om + k2.dw * hh),
             &uh,
             wind,
-            sh,
+            &w_half,
         );
+        let sum_p = k1.dp + (k2.dp + k3.dp) * 2.0;
+        let sum_v = k1.dv + (k2.dv + k3.dv) * 2.0;
+        let sum_w = k1.dw + (k2.dw + k3.dw) * 2.0;
+        let sum_r = k1.dr + (k2.dr + k3.dr) * 2.0;
+        let u1 = self.allocator.wrench(&w_full);
         let k4 = self.rigid_body_derivative(
             &(v + k3.dv * h),
             &(r + k3.dr * h),
             &(om + k3.dw * h),
             &u1,
             wind,
-            s1,
+            &w_full,
         );
         let h6 = h / 6.0;
-        state.position += (k1.dp + (k2.dp + k3.dp) * 2.0 + k4.dp) * h6;
-        state.velocity += (k1.dv + (k2.dv + k3.dv) * 2.0 + k4.dv) * h6;
-        state.angular_velocity += (k1.dw + (k2.dw + k3.dw) * 2.0 + k4.dw) * h6;
-        let r_new = r + (k1.dr + (k2.dr + k3.dr) * 2.0 + k4.dr) * h6;
+        state.position += (sum_p + k4.dp) * h6;
+        state.velocity += (sum_v + k4.dv) * h6;
+        state.angular_velocity += (sum_w + k4.dw) * h6;
+        let r_new = r + (sum_r + k4.dr) * h6;
         state.rotation = reorthonormalise(&r_new);
         state.rotor_speeds = w_full;
+        u1
     }
 
     /// Checked step: validates `dt` and the commands, then checks the new state against
