@@ -298,6 +298,10 @@ impl VelocityController {
     /// power-of-two scale and, if it is beyond the float range, brought back to a magnitude of
     /// 1e300 with its direction kept; the allocator saturates such requests anyway. Inside
     /// those ranges the result is the plain formula, bit for bit.
+    ///
+    /// Inlined: [`VelocityController::command_at`] uses the thrust and the moment only, and the
+    /// rest of the output need not be formed or stored in the loop.
+    #[inline]
     pub fn wrench_at(&self, state: &State, sp: &Setpoint) -> ControlOutput {
         let cmd = &sp.command;
         let g = &self.gains;
@@ -323,7 +327,7 @@ impl VelocityController {
         let e_w = *omega;
         let mut moment = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&e_w)
             + omega.cross(&(self.inertia * omega));
-        if !moment.iter().all(|x| x.is_finite()) {
+        if !moment.iter().fold(true, |ok, x| ok & x.is_finite()) {
             moment = self.far_moment(&e_r, omega);
         }
         ControlOutput {

@@ -54,8 +54,10 @@ fn max_scale(base: &Vector6<f64>, dir: &Vector6<f64>, lo: f64, hi: f64) -> f64 {
     s.max(0.0)
 }
 
+/// Every `q_i` in `[lo, hi]` (all tested, without a branch per rotor).
+#[inline]
 fn inside(q: &Vector6<f64>, lo: f64, hi: f64) -> bool {
-    q.iter().all(|&x| x >= lo && x <= hi)
+    q.iter().fold(true, |ok, &x| ok & (x >= lo) & (x <= hi))
 }
 
 /// Tighten `s_max` so that the affine constraint `a + b s >= 0` holds on `[0, s_max]`.
@@ -136,8 +138,11 @@ impl Allocator {
         let mut u = *wrench;
         u[0] = u[0].clamp(-b[0], b[0]);
         u[3] = u[3].clamp(-b[3], b[3]);
-        let rp = (u[1].abs() / b[1]).max(u[2].abs() / b[2]);
-        if rp > 1.0 {
+        // `|u_i| / b_i > 1` exactly when `|u_i| > b_i` (`b_i` positive and finite; a quotient
+        // rounds monotonically, and just above `b_i` it is at least `1 + 2^-52`; NaN is false
+        // both ways), so the divisions are only made when roll/pitch is brought back
+        if u[1].abs() > b[1] || u[2].abs() > b[2] {
+            let rp = (u[1].abs() / b[1]).max(u[2].abs() / b[2]);
             u[1] /= rp;
             u[2] /= rp;
         }

@@ -28,5 +28,14 @@ pub fn orthonormality_error(r: &Matrix3<f64>) -> f64 {
 /// (non-orthogonal) part of a small drift to second order without rotating `R`.
 #[inline]
 pub fn reorthonormalise(r: &Matrix3<f64>) -> Matrix3<f64> {
-    r * (Matrix3::identity() * 1.5 - (r.transpose() * r) * 0.5)
+    // `1.5 I - (R^T R) / 2` with each of its six distinct entries formed once: entry (i, j) of
+    // nalgebra's `R^T R` is `(r_0i r_0j + r_1i r_1j) + r_2i r_2j` (the rows in order), and
+    // products and sums of two commute exactly, so the product is symmetric to the bit and
+    // these are its bits
+    let s = |i: usize, j: usize, d: f64| {
+        d - ((r[(0, i)] * r[(0, j)] + r[(1, i)] * r[(1, j)]) + r[(2, i)] * r[(2, j)]) * 0.5
+    };
+    let (s00, s11, s22) = (s(0, 0, 1.5), s(1, 1, 1.5), s(2, 2, 1.5));
+    let (s01, s02, s12) = (s(0, 1, 0.0), s(0, 2, 0.0), s(1, 2, 0.0));
+    r * Matrix3::new(s00, s01, s02, s01, s11, s12, s02, s12, s22)
 }

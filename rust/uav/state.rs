@@ -38,11 +38,13 @@ impl State {
     /// True if every component is finite.
     #[inline]
     pub fn is_finite(&self) -> bool {
-        self.position.iter().all(|x| x.is_finite())
-            && self.velocity.iter().all(|x| x.is_finite())
-            && self.angular_velocity.iter().all(|x| x.is_finite())
-            && self.rotation.iter().all(|x| x.is_finite())
-            && self.rotor_speeds.iter().all(|x| x.is_finite())
+        // every component tested (no branch per component): checked after every physics step
+        let finite = |ok: bool, x: &f64| ok & x.is_finite();
+        let ok = self.position.iter().fold(true, finite);
+        let ok = self.velocity.iter().fold(ok, finite);
+        let ok = self.angular_velocity.iter().fold(ok, finite);
+        let ok = self.rotation.iter().fold(ok, finite);
+        self.rotor_speeds.iter().fold(ok, finite)
     }
 
     /// Check a user-supplied state: finite, rotation orthonormal (defect <= 1e-6) with
