@@ -60,6 +60,20 @@ fn inside(q: &Vector6<f64>, lo: f64, hi: f64) -> bool {
     q.iter().fold(true, |ok, &x| ok & (x >= lo) & (x <= hi))
 }
 
+/// `x.clamp(-b, b)` for a `b >= 0` known at construction, without `clamp`'s check of its
+/// bounds on every call (the same comparisons, so the same result, NaN included).
+#[inline(always)]
+fn clamp(x: f64, b: f64) -> f64 {
+    let mut x = x;
+    if x < -b {
+        x = -b;
+    }
+    if x > b {
+        x = b;
+    }
+    x
+}
+
 /// Tighten `s_max` so that the affine constraint `a + b s >= 0` holds on `[0, s_max]`.
 #[inline]
 fn limit_scale(s_max: &mut f64, a: f64, b: f64) {
@@ -136,8 +150,8 @@ impl Allocator {
     fn bounded(&self, wrench: &Vector4<f64>) -> Vector4<f64> {
         let b = &self.wrench_bound;
         let mut u = *wrench;
-        u[0] = u[0].clamp(-b[0], b[0]);
-        u[3] = u[3].clamp(-b[3], b[3]);
+        u[0] = clamp(u[0], b[0]);
+        u[3] = clamp(u[3], b[3]);
         // `|u_i| / b_i > 1` exactly when `|u_i| > b_i` (`b_i` positive and finite; a quotient
         // rounds monotonically, and just above `b_i` it is at least `1 + 2^-52`; NaN is false
         // both ways), so the divisions are only made when roll/pitch is brought back
@@ -194,6 +208,10 @@ impl Allocator {
     }
 
     /// Rotor speeds (rad/s) realising `wrench`, within limits, with the documented priority.
+    ///
+    /// Inlined, with the saturating part out of line ([`Allocator::saturated`]): most requests
+    /// of a flight are met by `A^+ u` as it is.
+    #[inline]
     pub fn allocate(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
         let wrench = &self.bounded(wrench);
         let (lo, hi) = (self.w2_min, self.w2_max);
@@ -204,6 +222,21 @@ impl Allocator {
         if inside(&q, lo, hi) {
             return q.map(f64::sqrt);
         }
+        self.saturated(wrench, &roll_pitch, &yaw)
+    }
+
+    /// Steps 1-4 of the priority (`docs/allocation.md`) for a bounded `wrench` whose `A^+ u`
+    /// (the thrust, `roll_pitch` and `yaw` parts) leaves the box.
+    #[cold]
+    #[inline(never)]
+    fn saturated(
+        &self,
+        wrench: &Vector4<f64>,
+        roll_pitch: &Vector6<f64>,
+        yaw: &Vector6<f64>,
+    ) -> Vector6<f64> {
+        let (lo, hi) = (self.w2_min, self.w2_max);
+        let thrust_column = self.pinv.column(0);
         // 1. Largest roll/pitch scale s for which an admissible collective exists: every
         //    lower band edge must stay below every upper one, l_i + s m_i <= u_j + s m_j,
         //    and below f_up; the rotors the collective cannot move must satisfy
@@ -239,7 +272,7 @@ impl Allocator {
         let f = if f.is_finite() { f } else { 0.0 };
         let base = thrust_column * f + roll_pitch * s_rp;
         // 3. Yaw gets what is left.
-        let offset = roll_pitch * s_rp + yaw * max_scale(&base, &yaw, lo, hi);
+        let offset = roll_pitch * s_rp + yaw * max_scale(&base, yaw, lo, hi);
         // 4. With yaw settled, the collective comes as close to the request as the final
         //    roll/pitch and yaw parts allow: yaw can open room on the rotor that bound the
         //    collective in step 2. `f` itself lies in this band, so thrust never gets worse
