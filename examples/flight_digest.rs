@@ -1,0 +1,209 @@
+//! Bit patterns of whole flights, for performance work that must not change a single bit.
+//!
+//! Prints one FNV-1a digest of the f64 bit patterns of every logged series per flight: the three case-study flights (calibrated preset, PS-1..3), the saturated
+//! preset, a PID flight, windy and noisy flights (with and without rotor drag, with linear
+//! drag) and the closed-loop bench flight at 1 kHz and 500 Hz attitude rates.
+//!
+//! Run before and after a change and `diff` the outputs:
+//! `cargo run --release --example flight_digest > before.txt`. With the argument `bench` or
+//! `case` it flies only the bench flight or the PS-2 case-study flight (for
+//! `valgrind --tool=callgrind` instruction counts); `time N` prints the min and median wall time
+//! of N bench flights (the min is the least disturbed on a shared machine). `IT2FPID_LEVEL`
+//! (`baseline`, `v2`, `v3`, `v4`) forces the dispatch level of `crate::simd` (valgrind needs
+//! `baseline`).
+use it2fpid::control::{GeometricGains, VelocityCommand, VelocityController, VelocitySteps};
+use it2fpid::sim::study::{fly, reproduce, AxisKind, FlightSpec, PAPER_SETTINGS, SATURATED};
+use it2fpid::sim::{Disturbance, SimConfig, SimLog, Simulator};
+use it2fpid::uav::wind::{Gust, Intensity};
+use it2fpid::uav::{defaults, Noise, State, Wind, Y6Params, Y6};
+use nalgebra::Vector3;
+
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn eat(&mut self, xs: &[f64]) {
+        for x in xs {
+            for b in x.to_bits().to_le_bytes() {
+                self.0 ^= b as u64;
+                self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+}
+
+fn digest(log: &SimLog) -> (u64, usize) {
+    let mut h = Fnv::new();
+    for v in [
+        &log.t,
+        &log.position,
+        &log.velocity,
+        &log.rotation,
+        &log.angular_velocity,
+        &log.rotor_speeds,
+        &log.rotor_commands,
+        &log.desired_velocity,
+        &log.desired_yaw,
+    ] {
+        h.eat(v);
+    }
+    (h.0, log.len())
+}
+
+fn windy(rotor_drag: f64, linear_drag: f64) -> FlightSpec {
+    let mut wind = Wind::of_intensity(Intensity::Severe, 1.0, Vector3::new(1.0, 1.0, 0.0)).unwrap();
+    wind.gusts.push(Gust {
+        amplitude: Vector3::new(0.0, 3.0, 0.0),
+        length: 20.0,
+        start: 5.0,
+        airspeed: 10.0,
+        symmetric: true,
+    });
+    let mut spec = FlightSpec::paper(PAPER_SETTINGS[1]);
+    spec.vehicle.rotor_drag = rotor_drag;
+    spec.vehicle.linear_drag = linear_drag;
+    spec.disturbance = Disturbance {
+        wind,
+        noise: Noise {
+            delay: 0.02,
+            ..Noise::CONSUMER
+        },
+        seed: 7,
+        run: 3,
+    };
+    spec
+}
+
+/// The flight of `benches/closed_loop.rs`: `runs` flights of 60 s, the wall time of each
+/// \[ms\], and the digest of the last.
+fn bench_flights(attitude_dt: f64, runs: usize) -> (u64, usize, Vec<f64>) {
+    let v = Y6::new(Y6Params::default()).unwrap();
+    let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
+    let config = SimConfig {
+        attitude_dt,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulator::new(v, c, config).unwrap();
+    sim.reserve(60.0).unwrap();
+    let x0 = State {
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let mut steps = VelocitySteps::new(
+        vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0],
+        vec![
+            VelocityCommand::new(Vector3::new(1.0, 0.0, 0.0), 0.0),
+            VelocityCommand::new(Vector3::new(0.0, 2.0, 0.5), 0.5),
+            VelocityCommand::new(Vector3::new(-3.0, -1.0, -0.5), 0.0),
+            VelocityCommand::new(Vector3::new(0.0, 0.0, 1.0), -0.5),
+            VelocityCommand::new(Vector3::new(5.0, 5.0, 0.0), 0.0),
+            VelocityCommand::default(),
+        ],
+    )
+    .unwrap();
+    let mut times = Vec::new();
+    for _ in 0..runs {
+        let t = std::time::Instant::now();
+        std::hint::black_box(sim.run(&mut steps, &x0, 60.0).unwrap());
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let (h, n) = digest(sim.log());
+    (h, n, times)
+}
+
+fn bench_flight(attitude_dt: f64) -> (u64, usize) {
+    let (h, n, _) = bench_flights(attitude_dt, 1);
+    (h, n)
+}
+
+fn main() {
+    // IT2FPID_LEVEL=baseline|v2|v3|v4: the dispatch level (valgrind runs baseline only)
+    if let Ok(name) = std::env::var("IT2FPID_LEVEL") {
+        let level = it2fpid::simd::Level::from_name(&name).expect("level name");
+        it2fpid::simd::set_forced(Some(level)).expect("level available");
+    }
+    // `bench` / `case`: one flight only, for instruction counts under callgrind
+    match std::env::args().nth(1).as_deref() {
+        Some("bench") => {
+            println!("{:016x}", bench_flight(1e-3).0);
+            return;
+        }
+        Some("time") => {
+            // min and median wall time of the bench flight (min: least disturbed by other load)
+            let n: usize = std::env::args()
+                .nth(2)
+                .and_then(|a| a.parse().ok())
+                .unwrap_or(60);
+            let mut ts = bench_flights(1e-3, n).2;
+            ts.sort_by(f64::total_cmp);
+            println!(
+                "bench flight: min {:.3} ms, median {:.3} ms",
+                ts[0],
+                ts[n / 2]
+            );
+            return;
+        }
+        Some("case") => {
+            println!(
+                "{:016x}",
+                digest(&fly(&FlightSpec::default()).unwrap().log).0
+            );
+            return;
+        }
+        _ => {}
+    }
+    for f in reproduce(&FlightSpec::default()).unwrap() {
+        println!(
+            "calibrated {:5}: {:016x} {}",
+            f.setting.name,
+            digest(&f.flight.log).0,
+            f.flight.log.len()
+        );
+    }
+    for s in PAPER_SETTINGS {
+        let f = fly(&FlightSpec::preset(&SATURATED, s)).unwrap();
+        println!(
+            "saturated  {:5}: {:016x} {}",
+            s.name,
+            digest(&f.log).0,
+            f.log.len()
+        );
+    }
+    let pid = FlightSpec {
+        axis: AxisKind::Pid {
+            kp: 1.0,
+            ki: 0.1,
+            kd: 0.2,
+        },
+        ..FlightSpec::default()
+    };
+    let f = fly(&pid).unwrap();
+    println!(
+        "pid             : {:016x} {}",
+        digest(&f.log).0,
+        f.log.len()
+    );
+    for (name, kd, c) in [
+        ("windy          ", 0.0, 0.0),
+        ("windy rotordrag", defaults::ROTORS_ROTOR_DRAG, 0.0),
+        ("windy lin+rotor", defaults::ROTORS_ROTOR_DRAG, 0.05),
+    ] {
+        let f = fly(&windy(kd, c)).unwrap();
+        println!("{name} : {:016x} {}", digest(&f.log).0, f.log.len());
+    }
+    let mut calm_drag = FlightSpec::default();
+    calm_drag.vehicle.rotor_drag = defaults::ROTORS_ROTOR_DRAG;
+    calm_drag.vehicle.linear_drag = 0.05;
+    let f = fly(&calm_drag).unwrap();
+    println!(
+        "calm lin+rotor  : {:016x} {}",
+        digest(&f.log).0,
+        f.log.len()
+    );
+    for dt in [1e-3, 2e-3] {
+        let (h, n) = bench_flight(dt);
+        println!("bench att {dt:e}: {h:016x} {n}");
+    }
+}
