@@ -7,7 +7,8 @@
 //! Run before and after a change and `diff` the outputs:
 //! `cargo run --release --example flight_digest > before.txt`. With the argument `bench` or
 //! `case` it flies only the bench flight or the PS-2 case-study flight (for
-//! `valgrind --tool=callgrind` instruction counts); `time N` prints the min and median wall time
+//! `valgrind --tool=callgrind` instruction counts), `physics` takes 100 000 bare physics steps
+//! (the `physics_step` bench's loop); `time N` prints the min and median wall time
 //! of N bench flights (the min is the least disturbed on a shared machine). `IT2FPID_LEVEL`
 //! (`baseline`, `v2`, `v3`, `v4`) forces the dispatch level of `crate::simd` (valgrind needs
 //! `baseline`).
@@ -143,6 +144,23 @@ fn main() {
                 ts[0],
                 ts[n / 2]
             );
+            return;
+        }
+        Some("physics") => {
+            // 100 000 physics steps at the benches' command (the closed_loop physics_step)
+            let v = Y6::new(Y6Params::default()).unwrap();
+            let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
+            let mut s = State {
+                rotor_speeds: v.hover_rotor_speeds().unwrap(),
+                ..State::default()
+            };
+            let cmd = VelocityCommand::new(Vector3::new(1.0, -0.5, 0.2), 0.3);
+            let w = c.command(&s, &cmd);
+            let decay = v.motor_decay(1e-3);
+            for _ in 0..100_000 {
+                v.step_with(&mut s, std::hint::black_box(&w), &decay);
+            }
+            println!("{:?}", s.velocity);
             return;
         }
         Some("case") => {
