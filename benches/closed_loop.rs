@@ -8,38 +8,12 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use it2fpid::control::{
-    GeometricGains, Setpoint, VelocityCommand, VelocityController, VelocitySteps,
-};
-use it2fpid::sim::{SimConfig, Simulator};
-use it2fpid::uav::{State, Y6Params, Y6};
+use it2fpid::control::{Setpoint, VelocityCommand};
+use it2fpid::sim::SimConfig;
 use nalgebra::Vector3;
 
-const FLIGHT: f64 = 60.0;
-
-fn setup(config: SimConfig) -> (Simulator, State, VelocitySteps) {
-    let v = Y6::new(Y6Params::default()).unwrap();
-    let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
-    let mut sim = Simulator::new(v, c, config).unwrap();
-    sim.reserve(FLIGHT).unwrap();
-    let x0 = State {
-        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
-        ..State::default()
-    };
-    let steps = VelocitySteps::new(
-        vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0],
-        vec![
-            VelocityCommand::new(Vector3::new(1.0, 0.0, 0.0), 0.0),
-            VelocityCommand::new(Vector3::new(0.0, 2.0, 0.5), 0.5),
-            VelocityCommand::new(Vector3::new(-3.0, -1.0, -0.5), 0.0),
-            VelocityCommand::new(Vector3::new(0.0, 0.0, 1.0), -0.5),
-            VelocityCommand::new(Vector3::new(5.0, 5.0, 0.0), 0.0),
-            VelocityCommand::default(),
-        ],
-    )
-    .unwrap();
-    (sim, x0, steps)
-}
+mod common;
+use common::{setup, FLIGHT};
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("closed_loop");

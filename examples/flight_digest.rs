@@ -12,12 +12,15 @@
 //! of N bench flights (the min is the least disturbed on a shared machine). `IT2FPID_LEVEL`
 //! (`baseline`, `v2`, `v3`, `v4`) forces the dispatch level of `crate::simd` (valgrind needs
 //! `baseline`).
-use it2fpid::control::{GeometricGains, VelocityCommand, VelocityController, VelocitySteps};
+use it2fpid::control::{GeometricGains, VelocityCommand, VelocityController};
 use it2fpid::sim::study::{fly, reproduce, AxisKind, FlightSpec, PAPER_SETTINGS, SATURATED};
-use it2fpid::sim::{Disturbance, SimConfig, SimLog, Simulator};
+use it2fpid::sim::{Disturbance, SimConfig, SimLog};
 use it2fpid::uav::wind::{Gust, Intensity};
 use it2fpid::uav::{defaults, Noise, State, Wind, Y6Params, Y6};
 use nalgebra::Vector3;
+
+#[path = "../benches/common/mod.rs"]
+mod common;
 
 struct Fnv(u64);
 
@@ -80,34 +83,14 @@ fn windy(rotor_drag: f64, linear_drag: f64) -> FlightSpec {
 /// The flight of `benches/closed_loop.rs`: `runs` flights of 60 s, the wall time of each
 /// \[ms\], and the digest of the last.
 fn bench_flights(attitude_dt: f64, runs: usize) -> (u64, usize, Vec<f64>) {
-    let v = Y6::new(Y6Params::default()).unwrap();
-    let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
-    let config = SimConfig {
+    let (mut sim, x0, mut steps) = common::setup(SimConfig {
         attitude_dt,
         ..SimConfig::default()
-    };
-    let mut sim = Simulator::new(v, c, config).unwrap();
-    sim.reserve(60.0).unwrap();
-    let x0 = State {
-        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
-        ..State::default()
-    };
-    let mut steps = VelocitySteps::new(
-        vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0],
-        vec![
-            VelocityCommand::new(Vector3::new(1.0, 0.0, 0.0), 0.0),
-            VelocityCommand::new(Vector3::new(0.0, 2.0, 0.5), 0.5),
-            VelocityCommand::new(Vector3::new(-3.0, -1.0, -0.5), 0.0),
-            VelocityCommand::new(Vector3::new(0.0, 0.0, 1.0), -0.5),
-            VelocityCommand::new(Vector3::new(5.0, 5.0, 0.0), 0.0),
-            VelocityCommand::default(),
-        ],
-    )
-    .unwrap();
+    });
     let mut times = Vec::new();
     for _ in 0..runs {
         let t = std::time::Instant::now();
-        std::hint::black_box(sim.run(&mut steps, &x0, 60.0).unwrap());
+        std::hint::black_box(sim.run(&mut steps, &x0, common::FLIGHT).unwrap());
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     let (h, n) = digest(sim.log());

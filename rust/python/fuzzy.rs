@@ -282,7 +282,13 @@ pub fn karnik_mendel(
     // the rules are gathered in chunks between which Ctrl-C is looked at (millions of rules
     // take a noticeable time to gather): contiguous float64 inputs read in place, others
     // (strided, broadcast) through their views
-    let mut rules: Vec<Firing> = try_vec(FUNCTION, "the rules", &[n], "Firing", n)?;
+    let mut rules: Vec<Firing> = try_vec(
+        FUNCTION,
+        "the rules (lower, upper, consequents)",
+        &[n],
+        "Firing",
+        n,
+    )?;
     const CHUNK: usize = crate::fuzzy::KM_POLL;
     match (l.as_slice(), u.as_slice(), c.as_slice()) {
         (Some(l), Some(u), Some(c)) => {
