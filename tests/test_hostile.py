@@ -64,6 +64,31 @@ def test_courses_too_long_to_log_blame_their_own_parameter(kwargs, name):
     assert "log_dt" not in msg and "duration" not in msg and len(msg) < 250, msg
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc: Linux")
+def test_karnik_mendel_without_memory_for_its_working_copies_is_a_memory_error():
+    # the rules (24 bytes each) are gathered, then the sort needs two working copies of them:
+    # with the address space capped just above the inputs and the rules, the first copy
+    # cannot be had, which must be a MemoryError naming the call, not an abort
+    code = """
+import resource, numpy as np, it2fpid
+n = 2**24
+u = np.random.default_rng(0).random(n); l, c = u / 2, u - 0.5
+vsz = int(open('/proc/self/statm').read().split()[0]) * resource.getpagesize()
+resource.setrlimit(resource.RLIMIT_AS, (vsz + 24 * n + 2**28, resource.RLIM_INFINITY))
+try:
+    it2fpid.karnik_mendel(l, u, c)
+except MemoryError as e:
+    print('MemoryError: ' + str(e))
+else:
+    print('no exception')
+"""
+    out = _python(code)
+    assert out.returncode == 0, out.stderr[-2000:]
+    msg = out.stdout.strip()
+    assert msg.startswith("MemoryError: karnik_mendel: "), msg
+    assert "working copy of 16777216 rules" in msg and "lower" in msg, msg
+
+
 def test_simulate_duration_beyond_the_log_limit_is_a_value_error():
     with pytest.raises(ValueError, match="duration"):
         it2fpid.simulate([0, 0, 0], 1e8)

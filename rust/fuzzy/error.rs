@@ -39,4 +39,13 @@ pub enum FuzzyError {
     /// their triangular partitions cover the whole (saturated) input plane.
     #[error("no rule fires (every upper firing degree is zero), so eq. (12) is undefined")]
     NoRuleFires,
+    /// The working copy of the rules that the exact type reduction sorts could not be
+    /// allocated (it needs two of them, each the size of the rules, beside the caller's).
+    #[error("unable to allocate {bytes} bytes for a working copy of {rules} rules")]
+    OutOfMemory {
+        /// Number of rules.
+        rules: usize,
+        /// Bytes of the copy that could not be had.
+        bytes: usize,
+    },
 }

@@ -50,6 +50,14 @@ pub const KM_POLL: usize = 1 << 18;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Stopped;
 
+/// Why [`sorted_until`] gave no sorted copy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NoCopy {
+    Stopped,
+    /// The copy of this many bytes could not be allocated.
+    OutOfMemory(usize),
+}
+
 /// [`karnik_mendel`] that asks `interrupted` every [`KM_POLL`] rules of every pass (the
 /// validation, the copy and the sort, the scan and the walks of [`km_sorted`]) and returns
 /// `Ok(None)` when it says so: how Ctrl-C reaches a call of millions of rules. The sort is a
@@ -77,8 +85,15 @@ pub fn karnik_mendel_until(
             });
         }
     }
-    let Ok(sorted) = sorted_until(rules, interrupted) else {
-        return Ok(None);
+    let sorted = match sorted_until(rules, interrupted) {
+        Ok(sorted) => sorted,
+        Err(NoCopy::Stopped) => return Ok(None),
+        Err(NoCopy::OutOfMemory(bytes)) => {
+            return Err(FuzzyError::OutOfMemory {
+                rules: rules.len(),
+                bytes,
+            })
+        }
     };
     match km_sorted_until(&sorted, &interrupted) {
         Ok(Some(y)) => Ok(Some(y)),
@@ -88,12 +103,15 @@ pub fn karnik_mendel_until(
 }
 
 /// A copy of `rules`, made [`KM_POLL`] rules at a time (the first touch of hundreds of
-/// megabytes takes a noticeable time of its own).
-fn copy_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, Stopped> {
-    let mut v = Vec::with_capacity(rules.len());
+/// megabytes takes a noticeable time of its own); an error, not an abort, when the memory
+/// cannot be had.
+fn copy_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, NoCopy> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(rules.len())
+        .map_err(|_| NoCopy::OutOfMemory(std::mem::size_of_val(rules)))?;
     for chunk in rules.chunks(KM_POLL) {
         if interrupted() {
-            return Err(Stopped);
+            return Err(NoCopy::Stopped);
         }
         v.extend_from_slice(chunk);
     }
@@ -101,7 +119,7 @@ fn copy_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Fi
 }
 
 /// `rules` sorted by consequent (stable), polling `interrupted` every [`KM_POLL`] rules.
-fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, Stopped> {
+fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<Firing>, NoCopy> {
     let key = |a: &Firing, b: &Firing| a.consequent.total_cmp(&b.consequent);
     let mut v = copy_until(rules, interrupted)?;
     if v.len() <= KM_POLL {
@@ -110,7 +128,7 @@ fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<
     }
     for run in v.chunks_mut(KM_POLL) {
         if interrupted() {
-            return Err(Stopped);
+            return Err(NoCopy::Stopped);
         }
         run.sort_by(key);
     }
@@ -125,7 +143,7 @@ fn sorted_until(rules: &[Firing], interrupted: &dyn Fn() -> bool) -> Result<Vec<
             let (mut i, mut j, mut k) = (start, mid, start);
             while k < end {
                 if k % KM_POLL == 0 && interrupted() {
-                    return Err(Stopped);
+                    return Err(NoCopy::Stopped);
                 }
                 if j >= end || (i < mid && key(&v[i], &v[j]) != std::cmp::Ordering::Greater) {
                     buf[k] = v[i];

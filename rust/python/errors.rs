@@ -30,7 +30,12 @@ impl From<ParamError> for PyErr {
 
 impl From<FuzzyError> for PyErr {
     fn from(e: FuzzyError) -> Self {
-        PyValueError::new_err(e.to_string())
+        match e {
+            FuzzyError::OutOfMemory { .. } => {
+                pyo3::exceptions::PyMemoryError::new_err(e.to_string())
+            }
+            _ => PyValueError::new_err(e.to_string()),
+        }
     }
 }
 

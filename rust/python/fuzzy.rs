@@ -323,10 +323,17 @@ pub fn karnik_mendel(
         }
     }
     let n = rules.len();
-    Ok(run_sized(py, n, |cancel| {
+    run_sized(py, n, |cancel| {
         let interrupted = || cancel.is_some_and(|c| c.is_cancelled());
         crate::fuzzy::karnik_mendel_until(&rules, &interrupted).transpose()
-    })??)
+    })?
+    .map_err(|e| match e {
+        // the parameters behind the rules, as for the gathering's MemoryError above
+        crate::fuzzy::FuzzyError::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(
+            format!("{FUNCTION}: {e} (lower, upper, consequents)"),
+        ),
+        e => e.into(),
+    })
 }
 
 /// The general DI-IT2 fuzzy system of Section II: an (n2, n1) grid of singleton consequents
