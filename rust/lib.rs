@@ -24,6 +24,7 @@ pub mod check;
 pub mod control;
 pub mod error;
 pub mod fuzzy;
+pub mod lanes;
 pub mod random;
 pub mod reference;
 pub mod sim;

@@ -27,6 +27,7 @@ use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use super::VelocityCommand;
 use crate::check;
 use crate::error::{Expected, ParamError};
+use crate::lanes::Real;
 use crate::uav::so3::vee;
 use crate::uav::{Allocator, State, Y6Params, Y6};
 
@@ -437,6 +438,26 @@ impl VelocityController {
     /// [`VelocityController::command`] with the heading precomputed.
     #[inline]
     pub fn command_at(&self, state: &State, sp: &Setpoint) -> Vector6<f64> {
+        let (w, plain) = self.plain_command(
+            &state.velocity,
+            &state.rotation,
+            &state.angular_velocity,
+            &sp.command.velocity,
+            &sp.command.acceleration,
+            &sp.heading,
+        );
+        if plain {
+            w
+        } else {
+            self.general_command(state, sp)
+        }
+    }
+
+    /// [`VelocityController::command_at`] through the whole law (every range, every
+    /// saturation).
+    #[cold]
+    #[inline(never)]
+    fn general_command(&self, state: &State, sp: &Setpoint) -> Vector6<f64> {
         let out = self.wrench_at(state, sp);
         self.allocator.allocate(&Vector4::new(
             out.thrust,
@@ -445,6 +466,68 @@ impl VelocityController {
             out.moment[2],
         ))
     }
+
+    /// The common case of [`VelocityController::command_at`], for one flight or lanes of
+    /// several (`crate::lanes`): the acceleration in the plain range of
+    /// [`VelocityController::wrench_at`], an attitude error below 90 deg, a finite moment and
+    /// an allocation without saturation ([`Allocator`]'s plain case). Returns the commands and,
+    /// per lane, whether that case applies; where it does, they are `command_at`'s bits (the
+    /// same operations in the same order: the tilt limit's branch becomes a select of the
+    /// same values), where it does not they are meaningless.
+    #[inline(always)]
+    pub(crate) fn plain_command<T: Real>(
+        &self,
+        velocity: &Vector3<T>,
+        r: &Matrix3<T>,
+        omega: &Vector3<T>,
+        desired_velocity: &Vector3<T>,
+        feed_forward: &Vector3<T>,
+        b1c: &Vector3<T>,
+    ) -> (Vector6<T>, T::Mask) {
+        let g = &self.gains;
+        let splat = |v: &Vector3<f64>| v.map(T::splat);
+        let mut a = -splat(&g.k_v).component_mul(&(velocity - desired_velocity)) + feed_forward;
+        a[2] = (a[2] + T::splat(self.gravity)).max(T::splat(g.min_vertical_acceleration));
+        let (big, tiny) = (T::splat(1e150), T::splat(1e-150));
+        let in_range = a
+            .iter()
+            .fold(a[2].ge(tiny), |ok, x| T::and(ok, x.abs().le(big)));
+        // tilt_limited
+        let horizontal = (a[0] * a[0] + a[1] * a[1]).sqrt();
+        let max_horizontal = a[2] * T::splat(self.tan_max_tilt);
+        let limited = horizontal.gt(max_horizontal);
+        let s = max_horizontal / horizontal;
+        a[0] = T::select(limited, a[0] * s, a[0]);
+        a[1] = T::select(limited, a[1] * s, a[1]);
+        let thrust = T::splat(self.mass) * a.dot(&r.column(2));
+        let b3 = normalized(&a);
+        let thrust = thrust
+            .min(T::splat(f64::MAX))
+            .max(T::splat(self.min_thrust));
+        let b2 = normalized(&b3.cross(b1c));
+        let b1 = b2.cross(&b3);
+        let rd = Matrix3::from_columns(&[b1, b2, b3]);
+        let e = rd.transpose() * r;
+        // attitude_error below 90 deg
+        let small_angle = e.trace().ge(T::one());
+        let e_r = vee(&e);
+        let moment = -splat(&g.k_r).component_mul(&e_r) - splat(&g.k_omega).component_mul(omega)
+            + omega.cross(&(self.inertia.map(T::splat) * omega));
+        let finite = moment.iter().fold(T::and(in_range, small_angle), |ok, x| {
+            T::and(ok, x.is_finite())
+        });
+        let (w, allocated) = self
+            .allocator
+            .plain(&Vector4::new(thrust, moment[0], moment[1], moment[2]));
+        (w, T::and(finite, allocated))
+    }
+}
+
+/// `v / |v|` as nalgebra's `normalize` forms it (`|v| = sqrt(v . v)`, each component divided).
+#[inline(always)]
+fn normalized<T: Real>(v: &Vector3<T>) -> Vector3<T> {
+    let n = v.dot(v).sqrt();
+    v.map(|x| x / n)
 }
 
 #[cfg(test)]

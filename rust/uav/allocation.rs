@@ -6,6 +6,7 @@ use nalgebra::{Matrix4, Vector4, Vector6};
 use super::params::{Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS};
 use crate::check;
 use crate::error::{Expected, ParamError};
+use crate::lanes::Real;
 
 fn bad_layout(params: &Y6Params, why: &'static str) -> ParamError {
     ParamError::formatted(
@@ -180,8 +181,8 @@ impl Allocator {
 
     /// Wrench `[f; Mx; My; Mz]` (N, N m) produced by rotor speeds `w` (rad/s).
     #[inline]
-    pub fn wrench(&self, rotor_speeds: &Vector6<f64>) -> Vector4<f64> {
-        self.a * rotor_speeds.component_mul(rotor_speeds)
+    pub fn wrench<T: Real>(&self, rotor_speeds: &Vector6<T>) -> Vector4<T> {
+        self.a.map(T::splat) * rotor_speeds.component_mul(rotor_speeds)
     }
 
     /// Unconstrained squared rotor speeds `A^+ u` (may be negative or exceed limits).
@@ -210,9 +211,51 @@ impl Allocator {
     /// Rotor speeds (rad/s) realising `wrench`, within limits, with the documented priority.
     ///
     /// Inlined, with the saturating part out of line ([`Allocator::saturated`]): most requests
-    /// of a flight are met by `A^+ u` as it is.
+    /// of a flight are met by `A^+ u` as it is ([`Allocator::plain`]).
     #[inline]
     pub fn allocate(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
+        let (w, plain) = self.plain(wrench);
+        if plain {
+            return w;
+        }
+        self.bounded_or_saturated(wrench)
+    }
+
+    /// The common case of [`Allocator::allocate`], for one flight or lanes of several
+    /// (`crate::lanes`): a request within the bounds whose `A^+ u` is inside the box.
+    /// Returns the speeds and, per lane, whether that case applies; where it does not, the
+    /// speeds are meaningless and [`Allocator::allocate`] must be asked. Where it does, they
+    /// are `allocate`'s bits (the same operations in the same order).
+    #[inline(always)]
+    pub(crate) fn plain<T: Real>(&self, wrench: &Vector4<T>) -> (Vector6<T>, T::Mask) {
+        let b = &self.wrench_bound;
+        let c = |x: T, b: f64| {
+            let x = T::select(x.lt(T::splat(-b)), T::splat(-b), x);
+            T::select(x.gt(T::splat(b)), T::splat(b), x)
+        };
+        // `bounded` without its roll/pitch branch: only lanes that do not take it are plain
+        // (a NaN moment fails both tests: the caller's finiteness check has sent it away)
+        let rp_inside = T::and(
+            wrench[1].abs().le(T::splat(b[1])),
+            wrench[2].abs().le(T::splat(b[2])),
+        );
+        let u = Vector4::new(c(wrench[0], b[0]), wrench[1], wrench[2], c(wrench[3], b[3]));
+        let pinv = self.pinv.map(T::splat);
+        let (lo, hi) = (T::splat(self.w2_min), T::splat(self.w2_max));
+        let roll_pitch = pinv.column(1) * u[1] + pinv.column(2) * u[2];
+        let yaw = pinv.column(3) * u[3];
+        let q = pinv.column(0) * u[0] + roll_pitch + yaw;
+        let inside = q
+            .iter()
+            .fold(rp_inside, |ok, &x| T::and(ok, T::and(x.ge(lo), x.le(hi))));
+        (q.map(T::sqrt), inside)
+    }
+
+    /// [`Allocator::allocate`] beyond [`Allocator::plain`]: a roll/pitch request brought back
+    /// within the bounds, or an `A^+ u` outside the box.
+    #[cold]
+    #[inline(never)]
+    fn bounded_or_saturated(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
         let wrench = &self.bounded(wrench);
         let (lo, hi) = (self.w2_min, self.w2_max);
         let thrust_column = self.pinv.column(0);
@@ -227,8 +270,6 @@ impl Allocator {
 
     /// Steps 1-4 of the priority (`docs/allocation.md`) for a bounded `wrench` whose `A^+ u`
     /// (the thrust, `roll_pitch` and `yaw` parts) leaves the box.
-    #[cold]
-    #[inline(never)]
     fn saturated(
         &self,
         wrench: &Vector4<f64>,

@@ -30,9 +30,10 @@ use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use super::envelope::Envelope;
 use super::error::VehicleError;
 use super::so3::{hat, reorthonormalise};
-use super::state::State;
+use super::state::{State, StateOf};
 use super::vehicle::Y6;
 use crate::check;
+use crate::lanes::Real;
 
 /// Exact first-order motor decay over half and full step: `exp(-dt / (2 tau))` for both
 /// time constants (the full-step factor is its square).
@@ -47,11 +48,11 @@ pub struct MotorDecay {
 }
 
 /// Time derivative of the rigid-body part of the state.
-struct Deriv {
-    dp: Vector3<f64>,
-    dv: Vector3<f64>,
-    dr: Matrix3<f64>,
-    dw: Vector3<f64>,
+struct Deriv<T: Real> {
+    dp: Vector3<T>,
+    dv: Vector3<T>,
+    dr: Matrix3<T>,
+    dw: Vector3<T>,
 }
 
 impl Y6 {
@@ -61,36 +62,37 @@ impl Y6 {
     /// only formed when `k_d != 0` (its one use).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn rigid_body_derivative(
+    fn rigid_body_derivative<T: Real>(
         &self,
-        v: &Vector3<f64>,
-        r: &Matrix3<f64>,
-        omega: &Vector3<f64>,
-        wrench: &Vector4<f64>,
-        wind: Option<&Vector3<f64>>,
-        speeds: &Vector6<f64>,
-    ) -> Deriv {
+        v: &Vector3<T>,
+        r: &Matrix3<T>,
+        omega: &Vector3<T>,
+        wrench: &Vector4<T>,
+        wind: Option<&Vector3<T>>,
+        speeds: &Vector6<T>,
+    ) -> Deriv<T> {
         let p = &self.params;
         let moment = Vector3::new(wrench[1], wrench[2], wrench[3]);
-        let j_omega = p.inertia * omega;
+        let j_omega = p.inertia.map(T::splat) * omega;
         let z_b = r.column(2);
         let v_a = match wind {
             Some(w) => v - w,
             None => *v,
         };
-        let mut dv = z_b * (wrench[0] * self.inv_mass) - v_a * self.drag_per_mass;
+        let mut dv =
+            z_b * (wrench[0] * T::splat(self.inv_mass)) - v_a * T::splat(self.drag_per_mass);
         // a branch, not a multiplication by 0: without rotor drag the flight is bit-identical
         // to the model without the term
         if p.rotor_drag != 0.0 {
             let in_plane = v_a - z_b * z_b.dot(&v_a);
-            dv -= in_plane * (p.rotor_drag * speeds.sum() * self.inv_mass);
+            dv -= in_plane * (T::splat(p.rotor_drag) * speeds.sum() * T::splat(self.inv_mass));
         }
-        dv[2] -= p.gravity;
+        dv[2] -= T::splat(p.gravity);
         Deriv {
             dp: *v,
             dv,
             dr: r * hat(omega),
-            dw: self.inertia_inv * (moment - omega.cross(&j_omega)),
+            dw: self.inertia_inv.map(T::splat) * (moment - omega.cross(&j_omega)),
         }
     }
 
@@ -137,25 +139,28 @@ impl Y6 {
     /// the wrench of the new rotor speeds, which is the `u0` of the next step: a loop that
     /// passes it on evaluates two wrenches per step instead of three (the same expression of
     /// the same speeds, so the same bits). `wind: None` is still air (the bits of a zero wind).
+    ///
+    /// Generic over [`Real`]: `T = f64` is one flight, [`crate::lanes::F64x4`] four in
+    /// lockstep (lane `i` gets the bits of the `f64` step of flight `i`).
     #[inline(always)]
-    pub(crate) fn advance(
+    pub(crate) fn advance<T: Real>(
         &self,
-        state: &mut State,
-        commands: &Vector6<f64>,
+        state: &mut StateOf<T>,
+        commands: &Vector6<T>,
         decay: &MotorDecay,
-        wind: Option<&Vector3<f64>>,
-        u0: &Vector4<f64>,
-    ) -> Vector4<f64> {
+        wind: Option<&Vector3<T>>,
+        u0: &Vector4<T>,
+    ) -> Vector4<T> {
         let p = &self.params;
-        let h = decay.dt;
+        let h = T::splat(decay.dt);
         // Exact first-order motor response at s = h/2 and s = h.
-        let (half_up, half_down) = (decay.half_up, decay.half_down);
+        let (half_up, half_down) = (T::splat(decay.half_up), T::splat(decay.half_down));
         let w0 = state.rotor_speeds;
         let mut w_half = Vector6::zeros();
         let mut w_full = Vector6::zeros();
         for i in 0..6 {
             let c = commands[i].clamp(p.min_rotor_speed, p.max_rotor_speed);
-            let k = if c > w0[i] { half_up } else { half_down };
+            let k = T::select(c.gt(w0[i]), half_up, half_down);
             let e = w0[i] - c;
             w_half[i] = c + e * k;
             w_full[i] = c + e * (k * k);
@@ -165,7 +170,7 @@ impl Y6 {
         // exist (the same expression tree, so the same bits) so that fewer stages stay live.
         let (v, r, om) = (state.velocity, state.rotation, state.angular_velocity);
         let k1 = self.rigid_body_derivative(&v, &r, &om, u0, wind, &w0);
-        let hh = 0.5 * h;
+        let hh = T::splat(0.5 * decay.dt);
         let uh = self.allocator.wrench(&w_half);
         let k2 = self.rigid_body_derivative(
             &(v + k1.dv * hh),
@@ -183,10 +188,11 @@ impl Y6 {
             wind,
             &w_half,
         );
-        let sum_p = k1.dp + (k2.dp + k3.dp) * 2.0;
-        let sum_v = k1.dv + (k2.dv + k3.dv) * 2.0;
-        let sum_w = k1.dw + (k2.dw + k3.dw) * 2.0;
-        let sum_r = k1.dr + (k2.dr + k3.dr) * 2.0;
+        let two = T::splat(2.0);
+        let sum_p = k1.dp + (k2.dp + k3.dp) * two;
+        let sum_v = k1.dv + (k2.dv + k3.dv) * two;
+        let sum_w = k1.dw + (k2.dw + k3.dw) * two;
+        let sum_r = k1.dr + (k2.dr + k3.dr) * two;
         let u1 = self.allocator.wrench(&w_full);
         let k4 = self.rigid_body_derivative(
             &(v + k3.dv * h),
@@ -196,7 +202,7 @@ impl Y6 {
             wind,
             &w_full,
         );
-        let h6 = h / 6.0;
+        let h6 = T::splat(decay.dt / 6.0);
         state.position += (sum_p + k4.dp) * h6;
         state.velocity += (sum_v + k4.dv) * h6;
         state.angular_velocity += (sum_w + k4.dw) * h6;

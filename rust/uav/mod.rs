@@ -39,7 +39,7 @@ pub use params::{
     NUM_ROTORS,
 };
 pub use sensors::{Noise, Sensors};
-pub use state::State;
+pub use state::{State, StateOf};
 pub use vehicle::Y6;
 
 #[cfg(test)]

@@ -2,20 +2,24 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::lanes::Real;
+
 /// `hat(w) x = w x x`.
 #[inline]
-pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+pub fn hat<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -w[2], w[1], w[2], z, -w[0], -w[1], w[0], z)
 }
 
 /// Inverse of [`hat`]: the axial vector of the skew-symmetric part of `m`
 /// (`vee(hat(w)) = w`; for a non-skew `m` the symmetric part is discarded).
 #[inline]
-pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+pub fn vee<T: Real>(m: &Matrix3<T>) -> Vector3<T> {
+    let half = T::splat(0.5);
     Vector3::new(
-        0.5 * (m[(2, 1)] - m[(1, 2)]),
-        0.5 * (m[(0, 2)] - m[(2, 0)]),
-        0.5 * (m[(1, 0)] - m[(0, 1)]),
+        half * (m[(2, 1)] - m[(1, 2)]),
+        half * (m[(0, 2)] - m[(2, 0)]),
+        half * (m[(1, 0)] - m[(0, 1)]),
     )
 }
 
@@ -27,13 +31,15 @@ pub fn orthonormality_error(r: &Matrix3<f64>) -> f64 {
 /// One Newton-Schulz step `R <- R (3I - R^T R) / 2` back towards SO(3): removes the symmetric
 /// (non-orthogonal) part of a small drift to second order without rotating `R`.
 #[inline]
-pub fn reorthonormalise(r: &Matrix3<f64>) -> Matrix3<f64> {
+pub fn reorthonormalise<T: Real>(r: &Matrix3<T>) -> Matrix3<T> {
     // `1.5 I - (R^T R) / 2` with each of its six distinct entries formed once: entry (i, j) of
     // nalgebra's `R^T R` is `(r_0i r_0j + r_1i r_1j) + r_2i r_2j` (the rows in order), and
     // products and sums of two commute exactly, so the product is symmetric to the bit and
     // these are its bits
     let s = |i: usize, j: usize, d: f64| {
-        d - ((r[(0, i)] * r[(0, j)] + r[(1, i)] * r[(1, j)]) + r[(2, i)] * r[(2, j)]) * 0.5
+        T::splat(d)
+            - ((r[(0, i)] * r[(0, j)] + r[(1, i)] * r[(1, j)]) + r[(2, i)] * r[(2, j)])
+                * T::splat(0.5)
     };
     let (s00, s11, s22) = (s(0, 0, 1.5), s(1, 1, 1.5), s(2, 2, 1.5));
     let (s01, s02, s12) = (s(0, 1, 0.0), s(0, 2, 0.0), s(1, 2, 0.0));

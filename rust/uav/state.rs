@@ -5,20 +5,25 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use super::params::Y6Params;
 use crate::check;
 use crate::error::{Expected, ParamError};
+use crate::lanes::Real;
 
-/// Full vehicle state.
+/// Full vehicle state of one flight.
+pub type State = StateOf<f64>;
+
+/// The vehicle state with components of type `T`: [`State`] for one flight, and the state of
+/// four flights in lockstep for `T = ` [`crate::lanes::F64x4`] (lane `i` is flight `i`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct State {
+pub struct StateOf<T: Real> {
     /// Position of the centre of mass, world frame \[m\].
-    pub position: Vector3<f64>,
+    pub position: Vector3<T>,
     /// Velocity, world frame \[m/s\].
-    pub velocity: Vector3<f64>,
+    pub velocity: Vector3<T>,
     /// Attitude, rotation body->world (orthonormal, det +1).
-    pub rotation: Matrix3<f64>,
+    pub rotation: Matrix3<T>,
     /// Angular velocity, body frame \[rad/s\].
-    pub angular_velocity: Vector3<f64>,
+    pub angular_velocity: Vector3<T>,
     /// Rotor speeds \[rad/s\] (always non-negative; the spin sign is a parameter).
-    pub rotor_speeds: Vector6<f64>,
+    pub rotor_speeds: Vector6<T>,
 }
 
 impl Default for State {
