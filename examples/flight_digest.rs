@@ -102,6 +102,50 @@ fn bench_flight(attitude_dt: f64) -> (u64, usize) {
     (h, n)
 }
 
+/// 100 000 physics steps of `N` vehicles in lanes (`Y6::step_lanes`), the command of the
+/// `physics` mode in each.
+fn lanes_physics<const N: usize>() {
+    use it2fpid::lanes::{Lanes, Real};
+    let v = Y6::new(Y6Params::default()).unwrap();
+    let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
+    let s = State {
+        rotor_speeds: v.hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let cmd = VelocityCommand::new(Vector3::new(1.0, -0.5, 0.2), 0.3);
+    let w = c.command(&s, &cmd).map(Lanes::<N>::splat);
+    let mut s = it2fpid::uav::StateOf {
+        position: s.position.map(Lanes::<N>::splat),
+        velocity: s.velocity.map(Lanes::<N>::splat),
+        rotation: s.rotation.map(Lanes::<N>::splat),
+        angular_velocity: s.angular_velocity.map(Lanes::<N>::splat),
+        rotor_speeds: s.rotor_speeds.map(Lanes::<N>::splat),
+    };
+    let decay = v.motor_decay(1e-3);
+    for _ in 0..100_000 {
+        v.step_lanes(&mut s, std::hint::black_box(&w), &decay);
+    }
+    println!("{:?}", s.velocity.map(|x| x.lane(0)));
+}
+
+fn pid_spec() -> FlightSpec {
+    FlightSpec {
+        axis: AxisKind::Pid {
+            kp: 1.0,
+            ki: 0.1,
+            kd: 0.2,
+        },
+        ..FlightSpec::default()
+    }
+}
+
+fn calm_drag_spec() -> FlightSpec {
+    let mut calm_drag = FlightSpec::default();
+    calm_drag.vehicle.rotor_drag = defaults::ROTORS_ROTOR_DRAG;
+    calm_drag.vehicle.linear_drag = 0.05;
+    calm_drag
+}
+
 fn main() {
     // IT2FPID_LEVEL=baseline|v2|v3|v4: the dispatch level (valgrind runs baseline only)
     if let Ok(name) = std::env::var("IT2FPID_LEVEL") {
@@ -146,6 +190,83 @@ fn main() {
             println!("{:?}", s.velocity);
             return;
         }
+        Some("lockstep") => {
+            // the calm flights of the default output, flown together by `fly_all_until`
+            // (lockstep lanes): every line must equal the scalar line of the same name
+            let mut names = Vec::new();
+            let mut specs = Vec::new();
+            for s in PAPER_SETTINGS {
+                names.push(format!("calibrated {:5}", s.name));
+                specs.push(FlightSpec {
+                    fou: it2fpid::fuzzy::Fou::new_unchecked(s.alpha, s.alpha),
+                    ..FlightSpec::default()
+                });
+            }
+            for s in PAPER_SETTINGS {
+                names.push(format!("saturated  {:5}", s.name));
+                specs.push(FlightSpec::preset(&SATURATED, s));
+            }
+            names.push("pid            ".into());
+            specs.push(pid_spec());
+            names.push("calm lin+rotor ".into());
+            specs.push(calm_drag_spec());
+            let flights = it2fpid::sim::study::fly_all_until(&specs, &|| false);
+            for (name, f) in names.iter().zip(flights) {
+                let f = f.unwrap();
+                println!("{name}: {:016x} {}", digest(&f.log).0, f.log.len());
+            }
+            return;
+        }
+        Some("reproduce") => {
+            // min and median wall time of N case studies: lockstep (one core) / three scalar
+            // flights one after the other (one core)
+            let n: usize = std::env::args()
+                .nth(2)
+                .and_then(|a| a.parse().ok())
+                .unwrap_or(21);
+            let base = FlightSpec::default();
+            let specs: Vec<FlightSpec> = PAPER_SETTINGS
+                .iter()
+                .map(|s| FlightSpec {
+                    fou: it2fpid::fuzzy::Fou::new_unchecked(s.alpha, s.alpha),
+                    ..base.clone()
+                })
+                .collect();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for _ in 0..n {
+                let t = std::time::Instant::now();
+                let f = it2fpid::sim::study::fly_all_until(&specs, &|| false);
+                a.push(t.elapsed().as_secs_f64() * 1e3);
+                std::hint::black_box(f);
+                let t = std::time::Instant::now();
+                let f: Vec<_> = specs.iter().map(fly).collect();
+                b.push(t.elapsed().as_secs_f64() * 1e3);
+                std::hint::black_box(f);
+            }
+            a.sort_by(f64::total_cmp);
+            b.sort_by(f64::total_cmp);
+            println!(
+                "3 case-study flights, one core: lockstep min {:.2} / median {:.2} ms; \
+                 one by one min {:.2} / median {:.2} ms; ratio of medians {:.2}",
+                a[0],
+                a[n / 2],
+                b[0],
+                b[n / 2],
+                b[n / 2] / a[n / 2]
+            );
+            return;
+        }
+        Some("physics-lanes") => {
+            // 100 000 physics steps of four vehicles in lanes (Y6::step_lanes), the same
+            // command in each
+            match std::env::args().nth(2).as_deref() {
+                Some("1") => lanes_physics::<1>(),
+                Some("2") => lanes_physics::<2>(),
+                Some("8") => lanes_physics::<8>(),
+                _ => lanes_physics::<4>(),
+            }
+            return;
+        }
         Some("case") => {
             println!(
                 "{:016x}",
@@ -172,15 +293,7 @@ fn main() {
             f.log.len()
         );
     }
-    let pid = FlightSpec {
-        axis: AxisKind::Pid {
-            kp: 1.0,
-            ki: 0.1,
-            kd: 0.2,
-        },
-        ..FlightSpec::default()
-    };
-    let f = fly(&pid).unwrap();
+    let f = fly(&pid_spec()).unwrap();
     println!(
         "pid             : {:016x} {}",
         digest(&f.log).0,
@@ -194,10 +307,7 @@ fn main() {
         let f = fly(&windy(kd, c)).unwrap();
         println!("{name} : {:016x} {}", digest(&f.log).0, f.log.len());
     }
-    let mut calm_drag = FlightSpec::default();
-    calm_drag.vehicle.rotor_drag = defaults::ROTORS_ROTOR_DRAG;
-    calm_drag.vehicle.linear_drag = 0.05;
-    let f = fly(&calm_drag).unwrap();
+    let f = fly(&calm_drag_spec()).unwrap();
     println!(
         "calm lin+rotor  : {:016x} {}",
         digest(&f.log).0,

@@ -21,7 +21,7 @@
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-use nalgebra::Scalar;
+use nalgebra::{SMatrix, Scalar};
 use num_traits::{One, Zero};
 
 /// Number of lanes of [`F64x4`]: flights one lockstep run flies at once.
@@ -145,45 +145,55 @@ impl Real for f64 {
     }
 }
 
-/// Four `f64` lanes, one flight each; every operation is the `f64` one per lane.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-#[repr(align(32))]
-pub struct F64x4(pub [f64; LANES]);
+/// `N` `f64` lanes, one flight each; every operation is the `f64` one per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lanes<const N: usize>(pub [f64; N]);
 
-/// Four truth values, one per lane of [`F64x4`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub struct M4(pub [bool; LANES]);
+/// Four lanes (AVX2's vector of `f64`).
+pub type F64x4 = Lanes<4>;
+/// Two lanes (SSE2's vector of `f64`).
+pub type F64x2 = Lanes<2>;
 
-impl F64x4 {
+/// `N` truth values, one per lane of [`Lanes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mask<const N: usize>(pub [bool; N]);
+
+/// The truth values of [`F64x4`].
+pub type M4 = Mask<4>;
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Lanes([0.0; N])
+    }
+}
+
+impl<const N: usize> Lanes<N> {
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        let a = self.0;
-        F64x4([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+        Lanes(std::array::from_fn(|i| f(self.0[i])))
     }
     #[inline(always)]
     fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        let (a, b) = (self.0, o.0);
-        F64x4([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+        Lanes(std::array::from_fn(|i| f(self.0[i], o.0[i])))
     }
     #[inline(always)]
-    fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> M4 {
-        let (a, b) = (self.0, o.0);
-        M4([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> Mask<N> {
+        Mask(std::array::from_fn(|i| f(self.0[i], o.0[i])))
     }
 }
 
 macro_rules! lane_op {
     ($Op:ident, $op:ident, $OpAssign:ident, $op_assign:ident) => {
-        impl $Op for F64x4 {
-            type Output = F64x4;
+        impl<const N: usize> $Op for Lanes<N> {
+            type Output = Lanes<N>;
             #[inline(always)]
-            fn $op(self, o: F64x4) -> F64x4 {
+            fn $op(self, o: Lanes<N>) -> Lanes<N> {
                 self.zip(o, |a, b| a.$op(b))
             }
         }
-        impl $OpAssign for F64x4 {
+        impl<const N: usize> $OpAssign for Lanes<N> {
             #[inline(always)]
-            fn $op_assign(&mut self, o: F64x4) {
+            fn $op_assign(&mut self, o: Lanes<N>) {
                 *self = self.zip(o, |a, b| a.$op(b));
             }
         }
@@ -194,18 +204,18 @@ lane_op!(Sub, sub, SubAssign, sub_assign);
 lane_op!(Mul, mul, MulAssign, mul_assign);
 lane_op!(Div, div, DivAssign, div_assign);
 
-impl Neg for F64x4 {
-    type Output = F64x4;
+impl<const N: usize> Neg for Lanes<N> {
+    type Output = Lanes<N>;
     #[inline(always)]
-    fn neg(self) -> F64x4 {
+    fn neg(self) -> Lanes<N> {
         self.map(|a| -a)
     }
 }
 
-impl Zero for F64x4 {
+impl<const N: usize> Zero for Lanes<N> {
     #[inline(always)]
     fn zero() -> Self {
-        F64x4([0.0; LANES])
+        Lanes([0.0; N])
     }
     #[inline(always)]
     fn is_zero(&self) -> bool {
@@ -213,18 +223,18 @@ impl Zero for F64x4 {
     }
 }
 
-impl One for F64x4 {
+impl<const N: usize> One for Lanes<N> {
     #[inline(always)]
     fn one() -> Self {
-        F64x4([1.0; LANES])
+        Lanes([1.0; N])
     }
 }
 
-impl Real for F64x4 {
-    type Mask = M4;
+impl<const N: usize> Real for Lanes<N> {
+    type Mask = Mask<N>;
     #[inline(always)]
     fn splat(x: f64) -> Self {
-        F64x4([x; LANES])
+        Lanes([x; N])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -247,56 +257,68 @@ impl Real for F64x4 {
         self.map(f64::abs)
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> M4 {
+    fn gt(self, o: Self) -> Mask<N> {
         self.test(o, |a, b| a > b)
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> M4 {
+    fn ge(self, o: Self) -> Mask<N> {
         self.test(o, |a, b| a >= b)
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> M4 {
+    fn lt(self, o: Self) -> Mask<N> {
         self.test(o, |a, b| a < b)
     }
     #[inline(always)]
-    fn le(self, o: Self) -> M4 {
+    fn le(self, o: Self) -> Mask<N> {
         self.test(o, |a, b| a <= b)
     }
     #[inline(always)]
-    fn is_finite(self) -> M4 {
+    fn is_finite(self) -> Mask<N> {
         self.test(self, |a, _| a.is_finite())
     }
     #[inline(always)]
-    fn select(m: M4, a: Self, b: Self) -> Self {
-        let (m, a, b) = (m.0, a.0, b.0);
-        let pick = |i: usize| if m[i] { a[i] } else { b[i] };
-        F64x4([pick(0), pick(1), pick(2), pick(3)])
+    fn select(m: Mask<N>, a: Self, b: Self) -> Self {
+        Lanes(std::array::from_fn(
+            |i| if m.0[i] { a.0[i] } else { b.0[i] },
+        ))
     }
     #[inline(always)]
-    fn and(a: M4, b: M4) -> M4 {
-        M4([
-            a.0[0] & b.0[0],
-            a.0[1] & b.0[1],
-            a.0[2] & b.0[2],
-            a.0[3] & b.0[3],
-        ])
+    fn and(a: Mask<N>, b: Mask<N>) -> Mask<N> {
+        Mask(std::array::from_fn(|i| a.0[i] & b.0[i]))
     }
     #[inline(always)]
-    fn or(a: M4, b: M4) -> M4 {
-        M4([
-            a.0[0] | b.0[0],
-            a.0[1] | b.0[1],
-            a.0[2] | b.0[2],
-            a.0[3] | b.0[3],
-        ])
+    fn or(a: Mask<N>, b: Mask<N>) -> Mask<N> {
+        Mask(std::array::from_fn(|i| a.0[i] | b.0[i]))
     }
     #[inline(always)]
-    fn all(m: M4) -> bool {
-        m.0[0] & m.0[1] & m.0[2] & m.0[3]
+    fn all(m: Mask<N>) -> bool {
+        m.0.iter().fold(true, |a, &b| a & b)
     }
 }
 
-impl F64x4 {
+/// The matrix product `a b` in nalgebra's order of operations (entry `(i, j)` is
+/// `a_i0 b_0j + a_i1 b_1j + ...`, summed from `k = 0` up), so the same bits, but always inlined:
+/// nalgebra's product is a call, and a kernel compiled for AVX2 ([`crate::simd`]) cannot take
+/// a call compiled for the portable target into its own code.
+#[inline(always)]
+pub fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
+    a: &SMatrix<T, R, K>,
+    b: &SMatrix<T, K, C>,
+) -> SMatrix<T, R, C> {
+    let mut out = SMatrix::<T, R, C>::zeros();
+    for j in 0..C {
+        for i in 0..R {
+            let mut s = a[(i, 0)] * b[(0, j)];
+            for k in 1..K {
+                s += a[(i, k)] * b[(k, j)];
+            }
+            out[(i, j)] = s;
+        }
+    }
+    out
+}
+
+impl<const N: usize> Lanes<N> {
     /// Lane `i`.
     #[inline(always)]
     pub fn lane(self, i: usize) -> f64 {
@@ -333,7 +355,7 @@ mod tests {
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
         for &a in &xs {
             for &b in &xs {
-                let (va, vb) = (F64x4([a, b, a, b]), F64x4([b, a, b, a]));
+                let (va, vb) = (Lanes([a, b, a, b]), Lanes([b, a, b, a]));
                 let binary: [(F64x4, fn(f64, f64) -> f64); 6] = [
                     (va + vb, |x, y| x + y),
                     (va - vb, |x, y| x - y),
@@ -367,6 +389,6 @@ mod tests {
                 assert_eq!(v.is_finite().0[i], a.is_finite());
             }
         }
-        assert!(F64x4::all(M4([true; 4])) && !F64x4::all(M4([true, true, false, true])));
+        assert!(F64x4::all(Mask([true; 4])) && !F64x4::all(Mask([true, true, false, true])));
     }
 }

@@ -27,7 +27,7 @@ use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use super::VelocityCommand;
 use crate::check;
 use crate::error::{Expected, ParamError};
-use crate::lanes::Real;
+use crate::lanes::{mul, Real};
 use crate::uav::so3::vee;
 use crate::uav::{Allocator, State, Y6Params, Y6};
 
@@ -150,6 +150,11 @@ impl Setpoint {
             command,
             heading: Vector3::new(c, s, 0.0),
         }
+    }
+
+    /// The heading `b1c = (cos psi, sin psi, 0)`.
+    pub fn heading(&self) -> &Vector3<f64> {
+        &self.heading
     }
 }
 
@@ -507,12 +512,12 @@ impl VelocityController {
         let b2 = normalized(&b3.cross(b1c));
         let b1 = b2.cross(&b3);
         let rd = Matrix3::from_columns(&[b1, b2, b3]);
-        let e = rd.transpose() * r;
+        let e = mul(&rd.transpose(), r);
         // attitude_error below 90 deg
         let small_angle = e.trace().ge(T::one());
         let e_r = vee(&e);
         let moment = -splat(&g.k_r).component_mul(&e_r) - splat(&g.k_omega).component_mul(omega)
-            + omega.cross(&(self.inertia.map(T::splat) * omega));
+            + omega.cross(&mul(&self.inertia.map(T::splat), omega));
         let finite = moment.iter().fold(T::and(in_range, small_angle), |ok, x| {
             T::and(ok, x.is_finite())
         });

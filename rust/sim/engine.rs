@@ -220,6 +220,17 @@ impl Simulator {
         Ok(n)
     }
 
+    /// The validated step ratios.
+    pub(super) fn ratios(&self) -> Ratios {
+        self.ratios
+    }
+
+    /// Clear `log` and size it for a run of `duration` (what a run does before its loop).
+    pub(super) fn reserve_log(&self, log: &mut SimLog, duration: f64) -> Result<(), FlightError> {
+        log.clear_and_reserve(self.log_len(duration)?)?;
+        Ok(())
+    }
+
     /// Size the log buffers for `duration` now, so that a following [`Simulator::run`] of
     /// at most that duration performs no heap allocation at all.
     pub fn reserve(&mut self, duration: f64) -> Result<(), ParamError> {

@@ -4,6 +4,7 @@
 pub mod disturbance;
 pub mod engine;
 pub mod error;
+pub mod lockstep;
 pub mod log;
 pub mod metrics;
 pub mod study;
@@ -11,4 +12,5 @@ pub mod study;
 pub use disturbance::{Calm, Disturbance, Environment, Surroundings};
 pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
+pub use lockstep::LaneRun;
 pub use log::{SimLog, MAX_LOG_SAMPLES};

@@ -6,7 +6,7 @@ use nalgebra::{Matrix4, Vector4, Vector6};
 use super::params::{Matrix4x6, Matrix6x4, Y6Params, NUM_ROTORS};
 use crate::check;
 use crate::error::{Expected, ParamError};
-use crate::lanes::Real;
+use crate::lanes::{mul, Real};
 
 fn bad_layout(params: &Y6Params, why: &'static str) -> ParamError {
     ParamError::formatted(
@@ -180,9 +180,12 @@ impl Allocator {
     }
 
     /// Wrench `[f; Mx; My; Mz]` (N, N m) produced by rotor speeds `w` (rad/s).
-    #[inline]
+    #[inline(always)]
     pub fn wrench<T: Real>(&self, rotor_speeds: &Vector6<T>) -> Vector4<T> {
-        self.a.map(T::splat) * rotor_speeds.component_mul(rotor_speeds)
+        mul(
+            &self.a.map(T::splat),
+            &rotor_speeds.component_mul(rotor_speeds),
+        )
     }
 
     /// Unconstrained squared rotor speeds `A^+ u` (may be negative or exceed limits).

@@ -33,7 +33,7 @@ use super::so3::{hat, reorthonormalise};
 use super::state::{State, StateOf};
 use super::vehicle::Y6;
 use crate::check;
-use crate::lanes::Real;
+use crate::lanes::{mul, Lanes, Real};
 
 /// Exact first-order motor decay over half and full step: `exp(-dt / (2 tau))` for both
 /// time constants (the full-step factor is its square).
@@ -73,7 +73,7 @@ impl Y6 {
     ) -> Deriv<T> {
         let p = &self.params;
         let moment = Vector3::new(wrench[1], wrench[2], wrench[3]);
-        let j_omega = p.inertia.map(T::splat) * omega;
+        let j_omega = mul(&p.inertia.map(T::splat), omega);
         let z_b = r.column(2);
         let v_a = match wind {
             Some(w) => v - w,
@@ -91,8 +91,11 @@ impl Y6 {
         Deriv {
             dp: *v,
             dv,
-            dr: r * hat(omega),
-            dw: self.inertia_inv.map(T::splat) * (moment - omega.cross(&j_omega)),
+            dr: mul(r, &hat(omega)),
+            dw: mul(
+                &self.inertia_inv.map(T::splat),
+                &(moment - omega.cross(&j_omega)),
+            ),
         }
     }
 
@@ -120,6 +123,24 @@ impl Y6 {
     pub fn step_with(&self, state: &mut State, commands: &Vector6<f64>, decay: &MotorDecay) {
         let u0 = self.allocator.wrench(&state.rotor_speeds);
         self.advance(state, commands, decay, None, &u0);
+    }
+
+    /// [`Y6::step_with`] for `N` states at once, one per lane (lane `i` gets the bits of
+    /// `step_with` of state `i`), at the dispatch level of [`crate::simd`]: the physics of a
+    /// lockstep run ([`crate::sim::Simulator::run_lockstep`]) alone, for benchmarks.
+    pub fn step_lanes<const N: usize>(
+        &self,
+        state: &mut StateOf<Lanes<N>>,
+        commands: &Vector6<Lanes<N>>,
+        decay: &MotorDecay,
+    ) {
+        crate::simd::dispatch(
+            #[inline(always)]
+            || {
+                let u0 = self.allocator.wrench(&state.rotor_speeds);
+                self.advance(state, commands, decay, None, &u0);
+            },
+        )
     }
 
     /// [`Y6::step_with`] in a wind `wind` (world \[m/s\], held over the step): the drag acts on

@@ -31,7 +31,9 @@ pub use tune::{
     MAX_TUNE_BUDGET, PID_BOX,
 };
 
-pub use fly::{fly, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight};
+pub use fly::{
+    fly, fly_all_until, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight,
+};
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
 pub use sweep::{
     claim_fractions, claims, fractions_of, gain_grid, sweep, Summary, SweepRow, MAX_GRID,

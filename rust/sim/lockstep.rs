@@ -1,0 +1,391 @@
+//! Up to [`LANES`] flights of one vehicle, controller and set of rates, through calm air, in
+//! lockstep: one [`Lanes<N>`] lane per flight, so that one core flies the three flights of the
+//! case study (or four of a sweep) in little more than the time of one.
+//!
+//! Each lane is exactly the flight [`Simulator::run`] flies with that lane's source and
+//! initial state: the same log, the same final (or offending) state and the same error, bit
+//! for bit (`crate::lanes` explains why; `rust/tests/lockstep.rs` checks it). The physics and
+//! the common case of the controller run on the lanes; the outer loop (each lane's own
+//! [`VelocitySource`], at the control rate), the log, and the rare cases of the controller
+//! (saturation, extreme values: [`VelocityController::plain_command`] says which lanes) and
+//! of the envelope run per lane on the scalar code. A lane whose flight ends early (error)
+//! goes on as a copy of a live lane, so it costs nothing and asks for no rare case.
+
+use nalgebra::{SMatrix, Vector3, Vector6};
+
+use super::engine::{Simulator, INTERRUPT_EVERY};
+use super::error::FlightError;
+use super::log::SimLog;
+use crate::control::{Setpoint, VelocityCommand, VelocitySource};
+use crate::error::{Expected, ParamError};
+use crate::lanes::{Lanes, Mask, Real};
+use crate::uav::{State, StateOf};
+
+/// One lane's flight: what [`Simulator::run`] would have left and returned.
+#[derive(Clone, Debug)]
+pub struct LaneRun {
+    /// The log (partial up to the failure if the flight failed).
+    pub log: SimLog,
+    /// The state at the end (the offending state if the flight failed).
+    pub state: State,
+    /// `Ok`, or the error [`Simulator::run`] returns for this flight.
+    pub outcome: Result<(), FlightError>,
+}
+
+/// Lanes of `ms` packed into one matrix of [`Lanes<N>`] (`lanes[l]` is the flight in lane `l`).
+#[inline(always)]
+fn pack<const N: usize, const R: usize, const C: usize>(
+    lanes: &[usize; N],
+    m: impl Fn(usize) -> SMatrix<f64, R, C>,
+) -> SMatrix<Lanes<N>, R, C> {
+    let ms: [SMatrix<f64, R, C>; N] = std::array::from_fn(|l| m(lanes[l]));
+    SMatrix::from_fn(|r, c| Lanes(std::array::from_fn(|l| ms[l][(r, c)])))
+}
+
+/// Lane `i` of `m`.
+#[inline(always)]
+fn unpack<const N: usize, const R: usize, const C: usize>(
+    m: &SMatrix<Lanes<N>, R, C>,
+    i: usize,
+) -> SMatrix<f64, R, C> {
+    m.map(|x| x.lane(i))
+}
+
+/// Set lane `i` of `m` to lane `j`.
+#[inline(always)]
+fn copy_lane<const N: usize, const R: usize, const C: usize>(
+    m: &mut SMatrix<Lanes<N>, R, C>,
+    i: usize,
+    j: usize,
+) {
+    for x in m.iter_mut() {
+        x.set_lane(i, x.lane(j));
+    }
+}
+
+fn pack_state<const N: usize>(lanes: &[usize; N], states: &[State]) -> StateOf<Lanes<N>> {
+    StateOf {
+        position: pack(lanes, |l| states[l].position),
+        velocity: pack(lanes, |l| states[l].velocity),
+        rotation: pack(lanes, |l| states[l].rotation),
+        angular_velocity: pack(lanes, |l| states[l].angular_velocity),
+        rotor_speeds: pack(lanes, |l| states[l].rotor_speeds),
+    }
+}
+
+#[inline(always)]
+fn lane_state<const N: usize>(s: &StateOf<Lanes<N>>, i: usize) -> State {
+    State {
+        position: unpack(&s.position, i),
+        velocity: unpack(&s.velocity, i),
+        rotation: unpack(&s.rotation, i),
+        angular_velocity: unpack(&s.angular_velocity, i),
+        rotor_speeds: unpack(&s.rotor_speeds, i),
+    }
+}
+
+/// The set-points of the lanes, as the controller's plain case takes them.
+struct Setpoints<const N: usize> {
+    each: [Setpoint; N],
+    velocity: Vector3<Lanes<N>>,
+    acceleration: Vector3<Lanes<N>>,
+    heading: Vector3<Lanes<N>>,
+}
+
+impl<const N: usize> Setpoints<N> {
+    fn new(sp: Setpoint) -> Self {
+        let mut s = Self {
+            each: [sp; N],
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            heading: Vector3::zeros(),
+        };
+        s.repack();
+        s
+    }
+
+    fn repack(&mut self) {
+        let all: [usize; N] = std::array::from_fn(|l| l);
+        let e = &self.each;
+        self.velocity = pack(&all, |l| e[l].command.velocity);
+        self.acceleration = pack(&all, |l| e[l].command.acceleration);
+        self.heading = pack(&all, |l| *e[l].heading());
+    }
+}
+
+impl Simulator {
+    /// Fly `sources.len()` flights (1 to [`LANES`]) of this simulator's vehicle, controller and
+    /// rates through calm air in lockstep, flight `i` from `initial[i]` with `sources[i]` as its
+    /// outer loop, each for `duration` seconds; asks `interrupted` like
+    /// [`Simulator::run_until`]. Returns one [`LaneRun`] per flight: lane `i` is the bits of
+    /// `run_until(&mut sources[i], &initial[i], duration, interrupted)`. Fewer than one or more
+    /// than [`LANES`] sources, or a different number of initial states, is an error. This
+    /// simulator's own log and state are left as they are.
+    pub fn run_lockstep<const N: usize, S: VelocitySource>(
+        &self,
+        sources: &mut [S],
+        initial: &[State],
+        duration: f64,
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<Vec<LaneRun>, ParamError> {
+        let n = sources.len();
+        if !(1..=N).contains(&n) {
+            return Err(ParamError::new(
+                "sources",
+                n as f64,
+                Expected::Custom(format!("must be 1 to {N} flights").into()),
+            ));
+        }
+        if initial.len() != n {
+            return Err(ParamError::new(
+                "initial",
+                initial.len() as f64,
+                Expected::Custom(format!("must be one state per source ({n})").into()),
+            ));
+        }
+        let mut runs: Vec<LaneRun> = initial
+            .iter()
+            .map(|s| LaneRun {
+                log: SimLog::default(),
+                state: s.clone(),
+                outcome: Ok(()),
+            })
+            .collect();
+        // what `run_in` checks before its loop, per flight
+        let mut live = [false; N];
+        for (i, run) in runs.iter_mut().enumerate() {
+            let ready = self
+                .vehicle()
+                .validate_state(&initial[i])
+                .map_err(FlightError::from)
+                .and_then(|()| self.config().steps(duration).map_err(FlightError::from))
+                .and_then(|_| self.reserve_log(&mut run.log, duration));
+            match ready {
+                Ok(()) => {
+                    sources[i].reset();
+                    live[i] = true;
+                }
+                Err(e) => run.outcome = Err(e),
+            }
+        }
+        let Some(first) = live.iter().position(|&l| l) else {
+            return Ok(runs);
+        };
+        // lanes without a flight fly a copy of the first live one
+        let lanes: [usize; N] = std::array::from_fn(|l| if l < n && live[l] { l } else { first });
+        let mut st = pack_state(&lanes, initial);
+        crate::simd::dispatch(
+            #[inline(always)]
+            || {
+                self.lockstep_loop(
+                    sources,
+                    &mut st,
+                    &mut runs,
+                    &mut live,
+                    duration,
+                    interrupted,
+                )
+            },
+        );
+        Ok(runs)
+    }
+
+    /// The loop of [`Simulator::run_lockstep`] (that of [`Simulator::run_in`], per lane).
+    #[inline(always)]
+    fn lockstep_loop<const N: usize, S: VelocitySource>(
+        &self,
+        sources: &mut [S],
+        st: &mut StateOf<Lanes<N>>,
+        runs: &mut [LaneRun],
+        live: &mut [bool; N],
+        duration: f64,
+        interrupted: &dyn Fn() -> bool,
+    ) {
+        let (vehicle, controller, config) = (self.vehicle(), self.controller(), self.config());
+        let ratios = self.ratios();
+        let Ok(n_steps) = config.steps(duration) else {
+            return; // checked per lane by the caller
+        };
+        let n = sources.len();
+        let dt = config.physics_dt;
+        let decay = vehicle.motor_decay(dt);
+        let mut cmd = [VelocityCommand::default(); N];
+        let mut sp = Setpoints::new(Setpoint::new(cmd[0]));
+        let mut w_cmd = st.rotor_speeds;
+        let mut wrench = vehicle.allocator().wrench(&st.rotor_speeds);
+        let env = &config.envelope;
+        let (p2, v2, w2) = (
+            Lanes::<N>::splat(env.max_position.powi(2)),
+            Lanes::<N>::splat(env.max_velocity.powi(2)),
+            Lanes::<N>::splat(env.max_angular_velocity.powi(2)),
+        );
+        // a flight ended: its lane goes on as a copy of a live lane (or of itself if none is
+        // left, when nothing is read from it any more)
+        let end = |i: usize,
+                   e: FlightError,
+                   st: &mut StateOf<Lanes<N>>,
+                   runs: &mut [LaneRun],
+                   live: &mut [bool; N]| {
+            runs[i].state = lane_state(st, i);
+            runs[i].outcome = Err(e);
+            live[i] = false;
+        };
+        let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
+        for k in 0..=n_steps {
+            let t = k as f64 * dt;
+            if ctl_in == 0 {
+                ctl_in = ratios.control;
+                for i in 0..n {
+                    if !live[i] {
+                        continue;
+                    }
+                    let seen = lane_state(st, i);
+                    match sources[i].desired_velocity(t, config.control_dt, &seen) {
+                        Ok(c) if c.is_finite() => {
+                            cmd[i] = c;
+                            sp.each[i] = Setpoint::new(c);
+                        }
+                        Ok(c) => {
+                            let e = ParamError::new(
+                                format!("desired velocity command at t = {t} s"),
+                                c.velocity.as_slice(),
+                                Expected::Finite,
+                            );
+                            end(i, e.into(), st, runs, live);
+                        }
+                        Err(e) => end(i, e.into(), st, runs, live),
+                    }
+                }
+                if !live.iter().any(|&l| l) {
+                    return;
+                }
+                self.mirror_ended(st, &mut sp, &mut cmd, &mut w_cmd, &mut wrench, live);
+                sp.repack();
+            }
+            ctl_in -= 1;
+            if att_in == 0 {
+                att_in = ratios.attitude;
+                let (w, plain) = controller.plain_command(
+                    &st.velocity,
+                    &st.rotation,
+                    &st.angular_velocity,
+                    &sp.velocity,
+                    &sp.acceleration,
+                    &sp.heading,
+                );
+                w_cmd = w;
+                if !Lanes::<N>::all(plain) {
+                    self.general_lanes(st, &sp, &mut w_cmd, plain, live);
+                }
+            }
+            att_in -= 1;
+            if log_in == 0 {
+                log_in = ratios.log;
+                for i in 0..n {
+                    if live[i] {
+                        let w = unpack(&w_cmd, i);
+                        runs[i].log.push(t, &lane_state(st, i), &cmd[i], &w);
+                    }
+                }
+            }
+            log_in -= 1;
+            if k == n_steps {
+                break;
+            }
+            if k % INTERRUPT_EVERY == 0 && k > 0 && interrupted() {
+                for i in 0..n {
+                    if live[i] {
+                        end(i, FlightError::Interrupted { t }, st, runs, live);
+                    }
+                }
+                return;
+            }
+            wrench = vehicle.advance(st, &w_cmd, &decay, None, &wrench);
+            let finite = |m: Mask<N>, x: &Lanes<N>| Lanes::<N>::and(m, x.is_finite());
+            let ok = st.position.iter().fold(Mask([true; N]), finite);
+            let ok = st.velocity.iter().fold(ok, finite);
+            let ok = st.angular_velocity.iter().fold(ok, finite);
+            let ok = st.rotation.iter().fold(ok, finite);
+            let ok = st.rotor_speeds.iter().fold(ok, finite);
+            let ok = Lanes::<N>::and(ok, st.position.dot(&st.position).le(p2));
+            let ok = Lanes::<N>::and(ok, st.velocity.dot(&st.velocity).le(v2));
+            let ok = Lanes::<N>::and(ok, st.angular_velocity.dot(&st.angular_velocity).le(w2));
+            if !Lanes::<N>::all(ok) {
+                let mut ended = false;
+                for i in 0..n {
+                    if live[i] && !ok.0[i] {
+                        if let Err(e) = env.check((k + 1) as f64 * dt, &lane_state(st, i)) {
+                            end(i, e.into(), st, runs, live);
+                            ended = true;
+                        }
+                    }
+                }
+                if !live.iter().any(|&l| l) {
+                    return;
+                }
+                if ended {
+                    self.mirror_ended(st, &mut sp, &mut cmd, &mut w_cmd, &mut wrench, live);
+                    sp.repack();
+                }
+            }
+        }
+        for i in 0..n {
+            if live[i] {
+                runs[i].state = lane_state(st, i);
+            }
+        }
+    }
+
+    /// Every lane without a live flight made a copy of the first live lane: state, set-point,
+    /// commands and the handed-on wrench.
+    #[inline(never)]
+    fn mirror_ended<const N: usize>(
+        &self,
+        st: &mut StateOf<Lanes<N>>,
+        sp: &mut Setpoints<N>,
+        cmd: &mut [VelocityCommand; N],
+        w_cmd: &mut Vector6<Lanes<N>>,
+        wrench: &mut nalgebra::Vector4<Lanes<N>>,
+        live: &[bool; N],
+    ) {
+        let Some(j) = live.iter().position(|&l| l) else {
+            return;
+        };
+        for i in 0..N {
+            if live[i] || i == j {
+                continue;
+            }
+            copy_lane(&mut st.position, i, j);
+            copy_lane(&mut st.velocity, i, j);
+            copy_lane(&mut st.rotation, i, j);
+            copy_lane(&mut st.angular_velocity, i, j);
+            copy_lane(&mut st.rotor_speeds, i, j);
+            copy_lane(w_cmd, i, j);
+            copy_lane(wrench, i, j);
+            sp.each[i] = sp.each[j];
+            cmd[i] = cmd[j];
+        }
+    }
+
+    /// The lanes the controller's plain case does not cover, through the scalar law.
+    #[inline(never)]
+    fn general_lanes<const N: usize>(
+        &self,
+        st: &StateOf<Lanes<N>>,
+        sp: &Setpoints<N>,
+        w_cmd: &mut Vector6<Lanes<N>>,
+        plain: Mask<N>,
+        live: &[bool; N],
+    ) {
+        for i in 0..N {
+            if live[i] && !plain.0[i] {
+                let w = self
+                    .controller()
+                    .command_at(&lane_state(st, i), &sp.each[i]);
+                for (x, &wi) in w_cmd.iter_mut().zip(w.iter()) {
+                    x.set_lane(i, wi);
+                }
+            }
+        }
+    }
+}
