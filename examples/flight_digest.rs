@@ -210,7 +210,7 @@ fn main() {
             specs.push(pid_spec());
             names.push("calm lin+rotor ".into());
             specs.push(calm_drag_spec());
-            let flights = it2fpid::sim::study::fly_all_until(&specs, &|| false);
+            let flights = it2fpid::sim::study::fly_all_until(&specs, false, &|| false);
             for (name, f) in names.iter().zip(flights) {
                 let f = f.unwrap();
                 println!("{name}: {:016x} {}", digest(&f.log).0, f.log.len());
@@ -218,42 +218,35 @@ fn main() {
             return;
         }
         Some("reproduce") => {
-            // min and median wall time of N case studies: lockstep (one core) / three scalar
-            // flights one after the other (one core)
+            // min and median wall time of N case studies on one core: the three flights one
+            // by one (lanes 1) and in lockstep (lanes 4), alternated
             let n: usize = std::env::args()
                 .nth(2)
                 .and_then(|a| a.parse().ok())
                 .unwrap_or(21);
+            let only: Option<usize> = std::env::args().nth(3).and_then(|a| a.parse().ok());
             let base = FlightSpec::default();
-            let specs: Vec<FlightSpec> = PAPER_SETTINGS
-                .iter()
-                .map(|s| FlightSpec {
-                    fou: it2fpid::fuzzy::Fou::new_unchecked(s.alpha, s.alpha),
-                    ..base.clone()
-                })
-                .collect();
-            let (mut a, mut b) = (Vec::new(), Vec::new());
+            let mut times = [(1, Vec::new()), (4, Vec::new())];
             for _ in 0..n {
-                let t = std::time::Instant::now();
-                let f = it2fpid::sim::study::fly_all_until(&specs, &|| false);
-                a.push(t.elapsed().as_secs_f64() * 1e3);
-                std::hint::black_box(f);
-                let t = std::time::Instant::now();
-                let f: Vec<_> = specs.iter().map(fly).collect();
-                b.push(t.elapsed().as_secs_f64() * 1e3);
-                std::hint::black_box(f);
+                for (lanes, ts) in times.iter_mut() {
+                    if only.is_some_and(|o| o != *lanes) {
+                        continue;
+                    }
+                    it2fpid::sim::study::set_max_lanes(*lanes);
+                    let t = std::time::Instant::now();
+                    let f = it2fpid::sim::study::reproduce_until(&base, false, &|| false);
+                    ts.push(t.elapsed().as_secs_f64() * 1e3);
+                    std::hint::black_box(f.unwrap());
+                }
             }
-            a.sort_by(f64::total_cmp);
-            b.sort_by(f64::total_cmp);
-            println!(
-                "3 case-study flights, one core: lockstep min {:.2} / median {:.2} ms; \
-                 one by one min {:.2} / median {:.2} ms; ratio of medians {:.2}",
-                a[0],
-                a[n / 2],
-                b[0],
-                b[n / 2],
-                b[n / 2] / a[n / 2]
-            );
+            for (lanes, ts) in times.iter_mut().filter(|(_, ts)| !ts.is_empty()) {
+                ts.sort_by(f64::total_cmp);
+                println!(
+                    "reproduce, one core, lanes {lanes}: min {:.2} / median {:.2} ms",
+                    ts[0],
+                    ts[ts.len() / 2]
+                );
+            }
             return;
         }
         Some("physics-lanes") => {

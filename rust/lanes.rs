@@ -154,9 +154,28 @@ pub type F64x4 = Lanes<4>;
 /// Two lanes (SSE2's vector of `f64`).
 pub type F64x2 = Lanes<2>;
 
-/// `N` truth values, one per lane of [`Lanes`].
+/// `N` truth values, one per lane of [`Lanes`], each all ones (true) or all zeros (false) as
+/// a vector compare leaves it: selects and tests then stay in vector registers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Mask<const N: usize>(pub [bool; N]);
+pub struct Mask<const N: usize>([u64; N]);
+
+impl<const N: usize> Mask<N> {
+    /// `b` in every lane.
+    #[inline(always)]
+    pub fn splat(b: bool) -> Self {
+        Mask([if b { u64::MAX } else { 0 }; N])
+    }
+    /// The lanes of `b`.
+    #[inline(always)]
+    pub fn from_bools(b: [bool; N]) -> Self {
+        Mask(b.map(|b| if b { u64::MAX } else { 0 }))
+    }
+    /// Lane `i`.
+    #[inline(always)]
+    pub fn get(self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+}
 
 /// The truth values of [`F64x4`].
 pub type M4 = Mask<4>;
@@ -178,7 +197,13 @@ impl<const N: usize> Lanes<N> {
     }
     #[inline(always)]
     fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> Mask<N> {
-        Mask(std::array::from_fn(|i| f(self.0[i], o.0[i])))
+        Mask(std::array::from_fn(|i| {
+            if f(self.0[i], o.0[i]) {
+                u64::MAX
+            } else {
+                0
+            }
+        }))
     }
 }
 
@@ -278,9 +303,9 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn select(m: Mask<N>, a: Self, b: Self) -> Self {
-        Lanes(std::array::from_fn(
-            |i| if m.0[i] { a.0[i] } else { b.0[i] },
-        ))
+        Lanes(std::array::from_fn(|i| {
+            f64::from_bits((m.0[i] & a.0[i].to_bits()) | (!m.0[i] & b.0[i].to_bits()))
+        }))
     }
     #[inline(always)]
     fn and(a: Mask<N>, b: Mask<N>) -> Mask<N> {
@@ -292,7 +317,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn all(m: Mask<N>) -> bool {
-        m.0.iter().fold(true, |a, &b| a & b)
+        m.0.iter().fold(u64::MAX, |a, &b| a & b) != 0
     }
 }
 
@@ -318,6 +343,28 @@ pub fn mul<T: Real, const R: usize, const K: usize, const C: usize>(
     out
 }
 
+/// Whether `m` is diagonal (every off-diagonal entry zero), for [`mul_diagonal_or_full`].
+pub fn is_diagonal(m: &nalgebra::Matrix3<f64>) -> bool {
+    (0..3).all(|i| (0..3).all(|j| i == j || m[(i, j)] == 0.0))
+}
+
+/// `m x` for a 3 x 3 `m`; if `diagonal` (see [`is_diagonal`]) from the diagonal alone: the
+/// full product adds the terms `m_ij x_j = 0`, which changes nothing but, where the result is
+/// zero, its sign. Every use of an inertia (or its inverse) times a vector goes through here,
+/// so all of them agree to the bit.
+#[inline(always)]
+pub fn mul_diagonal_or_full<T: Real>(
+    m: &nalgebra::Matrix3<T>,
+    diagonal: bool,
+    x: &nalgebra::Vector3<T>,
+) -> nalgebra::Vector3<T> {
+    if diagonal {
+        nalgebra::Vector3::new(m[(0, 0)] * x[0], m[(1, 1)] * x[1], m[(2, 2)] * x[2])
+    } else {
+        mul(m, x)
+    }
+}
+
 impl<const N: usize> Lanes<N> {
     /// Lane `i`.
     #[inline(always)]
@@ -338,6 +385,8 @@ mod tests {
 
     /// Every operation of the lanes against the `f64` one, on values where the outcome of a
     /// sloppy implementation would differ (signed zeros, NaN, infinities, ties).
+    type Binary = fn(f64, f64) -> f64;
+
     #[test]
     fn every_lane_operation_is_the_f64_operation() {
         let xs = [
@@ -356,7 +405,7 @@ mod tests {
         for &a in &xs {
             for &b in &xs {
                 let (va, vb) = (Lanes([a, b, a, b]), Lanes([b, a, b, a]));
-                let binary: [(F64x4, fn(f64, f64) -> f64); 6] = [
+                let binary: [(F64x4, Binary); 6] = [
                     (va + vb, |x, y| x + y),
                     (va - vb, |x, y| x - y),
                     (va * vb, |x, y| x * y),
@@ -372,10 +421,10 @@ mod tests {
                 let m = va.gt(vb);
                 let s = F64x4::select(m, va, vb);
                 for i in 0..LANES {
-                    assert_eq!(m.0[i], va.0[i] > vb.0[i]);
-                    assert_eq!(va.ge(vb).0[i], va.0[i] >= vb.0[i]);
-                    assert_eq!(va.lt(vb).0[i], va.0[i] < vb.0[i]);
-                    assert_eq!(va.le(vb).0[i], va.0[i] <= vb.0[i]);
+                    assert_eq!(m.get(i), va.0[i] > vb.0[i]);
+                    assert_eq!(va.ge(vb).get(i), va.0[i] >= vb.0[i]);
+                    assert_eq!(va.lt(vb).get(i), va.0[i] < vb.0[i]);
+                    assert_eq!(va.le(vb).get(i), va.0[i] <= vb.0[i]);
                     let want = if va.0[i] > vb.0[i] { va.0[i] } else { vb.0[i] };
                     assert!(same(s.0[i], want));
                 }
@@ -386,9 +435,10 @@ mod tests {
                 assert!(same((-v).0[i], -a));
                 assert!(same(v.abs().0[i], a.abs()));
                 assert!(same(Real::clamp(v, -2.0, 2.0).0[i], a.clamp(-2.0, 2.0)));
-                assert_eq!(v.is_finite().0[i], a.is_finite());
+                assert_eq!(v.is_finite().get(i), a.is_finite());
             }
         }
-        assert!(F64x4::all(Mask([true; 4])) && !F64x4::all(Mask([true, true, false, true])));
+        assert!(F64x4::all(Mask::splat(true)));
+        assert!(!F64x4::all(Mask::from_bools([true, true, false, true])));
     }
 }

@@ -27,7 +27,7 @@ use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use super::VelocityCommand;
 use crate::check;
 use crate::error::{Expected, ParamError};
-use crate::lanes::{mul, Real};
+use crate::lanes::{is_diagonal, mul, mul_diagonal_or_full, Real};
 use crate::uav::so3::vee;
 use crate::uav::{Allocator, State, Y6Params, Y6};
 
@@ -190,6 +190,8 @@ pub struct VelocityController {
     mass: f64,
     gravity: f64,
     inertia: Matrix3<f64>,
+    /// Whether `inertia` is diagonal ([`crate::lanes::mul_diagonal_or_full`]).
+    diagonal: bool,
     allocator: Allocator,
     /// `tan(max_tilt)`, fixed at construction (gains are immutable afterwards).
     tan_max_tilt: f64,
@@ -281,6 +283,7 @@ impl VelocityController {
             mass: p.mass,
             gravity: p.gravity,
             inertia: p.inertia,
+            diagonal: is_diagonal(&p.inertia),
             allocator: vehicle.allocator().clone(),
         })
     }
@@ -332,7 +335,7 @@ impl VelocityController {
         let omega = &state.angular_velocity;
         let e_w = *omega;
         let mut moment = -g.k_r.component_mul(&e_r) - g.k_omega.component_mul(&e_w)
-            + omega.cross(&(self.inertia * omega));
+            + omega.cross(&mul_diagonal_or_full(&self.inertia, self.diagonal, omega));
         if !moment.iter().fold(true, |ok, x| ok & x.is_finite()) {
             moment = self.far_moment(&e_r, omega);
         }
@@ -517,7 +520,11 @@ impl VelocityController {
         let small_angle = e.trace().ge(T::one());
         let e_r = vee(&e);
         let moment = -splat(&g.k_r).component_mul(&e_r) - splat(&g.k_omega).component_mul(omega)
-            + omega.cross(&mul(&self.inertia.map(T::splat), omega));
+            + omega.cross(&mul_diagonal_or_full(
+                &self.inertia.map(T::splat),
+                self.diagonal,
+                omega,
+            ));
         let finite = moment.iter().fold(T::and(in_range, small_angle), |ok, x| {
             T::and(ok, x.is_finite())
         });

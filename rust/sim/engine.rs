@@ -288,6 +288,7 @@ impl Simulator {
         source.reset();
         let dt = self.config.physics_dt;
         let decay = self.vehicle.motor_decay(dt);
+        let physics = self.vehicle.physics(&decay);
         let mut cmd = VelocityCommand::default();
         let mut setpoint = Setpoint::new(cmd);
         let mut w_cmd = self.state.rotor_speeds;
@@ -330,9 +331,7 @@ impl Simulator {
                 return Err(FlightError::Interrupted { t });
             }
             let wind = environment.wind(k, t);
-            wrench = self
-                .vehicle
-                .advance(&mut self.state, &w_cmd, &decay, wind.as_ref(), &wrench);
+            wrench = physics.advance(&mut self.state, &w_cmd, wind.as_ref(), &wrench);
             self.config
                 .envelope
                 .check((k + 1) as f64 * dt, &self.state)?;

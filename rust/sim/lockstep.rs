@@ -19,6 +19,7 @@ use super::log::SimLog;
 use crate::control::{Setpoint, VelocityCommand, VelocitySource};
 use crate::error::{Expected, ParamError};
 use crate::lanes::{Lanes, Mask, Real};
+use crate::uav::dynamics::Physics;
 use crate::uav::{State, StateOf};
 
 /// One lane's flight: what [`Simulator::run`] would have left and returned.
@@ -81,6 +82,66 @@ fn lane_state<const N: usize>(s: &StateOf<Lanes<N>>, i: usize) -> State {
         rotation: unpack(&s.rotation, i),
         angular_velocity: unpack(&s.angular_velocity, i),
         rotor_speeds: unpack(&s.rotor_speeds, i),
+    }
+}
+
+/// One physics step of the lanes, compiled for the CPU's vectors ([`crate::simd`]) as a
+/// function of its own: inlined into the whole loop, its values compete with the loop's for
+/// registers (measured: the loop took half again as long).
+#[inline(never)]
+fn advance_lanes<const N: usize>(
+    physics: &Physics<Lanes<N>>,
+    st: &mut StateOf<Lanes<N>>,
+    w_cmd: &Vector6<Lanes<N>>,
+    wrench: &nalgebra::Vector4<Lanes<N>>,
+) -> nalgebra::Vector4<Lanes<N>> {
+    crate::simd::dispatch(
+        #[inline(always)]
+        || physics.advance(st, w_cmd, None, wrench),
+    )
+}
+
+/// The controller's plain case on the lanes, compiled like [`advance_lanes`].
+#[inline(never)]
+fn controller_lanes<const N: usize>(
+    controller: &crate::control::VelocityController,
+    st: &StateOf<Lanes<N>>,
+    sp: &Setpoints<N>,
+) -> (Vector6<Lanes<N>>, Mask<N>) {
+    crate::simd::dispatch(
+        #[inline(always)]
+        || {
+            controller.plain_command(
+                &st.velocity,
+                &st.rotation,
+                &st.angular_velocity,
+                &sp.velocity,
+                &sp.acceleration,
+                &sp.heading,
+            )
+        },
+    )
+}
+
+/// Every lane without a live flight (`live[i]` false) made a copy of live lane `j`: its state,
+/// rotor commands and handed-on wrench. With the same set-point it then stays a copy: the
+/// same operations on the same values.
+#[inline(never)]
+fn mirror<const N: usize>(
+    j: usize,
+    st: &mut StateOf<Lanes<N>>,
+    w_cmd: &mut Vector6<Lanes<N>>,
+    wrench: &mut nalgebra::Vector4<Lanes<N>>,
+    live: &[bool; N],
+) {
+    for i in (0..N).filter(|&i| !live[i]) {
+        copy_lane(&mut st.position, i, j);
+        copy_lane(&mut st.velocity, i, j);
+        copy_lane(&mut st.rotation, i, j);
+        copy_lane(&mut st.angular_velocity, i, j);
+        copy_lane(&mut st.rotor_speeds, i, j);
+        copy_lane(w_cmd, i, j);
+        copy_lane(wrench, i, j);
     }
 }
 
@@ -208,11 +269,11 @@ impl Simulator {
         };
         let n = sources.len();
         let dt = config.physics_dt;
-        let decay = vehicle.motor_decay(dt);
+        let physics: Physics<Lanes<N>> = vehicle.physics(&vehicle.motor_decay(dt));
         let mut cmd = [VelocityCommand::default(); N];
         let mut sp = Setpoints::new(Setpoint::new(cmd[0]));
         let mut w_cmd = st.rotor_speeds;
-        let mut wrench = vehicle.allocator().wrench(&st.rotor_speeds);
+        let mut wrench = physics.wrench(&st.rotor_speeds);
         let env = &config.envelope;
         let (p2, v2, w2) = (
             Lanes::<N>::splat(env.max_position.powi(2)),
@@ -231,6 +292,8 @@ impl Simulator {
             live[i] = false;
         };
         let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
+        // a flight ended since the lanes without one last copied a live lane
+        let mut ended = false;
         for k in 0..=n_steps {
             let t = k as f64 * dt;
             if ctl_in == 0 {
@@ -252,27 +315,32 @@ impl Simulator {
                                 Expected::Finite,
                             );
                             end(i, e.into(), st, runs, live);
+                            ended = true;
                         }
-                        Err(e) => end(i, e.into(), st, runs, live),
+                        Err(e) => {
+                            end(i, e.into(), st, runs, live);
+                            ended = true;
+                        }
                     }
                 }
-                if !live.iter().any(|&l| l) {
+                let Some(j) = live.iter().position(|&l| l) else {
                     return;
+                };
+                if ended {
+                    mirror(j, st, &mut w_cmd, &mut wrench, live);
+                    ended = false;
                 }
-                self.mirror_ended(st, &mut sp, &mut cmd, &mut w_cmd, &mut wrench, live);
+                // the lanes without a flight take the set-point of the lane they copy
+                for i in (0..N).filter(|&i| !live[i]) {
+                    sp.each[i] = sp.each[j];
+                    cmd[i] = cmd[j];
+                }
                 sp.repack();
             }
             ctl_in -= 1;
             if att_in == 0 {
                 att_in = ratios.attitude;
-                let (w, plain) = controller.plain_command(
-                    &st.velocity,
-                    &st.rotation,
-                    &st.angular_velocity,
-                    &sp.velocity,
-                    &sp.acceleration,
-                    &sp.heading,
-                );
+                let (w, plain) = controller_lanes(controller, st, &sp);
                 w_cmd = w;
                 if !Lanes::<N>::all(plain) {
                     self.general_lanes(st, &sp, &mut w_cmd, plain, live);
@@ -300,9 +368,9 @@ impl Simulator {
                 }
                 return;
             }
-            wrench = vehicle.advance(st, &w_cmd, &decay, None, &wrench);
+            wrench = advance_lanes(&physics, st, &w_cmd, &wrench);
             let finite = |m: Mask<N>, x: &Lanes<N>| Lanes::<N>::and(m, x.is_finite());
-            let ok = st.position.iter().fold(Mask([true; N]), finite);
+            let ok = st.position.iter().fold(Mask::splat(true), finite);
             let ok = st.velocity.iter().fold(ok, finite);
             let ok = st.angular_velocity.iter().fold(ok, finite);
             let ok = st.rotation.iter().fold(ok, finite);
@@ -311,21 +379,26 @@ impl Simulator {
             let ok = Lanes::<N>::and(ok, st.velocity.dot(&st.velocity).le(v2));
             let ok = Lanes::<N>::and(ok, st.angular_velocity.dot(&st.angular_velocity).le(w2));
             if !Lanes::<N>::all(ok) {
-                let mut ended = false;
                 for i in 0..n {
-                    if live[i] && !ok.0[i] {
+                    if live[i] && !ok.get(i) {
                         if let Err(e) = env.check((k + 1) as f64 * dt, &lane_state(st, i)) {
                             end(i, e.into(), st, runs, live);
                             ended = true;
                         }
                     }
                 }
-                if !live.iter().any(|&l| l) {
+                let Some(j) = live.iter().position(|&l| l) else {
                     return;
-                }
+                };
                 if ended {
-                    self.mirror_ended(st, &mut sp, &mut cmd, &mut w_cmd, &mut wrench, live);
+                    // the set-points follow at the next source sample, before the controller
+                    mirror(j, st, &mut w_cmd, &mut wrench, live);
+                    for i in (0..N).filter(|&i| !live[i]) {
+                        sp.each[i] = sp.each[j];
+                        cmd[i] = cmd[j];
+                    }
                     sp.repack();
+                    ended = false;
                 }
             }
         }
@@ -333,37 +406,6 @@ impl Simulator {
             if live[i] {
                 runs[i].state = lane_state(st, i);
             }
-        }
-    }
-
-    /// Every lane without a live flight made a copy of the first live lane: state, set-point,
-    /// commands and the handed-on wrench.
-    #[inline(never)]
-    fn mirror_ended<const N: usize>(
-        &self,
-        st: &mut StateOf<Lanes<N>>,
-        sp: &mut Setpoints<N>,
-        cmd: &mut [VelocityCommand; N],
-        w_cmd: &mut Vector6<Lanes<N>>,
-        wrench: &mut nalgebra::Vector4<Lanes<N>>,
-        live: &[bool; N],
-    ) {
-        let Some(j) = live.iter().position(|&l| l) else {
-            return;
-        };
-        for i in 0..N {
-            if live[i] || i == j {
-                continue;
-            }
-            copy_lane(&mut st.position, i, j);
-            copy_lane(&mut st.velocity, i, j);
-            copy_lane(&mut st.rotation, i, j);
-            copy_lane(&mut st.angular_velocity, i, j);
-            copy_lane(&mut st.rotor_speeds, i, j);
-            copy_lane(w_cmd, i, j);
-            copy_lane(wrench, i, j);
-            sp.each[i] = sp.each[j];
-            cmd[i] = cmd[j];
         }
     }
 
@@ -377,14 +419,20 @@ impl Simulator {
         plain: Mask<N>,
         live: &[bool; N],
     ) {
-        for i in 0..N {
-            if live[i] && !plain.0[i] {
+        for (i, &l) in live.iter().enumerate() {
+            if l && !plain.get(i) {
                 let w = self
                     .controller()
                     .command_at(&lane_state(st, i), &sp.each[i]);
                 for (x, &wi) in w_cmd.iter_mut().zip(w.iter()) {
                     x.set_lane(i, wi);
                 }
+            }
+        }
+        // the lanes without a flight stay copies of the first live one
+        if let Some(j) = live.iter().position(|&l| l) {
+            for i in (0..N).filter(|&i| !live[i]) {
+                copy_lane(w_cmd, i, j);
             }
         }
     }

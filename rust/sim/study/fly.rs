@@ -6,6 +6,10 @@ use crate::control::{
     VelocityController, VelocitySource,
 };
 use crate::fuzzy::Fou;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
 use crate::lanes::LANES;
 use crate::reference::Reference;
 use crate::sim::disturbance::Calm;
@@ -245,62 +249,103 @@ fn can_share<S>(a: &Prepared<S>, b: &Prepared<S>) -> bool {
         && a.sim.controller() == b.sim.controller()
 }
 
-/// [`fly_until`] of every spec, on one core: flights that share their vehicle, velocity
-/// controller, rates and duration and fly in calm air (the case study's three, a sweep's
-/// gain sets) are flown up to [`LANES`] at a time in lockstep
-/// ([`Simulator::run_lockstep`]), the others one by one. Entry `i` is the bits of
-/// `fly_until(&specs[i], interrupted)`.
+/// [`fly_until`] of every spec: flights that share their vehicle, velocity controller, rates
+/// and duration and fly in calm air (the case study's three, a sweep's gain sets) are flown up
+/// to [`max_lanes`] at a time in lockstep on one core ([`Simulator::run_lockstep`]), the others
+/// one by one; `parallel`: the groups on rayon's threads. Entry `i` is the bits of
+/// `fly_until(&specs[i], interrupted)` (up to the time an interruption is seen).
 pub fn fly_all_until(
     specs: &[FlightSpec],
-    interrupted: &dyn Fn() -> bool,
+    parallel: bool,
+    interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Vec<Result<Flight, FlightError>> {
-    let mut out: Vec<Option<Result<Flight, FlightError>>> = specs.iter().map(|_| None).collect();
-    let mut ready: Vec<(usize, Prepared<Axes>)> = Vec::new();
+    let lanes = max_lanes();
+    // groups of indices into `specs`, each flown by one lockstep run or alone
+    let mut groups: Vec<Vec<(usize, Prepared<Axes>)>> = Vec::new();
+    let mut alone: Vec<usize> = Vec::new();
     for (i, spec) in specs.iter().enumerate() {
         match prepare_spec(spec) {
-            Ok(p) if p.environment.is_calm() => ready.push((i, p)),
-            Ok(p) => out[i] = Some(fly_prepared(spec, p, interrupted)),
-            Err(e) => out[i] = Some(Err(e)),
-        }
-    }
-    while !ready.is_empty() {
-        // the first waiting flight and up to LANES - 1 more that can share with it
-        let mut group = vec![ready.remove(0)];
-        let mut j = 0;
-        while j < ready.len() && group.len() < LANES {
-            if can_share(&group[0].1, &ready[j].1) {
-                group.push(ready.remove(j));
-            } else {
-                j += 1;
-            }
-        }
-        let duration = group[0].1.duration;
-        let initial: Vec<_> = group.iter().map(|(_, p)| p.initial.clone()).collect();
-        let mut sources: Vec<Axes> = group.iter().map(|(_, p)| p.position.clone()).collect();
-        let runs =
-            group[0]
-                .1
-                .sim
-                .run_lockstep::<LANES, _>(&mut sources, &initial, duration, interrupted);
-        match runs {
-            Ok(runs) => {
-                for ((i, p), run) in group.iter().zip(runs) {
-                    out[*i] = Some(
-                        run.outcome
-                            .map(|()| finish(&specs[*i], &p.reference, run.log)),
-                    );
+            Ok(p) if lanes > 1 && p.environment.is_calm() => {
+                match groups
+                    .iter_mut()
+                    .find(|g| g.len() < lanes && can_share(&g[0].1, &p))
+                {
+                    Some(g) => g.push((i, p)),
+                    None => groups.push(vec![(i, p)]),
                 }
             }
-            Err(e) => {
-                for (i, _) in &group {
-                    out[*i] = Some(Err(e.clone().into()));
-                }
-            }
+            // alone, or an error `fly_until` also returns before it flies
+            _ => alone.push(i),
         }
     }
-    // every entry was set above, exactly once
+    // one lone flight in a group of its own: the scalar loop is faster than one lane
+    for g in groups.iter().filter(|g| g.len() == 1) {
+        alone.push(g[0].0);
+    }
+    groups.retain(|g| g.len() > 1);
+    let fly_group =
+        |group: Vec<(usize, Prepared<Axes>)>| -> Vec<(usize, Result<Flight, FlightError>)> {
+            let duration = group[0].1.duration;
+            let initial: Vec<_> = group.iter().map(|(_, p)| p.initial.clone()).collect();
+            let mut sources: Vec<Axes> = group.iter().map(|(_, p)| p.position.clone()).collect();
+            let sim = &group[0].1.sim;
+            let runs = match group.len() {
+                2 => sim.run_lockstep::<2, _>(&mut sources, &initial, duration, interrupted),
+                _ => sim.run_lockstep::<LANES, _>(&mut sources, &initial, duration, interrupted),
+            };
+            match runs {
+                Ok(runs) => group
+                    .iter()
+                    .zip(runs)
+                    .map(|((i, p), run)| {
+                        let flight = run
+                            .outcome
+                            .map(|()| finish(&specs[*i], &p.reference, run.log));
+                        (*i, flight)
+                    })
+                    .collect(),
+                Err(e) => group
+                    .iter()
+                    .map(|(i, _)| (*i, Err(e.clone().into())))
+                    .collect(),
+            }
+        };
+    let fly_alone = |i: usize| vec![(i, fly_until(&specs[i], interrupted))];
+    let done: Vec<Vec<(usize, Result<Flight, FlightError>)>> = if parallel {
+        groups
+            .into_par_iter()
+            .map(fly_group)
+            .chain(alone.into_par_iter().map(fly_alone))
+            .collect()
+    } else {
+        groups
+            .into_iter()
+            .map(fly_group)
+            .chain(alone.into_iter().map(fly_alone))
+            .collect()
+    };
+    let mut out: Vec<Option<Result<Flight, FlightError>>> = specs.iter().map(|_| None).collect();
+    for (i, r) in done.into_iter().flatten() {
+        out[i] = Some(r);
+    }
+    // every spec went to exactly one group or to `alone`
     debug_assert!(out.iter().all(Option::is_some));
     out.into_iter().flatten().collect()
+}
+
+/// Most flights one lockstep run takes ([`fly_all_until`]); 1: every flight alone.
+static MAX_LANES: AtomicUsize = AtomicUsize::new(LANES);
+
+/// Fly at most `lanes` (clamped to `1..=LANES`) flights in one lockstep run from now on
+/// (process-wide; 1: none in lockstep), for benchmarks and tests: the results do not change,
+/// only the speed.
+pub fn set_max_lanes(lanes: usize) {
+    MAX_LANES.store(lanes.clamp(1, LANES), Ordering::Relaxed);
+}
+
+/// The setting of [`set_max_lanes`] (default [`LANES`]).
+pub fn max_lanes() -> usize {
+    MAX_LANES.load(Ordering::Relaxed)
 }
 
 /// Fly PS-1, PS-2, PS-3 with the same everything else, the three in parallel.
@@ -308,31 +353,32 @@ pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
     reproduce_until(base, true, &|| false)
 }
 
-/// [`reproduce`], interruptible like [`fly_until`]; `parallel`: the three flights on rayon's
-/// threads (each flight is deterministic and independent, so the result is the same).
+/// [`reproduce`], interruptible like [`fly_until`]. The three flights fly in lockstep on one
+/// core ([`fly_all_until`]) where they can (calm air); otherwise, if `parallel`, on rayon's
+/// threads. Each flight is deterministic and independent, so the result is the same either way.
 pub fn reproduce_until(
     base: &FlightSpec,
     parallel: bool,
     interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<PaperFlight>, FlightError> {
-    let one = |setting: Setting| -> Result<PaperFlight, FlightError> {
-        let spec = FlightSpec {
+    let specs: Vec<FlightSpec> = PAPER_SETTINGS
+        .iter()
+        .map(|setting| FlightSpec {
             fou: Fou::new_unchecked(setting.alpha, setting.alpha),
             ..base.clone()
-        };
-        let flight = fly_until(&spec, interrupted)?;
-        Ok(PaperFlight {
-            setting,
-            spec,
-            flight,
         })
-    };
-    let [a, b, c] = PAPER_SETTINGS;
-    let (fa, fb, fc) = if parallel {
-        let (fa, (fb, fc)) = rayon::join(|| one(a), || rayon::join(|| one(b), || one(c)));
-        (fa, fb, fc)
-    } else {
-        (one(a), one(b), one(c))
-    };
-    Ok(vec![fa?, fb?, fc?])
+        .collect();
+    let flights = fly_all_until(&specs, parallel, interrupted);
+    PAPER_SETTINGS
+        .into_iter()
+        .zip(specs)
+        .zip(flights)
+        .map(|((setting, spec), flight)| {
+            Ok(PaperFlight {
+                setting,
+                spec,
+                flight: flight?,
+            })
+        })
+        .collect()
 }

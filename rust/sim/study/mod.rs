@@ -32,7 +32,8 @@ pub use tune::{
 };
 
 pub use fly::{
-    fly, fly_all_until, fly_until, fly_with, reproduce, reproduce_until, Flight, PaperFlight,
+    fly, fly_all_until, fly_until, fly_with, max_lanes, reproduce, reproduce_until, set_max_lanes,
+    Flight, PaperFlight,
 };
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
 pub use sweep::{
