@@ -102,10 +102,9 @@ fn bench_flight(attitude_dt: f64) -> (u64, usize) {
     (h, n)
 }
 
-/// 100 000 physics steps of `N` vehicles in lanes (`Y6::step_lanes`), the command of the
+/// 100 000 physics steps of the vehicles in the lanes of `L` (`Y6::step_lanes`), the command of the
 /// `physics` mode in each.
-fn lanes_physics<const N: usize>() {
-    use it2fpid::lanes::{Lanes, Real};
+fn lanes_physics<L: it2fpid::lanes::Pack>() {
     let v = Y6::new(Y6Params::default()).unwrap();
     let c = VelocityController::new(&v, GeometricGains::for_vehicle(v.params())).unwrap();
     let s = State {
@@ -113,13 +112,13 @@ fn lanes_physics<const N: usize>() {
         ..State::default()
     };
     let cmd = VelocityCommand::new(Vector3::new(1.0, -0.5, 0.2), 0.3);
-    let w = c.command(&s, &cmd).map(Lanes::<N>::splat);
+    let w = c.command(&s, &cmd).map(L::splat);
     let mut s = it2fpid::uav::StateOf {
-        position: s.position.map(Lanes::<N>::splat),
-        velocity: s.velocity.map(Lanes::<N>::splat),
-        rotation: s.rotation.map(Lanes::<N>::splat),
-        angular_velocity: s.angular_velocity.map(Lanes::<N>::splat),
-        rotor_speeds: s.rotor_speeds.map(Lanes::<N>::splat),
+        position: s.position.map(L::splat),
+        velocity: s.velocity.map(L::splat),
+        rotation: s.rotation.map(L::splat),
+        angular_velocity: s.angular_velocity.map(L::splat),
+        rotor_speeds: s.rotor_speeds.map(L::splat),
     };
     let decay = v.motor_decay(1e-3);
     for _ in 0..100_000 {
@@ -226,7 +225,7 @@ fn main() {
                 .unwrap_or(21);
             let only: Option<usize> = std::env::args().nth(3).and_then(|a| a.parse().ok());
             let base = FlightSpec::default();
-            let mut times = [(1, Vec::new()), (4, Vec::new())];
+            let mut times = [(1, Vec::new()), (2, Vec::new()), (4, Vec::new())];
             for _ in 0..n {
                 for (lanes, ts) in times.iter_mut() {
                     if only.is_some_and(|o| o != *lanes) {
@@ -253,10 +252,10 @@ fn main() {
             // 100 000 physics steps of four vehicles in lanes (Y6::step_lanes), the same
             // command in each
             match std::env::args().nth(2).as_deref() {
-                Some("1") => lanes_physics::<1>(),
-                Some("2") => lanes_physics::<2>(),
-                Some("8") => lanes_physics::<8>(),
-                _ => lanes_physics::<4>(),
+                Some("1") => lanes_physics::<it2fpid::lanes::Lanes<1>>(),
+                Some("2") => lanes_physics::<it2fpid::lanes::F64x2>(),
+                Some("2a") => lanes_physics::<it2fpid::lanes::Lanes<2>>(),
+                _ => lanes_physics::<it2fpid::lanes::F64x4>(),
             }
             return;
         }

@@ -1,22 +1,31 @@
 //! Several flights in lockstep: the arithmetic of the flight kernels for one flight (`f64`) or
-//! four at once ([`F64x4`], one flight per lane), so that one core flies the three flights of
-//! the case study in about the time of one (issue "Speed near the machine's limit", item 4).
+//! several at once (a [`Pack`]: [`F64x2`], [`F64x4`], one flight per lane), so that one core
+//! flies two flights in little more than the time of one (issue "Speed near the machine's
+//! limit", item 4).
 //!
 //! # Bit-identical per lane
-//! The kernels (`Y6::advance_parts`, the plain path of the geometric controller and of the
-//! allocation) are written once, generic over [`Real`], and nalgebra runs the same generic
-//! code for every scalar type (its only special case, `matrixmultiply` for large dynamic
-//! matrices, never applies to these fixed sizes). Every operation of [`F64x4`] is the `f64`
-//! operation applied to each lane (`f64::max` is `f64::max`, a division is a division, no
-//! fused multiply-add), so lane `i` of a lockstep step has the bits of the scalar step of
-//! flight `i`: the same expression tree, each node rounded the same way. Where the scalar code
-//! branches, the lanes either take both sides and select ([`Real::select`]) or, for the rare
-//! branches (saturation, extreme values), hand the lanes that need them to the scalar code.
-//! `rust/tests/lockstep.rs` checks whole flights bit for bit.
+//! The kernels (`Physics::advance`, the plain cases of the geometric controller and of the
+//! allocation) are written once, generic over [`Real`], with their products spelt out
+//! ([`mul`], in nalgebra's order) and everything else through nalgebra's generic code, which
+//! is the same for every scalar type (its only special case, `matrixmultiply` for large
+//! dynamic matrices, never applies to these fixed sizes). Every operation of a [`Pack`] is
+//! the `f64` operation applied to each lane (`f64::max` is `f64::max`, a division is a
+//! division, no fused multiply-add), so lane `i` of a lockstep step has the bits of the
+//! scalar step of flight `i`: the same expression tree, each node rounded the same way (NaN
+//! payloads aside, which Rust leaves unspecified). Where the scalar code branches, the lanes
+//! either take both sides and select ([`Real::select`]) or, for the rare branches
+//! (saturation, extreme values), hand the lanes that need them to the scalar code.
+//! `rust/tests/lockstep.rs` checks whole flights bit for bit, and
+//! `cargo run --release --example flight_digest` the digests of thirteen flights.
 //!
-//! The lane operations are loops over `[f64; 4]`, which the compiler turns into one vector
-//! instruction per operation inside a kernel compiled for AVX2 or AVX-512 ([`crate::simd`]),
-//! and into two SSE2 instructions in the portable build.
+//! # Which lanes
+//! [`F64x2`] holds its two lanes in one SSE2 register (`lanes/sse2.rs`, the crate's only
+//! `unsafe`), which every x86-64 CPU has, and the compiler keeps it whole. [`Lanes`] is the
+//! portable form, a `[f64; N]` whose operations are loops over the lanes: inside a kernel
+//! compiled for AVX2 ([`crate::simd`]) four of them can become one instruction, but the
+//! compiler may also take the lanes apart, and it did so in the Python extension and not in
+//! a test binary built from the same source (a few hundred shuffles more, 2026-12-17), so
+//! four lanes are not the default (`crate::sim::study::DEFAULT_LANES`).
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -151,8 +160,55 @@ pub struct Lanes<const N: usize>(pub [f64; N]);
 
 /// Four lanes (AVX2's vector of `f64`).
 pub type F64x4 = Lanes<4>;
-/// Two lanes (SSE2's vector of `f64`).
+
+#[cfg(target_arch = "x86_64")]
+mod sse2;
+#[cfg(target_arch = "x86_64")]
+pub use sse2::{F64x2, M2};
+/// Two lanes (elsewhere than on x86-64: plain lanes).
+#[cfg(not(target_arch = "x86_64"))]
 pub type F64x2 = Lanes<2>;
+
+/// A [`Real`] of several lanes, one flight each: what a lockstep run
+/// ([`crate::sim::Simulator::run_lockstep`]) packs its flights into.
+pub trait Pack: Real {
+    /// Number of lanes (at most [`LANES`]).
+    const N: usize;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> f64;
+    /// Set lane `i` to `x`.
+    fn set_lane(&mut self, i: usize, x: f64);
+    /// Lane `i` is `f(i)`.
+    fn from_lanes(f: impl Fn(usize) -> f64) -> Self;
+    /// Lane `i` of a mask.
+    fn mask_lane(m: Self::Mask, i: usize) -> bool;
+    /// True in every lane.
+    fn all_true() -> Self::Mask;
+}
+
+impl<const N: usize> Pack for Lanes<N> {
+    const N: usize = N;
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, x: f64) {
+        self.0[i] = x;
+    }
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f64) -> Self {
+        Lanes(std::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn mask_lane(m: Mask<N>, i: usize) -> bool {
+        m.get(i)
+    }
+    #[inline(always)]
+    fn all_true() -> Mask<N> {
+        Mask::splat(true)
+    }
+}
 
 /// `N` truth values, one per lane of [`Lanes`], each all ones (true) or all zeros (false) as
 /// a vector compare leaves it: selects and tests then stay in vector registers.
@@ -365,47 +421,37 @@ pub fn mul_diagonal_or_full<T: Real>(
     }
 }
 
-impl<const N: usize> Lanes<N> {
-    /// Lane `i`.
-    #[inline(always)]
-    pub fn lane(self, i: usize) -> f64 {
-        self.0[i]
-    }
-
-    /// Set lane `i` to `x`.
-    #[inline(always)]
-    pub fn set_lane(&mut self, i: usize, x: f64) {
-        self.0[i] = x;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Every operation of the lanes against the `f64` one, on values where the outcome of a
-    /// sloppy implementation would differ (signed zeros, NaN, infinities, ties).
     type Binary = fn(f64, f64) -> f64;
 
-    #[test]
-    fn every_lane_operation_is_the_f64_operation() {
+    /// Every operation of `L` against the `f64` one, bit for bit, on values where a sloppy
+    /// implementation would differ (signed zeros, NaN, infinities, subnormals, ties).
+    fn every_operation_is_the_f64_operation<L: Pack>() {
         let xs = [
             0.0,
             -0.0,
             1.0,
             -1.5,
             f64::NAN,
+            -f64::NAN,
             f64::INFINITY,
             f64::NEG_INFINITY,
             5e-324,
             1e308,
             3.0,
         ];
+        // bits equal, but any NaN equals any NaN: Rust leaves the sign and payload of a NaN
+        // result unspecified (the compiler may swap the operands of `x + y`, and x86 returns
+        // the first operand's NaN), so not even two builds of the scalar code agree on them
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        let lanes = |a: f64, b: f64| L::from_lanes(|i| if i % 2 == 0 { a } else { b });
         for &a in &xs {
             for &b in &xs {
-                let (va, vb) = (Lanes([a, b, a, b]), Lanes([b, a, b, a]));
-                let binary: [(F64x4, Binary); 6] = [
+                let (va, vb) = (lanes(a, b), lanes(b, a));
+                let binary: [(L, Binary); 6] = [
                     (va + vb, |x, y| x + y),
                     (va - vb, |x, y| x - y),
                     (va * vb, |x, y| x * y),
@@ -413,32 +459,64 @@ mod tests {
                     (Real::max(va, vb), f64::max),
                     (Real::min(va, vb), f64::min),
                 ];
-                for (got, f) in binary {
-                    for i in 0..LANES {
-                        assert!(same(got.0[i], f(va.0[i], vb.0[i])), "{a} {b} lane {i}");
+                for (k, (got, f)) in binary.into_iter().enumerate() {
+                    for i in 0..L::N {
+                        let want = f(va.lane(i), vb.lane(i));
+                        assert!(same(got.lane(i), want), "op {k}: {a} {b} lane {i}");
                     }
                 }
                 let m = va.gt(vb);
-                let s = F64x4::select(m, va, vb);
-                for i in 0..LANES {
-                    assert_eq!(m.get(i), va.0[i] > vb.0[i]);
-                    assert_eq!(va.ge(vb).get(i), va.0[i] >= vb.0[i]);
-                    assert_eq!(va.lt(vb).get(i), va.0[i] < vb.0[i]);
-                    assert_eq!(va.le(vb).get(i), va.0[i] <= vb.0[i]);
-                    let want = if va.0[i] > vb.0[i] { va.0[i] } else { vb.0[i] };
-                    assert!(same(s.0[i], want));
+                let s = L::select(m, va, vb);
+                for i in 0..L::N {
+                    let (x, y) = (va.lane(i), vb.lane(i));
+                    assert_eq!(L::mask_lane(m, i), x > y);
+                    assert_eq!(L::mask_lane(va.ge(vb), i), x >= y);
+                    assert_eq!(L::mask_lane(va.lt(vb), i), x < y);
+                    assert_eq!(L::mask_lane(va.le(vb), i), x <= y);
+                    assert!(same(s.lane(i), if x > y { x } else { y }));
+                    let both = L::and(va.gt(vb), va.lt(vb));
+                    let either = L::or(va.gt(vb), va.lt(vb));
+                    assert!(!L::mask_lane(both, i));
+                    // not `x != y`, which is true for NaN
+                    #[allow(clippy::double_comparisons)]
+                    let ordered_unequal = x > y || x < y;
+                    assert_eq!(L::mask_lane(either, i), ordered_unequal);
                 }
             }
-            let v = F64x4::splat(a);
-            for i in 0..LANES {
-                assert!(same(v.sqrt().0[i], a.sqrt()));
-                assert!(same((-v).0[i], -a));
-                assert!(same(v.abs().0[i], a.abs()));
-                assert!(same(Real::clamp(v, -2.0, 2.0).0[i], a.clamp(-2.0, 2.0)));
-                assert_eq!(v.is_finite().get(i), a.is_finite());
+            let v = L::splat(a);
+            for i in 0..L::N {
+                assert!(same(v.sqrt().lane(i), a.sqrt()));
+                assert!(same((-v).lane(i), -a));
+                assert!(same(v.abs().lane(i), a.abs()));
+                assert!(same(Real::clamp(v, -2.0, 2.0).lane(i), a.clamp(-2.0, 2.0)));
+                assert_eq!(L::mask_lane(v.is_finite(), i), a.is_finite());
             }
+            let mut w = L::splat(a);
+            w.set_lane(L::N - 1, 7.0);
+            assert!(same(w.lane(0), if L::N == 1 { 7.0 } else { a }) && w.lane(L::N - 1) == 7.0);
         }
-        assert!(F64x4::all(Mask::splat(true)));
-        assert!(!F64x4::all(Mask::from_bools([true, true, false, true])));
+        assert!(L::all(L::all_true()));
+        let one_false = L::from_lanes(|i| if i == L::N - 1 { 1.0 } else { 0.0 });
+        assert!(!L::all(one_false.lt(L::splat(0.5))));
+        assert!(L::zero().lane(0) == 0.0 && L::one().lane(L::N - 1) == 1.0);
+    }
+
+    #[test]
+    fn every_lane_operation_is_the_f64_operation() {
+        every_operation_is_the_f64_operation::<F64x2>();
+        every_operation_is_the_f64_operation::<F64x4>();
+        every_operation_is_the_f64_operation::<Lanes<2>>();
+        every_operation_is_the_f64_operation::<Lanes<1>>();
+    }
+
+    /// The hand-written matrix product is nalgebra's, bit for bit.
+    #[test]
+    fn mul_is_nalgebras_product() {
+        let a = nalgebra::Matrix4x6::from_fn(|i, j| ((i * 7 + j * 3) as f64).sin() * 1e3);
+        let b = nalgebra::Vector6::from_fn(|i, _| ((i + 1) as f64).cos() / 7.0);
+        let m = nalgebra::Matrix3::from_fn(|i, j| ((i + 2 * j) as f64).tan());
+        let n = nalgebra::Matrix3::from_fn(|i, j| ((3 * i + j) as f64 + 0.5).ln());
+        assert_eq!(mul(&a, &b).map(f64::to_bits), (a * b).map(f64::to_bits));
+        assert_eq!(mul(&m, &n).map(f64::to_bits), (m * n).map(f64::to_bits));
     }
 }

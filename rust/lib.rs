@@ -17,7 +17,9 @@
 //! [`simd`] (runtime CPU dispatch of the hot loops) and [`random`] (seeded streams) are leaves
 //! any of them may use. The Python
 //! binding (cargo feature `python`) sits above all of them.
-#![forbid(unsafe_code)]
+// `unsafe` is denied everywhere but in `lanes::sse2` (SSE2 intrinsics, sound on every x86-64
+// CPU; that module says why it is needed and why each use is sound)
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod check;

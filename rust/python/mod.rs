@@ -91,6 +91,20 @@ mod _core {
         })
     }
 
+    /// Fly at most `n` flights in one lockstep run from now on (`None`: the default again; 1:
+    /// each flight alone): a hidden hook for benchmarks, every setting gives the same bits.
+    #[pyfunction]
+    #[pyo3(signature = (n))]
+    fn _set_lanes(n: Option<usize>) {
+        crate::sim::study::set_max_lanes(n.unwrap_or(crate::sim::study::DEFAULT_LANES));
+    }
+
+    /// The setting of `_set_lanes`.
+    #[pyfunction]
+    fn _lanes() -> usize {
+        crate::sim::study::max_lanes()
+    }
+
     use crate::sim::study::{
         metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
         PAPER_TABLE_II, PRESETS,

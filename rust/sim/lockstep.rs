@@ -1,5 +1,5 @@
 //! Up to [`LANES`] flights of one vehicle, controller and set of rates, through calm air, in
-//! lockstep: one [`Lanes<N>`] lane per flight, so that one core flies the three flights of the
+//! lockstep: one [`L`] lane per flight, so that one core flies the three flights of the
 //! case study (or four of a sweep) in little more than the time of one.
 //!
 //! Each lane is exactly the flight [`Simulator::run`] flies with that lane's source and
@@ -18,7 +18,7 @@ use super::error::FlightError;
 use super::log::SimLog;
 use crate::control::{Setpoint, VelocityCommand, VelocitySource};
 use crate::error::{Expected, ParamError};
-use crate::lanes::{Lanes, Mask, Real};
+use crate::lanes::{Pack, LANES};
 use crate::uav::dynamics::Physics;
 use crate::uav::{State, StateOf};
 
@@ -33,20 +33,20 @@ pub struct LaneRun {
     pub outcome: Result<(), FlightError>,
 }
 
-/// Lanes of `ms` packed into one matrix of [`Lanes<N>`] (`lanes[l]` is the flight in lane `l`).
+/// Lanes of `ms` packed into one matrix of [`L`] (`lanes[l]` is the flight in lane `l`).
 #[inline(always)]
-fn pack<const N: usize, const R: usize, const C: usize>(
-    lanes: &[usize; N],
+fn pack<L: Pack, const R: usize, const C: usize>(
+    lanes: &[usize; LANES],
     m: impl Fn(usize) -> SMatrix<f64, R, C>,
-) -> SMatrix<Lanes<N>, R, C> {
-    let ms: [SMatrix<f64, R, C>; N] = std::array::from_fn(|l| m(lanes[l]));
-    SMatrix::from_fn(|r, c| Lanes(std::array::from_fn(|l| ms[l][(r, c)])))
+) -> SMatrix<L, R, C> {
+    let ms: [SMatrix<f64, R, C>; LANES] = std::array::from_fn(|l| m(lanes[l]));
+    SMatrix::from_fn(|r, c| L::from_lanes(|l| ms[l][(r, c)]))
 }
 
 /// Lane `i` of `m`.
 #[inline(always)]
-fn unpack<const N: usize, const R: usize, const C: usize>(
-    m: &SMatrix<Lanes<N>, R, C>,
+fn unpack<L: Pack, const R: usize, const C: usize>(
+    m: &SMatrix<L, R, C>,
     i: usize,
 ) -> SMatrix<f64, R, C> {
     m.map(|x| x.lane(i))
@@ -54,8 +54,8 @@ fn unpack<const N: usize, const R: usize, const C: usize>(
 
 /// Set lane `i` of `m` to lane `j`.
 #[inline(always)]
-fn copy_lane<const N: usize, const R: usize, const C: usize>(
-    m: &mut SMatrix<Lanes<N>, R, C>,
+fn copy_lane<L: Pack, const R: usize, const C: usize>(
+    m: &mut SMatrix<L, R, C>,
     i: usize,
     j: usize,
 ) {
@@ -64,7 +64,7 @@ fn copy_lane<const N: usize, const R: usize, const C: usize>(
     }
 }
 
-fn pack_state<const N: usize>(lanes: &[usize; N], states: &[State]) -> StateOf<Lanes<N>> {
+fn pack_state<L: Pack>(lanes: &[usize; LANES], states: &[State]) -> StateOf<L> {
     StateOf {
         position: pack(lanes, |l| states[l].position),
         velocity: pack(lanes, |l| states[l].velocity),
@@ -75,7 +75,7 @@ fn pack_state<const N: usize>(lanes: &[usize; N], states: &[State]) -> StateOf<L
 }
 
 #[inline(always)]
-fn lane_state<const N: usize>(s: &StateOf<Lanes<N>>, i: usize) -> State {
+fn lane_state<L: Pack>(s: &StateOf<L>, i: usize) -> State {
     State {
         position: unpack(&s.position, i),
         velocity: unpack(&s.velocity, i),
@@ -89,12 +89,12 @@ fn lane_state<const N: usize>(s: &StateOf<Lanes<N>>, i: usize) -> State {
 /// function of its own: inlined into the whole loop, its values compete with the loop's for
 /// registers (measured: the loop took half again as long).
 #[inline(never)]
-fn advance_lanes<const N: usize>(
-    physics: &Physics<Lanes<N>>,
-    st: &mut StateOf<Lanes<N>>,
-    w_cmd: &Vector6<Lanes<N>>,
-    wrench: &nalgebra::Vector4<Lanes<N>>,
-) -> nalgebra::Vector4<Lanes<N>> {
+fn advance_lanes<L: Pack>(
+    physics: &Physics<L>,
+    st: &mut StateOf<L>,
+    w_cmd: &Vector6<L>,
+    wrench: &nalgebra::Vector4<L>,
+) -> nalgebra::Vector4<L> {
     crate::simd::dispatch(
         #[inline(always)]
         || physics.advance(st, w_cmd, None, wrench),
@@ -103,11 +103,11 @@ fn advance_lanes<const N: usize>(
 
 /// The controller's plain case on the lanes, compiled like [`advance_lanes`].
 #[inline(never)]
-fn controller_lanes<const N: usize>(
+fn controller_lanes<L: Pack>(
     controller: &crate::control::VelocityController,
-    st: &StateOf<Lanes<N>>,
-    sp: &Setpoints<N>,
-) -> (Vector6<Lanes<N>>, Mask<N>) {
+    st: &StateOf<L>,
+    sp: &Setpoints<L>,
+) -> (Vector6<L>, L::Mask) {
     crate::simd::dispatch(
         #[inline(always)]
         || {
@@ -127,14 +127,14 @@ fn controller_lanes<const N: usize>(
 /// rotor commands and handed-on wrench. With the same set-point it then stays a copy: the
 /// same operations on the same values.
 #[inline(never)]
-fn mirror<const N: usize>(
+fn mirror<L: Pack>(
     j: usize,
-    st: &mut StateOf<Lanes<N>>,
-    w_cmd: &mut Vector6<Lanes<N>>,
-    wrench: &mut nalgebra::Vector4<Lanes<N>>,
-    live: &[bool; N],
+    st: &mut StateOf<L>,
+    w_cmd: &mut Vector6<L>,
+    wrench: &mut nalgebra::Vector4<L>,
+    live: &[bool; LANES],
 ) {
-    for i in (0..N).filter(|&i| !live[i]) {
+    for i in (0..L::N).filter(|&i| !live[i]) {
         copy_lane(&mut st.position, i, j);
         copy_lane(&mut st.velocity, i, j);
         copy_lane(&mut st.rotation, i, j);
@@ -146,17 +146,17 @@ fn mirror<const N: usize>(
 }
 
 /// The set-points of the lanes, as the controller's plain case takes them.
-struct Setpoints<const N: usize> {
-    each: [Setpoint; N],
-    velocity: Vector3<Lanes<N>>,
-    acceleration: Vector3<Lanes<N>>,
-    heading: Vector3<Lanes<N>>,
+struct Setpoints<L: Pack> {
+    each: [Setpoint; LANES],
+    velocity: Vector3<L>,
+    acceleration: Vector3<L>,
+    heading: Vector3<L>,
 }
 
-impl<const N: usize> Setpoints<N> {
+impl<L: Pack> Setpoints<L> {
     fn new(sp: Setpoint) -> Self {
         let mut s = Self {
-            each: [sp; N],
+            each: [sp; LANES],
             velocity: Vector3::zeros(),
             acceleration: Vector3::zeros(),
             heading: Vector3::zeros(),
@@ -166,7 +166,7 @@ impl<const N: usize> Setpoints<N> {
     }
 
     fn repack(&mut self) {
-        let all: [usize; N] = std::array::from_fn(|l| l);
+        let all: [usize; LANES] = std::array::from_fn(|l| l);
         let e = &self.each;
         self.velocity = pack(&all, |l| e[l].command.velocity);
         self.acceleration = pack(&all, |l| e[l].command.acceleration);
@@ -182,7 +182,7 @@ impl Simulator {
     /// `run_until(&mut sources[i], &initial[i], duration, interrupted)`. Fewer than one or more
     /// than [`LANES`] sources, or a different number of initial states, is an error. This
     /// simulator's own log and state are left as they are.
-    pub fn run_lockstep<const N: usize, S: VelocitySource>(
+    pub fn run_lockstep<L: Pack, S: VelocitySource>(
         &self,
         sources: &mut [S],
         initial: &[State],
@@ -190,11 +190,11 @@ impl Simulator {
         interrupted: &dyn Fn() -> bool,
     ) -> Result<Vec<LaneRun>, ParamError> {
         let n = sources.len();
-        if !(1..=N).contains(&n) {
+        if !(1..=L::N).contains(&n) {
             return Err(ParamError::new(
                 "sources",
                 n as f64,
-                Expected::Custom(format!("must be 1 to {N} flights").into()),
+                Expected::Custom(format!("must be 1 to {} flights", L::N).into()),
             ));
         }
         if initial.len() != n {
@@ -213,7 +213,7 @@ impl Simulator {
             })
             .collect();
         // what `run_in` checks before its loop, per flight
-        let mut live = [false; N];
+        let mut live = [false; LANES];
         for (i, run) in runs.iter_mut().enumerate() {
             let ready = self
                 .vehicle()
@@ -233,8 +233,9 @@ impl Simulator {
             return Ok(runs);
         };
         // lanes without a flight fly a copy of the first live one
-        let lanes: [usize; N] = std::array::from_fn(|l| if l < n && live[l] { l } else { first });
-        let mut st = pack_state(&lanes, initial);
+        let lanes: [usize; LANES] =
+            std::array::from_fn(|l| if l < n && live[l] { l } else { first });
+        let mut st: StateOf<L> = pack_state(&lanes, initial);
         crate::simd::dispatch(
             #[inline(always)]
             || {
@@ -253,12 +254,12 @@ impl Simulator {
 
     /// The loop of [`Simulator::run_lockstep`] (that of [`Simulator::run_in`], per lane).
     #[inline(always)]
-    fn lockstep_loop<const N: usize, S: VelocitySource>(
+    fn lockstep_loop<L: Pack, S: VelocitySource>(
         &self,
         sources: &mut [S],
-        st: &mut StateOf<Lanes<N>>,
+        st: &mut StateOf<L>,
         runs: &mut [LaneRun],
-        live: &mut [bool; N],
+        live: &mut [bool; LANES],
         duration: f64,
         interrupted: &dyn Fn() -> bool,
     ) {
@@ -269,24 +270,24 @@ impl Simulator {
         };
         let n = sources.len();
         let dt = config.physics_dt;
-        let physics: Physics<Lanes<N>> = vehicle.physics(&vehicle.motor_decay(dt));
-        let mut cmd = [VelocityCommand::default(); N];
+        let physics: Physics<L> = vehicle.physics(&vehicle.motor_decay(dt));
+        let mut cmd = [VelocityCommand::default(); LANES];
         let mut sp = Setpoints::new(Setpoint::new(cmd[0]));
         let mut w_cmd = st.rotor_speeds;
         let mut wrench = physics.wrench(&st.rotor_speeds);
         let env = &config.envelope;
         let (p2, v2, w2) = (
-            Lanes::<N>::splat(env.max_position.powi(2)),
-            Lanes::<N>::splat(env.max_velocity.powi(2)),
-            Lanes::<N>::splat(env.max_angular_velocity.powi(2)),
+            L::splat(env.max_position.powi(2)),
+            L::splat(env.max_velocity.powi(2)),
+            L::splat(env.max_angular_velocity.powi(2)),
         );
         // a flight ended: its lane goes on as a copy of a live lane (or of itself if none is
         // left, when nothing is read from it any more)
         let end = |i: usize,
                    e: FlightError,
-                   st: &mut StateOf<Lanes<N>>,
+                   st: &mut StateOf<L>,
                    runs: &mut [LaneRun],
-                   live: &mut [bool; N]| {
+                   live: &mut [bool; LANES]| {
             runs[i].state = lane_state(st, i);
             runs[i].outcome = Err(e);
             live[i] = false;
@@ -331,7 +332,7 @@ impl Simulator {
                     ended = false;
                 }
                 // the lanes without a flight take the set-point of the lane they copy
-                for i in (0..N).filter(|&i| !live[i]) {
+                for i in (0..L::N).filter(|&i| !live[i]) {
                     sp.each[i] = sp.each[j];
                     cmd[i] = cmd[j];
                 }
@@ -342,7 +343,7 @@ impl Simulator {
                 att_in = ratios.attitude;
                 let (w, plain) = controller_lanes(controller, st, &sp);
                 w_cmd = w;
-                if !Lanes::<N>::all(plain) {
+                if !L::all(plain) {
                     self.general_lanes(st, &sp, &mut w_cmd, plain, live);
                 }
             }
@@ -369,18 +370,18 @@ impl Simulator {
                 return;
             }
             wrench = advance_lanes(&physics, st, &w_cmd, &wrench);
-            let finite = |m: Mask<N>, x: &Lanes<N>| Lanes::<N>::and(m, x.is_finite());
-            let ok = st.position.iter().fold(Mask::splat(true), finite);
+            let finite = |m: L::Mask, x: &L| L::and(m, x.is_finite());
+            let ok = st.position.iter().fold(L::all_true(), finite);
             let ok = st.velocity.iter().fold(ok, finite);
             let ok = st.angular_velocity.iter().fold(ok, finite);
             let ok = st.rotation.iter().fold(ok, finite);
             let ok = st.rotor_speeds.iter().fold(ok, finite);
-            let ok = Lanes::<N>::and(ok, st.position.dot(&st.position).le(p2));
-            let ok = Lanes::<N>::and(ok, st.velocity.dot(&st.velocity).le(v2));
-            let ok = Lanes::<N>::and(ok, st.angular_velocity.dot(&st.angular_velocity).le(w2));
-            if !Lanes::<N>::all(ok) {
+            let ok = L::and(ok, st.position.dot(&st.position).le(p2));
+            let ok = L::and(ok, st.velocity.dot(&st.velocity).le(v2));
+            let ok = L::and(ok, st.angular_velocity.dot(&st.angular_velocity).le(w2));
+            if !L::all(ok) {
                 for i in 0..n {
-                    if live[i] && !ok.get(i) {
+                    if live[i] && !L::mask_lane(ok, i) {
                         if let Err(e) = env.check((k + 1) as f64 * dt, &lane_state(st, i)) {
                             end(i, e.into(), st, runs, live);
                             ended = true;
@@ -393,7 +394,7 @@ impl Simulator {
                 if ended {
                     // the set-points follow at the next source sample, before the controller
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
-                    for i in (0..N).filter(|&i| !live[i]) {
+                    for i in (0..L::N).filter(|&i| !live[i]) {
                         sp.each[i] = sp.each[j];
                         cmd[i] = cmd[j];
                     }
@@ -411,16 +412,16 @@ impl Simulator {
 
     /// The lanes the controller's plain case does not cover, through the scalar law.
     #[inline(never)]
-    fn general_lanes<const N: usize>(
+    fn general_lanes<L: Pack>(
         &self,
-        st: &StateOf<Lanes<N>>,
-        sp: &Setpoints<N>,
-        w_cmd: &mut Vector6<Lanes<N>>,
-        plain: Mask<N>,
-        live: &[bool; N],
+        st: &StateOf<L>,
+        sp: &Setpoints<L>,
+        w_cmd: &mut Vector6<L>,
+        plain: L::Mask,
+        live: &[bool; LANES],
     ) {
         for (i, &l) in live.iter().enumerate() {
-            if l && !plain.get(i) {
+            if l && !L::mask_lane(plain, i) {
                 let w = self
                     .controller()
                     .command_at(&lane_state(st, i), &sp.each[i]);
@@ -431,7 +432,7 @@ impl Simulator {
         }
         // the lanes without a flight stay copies of the first live one
         if let Some(j) = live.iter().position(|&l| l) {
-            for i in (0..N).filter(|&i| !live[i]) {
+            for i in (0..L::N).filter(|&i| !live[i]) {
                 copy_lane(w_cmd, i, j);
             }
         }

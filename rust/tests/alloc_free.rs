@@ -187,3 +187,58 @@ fn wind_turbulence_gusts_noise_and_delay_allocate_nothing_per_step() {
     assert_eq!(r.unwrap(), 6001);
     assert_eq!(n, 0, "{n} allocations during a disturbed 60 s flight");
 }
+
+/// A lockstep run allocates its logs and results before the loop and nothing in it: the count
+/// does not grow with the duration.
+#[test]
+fn lockstep_flights_allocate_nothing_per_step() {
+    use it2fpid::control::{AxisOptions, Fpid, FpidGains, PositionController};
+    use it2fpid::fuzzy::Fou;
+    use it2fpid::lanes::{F64x2, F64x4};
+    use it2fpid::reference::{Reference, ReferenceKind};
+    let gains = FpidGains::new(1.0, 0.2, 8.0, 1.0).unwrap();
+    let axis = |alpha| {
+        Fpid::new(
+            gains,
+            Fou::new(alpha, alpha).unwrap(),
+            AxisOptions::default(),
+        )
+    };
+    let reference = Reference::paper(6, ReferenceKind::Step).unwrap();
+    let sources: Vec<_> = [0.2, 0.5, 0.8]
+        .map(|a| {
+            PositionController::new(
+                [axis(a).unwrap(), axis(a).unwrap(), axis(a).unwrap()],
+                reference.clone(),
+                0.0,
+            )
+        })
+        .to_vec();
+    let sim = simulator();
+    let x0 = State {
+        position: Vector3::new(0.0, 0.0, 1.0),
+        rotor_speeds: sim.vehicle().hover_rotor_speeds().unwrap(),
+        ..State::default()
+    };
+    let initial = vec![x0; 3];
+    let count = |duration: f64, lanes: usize| {
+        let mut s = sources[..lanes].to_vec();
+        let (n, runs) = allocations(|| {
+            if lanes == 2 {
+                sim.run_lockstep::<F64x2, _>(&mut s, &initial[..2], duration, &|| false)
+            } else {
+                sim.run_lockstep::<F64x4, _>(&mut s, &initial, duration, &|| false)
+            }
+        });
+        assert!(runs.unwrap().iter().all(|r| r.outcome.is_ok()));
+        n
+    };
+    for lanes in [2, 3] {
+        count(1.0, lanes); // once-per-process work (feature detection) out of the way
+        let (short, long) = (count(5.0, lanes), count(60.0, lanes));
+        assert_eq!(
+            short, long,
+            "{lanes} lockstep flights: {short} allocations for 5 s, {long} for 60 s"
+        );
+    }
+}

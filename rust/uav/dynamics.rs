@@ -33,7 +33,7 @@ use super::so3::reorthonormalise;
 use super::state::{State, StateOf};
 use super::vehicle::Y6;
 use crate::check;
-use crate::lanes::{is_diagonal, mul, mul_diagonal_or_full, Lanes, Real};
+use crate::lanes::{is_diagonal, mul, mul_diagonal_or_full, Real};
 
 /// Exact first-order motor decay over half and full step: `exp(-dt / (2 tau))` for both
 /// time constants (the full-step factor is its square).
@@ -277,13 +277,13 @@ impl Y6 {
         self.physics(decay).advance(state, commands, None, &u0);
     }
 
-    /// [`Y6::step_with`] for `N` states at once, one per lane (lane `i` gets the bits of
+    /// [`Y6::step_with`] for the states in the lanes of `L` at once, one per lane (lane `i` gets the bits of
     /// `step_with` of state `i`), at the dispatch level of [`crate::simd`]: the physics of a
     /// lockstep run ([`crate::sim::Simulator::run_lockstep`]) alone, for benchmarks.
-    pub fn step_lanes<const N: usize>(
+    pub fn step_lanes<L: Real>(
         &self,
-        state: &mut StateOf<Lanes<N>>,
-        commands: &Vector6<Lanes<N>>,
+        state: &mut StateOf<L>,
+        commands: &Vector6<L>,
         decay: &MotorDecay,
     ) {
         crate::simd::dispatch(

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use crate::lanes::LANES;
+use crate::lanes::{F64x2, F64x4, LANES};
 use crate::reference::Reference;
 use crate::sim::disturbance::Calm;
 use crate::sim::disturbance::Environment;
@@ -290,8 +290,8 @@ pub fn fly_all_until(
             let mut sources: Vec<Axes> = group.iter().map(|(_, p)| p.position.clone()).collect();
             let sim = &group[0].1.sim;
             let runs = match group.len() {
-                2 => sim.run_lockstep::<2, _>(&mut sources, &initial, duration, interrupted),
-                _ => sim.run_lockstep::<LANES, _>(&mut sources, &initial, duration, interrupted),
+                2 => sim.run_lockstep::<F64x2, _>(&mut sources, &initial, duration, interrupted),
+                _ => sim.run_lockstep::<F64x4, _>(&mut sources, &initial, duration, interrupted),
             };
             match runs {
                 Ok(runs) => group
@@ -333,8 +333,13 @@ pub fn fly_all_until(
     out.into_iter().flatten().collect()
 }
 
+/// Flights per lockstep run by default: two, one [`F64x2`] (an SSE2 register) of lanes.
+/// Four lanes (an AVX2 register's worth, [`F64x4`]) fly more flights per core but not
+/// reliably: how well the compiler vectorises the four-lane kernel depends on the build.
+pub const DEFAULT_LANES: usize = 2;
+
 /// Most flights one lockstep run takes ([`fly_all_until`]); 1: every flight alone.
-static MAX_LANES: AtomicUsize = AtomicUsize::new(LANES);
+static MAX_LANES: AtomicUsize = AtomicUsize::new(DEFAULT_LANES);
 
 /// Fly at most `lanes` (clamped to `1..=LANES`) flights in one lockstep run from now on
 /// (process-wide; 1: none in lockstep), for benchmarks and tests: the results do not change,
@@ -343,7 +348,7 @@ pub fn set_max_lanes(lanes: usize) {
     MAX_LANES.store(lanes.clamp(1, LANES), Ordering::Relaxed);
 }
 
-/// The setting of [`set_max_lanes`] (default [`LANES`]).
+/// The setting of [`set_max_lanes`] (default [`DEFAULT_LANES`]).
 pub fn max_lanes() -> usize {
     MAX_LANES.load(Ordering::Relaxed)
 }

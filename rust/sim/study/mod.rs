@@ -33,7 +33,7 @@ pub use tune::{
 
 pub use fly::{
     fly, fly_all_until, fly_until, fly_with, max_lanes, reproduce, reproduce_until, set_max_lanes,
-    Flight, PaperFlight,
+    Flight, PaperFlight, DEFAULT_LANES,
 };
 pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
 pub use sweep::{
