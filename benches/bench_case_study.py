@@ -1,12 +1,15 @@
-"""Cost of the case study from Python, with a serial baseline measured in the same run.
+"""Cost of the case study from Python, with baselines measured in the same run.
 
-    python benches/bench_case_study.py [--repeat 5]
+    python benches/bench_case_study.py [--repeat 11] [--sweep-repeat 1]
 
 Prints the median compute time of a whole `it2fpid.reproduce(return_flights=True)` (three
-flights of the calibrated preset, metrics and time series included) on both cores and on one
-(the baseline, same run) with their real-time factors, of the table alone, and of the default
-`it2fpid sweep` grid (400 gain sets x 3 flights) on both cores (rayon) and on one, the ratio,
-and whether the parallel results equal the serial ones.
+flights of the calibrated preset, metrics and time series included) as shipped (flights in
+lockstep pairs, `_core._lanes()` lanes, on both cores), against the baseline of the same call
+with every flight alone (`_core._set_lanes(1)`, the three on both cores as before lockstep),
+and both on one core (`parallel=False`), with real-time factors and whether every variant
+gives the same table; the calls of the variants are interleaved round by round (the machine
+is shared and noisy). Then the default `it2fpid sweep` grid (400 gain sets x 3 flights) on
+both cores (rayon) and serial.
 """
 
 from __future__ import annotations
@@ -16,50 +19,80 @@ import statistics
 import time
 
 import it2fpid
+from it2fpid import _core
 
 SWEEP_GRID = it2fpid.DEFAULT_SWEEP
 
 
-def median_time(f, repeat):
-    times = []
+def timed(f):
+    t = time.perf_counter()
+    out = f()
+    return time.perf_counter() - t, out
+
+
+def interleaved(variants, repeat):
+    """Median time and last result of each `(lanes, thunk)`, calls alternated round by round."""
+    times = {name: [] for name in variants}
+    out = {}
     for _ in range(repeat):
-        t = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+        for name, (lanes, f) in variants.items():
+            _core._set_lanes(lanes)
+            t, out[name] = timed(f)
+            times[name].append(t)
+    _core._set_lanes(None)
+    return {name: statistics.median(ts) for name, ts in times.items()}, out
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=11)
     ap.add_argument("--sweep-repeat", type=int, default=1)
     args = ap.parse_args()
-    t_rep, (table, flights) = median_time(
-        lambda: it2fpid.reproduce(return_flights=True), args.repeat
+    lanes = _core._lanes()
+    full = lambda **kw: lambda: it2fpid.reproduce(return_flights=True, **kw)  # noqa: E731
+    med, out = interleaved(
+        {
+            "lockstep, both cores": (lanes, full()),
+            "alone, both cores (baseline)": (1, full()),
+            "lockstep, one core": (lanes, full(parallel=False)),
+            "alone, one core": (1, full(parallel=False)),
+            "table only, lockstep, both cores": (lanes, it2fpid.reproduce),
+        },
+        args.repeat,
     )
-    t_one, one = median_time(
-        lambda: it2fpid.reproduce(return_flights=True, parallel=False), args.repeat
-    )
-    t_tab, _ = median_time(it2fpid.reproduce, args.repeat)
+    table = out["lockstep, both cores"][0]
     simulated = sum(row["flight_time"] for row in table.values())
     print(
-        f"reproduce, 3 flights of {simulated / 3:.1f} s with time series: "
-        f"{t_rep * 1e3:8.1f} ms, {simulated / t_rep:7.0f}x real time (both cores)"
+        f"reproduce(return_flights=True): 3 flights of {simulated / 3:.1f} s, "
+        f"{lanes} lanes per lockstep run, median of {args.repeat}"
     )
-    print(
-        f"the same on one core (baseline):             {t_one * 1e3:8.1f} ms, "
-        f"{simulated / t_one:7.0f}x real time; speed-up {t_one / t_rep:.2f}x, "
-        f"identical: {one[0] == table}"
-    )
-    print(f"the table alone (no time series to numpy):   {t_tab * 1e3:8.1f} ms")
+    base = med["alone, both cores (baseline)"]
+    for name, t in med.items():
+        print(
+            f"  {name:34s} {t * 1e3:7.1f} ms  {simulated / t:6.0f}x real time  "
+            f"{base / t:5.2f}x the baseline"
+        )
+    same = all((o[0] if isinstance(o, tuple) else o) == table for o in out.values())
+    print(f"  every variant gives the same table: {same}")
+    if args.sweep_repeat < 1:
+        return
     n = 1
     for v in SWEEP_GRID.values():
         n *= len(v)
-    t_par, par = median_time(lambda: it2fpid.sweep(**SWEEP_GRID), args.sweep_repeat)
-    t_ser, ser = median_time(lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID), args.sweep_repeat)
-    print(f"sweep {n} gain sets, rayon:    {t_par:8.2f} s")
-    print(f"sweep {n} gain sets, serial:   {t_ser:8.2f} s  (baseline)")
-    print(f"parallel speed-up:            {t_ser / t_par:8.2f}x; rows identical: {par == ser}")
+    # the sweep flies every flight alone (pairs measured slower there: rust/sim/study/fly.rs)
+    med, out = interleaved(
+        {
+            "rayon": (lanes, lambda: it2fpid.sweep(**SWEEP_GRID)),
+            "serial (baseline)": (lanes, lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID)),
+        },
+        args.sweep_repeat,
+    )
+    base = med["serial (baseline)"]
+    print(f"sweep of {n} gain sets x 3 flights, median of {args.sweep_repeat}")
+    for name, t in med.items():
+        print(f"  {name:34s} {t:7.2f} s  {base / t:5.2f}x the baseline")
+    rows = list(out.values())
+    print(f"  rows identical: {all(r == rows[0] for r in rows)}")
 
 
 if __name__ == "__main__":

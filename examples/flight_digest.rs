@@ -209,7 +209,7 @@ fn main() {
             specs.push(pid_spec());
             names.push("calm lin+rotor ".into());
             specs.push(calm_drag_spec());
-            let flights = it2fpid::sim::study::fly_all_until(&specs, false, &|| false);
+            let flights = it2fpid::sim::study::fly_all_until(&specs, 4, false, &|| false);
             for (name, f) in names.iter().zip(flights) {
                 let f = f.unwrap();
                 println!("{name}: {:016x} {}", digest(&f.log).0, f.log.len());

@@ -12,7 +12,8 @@ use it2fpid::control::{
 };
 use it2fpid::lanes::{F64x2, F64x4, Lanes, Pack};
 use it2fpid::sim::study::{
-    fly_all_until, fly_until, set_max_lanes, AxisKind, FlightSpec, PAPER_SETTINGS, SATURATED,
+    fly_all_until, fly_until, reproduce_until, set_max_lanes, AxisKind, FlightSpec, PAPER_SETTINGS,
+    SATURATED,
 };
 use it2fpid::sim::{FlightError, LaneRun, SimConfig, SimLog, Simulator};
 use it2fpid::uav::{State, Y6Params, Y6};
@@ -310,10 +311,9 @@ fn fly_all_gives_each_flight_of_fly_until() {
     windy.disturbance.wind.mean = Vector3::new(2.0, 0.0, 0.0);
     specs.push(windy);
     let alone: Vec<_> = specs.iter().map(|s| fly_until(s, &|| false)).collect();
-    for lanes in [1, 2, 4] {
-        set_max_lanes(lanes);
+    for lanes in [1, 2, 3, 4] {
         for parallel in [false, true] {
-            let all = fly_all_until(&specs, parallel, &|| false);
+            let all = fly_all_until(&specs, lanes, parallel, &|| false);
             for (i, (a, b)) in all.iter().zip(&alone).enumerate() {
                 let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
                 assert_eq!(
@@ -323,6 +323,25 @@ fn fly_all_gives_each_flight_of_fly_until() {
                 );
                 assert_eq!(a.metrics, b.metrics);
             }
+        }
+    }
+}
+
+/// `reproduce` gives the same flights for every lane setting.
+#[test]
+fn reproduce_is_the_same_for_every_lane_setting() {
+    let base = FlightSpec::default();
+    set_max_lanes(1);
+    let alone = reproduce_until(&base, true, &|| false).unwrap();
+    for lanes in [2, 4] {
+        set_max_lanes(lanes);
+        let paired = reproduce_until(&base, true, &|| false).unwrap();
+        for (a, b) in paired.iter().zip(&alone) {
+            assert_eq!(
+                log_bits(&a.flight.log),
+                log_bits(&b.flight.log),
+                "{lanes} lanes"
+            );
         }
     }
     set_max_lanes(it2fpid::sim::study::DEFAULT_LANES);

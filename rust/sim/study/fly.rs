@@ -250,16 +250,18 @@ fn can_share<S>(a: &Prepared<S>, b: &Prepared<S>) -> bool {
 }
 
 /// [`fly_until`] of every spec: flights that share their vehicle, velocity controller, rates
-/// and duration and fly in calm air (the case study's three, a sweep's gain sets) are flown up
-/// to [`max_lanes`] at a time in lockstep on one core ([`Simulator::run_lockstep`]), the others
-/// one by one; `parallel`: the groups on rayon's threads. Entry `i` is the bits of
-/// `fly_until(&specs[i], interrupted)` (up to the time an interruption is seen).
+/// and duration and fly in calm air (the case study's three) are flown up to `lanes` (1 to
+/// [`LANES`]; 1: none) at a time in lockstep on one core ([`Simulator::run_lockstep`]), the
+/// others one by one; `parallel`: the groups and the lone flights on rayon's threads. Entry
+/// `i` is the bits of `fly_until(&specs[i], interrupted)` (up to the time an interruption is
+/// seen).
 pub fn fly_all_until(
     specs: &[FlightSpec],
+    lanes: usize,
     parallel: bool,
     interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Vec<Result<Flight, FlightError>> {
-    let lanes = max_lanes();
+    let lanes = lanes.clamp(1, LANES);
     // groups of indices into `specs`, each flown by one lockstep run or alone
     let mut groups: Vec<Vec<(usize, Prepared<Axes>)>> = Vec::new();
     let mut alone: Vec<usize> = Vec::new();
@@ -338,12 +340,12 @@ pub fn fly_all_until(
 /// reliably: how well the compiler vectorises the four-lane kernel depends on the build.
 pub const DEFAULT_LANES: usize = 2;
 
-/// Most flights one lockstep run takes ([`fly_all_until`]); 1: every flight alone.
+/// Most flights one lockstep run of [`reproduce`] takes; 1: every flight alone.
 static MAX_LANES: AtomicUsize = AtomicUsize::new(DEFAULT_LANES);
 
-/// Fly at most `lanes` (clamped to `1..=LANES`) flights in one lockstep run from now on
-/// (process-wide; 1: none in lockstep), for benchmarks and tests: the results do not change,
-/// only the speed.
+/// Let [`reproduce`] fly at most `lanes` (clamped to `1..=LANES`) flights in one lockstep run
+/// from now on (process-wide; 1: none in lockstep), for benchmarks and tests: the results do
+/// not change, only the speed.
 pub fn set_max_lanes(lanes: usize) {
     MAX_LANES.store(lanes.clamp(1, LANES), Ordering::Relaxed);
 }
@@ -358,11 +360,25 @@ pub fn reproduce(base: &FlightSpec) -> Result<Vec<PaperFlight>, FlightError> {
     reproduce_until(base, true, &|| false)
 }
 
-/// [`reproduce`], interruptible like [`fly_until`]. The three flights fly in lockstep on one
-/// core ([`fly_all_until`]) where they can (calm air); otherwise, if `parallel`, on rayon's
-/// threads. Each flight is deterministic and independent, so the result is the same either way.
+/// [`reproduce`], interruptible like [`fly_until`]. In calm air two of the three flights fly in
+/// lockstep ([`fly_all_until`] with [`max_lanes`] lanes), the third alone; `parallel`: the
+/// pair and the third on rayon's threads (each flight is deterministic and independent, so the
+/// result is the same either way).
 pub fn reproduce_until(
     base: &FlightSpec,
+    parallel: bool,
+    interrupted: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<PaperFlight>, FlightError> {
+    reproduce_in_lanes(base, max_lanes(), parallel, interrupted)
+}
+
+/// [`reproduce_until`] with up to `lanes` flights per lockstep run (1: each alone, as the
+/// sweep flies them: there the pairs measured slower, 14.7 s against 13.1 s for the default
+/// grid, `benches/bench_case_study.py`: unstable gain sets end one flight of a pair early and
+/// the other flies on in the wider loop).
+pub(crate) fn reproduce_in_lanes(
+    base: &FlightSpec,
+    lanes: usize,
     parallel: bool,
     interrupted: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<PaperFlight>, FlightError> {
@@ -373,7 +389,7 @@ pub fn reproduce_until(
             ..base.clone()
         })
         .collect();
-    let flights = fly_all_until(&specs, parallel, interrupted);
+    let flights = fly_all_until(&specs, lanes, parallel, interrupted);
     PAPER_SETTINGS
         .into_iter()
         .zip(specs)
