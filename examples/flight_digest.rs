@@ -218,12 +218,15 @@ fn main() {
         }
         Some("reproduce") => {
             // min and median wall time of N case studies on one core: the three flights one
-            // by one (lanes 1) and in lockstep (lanes 4), alternated
+            // by one (lanes 1), a pair in lockstep and one alone (2), three in four lanes (4),
+            // alternated
             let n: usize = std::env::args()
                 .nth(2)
                 .and_then(|a| a.parse().ok())
                 .unwrap_or(21);
             let only: Option<usize> = std::env::args().nth(3).and_then(|a| a.parse().ok());
+            // `IT2FPID_PARALLEL=1`: both cores (rayon), as `it2fpid.reproduce()` by default
+            let parallel = std::env::var("IT2FPID_PARALLEL").is_ok_and(|v| v == "1");
             let base = FlightSpec::default();
             let mut times = [(1, Vec::new()), (2, Vec::new()), (4, Vec::new())];
             for _ in 0..n {
@@ -233,7 +236,7 @@ fn main() {
                     }
                     it2fpid::sim::study::set_max_lanes(*lanes);
                     let t = std::time::Instant::now();
-                    let f = it2fpid::sim::study::reproduce_until(&base, false, &|| false);
+                    let f = it2fpid::sim::study::reproduce_until(&base, parallel, &|| false);
                     ts.push(t.elapsed().as_secs_f64() * 1e3);
                     std::hint::black_box(f.unwrap());
                 }
@@ -241,7 +244,7 @@ fn main() {
             for (lanes, ts) in times.iter_mut().filter(|(_, ts)| !ts.is_empty()) {
                 ts.sort_by(f64::total_cmp);
                 println!(
-                    "reproduce, one core, lanes {lanes}: min {:.2} / median {:.2} ms",
+                    "reproduce, parallel {parallel}, lanes {lanes}: min {:.2} / median {:.2} ms",
                     ts[0],
                     ts[ts.len() / 2]
                 );

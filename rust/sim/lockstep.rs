@@ -1,13 +1,14 @@
 //! Up to [`LANES`] flights of one vehicle, controller and set of rates, through calm air, in
-//! lockstep: one [`L`] lane per flight, so that one core flies the three flights of the
-//! case study (or four of a sweep) in little more than the time of one.
+//! lockstep: one lane of a [`Pack`] per flight, so that one core flies two flights of the case
+//! study in less time than two flights one after the other (README, "How the case study got
+//! faster").
 //!
 //! Each lane is exactly the flight [`Simulator::run`] flies with that lane's source and
 //! initial state: the same log, the same final (or offending) state and the same error, bit
 //! for bit (`crate::lanes` explains why; `rust/tests/lockstep.rs` checks it). The physics and
 //! the common case of the controller run on the lanes; the outer loop (each lane's own
 //! [`VelocitySource`], at the control rate), the log, and the rare cases of the controller
-//! (saturation, extreme values: [`VelocityController::plain_command`] says which lanes) and
+//! (saturation, extreme values: the controller's plain case says which lanes) and
 //! of the envelope run per lane on the scalar code. A lane whose flight ends early (error)
 //! goes on as a copy of a live lane, so it costs nothing and asks for no rare case.
 
