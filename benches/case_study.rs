@@ -1,10 +1,13 @@
-//! The case study's cost: one reproduction (PS-1..3, three 60 s flights at 1 kHz physics and
-//! 100 Hz control), a small sweep, serial and parallel, and one 60 s flight calm and under
+//! The case study's cost: one reproduction (PS-1..3, three flights at 1 kHz physics and
+//! 100 Hz control; as shipped, with a lockstep pair, and every flight alone), a small sweep, serial and parallel, and one 60 s flight calm and under
 //! severe wind with consumer sensor noise (the cost the disturbances add).
 //! `cargo bench --bench case_study`.
 //! The full 400-set sweep is timed by `benches/bench_case_study.py`.
 use criterion::{criterion_group, criterion_main, Criterion};
-use it2fpid::sim::study::{fly, gain_grid, reproduce, sweep, FlightSpec, SweepGrid};
+use it2fpid::sim::study::{
+    fly, gain_grid, reproduce, reproduce_until, set_max_lanes, sweep, FlightSpec, SweepGrid,
+    DEFAULT_LANES,
+};
 use it2fpid::sim::Cancel;
 use std::hint::black_box;
 
@@ -15,6 +18,21 @@ fn bench(c: &mut Criterion) {
     group.bench_function("reproduce_3x60s", |b| {
         b.iter(|| reproduce(black_box(&base)).unwrap())
     });
+    // the lockstep pair against every flight alone (`set_max_lanes(1)`, the baseline), both
+    // cores and one
+    for (name, lanes, parallel) in [
+        ("reproduce_pair_both_cores", DEFAULT_LANES, true),
+        ("reproduce_alone_both_cores", 1, true),
+        ("reproduce_pair_one_core", DEFAULT_LANES, false),
+        ("reproduce_alone_one_core", 1, false),
+        ("reproduce_four_lanes_one_core", 4, false),
+    ] {
+        group.bench_function(name, |b| {
+            set_max_lanes(lanes);
+            b.iter(|| reproduce_until(black_box(&base), parallel, &|| false).unwrap());
+            set_max_lanes(DEFAULT_LANES);
+        });
+    }
     let grid = gain_grid(&SweepGrid {
         kp: &[0.5, 1.0],
         kd: &[0.2, 1.0],

@@ -755,5 +755,52 @@ mod tests {
             };
             assert_finite_within_limits(&c, &y6, &s, Vector3::from(vd));
         }
+
+        /// Where the plain case applies (one flight, or a lane of two: `crate::lanes`) it is
+        /// the general law to the bit, and a lane's answer does not depend on its neighbour;
+        /// states near hover to large errors, so both outcomes of the test occur.
+        #[test]
+        fn the_plain_case_is_the_general_law(
+            v in prop::array::uniform3(-40.0..40.0f64), w in prop::array::uniform3(-30.0..30.0f64),
+            vd in prop::array::uniform3(-40.0..40.0f64), angles in prop::array::uniform3(-3.2..3.2f64),
+            yaw in -4.0..4.0f64, other in prop::array::uniform3(-40.0..40.0f64)
+        ) {
+            use crate::lanes::{F64x2, Pack};
+            let (c, _) = controller(GeometricGains::default(), Y6Params::default());
+            let s = State {
+                velocity: Vector3::from(v),
+                angular_velocity: Vector3::from(w),
+                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2])
+                    .matrix(),
+                ..State::default()
+            };
+            let sp = Setpoint::new(VelocityCommand::new(Vector3::from(vd), yaw));
+            let general = c.general_command(&s, &sp);
+            let (w1, plain) = c.plain_command(
+                &s.velocity, &s.rotation, &s.angular_velocity,
+                &sp.command.velocity, &sp.command.acceleration, &sp.heading,
+            );
+            if plain {
+                prop_assert_eq!(w1.map(f64::to_bits), general.map(f64::to_bits));
+            }
+            prop_assert_eq!(c.command_at(&s, &sp).map(f64::to_bits), general.map(f64::to_bits));
+            // lane 0 this state, lane 1 another velocity
+            let pair = |a: &Vector3<f64>, b: &Vector3<f64>| {
+                Vector3::from_fn(|i, _| F64x2::from_lanes(|l| if l == 0 { a[i] } else { b[i] }))
+            };
+            let both = |x: &Vector3<f64>| pair(x, x);
+            let (w2, m2) = c.plain_command(
+                &pair(&s.velocity, &Vector3::from(other)),
+                &s.rotation.map(F64x2::splat),
+                &both(&s.angular_velocity),
+                &both(&sp.command.velocity),
+                &both(&sp.command.acceleration),
+                &both(&sp.heading),
+            );
+            prop_assert_eq!(F64x2::mask_lane(m2, 0), plain);
+            if plain {
+                prop_assert_eq!(w2.map(|x| x.lane(0).to_bits()), general.map(f64::to_bits));
+            }
+        }
     }
 }
