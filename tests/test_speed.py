@@ -196,3 +196,33 @@ def test_a_forked_child_computes_on_threads_of_its_own():
     out = _run(code, timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "0"
+
+
+def _flight_bits(flights):
+    keys = ("t", "position", "velocity", "rotation", "angular_velocity", "rotor_speeds")
+    return {
+        name: b"".join(np.ascontiguousarray(f[k]).tobytes() for k in keys)
+        for name, f in flights.items()
+    }
+
+
+def test_lockstep_lanes_give_the_bits_of_every_flight_alone():
+    """`reproduce` flies a lockstep pair by default; every lane setting, on both cores and
+    one, gives the flights of each flown alone (`_set_lanes(1)`), bit for bit."""
+    default = _core._lanes()
+    try:
+        _core._set_lanes(1)
+        table, flights = it2fpid.reproduce(return_flights=True)
+        alone = _flight_bits(flights)
+        for lanes in (2, 3, 4):
+            _core._set_lanes(lanes)
+            assert _core._lanes() == lanes
+            for parallel in (True, False):
+                t, f = it2fpid.reproduce(return_flights=True, parallel=parallel)
+                assert t == table
+                assert _flight_bits(f) == alone, (lanes, parallel)
+        _core._set_lanes(99)
+        assert _core._lanes() == 4  # clamped to the widest pack
+    finally:
+        _core._set_lanes(None)
+    assert _core._lanes() == default == 2
