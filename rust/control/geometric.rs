@@ -715,6 +715,17 @@ mod tests {
         }
     }
 
+    /// Velocity `v`, angular velocity `w`, attitude from the Euler angles `angles`.
+    fn moving(v: [f64; 3], w: [f64; 3], angles: [f64; 3]) -> State {
+        State {
+            velocity: Vector3::from(v),
+            angular_velocity: Vector3::from(w),
+            rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2])
+                .matrix(),
+            ..State::default()
+        }
+    }
+
     fn magnitude() -> impl Strategy<Value = f64> {
         (prop::bool::ANY, -320.0..308.25f64)
             .prop_map(|(neg, e)| if neg { -1.0 } else { 1.0 } * 10f64.powf(e).min(f64::MAX))
@@ -746,13 +757,7 @@ mod tests {
                 ..Y6Params::default()
             };
             let (c, y6) = controller(gains, params);
-            let s = State {
-                velocity: Vector3::from(v),
-                angular_velocity: Vector3::from(w),
-                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2])
-                    .matrix(),
-                ..State::default()
-            };
+            let s = moving(v, w, angles);
             assert_finite_within_limits(&c, &y6, &s, Vector3::from(vd));
         }
 
@@ -767,13 +772,7 @@ mod tests {
         ) {
             use crate::lanes::{F64x2, Pack};
             let (c, _) = controller(GeometricGains::default(), Y6Params::default());
-            let s = State {
-                velocity: Vector3::from(v),
-                angular_velocity: Vector3::from(w),
-                rotation: *nalgebra::Rotation3::from_euler_angles(angles[0], angles[1], angles[2])
-                    .matrix(),
-                ..State::default()
-            };
+            let s = moving(v, w, angles);
             let sp = Setpoint::new(VelocityCommand::new(Vector3::from(vd), yaw));
             let general = c.general_command(&s, &sp);
             let (w1, plain) = c.plain_command(

@@ -146,6 +146,21 @@ fn mirror<L: Pack>(
     }
 }
 
+/// The lanes without a live flight take the set-point of live lane `j` (which they copy), and
+/// the lanes of the set-points are packed again.
+fn follow<L: Pack>(
+    j: usize,
+    sp: &mut Setpoints<L>,
+    cmd: &mut [VelocityCommand; LANES],
+    live: &[bool; LANES],
+) {
+    for i in (0..L::N).filter(|&i| !live[i]) {
+        sp.each[i] = sp.each[j];
+        cmd[i] = cmd[j];
+    }
+    sp.repack();
+}
+
 /// The set-points of the lanes, as the controller's plain case takes them.
 struct Setpoints<L: Pack> {
     each: [Setpoint; LANES],
@@ -305,22 +320,28 @@ impl Simulator {
                         continue;
                     }
                     let seen = lane_state(st, i);
-                    match sources[i].desired_velocity(t, config.control_dt, &seen) {
-                        Ok(c) if c.is_finite() => {
+                    let c = sources[i]
+                        .desired_velocity(t, config.control_dt, &seen)
+                        .map_err(FlightError::from)
+                        .and_then(|c| {
+                            if c.is_finite() {
+                                Ok(c)
+                            } else {
+                                Err(ParamError::new(
+                                    format!("desired velocity command at t = {t} s"),
+                                    c.velocity.as_slice(),
+                                    Expected::Finite,
+                                )
+                                .into())
+                            }
+                        });
+                    match c {
+                        Ok(c) => {
                             cmd[i] = c;
                             sp.each[i] = Setpoint::new(c);
                         }
-                        Ok(c) => {
-                            let e = ParamError::new(
-                                format!("desired velocity command at t = {t} s"),
-                                c.velocity.as_slice(),
-                                Expected::Finite,
-                            );
-                            end(i, e.into(), st, runs, live);
-                            ended = true;
-                        }
                         Err(e) => {
-                            end(i, e.into(), st, runs, live);
+                            end(i, e, st, runs, live);
                             ended = true;
                         }
                     }
@@ -332,12 +353,7 @@ impl Simulator {
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
                     ended = false;
                 }
-                // the lanes without a flight take the set-point of the lane they copy
-                for i in (0..L::N).filter(|&i| !live[i]) {
-                    sp.each[i] = sp.each[j];
-                    cmd[i] = cmd[j];
-                }
-                sp.repack();
+                follow(j, &mut sp, &mut cmd, live);
             }
             ctl_in -= 1;
             if att_in == 0 {
@@ -393,13 +409,8 @@ impl Simulator {
                     return;
                 };
                 if ended {
-                    // the set-points follow at the next source sample, before the controller
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
-                    for i in (0..L::N).filter(|&i| !live[i]) {
-                        sp.each[i] = sp.each[j];
-                        cmd[i] = cmd[j];
-                    }
-                    sp.repack();
+                    follow(j, &mut sp, &mut cmd, live);
                     ended = false;
                 }
             }
