@@ -40,17 +40,7 @@ impl Fnv {
 
 fn digest(log: &SimLog) -> (u64, usize) {
     let mut h = Fnv::new();
-    for v in [
-        &log.t,
-        &log.position,
-        &log.velocity,
-        &log.rotation,
-        &log.angular_velocity,
-        &log.rotor_speeds,
-        &log.rotor_commands,
-        &log.desired_velocity,
-        &log.desired_yaw,
-    ] {
+    for (_, v) in log.series() {
         h.eat(v);
     }
     (h.0, log.len())

@@ -44,6 +44,21 @@ impl SimLog {
         self.t.is_empty()
     }
 
+    /// Every series with its field name, in the order of the fields.
+    pub fn series(&self) -> [(&'static str, &[f64]); 9] {
+        [
+            ("t", &self.t),
+            ("position", &self.position),
+            ("velocity", &self.velocity),
+            ("rotation", &self.rotation),
+            ("angular_velocity", &self.angular_velocity),
+            ("rotor_speeds", &self.rotor_speeds),
+            ("rotor_commands", &self.rotor_commands),
+            ("desired_velocity", &self.desired_velocity),
+            ("desired_yaw", &self.desired_yaw),
+        ]
+    }
+
     pub(super) fn clear_and_reserve(&mut self, n: usize) -> Result<(), ParamError> {
         for (v, w) in [
             (&mut self.t, 1),

@@ -20,20 +20,10 @@ use it2fpid::uav::{State, Y6Params, Y6};
 
 /// Every f64 of a log, as bits (so that -0 and +0, or two NaN payloads, differ).
 fn log_bits(log: &SimLog) -> Vec<u64> {
-    [
-        &log.t,
-        &log.position,
-        &log.velocity,
-        &log.rotation,
-        &log.angular_velocity,
-        &log.rotor_speeds,
-        &log.rotor_commands,
-        &log.desired_velocity,
-        &log.desired_yaw,
-    ]
-    .iter()
-    .flat_map(|v| v.iter().map(|x| x.to_bits()))
-    .collect()
+    log.series()
+        .iter()
+        .flat_map(|(_, v)| v.iter().map(|x| x.to_bits()))
+        .collect()
 }
 
 fn state_bits(s: &State) -> Vec<u64> {
