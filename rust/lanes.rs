@@ -58,9 +58,12 @@ pub trait Real:
     fn splat(x: f64) -> Self;
     /// `f64::sqrt` per lane.
     fn sqrt(self) -> Self;
-    /// `f64::max` per lane (NaN ignored like `f64::max`).
+    /// `f64::max` per lane (NaN ignored like `f64::max`; of +0 and -0 either, as Rust allows:
+    /// the kernels take it with a positive bound, so the only tie left is the thrust floor
+    /// `0.1 m g` of a vehicle without gravity meeting a thrust of exactly zero, where the sign of
+    /// that zero is all that could differ).
     fn max(self, other: Self) -> Self;
-    /// `f64::min` per lane.
+    /// `f64::min` per lane (see [`Real::max`]).
     fn min(self, other: Self) -> Self;
     /// `f64::clamp(self, lo, hi)` per lane (`lo <= hi`, checked by the callers once).
     fn clamp(self, lo: f64, hi: f64) -> Self;
@@ -461,8 +464,14 @@ mod tests {
                 ];
                 for (k, (got, f)) in binary.into_iter().enumerate() {
                     for i in 0..L::N {
-                        let want = f(va.lane(i), vb.lane(i));
-                        assert!(same(got.lane(i), want), "op {k}: {a} {b} lane {i}");
+                        let (x, y) = (va.lane(i), vb.lane(i));
+                        let want = f(x, y);
+                        // `f64::max` / `min` of +0 and -0 may return either (Rust's docs: "either
+                        // input may be returned non-deterministically"; two builds of this test
+                        // disagreed): any zero will do there (see `Real::max`).
+                        let tie = k >= 4 && x == 0.0 && y == 0.0;
+                        let ok = same(got.lane(i), want) || (tie && got.lane(i) == 0.0);
+                        assert!(ok, "op {k}: {a} {b} lane {i}");
                     }
                 }
                 let m = va.gt(vb);
