@@ -599,8 +599,9 @@ def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
 def reproduce(
     *, return_flights: Literal[False] = False, parallel: bool = True, **kwargs: Any
 ) -> dict[str, Table2Row]:
-    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; the three flights on both
-    cores unless parallel=False (the result is the same)."""
+    """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; PS-1 and PS-2 fly in lockstep
+    on one core and PS-3 on the other, unless parallel=False (one core; the result is the
+    same, bit for bit)."""
 
 @overload
 def reproduce(

@@ -1,4 +1,4 @@
-//! Up to [`LANES`] flights of one vehicle, controller and set of rates, through calm air, in
+//! Up to [`LANES`] flights (the lanes of a [`Pack`]) of one vehicle, controller and set of rates, through calm air, in
 //! lockstep: one lane of a [`Pack`] per flight, so that one core flies two flights of the case
 //! study in less time than two flights one after the other (README, "How the case study got
 //! faster").
@@ -191,13 +191,14 @@ impl<L: Pack> Setpoints<L> {
 }
 
 impl Simulator {
-    /// Fly `sources.len()` flights (1 to [`LANES`]) of this simulator's vehicle, controller and
-    /// rates through calm air in lockstep, flight `i` from `initial[i]` with `sources[i]` as its
-    /// outer loop, each for `duration` seconds; asks `interrupted` like
-    /// [`Simulator::run_until`]. Returns one [`LaneRun`] per flight: lane `i` is the bits of
-    /// `run_until(&mut sources[i], &initial[i], duration, interrupted)`. Fewer than one or more
-    /// than [`LANES`] sources, or a different number of initial states, is an error. This
-    /// simulator's own log and state are left as they are.
+    /// Fly `sources.len()` flights (1 to `L::N`, the lanes of the pack `L`) of this
+    /// simulator's vehicle, controller and rates through calm air in lockstep, flight `i` from
+    /// `initial[i]` with `sources[i]` as its outer loop, each for `duration` seconds; asks
+    /// `interrupted` like [`Simulator::run_until`]. Returns one [`LaneRun`] per flight: lane `i`
+    /// is the bits of `run_until(&mut sources[i], &initial[i], duration, interrupted)` (NaN
+    /// payloads aside, which Rust leaves unspecified). Fewer than one or more than `L::N`
+    /// sources, or a different number of initial states, is an error. This simulator's own
+    /// log and state are left as they are.
     pub fn run_lockstep<L: Pack, S: VelocitySource>(
         &self,
         sources: &mut [S],
