@@ -87,6 +87,8 @@ pub trait Real:
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// Whether every lane is true.
     fn all(m: Self::Mask) -> bool;
+    /// True in every lane.
+    fn all_true() -> Self::Mask;
 }
 
 impl Real for f64 {
@@ -155,6 +157,10 @@ impl Real for f64 {
     fn all(m: bool) -> bool {
         m
     }
+    #[inline(always)]
+    fn all_true() -> bool {
+        true
+    }
 }
 
 /// `N` `f64` lanes, one flight each; every operation is the `f64` one per lane.
@@ -185,8 +191,6 @@ pub trait Pack: Real {
     fn from_lanes(f: impl Fn(usize) -> f64) -> Self;
     /// Lane `i` of a mask.
     fn mask_lane(m: Self::Mask, i: usize) -> bool;
-    /// True in every lane.
-    fn all_true() -> Self::Mask;
 }
 
 impl<const N: usize> Pack for Lanes<N> {
@@ -206,10 +210,6 @@ impl<const N: usize> Pack for Lanes<N> {
     #[inline(always)]
     fn mask_lane(m: Mask<N>, i: usize) -> bool {
         m.get(i)
-    }
-    #[inline(always)]
-    fn all_true() -> Mask<N> {
-        Mask::splat(true)
     }
 }
 
@@ -377,6 +377,10 @@ impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn all(m: Mask<N>) -> bool {
         m.0.iter().fold(u64::MAX, |a, &b| a & b) != 0
+    }
+    #[inline(always)]
+    fn all_true() -> Mask<N> {
+        Mask::splat(true)
     }
 }
 

@@ -195,6 +195,11 @@ impl Real for F64x2 {
     fn all(m: M2) -> bool {
         m.bits() == 0b11
     }
+    #[inline(always)]
+    fn all_true() -> M2 {
+        let one = F64x2::splat(1.0);
+        one.le(one)
+    }
 }
 
 impl Pack for F64x2 {
@@ -216,10 +221,5 @@ impl Pack for F64x2 {
     #[inline(always)]
     fn mask_lane(m: M2, i: usize) -> bool {
         m.bits() & (1 << i) != 0
-    }
-    #[inline(always)]
-    fn all_true() -> M2 {
-        let one = F64x2::splat(1.0);
-        one.le(one)
     }
 }

@@ -88,7 +88,8 @@ fn lane_state<L: Pack>(s: &StateOf<L>, i: usize) -> State {
 
 /// One physics step of the lanes, compiled for the CPU's vectors ([`crate::simd`]) as a
 /// function of its own: inlined into the whole loop, its values compete with the loop's for
-/// registers (measured: the loop took half again as long).
+/// registers (measured: 222.4M instructions for three flights inlined, 212.1M as a function,
+/// callgrind of `flight_digest reproduce 1 3`).
 #[inline(never)]
 fn advance_lanes<L: Pack>(
     physics: &Physics<L>,
@@ -293,11 +294,6 @@ impl Simulator {
         let mut w_cmd = st.rotor_speeds;
         let mut wrench = physics.wrench(&st.rotor_speeds);
         let env = &config.envelope;
-        let (p2, v2, w2) = (
-            L::splat(env.max_position.powi(2)),
-            L::splat(env.max_velocity.powi(2)),
-            L::splat(env.max_angular_velocity.powi(2)),
-        );
         // a flight ended: its lane goes on as a copy of a live lane (or of itself if none is
         // left, when nothing is read from it any more)
         let end = |i: usize,
@@ -310,12 +306,11 @@ impl Simulator {
             live[i] = false;
         };
         let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
-        // a flight ended since the lanes without one last copied a live lane
-        let mut ended = false;
         for k in 0..=n_steps {
             let t = k as f64 * dt;
             if ctl_in == 0 {
                 ctl_in = ratios.control;
+                let mut ended = false;
                 for i in 0..n {
                     if !live[i] {
                         continue;
@@ -352,7 +347,6 @@ impl Simulator {
                 };
                 if ended {
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
-                    ended = false;
                 }
                 follow(j, &mut sp, &mut cmd, live);
             }
@@ -388,16 +382,9 @@ impl Simulator {
                 return;
             }
             wrench = advance_lanes(&physics, st, &w_cmd, &wrench);
-            let finite = |m: L::Mask, x: &L| L::and(m, x.is_finite());
-            let ok = st.position.iter().fold(L::all_true(), finite);
-            let ok = st.velocity.iter().fold(ok, finite);
-            let ok = st.angular_velocity.iter().fold(ok, finite);
-            let ok = st.rotation.iter().fold(ok, finite);
-            let ok = st.rotor_speeds.iter().fold(ok, finite);
-            let ok = L::and(ok, st.position.dot(&st.position).le(p2));
-            let ok = L::and(ok, st.velocity.dot(&st.velocity).le(v2));
-            let ok = L::and(ok, st.angular_velocity.dot(&st.angular_velocity).le(w2));
+            let ok = env.contains(st);
             if !L::all(ok) {
+                let mut ended = false;
                 for i in 0..n {
                     if live[i] && !L::mask_lane(ok, i) {
                         if let Err(e) = env.check((k + 1) as f64 * dt, &lane_state(st, i)) {
@@ -412,7 +399,6 @@ impl Simulator {
                 if ended {
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
                     follow(j, &mut sp, &mut cmd, live);
-                    ended = false;
                 }
             }
         }

@@ -2,7 +2,8 @@
 
 use std::fmt;
 
-use super::state::State;
+use super::state::{State, StateOf};
+use crate::lanes::Real;
 
 /// Sane flight envelope; leaving it stops a simulation with a [`Diverged`].
 ///
@@ -102,6 +103,18 @@ impl fmt::Display for Diverged {
 impl std::error::Error for Diverged {}
 
 impl Envelope {
+    /// Per lane (several flights in lockstep: [`crate::lanes`]), whether [`Envelope::check`]
+    /// is `Ok`: finite and inside the envelope. `check` keeps its own chain of tests (through
+    /// this function the one-flight loop took 1.6 % more instructions); a test holds the two
+    /// to the same answer.
+    #[inline(always)]
+    pub fn contains<T: Real>(&self, s: &StateOf<T>) -> T::Mask {
+        let inside = |v: &nalgebra::Vector3<T>, max: f64| v.dot(v).le(T::splat(max.powi(2)));
+        let ok = T::and(s.finite(), inside(&s.position, self.max_position));
+        let ok = T::and(ok, inside(&s.velocity, self.max_velocity));
+        T::and(ok, inside(&s.angular_velocity, self.max_angular_velocity))
+    }
+
     /// `Ok` if `state` is finite and inside the envelope, else a [`Diverged`] at `t`.
     #[inline]
     pub fn check(&self, t: f64, state: &State) -> Result<(), Diverged> {
@@ -123,5 +136,74 @@ impl Envelope {
             velocity: state.velocity.into(),
             angular_velocity: state.angular_velocity.into(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::{F64x2, Pack};
+
+    /// `contains` says `Ok` exactly where `check` does, for one flight and per lane.
+    #[test]
+    fn contains_is_check_ok() {
+        let env = Envelope::default();
+        let mut states = Vec::new();
+        for x in [
+            0.0,
+            1.0,
+            9_999.0,
+            1e4,
+            10_000.001,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ] {
+            for field in 0..4 {
+                let mut s = State::default();
+                match field {
+                    0 => s.position[1] = x,
+                    1 => s.velocity[0] = x / 20.0,
+                    2 => s.angular_velocity[2] = x / 10.0,
+                    _ => s.rotor_speeds[3] = x,
+                }
+                states.push(s);
+            }
+        }
+        for (k, s) in states.iter().enumerate() {
+            assert_eq!(env.contains(s), env.check(0.0, s).is_ok(), "state {k}");
+            let other = &states[(k + 5) % states.len()];
+            let pack = |f: fn(&State) -> nalgebra::Vector3<f64>| {
+                nalgebra::Vector3::from_fn(|i, _| {
+                    F64x2::from_lanes(|l| if l == 0 { f(s)[i] } else { f(other)[i] })
+                })
+            };
+            let lanes = StateOf {
+                position: pack(|s| s.position),
+                velocity: pack(|s| s.velocity),
+                angular_velocity: pack(|s| s.angular_velocity),
+                rotation: s.rotation.map(F64x2::splat),
+                rotor_speeds: nalgebra::Vector6::from_fn(|i, _| {
+                    F64x2::from_lanes(|l| {
+                        if l == 0 {
+                            s.rotor_speeds[i]
+                        } else {
+                            other.rotor_speeds[i]
+                        }
+                    })
+                }),
+            };
+            let m = env.contains(&lanes);
+            assert_eq!(
+                F64x2::mask_lane(m, 0),
+                env.check(0.0, s).is_ok(),
+                "state {k}"
+            );
+            assert_eq!(
+                F64x2::mask_lane(m, 1),
+                env.check(0.0, other).is_ok(),
+                "state {k}"
+            );
+        }
     }
 }

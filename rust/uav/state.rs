@@ -39,17 +39,25 @@ impl Default for State {
     }
 }
 
-impl State {
-    /// True if every component is finite.
-    #[inline]
-    pub fn is_finite(&self) -> bool {
-        // every component tested (no branch per component): checked after every physics step
-        let finite = |ok: bool, x: &f64| ok & x.is_finite();
-        let ok = self.position.iter().fold(true, finite);
+impl<T: Real> StateOf<T> {
+    /// Per lane, whether every component is finite (every component tested, no branch per
+    /// component: checked after every physics step).
+    #[inline(always)]
+    pub fn finite(&self) -> T::Mask {
+        let finite = |ok: T::Mask, x: &T| T::and(ok, x.is_finite());
+        let ok = self.position.iter().fold(T::all_true(), finite);
         let ok = self.velocity.iter().fold(ok, finite);
         let ok = self.angular_velocity.iter().fold(ok, finite);
         let ok = self.rotation.iter().fold(ok, finite);
         self.rotor_speeds.iter().fold(ok, finite)
+    }
+}
+
+impl State {
+    /// True if every component is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.finite()
     }
 
     /// Check a user-supplied state: finite, rotation orthonormal (defect <= 1e-6) with

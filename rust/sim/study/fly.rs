@@ -82,7 +82,6 @@ struct Prepared<S> {
     sim: Simulator,
     initial: crate::uav::State,
     position: S,
-    reference: Reference,
     environment: Environment,
     duration: f64,
 }
@@ -111,13 +110,11 @@ fn prepare<C: AxisController + Clone>(
             .environment(spec.config.physics_dt, ratios.control, ratios.attitude)?;
     let sim = Simulator::new(vehicle, controller, spec.config)?;
     let duration = reference.duration();
-    let position =
-        PositionController::new([axis.clone(), axis.clone(), axis], reference.clone(), 0.0);
+    let position = PositionController::new([axis.clone(), axis.clone(), axis], reference, 0.0);
     Ok(Prepared {
         sim,
         initial,
         position,
-        reference,
         environment,
         duration,
     })
@@ -155,22 +152,13 @@ pub fn fly_with<C: AxisController + Clone>(
     axis: C,
     interrupted: &dyn Fn() -> bool,
 ) -> Result<Flight, FlightError> {
-    fly_prepared(spec, prepare(spec, axis)?, interrupted)
-}
-
-fn fly_prepared<S: VelocitySource>(
-    spec: &FlightSpec,
-    prepared: Prepared<S>,
-    interrupted: &dyn Fn() -> bool,
-) -> Result<Flight, FlightError> {
     let Prepared {
         mut sim,
         initial,
         mut position,
-        reference,
         mut environment,
         duration,
-    } = prepared;
+    } = prepare(spec, axis)?;
     if environment.is_calm() {
         sim.run_in(&mut position, &initial, duration, interrupted, &mut Calm)?;
     } else {
@@ -182,7 +170,7 @@ fn fly_prepared<S: VelocitySource>(
             &mut environment,
         )?;
     }
-    Ok(finish(spec, &reference, sim.take_log()))
+    Ok(finish(spec, position.reference(), sim.take_log()))
 }
 
 /// The outer loop of a spec, fuzzy or PID, as one type (a lockstep run needs one type of
@@ -214,13 +202,21 @@ impl VelocitySource for Axes {
     }
 }
 
+impl Axes {
+    fn reference(&self) -> &Reference {
+        match self {
+            Axes::Fuzzy(p) => p.reference(),
+            Axes::Pid(p) => p.reference(),
+        }
+    }
+}
+
 impl<S> Prepared<S> {
     fn map<T>(self, f: impl FnOnce(S) -> T) -> Prepared<T> {
         Prepared {
             sim: self.sim,
             initial: self.initial,
             position: f(self.position),
-            reference: self.reference,
             environment: self.environment,
             duration: self.duration,
         }
@@ -238,12 +234,10 @@ fn prepare_spec(spec: &FlightSpec) -> Result<Prepared<Axes>, FlightError> {
     })
 }
 
-/// Whether two prepared flights can share a lockstep run: calm air, the same vehicle,
+/// Whether two prepared flights through calm air can share a lockstep run: the same vehicle,
 /// controller, rates and duration.
 fn can_share<S>(a: &Prepared<S>, b: &Prepared<S>) -> bool {
-    a.environment.is_calm()
-        && b.environment.is_calm()
-        && a.duration == b.duration
+    a.duration == b.duration
         && a.sim.config() == b.sim.config()
         && a.sim.vehicle() == b.sim.vehicle()
         && a.sim.controller() == b.sim.controller()
@@ -266,8 +260,12 @@ pub fn fly_all_until(
     let mut groups: Vec<Vec<(usize, Prepared<Axes>)>> = Vec::new();
     let mut alone: Vec<usize> = Vec::new();
     for (i, spec) in specs.iter().enumerate() {
+        if lanes == 1 {
+            alone.push(i);
+            continue;
+        }
         match prepare_spec(spec) {
-            Ok(p) if lanes > 1 && p.environment.is_calm() => {
+            Ok(p) if p.environment.is_calm() => {
                 match groups
                     .iter_mut()
                     .find(|g| g.len() < lanes && can_share(&g[0].1, &p))
@@ -280,36 +278,46 @@ pub fn fly_all_until(
             _ => alone.push(i),
         }
     }
-    // one lone flight in a group of its own: the scalar loop is faster than one lane
+    // one lone flight in a group of its own: the scalar loop is faster than one lane (and
+    // `fly_until`'s loop, for the spec's own axis type, faster than one for the `Axes` enum:
+    // 51 against 68 ms for three case-study flights, one core)
     for g in groups.iter().filter(|g| g.len() == 1) {
         alone.push(g[0].0);
     }
     groups.retain(|g| g.len() > 1);
     let fly_group =
         |group: Vec<(usize, Prepared<Axes>)>| -> Vec<(usize, Result<Flight, FlightError>)> {
-            let duration = group[0].1.duration;
-            let initial: Vec<_> = group.iter().map(|(_, p)| p.initial.clone()).collect();
-            let mut sources: Vec<Axes> = group.iter().map(|(_, p)| p.position.clone()).collect();
-            let sim = &group[0].1.sim;
-            let runs = match group.len() {
+            let mut index = Vec::with_capacity(group.len());
+            let mut initial = Vec::with_capacity(group.len());
+            let mut sources = Vec::with_capacity(group.len());
+            // the simulator and duration of the first (all share them: `can_share`)
+            let mut first = None;
+            for (i, p) in group {
+                index.push(i);
+                initial.push(p.initial);
+                sources.push(p.position);
+                first.get_or_insert((p.sim, p.duration));
+            }
+            let Some((sim, duration)) = first else {
+                return Vec::new(); // no group is empty
+            };
+            let runs = match index.len() {
                 2 => sim.run_lockstep::<F64x2, _>(&mut sources, &initial, duration, interrupted),
                 _ => sim.run_lockstep::<F64x4, _>(&mut sources, &initial, duration, interrupted),
             };
             match runs {
-                Ok(runs) => group
+                Ok(runs) => index
                     .iter()
                     .zip(runs)
-                    .map(|((i, p), run)| {
+                    .zip(&sources)
+                    .map(|((&i, run), source)| {
                         let flight = run
                             .outcome
-                            .map(|()| finish(&specs[*i], &p.reference, run.log));
-                        (*i, flight)
+                            .map(|()| finish(&specs[i], source.reference(), run.log));
+                        (i, flight)
                     })
                     .collect(),
-                Err(e) => group
-                    .iter()
-                    .map(|(i, _)| (*i, Err(e.clone().into())))
-                    .collect(),
+                Err(e) => index.iter().map(|&i| (i, Err(e.clone().into()))).collect(),
             }
         };
     let fly_alone = |i: usize| vec![(i, fly_until(&specs[i], interrupted))];
