@@ -12,7 +12,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector4, Vector6};
 
 use super::disturbance::{Calm, Surroundings};
 use super::error::FlightError;
@@ -278,28 +278,57 @@ impl Simulator {
     ) -> Result<&SimLog, FlightError> {
         self.vehicle.validate_state(initial)?;
         let n_steps = self.config.steps(duration)?;
+        self.log.clear_and_reserve(self.log_len(duration)?)?;
+        source.reset();
+        let mut state = initial.clone();
+        let mut log = std::mem::take(&mut self.log);
+        let carry = Carry::start(n_steps, &self.vehicle, &state);
+        let flown = self.fly_from(
+            source,
+            &mut state,
+            &mut log,
+            carry,
+            interrupted,
+            environment,
+        );
+        self.state = state;
+        self.log = log;
+        flown?;
+        Ok(&self.log)
+    }
+
+    /// The loop of [`Simulator::run_in`] from `carry` (a flight's first step, or where a
+    /// lockstep run handed it back: [`crate::sim::LaneRun`]) to its end, `state` and `log`
+    /// the flight's own (the log sized for the whole flight).
+    pub(super) fn fly_from<S: VelocitySource + ?Sized, E: Surroundings>(
+        &self,
+        source: &mut S,
+        state: &mut State,
+        log: &mut SimLog,
+        carry: Carry,
+        interrupted: &dyn Fn() -> bool,
+        environment: &mut E,
+    ) -> Result<(), FlightError> {
         let Ratios {
             attitude: att_every,
             control: ctl_every,
             log: log_every,
         } = self.ratios;
-        self.log.clear_and_reserve(self.log_len(duration)?)?;
-        self.state = initial.clone();
-        source.reset();
         let dt = self.config.physics_dt;
         let decay = self.vehicle.motor_decay(dt);
         let physics = self.vehicle.physics(&decay);
-        let mut cmd = VelocityCommand::default();
-        let mut setpoint = Setpoint::new(cmd);
-        let mut w_cmd = self.state.rotor_speeds;
-        // the wrench of the rotor speeds at the start of each step, handed on by the step
-        let mut wrench = self.vehicle.allocator().wrench(&self.state.rotor_speeds);
-        // steps until the next source sample, controller update and log sample: counters in
-        // place of `k % every == 0` (an integer division each, every step)
-        let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
-        for k in 0..=n_steps {
+        let Carry {
+            k: first,
+            n_steps,
+            mut cmd,
+            mut setpoint,
+            mut w_cmd,
+            mut wrench,
+            due: [mut ctl_in, mut att_in, mut log_in],
+        } = carry;
+        for k in first..=n_steps {
             let t = k as f64 * dt;
-            let seen = environment.measure(k, &self.state);
+            let seen = environment.measure(k, state);
             if ctl_in == 0 {
                 ctl_in = ctl_every;
                 cmd = source.desired_velocity(t, self.config.control_dt, seen)?;
@@ -321,7 +350,7 @@ impl Simulator {
             att_in -= 1;
             if log_in == 0 {
                 log_in = log_every;
-                self.log.push(t, &self.state, &cmd, &w_cmd);
+                log.push(t, state, &cmd, &w_cmd);
             }
             log_in -= 1;
             if k == n_steps {
@@ -331,11 +360,46 @@ impl Simulator {
                 return Err(FlightError::Interrupted { t });
             }
             let wind = environment.wind(k, t);
-            wrench = physics.advance(&mut self.state, &w_cmd, wind.as_ref(), &wrench);
-            self.config
-                .envelope
-                .check((k + 1) as f64 * dt, &self.state)?;
+            wrench = physics.advance(state, &w_cmd, wind.as_ref(), &wrench);
+            self.config.envelope.check((k + 1) as f64 * dt, state)?;
         }
-        Ok(&self.log)
+        Ok(())
+    }
+}
+
+/// Where a flight's loop stands at the top of step `k`: what the loop of [`Simulator::run_in`]
+/// carries from one step to the next besides the state, the log and the source.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Carry {
+    /// The next step.
+    pub k: usize,
+    /// The flight's last step.
+    pub n_steps: usize,
+    /// The last sample of the source.
+    pub cmd: VelocityCommand,
+    /// Its set-point.
+    pub setpoint: Setpoint,
+    /// The held rotor-speed commands \[rad/s\].
+    pub w_cmd: Vector6<f64>,
+    /// The wrench of the rotor speeds at the start of step `k`, handed on by each step.
+    pub wrench: Vector4<f64>,
+    /// Steps until the next source sample, controller update and log sample: counters in
+    /// place of `k % every == 0` (an integer division each, every step).
+    pub due: [usize; 3],
+}
+
+impl Carry {
+    /// Before the first step of a flight of `n_steps` from `state`.
+    pub fn start(n_steps: usize, vehicle: &Y6, state: &State) -> Self {
+        let cmd = VelocityCommand::default();
+        Carry {
+            k: 0,
+            n_steps,
+            cmd,
+            setpoint: Setpoint::new(cmd),
+            w_cmd: state.rotor_speeds,
+            wrench: vehicle.allocator().wrench(&state.rotor_speeds),
+            due: [0; 3],
+        }
     }
 }

@@ -14,7 +14,8 @@
 
 use nalgebra::{SMatrix, Vector3, Vector6};
 
-use super::engine::{Simulator, INTERRUPT_EVERY};
+use super::disturbance::Calm;
+use super::engine::{Carry, Simulator, INTERRUPT_EVERY};
 use super::error::FlightError;
 use super::log::SimLog;
 use crate::control::{Setpoint, VelocityCommand, VelocitySource};
@@ -30,9 +31,24 @@ pub struct LaneRun {
     pub log: SimLog,
     /// The state at the end (the offending state if the flight failed).
     pub state: State,
-    /// `Ok`, or the error [`Simulator::run`] returns for this flight.
+    /// `Ok`, or the error [`Simulator::run`] returns for this flight (so far, if the run
+    /// is not finished).
     pub outcome: Result<(), FlightError>,
+    /// Where the lockstep run handed this flight back before its end, if it did
+    /// ([`Simulator::run_lockstep_split`]).
+    rest: Option<Carry>,
 }
+
+impl LaneRun {
+    /// Whether the flight is over (else [`Simulator::fly_rest`] flies the rest of it).
+    pub fn is_finished(&self) -> bool {
+        self.rest.is_none()
+    }
+}
+
+/// Steps between two polls of the `split` callback of [`Simulator::run_lockstep_split`]
+/// (about 0.05 ms of a pair's work: a core that falls idle takes its flight at once).
+pub const SPLIT_EVERY: usize = 128;
 
 /// Lanes of `ms` packed into one matrix of [`L`] (`lanes[l]` is the flight in lane `l`).
 #[inline(always)]
@@ -199,13 +215,35 @@ impl Simulator {
     /// is the bits of `run_until(&mut sources[i], &initial[i], duration, interrupted)` (NaN
     /// payloads aside, which Rust leaves unspecified). Fewer than one or more than `L::N`
     /// sources, or a different number of initial states, is an error. This simulator's own
-    /// log and state are left as they are.
+    /// log and state are left as they are. Once a single flight is left, it flies on alone
+    /// (the scalar loop is faster than one lane of a pack).
     pub fn run_lockstep<L: Pack, S: VelocitySource>(
         &self,
         sources: &mut [S],
         initial: &[State],
         duration: f64,
         interrupted: &dyn Fn() -> bool,
+    ) -> Result<Vec<LaneRun>, ParamError> {
+        let mut runs =
+            self.run_lockstep_split::<L, S>(sources, initial, duration, interrupted, &|| false)?;
+        for (source, run) in sources.iter_mut().zip(&mut runs) {
+            self.fly_rest(source, run, interrupted);
+        }
+        Ok(runs)
+    }
+
+    /// [`Simulator::run_lockstep`] that also asks `split` every [`SPLIT_EVERY`] steps and,
+    /// when it says so, hands every flight still flying back unfinished (a [`LaneRun`] that
+    /// is not [`LaneRun::is_finished`]), to be finished one by one with
+    /// [`Simulator::fly_rest`], e.g. on cores that fell idle: the bits are the same wherever
+    /// the flights are split. A single flight left is handed back whatever `split` says.
+    pub fn run_lockstep_split<L: Pack, S: VelocitySource>(
+        &self,
+        sources: &mut [S],
+        initial: &[State],
+        duration: f64,
+        interrupted: &dyn Fn() -> bool,
+        split: &dyn Fn() -> bool,
     ) -> Result<Vec<LaneRun>, ParamError> {
         let n = sources.len();
         if !(1..=L::N).contains(&n) {
@@ -228,10 +266,10 @@ impl Simulator {
                 log: SimLog::default(),
                 state: s.clone(),
                 outcome: Ok(()),
+                rest: None,
             })
             .collect();
         // what `run_in` checks before its loop, per flight
-        let mut live = [false; LANES];
         for (i, run) in runs.iter_mut().enumerate() {
             let ready = self
                 .vehicle()
@@ -240,46 +278,37 @@ impl Simulator {
                 .and_then(|()| self.config().steps(duration).map_err(FlightError::from))
                 .and_then(|_| self.reserve_log(&mut run.log, duration));
             match ready {
-                Ok(()) => {
-                    sources[i].reset();
-                    live[i] = true;
-                }
+                Ok(()) => sources[i].reset(),
                 Err(e) => run.outcome = Err(e),
             }
         }
-        let Some(first) = live.iter().position(|&l| l) else {
-            return Ok(runs);
-        };
-        // lanes without a flight fly a copy of the first live one
-        let lanes: [usize; LANES] =
-            std::array::from_fn(|l| if l < n && live[l] { l } else { first });
-        let mut st: StateOf<L> = pack_state(&lanes, initial);
         crate::simd::dispatch(
             #[inline(always)]
             || {
-                self.lockstep_loop(
+                self.lockstep_loop::<L, S>(
                     sources,
-                    &mut st,
+                    initial,
                     &mut runs,
-                    &mut live,
                     duration,
                     interrupted,
+                    split,
                 )
             },
         );
         Ok(runs)
     }
 
-    /// The loop of [`Simulator::run_lockstep`] (that of [`Simulator::run_in`], per lane).
+    /// The loop of [`Simulator::run_lockstep_split`] (that of [`Simulator::run_in`], per lane)
+    /// for the flights whose `runs` are still `Ok` (the others were refused before it).
     #[inline(always)]
     fn lockstep_loop<L: Pack, S: VelocitySource>(
         &self,
         sources: &mut [S],
-        st: &mut StateOf<L>,
+        initial: &[State],
         runs: &mut [LaneRun],
-        live: &mut [bool; LANES],
         duration: f64,
         interrupted: &dyn Fn() -> bool,
+        split: &dyn Fn() -> bool,
     ) {
         let (vehicle, controller, config) = (self.vehicle(), self.controller(), self.config());
         let ratios = self.ratios();
@@ -287,6 +316,17 @@ impl Simulator {
             return; // checked per lane by the caller
         };
         let n = sources.len();
+        let live = &mut [false; LANES];
+        for (l, run) in live.iter_mut().zip(runs.iter()) {
+            *l = run.outcome.is_ok();
+        }
+        let Some(first) = live.iter().position(|&l| l) else {
+            return;
+        };
+        // lanes without a flight fly a copy of the first live one
+        let lanes: [usize; LANES] =
+            std::array::from_fn(|l| if l < n && live[l] { l } else { first });
+        let st: &mut StateOf<L> = &mut pack_state(&lanes, initial);
         let dt = config.physics_dt;
         let physics: Physics<L> = vehicle.physics(&vehicle.motor_decay(dt));
         let mut cmd = [VelocityCommand::default(); LANES];
@@ -306,7 +346,25 @@ impl Simulator {
             live[i] = false;
         };
         let (mut ctl_in, mut att_in, mut log_in) = (0, 0, 0);
+        // one flight left of several: it flies on alone
+        let alone = |live: &[bool; LANES]| n > 1 && live.iter().filter(|&&l| l).count() == 1;
+        let mut tail = alone(live);
         for k in 0..=n_steps {
+            if tail || (k % SPLIT_EVERY == 0 && k > 0 && split()) {
+                for i in (0..n).filter(|&i| live[i]) {
+                    runs[i].state = lane_state(st, i);
+                    runs[i].rest = Some(Carry {
+                        k,
+                        n_steps,
+                        cmd: cmd[i],
+                        setpoint: sp.each[i],
+                        w_cmd: unpack(&w_cmd, i),
+                        wrench: unpack(&wrench, i),
+                        due: [ctl_in, att_in, log_in],
+                    });
+                }
+                return;
+            }
             let t = k as f64 * dt;
             if ctl_in == 0 {
                 ctl_in = ratios.control;
@@ -347,6 +405,7 @@ impl Simulator {
                 };
                 if ended {
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
+                    tail = alone(live);
                 }
                 follow(j, &mut sp, &mut cmd, live);
             }
@@ -399,6 +458,7 @@ impl Simulator {
                 if ended {
                     mirror(j, st, &mut w_cmd, &mut wrench, live);
                     follow(j, &mut sp, &mut cmd, live);
+                    tail = alone(live);
                 }
             }
         }
@@ -406,6 +466,28 @@ impl Simulator {
             if live[i] {
                 runs[i].state = lane_state(st, i);
             }
+        }
+    }
+
+    /// Fly the rest of a flight a lockstep run of this simulator handed back
+    /// ([`Simulator::run_lockstep_split`]), alone, with the flight's own source; nothing if
+    /// the flight is over. The run then holds what [`Simulator::run_until`] of the whole
+    /// flight leaves.
+    pub fn fly_rest<S: VelocitySource + ?Sized>(
+        &self,
+        source: &mut S,
+        run: &mut LaneRun,
+        interrupted: &dyn Fn() -> bool,
+    ) {
+        if let Some(carry) = run.rest.take() {
+            run.outcome = self.fly_from(
+                source,
+                &mut run.state,
+                &mut run.log,
+                carry,
+                interrupted,
+                &mut Calm,
+            );
         }
     }
 

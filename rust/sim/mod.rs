@@ -12,5 +12,5 @@ pub mod study;
 pub use disturbance::{Calm, Disturbance, Environment, Surroundings};
 pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
-pub use lockstep::LaneRun;
+pub use lockstep::{LaneRun, SPLIT_EVERY};
 pub use log::{SimLog, MAX_LOG_SAMPLES};

@@ -15,7 +15,7 @@ use it2fpid::sim::study::{
     fly_all_until, fly_until, reproduce_until, set_max_lanes, AxisKind, FlightSpec, PAPER_SETTINGS,
     SATURATED,
 };
-use it2fpid::sim::{FlightError, LaneRun, SimConfig, SimLog, Simulator};
+use it2fpid::sim::{FlightError, LaneRun, SimConfig, SimLog, Simulator, SPLIT_EVERY};
 use it2fpid::uav::{State, Y6Params, Y6};
 
 /// Every f64 of a log, as bits (so that -0 and +0, or two NaN payloads, differ).
@@ -102,7 +102,10 @@ fn hover(sim: &Simulator, p: Vector3<f64>) -> State {
 }
 
 /// Each lane of a lockstep run of `sources` against `run_until` of that source alone, with
-/// `stop` building a fresh interruption callback for each run.
+/// `stop` building a fresh interruption callback for each run; then the same with the flights
+/// split off at the `m`-th poll of `split` for each `m` in [`SPLITS`] (every flight still
+/// flying finished alone by `fly_rest`, each with a fresh callback: no split of these tests
+/// comes between two polls of an interruption callback that counts its calls).
 fn check_lanes<L: Pack>(
     sim: &Simulator,
     sources: &[Scripted],
@@ -110,24 +113,68 @@ fn check_lanes<L: Pack>(
     duration: f64,
     stop: &dyn Fn() -> Box<dyn Fn() -> bool>,
 ) -> Vec<LaneRun> {
+    let alone: Vec<(Simulator, Result<(), FlightError>)> = (0..sources.len())
+        .map(|i| {
+            let mut alone = sim.clone();
+            let mut source = sources[i].clone();
+            let stop_alone = stop();
+            let outcome = alone
+                .run_until(&mut source, &initial[i], duration, &*stop_alone)
+                .map(|_| ());
+            (alone, outcome)
+        })
+        .collect();
     let mut lanes = sources.to_vec();
     let stop_lanes = stop();
     let runs = sim
         .run_lockstep::<L, _>(&mut lanes, initial, duration, &*stop_lanes)
         .unwrap();
-    assert_eq!(runs.len(), sources.len());
-    for (i, run) in runs.iter().enumerate() {
-        let mut alone = sim.clone();
-        let mut source = sources[i].clone();
-        let stop_alone = stop();
-        let outcome = alone
-            .run_until(&mut source, &initial[i], duration, &*stop_alone)
-            .map(|_| ());
-        assert_eq!(run.outcome, outcome, "lane {i} of {}: outcome", L::N);
+    same_as_alone::<L>(&runs, &alone, "whole");
+    let polls = (duration / sim.config().physics_dt) as usize / SPLIT_EVERY;
+    for m in SPLITS.into_iter().filter(|&m| m <= polls) {
+        let mut lanes = sources.to_vec();
+        let stop_lanes = stop();
+        let calls = Cell::new(0);
+        let split = || {
+            calls.set(calls.get() + 1);
+            calls.get() >= m
+        };
+        let mut split_runs = sim
+            .run_lockstep_split::<L, _>(&mut lanes, initial, duration, &*stop_lanes, &split)
+            .unwrap();
+        for (source, run) in lanes.iter_mut().zip(&mut split_runs) {
+            sim.fly_rest(source, run, &*stop());
+            assert!(run.is_finished());
+        }
+        let at = format!("split at poll {m}");
+        same_as_alone::<L>(&split_runs, &alone, &at);
+    }
+    runs
+}
+
+/// The polls of the `split` callback at which [`check_lanes`] splits its flights off: before
+/// the first interruption poll (step 1024), and after the last flight of
+/// `each_lane_is_its_own_flight_however_the_others_end` ended (4 s) but the first.
+const SPLITS: [usize; 4] = [1, 3, 7, 40];
+
+/// Each of `runs` is the flight (simulator and outcome) of its entry in `alone`.
+fn same_as_alone<L: Pack>(
+    runs: &[LaneRun],
+    alone: &[(Simulator, Result<(), FlightError>)],
+    how: &str,
+) {
+    assert_eq!(runs.len(), alone.len());
+    for (i, (run, (alone, outcome))) in runs.iter().zip(alone).enumerate() {
+        assert_eq!(
+            &run.outcome,
+            outcome,
+            "lane {i} of {} ({how}): outcome",
+            L::N
+        );
         assert_eq!(
             log_bits(&run.log),
             log_bits(alone.log()),
-            "lane {i} of {}: log",
+            "lane {i} of {} ({how}): log",
             L::N
         );
         // a flight refused before it starts has no state of its own: the lane keeps its
@@ -136,12 +183,11 @@ fn check_lanes<L: Pack>(
             assert_eq!(
                 state_bits(&run.state),
                 state_bits(alone.state()),
-                "lane {i} of {}: state",
+                "lane {i} of {} ({how}): state",
                 L::N
             );
         }
     }
-    runs
 }
 
 fn never() -> Box<dyn Fn() -> bool> {

@@ -18,6 +18,7 @@ use crate::sim::engine::Simulator;
 use crate::sim::error::FlightError;
 use crate::sim::log::SimLog;
 use crate::sim::metrics::{flight_metrics, FlightMetrics, MetricSpec, Step};
+use crate::sim::LaneRun;
 use crate::uav::Y6;
 
 /// One flight: the log, the reference at the log times (n x 3) and its metrics.
@@ -285,8 +286,10 @@ pub fn fly_all_until(
         alone.push(g[0].0);
     }
     groups.retain(|g| g.len() > 1);
+    let idle = Idle::new(groups.len() + alone.len());
     let fly_group =
         |group: Vec<(usize, Prepared<Axes>)>| -> Vec<(usize, Result<Flight, FlightError>)> {
+            let _task = idle.start();
             let mut index = Vec::with_capacity(group.len());
             let mut initial = Vec::with_capacity(group.len());
             let mut sources = Vec::with_capacity(group.len());
@@ -301,10 +304,45 @@ pub fn fly_all_until(
             let Some((sim, duration)) = first else {
                 return Vec::new(); // no group is empty
             };
+            // on rayon's threads, the flights are split off when a thread falls idle (the
+            // pair of the case study when its third flight lands) and finished one a thread
+            let split = || parallel && idle.idle();
             let runs = match index.len() {
-                2 => sim.run_lockstep::<F64x2, _>(&mut sources, &initial, duration, interrupted),
-                _ => sim.run_lockstep::<F64x4, _>(&mut sources, &initial, duration, interrupted),
+                2 => sim.run_lockstep_split::<F64x2, _>(
+                    &mut sources,
+                    &initial,
+                    duration,
+                    interrupted,
+                    &split,
+                ),
+                _ => sim.run_lockstep_split::<F64x4, _>(
+                    &mut sources,
+                    &initial,
+                    duration,
+                    interrupted,
+                    &split,
+                ),
             };
+            let runs = runs.map(|mut runs| {
+                let unfinished = |(_, run): &(&mut Axes, &mut LaneRun)| !run.is_finished();
+                let rest = |(source, run): (&mut Axes, &mut LaneRun)| {
+                    let _task = idle.start();
+                    sim.fly_rest(source, run, interrupted);
+                };
+                if parallel {
+                    drop(_task);
+                    idle.queue(runs.iter().filter(|r| !r.is_finished()).count());
+                    let each = sources.par_iter_mut().zip(&mut runs);
+                    each.filter(unfinished).for_each(rest);
+                } else {
+                    sources
+                        .iter_mut()
+                        .zip(&mut runs)
+                        .filter(unfinished)
+                        .for_each(rest);
+                }
+                runs
+            });
             match runs {
                 Ok(runs) => index
                     .iter()
@@ -320,7 +358,10 @@ pub fn fly_all_until(
                 Err(e) => index.iter().map(|&i| (i, Err(e.clone().into()))).collect(),
             }
         };
-    let fly_alone = |i: usize| vec![(i, fly_until(&specs[i], interrupted))];
+    let fly_alone = |i: usize| {
+        let _task = idle.start();
+        vec![(i, fly_until(&specs[i], interrupted))]
+    };
     let done: Vec<Vec<(usize, Result<Flight, FlightError>)>> = if parallel {
         groups
             .into_par_iter()
@@ -341,6 +382,55 @@ pub fn fly_all_until(
     // every spec went to exactly one group or to `alone`
     debug_assert!(out.iter().all(Option::is_some));
     out.into_iter().flatten().collect()
+}
+
+/// The tasks of one [`fly_all_until`] on rayon's threads: whether a thread is idle, so that a
+/// lockstep run hands its flights back to be finished one a thread. A guess, not a rule:
+/// threads busy with other work than this call's count as idle. The results do not depend on
+/// it, only the speed.
+struct Idle {
+    threads: usize,
+    /// Tasks queued and not started.
+    waiting: AtomicUsize,
+    /// Tasks started and not finished.
+    running: AtomicUsize,
+}
+
+/// A started task of [`Idle`]; finished when dropped.
+struct Task<'a>(&'a Idle);
+
+impl Drop for Task<'_> {
+    fn drop(&mut self) {
+        self.0.running.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
+impl Idle {
+    fn new(tasks: usize) -> Self {
+        Idle {
+            threads: rayon::current_num_threads(),
+            waiting: AtomicUsize::new(tasks),
+            running: AtomicUsize::new(0),
+        }
+    }
+
+    fn queue(&self, tasks: usize) {
+        self.waiting.fetch_add(tasks, Ordering::Relaxed);
+    }
+
+    fn start(&self) -> Task<'_> {
+        // never below zero, should a task start twice
+        let _ = self
+            .waiting
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |w| w.checked_sub(1));
+        self.running.fetch_add(1, Ordering::Relaxed);
+        Task(self)
+    }
+
+    fn idle(&self) -> bool {
+        self.waiting.load(Ordering::Relaxed) == 0
+            && self.running.load(Ordering::Relaxed) < self.threads
+    }
 }
 
 /// Flights per lockstep run by default: two, one [`F64x2`] (an SSE2 register) of lanes.
