@@ -9,7 +9,8 @@ with every flight alone (`_core._set_lanes(1)`, the three on both cores as befor
 and both on one core (`parallel=False`), with real-time factors and whether every variant
 gives the same table; the calls of the variants are interleaved round by round (the machine
 is shared and noisy). Then the default `it2fpid sweep` grid (400 gain sets x 3 flights) on
-both cores (rayon) and serial.
+both cores (rayon) and serial, two flights of each gain set in lockstep or every flight alone
+(the baseline: serial, alone).
 """
 
 from __future__ import annotations
@@ -79,15 +80,17 @@ def main():
     n = 1
     for v in SWEEP_GRID.values():
         n *= len(v)
-    # the sweep flies every flight alone (pairs measured slower there: rust/sim/study/fly.rs)
+    # two flights of each gain set in lockstep, against the same with every flight alone
     med, out = interleaved(
         {
-            "rayon": (lanes, lambda: it2fpid.sweep(**SWEEP_GRID)),
-            "serial (baseline)": (lanes, lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID)),
+            "rayon, lockstep": (lanes, lambda: it2fpid.sweep(**SWEEP_GRID)),
+            "rayon, alone": (1, lambda: it2fpid.sweep(**SWEEP_GRID)),
+            "serial, lockstep": (lanes, lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID)),
+            "serial, alone (baseline)": (1, lambda: it2fpid.sweep(parallel=False, **SWEEP_GRID)),
         },
         args.sweep_repeat,
     )
-    base = med["serial (baseline)"]
+    base = med["serial, alone (baseline)"]
     print(f"sweep of {n} gain sets x 3 flights, median of {args.sweep_repeat}")
     for name, t in med.items():
         print(f"  {name:34s} {t:7.2f} s  {base / t:5.2f}x the baseline")

@@ -221,24 +221,40 @@ fn lockstep_flights_allocate_nothing_per_step() {
         ..State::default()
     };
     let initial = vec![x0; 3];
-    let count = |duration: f64, lanes: usize| {
+    // `split`: the flights handed back at the third poll and finished alone (`fly_rest`)
+    let count = |duration: f64, lanes: usize, split: bool| {
         let mut s = sources[..lanes].to_vec();
+        let polls = std::cell::Cell::new(0);
+        let hand_back = || {
+            polls.set(polls.get() + 1);
+            split && polls.get() >= 3
+        };
         let (n, runs) = allocations(|| {
-            if lanes == 2 {
-                sim.run_lockstep::<F64x2, _>(&mut s, &initial[..2], duration, &|| false)
+            let i = &initial[..lanes];
+            let runs = if lanes == 2 {
+                sim.run_lockstep_split::<F64x2, _>(&mut s, i, duration, &|| false, &hand_back)
             } else {
-                sim.run_lockstep::<F64x4, _>(&mut s, &initial, duration, &|| false)
-            }
+                sim.run_lockstep_split::<F64x4, _>(&mut s, i, duration, &|| false, &hand_back)
+            };
+            runs.map(|mut runs| {
+                for (source, run) in s.iter_mut().zip(&mut runs) {
+                    sim.fly_rest(source, run, &|| false);
+                }
+                runs
+            })
         });
         assert!(runs.unwrap().iter().all(|r| r.outcome.is_ok()));
+        if split {
+            assert_eq!(polls.get(), 3, "handed back at the third poll");
+        }
         n
     };
-    for lanes in [2, 3] {
-        count(1.0, lanes); // once-per-process work (feature detection) out of the way
-        let (short, long) = (count(5.0, lanes), count(60.0, lanes));
+    for (lanes, split) in [(2, false), (3, false), (2, true), (3, true)] {
+        count(1.0, lanes, split); // once-per-process work (feature detection) out of the way
+        let (short, long) = (count(5.0, lanes, split), count(60.0, lanes, split));
         assert_eq!(
             short, long,
-            "{lanes} lockstep flights: {short} allocations for 5 s, {long} for 60 s"
+            "{lanes} lockstep flights (split {split}): {short} allocations for 5 s, {long} for 60 s"
         );
     }
 }

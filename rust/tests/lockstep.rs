@@ -7,15 +7,16 @@ use std::cell::Cell;
 
 use nalgebra::Vector3;
 
+use it2fpid::control::FpidGains;
 use it2fpid::control::{
     GeometricGains, SourceError, VelocityCommand, VelocityController, VelocitySource,
 };
 use it2fpid::lanes::{F64x2, F64x4, Lanes, Pack};
 use it2fpid::sim::study::{
-    fly_all_until, fly_until, reproduce_until, set_max_lanes, AxisKind, FlightSpec, PAPER_SETTINGS,
-    SATURATED,
+    fly_all_until, fly_until, reproduce_until, set_max_lanes, sweep, AxisKind, FlightSpec,
+    PAPER_SETTINGS, SATURATED,
 };
-use it2fpid::sim::{FlightError, LaneRun, SimConfig, SimLog, Simulator, SPLIT_EVERY};
+use it2fpid::sim::{Cancel, FlightError, LaneRun, SimConfig, SimLog, Simulator, SPLIT_EVERY};
 use it2fpid::uav::{State, Y6Params, Y6};
 
 /// Every f64 of a log, as bits (so that -0 and +0, or two NaN payloads, differ).
@@ -363,9 +364,9 @@ fn fly_all_gives_each_flight_of_fly_until() {
     }
 }
 
-/// `reproduce` gives the same flights for every lane setting.
+/// `reproduce` and the sweep give the same flights for every lane setting.
 #[test]
-fn reproduce_is_the_same_for_every_lane_setting() {
+fn reproduce_and_sweep_are_the_same_for_every_lane_setting() {
     let base = FlightSpec::default();
     set_max_lanes(1);
     let alone = reproduce_until(&base, true, &|| false).unwrap();
@@ -380,5 +381,21 @@ fn reproduce_is_the_same_for_every_lane_setting() {
             );
         }
     }
+    // the sweep (each gain set's three flights on one thread, two in lockstep), from the
+    // default grid's gains to far more aggressive ones
+    let grid: Vec<FpidGains> = [
+        (0.15, 3e-4, 4.5, 0.025),
+        (3.0, 0.03, 20.0, 0.1),
+        (30.0, 3.0, 60.0, 1.0),
+    ]
+    .iter()
+    .map(|&(p, d, a, b)| FpidGains::new(p, d, a, b).unwrap())
+    .collect();
+    let rows = |lanes| {
+        set_max_lanes(lanes);
+        sweep(&base, &grid, false, &Cancel::new()).unwrap()
+    };
+    let alone = rows(1);
+    assert_eq!(rows(2), alone);
     set_max_lanes(it2fpid::sim::study::DEFAULT_LANES);
 }

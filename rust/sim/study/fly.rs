@@ -441,8 +441,8 @@ pub const DEFAULT_LANES: usize = 2;
 /// Most flights one lockstep run of [`reproduce`] takes; 1: every flight alone.
 static MAX_LANES: AtomicUsize = AtomicUsize::new(DEFAULT_LANES);
 
-/// Let [`reproduce`] fly at most `lanes` (clamped to `1..=LANES`) flights in one lockstep run
-/// from now on (process-wide; 1: none in lockstep), for benchmarks and tests: the results do
+/// Let [`reproduce`] and the sweep ([`crate::sim::study::sweep()`]) fly at most `lanes`
+/// (clamped to `1..=LANES`) flights in one lockstep run from now on (process-wide; 1: none in lockstep), for benchmarks and tests: the results do
 /// not change, only the speed.
 pub fn set_max_lanes(lanes: usize) {
     MAX_LANES.store(lanes.clamp(1, LANES), Ordering::Relaxed);
@@ -470,10 +470,7 @@ pub fn reproduce_until(
     reproduce_in_lanes(base, max_lanes(), parallel, interrupted)
 }
 
-/// [`reproduce_until`] with up to `lanes` flights per lockstep run (1: each alone, as the
-/// sweep flies them: there the pairs measured slower, 14.7 s against 13.1 s for the default
-/// grid, `benches/bench_case_study.py`: unstable gain sets end one flight of a pair early and
-/// the other flies on in the wider loop).
+/// [`reproduce_until`] with up to `lanes` flights per lockstep run (1: each alone).
 pub(crate) fn reproduce_in_lanes(
     base: &FlightSpec,
     lanes: usize,

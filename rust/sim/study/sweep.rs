@@ -1,7 +1,7 @@
 //! Gain sweeps: how often each claim of Section IV-C holds.
 use rayon::prelude::*;
 
-use super::fly::reproduce_in_lanes;
+use super::fly::{max_lanes, reproduce_in_lanes};
 use super::spec::FlightSpec;
 use super::SweepGrid;
 use crate::check;
@@ -142,9 +142,10 @@ fn sweep_one(base: &FlightSpec, gains: FpidGains, cancel: &Cancel) -> SweepRow {
     let outcome = if cancel.is_cancelled() {
         Err(FlightError::Interrupted { t: 0.0 })
     } else {
-        // the gain sets are the unit of parallel work: the three flights of one run in turn,
-        // each alone (see `reproduce_in_lanes`)
-        reproduce_in_lanes(&spec, 1, false, &interrupted)
+        // the gain sets are the unit of parallel work: the three flights of one fly on one
+        // thread, two in lockstep (8.8 s against 9.7 s for the default grid with each alone,
+        // `benches/bench_case_study.py`)
+        reproduce_in_lanes(&spec, max_lanes(), false, &interrupted)
             .map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)))
     };
     let claims = outcome.as_ref().map_or([false; 7], claims);
