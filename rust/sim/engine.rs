@@ -361,7 +361,11 @@ impl Simulator {
             }
             let wind = environment.wind(k, t);
             wrench = physics.advance(state, &w_cmd, wind.as_ref(), &wrench);
-            self.config.envelope.check((k + 1) as f64 * dt, state)?;
+            // the fast test, and the full one (the error) only when it fails
+            let envelope = &self.config.envelope;
+            if !envelope.contains(state) {
+                envelope.check((k + 1) as f64 * dt, state)?;
+            }
         }
         Ok(())
     }

@@ -103,14 +103,22 @@ impl fmt::Display for Diverged {
 impl std::error::Error for Diverged {}
 
 impl Envelope {
-    /// Per lane (several flights in lockstep: [`crate::lanes`]), whether [`Envelope::check`]
-    /// is `Ok`: finite and inside the envelope. `check` keeps its own chain of tests (through
-    /// this function the one-flight loop took 1.6 % more instructions); a test holds the two
-    /// to the same answer.
+    /// Per lane (several flights in lockstep: [`crate::lanes`]), a fast test that
+    /// [`Envelope::check`] is `Ok`: true only where it is, and false where it is not, but
+    /// also for finite states whose squared norms or sums overflow (the loops then ask
+    /// `check`, which has the last word). Cheaper than `check`'s chain: a squared norm within
+    /// its bound is finite, and the sum of the rotation's and the rotor speeds' components is
+    /// finite only if every one is (an infinity or a NaN anywhere makes it so).
     #[inline(always)]
     pub fn contains<T: Real>(&self, s: &StateOf<T>) -> T::Mask {
         let inside = |v: &nalgebra::Vector3<T>, max: f64| v.dot(v).le(T::splat(max.powi(2)));
-        let ok = T::and(s.finite(), inside(&s.position, self.max_position));
+        let r = &s.rotation;
+        let w = &s.rotor_speeds;
+        // a few independent partial sums (the additions' latencies overlap)
+        let sum = ((r[0] + r[1]) + (r[2] + r[3]))
+            + ((r[4] + r[5]) + (r[6] + r[7]))
+            + ((r[8] + w[0]) + (w[1] + w[2]) + (w[3] + w[4] + w[5]));
+        let ok = T::and(sum.is_finite(), inside(&s.position, self.max_position));
         let ok = T::and(ok, inside(&s.velocity, self.max_velocity));
         T::and(ok, inside(&s.angular_velocity, self.max_angular_velocity))
     }
@@ -144,7 +152,8 @@ mod tests {
     use super::*;
     use crate::lanes::{F64x2, Pack};
 
-    /// `contains` says `Ok` exactly where `check` does, for one flight and per lane.
+    /// `contains` says `Ok` exactly where `check` does, for one flight and per lane, but for
+    /// finite states whose sums overflow, where it says no and `check` yes.
     #[test]
     fn contains_is_check_ok() {
         let env = Envelope::default();
@@ -157,19 +166,38 @@ mod tests {
             10_000.001,
             1e300,
             f64::INFINITY,
+            f64::NEG_INFINITY,
             f64::NAN,
         ] {
-            for field in 0..4 {
+            for field in 0..5 {
                 let mut s = State::default();
                 match field {
                     0 => s.position[1] = x,
                     1 => s.velocity[0] = x / 20.0,
                     2 => s.angular_velocity[2] = x / 10.0,
+                    3 => s.rotation[(2, 1)] = x,
                     _ => s.rotor_speeds[3] = x,
                 }
                 states.push(s);
             }
         }
+        // an infinity of each sign: the sum is NaN
+        let mut s = State::default();
+        s.rotor_speeds[0] = f64::INFINITY;
+        s.rotation[(0, 2)] = f64::NEG_INFINITY;
+        states.push(s);
+        // finite, but the sums overflow: `contains` says no, `check` yes
+        let overflow = states.len();
+        let mut s = State::default();
+        s.rotor_speeds.fill(f64::MAX);
+        states.push(s);
+        let mut s = State::default();
+        s.rotation.fill(-f64::MAX);
+        states.push(s);
+        for s in &states[overflow..] {
+            assert!(!env.contains(s) && env.check(0.0, s).is_ok());
+        }
+        let states = &states[..overflow];
         for (k, s) in states.iter().enumerate() {
             assert_eq!(env.contains(s), env.check(0.0, s).is_ok(), "state {k}");
             let other = &states[(k + 5) % states.len()];
@@ -182,7 +210,15 @@ mod tests {
                 position: pack(|s| s.position),
                 velocity: pack(|s| s.velocity),
                 angular_velocity: pack(|s| s.angular_velocity),
-                rotation: s.rotation.map(F64x2::splat),
+                rotation: nalgebra::Matrix3::from_fn(|i, j| {
+                    F64x2::from_lanes(|l| {
+                        if l == 0 {
+                            s.rotation[(i, j)]
+                        } else {
+                            other.rotation[(i, j)]
+                        }
+                    })
+                }),
                 rotor_speeds: nalgebra::Vector6::from_fn(|i, _| {
                     F64x2::from_lanes(|l| {
                         if l == 0 {
