@@ -600,8 +600,8 @@ def reproduce(
     *, return_flights: Literal[False] = False, parallel: bool = True, **kwargs: Any
 ) -> dict[str, Table2Row]:
     """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; PS-1 and PS-2 fly in lockstep
-    on one core and PS-3 on the other, unless parallel=False (one core; the result is the
-    same, bit for bit)."""
+    on one core and PS-3 on the other (once PS-3 lands, the pair splits, one flight a core),
+    unless parallel=False (one core; the result is the same, bit for bit)."""
 
 @overload
 def reproduce(

@@ -91,8 +91,9 @@ mod _core {
         })
     }
 
-    /// Fly at most `n` flights in one lockstep run from now on (`None`: the default again; 1:
-    /// each flight alone): a hidden hook for benchmarks, every setting gives the same bits.
+    /// Let `reproduce` and `sweep` fly at most `n` flights in one lockstep run from now on
+    /// (`None`: the default again; 1: each flight alone): a hidden hook for benchmarks, every
+    /// setting gives the same bits.
     #[pyfunction]
     #[pyo3(signature = (n))]
     fn _set_lanes(n: Option<usize>) {
