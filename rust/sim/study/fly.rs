@@ -385,9 +385,10 @@ pub fn fly_all_until(
 }
 
 /// The tasks of one [`fly_all_until`] on rayon's threads: whether a thread is idle, so that a
-/// lockstep run hands its flights back to be finished one a thread. A guess, not a rule:
-/// threads busy with other work than this call's count as idle. The results do not depend on
-/// it, only the speed.
+/// lockstep run hands its flights back to be finished one a thread. A guess, not a rule: it
+/// sees only this call's tasks, so a call from a task of rayon's (nested in an outer parallel
+/// loop, as the calibration's flight triples are, whose other tasks keep the threads busy)
+/// never splits. The results do not depend on it, only the speed.
 struct Idle {
     threads: usize,
     /// Tasks queued and not started.
@@ -407,8 +408,13 @@ impl Drop for Task<'_> {
 
 impl Idle {
     fn new(tasks: usize) -> Self {
+        let nested = rayon::current_thread_index().is_some();
         Idle {
-            threads: rayon::current_num_threads(),
+            threads: if nested {
+                0
+            } else {
+                rayon::current_num_threads()
+            },
             waiting: AtomicUsize::new(tasks),
             running: AtomicUsize::new(0),
         }
