@@ -10,7 +10,10 @@
 //! [`VelocitySource`], at the control rate), the log, and the rare cases of the controller
 //! (saturation, extreme values: the controller's plain case says which lanes) and
 //! of the envelope run per lane on the scalar code. A lane whose flight ends early (error)
-//! goes on as a copy of a live lane, so it costs nothing and asks for no rare case.
+//! goes on as a copy of a live lane, so it costs nothing and asks for no rare case; once a
+//! single flight is left, or when the caller asks (a core fell idle:
+//! [`Simulator::run_lockstep_split`]), the flights still flying are handed back where they
+//! stand and fly on alone on the scalar loop ([`Simulator::fly_rest`]), the same bits.
 
 use nalgebra::{SMatrix, Vector3, Vector6};
 

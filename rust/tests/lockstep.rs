@@ -313,6 +313,9 @@ fn an_invalid_initial_state_fails_its_lane_only() {
     ];
     let runs = check_lanes::<F64x4>(&sim, &flights, &initial, 2.0, &never);
     assert!(runs[0].outcome.is_ok() && runs[1].outcome.is_err() && runs[2].outcome.is_ok());
+    // a pair with one flight refused: the other flies alone from its first step
+    let runs = check_lanes::<F64x2>(&sim, &flights[1..], &initial[1..], 2.0, &never);
+    assert!(runs[0].outcome.is_err() && runs[1].outcome.is_ok());
     let (mut sources, one) = (flights.clone(), &initial[..1]);
     assert!(sim
         .run_lockstep::<F64x2, _>(&mut sources, one, 2.0, &|| false)
