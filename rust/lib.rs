@@ -8,7 +8,7 @@
 //!   Karnik-Mendel (eq. 12), the closed form and its analysis (eqs. 13-18).
 //! * [`uav`]: Section IV-A, the Y6 coaxial tricopter: parameters, allocation, dynamics; and
 //!   the world it flies in (the paper's future work): wind, turbulence, gusts, sensors.
-//! * [`reference`]: Section IV-B, the eq. (22) waypoints as a step or line reference.
+//! * [`reference`](mod@reference): Section IV-B, the eq. (22) waypoints as a step or line reference.
 //! * [`control`]: Fig. 2 and Fig. 6, the DI-IT2-FPID, the PID baseline, the position
 //!   controller and the geometric SE(3) velocity controller.
 //! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies (the

@@ -2,7 +2,7 @@
 use crate::check;
 use crate::error::ParamError;
 
-/// Options common to [`Fpid`] and [`Pid`].
+/// Options common to [`super::Fpid`] and [`super::Pid`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AxisOptions {
     /// Anti-windup: the integral state is clamped to `[-limit, limit]` (Fpid: the integral of phi,

@@ -213,8 +213,8 @@ impl Allocator {
 
     /// Rotor speeds (rad/s) realising `wrench`, within limits, with the documented priority.
     ///
-    /// Inlined, with the saturating part out of line ([`Allocator::saturated`]): most requests
-    /// of a flight are met by `A^+ u` as it is ([`Allocator::plain`]).
+    /// Inlined, with the saturating part out of line (`Allocator::saturated`): most requests
+    /// of a flight are met by `A^+ u` as it is (`Allocator::plain`).
     #[inline]
     pub fn allocate(&self, wrench: &Vector4<f64>) -> Vector6<f64> {
         let (w, plain) = self.plain(wrench);

@@ -15,7 +15,7 @@
 //! (zero-order hold), so it is solved exactly: `w(s) = w_cmd + (w0 - w_cmd) exp(-s / tau)`.
 //! `w` approaches `w_cmd` monotonically, so the up/down choice cannot change within a step.
 //! The drag `F_d` acts on the velocity relative to the air (`w_wind`, world, held constant over
-//! a step: the wind is sampled at the wind rate and held, [`crate::uav::wind::WindField`]):
+//! a step: the wind is sampled at the wind rate and held, [`crate::uav::Wind`]):
 //! linear drag `c` and the rotor drag of RotorS `k_d` ([`super::Y6Params::rotor_drag`]), the
 //! rotor speeds taken at each stage like the wrench.
 //! The rigid body is integrated by classical RK4 with the rotor wrench evaluated at the

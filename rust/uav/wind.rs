@@ -11,7 +11,7 @@
 //! each integrates to `sigma^2` over `[0, inf)`.
 //!
 //! **Low-altitude tables** (altitude `h` in feet, 10 ft <= h <= 1000 ft; below 10 ft the
-//! 10 ft values are used): `L_w = h`, `L_u = L_v = h / (0.177 + 0.000823 h)^1.2` [ft];
+//! 10 ft values are used): `L_w = h`, `L_u = L_v = h / (0.177 + 0.000823 h)^1.2` \[ft\];
 //! `sigma_w = 0.1 W20`, `sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4`, with the
 //! wind speed at 20 ft `W20` = 15 kt (light), 30 kt (moderate), 45 kt (severe).
 //!

@@ -72,7 +72,7 @@ pub const PAPER_SETTINGS: [Setting; 3] = [
 /// One column of the paper's Table II, as printed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperRow {
-    /// "Mean squared error, [m]" (a squared error has unit m^2).
+    /// "Mean squared error, \[m\]" (a squared error has unit m^2).
     pub mse: f64,
     /// Overshoot \[m\].
     pub overshoot: f64,
