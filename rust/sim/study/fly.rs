@@ -330,8 +330,9 @@ pub fn fly_all_until(
                     sim.fly_rest(source, run, interrupted);
                 };
                 if parallel {
-                    drop(_task);
+                    // the rests queued before this task ends: no moment looks idle between
                     idle.queue(runs.iter().filter(|r| !r.is_finished()).count());
+                    drop(_task);
                     let each = sources.par_iter_mut().zip(&mut runs);
                     each.filter(unfinished).for_each(rest);
                 } else {
