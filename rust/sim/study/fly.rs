@@ -246,10 +246,12 @@ fn can_share<S>(a: &Prepared<S>, b: &Prepared<S>) -> bool {
 
 /// [`fly_until`] of every spec: flights that share their vehicle, velocity controller, rates
 /// and duration and fly in calm air (the case study's three) are flown up to `lanes` (1 to
-/// [`LANES`]; 1: none) at a time in lockstep on one core ([`Simulator::run_lockstep`]), the
-/// others one by one; `parallel`: the groups and the lone flights on rayon's threads. Entry
-/// `i` is the bits of `fly_until(&specs[i], interrupted)` (up to the time an interruption is
-/// seen).
+/// [`LANES`]; 1: none) at a time in lockstep on one core
+/// ([`Simulator::run_lockstep_split`]), the others one by one; `parallel`: the groups and the
+/// lone flights on rayon's threads, and a lockstep run hands its flights back to fly on alone,
+/// one a thread, once a thread of the pool is idle. Entry `i` is the bits of
+/// `fly_until(&specs[i], interrupted)` (up to the time an interruption is seen) wherever a run
+/// was split.
 pub fn fly_all_until(
     specs: &[FlightSpec],
     lanes: usize,
