@@ -331,9 +331,9 @@ pub fn fly_all_until(
                     let _task = idle.start();
                     sim.fly_rest(source, run, interrupted);
                 };
+                // the rests queued before this task ends: no moment looks idle between
+                idle.queue(runs.iter().filter(|r| !r.is_finished()).count());
                 if parallel {
-                    // the rests queued before this task ends: no moment looks idle between
-                    idle.queue(runs.iter().filter(|r| !r.is_finished()).count());
                     drop(_task);
                     let each = sources.par_iter_mut().zip(&mut runs);
                     each.filter(unfinished).for_each(rest);
@@ -428,10 +428,7 @@ impl Idle {
     }
 
     fn start(&self) -> Task<'_> {
-        // never below zero, should a task start twice
-        let _ = self
-            .waiting
-            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |w| w.checked_sub(1));
+        self.waiting.fetch_sub(1, Ordering::Relaxed);
         self.running.fetch_add(1, Ordering::Relaxed);
         Task(self)
     }
