@@ -239,6 +239,32 @@ fn the_km_system_gives_the_same_bits_at_every_level() {
             check_system(&sys, &x, &y);
         }
     }
+    // grids of two and three cores whose cells need no sorting (the vector form's `fixed`
+    // case: the consequents do not decrease along either input, nor from the right set of
+    // sigma1 to the upper set of sigma2), at several scales and with ties
+    for (n1, n2) in [(2, 2), (2, 3), (3, 2), (3, 3)] {
+        for (step1, step2) in [(1.0, 1.0), (0.5, 2.0), (0.0, 0.0), (1e-30, 1e-30)] {
+            let rules: Vec<f64> = (0..n1 * n2)
+                .map(|i| (i % n1) as f64 * step1 + (i / n1) as f64 * step2 - 1.0)
+                .collect();
+            let cores = |n: usize| match n {
+                2 => Partition::new("cores", vec![-1.0, 1.0]).unwrap(),
+                _ => Partition::new("cores", vec![-1.0, 0.25, 1.0]).unwrap(),
+            };
+            let sys = FuzzySystem::new(
+                cores(n1),
+                cores(n2),
+                RuleBase::new(n1, n2, rules).unwrap(),
+                Fou::new(0.6, 0.8).unwrap(),
+            )
+            .unwrap();
+            assert!(
+                sys.vector_form_is_fixed(),
+                "{n1} x {n2}, steps {step1}, {step2}"
+            );
+            check_system(&sys, &x, &y);
+        }
+    }
     // grids of every size the vector form covers and beyond it, uneven cores, ties among
     // consequents, consequents beyond 2^100 and below 2^-100 (the tracked search)
     for (n1, n2) in [(2, 2), (2, 5), (4, 3), (5, 5), (8, 8), (8, 9), (12, 3)] {

@@ -69,6 +69,12 @@ impl FuzzySystem {
         }
     }
 
+    /// Whether the vector form takes its `fixed` case (rules that need no sorting per cell).
+    #[cfg(test)]
+    pub(super) fn vector_form_is_fixed(&self) -> bool {
+        self.batch.as_ref().is_some_and(|b| b.is_fixed())
+    }
+
     /// The FOU parameters.
     pub fn fou(&self) -> Fou {
         self.fou
