@@ -241,21 +241,16 @@ impl Batch {
         // positive upper one (each factor of it is at most the upper degree's), and the
         // maxima start at 0, so those two need no test of firing.
         let (mut w_max, mut l_max) = (0.0f64, 0.0f64);
-        let (mut u_first, mut c_min) = (0.0f64, f64::INFINITY);
-        let (mut u_last, mut c_max) = (0.0f64, f64::NEG_INFINITY);
+        let (mut c_min, mut c_max) = (f64::INFINITY, f64::NEG_INFINITY);
         for t in (0..4).rev() {
-            let fires = upper[t] > 0.0;
-            u_first = if fires { upper[t] } else { u_first };
-            c_min = if fires { cons[t] } else { c_min };
+            c_min = if upper[t] > 0.0 { cons[t] } else { c_min };
         }
         for t in 0..4 {
             let (lo, up, c) = (lower[t], upper[t], cons[t]);
-            let fires = up > 0.0;
-            u_last = if fires { up } else { u_last };
             w_max = if up > w_max { up } else { w_max };
             l_max = if lo > l_max { lo } else { l_max };
             // the first of tied maxima, as the one-point code keeps it (0.0 and -0.0 tie)
-            c_max = if fires && c > c_max { c } else { c_max };
+            c_max = if up > 0.0 && c > c_max { c } else { c_max };
         }
         let single = c_min == c_max;
         let c_abs = if -c_min > c_max { -c_min } else { c_max };
