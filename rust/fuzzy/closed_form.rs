@@ -87,10 +87,12 @@ pub fn class_sums(s1: f64, s2: f64) -> ClassSums {
 /// Numerators and denominators of `yl` and `yr` (see the module docs).
 #[inline(always)]
 fn fractions(u: ClassSums, a: f64) -> (f64, f64, f64, f64) {
+    // the Z weight `a` or 1 times Z: `a Z` is formed once for both ends (and `1 Z` is `Z`)
+    let az = a * u.z;
     let nl = a * u.p - u.n;
-    let dl = u.n + a * u.p + if nl < 0.0 { a } else { 1.0 } * u.z;
+    let dl = u.n + a * u.p + if nl < 0.0 { az } else { u.z };
     let nr = u.p - a * u.n;
-    let dr = a * u.n + u.p + if nr < 0.0 { 1.0 } else { a } * u.z;
+    let dr = a * u.n + u.p + if nr < 0.0 { u.z } else { az };
     (nl, dl, nr, dr)
 }
 
