@@ -57,22 +57,25 @@ pub struct ClassSums {
     pub p: f64,
 }
 
-/// `(n, z, p)` of the saturated input (see the module docs); NaN gives `z` NaN.
+/// `(n, z, p)` of the input saturated to [-1, 1], `x = s.clamp(-1, 1)`: `n = max(-x, 0)`,
+/// `z = 1 - |x|`, `p = max(x, 0)`.
 ///
-/// Written for the vector loops: `n` and `p` are each one `max` with 0 (`-x > 0` exactly
-/// when `x < 0`, and both give `+0.0` at `x = ±0`), and `z = 1 - |x|` does not wait for them;
-/// `|x|` is `n + p` to the bit (one of the two is 0). A tenth less time for the slice form than
-/// `1 - (n + p)` after a compare-and-select `n`, and the same bits wherever the input is a number.
+/// Written for the vector loops in six operations, not the clamp's two and three each after
+/// it: `|x| = min(|s|, 1)` and `p = max(min(s, 1), 0)`, and `n = |x| - p`, exact because one of
+/// `n` and `p` is 0 (`|x| - |x|` is `+0.0`, like the `max`). The same bits as the plain form
+/// for every input that is a number; a NaN input gives numbers here, and the callers' NaN
+/// checks decide.
 #[inline(always)]
 fn memberships(s: f64) -> (f64, f64, f64) {
-    let x = s.clamp(-1.0, 1.0);
-    let minus = -x;
-    let n = if minus > 0.0 { minus } else { 0.0 };
-    let p = if x > 0.0 { x } else { 0.0 };
-    (n, 1.0 - x.abs(), p)
+    let abs = s.abs();
+    let t = if abs < 1.0 { abs } else { 1.0 };
+    let hi = if s < 1.0 { s } else { 1.0 };
+    let p = if hi > 0.0 { hi } else { 0.0 };
+    (t - p, 1.0 - t, p)
 }
 
-/// Class sums of Table I at `(s1, s2)`.
+/// Class sums of Table I at `(s1, s2)`. A NaN input is not checked for (it gives numbers):
+/// the functions of the map check for it.
 #[inline(always)]
 pub fn class_sums(s1: f64, s2: f64) -> ClassSums {
     let (n1, z1, p1) = memberships(s1);
