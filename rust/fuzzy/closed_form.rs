@@ -90,12 +90,16 @@ pub fn class_sums(s1: f64, s2: f64) -> ClassSums {
 /// Numerators and denominators of `yl` and `yr` (see the module docs).
 #[inline(always)]
 fn fractions(u: ClassSums, a: f64) -> (f64, f64, f64, f64) {
-    // the Z weight `a` or 1 times Z: `a Z` is formed once for both ends (and `1 Z` is `Z`)
+    // the Z weight `a` or 1 times Z: `a Z` is formed once for both ends (and `1 Z` is `Z`).
+    // The weight goes by the sign bit of `nl` (`nr`), which the vector loops select on without
+    // a comparison: the same as `< 0` because neither is ever -0.0 (a difference of two sums
+    // of non-negative products, none -0.0, is -0.0 only if its first term is); a NaN input's
+    // result is NaN by the callers' checks whichever weight it takes.
     let az = a * u.z;
     let nl = a * u.p - u.n;
-    let dl = u.n + a * u.p + if nl < 0.0 { az } else { u.z };
+    let dl = u.n + a * u.p + if nl.is_sign_negative() { az } else { u.z };
     let nr = u.p - a * u.n;
-    let dr = a * u.n + u.p + if nr < 0.0 { u.z } else { az };
+    let dr = a * u.n + u.p + if nr.is_sign_negative() { u.z } else { az };
     (nl, dl, nr, dr)
 }
 

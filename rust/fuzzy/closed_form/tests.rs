@@ -681,3 +681,93 @@ proptest! {
         assert_contour_close(w23, r23, &format!("omega23({s1}) at a = {a:e}"));
     }
 }
+
+/// The map as the module docs write it, one operation at a time: the clamp, `n = max(-x, 0)`,
+/// `p = max(x, 0)`, `z = 1 - (n + p)`, the weights `a` or 1 by comparisons with 0. The kernels
+/// are rewritten for speed (memberships in six operations, `a Z` shared, the sign bit for the
+/// comparison); this is what they must equal, bit for bit.
+fn literal(s1: f64, s2: f64, a: f64) -> (f64, f64, f64) {
+    let m = |s: f64| {
+        let x = s.clamp(-1.0, 1.0);
+        let n = if x < 0.0 { -x } else { 0.0 };
+        let p = if x > 0.0 { x } else { 0.0 };
+        (n, 1.0 - (n + p), p)
+    };
+    let ((n1, z1, p1), (n2, z2, p2)) = (m(s1), m(s2));
+    let (cn, cz, cp) = (
+        n1 * (n2 + z2) + z1 * n2,
+        z1 * z2 + n1 * p2 + p1 * n2,
+        p1 * (p2 + z2) + z1 * p2,
+    );
+    let nl = a * cp - cn;
+    let dl = cn + a * cp + if nl < 0.0 { a } else { 1.0 } * cz;
+    let nr = cp - a * cn;
+    let dr = a * cn + cp + if nr < 0.0 { 1.0 } else { a } * cz;
+    if s1.is_nan() || s2.is_nan() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    (0.5 * (nl * dr + nr * dl) / (dl * dr), nl / dl, nr / dr)
+}
+
+/// Inputs where a rewrite could go wrong: signed zeros, the kinks and their neighbours,
+/// subnormals, huge values, infinities, NaN.
+fn awkward() -> Vec<f64> {
+    let mut v = vec![
+        0.0,
+        f64::MIN_POSITIVE,
+        5e-324,
+        1e-300,
+        0.5,
+        1.0,
+        1e300,
+        f64::MAX,
+    ];
+    v.extend([
+        f64::INFINITY,
+        1.0 - f64::EPSILON / 2.0,
+        1.0 + f64::EPSILON,
+        0.25,
+    ]);
+    let mut all: Vec<f64> = v.iter().flat_map(|&x| [x, -x]).collect();
+    all.push(f64::NAN);
+    all
+}
+
+#[test]
+fn the_kernels_are_the_literal_map_to_the_bit_on_awkward_inputs() {
+    let products = [1.0, 0.5, 0.09, 1e-100, MIN_ALPHA_PRODUCT];
+    for &a in &products {
+        let fou = Fou::new(a, 1.0).unwrap();
+        for &x in &awkward() {
+            for &y in &awkward() {
+                let (phi, yl, yr) = literal(x, y, a);
+                let (l, r) = type_reduce(x, y, fou);
+                let got = [fuzzy_map_product(x, y, a), l, r];
+                for (g, w) in got.iter().zip([phi, yl, yr]) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "({x:e}, {y:e}), a = {a:e}");
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// Anywhere on the plane and beyond the saturation, any FOU.
+    #[test]
+    fn the_kernels_are_the_literal_map_to_the_bit(
+        x in -1.5f64..1.5,
+        y in -1.5f64..1.5,
+        bits in any::<(u64, u64)>(),
+        a in MIN_ALPHA_PRODUCT..=1.0f64,
+    ) {
+        let fou = Fou::new(a, 1.0).unwrap();
+        for (x, y) in [(x, y), (f64::from_bits(bits.0), f64::from_bits(bits.1)), (x, 0.0)] {
+            let (phi, yl, yr) = literal(x, y, a);
+            let (l, r) = type_reduce(x, y, fou);
+            prop_assert_eq!(fuzzy_map_product(x, y, a).to_bits(), phi.to_bits());
+            prop_assert_eq!((l.to_bits(), r.to_bits()), (yl.to_bits(), yr.to_bits()));
+        }
+    }
+}
