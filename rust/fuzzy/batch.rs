@@ -471,8 +471,10 @@ mod tests {
                 for j in 0..=120 {
                     let (x, y) = (i as f64 / 50.0 - 1.2, j as f64 / 50.0 - 1.2);
                     let (got, good) = b.point::<1, true>(x, y);
-                    // the general form on the same tables: the same values, the same flags
-                    assert_eq!((got, good), b.point::<1, false>(x, y), "({x}, {y})");
+                    // the general form on the same tables: the same bits, the same flags
+                    let ((l, r), g) = b.point::<1, false>(x, y);
+                    let bits = |(l, r): (f64, f64)| (l.to_bits(), r.to_bits());
+                    assert_eq!((bits(got), good), (bits((l, r)), g), "({x}, {y})");
                     if good {
                         assert_eq!(got, sys.type_reduce(x, y), "({x}, {y})");
                         ok += 1;

@@ -241,11 +241,23 @@ fn the_km_system_gives_the_same_bits_at_every_level() {
     }
     // grids of two and three cores whose cells need no sorting (the vector form's `fixed`
     // case: the consequents do not decrease along either input, nor from the right set of
-    // sigma1 to the upper set of sigma2), at several scales and with ties
+    // sigma1 to the upper set of sigma2), at several scales (consequents near 2^-100 leave
+    // some points to the tracked search) and with ties; inputs also on the inner core 0.25
+    let (mut xf, mut yf) = (x.clone(), y.clone());
+    for (a, b) in [
+        (0.25, 0.25),
+        (0.25, -0.0),
+        (-0.0, 0.25),
+        (1.0, 0.25),
+        (0.25, -1.0),
+    ] {
+        xf.extend([a, b]);
+        yf.extend([b, a]);
+    }
     for (n1, n2) in [(2, 2), (2, 3), (3, 2), (3, 3)] {
-        for (step1, step2) in [(1.0, 1.0), (0.5, 2.0), (0.0, 0.0), (1e-30, 1e-30)] {
+        for (step1, step2) in [(1.0, 1.0), (0.5, 2.0), (0.0, 0.0), (1e-31, 3e-30)] {
             let rules: Vec<f64> = (0..n1 * n2)
-                .map(|i| (i % n1) as f64 * step1 + (i / n1) as f64 * step2 - 1.0)
+                .map(|i| ((i % n1) as f64 - 1.0) * step1 + ((i / n1) as f64 - 1.0) * step2)
                 .collect();
             let cores = |n: usize| match n {
                 2 => Partition::new("cores", vec![-1.0, 1.0]).unwrap(),
@@ -262,7 +274,7 @@ fn the_km_system_gives_the_same_bits_at_every_level() {
                 sys.vector_form_is_fixed(),
                 "{n1} x {n2}, steps {step1}, {step2}"
             );
-            check_system(&sys, &x, &y);
+            check_system(&sys, &xf, &yf);
         }
     }
     // grids of every size the vector form covers and beyond it, uneven cores, ties among
