@@ -448,8 +448,8 @@ pub const DEFAULT_LANES: usize = 2;
 static MAX_LANES: AtomicUsize = AtomicUsize::new(DEFAULT_LANES);
 
 /// Let [`reproduce`] and the sweep ([`crate::sim::study::sweep()`]) fly at most `lanes`
-/// (clamped to `1..=LANES`) flights in one lockstep run from now on (process-wide; 1: none in lockstep), for benchmarks and tests: the results do
-/// not change, only the speed.
+/// (clamped to `1..=LANES`) flights in one lockstep run from now on (process-wide; 1: none in
+/// lockstep), for benchmarks and tests: the results do not change, only the speed.
 pub fn set_max_lanes(lanes: usize) {
     MAX_LANES.store(lanes.clamp(1, LANES), Ordering::Relaxed);
 }

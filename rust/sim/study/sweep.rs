@@ -143,8 +143,8 @@ fn sweep_one(base: &FlightSpec, gains: FpidGains, cancel: &Cancel) -> SweepRow {
         Err(FlightError::Interrupted { t: 0.0 })
     } else {
         // the gain sets are the unit of parallel work: the three flights of one fly on one
-        // thread, two in lockstep (8.8 s against 9.7 s for the default grid with each alone,
-        // `benches/bench_case_study.py`)
+        // thread, two in lockstep (7.85 s against 8.68 s for the default grid with each alone,
+        // both cores, `benches/bench_case_study.py --sweep-repeat 1`)
         reproduce_in_lanes(&spec, max_lanes(), false, &interrupted)
             .map(|v| [0, 1, 2].map(|i| Summary::from(&v[i].flight.metrics)))
     };
