@@ -153,9 +153,10 @@ fn check_lanes<L: Pack>(
     runs
 }
 
-/// The polls of the `split` callback at which [`check_lanes`] splits its flights off: before
-/// the first interruption poll (step 1024), and after the last flight of
-/// `each_lane_is_its_own_flight_however_the_others_end` ended (4 s) but the first.
+/// The polls of the `split` callback at which [`check_lanes`] splits its flights off: three
+/// before the first interruption poll (steps 128, 384 and 896, of 1 ms, before step 1024) and
+/// one after the scripted endings of `each_lane_is_its_own_flight_however_the_others_end`
+/// (step 5120, past 4 s).
 const SPLITS: [usize; 4] = [1, 3, 7, 40];
 
 /// Each of `runs` is the flight (simulator and outcome) of its entry in `alone`.
