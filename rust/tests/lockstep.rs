@@ -155,8 +155,9 @@ fn check_lanes<L: Pack>(
 
 /// The polls of the `split` callback at which [`check_lanes`] splits its flights off: three
 /// before the first interruption poll (steps 128, 384 and 896, of 1 ms, before step 1024) and
-/// one after the scripted endings of `each_lane_is_its_own_flight_however_the_others_end`
-/// (step 5120, past 4 s).
+/// one at step 5120 (5.12 s), in the 8 s flights of
+/// `each_lane_is_its_own_flight_however_the_others_end` after the NaN command (1.5 s) and the
+/// source error (3 s) and past the 4 s boost that makes a third flight diverge.
 const SPLITS: [usize; 4] = [1, 3, 7, 40];
 
 /// Each of `runs` is the flight (simulator and outcome) of its entry in `alone`.
