@@ -75,7 +75,8 @@ def _runtime_doc(path: str) -> str | None:
     doc = getattr(target, "__doc__", None)
     if not isinstance(doc, str) or not doc.strip():
         return None
-    if isinstance(target, type) and doc == getattr(type(target), "__doc__", None):
+    # a constant's __doc__ is its type's (list, dict, float): the stub documents it
+    if doc == getattr(type(target), "__doc__", None):
         return None
     return doc
 
