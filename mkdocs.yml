@@ -64,6 +64,7 @@ nav:
   - Using the library: usage.md
   - The paper:
       - Case study: case_study.md
+      - Figures: figures.md
       - Robustness: robustness.md
       - Closed-form audit: closed_form_audit.md
       - Allocation: allocation.md
