@@ -34,10 +34,8 @@ exclude_docs: |
 
 plugins:
   - search
-  # mkdocstrings because the API is a compiled module: griffe reads its signatures and types
-  # statically from the stubs (_core.pyi, held to the module by stubtest) and the docstrings
-  # from the built module (docs/hooks/griffe_markdown.py); inspection alone would give no types
-  # and force_inspection imports every module (it2fpid.__main__ runs the command line)
+  # mkdocstrings, as the API lives in a compiled module: griffe reads the stubs (_core.pyi) for types, the build for docstrings
+  # (not force_inspection: it loses the types and imports it2fpid.__main__, which runs the command line)
   - mkdocstrings:
       default_handler: python
       handlers:
