@@ -22,6 +22,11 @@ PY
 )
     "$py" -m pip install -q "${reqs[@]}"
 fi
+# the signatures come from python/ (the stubs), the docstrings from the package that imports
+built=$("$py" -c "import pathlib, it2fpid; print(pathlib.Path(it2fpid.__file__).resolve().parent)")
+if [ "$built" != "$(cd python/it2fpid && pwd -P)" ]; then
+    echo "scripts/docs.sh: note: the docstrings are those of the it2fpid built in $built" >&2
+fi
 start=$(date +%s)
 NO_MKDOCS_2_WARNING=1 "$py" -m mkdocs build --strict --site-dir "$out"
 echo "scripts/docs.sh: $(find "$out" -name index.html | wc -l) pages in $out/, $(( $(date +%s) - start )) s"
