@@ -48,13 +48,14 @@ plugins:
             docstring_style: numpy
             show_source: false
             show_labels: false
-            show_root_heading: false
+            show_root_heading: true
+            show_root_full_path: false
             show_signature_annotations: true
             separate_signature: true
             merge_init_into_class: true
             members_order: source
             filters: ["!^_"]
-            heading_level: 2
+            heading_level: 3
 
 nav:
   - Home: index.md

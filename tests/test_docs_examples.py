@@ -1,8 +1,10 @@
-"""Every ```python block of the README and of the example pages runs as it stands.
+"""The documentation holds: its Python blocks run, and its API reference names every export.
 
-The blocks are the documentation a newcomer copies first, so each is run in a fresh namespace,
-in a temporary working directory, exactly as printed. A block that needs an optional extra
-(matplotlib, pandas, python-control) is skipped when that extra is not installed.
+Every ```python block of the README and of the example pages is what a newcomer copies first,
+so each is run in a fresh namespace, in a temporary working directory, exactly as printed. A
+block that needs an optional extra (matplotlib, pandas, python-control) is skipped when that
+extra is not installed. The API reference (``docs/api/index.md``) lists the package's names
+one by one, in groups, so a new export must be placed there.
 """
 
 from __future__ import annotations
@@ -11,6 +13,8 @@ import pathlib
 import re
 
 import pytest
+
+import it2fpid
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -56,3 +60,11 @@ def test_documented_block_runs(
             pytest.importorskip(module)
     monkeypatch.chdir(tmp_path)
     exec(compile(code, f"{name}:{line}", "exec"), {"__name__": "__main__"})
+
+
+def test_the_api_reference_names_every_export() -> None:
+    page = (ROOT / "docs/api/index.md").read_text(encoding="utf-8")
+    documented = set(re.findall(r"^::: it2fpid\.(\w+)$", page, re.M))
+    exported = set(it2fpid.__all__) - {"__version__"}
+    assert not exported - documented, f"add to docs/api/index.md: {sorted(exported - documented)}"
+    assert not documented - exported, f"not exported: {sorted(documented - exported)}"

@@ -103,10 +103,30 @@ class MarkdownDocstrings(griffe.Extension):
         if obj.docstring is not None:
             obj.docstring.value = to_markdown(obj.docstring.value)
 
+    @staticmethod
+    def _constructor(obj: Any) -> None:
+        """A compiled class is built by ``__new__`` (the stubs say so); mkdocstrings shows a
+        class's signature from ``__init__``, so the class gets one with the same parameters."""
+        if obj.kind is not griffe.Kind.CLASS or "__init__" in obj.members:
+            return
+        new = obj.members.get("__new__")
+        if new is None or new.is_alias or not new.parameters:
+            return
+        params = list(new.parameters)[1:]  # without cls
+        init = griffe.Function(
+            "__init__",
+            lineno=new.lineno,
+            endlineno=new.endlineno,
+            parameters=griffe.Parameters(*params),
+            returns="None",
+        )
+        obj.set_member("__init__", init)
+
     def on_instance(self, *, obj: Any, **kwargs: Any) -> None:
         self._document(obj)
 
     def on_members(self, *, obj: Any, **kwargs: Any) -> None:
+        self._constructor(obj)
         overloads = getattr(obj, "overloads", None)
         if not isinstance(overloads, dict):
             return
