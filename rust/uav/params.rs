@@ -233,9 +233,10 @@ impl Y6Params {
     /// `max_rotor_speed` at most [`MAX_ROTOR_SPEED_LIMIT`], and the thrust and moments at full
     /// speed, `sum_i |A_ki| w_max^2` (which bound every wrench of speeds in
     /// `[0, max_rotor_speed]`), at most [`MAX_FULL_SPEED_WRENCH`], with
-    /// [`Y6Params::thrust_to_weight`] finite. The thrust (or the ratio) out of range blames
-    /// `max_rotor_speed`, the roll/pitch moments `rotor_positions`, the yaw moment
-    /// `moment_coefficients`. (An allocation matrix that is not finite itself is the rotor
+    /// [`Y6Params::thrust_to_weight`] finite. The thrust out of range blames
+    /// `thrust_coefficients` when their sum alone exceeds the bound (the thrust at 1 rad/s),
+    /// else `max_rotor_speed`, as does the ratio out of range; the roll/pitch moments blame
+    /// `rotor_positions`, the yaw moment `moment_coefficients`. (An allocation matrix that is not finite itself is the rotor
     /// layout's fault, reported by the allocator.)
     fn check_full_speed(&self) -> Result<(), ParamError> {
         let a = self.allocation_matrix();
@@ -249,6 +250,26 @@ impl Y6Params {
         // gravity = 0: a weightless vehicle, thrust_to_weight = +inf (documented)
         let ratio_ok = self.gravity == 0.0 || self.thrust_to_weight().is_finite();
         let bound = format!("at most {MAX_FULL_SPEED_WRENCH:e}");
+        // coefficients whose sum alone (the thrust at 1 rad/s) is out of range are at fault
+        // whatever the speed; otherwise the speed is, as the one bound it has of its own
+        let thrust_sum = self.thrust_coefficients.sum();
+        if self.max_rotor_speed <= MAX_ROTOR_SPEED_LIMIT
+            && too_large(full(0))
+            && !(thrust_sum <= MAX_FULL_SPEED_WRENCH)
+        {
+            return Err(ParamError::new(
+                "thrust_coefficients",
+                self.thrust_coefficients.as_slice(),
+                Expected::Custom(
+                    format!(
+                        "must keep the full-speed thrust sum(k_f) w_max^2 {bound} N \
+                         (max_rotor_speed = {} rad/s)",
+                        self.max_rotor_speed
+                    )
+                    .into(),
+                ),
+            ));
+        }
         if self.max_rotor_speed > MAX_ROTOR_SPEED_LIMIT || too_large(full(0)) || !ratio_ok {
             return Err(ParamError::custom(
                 "max_rotor_speed",

@@ -617,6 +617,27 @@ fn a_max_rotor_speed_whose_full_speed_wrench_overflows_is_refused_naming_it() {
 }
 
 #[test]
+fn thrust_coefficients_whose_sum_alone_overflows_the_thrust_bound_are_blamed() {
+    let d = Y6Params::default;
+    for kf in [1e300, 1e201, f64::MAX] {
+        let e = Y6::new(Y6Params {
+            thrust_coefficients: Vector6::repeat(kf),
+            ..d()
+        })
+        .unwrap_err();
+        assert_eq!(e.name, "thrust_coefficients", "{e}");
+        assert!(e.to_string().contains("sum(k_f) w_max^2"), "{e}");
+    }
+    // a sum within the bound leaves the blame with the speed (see the test above)
+    let e = Y6::new(Y6Params {
+        thrust_coefficients: Vector6::repeat(1e196),
+        ..d()
+    })
+    .unwrap_err();
+    assert_eq!(e.name, "max_rotor_speed", "{e}");
+}
+
+#[test]
 fn wrench_takes_rotor_speeds_within_zero_and_the_maximum_only() {
     let v = y6();
     let max = v.params().max_rotor_speed;
