@@ -473,3 +473,110 @@ def test_ints_beyond_64_bits_inside_an_array_round_like_float():
     # an object array with something else than numbers is still a type error
     with pytest.raises(TypeError, match="s1 must be real numbers"):
         it2fpid.fuzzy_map(np.array([0.1, None], dtype=object), 0.2, 0.5, 0.5)
+
+
+# --- re-entrant use: a clear RuntimeError naming the object ---------------------------------
+
+
+def _reentering(use):
+    """A float (1e-3) whose conversion first calls `use()`, recording what it raised."""
+
+    class Reentrant:
+        raised: list[BaseException] = []
+
+        def __float__(self):
+            try:
+                use()
+            except Exception as e:
+                Reentrant.raised.append(e)
+            return 1e-3
+
+    return Reentrant()
+
+
+@pytest.mark.parametrize(
+    "use",
+    [
+        lambda t: t.state,
+        lambda t: t.time,
+        lambda t: t.params,
+        lambda t: t.hover_rotor_speeds(),
+        lambda t: repr(t),
+        lambda t: t.step(np.zeros(6), 1e-3),
+        lambda t: t.reset(),
+    ],
+)
+def test_a_tricopter_entered_during_its_own_step_names_itself(use):
+    tri = it2fpid.Tricopter()
+    arg = _reentering(lambda: use(tri))
+    tri.step(tri.hover_rotor_speeds(), arg)
+    (e,) = type(arg).raised
+    assert type(e) is RuntimeError
+    assert "Tricopter is in use (re-entered from an argument's conversion" in str(e)
+    assert tri.time == pytest.approx(1e-3)
+
+
+@pytest.mark.parametrize(
+    "make", [lambda: it2fpid.FuzzyPID(0.5, 0.5, 1.0, 1.0, 1.0, 1.0), lambda: it2fpid.PID(1, 1, 1)]
+)
+@pytest.mark.parametrize(
+    "use",
+    [
+        lambda c: c.integral,
+        lambda c: c.rate,
+        lambda c: c.step(0.1, 0.0, 0.01),
+        lambda c: c.reset(),
+        lambda c: repr(c),
+        lambda c: c.__getstate__(),
+        lambda c: setattr(c, "integral", 0.0),
+    ],
+)
+def test_a_controller_entered_during_its_own_step_names_itself(make, use):
+    c = make()
+    name = type(c).__name__
+    arg = _reentering(lambda: use(c))
+    c.step(0.1, 0.0, arg)
+    (e,) = type(arg).raised
+    assert type(e) is RuntimeError
+    assert f"{name} is in use (re-entered from an argument's conversion" in str(e)
+    # the interrupted step's own result is intact: one sample of dt = 1e-3 from rest
+    fresh = make()
+    fresh.step(0.1, 0.0, 1e-3)
+    assert c.__getstate__() == fresh.__getstate__()
+
+
+def test_a_velocity_controller_is_never_busy_it_has_no_memory():
+    ctl = it2fpid.VelocityController()
+    seen = []
+    arg = _reentering(lambda: seen.append((ctl.gains["k_v"], ctl.command({}, [0, 0, 0]))))
+    w = ctl.command({}, [1.0, 0.0, 0.0], arg)
+    assert not type(arg).raised and len(seen) == 1
+    np.testing.assert_array_equal(w, ctl.command({}, [1.0, 0.0, 0.0], 1e-3))
+
+
+# --- a dict with a key that is not a str names the parameter it was passed as ---------------
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: it2fpid.VelocityController(vehicle={1: 2.0}), "vehicle"),
+        (lambda: it2fpid.VelocityController().command({1: 2.0}, [0, 0, 0]), "state"),
+        (lambda: it2fpid.simulate([0, 0, 0], 0.01, vehicle={1: 2.0}), "vehicle"),
+        (lambda: it2fpid.simulate([0, 0, 0], 0.01, gains={1: 2.0}), "gains"),
+        (lambda: it2fpid.simulate([0, 0, 0], 0.01, initial_state={1: 2.0}), "initial_state"),
+        (lambda: it2fpid.fly(0.5, 0.5, vehicle={1: 2.0}), "vehicle"),
+        (lambda: it2fpid.fly(0.5, 0.5, velocity_gains={(1,): 2.0}), "velocity_gains"),
+        (lambda: it2fpid.Tricopter().__setstate__(({1: 2.0}, 0.0)), "state"),
+    ],
+)
+def test_a_dict_with_a_key_that_is_not_a_str_names_its_parameter(call, name):
+    with pytest.raises(TypeError, match=rf"^{name} key must be a str, got "):
+        call()
+
+
+def test_thrust_coefficients_too_large_for_any_speed_are_named():
+    for kf in (1e300, 1e201, 1.7e308):
+        with pytest.raises(ValueError, match=r"^invalid thrust_coefficients = ") as e:
+            it2fpid.Tricopter(thrust_coefficients=[kf] * 6)
+        assert "sum(k_f) w_max^2" in str(e.value)

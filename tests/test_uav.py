@@ -400,3 +400,19 @@ def test_recovers_from_inverted_start_and_tracks_a_180_deg_yaw():
     log = simulate(lambda t, s: ([0.0, 0.0, 0.0], math.pi), 6.0)
     r = log["rotation"][-1]
     assert abs(abs(math.atan2(r[1, 0], r[0, 0])) - math.pi) < 1e-2
+
+
+@pytest.mark.parametrize("cls", ["Tricopter", "VelocityController", "FuzzyPID", "PID"])
+def test_the_examples_of_the_vehicle_and_controller_docstrings_run(cls):
+    import doctest
+
+    import it2fpid
+
+    obj = getattr(it2fpid, cls)
+    tests = doctest.DocTestFinder(exclude_empty=True).find(obj, cls, module=False, globs={})
+    names = {t.name.rsplit(".", 1)[-1] for t in tests if t.examples}
+    assert cls in names and "step" in names or cls == "VelocityController", names
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for t in tests:
+        runner.run(t)
+    assert runner.failures == 0 and runner.tries > 0, (runner.failures, runner.tries)

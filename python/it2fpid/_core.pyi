@@ -146,8 +146,33 @@ class Tricopter:
     would overflow.
     """
 
-    def __new__(cls, **params: Any) -> Tricopter: ...
-    def reset(self, **state: ArrayLike) -> None:
+    def __new__(
+        cls,
+        *,
+        mass: float = ...,
+        inertia: ArrayLike = ...,
+        rotor_positions: ArrayLike = ...,
+        rotor_directions: ArrayLike = ...,
+        thrust_coefficients: ArrayLike = ...,
+        moment_coefficients: ArrayLike = ...,
+        motor_time_constant: float = ...,
+        motor_time_constant_up: float = ...,
+        motor_time_constant_down: float = ...,
+        min_rotor_speed: float = ...,
+        max_rotor_speed: float = ...,
+        gravity: float = ...,
+        linear_drag: float = ...,
+        rotor_drag: float = ...,
+    ) -> Tricopter: ...
+    def reset(
+        self,
+        *,
+        position: ArrayLike = ...,
+        velocity: ArrayLike = ...,
+        rotation: ArrayLike = ...,
+        angular_velocity: ArrayLike = ...,
+        rotor_speeds: ArrayLike = ...,
+    ) -> None:
         """Reset state and time. Keys: position (3,), velocity (3,), rotation (3, 3),
         angular_velocity (3,), rotor_speeds (6,); missing parts: origin, at rest, level,
         hover rotor speeds. An unknown key is a TypeError."""
@@ -159,7 +184,8 @@ class Tricopter:
         """position (3,), velocity (3,), rotation (3, 3), angular_velocity (3,),
         rotor_speeds (6,) (copies)."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time since the last reset [s]."""
     @property
     def params(self) -> dict[str, Any]:
         """All parameters; `Tricopter(**t.params)` rebuilds the same vehicle."""
@@ -204,7 +230,14 @@ class VelocityController:
     """
 
     def __new__(
-        cls, vehicle: Tricopter | dict[str, Any] | None = None, **gains: Any
+        cls,
+        vehicle: Tricopter | dict[str, Any] | None = None,
+        *,
+        k_v: float | ArrayLike = ...,
+        k_r: float | ArrayLike = ...,
+        k_omega: float | ArrayLike = ...,
+        max_tilt: float = ...,
+        min_vertical_acceleration: float = ...,
     ) -> VelocityController: ...
     def command(
         self,
@@ -215,9 +248,11 @@ class VelocityController:
         """(6,) rotor-speed commands [rad/s]; `state` like Tricopter.state (missing keys:
         hover at the origin)."""
     @property
-    def gains(self) -> dict[str, Any]: ...
+    def gains(self) -> dict[str, Any]:
+        """k_v, k_r, k_omega per axis (3,), max_tilt, min_vertical_acceleration."""
     @property
-    def params(self) -> dict[str, Any]: ...
+    def params(self) -> dict[str, Any]:
+        """The parameters of the internal model, as Tricopter.params."""
     def __getnewargs_ex__(self) -> tuple[tuple[dict[str, Any]], dict[str, Any]]: ...
     def to_dict(self) -> dict[str, Any]:
         """The constructor arguments by name and the memory, as plain JSON types
@@ -698,7 +733,8 @@ class FuzzyPID:
     ) -> FuzzyPID: ...
     def step(self, e: float, de: float, dt: float) -> float:
         """One sample; non-finite e, de or a bad dt raise ValueError, state untouched."""
-    def reset(self) -> None: ...
+    def reset(self) -> None:
+        """Clear the integral and the derivative filter."""
     @property
     def integral(self) -> float:
         """The integral of phi [s] (read and write: checkpoints, python-control nlsys)."""
@@ -731,8 +767,10 @@ class PID:
         integral_limit: float | None = None,
         derivative_filter: float | None = None,
     ) -> PID: ...
-    def step(self, e: float, de: float, dt: float) -> float: ...
-    def reset(self) -> None: ...
+    def step(self, e: float, de: float, dt: float) -> float:
+        """One sample; non-finite e, de or a bad dt raise ValueError, state untouched."""
+    def reset(self) -> None:
+        """Clear the integral and the derivative filter."""
     @property
     def integral(self) -> float:
         """The integral of the error [m s] (read and write)."""

@@ -2,8 +2,10 @@
 use crate::check;
 use crate::error::ParamError;
 
-/// Options common to [`super::Fpid`] and [`super::Pid`].
+/// Options common to [`super::Fpid`] and [`super::Pid`]. In Python they are the keyword
+/// arguments of `FuzzyPID` and `PID`, so they convert to that dict.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct AxisOptions {
     /// Anti-windup: the integral state is clamped to `[-limit, limit]` (Fpid: the integral of phi,
     /// in seconds; Pid: the integral of the error). `None`: no clamp.

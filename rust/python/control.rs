@@ -6,8 +6,8 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{self, f64_arg, f64_args, opt_f64_arg, vec3_arg, vec_out};
-use super::uav::{busy, state_from, vehicle_from};
+use super::convert::{self, borrow, borrow_mut, f64_arg, f64_args, opt_f64_arg, vec3_arg, vec_out};
+use super::uav::{state_from, vehicle_from};
 use crate::control::{
     AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid, VelocityCommand,
     VelocityController,
@@ -20,79 +20,107 @@ fn py_opt(x: Option<f64>) -> String {
     x.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"))
 }
 
-fn options_kwargs<'py>(py: Python<'py>, o: &AxisOptions) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("integral_limit", o.integral_limit)?;
-    d.set_item("derivative_filter", o.derivative_filter)?;
-    Ok(d)
-}
-
-/// Shared by `FuzzyPID` and `PID`: step, reset and the readable, writable state.
+/// Shared by `FuzzyPID` and `PID`: step, reset and the readable, writable state. Every method
+/// borrows through [`borrow`] / [`borrow_mut`], so that a re-entrant call names the class.
 macro_rules! axis_pymethods {
-    ($py_ty:ident { $($own:tt)* }) => {
+    ($py_ty:ident, $example:literal { $($own:tt)* }) => {
         #[pymethods]
         impl $py_ty {
             $($own)*
 
-            /// One sample: error e, error rate de, interval dt [s] > 0. Returns the output v.
-            /// Non-finite inputs raise ValueError and leave the state untouched.
+            /// Advance one sample.
+            ///
+            /// Parameters
+            /// ----------
+            /// e : float
+            ///     The error (reference minus measurement), finite.
+            /// de : float
+            ///     Its rate per s, finite.
+            /// dt : float
+            ///     The sampling interval in s, finite and > 0.
+            ///
+            /// Returns
+            /// -------
+            /// float
+            ///     The control output v.
+            ///
+            /// Raises
+            /// ------
+            /// ValueError
+            ///     A non-finite input or a bad ``dt``; the state is left untouched.
+            /// RuntimeError
+            ///     The call re-enters this controller while another of its methods runs.
+            ///
+            /// Examples
+            /// --------
+            #[doc = $example]
+            #[pyo3(signature = (e, de, dt))]
             fn step(
-                &mut self,
+                slf: &Bound<'_, Self>,
                 e: &Bound<'_, PyAny>,
                 de: &Bound<'_, PyAny>,
                 dt: &Bound<'_, PyAny>,
             ) -> PyResult<f64> {
+                let mut this = borrow_mut(slf)?;
                 f64_args!(e, de, dt);
-                Ok(self.inner.try_step(e, de, dt)?)
+                Ok(this.inner.try_step(e, de, dt)?)
             }
 
-            /// Clear the integral and the derivative filter.
-            fn reset(&mut self) {
-                self.inner.reset()
+            /// Clear the memory: the integral and the derivative filter.
+            #[pyo3(signature = ())]
+            fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
+                borrow_mut(slf)?.inner.reset();
+                Ok(())
             }
 
-            /// The integral state (read and write).
+            /// The integral state (read and write; writing checks it is finite and within
+            /// ``integral_limit``).
             #[getter]
-            fn integral(&self) -> f64 {
-                self.inner.state().integral
+            fn integral(slf: &Bound<'_, Self>) -> PyResult<f64> {
+                Ok(borrow(slf)?.inner.state().integral)
             }
 
             #[setter]
-            fn set_integral(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+            fn set_integral(slf: &Bound<'_, Self>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+                let mut this = borrow_mut(slf)?;
                 let s = AxisState {
                     integral: f64_arg(value, "integral")?,
-                    ..self.inner.state()
+                    ..this.inner.state()
                 };
-                Ok(self.inner.set_state(s)?)
+                Ok(this.inner.set_state(s)?)
             }
 
-            /// The low-passed error rate of the derivative filter (None before the first
-            /// sample or without a filter; read and write).
+            /// The low-passed error rate of the derivative filter, per s: None before the first
+            /// sample or without a filter (read and write).
             #[getter]
-            fn rate(&self) -> Option<f64> {
-                self.inner.state().rate
+            fn rate(slf: &Bound<'_, Self>) -> PyResult<Option<f64>> {
+                Ok(borrow(slf)?.inner.state().rate)
             }
 
             #[setter]
-            fn set_rate(&mut self, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+            fn set_rate(slf: &Bound<'_, Self>, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+                let mut this = borrow_mut(slf)?;
                 let s = AxisState {
                     rate: opt_f64_arg(value, "rate")?,
-                    ..self.inner.state()
+                    ..this.inner.state()
                 };
-                Ok(self.inner.set_state(s)?)
+                Ok(this.inner.set_state(s)?)
             }
 
-            /// The whole memory, `(integral, rate)`; `__setstate__` restores it.
-            fn __getstate__(&self) -> (f64, Option<f64>) {
-                let s = self.inner.state();
-                (s.integral, s.rate)
+            /// The whole memory, ``(integral, rate)``; ``__setstate__`` restores it.
+            #[pyo3(signature = ())]
+            fn __getstate__(slf: &Bound<'_, Self>) -> PyResult<(f64, Option<f64>)> {
+                let s = borrow(slf)?.inner.state();
+                Ok((s.integral, s.rate))
             }
 
+            #[pyo3(signature = (state, /))]
             fn __setstate__(
-                &mut self,
+                slf: &Bound<'_, Self>,
                 state: (Bound<'_, PyAny>, Option<Bound<'_, PyAny>>),
             ) -> PyResult<()> {
-                Ok(self.inner.set_state(AxisState {
+                let mut this = borrow_mut(slf)?;
+                Ok(this.inner.set_state(AxisState {
                     integral: f64_arg(&state.0, "integral")?,
                     rate: opt_f64_arg(state.1.as_ref(), "rate")?,
                 })?)
@@ -101,14 +129,55 @@ macro_rules! axis_pymethods {
     };
 }
 
-/// The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
-/// I += phi dt, output ka phi + kb I. alpha1 = alpha2 = 1 is the type-1 baseline.
+/// The double-input interval type-2 fuzzy PID of Fig. 2, one axis.
+///
+/// sigma1 = sat(kp e), sigma2 = sat(kd de) (eq. 4), phi = the fuzzy map of the two (eqs. 12
+/// to 17 with the FOU of eq. 10), I += phi dt, output v = ka phi + kb I (eq. 3).
+/// ``alpha1 = alpha2 = 1`` is the type-1 baseline.
+///
+/// Parameters
+/// ----------
+/// alpha1, alpha2 : float
+///     The FOU parameters of eq. (10), each in (0, 1]; smaller is more aggressive.
+/// kp : float
+///     Input scaling of the error, finite and > 0 (1/m for a position error in m).
+/// kd : float
+///     Input scaling of the error rate, finite and > 0 (s/m).
+/// ka : float
+///     Output scaling of phi (the PD part), finite and >= 0, in the output's unit.
+/// kb : float
+///     Output scaling of the integral of phi (the PI part), finite and >= 0, per s.
+/// integral_limit : float or None, optional, keyword-only
+///     Anti-windup: the integral of phi (in s) is clamped to +-integral_limit, finite and
+///     >= 0. Default None, no clamp.
+/// derivative_filter : float or None, optional, keyword-only
+///     Time constant in s of a first-order low-pass on de, finite and > 0. Default None,
+///     unfiltered.
+///
+/// Raises
+/// ------
+/// TypeError
+///     A value that is not a real number, naming it.
+/// ValueError
+///     A value outside its domain, naming the parameter and the value.
+///
+/// Examples
+/// --------
+/// >>> from it2fpid import FuzzyPID
+/// >>> c = FuzzyPID(0.5, 0.5, kp=1.0, kd=0.5, ka=2.0, kb=1.0)
+/// >>> round(c.step(0.2, 0.0, 0.01), 6)
+/// 0.561618
 #[pyclass(name = "FuzzyPID", module = "it2fpid._core")]
 pub struct PyFuzzyPid {
     inner: Fpid,
 }
 
-axis_pymethods!(PyFuzzyPid {
+axis_pymethods!(PyFuzzyPid, "
+>>> from it2fpid import FuzzyPID
+>>> c = FuzzyPID(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, derivative_filter=0.05)
+>>> v = c.step(0.2, 1.0, 0.01)
+>>> c.rate  # the filter starts at the first rate
+1.0" {
     #[new]
     #[pyo3(signature = (alpha1, alpha2, kp, kd, ka, kb, *, integral_limit=None, derivative_filter=None))]
     #[allow(clippy::too_many_arguments)]
@@ -136,18 +205,21 @@ axis_pymethods!(PyFuzzyPid {
     }
 
     /// The constructor arguments, for pickling and copying.
+    #[pyo3(signature = ())]
     fn __getnewargs_ex__<'py>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let (f, g) = (self.inner.fou(), self.inner.gains());
+        let py = slf.py();
+        let this = borrow(slf)?;
+        let (f, g) = (this.inner.fou(), this.inner.gains());
         let args = (f.alpha1(), f.alpha2(), g.kp, g.kd, g.ka, g.kb).into_pyobject(py)?;
-        Ok((args, options_kwargs(py, &self.inner.options())?))
+        Ok((args, this.inner.options().into_pyobject(py)?))
     }
 
-    fn __repr__(&self) -> String {
-        let (f, g, o) = (self.inner.fou(), self.inner.gains(), self.inner.options());
-        format!(
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let this = borrow(slf)?;
+        let (f, g, o) = (this.inner.fou(), this.inner.gains(), this.inner.options());
+        Ok(format!(
             "FuzzyPID(alpha1={:?}, alpha2={:?}, kp={:?}, kd={:?}, ka={:?}, kb={:?}, \
              integral_limit={}, derivative_filter={})",
             f.alpha1(),
@@ -158,17 +230,52 @@ axis_pymethods!(PyFuzzyPid {
             g.kb,
             py_opt(o.integral_limit),
             py_opt(o.derivative_filter)
-        )
+        ))
     }
 });
 
-/// A conventional PID with the same interface: kp e + ki int(e) dt + kd de.
+/// A conventional PID with the interface of ``FuzzyPID``: v = kp e + ki I + kd de, with
+/// I += e dt.
+///
+/// Parameters
+/// ----------
+/// kp : float
+///     Proportional gain, finite, in the output's unit per unit of error.
+/// ki : float
+///     Integral gain, finite, per s.
+/// kd : float
+///     Derivative gain, finite, in s.
+/// integral_limit : float or None, optional, keyword-only
+///     Anti-windup: the integral of the error is clamped to +-integral_limit, finite and
+///     >= 0. Default None, no clamp.
+/// derivative_filter : float or None, optional, keyword-only
+///     Time constant in s of a first-order low-pass on de, finite and > 0. Default None,
+///     unfiltered.
+///
+/// Raises
+/// ------
+/// TypeError
+///     A value that is not a real number, naming it.
+/// ValueError
+///     A value outside its domain, naming the parameter and the value.
+///
+/// Examples
+/// --------
+/// >>> from it2fpid import PID
+/// >>> c = PID(2.0, 0.5, 0.1)
+/// >>> round(c.step(0.2, 0.0, 0.01), 6)
+/// 0.401
 #[pyclass(name = "PID", module = "it2fpid._core")]
 pub struct PyPid {
     inner: Pid,
 }
 
-axis_pymethods!(PyPid {
+axis_pymethods!(PyPid, "
+>>> from it2fpid import PID
+>>> c = PID(2.0, 0.5, 0.1, integral_limit=1.0)
+>>> v = c.step(0.2, 0.0, 0.01)
+>>> c.integral  # the integral of the error, e dt
+0.002" {
     #[new]
     #[pyo3(signature = (kp, ki, kd, *, integral_limit=None, derivative_filter=None))]
     fn new(
@@ -189,32 +296,69 @@ axis_pymethods!(PyPid {
     }
 
     /// The constructor arguments, for pickling and copying.
+    #[pyo3(signature = ())]
     fn __getnewargs_ex__<'py>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let args = self.inner.gains().into_pyobject(py)?;
-        Ok((args, options_kwargs(py, &self.inner.options())?))
+        let py = slf.py();
+        let this = borrow(slf)?;
+        let args = this.inner.gains().into_pyobject(py)?;
+        Ok((args, this.inner.options().into_pyobject(py)?))
     }
 
-    fn __repr__(&self) -> String {
-        let ((kp, ki, kd), o) = (self.inner.gains(), self.inner.options());
-        format!(
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let this = borrow(slf)?;
+        let ((kp, ki, kd), o) = (this.inner.gains(), this.inner.options());
+        Ok(format!(
             "PID(kp={kp:?}, ki={ki:?}, kd={kd:?}, integral_limit={}, derivative_filter={})",
             py_opt(o.integral_limit),
             py_opt(o.derivative_filter)
-        )
+        ))
     }
 });
 
-/// Geometric SE(3) velocity controller (Lee, Leok, McClamroch 2010).
+/// Geometric SE(3) velocity controller (Lee, Leok, McClamroch 2010), with Omega_d = 0.
 ///
-/// `VelocityController(vehicle=None, **gains)`: `vehicle` is a `Tricopter`, a parameter dict
-/// or None (default Y6); it supplies the model (mass, inertia, allocation, limits). Gains:
-/// `k_v` [1/s], `k_r` [N m/rad], `k_omega` [N m s/rad] (scalars or per-axis (3,)),
-/// `max_tilt` [rad], `min_vertical_acceleration` [m/s^2]; unspecified gains take defaults
-/// scaled to the vehicle inertia.
-#[pyclass(module = "it2fpid._core", name = "VelocityController")]
+/// The vehicle supplies the model (mass, inertia, allocation, limits). The attitude error is
+/// sin(theta) n up to 90 deg and sqrt(2) sin(theta / 2) n beyond (Lee et al.'s improved error:
+/// a 180 deg yaw command or an inverted start is recovered); the thrust command is floored at
+/// 10 % of the weight. The controller has no memory and is never changed after construction.
+///
+/// Parameters
+/// ----------
+/// vehicle : Tricopter, dict or None, optional
+///     The internal model: a ``Tricopter``, a dict of its parameters or None (default), the
+///     default Y6.
+/// k_v : float or array_like, shape (3,), optional, keyword
+///     Velocity gain in 1/s, per axis or one for all, each > 0. Default 2.
+/// k_r : float or array_like, shape (3,), optional, keyword
+///     Attitude gain in N m/rad, each > 0. Default: a natural frequency of 16 rad/s (yaw
+///     4 rad/s) for the vehicle's inertia.
+/// k_omega : float or array_like, shape (3,), optional, keyword
+///     Angular-rate gain in N m s/rad, each > 0. Default: damping ratio 1 with ``k_r``'s
+///     default.
+/// max_tilt : float, optional, keyword
+///     Largest commanded tilt in rad, in (0, pi/2). Default 35 deg.
+/// min_vertical_acceleration : float, optional, keyword
+///     Lower bound in m/s^2 of the commanded upward acceleration, > 0. Default 1.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An unknown gain, or a value of the wrong type, naming it.
+/// ValueError
+///     A value outside its domain, naming the parameter and the value.
+///
+/// Examples
+/// --------
+/// >>> from it2fpid import Tricopter, VelocityController
+/// >>> t = Tricopter()
+/// >>> c = VelocityController(t, k_v=3.0)
+/// >>> c.gains["k_v"].tolist()
+/// [3.0, 3.0, 3.0]
+/// >>> bool((c.command(t.state, [0.0, 0.0, 0.0]) == t.hover_rotor_speeds()).all())
+/// True
+#[pyclass(module = "it2fpid._core", name = "VelocityController", frozen)]
 pub struct PyVelocityController {
     vehicle: Y6,
     pub(super) controller: VelocityController,
@@ -237,11 +381,9 @@ pub fn controller_from(
     match obj {
         Some(g) if !g.is_none() => {
             if let Ok(c) = g.cast::<PyVelocityController>() {
-                Ok(c.try_borrow()
-                    .map_err(|_| busy("gains", g))?
-                    .controller
-                    .clone())
+                Ok(c.get().controller.clone())
             } else if let Ok(d) = g.cast::<PyDict>() {
+                convert::str_keys(d, "gains")?;
                 Ok(VelocityController::new(
                     vehicle,
                     gains_from(vehicle, Some(d))?,
@@ -277,8 +419,37 @@ impl PyVelocityController {
         })
     }
 
-    /// Rotor-speed commands (6,) [rad/s] for `state` (dict like `Tricopter.state`; missing
-    /// keys default to hover at the origin) and a desired velocity (3,) [m/s] and yaw [rad].
+    /// The rotor-speed commands for a state and a desired velocity and yaw.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : dict
+    ///     The keys of ``Tricopter.state`` (position, velocity, rotation, angular_velocity,
+    ///     rotor_speeds); missing ones are hover at the origin.
+    /// desired_velocity : array_like, shape (3,)
+    ///     World velocity in m/s (ENU: z up), finite.
+    /// desired_yaw : float or None, optional
+    ///     Yaw in rad, finite. Default None, 0.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (6,)
+    ///     Rotor-speed commands in rad/s, within the vehicle's limits.
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     ``state`` not a dict (or with a key that is not a str), an unknown state key or a
+    ///     value of the wrong type.
+    /// ValueError
+    ///     A misshapen or non-finite value, or a matrix that is not a rotation.
+    ///
+    /// Examples
+    /// --------
+    /// >>> from it2fpid import VelocityController
+    /// >>> w = VelocityController().command({}, [1.0, 0.0, 0.0], 0.0)
+    /// >>> w.shape
+    /// (6,)
     #[pyo3(signature = (state, desired_velocity, desired_yaw=None))]
     fn command<'py>(
         &self,
@@ -295,19 +466,21 @@ impl PyVelocityController {
         Ok(vec_out(py, w.as_slice()))
     }
 
-    /// The gains as a dict (per-axis arrays).
+    /// The gains as a dict: ``k_v``, ``k_r``, ``k_omega`` per axis (3,), ``max_tilt``,
+    /// ``min_vertical_acceleration``.
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         convert::gains::to_dict(py, self.controller.gains())
     }
 
-    /// The vehicle parameters of the internal model.
+    /// The parameters of the internal model, as ``Tricopter.params``.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         convert::params::to_dict(py, self.vehicle.params())
     }
 
     /// The constructor arguments, for pickling and copying (the controller has no memory).
+    #[pyo3(signature = ())]
     fn __getnewargs_ex__<'py>(
         &self,
         py: Python<'py>,

@@ -5,11 +5,19 @@
 //! A wrong type is a `TypeError`, a wrong shape or a non-finite entry a `ValueError`; both
 //! name the parameter. Exceptions that are not about the value (KeyboardInterrupt,
 //! MemoryError, ...) raised while converting propagate unchanged.
+//!
+//! The tables stay a macro rather than `#[derive(IntoPyObject, FromPyObject)]` on the core
+//! structs: every field is a nalgebra type that needs a converter of its own (so one
+//! `into_py_with`/`from_py_with` per field in the core file), the defaults of the gains and of
+//! the state depend on the vehicle (no per-field `default`), and the derive's messages would
+//! name the Rust struct instead of the parameter and its value.
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
-use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::pyclass::boolean_struct::False;
 use pyo3::types::PyDict;
+use pyo3::PyClass;
 
 use super::errors::{repr, type_error, unknown_keyword};
 use crate::control::GeometricGains;
@@ -119,18 +127,12 @@ pub fn array_arg(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResul
     })?;
     let view = arr.as_array();
     if view.shape() != shape {
-        return Err(PyValueError::new_err(format!(
-            "invalid {name} = {}: must have shape {shape:?}, got {:?}",
-            repr(obj),
-            view.shape()
-        )));
+        let why = format!("must have shape {shape:?}, got {:?}", view.shape());
+        return Err(invalid(obj, name, why));
     }
     let v = collect(view, name)?;
     if !v.iter().all(|x| x.is_finite()) {
-        return Err(PyValueError::new_err(format!(
-            "invalid {name} = {}: must be finite (no NaN/inf)",
-            repr(obj)
-        )));
+        return Err(invalid(obj, name, "must be finite (no NaN/inf)".into()));
     }
     Ok(v)
 }
@@ -142,13 +144,15 @@ pub fn vector_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         .map_err(|e| about_type(e, obj, name, "a 1-D array-like of real numbers"))?;
     let view = arr.as_array();
     if view.ndim() != 1 {
-        return Err(PyValueError::new_err(format!(
-            "invalid {name} = {}: must be 1-D, got shape {:?}",
-            repr(obj),
-            view.shape()
-        )));
+        let why = format!("must be 1-D, got shape {:?}", view.shape());
+        return Err(invalid(obj, name, why));
     }
     collect(view, name)
+}
+
+/// The `ValueError` "invalid {name} = {repr(obj)}: {why}".
+fn invalid(obj: &Bound<'_, PyAny>, name: &str, why: String) -> PyErr {
+    ParamError::formatted(name.to_owned(), repr(obj), Expected::Custom(why.into())).into()
 }
 
 /// A (3,) vector.
@@ -312,13 +316,64 @@ pub fn params_from(d: Option<&Bound<'_, PyDict>>) -> PyResult<Y6Params> {
     Ok(p)
 }
 
-/// A dict argument, or a `TypeError` naming it.
+/// A dict argument with str keys, or a `TypeError` naming it (`"{name} key"` for a key that
+/// is not a str).
 pub fn dict_arg<'a, 'py>(
     obj: &'a Bound<'py, PyAny>,
     name: &str,
 ) -> PyResult<&'a Bound<'py, PyDict>> {
-    obj.cast::<PyDict>()
-        .map_err(|_| type_error(name, obj, "a dict"))
+    let d = obj
+        .cast::<PyDict>()
+        .map_err(|_| type_error(name, obj, "a dict"))?;
+    str_keys(d, name)?;
+    Ok(d)
+}
+
+/// `Ok` if every key of `d` is a str, else a `TypeError` naming the parameter `name`: the
+/// tables cannot know which argument a dict came from.
+pub fn str_keys(d: &Bound<'_, PyDict>, name: &str) -> PyResult<()> {
+    match d
+        .keys()
+        .iter()
+        .find(|k| !k.is_instance_of::<pyo3::types::PyString>())
+    {
+        Some(k) => Err(type_error(&format!("{name} key"), &k, "a str")),
+        None => Ok(()),
+    }
+}
+
+/// Error for an object passed as the argument `name` while a call of its own is in progress
+/// (e.g. a `Tricopter` given as `vehicle=` from a `__float__` that `Tricopter.step` runs).
+pub fn busy(name: &str, obj: &Bound<'_, PyAny>) -> PyErr {
+    invalid(
+        obj,
+        name,
+        "is in use by a call in progress (re-entrant use from a callback); pass it again \
+         after that call returns"
+            .into(),
+    )
+}
+
+/// The `RuntimeError` for a method entered while another method of the same object runs and
+/// holds it (pyo3's own says only "Already mutably borrowed", naming nothing).
+fn in_use<T: PyClass>() -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "{} is in use (re-entered from an argument's conversion while one of its methods \
+         runs); call it again after that call returns",
+        T::NAME
+    ))
+}
+
+/// `slf` borrowed for reading, or the [`in_use`] error naming its class.
+pub fn borrow<'py, T: PyClass>(slf: &Bound<'py, T>) -> PyResult<PyRef<'py, T>> {
+    slf.try_borrow().map_err(|_| in_use::<T>())
+}
+
+/// `slf` borrowed for writing, or the [`in_use`] error naming its class.
+pub fn borrow_mut<'py, T: PyClass<Frozen = False>>(
+    slf: &Bound<'py, T>,
+) -> PyResult<PyRefMut<'py, T>> {
+    slf.try_borrow_mut().map_err(|_| in_use::<T>())
 }
 
 /// An int argument in `lo..=hi`: `TypeError` if not an int, `ValueError` naming it if out of

@@ -255,7 +255,7 @@ impl Y6Params {
         let thrust_sum = self.thrust_coefficients.sum();
         if self.max_rotor_speed <= MAX_ROTOR_SPEED_LIMIT
             && too_large(full(0))
-            && !(thrust_sum <= MAX_FULL_SPEED_WRENCH)
+            && too_large(thrust_sum)
         {
             return Err(ParamError::new(
                 "thrust_coefficients",
