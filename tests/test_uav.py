@@ -416,3 +416,19 @@ def test_the_examples_of_the_vehicle_and_controller_docstrings_run(cls):
     for t in tests:
         runner.run(t)
     assert runner.failures == 0 and runner.tries > 0, (runner.failures, runner.tries)
+
+
+def test_the_signatures_list_every_key_the_tables_accept():
+    import inspect
+
+    def keywords(f):
+        ps = inspect.signature(f).parameters.values()
+        return [p.name for p in ps if p.kind is p.KEYWORD_ONLY]
+
+    t = Tricopter()
+    expected = list(t.params)
+    expected.insert(expected.index("motor_time_constant_up"), "motor_time_constant")
+    assert keywords(Tricopter) == expected
+    assert keywords(Tricopter.reset) == list(t.state)
+    assert keywords(VelocityController) == list(VelocityController().gains)
+    assert list(inspect.signature(VelocityController).parameters)[0] == "vehicle"

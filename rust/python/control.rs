@@ -406,7 +406,11 @@ pub fn controller_from(
 #[pymethods]
 impl PyVelocityController {
     #[new]
-    #[pyo3(signature = (vehicle=None, **gains))]
+    #[pyo3(
+        signature = (vehicle=None, **gains),
+        text_signature = "(vehicle=None, *, k_v=..., k_r=..., k_omega=..., max_tilt=..., \
+                          min_vertical_acceleration=...)"
+    )]
     fn new(
         vehicle: Option<&Bound<'_, PyAny>>,
         gains: Option<&Bound<'_, PyDict>>,

@@ -11,8 +11,8 @@ use crate::uav::{Envelope, State, Y6};
 /// Y6 coaxial tricopter: a rigid body on SO(3) with first-order motors, integrated by RK4.
 ///
 /// Rotor gyroscopic torques and the reaction torques of rotor spin-up and spin-down are not
-/// modelled. Every parameter is a keyword; a missing one takes the RotorS-Firefly-based
-/// default (``Tricopter().params`` lists them all).
+/// modelled. Every parameter is a keyword; a missing one (``...`` in the signature) takes
+/// the RotorS-Firefly-based default, and ``Tricopter().params`` lists them all.
 ///
 /// Parameters
 /// ----------
@@ -89,7 +89,14 @@ pub fn state_from(v: &Y6, d: Option<&Bound<'_, PyDict>>) -> PyResult<State> {
 #[pymethods]
 impl PyTricopter {
     #[new]
-    #[pyo3(signature = (**params))]
+    #[pyo3(
+        signature = (**params),
+        text_signature = "(*, mass=..., inertia=..., rotor_positions=..., rotor_directions=..., \
+                          thrust_coefficients=..., moment_coefficients=..., \
+                          motor_time_constant=..., motor_time_constant_up=..., \
+                          motor_time_constant_down=..., min_rotor_speed=..., \
+                          max_rotor_speed=..., gravity=..., linear_drag=..., rotor_drag=...)"
+    )]
     fn new(params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let vehicle = Y6::new(convert::params_from(params)?)?;
         let state = vehicle.hover_state(nalgebra::Vector3::zeros());
@@ -130,7 +137,11 @@ impl PyTricopter {
     /// >>> t.reset(position=[0.0, 0.0, -2.0])
     /// >>> t.state["position"].tolist(), t.time
     /// ([0.0, 0.0, -2.0], 0.0)
-    #[pyo3(signature = (**state))]
+    #[pyo3(
+        signature = (**state),
+        text_signature = "($self, *, position=..., velocity=..., rotation=..., \
+                          angular_velocity=..., rotor_speeds=...)"
+    )]
     fn reset(slf: &Bound<'_, Self>, state: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
         let mut this = borrow_mut(slf)?;
         this.state = state_from(&this.vehicle, state)?;
