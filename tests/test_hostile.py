@@ -580,3 +580,14 @@ def test_thrust_coefficients_too_large_for_any_speed_are_named():
         with pytest.raises(ValueError, match=r"^invalid thrust_coefficients = ") as e:
             it2fpid.Tricopter(thrust_coefficients=[kf] * 6)
         assert "sum(k_f) w_max^2" in str(e.value)
+
+
+def test_control_system_names_a_bad_dt():
+    pytest.importorskip("control")
+    c = it2fpid.PID(1.0, 1.0, 0.0)
+    for bad in ("abc", None, [0.01]):
+        with pytest.raises(TypeError, match=r"^dt must be a real number, got "):
+            it2fpid.control_system(c, bad)
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"^invalid dt = "):
+            it2fpid.control_system(c, bad)

@@ -432,3 +432,13 @@ def test_the_signatures_list_every_key_the_tables_accept():
     assert keywords(Tricopter.reset) == list(t.state)
     assert keywords(VelocityController) == list(VelocityController().gains)
     assert list(inspect.signature(VelocityController).parameters)[0] == "vehicle"
+
+
+def test_the_examples_of_the_python_control_bridge_run():
+    import doctest
+
+    pytest.importorskip("control")
+    import it2fpid.interop
+
+    result = doctest.testmod(it2fpid.interop)
+    assert result.failed == 0 and result.attempted >= 4, result

@@ -28,13 +28,43 @@ def _restore(controller: FuzzyPID | PID, x: np.ndarray) -> FuzzyPID | PID:
 def control_system(controller: FuzzyPID | PID, dt: float, *, name: str | None = None) -> Any:
     """``controller`` as a python-control discrete-time nonlinear I/O system.
 
-    Inputs ``e`` (error) and ``de`` (error rate), output ``v`` (the controller output), states
-    ``integral`` and ``rate`` (the derivative filter's state; NaN means "not started", the
-    state before the first sample and always without a filter), sampling period ``dt`` [s].
     The update and output functions step a copy of ``controller`` from the given state, so the
     response equals stepping the controller itself, sample by sample; ``controller`` is not
     modified. Pass ``X0=state_vector(controller)`` to ``control.input_output_response`` to
     start from the controller's current state (zeros and NaN: a fresh controller).
+
+    Parameters
+    ----------
+    controller : FuzzyPID or PID
+        The controller to wrap; its gains, options and current state are copied.
+    dt : float
+        Sampling period in s, finite and > 0.
+    name : str or None, optional, keyword-only
+        The system's name in python-control. Default None, python-control's generated name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``e`` (error) and ``de`` (error rate), output ``v`` (the controller output),
+        states ``integral`` and ``rate`` (the derivative filter's state; NaN means "not
+        started", the state before the first sample and always without a filter).
+
+    Raises
+    ------
+    ImportError
+        python-control is not installed (the ``control`` extra).
+    TypeError
+        ``controller`` is not a FuzzyPID or a PID, or ``dt`` is not a real number.
+    ValueError
+        ``dt`` is not finite and > 0.
+
+    Examples
+    --------
+    >>> import it2fpid
+    >>> c = it2fpid.FuzzyPID(0.5, 0.5, 1.0, 0.5, 2.0, 1.0)
+    >>> block = it2fpid.control_system(c, 0.01)
+    >>> block.input_labels, block.output_labels
+    (['e', 'de'], ['v'])
     """
     try:
         import control
@@ -44,7 +74,10 @@ def control_system(controller: FuzzyPID | PID, dt: float, *, name: str | None = 
         ) from exc
     if not isinstance(controller, (FuzzyPID, PID)):
         raise TypeError(f"controller must be a FuzzyPID or a PID, got {controller!r}")
-    dt = float(dt)
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"dt must be a real number, got {dt!r}") from exc
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"invalid dt = {dt!r}: must be finite and > 0")
     template = copy.copy(controller)
@@ -70,7 +103,25 @@ def control_system(controller: FuzzyPID | PID, dt: float, *, name: str | None = 
 
 
 def state_vector(controller: FuzzyPID | PID) -> np.ndarray:
-    """The controller's state as the ``[integral, rate]`` vector of :func:`control_system`."""
+    """The controller's state as the ``[integral, rate]`` vector of :func:`control_system`.
+
+    Parameters
+    ----------
+    controller : FuzzyPID or PID
+        The controller whose memory is read.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2,)
+        The integral and the derivative filter's state (NaN before the first sample or
+        without a filter).
+
+    Examples
+    --------
+    >>> import it2fpid
+    >>> it2fpid.state_vector(it2fpid.PID(1.0, 1.0, 0.0)).tolist()
+    [0.0, nan]
+    """
     integral, rate = controller.__getstate__()
     return np.array([integral, math.nan if rate is None else rate])
 
