@@ -25,7 +25,7 @@ The inputs run in worker subprocesses; the parent counts, per input:
 * nonfinite: a NaN or inf in the output of a call whose numeric inputs were all finite
   (the documented NaN of `gradient` on its kink set excepted).
 
-Findings in KNOWN (open findings, listed in the closing note of the issue) are counted apart. The
+Findings in KNOWN (open findings, each with the reason it stays) are counted apart. The
 exit status is 1 if anything else was found, else 0.
 """
 

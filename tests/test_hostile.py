@@ -1,5 +1,5 @@
 """Hostile input: what a careless or malicious caller can throw at the package, one test per
-class of the issue "Hostile input" (sizes, hangs, Ctrl-C, extremes, blame, the command line).
+class of abuse (sizes, hangs, Ctrl-C, extremes, blame, re-entrance, the command line).
 Anything that could abort the interpreter runs in a subprocess."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-//! Ctrl-C for long core work: the one helper every long call goes through.
+//! Ctrl-C for long core work: the one function every long call goes through.
 //!
 //! Python runs signal handlers only on the main thread and only while it holds the GIL, so a
 //! flight running without the GIL would ignore Ctrl-C until it ends. [`interruptible`] runs the
