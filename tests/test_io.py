@@ -124,8 +124,16 @@ def test_the_field_names_are_the_constructor_parameters(name):
         signature = inspect.signature(cls)
     except ValueError:  # an abi3 class has no signature on Python 3.9
         pytest.skip("no signature of a compiled class on this Python")
+    listed = list(signature.parameters.values())
     star = {inspect.Parameter.VAR_KEYWORD: "**"}
-    assert parameters == tuple(star.get(p.kind, "") + p.name for p in signature.parameters.values())
+    gathered = parameters[-1].startswith("**")
+    keywords = [p.name for p in listed if gathered and p.kind is p.KEYWORD_ONLY]
+    names = tuple(star.get(p.kind, "") + p.name for p in listed if p.name not in keywords)
+    if keywords:  # the keywords gathered into the one dict field, each listed by name
+        names += (parameters[-1],)
+        saved = OBJECTS[name]().to_dict()[parameters[-1][2:]]
+        assert set(saved) <= set(keywords), (sorted(saved), keywords)
+    assert parameters == names
 
 
 def test_a_restored_controller_continues_bit_identically():
