@@ -141,9 +141,10 @@ class Tricopter:
     gravity [m/s^2], linear_drag [N s/m] (force -c v_a, v_a the air-relative velocity),
     rotor_drag [N s/m per rad/s] (RotorS rotor drag, -k_d sum(w_i) times v_a in the rotor
     plane; 0 by default, ``ROTORS_ROTOR_DRAG`` in the uncertainty studies). Invalid values
-    raise ValueError, and so does a
-    max_rotor_speed so large that the full-speed thrust and moments or thrust_to_weight
-    would overflow.
+    raise ValueError, and so do thrust_coefficients or a max_rotor_speed so large that the
+    full-speed thrust and moments or thrust_to_weight would overflow. A method entered while
+    another method of the same vehicle runs (e.g. from an argument's ``__float__``) raises
+    RuntimeError naming the class.
     """
 
     def __new__(
@@ -717,7 +718,9 @@ class FuzzyPID:
     """The DI-IT2-FPID of Fig. 2: sigma1 = sat(kp e), sigma2 = sat(kd de), phi = fuzzy map,
     I += phi dt (clamped to +-integral_limit if given), v = ka phi + kb I. An optional
     first-order low-pass of time constant derivative_filter [s] acts on de.
-    alpha1 = alpha2 = 1 is the type-1 baseline."""
+    alpha1 = alpha2 = 1 is the type-1 baseline. A method entered while another method of the
+    same controller runs (e.g. from an argument's ``__float__``) raises RuntimeError naming
+    the class."""
 
     def __new__(
         cls,
@@ -756,7 +759,8 @@ class FuzzyPID:
 
 @final
 class PID:
-    """Conventional PID baseline with the FuzzyPID interface: kp e + ki int(e) dt + kd de."""
+    """Conventional PID baseline with the FuzzyPID interface: kp e + ki int(e) dt + kd de.
+    Re-entered while one of its methods runs, it raises RuntimeError naming the class."""
 
     def __new__(
         cls,
