@@ -1,4 +1,4 @@
-"""Save and load (issue "Beyond one machine", item 4): ``to_dict`` / ``from_dict`` of every
+"""Save and load: ``to_dict`` / ``from_dict`` of every
 class are plain JSON, hold the memory, and continue bit-identically, also in a new process;
 ``save`` / ``load`` write and read versioned JSON files atomically; every bad file or dict is a
 ValueError naming the field."""
@@ -124,8 +124,16 @@ def test_the_field_names_are_the_constructor_parameters(name):
         signature = inspect.signature(cls)
     except ValueError:  # an abi3 class has no signature on Python 3.9
         pytest.skip("no signature of a compiled class on this Python")
+    listed = list(signature.parameters.values())
     star = {inspect.Parameter.VAR_KEYWORD: "**"}
-    assert parameters == tuple(star.get(p.kind, "") + p.name for p in signature.parameters.values())
+    gathered = parameters[-1].startswith("**")
+    keywords = [p.name for p in listed if gathered and p.kind is p.KEYWORD_ONLY]
+    names = tuple(star.get(p.kind, "") + p.name for p in listed if p.name not in keywords)
+    if keywords:  # the keywords gathered into the one dict field, each listed by name
+        names += (parameters[-1],)
+        saved = OBJECTS[name]().to_dict()[parameters[-1][2:]]
+        assert set(saved) <= set(keywords), (sorted(saved), keywords)
+    assert parameters == names
 
 
 def test_a_restored_controller_continues_bit_identically():

@@ -400,3 +400,45 @@ def test_recovers_from_inverted_start_and_tracks_a_180_deg_yaw():
     log = simulate(lambda t, s: ([0.0, 0.0, 0.0], math.pi), 6.0)
     r = log["rotation"][-1]
     assert abs(abs(math.atan2(r[1, 0], r[0, 0])) - math.pi) < 1e-2
+
+
+@pytest.mark.parametrize("cls", ["Tricopter", "VelocityController", "FuzzyPID", "PID"])
+def test_the_examples_of_the_vehicle_and_controller_docstrings_run(cls):
+    import doctest
+
+    import it2fpid
+
+    obj = getattr(it2fpid, cls)
+    tests = doctest.DocTestFinder(exclude_empty=True).find(obj, cls, module=False, globs={})
+    names = {t.name.rsplit(".", 1)[-1] for t in tests if t.examples}
+    assert cls in names and "step" in names or cls == "VelocityController", names
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for t in tests:
+        runner.run(t)
+    assert runner.failures == 0 and runner.tries > 0, (runner.failures, runner.tries)
+
+
+def test_the_signatures_list_every_key_the_tables_accept():
+    import inspect
+
+    def keywords(f):
+        ps = inspect.signature(f).parameters.values()
+        return [p.name for p in ps if p.kind is p.KEYWORD_ONLY]
+
+    t = Tricopter()
+    expected = list(t.params)
+    expected.insert(expected.index("motor_time_constant_up"), "motor_time_constant")
+    assert keywords(Tricopter) == expected
+    assert keywords(Tricopter.reset) == list(t.state)
+    assert keywords(VelocityController) == list(VelocityController().gains)
+    assert list(inspect.signature(VelocityController).parameters)[0] == "vehicle"
+
+
+def test_the_examples_of_the_python_control_bridge_run():
+    import doctest
+
+    pytest.importorskip("control")
+    import it2fpid.interop
+
+    result = doctest.testmod(it2fpid.interop)
+    assert result.failed == 0 and result.attempted >= 4, result
