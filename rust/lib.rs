@@ -14,9 +14,10 @@
 //! * [`sim`]: Section IV-C, the closed loop, its metrics (Table II) and the studies (the
 //!   reproduction, sweeps, calibration; tuning and Monte Carlo under disturbances).
 //!
-//! [`simd`] (runtime CPU dispatch of the hot loops) and [`random`] (seeded streams) are leaves
-//! any of them may use. The Python
-//! binding (cargo feature `python`) sits above all of them.
+//! [`float`] (powers of two, built from the bits), [`simd`] (runtime CPU dispatch of the hot
+//! loops), [`elementwise`] (broadcasting, chunks and worker threads of the element-wise
+//! functions) and [`random`] (seeded streams) are leaves any of them may use. The Python
+//! binding (cargo feature `python`) sits above all of them: numpy glue over [`elementwise`].
 // `unsafe` is denied everywhere but in `lanes::sse2` (SSE2 intrinsics, sound on every x86-64
 // CPU; that module says why it is needed and why each use is sound)
 #![deny(unsafe_code)]
@@ -24,7 +25,9 @@
 
 pub mod check;
 pub mod control;
+pub mod elementwise;
 pub mod error;
+pub mod float;
 pub mod fuzzy;
 pub mod lanes;
 pub mod random;

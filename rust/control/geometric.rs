@@ -27,6 +27,7 @@ use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use super::VelocityCommand;
 use crate::check;
 use crate::error::{Expected, ParamError};
+use crate::float::{ilogb, pow2, scale_by_steps};
 use crate::lanes::{is_diagonal, mul, mul_diagonal_or_full, Real};
 use crate::uav::so3::vee;
 use crate::uav::{Allocator, State, Y6Params, Y6};
@@ -230,45 +231,14 @@ pub fn attitude_error(rd_t_r: &Matrix3<f64>) -> Vector3<f64> {
     n * (1.0 - cos).max(0.0).sqrt()
 }
 
-/// `floor(log2 |x|)` for a normal `x` (the biased exponent, so -1023 for 0 and subnormals).
-#[inline]
-fn exponent(x: f64) -> i32 {
-    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
-}
-
-/// `2^n` for `n` in `[-1022, 1023]`, exactly.
-#[inline]
-fn pow2(n: i32) -> f64 {
-    f64::from_bits(((n + 1023) as u64) << 52)
-}
-
-/// `x 2^n` for any `n` (0 or infinity beyond the float range), in exact power-of-two steps.
-fn ldexp(mut x: f64, mut n: i32) -> f64 {
-    while n > 1000 {
-        x *= pow2(1000);
-        n -= 1000;
-        if !x.is_finite() || x == 0.0 {
-            return x;
-        }
-    }
-    while n < -1000 {
-        x *= pow2(-1000);
-        n += 1000;
-        if x == 0.0 {
-            return x;
-        }
-    }
-    x * pow2(n)
-}
-
 /// `(v 2^-e, e)` with the largest component of `v 2^-e` in `[1, 2)` (`e = 0` for `v = 0`).
 fn scaled(v: &Vector3<f64>) -> (Vector3<f64>, i32) {
     let m = v.amax();
     if m == 0.0 {
         return (*v, 0);
     }
-    let e = exponent(m).max(-1022);
-    (v.map(|x| ldexp(x, -e)), e)
+    let e = ilogb(m).max(-1022);
+    (v.map(|x| scale_by_steps(x, -e)), e)
 }
 
 impl VelocityController {
@@ -381,23 +351,23 @@ impl VelocityController {
     ) -> (Vector3<f64>, Vector3<f64>, f64) {
         let a = a.map(|x| x.clamp(-f64::MAX, f64::MAX));
         // the horizontal part as d 2^kxy, with |d| in [1, 2 sqrt 2) (less if subnormal)
-        let kxy = exponent(a[0].abs().max(a[1].abs())).max(-1022);
-        let d = nalgebra::Vector2::new(ldexp(a[0], -kxy), ldexp(a[1], -kxy));
+        let kxy = ilogb(a[0].abs().max(a[1].abs())).max(-1022);
+        let d = nalgebra::Vector2::new(scale_by_steps(a[0], -kxy), scale_by_steps(a[1], -kxy));
         let hd = d.norm();
-        let limited = hd > 0.0 && hd > ldexp(a[2], -kxy) * self.tan_max_tilt;
+        let limited = hd > 0.0 && hd > scale_by_steps(a[2], -kxy) * self.tan_max_tilt;
         // the result as v 2^k, v of order 1 (its largest component in [1, 2 tan(max_tilt)])
         let (v, k) = if limited {
             // |a_xy| brought to a_z tan(max_tilt), at the scale of a_z
-            let k = exponent(a[2]).max(-1022);
-            let vz = ldexp(a[2], -k);
+            let k = ilogb(a[2]).max(-1022);
+            let vz = scale_by_steps(a[2], -k);
             let s = vz * self.tan_max_tilt / hd;
             (Vector3::new(d[0] * s, d[1] * s, vz), k)
         } else {
-            let k = exponent(a.amax()).max(-1022);
-            (a.map(|x| ldexp(x, -k)), k)
+            let k = ilogb(a.amax()).max(-1022);
+            (a.map(|x| scale_by_steps(x, -k)), k)
         };
-        let thrust = ldexp(self.mass * v.dot(&r.column(2)), k);
-        let a = v.map(|x| ldexp(x, k).clamp(-f64::MAX, f64::MAX));
+        let thrust = scale_by_steps(self.mass * v.dot(&r.column(2)), k);
+        let a = v.map(|x| scale_by_steps(x, k).clamp(-f64::MAX, f64::MAX));
         (a, v.normalize(), thrust)
     }
 
@@ -410,7 +380,7 @@ impl VelocityController {
         let (kr, ekr) = scaled(&g.k_r);
         let (ko, eko) = scaled(&g.k_omega);
         let (w, ew) = scaled(omega);
-        let ej = exponent(self.inertia.amax()).clamp(-1022, 1022);
+        let ej = ilogb(self.inertia.amax()).clamp(-1022, 1022);
         let j = self.inertia * pow2(-ej);
         let terms = [
             (-kr.component_mul(e_r), ekr),
@@ -425,13 +395,13 @@ impl VelocityController {
         };
         let sum: Vector3<f64> = terms
             .iter()
-            .map(|(t, e)| t.map(|x| ldexp(x, e - top)))
+            .map(|(t, e)| t.map(|x| scale_by_steps(x, e - top)))
             .sum();
         let (unit, e) = scaled(&sum);
         if unit.amax() == 0.0 {
             Vector3::zeros()
         } else if top.saturating_add(e) < 1000 {
-            unit.map(|x| ldexp(x, top + e))
+            unit.map(|x| scale_by_steps(x, top + e))
         } else {
             unit * (1e300 / unit.amax())
         }

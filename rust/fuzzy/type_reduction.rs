@@ -14,6 +14,7 @@
 //! and consequents, subnormal to `f64::MAX`, give a finite result within the firing
 //! consequents, unchanged by scaling every degree by a power of two.
 use super::error::FuzzyError;
+use crate::float::{ilogb, pow2, scalbn};
 
 /// One rule's firing interval (eq. 5) and singleton consequent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -266,7 +267,7 @@ fn km_sorted_until<P: Fn() -> bool>(
     };
     let c_abs = if -c_min > c_max { -c_min } else { c_max };
     if w_max >= COMMON_MIN_W && (COMMON_MIN_C..=COMMON_MAX_C).contains(&c_abs) {
-        let scale = pow2(-exponent(w_max));
+        let scale = pow2(-frexp_exponent(w_max));
         let t = COMMON_MIN_DENOMINATOR;
         let (l, u0, u1) = (l_max * scale, u_first * scale, u_last * scale);
         if l >= t || (l_max == 0.0 && u0 >= t && u1 >= t) {
@@ -277,7 +278,7 @@ fn km_sorted_until<P: Fn() -> bool>(
             return Ok(Some((clamp(l.0 / l.1), clamp(r.0 / r.1))));
         }
     }
-    let ec = exponent(c_abs);
+    let ec = frexp_exponent(c_abs);
     let sc = Pow2::new(-ec);
     // a rule that does not fire has weight 0 in every candidate; its consequent is left out, so
     // that a huge one cannot overflow when scaled (0 * inf would be NaN)
@@ -323,50 +324,11 @@ pub(super) const COMMON_MAX_C: f64 = f64::from_bits((1023 + 100) << 52);
 /// ... and every positive candidate denominator at least `2^-450` once `W` is in [1/2, 1).
 pub(super) const COMMON_MIN_DENOMINATOR: f64 = f64::from_bits((1023 - 450) << 52);
 
-/// The binary exponent `e` with `x` in `[2^(e-1), 2^e)`, for finite `x > 0` (subnormals too).
+/// The binary exponent `e` with `x` in `[2^(e-1), 2^e)` (C's `frexp`), for finite `x > 0`
+/// (subnormals too).
 #[inline(always)]
-fn exponent(x: f64) -> i32 {
-    let bits = x.to_bits();
-    let biased = (bits >> 52) as i32;
-    if biased == 0 {
-        (64 - bits.leading_zeros()) as i32 - 1074
-    } else {
-        biased - 1022
-    }
-}
-
-/// `2^k` for `k` in `-1074..=1023`, built from its bits (exact; subnormal below -1022).
-#[inline(always)]
-fn pow2(k: i32) -> f64 {
-    debug_assert!((-1074..=1023).contains(&k));
-    if k >= -1022 {
-        f64::from_bits(((k + 1023) as u64) << 52)
-    } else {
-        f64::from_bits(1u64 << (k + 1074))
-    }
-}
-
-/// `x * 2^k` correctly rounded, for any `k` and finite `x` (musl's `scalbn`: at most one
-/// rounding, in the final multiplication).
-fn ldexp(x: f64, k: i32) -> f64 {
-    let (mut y, mut n) = (x, k);
-    if n > 1023 {
-        y *= pow2(1023);
-        n -= 1023;
-        if n > 1023 {
-            y *= pow2(1023);
-            n = (n - 1023).min(1023);
-        }
-    } else if n < -1022 {
-        // land the final factor above 2^-969 so that only the last product rounds
-        y *= pow2(-1022 + 53);
-        n += 1022 - 53;
-        if n < -1022 {
-            y *= pow2(-1022 + 53);
-            n = (n + 1022 - 53).max(-1022);
-        }
-    }
-    y * pow2(n)
+fn frexp_exponent(x: f64) -> i32 {
+    ilogb(x) + 1
 }
 
 /// Multiplication by `2^k` for `k` in `-1074..=2046` as one or two exact factors: a scale down
@@ -456,15 +418,15 @@ impl Acc for Tracked {
         if w <= 0.0 {
             return;
         }
-        let ew = exponent(w);
+        let ew = frexp_exponent(w);
         if self.d == 0.0 {
             self.e = ew;
         } else if ew > self.e {
-            self.n = ldexp(self.n, self.e - ew);
-            self.d = ldexp(self.d, self.e - ew);
+            self.n = scalbn(self.n, self.e - ew);
+            self.d = scalbn(self.d, self.e - ew);
             self.e = ew;
         }
-        let w = ldexp(w, -self.e);
+        let w = scalbn(w, -self.e);
         self.n += w * c;
         self.d += w;
     }
@@ -974,11 +936,11 @@ mod tests {
             prop_assume!(w_max > 0.0);
             let c_abs = rules.iter().filter(|r| r.upper > 0.0).fold(0.0f64, |m, r| m.max(r.consequent.abs()));
             prop_assume!(c_abs > 0.0);
-            let ec = exponent(c_abs);
+            let ec = frexp_exponent(c_abs);
             let sc = Pow2::new(-ec);
             let cons = |r: &Firing| if r.upper > 0.0 { sc.apply(r.consequent) } else { 0.0 };
             let raw = search(&rules, Common::new(1.0), |r: &Firing| r.consequent, &|| false).unwrap().unwrap();
-            let common = search(&rules, Common::new(pow2(-exponent(w_max))), |r: &Firing| r.consequent, &|| false).unwrap().unwrap();
+            let common = search(&rules, Common::new(pow2(-frexp_exponent(w_max))), |r: &Firing| r.consequent, &|| false).unwrap().unwrap();
             let tracked = search(&rules, Tracked::EMPTY, cons, &|| false).unwrap().unwrap();
             let ratio = |p: (f64, f64)| (p.0 / p.1).to_bits();
             let unscaled = |p: (f64, f64)| Pow2::new(ec).apply(p.0 / p.1).to_bits();
@@ -990,7 +952,7 @@ mod tests {
     }
 
     #[test]
-    fn ldexp_and_exponent_cover_the_range() {
+    fn scalbn_and_frexp_exponent_cover_the_range() {
         for x in [
             5e-324,
             1e-310,
@@ -1002,18 +964,18 @@ mod tests {
             1e300,
             f64::MAX,
         ] {
-            let e = exponent(x);
-            assert!(ldexp(x, -e) >= 0.5 && ldexp(x, -e) < 1.0, "{x}");
-            assert_eq!(ldexp(ldexp(x, -e), e), x, "{x}");
+            let e = frexp_exponent(x);
+            assert!(scalbn(x, -e) >= 0.5 && scalbn(x, -e) < 1.0, "{x}");
+            assert_eq!(scalbn(scalbn(x, -e), e), x, "{x}");
             assert_eq!(Pow2::new(e).apply(Pow2::new(-e).apply(x)), x, "{x}");
         }
-        assert_eq!(ldexp(1.0, -1074), 5e-324);
-        assert_eq!(ldexp(1.0, -1075), 0.0); // a tie, to even
-        assert_eq!(ldexp(3.0, -1075), 2.0 * 5e-324); // 1.5 ulp rounds to even, once
-        assert_eq!(ldexp(1.0, 1024), f64::INFINITY);
-        assert_eq!(ldexp(5e-324, 1074 + 1023), 2f64.powi(1023));
-        assert_eq!(ldexp(f64::MAX, -2098), 5e-324); // (2 - 2^-52) 2^-1075 rounds up
-        assert_eq!(ldexp(f64::MAX, -2100), 0.0);
+        assert_eq!(scalbn(1.0, -1074), 5e-324);
+        assert_eq!(scalbn(1.0, -1075), 0.0); // a tie, to even
+        assert_eq!(scalbn(3.0, -1075), 2.0 * 5e-324); // 1.5 ulp rounds to even, once
+        assert_eq!(scalbn(1.0, 1024), f64::INFINITY);
+        assert_eq!(scalbn(5e-324, 1074 + 1023), 2f64.powi(1023));
+        assert_eq!(scalbn(f64::MAX, -2098), 5e-324); // (2 - 2^-52) 2^-1075 rounds up
+        assert_eq!(scalbn(f64::MAX, -2100), 0.0);
     }
 
     #[test]

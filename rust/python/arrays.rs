@@ -7,7 +7,7 @@
 //! When every input of an element-wise function is a scalar, the kernel runs once and the
 //! result is a numpy scalar, as a ufunc gives. No `unsafe`: the crate forbids it.
 //!
-//! Hostile sizes and times (issue "Hostile input"):
+//! Hostile sizes and times:
 //!
 //! * **The output bound.** Every output is counted before anything is allocated or computed,
 //!   the way numpy and ndarray count it: the product of its non-zero axis lengths (so an empty
@@ -29,17 +29,15 @@
 //!   handler's exception (KeyboardInterrupt). Smaller calls keep the direct path (the GIL is
 //!   released from [`DETACH_MIN`] elements on).
 //!
-//! Speed (issue "Speed near the machine's limit"):
+//! Speed:
 //!
 //! * **Outputs in place.** An output of more than [`COPY_MAX`] elements is a `numpy.empty`
 //!   array written in place ([`Bufs`]): numpy asks the kernel for huge pages for it, which
-//!   saves most of the cost of the first touch of fresh memory (on this project's machine 4 KiB
-//!   page faults alone cost as much as the whole `np.add` of 1e7 points).
-//! * **CPU dispatch.** Each chunk of [`map_elementwise`] runs at the level of
-//!   [`crate::simd::selected`] (AVX-512, AVX2, ... copies of the same loop, the same bits).
-//! * **Threads.** A call of enough work is cut into spans of whole chunks run on the pool of
-//!   [`super::threads`], each span writing its own part of the outputs ([`run_broadcast`]);
-//!   the result is the serial one bit for bit.
+//!   saves most of the cost of the first touch of fresh memory (4 KiB page faults alone can
+//!   cost as much as the whole `np.add` of 1e7 points).
+//! * **The engine is the core's.** Broadcasting, chunks, CPU dispatch and the split over the
+//!   worker threads (the serial bits) are [`crate::elementwise`]'s; this module hands it the
+//!   inputs as constants, slices or broadcast views ([`run_broadcast`]) and the outputs.
 use std::collections::TryReserveError;
 
 use numpy::ndarray::{aview0, ArrayD, ArrayView1, ArrayViewD, Axis, Dimension, IxDyn, ShapeError};
@@ -52,7 +50,12 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyFloat, PyInt, PySlice, PyTuple};
 
+use std::ops::Range;
+
 use super::interrupt::interruptible;
+use crate::elementwise::{
+    self, Gather, Item, Operand, Outs, Plan, Split, Src, Strided, TooBig, CHUNK, MAX_ELEMENTS,
+};
 use crate::sim::Cancel;
 
 /// Below this many elements the GIL is kept: releasing it costs more than it saves.
@@ -62,17 +65,8 @@ pub const DETACH_MIN: usize = 4096;
 /// on the way in and than a Rust-owned buffer object on the way out.
 const COPY_MAX: usize = 1024;
 
-/// The largest element count of one output (and of one input gathered into a vector):
-/// `isize::MAX / 8`, i.e. 2**60 - 1 on 64-bit, so that a float64 array of it takes at most
-/// `isize::MAX` bytes, the most Rust and numpy can allocate. Beyond it: `ValueError`.
-pub const MAX_ELEMENTS: usize = isize::MAX as usize / 8;
-
 /// From this many output elements on, a call runs through [`interruptible`] in chunks.
 pub const INTERRUPT_MIN: usize = 1 << 20;
-
-/// Output elements computed between two looks at the cancel flag (and gathered at a time from
-/// a strided input): small enough to stay in cache, large enough that the look costs nothing.
-pub const CHUNK: usize = 1 << 14;
 
 // a call too small to release the GIL is one chunk
 const _: () = assert!(DETACH_MIN <= CHUNK && CHUNK < INTERRUPT_MIN);
@@ -101,13 +95,7 @@ pub fn tuple(shape: &[usize]) -> String {
     }
 }
 
-/// The number of elements of `shape`, saturating (a zero axis anywhere gives 0).
-fn count(shape: &[usize]) -> usize {
-    if shape.contains(&0) {
-        return 0;
-    }
-    shape.iter().fold(1usize, |p, &d| p.saturating_mul(d))
-}
+use elementwise::count;
 
 /// A byte count as numpy prints it in its MemoryError: "7.28 TiB".
 fn bytes(n: u128) -> String {
@@ -377,6 +365,18 @@ fn object_numbers<'py>(
     for x in flat.try_iter()? {
         let x = x?;
         if !(x.is_instance_of::<PyInt>() || x.is_instance_of::<PyFloat>()) {
+            // not a number numpy reads, yet an exception of its own `__float__` that is not
+            // about the value (KeyboardInterrupt, MemoryError, ...) is the caller's to see
+            if x.hasattr("__float__")? {
+                if let Err(e) = x.call_method0("__float__") {
+                    let py = obj.py();
+                    if !(e.is_instance_of::<PyTypeError>(py)
+                        || e.is_instance_of::<PyValueError>(py))
+                    {
+                        return Err(e);
+                    }
+                }
+            }
             return Ok(None);
         }
     }
@@ -491,24 +491,16 @@ fn from_f64_array<'py>(
         .map_err(|e| PyValueError::new_err(not_real(name, obj, &format!(" ({e})"))))
 }
 
-/// numpy's broadcasting rule over named shapes.
+/// numpy's broadcasting rule over named shapes; a `ValueError` naming them if they do not
+/// broadcast.
 pub fn broadcast_shape(shapes: &[(&str, &[usize])]) -> PyResult<Vec<usize>> {
-    let nd = shapes.iter().map(|s| s.1.len()).max().unwrap_or(0);
-    let mut out = vec![1usize; nd];
-    for (_, s) in shapes {
-        for (i, &d) in s.iter().rev().enumerate() {
-            let o = &mut out[nd - 1 - i];
-            if *o == 1 {
-                *o = d;
-            } else if d != 1 && d != *o {
-                return Err(PyValueError::new_err(format!(
-                    "shapes do not broadcast together: {}",
-                    named_shapes(shapes)
-                )));
-            }
-        }
-    }
-    Ok(out)
+    let bare: Vec<&[usize]> = shapes.iter().map(|s| s.1).collect();
+    elementwise::broadcast_shape(&bare).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "shapes do not broadcast together: {}",
+            named_shapes(shapes)
+        ))
+    })
 }
 
 fn named_shapes(shapes: &[(&str, &[usize])]) -> String {
@@ -521,27 +513,20 @@ fn named_shapes(shapes: &[(&str, &[usize])]) -> String {
 
 /// The element count of an output of `shape` (the broadcast of the named `inputs`), or a
 /// `ValueError` naming `function`, the inputs and their shapes when it exceeds
-/// [`MAX_ELEMENTS`] (counted as numpy does: the product of the non-zero axis lengths).
+/// [`MAX_ELEMENTS`] ([`elementwise::output_len`]).
 pub fn output_len(function: &str, inputs: &[(&str, &[usize])], shape: &[usize]) -> PyResult<usize> {
-    let nonzero = shape
-        .iter()
-        .filter(|&&d| d != 0)
-        .try_fold(1usize, |p, &d| p.checked_mul(d));
-    match nonzero {
-        Some(n) if n <= MAX_ELEMENTS => Ok(if shape.contains(&0) { 0 } else { n }),
-        _ => {
-            let n = match nonzero {
-                Some(n) => n.to_string(),
-                None => "more than 2**64".into(),
-            };
-            Err(PyValueError::new_err(format!(
-                "{function}: {} broadcast to shape {} ({n} elements): the output would be too \
-                 big (at most {MAX_ELEMENTS} = isize::MAX / 8 elements)",
-                named_shapes(inputs),
-                tuple(shape)
-            )))
-        }
-    }
+    elementwise::output_len(shape).map_err(|TooBig(n)| {
+        let n = match n {
+            Some(n) => n.to_string(),
+            None => "more than 2**64".into(),
+        };
+        PyValueError::new_err(format!(
+            "{function}: {} broadcast to shape {} ({n} elements): the output would be too \
+             big (at most {MAX_ELEMENTS} = isize::MAX / 8 elements)",
+            named_shapes(inputs),
+            tuple(shape)
+        ))
+    })
 }
 
 /// Run `work` without the GIL when the job is large enough to be worth it.
@@ -570,75 +555,30 @@ pub fn run_sized<T: Send>(
     out.ok_or_else(|| PyKeyboardInterrupt::new_err("interrupted"))
 }
 
-/// One input of an element-wise kernel over a chunk: a constant, or one value per point.
-#[derive(Clone, Copy)]
-pub enum Src<'a> {
-    Scalar(f64),
-    Slice(&'a [f64]),
+/// The distinct memory of an input (see [`Input::distinct`]) broadcast to the output's shape:
+/// an [`elementwise::Strided`] operand, read a row (last axis) at a time.
+struct View<'a> {
+    full: ArrayViewD<'a, f64>,
+    /// Rows per index of the first axis.
+    per_first: usize,
 }
 
-impl Src<'_> {
-    #[inline(always)]
-    pub fn at(&self, i: usize) -> f64 {
-        match self {
-            Src::Scalar(c) => *c,
-            Src::Slice(s) => s[i],
-        }
+impl Strided for View<'_> {
+    fn rows(&self, first: Range<usize>) -> Box<dyn Gather + '_> {
+        let mut rows = self.full.rows().into_iter();
+        let (row, pos) = match self.full.ndim() {
+            // one row: the span starts inside it
+            1 => (rows.next(), first.start),
+            _ => {
+                let skip = first.start * self.per_first;
+                if skip > 0 {
+                    rows.nth(skip - 1);
+                }
+                (None, 0)
+            }
+        };
+        Box::new(Rows { rows, row, pos })
     }
-}
-
-/// Points per block when a constant input is spread into a block on the stack.
-const BLOCK: usize = 128;
-
-/// `f(start, len, slices)` over the `len` points of a chunk, every input as a slice of the
-/// points `start..start + len`: the whole chunk at once when every input is a slice, else in
-/// blocks of [`BLOCK`] points with each constant spread over a block on the stack (so that the
-/// kernels have one loop shape, the one the compiler vectorises).
-#[inline(always)]
-pub fn for_slices<const N: usize>(
-    src: [Src<'_>; N],
-    len: usize,
-    mut f: impl FnMut(usize, usize, [&[f64]; N]),
-) {
-    let mut slices: [&[f64]; N] = [&[]; N];
-    let all = src.iter().zip(slices.iter_mut()).all(|(s, o)| match s {
-        Src::Slice(v) if v.len() >= len => {
-            *o = &v[..len];
-            true
-        }
-        _ => false,
-    });
-    if all {
-        return f(0, len, slices);
-    }
-    let blocks: [[f64; BLOCK]; N] = src.map(|s| match s {
-        Src::Scalar(c) => [c; BLOCK],
-        Src::Slice(_) => [0.0; BLOCK],
-    });
-    let mut start = 0;
-    while start < len {
-        let l = BLOCK.min(len - start);
-        let mut sl: [&[f64]; N] = [&[]; N];
-        for ((o, s), b) in sl.iter_mut().zip(&src).zip(&blocks) {
-            *o = match s {
-                Src::Slice(v) => v.get(start..start + l).unwrap_or(&b[..l]),
-                Src::Scalar(_) => &b[..l],
-            };
-        }
-        f(start, l, sl);
-        start += l;
-    }
-}
-
-/// Where the values of one input come from, over a span of points.
-enum Feed<'a> {
-    /// One distinct value.
-    Scalar(f64),
-    /// Already the full size, in C order.
-    Slice(&'a [f64]),
-    /// Anything else: the rows (last axis) of its broadcast view, gathered a chunk at a time
-    /// into the buffer.
-    Strided(Box<Rows<'a>>),
 }
 
 /// A broadcast view read row by row: the current row and the position in it.
@@ -646,15 +586,14 @@ struct Rows<'a> {
     rows: numpy::ndarray::iter::LanesIter<'a, f64, IxDyn>,
     row: Option<ArrayView1<'a, f64>>,
     pos: usize,
-    buf: Vec<f64>,
 }
 
-impl Rows<'_> {
-    /// The next `len` values into the buffer: a row of stride 0 (a broadcast axis) is a fill,
-    /// a contiguous one a copy, and only rows of other strides are iterated.
-    fn gather(&mut self, len: usize) {
-        self.buf.clear();
-        while self.buf.len() < len {
+impl Gather for Rows<'_> {
+    /// A row of stride 0 (a broadcast axis) is a fill, a contiguous one a copy, and only rows
+    /// of other strides are iterated.
+    fn gather(&mut self, buf: &mut Vec<f64>, len: usize) {
+        buf.clear();
+        while buf.len() < len {
             let row = match &self.row {
                 Some(r) if self.pos < r.len() => r,
                 _ => match self.rows.next() {
@@ -666,14 +605,14 @@ impl Rows<'_> {
                     None => break,
                 },
             };
-            let k = (len - self.buf.len()).min(row.len() - self.pos);
+            let k = (len - buf.len()).min(row.len() - self.pos);
             let range = self.pos..self.pos + k;
             if row.strides()[0] == 0 {
-                self.buf.resize(self.buf.len() + k, row[0]);
+                buf.resize(buf.len() + k, row[0]);
             } else if let Some(s) = row.to_slice() {
-                self.buf.extend_from_slice(&s[range]);
+                buf.extend_from_slice(&s[range]);
             } else {
-                self.buf.extend(
+                buf.extend(
                     row.slice_axis(Axis(0), numpy::ndarray::Slice::from(range))
                         .iter()
                         .copied(),
@@ -681,23 +620,7 @@ impl Rows<'_> {
             }
             self.pos += k;
         }
-        self.buf.resize(len, f64::NAN);
-    }
-}
-
-impl Feed<'_> {
-    /// The values of points `start..start + len` of the span, which must follow the previous
-    /// chunk's.
-    #[inline]
-    fn chunk(&mut self, start: usize, len: usize) -> Src<'_> {
-        match self {
-            Feed::Scalar(v) => Src::Scalar(*v),
-            Feed::Slice(s) => Src::Slice(&s[start..start + len]),
-            Feed::Strided(r) => {
-                r.gather(len);
-                Src::Slice(&r.buf)
-            }
-        }
+        buf.resize(len, f64::NAN);
     }
 }
 
@@ -712,80 +635,6 @@ impl OutElem for f64 {
 
 impl OutElem for i8 {
     const DTYPE: &'static str = "int8";
-}
-
-/// The output elements of a span of points, one slice per output array (`b` is empty when
-/// there is one output). Disjoint spans can be written by different threads.
-pub struct Outs<'a, T> {
-    pub a: &'a mut [T],
-    pub b: &'a mut [T],
-}
-
-impl<'a, T> Outs<'a, T> {
-    /// The first `mid` elements of each output and the rest.
-    fn split_at(self, mid: usize) -> (Outs<'a, T>, Outs<'a, T>) {
-        let (a0, a1) = self.a.split_at_mut(mid.min(self.a.len()));
-        let (b0, b1) = self.b.split_at_mut(mid.min(self.b.len()));
-        (Outs { a: a0, b: b0 }, Outs { a: a1, b: b1 })
-    }
-
-    /// Elements `start..start + len` of each output.
-    #[inline(always)]
-    pub fn sub(&mut self, start: usize, len: usize) -> Outs<'_, T> {
-        let a_len = self.a.len();
-        let b_len = self.b.len();
-        Outs {
-            a: &mut self.a[start.min(a_len)..(start + len).min(a_len)],
-            b: &mut self.b[start.min(b_len)..(start + len).min(b_len)],
-        }
-    }
-}
-
-/// What an element-wise kernel gives for one point: a value (f64, i8) or two (f64, f64).
-pub trait Item: Copy + Send {
-    /// The element type of the output arrays.
-    type Elem: OutElem;
-    /// The number of output arrays.
-    const ARRAYS: usize;
-    /// The items into the outputs, in order (as many as the shorter of the two).
-    fn store(out: Outs<'_, Self::Elem>, items: impl Iterator<Item = Self>);
-}
-
-impl Item for f64 {
-    type Elem = f64;
-    const ARRAYS: usize = 1;
-
-    #[inline(always)]
-    fn store(out: Outs<'_, f64>, items: impl Iterator<Item = f64>) {
-        for (o, v) in out.a.iter_mut().zip(items) {
-            *o = v;
-        }
-    }
-}
-
-impl Item for i8 {
-    type Elem = i8;
-    const ARRAYS: usize = 1;
-
-    #[inline(always)]
-    fn store(out: Outs<'_, i8>, items: impl Iterator<Item = i8>) {
-        for (o, v) in out.a.iter_mut().zip(items) {
-            *o = v;
-        }
-    }
-}
-
-impl Item for (f64, f64) {
-    type Elem = f64;
-    const ARRAYS: usize = 2;
-
-    #[inline(always)]
-    fn store(out: Outs<'_, f64>, items: impl Iterator<Item = (f64, f64)>) {
-        for ((a, b), (x, y)) in out.a.iter_mut().zip(out.b.iter_mut()).zip(items) {
-            *a = x;
-            *b = y;
-        }
-    }
 }
 
 /// One output array before it is handed to Python: a vector when small (copied out, cheaper
@@ -930,111 +779,6 @@ impl<'a, 'py, T: OutElem> Guard<'a, 'py, T> {
     }
 }
 
-/// The inputs of an element-wise call, each as a constant, as all its values in C order, or
-/// as its broadcast view (read row by row); and the unit a call can be cut at: one point when
-/// no input needs a view, else one index of the first axis (the view is cut along it).
-struct Plan<'a, const N: usize> {
-    direct: [Option<Src<'a>>; N],
-    /// The distinct memory of each input that is neither (broadcast to `shape` by each span).
-    views: [Option<ArrayViewD<'a, f64>>; N],
-    shape: &'a [usize],
-    n: usize,
-    unit: usize,
-}
-
-impl<'a, const N: usize> Plan<'a, N> {
-    fn new(inputs: [&'a Input<'_>; N], shape: &'a [usize], n: usize) -> PyResult<Self> {
-        let (mut direct, all) = direct(inputs, n);
-        let mut views: [Option<ArrayViewD<'a, f64>>; N] = std::array::from_fn(|_| None);
-        if !all {
-            for ((a, d), v) in inputs.iter().zip(direct.iter_mut()).zip(views.iter_mut()) {
-                if d.is_some() {
-                    continue;
-                }
-                let m = a.distinct();
-                if m.len() == 1 {
-                    *d = m.iter().next().map(|&x| Src::Scalar(x));
-                } else if m.broadcast(IxDyn(shape)).is_none() {
-                    // cannot happen: the caller broadcast these shapes
-                    return Err(PyValueError::new_err("internal: broadcast failed"));
-                } else {
-                    *v = Some(m);
-                }
-            }
-        }
-        let strided = views.iter().any(Option::is_some);
-        let unit = match shape.first() {
-            Some(&d0) if strided && d0 > 0 => n / d0,
-            _ => 1,
-        };
-        Ok(Plan {
-            direct,
-            views,
-            shape,
-            n,
-            unit: unit.max(1),
-        })
-    }
-
-    /// The number of units the points can be cut into.
-    fn units(&self) -> usize {
-        self.n / self.unit
-    }
-
-    /// `kernel` over points `start..end` (multiples of the unit, or `end = n`), a chunk of
-    /// `step` points at a time, writing `width` elements per point into `out` (the span's
-    /// part of the outputs); false if it saw the cancel flag.
-    #[allow(clippy::too_many_arguments)]
-    fn run_span<T, K>(
-        &self,
-        start: usize,
-        end: usize,
-        mut out: Outs<'_, T>,
-        width: usize,
-        step: usize,
-        cancel: Option<&Cancel>,
-        kernel: &K,
-    ) -> bool
-    where
-        K: Fn(Outs<'_, T>, [Src<'_>; N], usize) + Sync,
-    {
-        let unit = self.unit;
-        // this span's rows of each broadcast view (`broadcast` cannot fail: checked in `new`)
-        let views: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|i| {
-            let v = self.views[i].as_ref()?.broadcast(IxDyn(self.shape))?;
-            Some(v.slice_axis_move(
-                Axis(0),
-                numpy::ndarray::Slice::from(start / unit..end.div_ceil(unit)),
-            ))
-        });
-        let len = end - start;
-        let mut feeds: [Feed<'_>; N] = std::array::from_fn(|i| match (self.direct[i], &views[i]) {
-            (Some(Src::Scalar(x)), _) => Feed::Scalar(x),
-            (Some(Src::Slice(s)), _) => Feed::Slice(&s[start..end]),
-            (None, Some(v)) => Feed::Strided(Box::new(Rows {
-                rows: v.rows().into_iter(),
-                row: None,
-                pos: 0,
-                buf: Vec::with_capacity(len.min(step)),
-            })),
-            (None, None) => Feed::Scalar(f64::NAN), // cannot happen: every input has a feed
-        });
-        let mut pos = 0;
-        while pos < len {
-            if cancel.is_some_and(|c| c.is_cancelled()) {
-                return false;
-            }
-            let l = step.min(len - pos);
-            let (chunk, rest) = out.split_at(l * width);
-            out = rest;
-            let src = feeds.each_mut().map(|f| f.chunk(pos, l));
-            kernel(chunk, src, l);
-            pos += l;
-        }
-        true
-    }
-}
-
 /// Each input as a constant (one value) or as all `n` values in C order, where it is so; and
 /// whether every one is.
 #[inline(always)]
@@ -1045,27 +789,17 @@ fn direct<'a, const N: usize>(
     let mut direct: [Option<Src<'_>>; N] = [None; N];
     let mut all = true;
     for (d, a) in direct.iter_mut().zip(inputs) {
-        *d = match a.as_slice() {
-            Some(&[x]) => Some(Src::Scalar(x)),
-            // same count + broadcastable means same shape up to leading 1s: same element order
-            Some(s) if s.len() == n => Some(Src::Slice(s)),
-            _ => None,
-        };
+        *d = a.as_slice().and_then(|s| Src::direct(s, n));
         all &= d.is_some();
     }
     (direct, all)
 }
 
-/// Run `kernel(out, chunk, len)` over the broadcast of `inputs` to `shape` (`n` points), a
-/// chunk of at most [`CHUNK`] / `width` points at a time, in C order; `width` is the output
-/// elements per point (and the cost measure of [`run_sized`]). The chunk gives each input as
-/// a constant or as a slice of `len` values (strided inputs are gathered into a buffer first)
-/// and the outputs as the `len * width` elements of those points.
-///
-/// From [`super::threads::PAR_MIN`] units of work on (`cost` per point: the time of one point
-/// in units of the cheapest kernel's, `fuzzy_map`'s), with more than one thread set, the
-/// points are cut into spans run on the threads' pool; each span runs the same chunk loop on
-/// its own part of the outputs, so the result is the serial one bit for bit.
+/// Run `kernel(out, chunk, len)` over the broadcast of `inputs` to `shape` (`n` points) with
+/// the core's engine ([`Plan::run`]: chunks, spans on the worker threads, the serial bits);
+/// `width` is the output elements per point and `cost` the work of one point in units of the
+/// cheapest kernel's ([`elementwise::pool::PAR_MIN`]). Here only the GIL and Ctrl-C: one chunk
+/// runs with the GIL, larger calls without it, and the largest through [`run_sized`].
 #[allow(clippy::too_many_arguments)]
 pub fn run_broadcast<const N: usize, T, K>(
     py: Python<'_>,
@@ -1081,52 +815,57 @@ where
     T: Send,
     K: Fn(Outs<'_, T>, [Src<'_>; N], usize) + Sync,
 {
-    let plan = Plan::new(inputs, shape, n)?;
-    let step = (CHUNK / width.max(1)).max(1);
+    let (direct, _) = direct(inputs, n);
+    // each input that is neither a constant nor in C order: its distinct memory, broadcast
+    let mut distinct: [Option<ArrayViewD<'_, f64>>; N] = std::array::from_fn(|_| None);
+    let mut operands = direct.map(|d| d.map(Operand::Direct));
+    for ((a, o), m) in inputs
+        .iter()
+        .zip(operands.iter_mut())
+        .zip(distinct.iter_mut())
+    {
+        if o.is_some() {
+            continue;
+        }
+        let d = a.distinct();
+        if d.len() == 1 {
+            *o = d.iter().next().map(|&x| Operand::Direct(Src::Scalar(x)));
+        } else {
+            *m = Some(d);
+        }
+    }
+    let per_first = shape.iter().skip(1).rev().skip(1).product();
+    let mut views: [Option<View<'_>>; N] = std::array::from_fn(|_| None);
+    for (v, m) in views.iter_mut().zip(&distinct) {
+        if let Some(m) = m {
+            // cannot fail: the caller broadcast these shapes
+            let full = m
+                .broadcast(IxDyn(shape))
+                .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?;
+            *v = Some(View { full, per_first });
+        }
+    }
+    let mut views = views.iter();
+    let operands = operands.map(|o| {
+        let view = views.next().and_then(Option::as_ref);
+        match (o, view) {
+            (Some(o), _) => o,
+            (None, Some(v)) => Operand::Strided(v),
+            (None, None) => Operand::Direct(Src::Scalar(f64::NAN)), // cannot happen
+        }
+    });
+    let plan = Plan::new(operands, shape, n);
+    let step = elementwise::step(width);
     let total = n.saturating_mul(width);
     if total < DETACH_MIN && n <= step {
         // one chunk with the GIL
-        plan.run_span(0, n, out, width, step, None, kernel);
+        plan.run(out, width, &Split::SERIAL, &|| false, kernel);
         return Ok(());
     }
-    let threads = super::threads::num_threads();
-    let work = n.saturating_mul(cost);
-    let spans = super::threads::spans(work, n, plan.units(), threads, step);
-    let pool = match spans {
-        1 => None,
-        _ => super::threads::pool(),
-    };
+    let split = plan.split(width, cost);
     run_sized(py, total, move |cancel| {
-        let Some(pool) = pool else {
-            return plan
-                .run_span(0, n, out, width, step, cancel, kernel)
-                .then_some(());
-        };
-        // span boundaries at whole units, as even as they can be
-        let units = plan.units();
-        let mut parts = Vec::with_capacity(spans);
-        let mut rest = out;
-        let mut start = 0;
-        for k in 1..=spans {
-            let end = if k == spans {
-                n
-            } else {
-                (units * k / spans) * plan.unit
-            };
-            let (part, tail) = rest.split_at((end - start) * width);
-            parts.push((start, end, part));
-            rest = tail;
-            start = end;
-        }
-        let plan = &plan;
-        let done = pool.install(|| {
-            use rayon::prelude::*;
-            parts
-                .into_par_iter()
-                .map(|(s, e, part)| plan.run_span(s, e, part, width, step, cancel, kernel))
-                .reduce(|| true, |a, b| a && b)
-        });
-        done.then_some(())
+        let stop = || cancel.is_some_and(Cancel::is_cancelled);
+        plan.run(out, width, &split, &stop, kernel).then_some(())
     })
 }
 
@@ -1162,6 +901,7 @@ pub fn map_with<'py, const N: usize, I, K>(
 ) -> PyResult<Mapped<'py, I>>
 where
     I: Item,
+    I::Elem: OutElem,
     K: Fn(Outs<'_, I::Elem>, [Src<'_>; N], usize) + Sync,
 {
     if let Some(x) = all_scalars(&inputs) {
@@ -1219,59 +959,10 @@ pub fn map_elementwise<'py, const N: usize, I, F>(
 ) -> PyResult<Mapped<'py, I>>
 where
     I: Item,
+    I::Elem: OutElem,
     F: Fn([f64; N]) -> I + Copy + Sync,
 {
-    map_with(py, function, inputs, 1, f, move |out, src, len| {
-        // a few points: not worth the look at the CPU level
-        if len < DISPATCH_MIN {
-            return fill(out, src, len, f);
-        }
-        crate::simd::dispatch(
-            #[inline(always)]
-            move || fill(out, src, len, f),
-        )
-    })
-}
-
-/// Chunks of fewer points run the baseline copy of the kernel without dispatch.
-const DISPATCH_MIN: usize = 64;
-
-/// `f` over the `len` points of a chunk, into `out`.
-#[inline(always)]
-fn fill<const N: usize, I, F>(mut out: Outs<'_, I::Elem>, src: [Src<'_>; N], len: usize, f: F)
-where
-    I: Item,
-    F: Fn([f64; N]) -> I + Copy,
-{
-    // `move`: `f` is read from the closure itself, which no store to `out` can change (a
-    // reference to `f` would not say so, and the loop would not vectorise)
-    // and inlined, so that it is compiled for the dispatch level
-    for_slices(
-        src,
-        len,
-        #[inline(always)]
-        move |start, l, s| {
-            let out = out.sub(start, l);
-            // one or two inputs are zipped, which lets the compiler vectorise the kernel
-            match N {
-                1 => {
-                    let x: &[f64] = s.first().copied().unwrap_or_default();
-                    I::store(out, x.iter().map(|&x| f([x; N])));
-                }
-                2 => {
-                    let x: &[f64] = s.first().copied().unwrap_or_default();
-                    let y: &[f64] = s.get(1).copied().unwrap_or_default();
-                    let xy = x.iter().zip(y);
-                    I::store(
-                        out,
-                        xy.map(|(&x, &y)| f(std::array::from_fn(|k| if k == 0 { x } else { y }))),
-                    );
-                }
-                // the slices by value, so the loop keeps them in registers
-                _ => I::store(out, (0..l).map(move |i| f(s.map(|v| v[i])))),
-            }
-        },
-    );
+    map_with(py, function, inputs, 1, f, elementwise::kernel(f))
 }
 
 /// A float64 result: an ndarray, or a numpy scalar for all-scalar input, like a ufunc.

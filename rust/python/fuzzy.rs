@@ -6,9 +6,10 @@
 //! calls), and every check of an array argument visits its distinct memory only
 //! ([`Input::distinct`]).
 use super::arrays::{
-    array_to_py, as_f64, broadcast_shape, for_slices, map_elementwise, map_with, output_len,
-    pair_to_py, run_broadcast, run_sized, to_py, try_vec, Bufs, Input, Item, Mapped, Outs, Src,
+    array_to_py, as_f64, broadcast_shape, map_elementwise, map_with, output_len, pair_to_py,
+    run_broadcast, run_sized, to_py, try_vec, Bufs, Input, Mapped, OutElem,
 };
+use crate::elementwise::{for_slices, Item, Outs, Src, MAX_ELEMENTS};
 use crate::fuzzy::{
     closed_form,
     sets::{check_alpha, check_product},
@@ -75,6 +76,7 @@ fn over_plane<'py, I, F>(
 ) -> PyResult<Mapped<'py, I>>
 where
     I: Item,
+    I::Elem: OutElem,
     F: Fn(f64, f64, Fou) -> I + Copy + Sync,
 {
     let [s1, s2, a1, a2] = inputs4(s1, s2, alpha1, alpha2)?;
@@ -273,10 +275,10 @@ pub fn karnik_mendel(
         consequent,
     };
     let n = l.len();
-    if n > super::arrays::MAX_ELEMENTS {
+    if n > MAX_ELEMENTS {
         return Err(PyValueError::new_err(format!(
             "{FUNCTION}: {n} rules: too many (at most {})",
-            super::arrays::MAX_ELEMENTS
+            MAX_ELEMENTS
         )));
     }
     // the rules are gathered in chunks between which Ctrl-C is looked at (millions of rules
@@ -497,7 +499,7 @@ impl PyFuzzySystem {
 
     /// (lower, upper) firing degrees of eq. (5) of every rule, each of shape
     /// broadcast(s1, s2).shape + (n2, n1), laid out like `rules`. Both outputs are counted
-    /// (at most [`super::arrays::MAX_ELEMENTS`] elements each) and allocated before any work.
+    /// (at most [`MAX_ELEMENTS`] elements each) and allocated before any work.
     fn firing<'py>(
         &self,
         py: Python<'py>,

@@ -1,132 +1,59 @@
-//! The worker threads of the element-wise functions (issue "Speed near the machine's limit"):
-//! `it2fpid.set_num_threads(n)` / `get_num_threads()`, read from `RAYON_NUM_THREADS` at import.
-//!
-//! A large element-wise call (at least [`PAR_MIN`] units of work) is cut into contiguous
-//! spans of points, each computed by the same serial kernel on a thread of this module's rayon
-//! pool, so the result is the serial one bit for bit: every point is computed by the same code
-//! whichever thread runs it, and each span writes only its own part of the output. One thread
-//! (or a smaller call) is the serial path itself.
-//!
-//! The pool is this module's own, not rayon's global one, so that its size can change after
-//! import; `sweep` keeps rayon's global pool (sized by `RAYON_NUM_THREADS` alone). A pool made
-//! before a `fork` has no threads in the child: the child makes its own on first use.
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
-
+//! `set_num_threads(n)` / `get_num_threads()`: the Python face of the worker threads of the
+//! element-wise functions ([`crate::elementwise::pool`]), read from `RAYON_NUM_THREADS` at
+//! import.
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyInt};
-use rayon::{ThreadPool, ThreadPoolBuilder};
 
+use crate::elementwise::pool::{self, ThreadsError, MAX_THREADS};
 use crate::error::{Expected, ParamError};
-
-/// From this much work on, a call is split over the threads: points times their cost, in
-/// units of one point of `fuzzy_map`, the cheapest kernel (an exact-KM point counts 8, a point
-/// of `FuzzySystem.firing` one per rule). 2^16 of them take about 100 us on one core of this
-/// project's machine, several times the cost of waking the pool; below it the split would save
-/// little, and on a shared machine a second thread that is not running at once only delays.
-pub const PAR_MIN: usize = 1 << 16;
-
-/// [`PAR_MIN`], or what `_core._set_par_min` set (hidden: to measure the threshold again).
-static PAR_MIN_SET: AtomicUsize = AtomicUsize::new(PAR_MIN);
-
-/// The most threads `set_num_threads` accepts.
-pub const MAX_THREADS: usize = 1024;
-
-/// Spans per thread: more than one, so that a thread slowed by another process on a shared
-/// machine leaves its share to the others.
-const SPANS_PER_THREAD: usize = 4;
-
-/// The number of threads set (0: not read from the environment yet).
-static THREADS: AtomicUsize = AtomicUsize::new(0);
-
-/// The pool for the current count, made on first use, with the process that made it.
-static POOL: Mutex<Option<Pool>> = Mutex::new(None);
-
-struct Pool {
-    threads: usize,
-    pid: u32,
-    pool: Arc<ThreadPool>,
-}
-
-/// What rayon itself would use: `RAYON_NUM_THREADS` if a positive integer, else the number of
-/// CPUs this process may run on.
-fn from_env() -> usize {
-    std::env::var("RAYON_NUM_THREADS")
-        .ok()
-        .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(MAX_THREADS)
-}
-
-/// The number of threads element-wise calls use.
-pub fn num_threads() -> usize {
-    match THREADS.load(Ordering::Relaxed) {
-        0 => {
-            let n = from_env();
-            // a concurrent first call reads the same environment
-            let _ = THREADS.compare_exchange(0, n, Ordering::Relaxed, Ordering::Relaxed);
-            THREADS.load(Ordering::Relaxed)
-        }
-        n => n,
-    }
-}
 
 /// Read `RAYON_NUM_THREADS` now (at import), so that a later change of the variable does not
 /// matter, as for rayon.
 pub fn init() {
-    num_threads();
+    pool::num_threads();
 }
 
-/// The pool to split a call over, `None` for one thread. A pool that cannot be made (the OS
-/// refuses threads) is `None` too: the call runs serially, with the same result.
-pub fn pool() -> Option<Arc<ThreadPool>> {
-    let threads = num_threads();
-    if threads <= 1 {
-        return None;
-    }
-    let mut slot = POOL.lock().unwrap_or_else(PoisonError::into_inner);
-    let pid = std::process::id();
-    match slot.as_ref() {
-        Some(p) if p.threads == threads && p.pid == pid => return Some(Arc::clone(&p.pool)),
-        // made before a fork: its threads are not in this process, and dropping it would
-        // signal them; it is left alone
-        Some(p) if p.pid != pid => std::mem::forget(slot.take()),
-        _ => {}
-    }
-    let pool = Arc::new(build(threads).ok()?);
-    *slot = Some(Pool {
-        threads,
-        pid,
-        pool: Arc::clone(&pool),
-    });
-    Some(pool)
-}
-
-fn build(threads: usize) -> Result<ThreadPool, rayon::ThreadPoolBuildError> {
-    ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("it2fpid-{i}"))
-        .build()
-}
-
-/// How many spans to cut a call of `points` points into, for `threads` threads: 1 below
-/// [`PAR_MIN`] units of `work` (or the hidden override) or with one thread, else at most
-/// [`SPANS_PER_THREAD`] per thread, at most `units` (the pieces the points can be cut into)
-/// and at most one per `step` points (a chunk between two looks at the cancel flag).
-pub fn spans(work: usize, points: usize, units: usize, threads: usize, step: usize) -> usize {
-    if threads <= 1 || work < PAR_MIN_SET.load(Ordering::Relaxed) || units < 2 {
-        return 1;
-    }
-    let chunks = points.div_ceil(step.max(1));
-    (threads * SPANS_PER_THREAD).min(units).min(chunks).max(1)
-}
-
-/// `set_num_threads(n)`: the number of threads the element-wise functions and the
-/// `FuzzySystem` methods split large calls over; 1 is the serial code. An int in
-/// `1..=MAX_THREADS` (`TypeError` for anything else, `ValueError` naming `n` out of range).
+/// Split large element-wise calls over `n` threads from now on.
+///
+/// The element-wise functions (:func:`fuzzy_map`, :func:`type_reduce`, :func:`region`,
+/// :func:`contours`, :func:`gradient`, :func:`aggressiveness`,
+/// :func:`alpha_product_for_aggressiveness`) and the :class:`FuzzySystem` methods cut a call
+/// of enough work (about 65,536 points of :func:`fuzzy_map`) into spans computed on a pool of
+/// ``n`` threads. Every point is computed by the same code whichever thread runs it, so the
+/// results are the same bits for every ``n``; 1 is the serial code. At import the count is
+/// ``RAYON_NUM_THREADS`` if that is a positive integer, else the number of CPUs the process
+/// may run on. :func:`sweep` keeps rayon's global pool (``RAYON_NUM_THREADS`` alone).
+///
+/// Parameters
+/// ----------
+/// n : int
+///     The number of threads, 1 to 1024. Anything with ``__index__`` (a numpy integer) is
+///     read as an int; a bool is not.
+///
+/// Returns
+/// -------
+/// None
+///
+/// Raises
+/// ------
+/// TypeError
+///     If ``n`` is not an int.
+/// ValueError
+///     If ``n`` is outside 1..1024.
+/// RuntimeError
+///     If the operating system will not start ``n`` threads.
+///
+/// Examples
+/// --------
+/// >>> import it2fpid
+/// >>> before = it2fpid.get_num_threads()
+/// >>> it2fpid.set_num_threads(2)
+/// >>> it2fpid.get_num_threads()
+/// 2
+/// >>> it2fpid.set_num_threads(before)
 #[pyfunction]
+#[pyo3(signature = (n))]
 pub fn set_num_threads(n: &Bound<'_, PyAny>) -> PyResult<()> {
     let out_of_range = || {
         let e = ParamError::formatted(
@@ -163,38 +90,37 @@ pub fn set_num_threads(n: &Bound<'_, PyAny>) -> PyResult<()> {
         Ok(v) if (1..=MAX_THREADS as i64).contains(&v) => v as usize,
         _ => return Err(out_of_range()),
     };
-    if threads > 1 {
-        // made now, so that a refusal of the OS is this call's error, not a silent serial run
-        let pool = build(threads).map_err(|e| {
-            PyRuntimeError::new_err(format!(
-                "set_num_threads: cannot start {threads} threads: {e}"
-            ))
-        })?;
-        let mut slot = POOL.lock().unwrap_or_else(PoisonError::into_inner);
-        if slot.as_ref().is_some_and(|p| p.pid != std::process::id()) {
-            std::mem::forget(slot.take());
+    pool::set_num_threads(threads).map_err(|e| match e {
+        ThreadsError::OutOfRange(_) => out_of_range(),
+        e @ ThreadsError::Refused { .. } => {
+            PyRuntimeError::new_err(format!("set_num_threads: {e}"))
         }
-        *slot = Some(Pool {
-            threads,
-            pid: std::process::id(),
-            pool: Arc::new(pool),
-        });
-    }
-    THREADS.store(threads, Ordering::Relaxed);
-    Ok(())
+    })
 }
 
-/// `get_num_threads()`: the number of threads set (at import: `RAYON_NUM_THREADS` if a
-/// positive integer, else the number of CPUs).
+/// The number of threads the element-wise functions split large calls over.
+///
+/// Returns
+/// -------
+/// int
+///     The count :func:`set_num_threads` set last; before any call of it, the one read at
+///     import (``RAYON_NUM_THREADS`` if a positive integer, else the number of CPUs).
+///
+/// Examples
+/// --------
+/// >>> import it2fpid
+/// >>> it2fpid.get_num_threads() >= 1
+/// True
 #[pyfunction]
+#[pyo3(signature = ())]
 pub fn get_num_threads() -> usize {
-    num_threads()
+    pool::num_threads()
 }
 
-/// `_set_par_min(n)` (hidden, for benchmarks): split calls from `n` units of work on
-/// (`None`: [`PAR_MIN`] again); the results do not change, only the speed.
+/// Split calls from `n` units of work on (hidden, for benchmarks; `None`: the default,
+/// 65,536 points of `fuzzy_map`, again). The results do not change, only the speed.
 #[pyfunction]
 #[pyo3(signature = (n))]
 pub fn _set_par_min(n: Option<usize>) {
-    PAR_MIN_SET.store(n.unwrap_or(PAR_MIN), Ordering::Relaxed);
+    pool::set_par_min(n);
 }
