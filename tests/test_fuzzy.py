@@ -18,6 +18,8 @@ straddling omega12 and omega23, tests).
 
 from __future__ import annotations
 
+import doctest
+import inspect
 import itertools
 import threading
 
@@ -630,3 +632,104 @@ def test_degenerate_core_spacings_are_rejected():
         it2fpid.FuzzySystem([[0, 1], [1, 2]], cores1=[-1e308, 1e308])
     with pytest.raises(ValueError, match="cores2"):
         it2fpid.FuzzySystem([[0, 1], [1, 2]], cores2=[0, 5e-324])
+
+
+class _FloatRaising:
+    """Not a number numpy reads; its `__float__` raises."""
+
+    def __init__(self, exc):
+        self.exc = exc
+
+    def __float__(self):
+        raise self.exc
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt("stop"), MemoryError("oom"), SystemExit(3)])
+def test_an_exception_of_an_arguments_float_not_about_the_value_propagates(exc):
+    x = _FloatRaising(exc)
+    for call in (
+        lambda: it2fpid.FuzzySystem(alpha1=x),
+        lambda: it2fpid.FuzzySystem(None, 0.5, x),
+        lambda: it2fpid.fuzzy_map(x, 0.2, 0.5, 0.5),
+        lambda: it2fpid.aggressiveness([0.5, x], 0.5),
+    ):
+        with pytest.raises(type(exc)) as e:
+            call()
+        assert e.value is exc
+
+
+@pytest.mark.parametrize("exc", [TypeError("no"), ValueError("no")])
+def test_an_object_with_only_float_is_still_not_real_numbers(exc):
+    class FloatLike:
+        def __float__(self):
+            return 0.5
+
+    for x in (FloatLike(), _FloatRaising(exc)):
+        with pytest.raises(TypeError, match="alpha1 must be a real number|alpha1 must be real"):
+            it2fpid.FuzzySystem(alpha1=x)
+        with pytest.raises(TypeError, match="s1 must be real numbers"):
+            it2fpid.fuzzy_map(x, 0.2, 0.5, 0.5)
+
+
+ELEMENTWISE = [
+    ("fuzzy_map", ["s1", "s2", "alpha1", "alpha2"]),
+    ("type_reduce", ["s1", "s2", "alpha1", "alpha2"]),
+    ("region", ["s1", "s2", "alpha1", "alpha2"]),
+    ("contours", ["s1", "alpha1", "alpha2"]),
+    ("gradient", ["s1", "s2", "alpha1", "alpha2"]),
+    ("aggressiveness", ["alpha1", "alpha2"]),
+    ("alpha_product_for_aggressiveness", ["value"]),
+    ("karnik_mendel", ["lower", "upper", "consequents"]),
+    ("set_num_threads", ["n"]),
+    ("get_num_threads", []),
+]
+
+
+@pytest.mark.parametrize("name, params", ELEMENTWISE)
+def test_signatures_name_every_parameter_and_take_keywords(name, params):
+    f = getattr(it2fpid, name)
+    assert list(inspect.signature(f).parameters) == params
+    doc = f.__doc__
+    for section in ("Returns", "Examples"):
+        assert f"\n{section}\n" in doc, (name, section)
+    for p in params:
+        assert p in doc.split("Returns")[0], (name, p)
+    if name.startswith(("fuzzy_map", "type_reduce", "region", "gradient")):
+        kw = dict(zip(params, (0.5, 0.2, 0.5, 0.5)))
+        assert np.array_equal(f(**kw), f(0.5, 0.2, 0.5, 0.5))
+
+
+def test_fuzzy_system_signatures():
+    fs = it2fpid.FuzzySystem
+    assert list(inspect.signature(fs).parameters) == [
+        "rules",
+        "alpha1",
+        "alpha2",
+        "cores1",
+        "cores2",
+    ]
+    for method in ("evaluate", "type_reduce", "firing"):
+        assert list(inspect.signature(getattr(fs, method)).parameters) == ["self", "s1", "s2"]
+    s = fs(None, 0.5, 0.5)
+    assert s.evaluate(s1=0.5, s2=0.2) == s.evaluate(0.5, 0.2)
+
+
+def _docstrings():
+    fs = it2fpid.FuzzySystem
+    named = [(n, getattr(it2fpid, n)) for n, _ in ELEMENTWISE]
+    named += [("FuzzySystem", fs)]
+    named += [(f"FuzzySystem.{m}", getattr(fs, m)) for m in ("evaluate", "type_reduce", "firing")]
+    return named
+
+
+@pytest.mark.parametrize("name, obj", _docstrings(), ids=[n for n, _ in _docstrings()])
+def test_the_examples_of_the_docstrings_run(name, obj):
+    threads = it2fpid.get_num_threads()
+    try:
+        test = doctest.DocTestParser().get_doctest(obj.__doc__, {}, name, None, 0)
+        assert test.examples, name
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+        runner.run(test)
+        assert runner.failures == 0, name
+    finally:
+        it2fpid.set_num_threads(threads)

@@ -87,8 +87,8 @@ class FuzzySystem:
     def __new__(
         cls,
         rules: ArrayLike | None = None,
-        alpha1: float = 1.0,
-        alpha2: float = 1.0,
+        alpha1: float | None = 1.0,
+        alpha2: float | None = 1.0,
         *,
         cores1: ArrayLike | None = None,
         cores2: ArrayLike | None = None,
