@@ -123,7 +123,7 @@ impl<'a> Src<'a> {
 
 /// `f(start, len, slices)` over the `len` points of a chunk, every input as a slice of the
 /// points `start..start + len`: the whole chunk at once when every input is a slice, else in
-/// blocks of [`BLOCK`] points with each constant spread over a block on the stack (so that the
+/// blocks of `BLOCK` (128) points with each constant spread over a block on the stack (so that the
 /// kernels have one loop shape, the one the compiler vectorises).
 #[inline(always)]
 pub fn for_slices<const N: usize>(

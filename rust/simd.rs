@@ -1,5 +1,5 @@
 //! Runtime CPU dispatch: the same build runs its hot loops with the widest vector instructions
-//! the CPU has (issue "Speed near the machine's limit").
+//! the CPU has.
 //!
 //! The release build targets portable x86-64, whose vectors are SSE2's two lanes. A [`Level`]
 //! names a set of CPU features (the x86-64 microarchitecture levels): [`Level::run`] compiles

@@ -50,7 +50,7 @@ def round_tol(a1, a2):
 
 @given(wide, wide, alpha, alpha)
 def test_closed_form_equals_exact_km_at_random_points(s1, s2, a1, a2):
-    # 1e-12 as the issue asks, except where rounding alone exceeds it: both computations carry
+    # 1e-12, except where rounding alone exceeds it: both computations carry
     # about eps / (alpha1 alpha2) (every denominator is >= alpha1 alpha2), which passes 1e-12
     # for alpha1 alpha2 < 3.5e-3 (e.g. 1.3e-12 seen at alpha1 = alpha2 = 2**-8)
     tol = max(1e-12, round_tol(a1, a2))
@@ -594,7 +594,7 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
         assert yr >= right - slack and yr - right <= 1e-6
 
 
-# --- edge cases found in review -------------------------------------------------------------
+# --- edge cases ---------------------------------------------------------------------------
 
 
 def test_thin_fous_stay_exact_and_underflowing_ones_are_rejected():

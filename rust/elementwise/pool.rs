@@ -147,7 +147,7 @@ pub fn set_par_min(work: Option<usize>) {
 
 /// How many spans to cut a call of `points` points into, for `threads` threads: 1 below
 /// [`PAR_MIN`] units of `work` (or [`set_par_min`]'s threshold) or with one thread, else at
-/// most [`SPANS_PER_THREAD`] per thread, at most `units` (the pieces the points can be cut
+/// most `SPANS_PER_THREAD` (4) per thread, at most `units` (the pieces the points can be cut
 /// into) and at most one per `step` points (a chunk between two looks at the cancel flag).
 pub fn spans(work: usize, points: usize, units: usize, threads: usize, step: usize) -> usize {
     if threads <= 1 || work < PAR_MIN_SET.load(Ordering::Relaxed) || units < 2 {

@@ -270,7 +270,7 @@ pub(super) mod tests {
         }
     }
 
-    /// The case: with `alpha1 = alpha2 = 1.01e-75` the map climbs from 0 to -0.5 within
+    /// A thin FOU: with `alpha1 = alpha2 = 1.01e-75` the map climbs from 0 to -0.5 within
     /// `|sigma2| ~ 1e-150`, so at `(0, -1.8e-132)` it is -0.5; the membership `1 - t` of N
     /// cancelled to 0 there and the output was 0.
     #[test]

@@ -627,7 +627,7 @@ mod tests {
 
     #[test]
     fn all_lower_degrees_zero_is_exact() {
-        // the review's counterexample: a subtractive yr denominator returned 4.0 here
+        // a counterexample: a subtractive yr denominator returned 4.0 here
         let r = [(0.9376, 2.0), (0.2408, 1.0), (0.0837, -0.5), (0.3349, 0.5)].map(
             |(upper, consequent)| Firing {
                 lower: 0.0,
@@ -862,7 +862,7 @@ mod tests {
         );
     }
 
-    /// The hostile inputs of the issue, each with the value of eq. (12) worked out by hand. On
+    /// Hostile inputs, each with the value of eq. (12) worked out by hand. On
     /// the unscaled single-scale search they gave NaN, inf, 0 or an off value.
     #[test]
     fn hostile_inputs_give_the_value_of_eq12() {

@@ -640,7 +640,7 @@ impl OutElem for i8 {
 /// One output array before it is handed to Python: a vector when small (copied out, cheaper
 /// than a numpy-owned buffer), else an array numpy allocated (written in place, no copy, and
 /// numpy asks the kernel for huge pages for it, which saves most of the page faults of a first
-/// touch: about 40 % of a 1e7-point call on this project's machine).
+/// touch: about 40 % of a 1e7-point call on a current x86-64 machine).
 enum Buf<'py, T: OutElem> {
     /// Up to [`INLINE`] elements: on the stack, no allocation at all.
     Inline([T; INLINE], usize),

@@ -1,5 +1,5 @@
-//! Bindings of the fuzzy core (issue "Fuzzy map core"): the Table I closed form, the general
-//! Karnik-Mendel system and the analysis functions of Section III.
+//! Bindings of the fuzzy core: the Table I closed form, the general Karnik-Mendel system and
+//! the analysis functions of Section III.
 //!
 //! Conversion and dispatch only: every element-wise function goes through
 //! [`map_elementwise`] (outputs counted and allocated before any work, Ctrl-C answered in large
@@ -21,7 +21,7 @@ use pyo3::prelude::*;
 type Arr<'py> = Input<'py>;
 
 /// The time of one point of the exact-KM system in units of one of the closed form (about 8
-/// on this project's machine), for the split of a call over threads.
+/// on a current x86-64 machine), for the split of a call over threads.
 const KM_COST: usize = 8;
 
 /// Every element of an alpha array must be a valid FOU parameter (eq. 10); returns the
