@@ -733,3 +733,32 @@ def test_the_examples_of_the_docstrings_run(name, obj):
         assert runner.failures == 0, name
     finally:
         it2fpid.set_num_threads(threads)
+
+
+def test_strided_operands_of_three_axes_give_the_contiguous_bits_on_every_thread_count():
+    from it2fpid import _core
+
+    rng = np.random.default_rng(5)
+    s1 = rng.uniform(-1.2, 1.2, (9, 400, 60))[:, ::2, ::-3]  # (9, 200, 20), negative strides
+    s2 = rng.uniform(-1.2, 1.2, (200, 1))  # broadcast along the last axis
+    dense = np.ascontiguousarray(s1), np.broadcast_to(s2, s1.shape).copy()
+    system = it2fpid.FuzzySystem(None, 0.4, 0.6)
+    calls = {
+        "fuzzy_map": lambda a, b: it2fpid.fuzzy_map(a, b, 0.4, 0.6),
+        "gradient": lambda a, b: it2fpid.gradient(a, b, 0.4, 0.6),
+        "evaluate": system.evaluate,
+        "firing": lambda a, b: system.firing(a[:2], b),
+    }
+    want = {k: f(*dense) for k, f in calls.items()}
+    threads = it2fpid.get_num_threads()
+    try:
+        _core._set_par_min(0)
+        for t in (1, 3):
+            it2fpid.set_num_threads(t)
+            for k, f in calls.items():
+                got = f(s1, s2)
+                for x, y in zip(got, want[k]) if isinstance(got, tuple) else [(got, want[k])]:
+                    assert x.shape == y.shape and x.tobytes() == y.tobytes(), (k, t)
+    finally:
+        _core._set_par_min(None)
+        it2fpid.set_num_threads(threads)

@@ -40,7 +40,10 @@
 //!   inputs as constants, slices or broadcast views ([`run_broadcast`]) and the outputs.
 use std::collections::TryReserveError;
 
-use numpy::ndarray::{aview0, ArrayD, ArrayView1, ArrayViewD, Axis, Dimension, IxDyn, ShapeError};
+use numpy::ndarray::iter::AxisIter;
+use numpy::ndarray::{
+    aview0, ArrayD, ArrayView1, ArrayViewD, Axis, Dimension, Ix1, IxDyn, ShapeError,
+};
 use numpy::{
     dtype, AllowTypeChange, Element, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn,
     PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods, ToPyArray,
@@ -559,33 +562,43 @@ pub fn run_sized<T: Send>(
 /// an [`elementwise::Strided`] operand, read a row (last axis) at a time.
 struct View<'a> {
     full: ArrayViewD<'a, f64>,
-    /// Rows per index of the first axis.
-    per_first: usize,
 }
 
 impl Strided for View<'_> {
     fn rows(&self, first: Range<usize>) -> Box<dyn Gather + '_> {
-        let mut rows = self.full.rows().into_iter();
-        let (row, pos) = match self.full.ndim() {
-            // one row: the span starts inside it
-            1 => (rows.next(), first.start),
-            _ => {
-                let skip = first.start * self.per_first;
-                if skip > 0 {
-                    rows.nth(skip - 1);
-                }
-                (None, 0)
-            }
+        let span = self
+            .full
+            .slice_axis(Axis(0), numpy::ndarray::Slice::from(first));
+        let (stack, row) = match span.ndim() {
+            // one row: the span itself
+            1 => (Vec::new(), span.into_dimensionality::<Ix1>().ok()),
+            _ => (vec![span.into_outer_iter()], None),
         };
-        Box::new(Rows { rows, row, pos })
+        Box::new(Rows { stack, row, pos: 0 })
     }
 }
 
-/// A broadcast view read row by row: the current row and the position in it.
+/// A broadcast view read row by row: the iterators over its outer axes (outermost first,
+/// none for a 1-D view), the current row and the position in it.
 struct Rows<'a> {
-    rows: numpy::ndarray::iter::LanesIter<'a, f64, IxDyn>,
+    stack: Vec<AxisIter<'a, f64, IxDyn>>,
     row: Option<ArrayView1<'a, f64>>,
     pos: usize,
+}
+
+impl<'a> Rows<'a> {
+    /// The next row (last axis) in C order, `None` after the last.
+    fn next_row(&mut self) -> Option<ArrayView1<'a, f64>> {
+        loop {
+            match self.stack.last_mut()?.next() {
+                Some(v) if v.ndim() <= 1 => return v.into_dimensionality::<Ix1>().ok(),
+                Some(v) => self.stack.push(v.into_outer_iter()),
+                None => {
+                    self.stack.pop();
+                }
+            }
+        }
+    }
 }
 
 impl Gather for Rows<'_> {
@@ -596,7 +609,7 @@ impl Gather for Rows<'_> {
         while buf.len() < len {
             let row = match &self.row {
                 Some(r) if self.pos < r.len() => r,
-                _ => match self.rows.next() {
+                _ => match self.next_row() {
                     Some(r) => {
                         self.pos = 0;
                         &*self.row.insert(r)
@@ -834,7 +847,6 @@ where
             *m = Some(d);
         }
     }
-    let per_first = shape.iter().skip(1).rev().skip(1).product();
     let mut views: [Option<View<'_>>; N] = std::array::from_fn(|_| None);
     for (v, m) in views.iter_mut().zip(&distinct) {
         if let Some(m) = m {
@@ -842,7 +854,7 @@ where
             let full = m
                 .broadcast(IxDyn(shape))
                 .ok_or_else(|| PyValueError::new_err("internal: broadcast failed"))?;
-            *v = Some(View { full, per_first });
+            *v = Some(View { full });
         }
     }
     let mut views = views.iter();
