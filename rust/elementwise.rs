@@ -286,6 +286,7 @@ where
     I: Item,
     F: Fn([f64; N]) -> I + Copy + Sync,
 {
+    #[inline(always)]
     move |out, src, len| {
         if len < DISPATCH_MIN {
             return fill(out, src, len, f);
