@@ -747,7 +747,7 @@ def test_strided_operands_of_three_axes_give_the_contiguous_bits_on_every_thread
         "fuzzy_map": lambda a, b: it2fpid.fuzzy_map(a, b, 0.4, 0.6),
         "gradient": lambda a, b: it2fpid.gradient(a, b, 0.4, 0.6),
         "evaluate": system.evaluate,
-        "firing": lambda a, b: system.firing(a[:2], b),
+        "firing": lambda a, b: system.firing(a[:2], b[:2] if b.ndim == 3 else b),
     }
     want = {k: f(*dense) for k, f in calls.items()}
     threads = it2fpid.get_num_threads()
