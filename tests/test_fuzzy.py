@@ -18,6 +18,8 @@ straddling omega12 and omega23, tests).
 
 from __future__ import annotations
 
+import doctest
+import inspect
 import itertools
 import threading
 
@@ -48,7 +50,7 @@ def round_tol(a1, a2):
 
 @given(wide, wide, alpha, alpha)
 def test_closed_form_equals_exact_km_at_random_points(s1, s2, a1, a2):
-    # 1e-12 as the issue asks, except where rounding alone exceeds it: both computations carry
+    # 1e-12, except where rounding alone exceeds it: both computations carry
     # about eps / (alpha1 alpha2) (every denominator is >= alpha1 alpha2), which passes 1e-12
     # for alpha1 alpha2 < 3.5e-3 (e.g. 1.3e-12 seen at alpha1 = alpha2 = 2**-8)
     tol = max(1e-12, round_tol(a1, a2))
@@ -592,7 +594,7 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
         assert yr >= right - slack and yr - right <= 1e-6
 
 
-# --- edge cases found in review -------------------------------------------------------------
+# --- edge cases ---------------------------------------------------------------------------
 
 
 def test_thin_fous_stay_exact_and_underflowing_ones_are_rejected():
@@ -630,3 +632,133 @@ def test_degenerate_core_spacings_are_rejected():
         it2fpid.FuzzySystem([[0, 1], [1, 2]], cores1=[-1e308, 1e308])
     with pytest.raises(ValueError, match="cores2"):
         it2fpid.FuzzySystem([[0, 1], [1, 2]], cores2=[0, 5e-324])
+
+
+class _FloatRaising:
+    """Not a number numpy reads; its `__float__` raises."""
+
+    def __init__(self, exc):
+        self.exc = exc
+
+    def __float__(self):
+        raise self.exc
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt("stop"), MemoryError("oom"), SystemExit(3)])
+def test_an_exception_of_an_arguments_float_not_about_the_value_propagates(exc):
+    x = _FloatRaising(exc)
+    for call in (
+        lambda: it2fpid.FuzzySystem(alpha1=x),
+        lambda: it2fpid.FuzzySystem(None, 0.5, x),
+        lambda: it2fpid.fuzzy_map(x, 0.2, 0.5, 0.5),
+        lambda: it2fpid.aggressiveness([0.5, x], 0.5),
+    ):
+        with pytest.raises(type(exc)) as e:
+            call()
+        assert e.value is exc
+
+
+@pytest.mark.parametrize("exc", [TypeError("no"), ValueError("no")])
+def test_an_object_with_only_float_is_still_not_real_numbers(exc):
+    class FloatLike:
+        def __float__(self):
+            return 0.5
+
+    for x in (FloatLike(), _FloatRaising(exc)):
+        with pytest.raises(TypeError, match="alpha1 must be a real number|alpha1 must be real"):
+            it2fpid.FuzzySystem(alpha1=x)
+        with pytest.raises(TypeError, match="s1 must be real numbers"):
+            it2fpid.fuzzy_map(x, 0.2, 0.5, 0.5)
+
+
+ELEMENTWISE = [
+    ("fuzzy_map", ["s1", "s2", "alpha1", "alpha2"]),
+    ("type_reduce", ["s1", "s2", "alpha1", "alpha2"]),
+    ("region", ["s1", "s2", "alpha1", "alpha2"]),
+    ("contours", ["s1", "alpha1", "alpha2"]),
+    ("gradient", ["s1", "s2", "alpha1", "alpha2"]),
+    ("aggressiveness", ["alpha1", "alpha2"]),
+    ("alpha_product_for_aggressiveness", ["value"]),
+    ("karnik_mendel", ["lower", "upper", "consequents"]),
+    ("set_num_threads", ["n"]),
+    ("get_num_threads", []),
+]
+
+
+@pytest.mark.parametrize("name, params", ELEMENTWISE)
+def test_signatures_name_every_parameter_and_take_keywords(name, params):
+    f = getattr(it2fpid, name)
+    assert list(inspect.signature(f).parameters) == params
+    doc = f.__doc__
+    for section in ("Returns", "Examples"):
+        assert f"\n{section}\n" in doc, (name, section)
+    for p in params:
+        assert p in doc.split("Returns")[0], (name, p)
+    if name.startswith(("fuzzy_map", "type_reduce", "region", "gradient")):
+        kw = dict(zip(params, (0.5, 0.2, 0.5, 0.5)))
+        assert np.array_equal(f(**kw), f(0.5, 0.2, 0.5, 0.5))
+
+
+def test_fuzzy_system_signatures():
+    fs = it2fpid.FuzzySystem
+    assert list(inspect.signature(fs).parameters) == [
+        "rules",
+        "alpha1",
+        "alpha2",
+        "cores1",
+        "cores2",
+    ]
+    for method in ("evaluate", "type_reduce", "firing"):
+        assert list(inspect.signature(getattr(fs, method)).parameters) == ["self", "s1", "s2"]
+    s = fs(None, 0.5, 0.5)
+    assert s.evaluate(s1=0.5, s2=0.2) == s.evaluate(0.5, 0.2)
+
+
+def _docstrings():
+    fs = it2fpid.FuzzySystem
+    named = [(n, getattr(it2fpid, n)) for n, _ in ELEMENTWISE]
+    named += [("FuzzySystem", fs)]
+    named += [(f"FuzzySystem.{m}", getattr(fs, m)) for m in ("evaluate", "type_reduce", "firing")]
+    return named
+
+
+@pytest.mark.parametrize("name, obj", _docstrings(), ids=[n for n, _ in _docstrings()])
+def test_the_examples_of_the_docstrings_run(name, obj):
+    threads = it2fpid.get_num_threads()
+    try:
+        test = doctest.DocTestParser().get_doctest(obj.__doc__, {}, name, None, 0)
+        assert test.examples, name
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+        runner.run(test)
+        assert runner.failures == 0, name
+    finally:
+        it2fpid.set_num_threads(threads)
+
+
+def test_strided_operands_of_three_axes_give_the_contiguous_bits_on_every_thread_count():
+    from it2fpid import _core
+
+    rng = np.random.default_rng(5)
+    s1 = rng.uniform(-1.2, 1.2, (9, 400, 60))[:, ::2, ::-3]  # (9, 200, 20), negative strides
+    s2 = rng.uniform(-1.2, 1.2, (200, 1))  # broadcast along the last axis
+    dense = np.ascontiguousarray(s1), np.broadcast_to(s2, s1.shape).copy()
+    system = it2fpid.FuzzySystem(None, 0.4, 0.6)
+    calls = {
+        "fuzzy_map": lambda a, b: it2fpid.fuzzy_map(a, b, 0.4, 0.6),
+        "gradient": lambda a, b: it2fpid.gradient(a, b, 0.4, 0.6),
+        "evaluate": system.evaluate,
+        "firing": lambda a, b: system.firing(a[:2], b[:2] if b.ndim == 3 else b),
+    }
+    want = {k: f(*dense) for k, f in calls.items()}
+    threads = it2fpid.get_num_threads()
+    try:
+        _core._set_par_min(0)
+        for t in (1, 3):
+            it2fpid.set_num_threads(t)
+            for k, f in calls.items():
+                got = f(s1, s2)
+                for x, y in zip(got, want[k]) if isinstance(got, tuple) else [(got, want[k])]:
+                    assert x.shape == y.shape and x.tobytes() == y.tobytes(), (k, t)
+    finally:
+        _core._set_par_min(None)
+        it2fpid.set_num_threads(threads)
