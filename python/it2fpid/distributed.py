@@ -40,8 +40,8 @@ POLL = 0.02  # seconds between looks at the futures (and chances for Ctrl-C)
 Progress = Callable[[int, int], Any]
 
 
-def _montecarlo_chunk(args: tuple, kwargs: dict) -> list:
-    return _core._montecarlo_runs(*args, **kwargs)
+def _montecarlo_chunk(args: tuple, kwargs: dict) -> bytes:
+    return _core._montecarlo_runs(*args, **kwargs)[1]
 
 
 def _sweep_chunk(args: tuple, kwargs: dict) -> list:
@@ -137,15 +137,14 @@ def montecarlo(
     options = dict(kwargs, wind=wind, noise=noise, seed=seed)
     if executor is None and progress is None:
         return _core.montecarlo(controllers, n_runs, parallel=parallel, **options)
-    n = 100 if n_runs is None else n_runs
-    # the arguments are checked here, before any work is sent
-    _core._montecarlo_runs(controllers, n_runs, 0, 0, **options)
+    # the arguments are checked here, before any work is sent (and n_runs's default is the core's)
+    n, _ = _core._montecarlo_runs(controllers, n_runs, 0, 0, **options)
     per_chunk = parallel if executor is None else False
     chunks = _chunks(n, chunk_size)
     calls = [((controllers, n_runs, a, b), dict(options, parallel=per_chunk)) for a, b in chunks]
+    # each chunk's runs come back as the core's bytes, decoded once in the reduction
     records = _run(executor, _montecarlo_chunk, calls, [b - a for a, b in chunks], progress)
-    flat = [r for chunk in records for r in chunk]
-    return _core._montecarlo_result(controllers, n_runs, flat, **options)
+    return _core._montecarlo_result(controllers, n_runs, records, **options)
 
 
 def sweep(

@@ -202,34 +202,6 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
     Ok(wind)
 }
 
-/// A [`Wind`] as the dict [`wind_from`] reads back.
-pub fn wind_dict<'py>(py: Python<'py>, w: &Wind) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("mean", (w.mean.x, w.mean.y, w.mean.z))?;
-    match &w.turbulence {
-        None => d.set_item("turbulence", None::<f64>)?,
-        Some(t) => {
-            let td = PyDict::new(py);
-            td.set_item("sigma", (t.sigma[0], t.sigma[1], t.sigma[2]))?;
-            td.set_item("length_scales", (t.length[0], t.length[1], t.length[2]))?;
-            d.set_item("turbulence", td)?;
-            d.set_item("airspeed", t.airspeed)?;
-        }
-    }
-    let gusts = PyList::empty(py);
-    for g in &w.gusts {
-        let gd = PyDict::new(py);
-        gd.set_item("amplitude", (g.amplitude.x, g.amplitude.y, g.amplitude.z))?;
-        gd.set_item("length", g.length)?;
-        gd.set_item("start", g.start)?;
-        gd.set_item("airspeed", g.airspeed)?;
-        gd.set_item("symmetric", g.symmetric)?;
-        gusts.append(gd)?;
-    }
-    d.set_item("gusts", gusts)?;
-    Ok(d)
-}
-
 const NOISE_KEYS: [&str; 8] = [
     "position",
     "position_bias",
@@ -288,16 +260,7 @@ pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
     Ok(n)
 }
 
-/// A [`Noise`] as the dict [`noise_from`] reads back.
+/// A [`Noise`] as the dict [`noise_from`] reads back (the core's derive).
 pub fn noise_dict<'py>(py: Python<'py>, n: &Noise) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("position", n.position)?;
-    d.set_item("position_bias", n.position_bias)?;
-    d.set_item("bias_time", n.bias_time)?;
-    d.set_item("velocity", n.velocity)?;
-    d.set_item("attitude", n.attitude)?;
-    d.set_item("rate", n.rate)?;
-    d.set_item("gnss_rate", n.gnss_rate)?;
-    d.set_item("delay", n.delay)?;
-    Ok(d)
+    n.into_pyobject(py)
 }

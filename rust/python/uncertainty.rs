@@ -1,17 +1,20 @@
 //! Tuning and Monte Carlo from Python: `tune`, `montecarlo` and their distributed phases.
-//! Dicts in, dicts out; the core validates and flies.
+//! Arguments in; the core validates, flies and builds the results, which convert by derive.
+//! The records workers send back are the core's bytes ([`study::Run::to_bytes`],
+//! [`study::Minimum::to_bytes`]), so a local study never builds its records as Python objects.
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyBytes, PyDict, PyString};
+use pyo3::IntoPyObject;
 
 use super::convert::{dict_arg, f64_arg, f64_args, int_arg};
-use super::disturbance::{course_altitude, name_of, noise_dict, noise_from, wind_dict, wind_from};
+use super::disturbance::{course_altitude, name_of, noise_from, wind_from};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
 use crate::error::{Expected, ParamError};
-use crate::sim::study::{
-    self, AxisKind, Contender, FlightSpec, Stat, TuneKind, TuneOptions, QUANTITIES,
-};
+use crate::sim::disturbance::default_rotor_drag;
+use crate::sim::study::{self, AxisKind, Contender, FlightSpec, MonteCarlo, TuneKind, TuneOptions};
+use crate::uav::Wind;
 
 /// The names `controllers` may use.
 pub const CONTENDER_NAMES: [&str; 5] = ["PS-1", "PS-2", "PS-3", "T1", "PID"];
@@ -103,34 +106,6 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     }
 }
 
-/// A controller as the dict [`contender_from`] reads back.
-pub fn contender_dict<'py>(py: Python<'py>, c: &Contender) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("name", &c.name)?;
-    match c.axis {
-        AxisKind::Fuzzy => {
-            d.set_item("controller", "fpid")?;
-            d.set_item("alpha", c.fou.alpha1())?;
-            super::study::put_gains(&d, &c.gains)?;
-        }
-        AxisKind::Pid { kp, ki, kd } => {
-            d.set_item("controller", "pid")?;
-            d.set_item("pid_gains", (kp, ki, kd))?;
-        }
-    }
-    Ok(d)
-}
-
-fn stat_dict<'py>(py: Python<'py>, s: &Stat) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let f = |x: f64| Some(x).filter(|x| x.is_finite());
-    d.set_item("n", s.n)?;
-    d.set_item("mean", f(s.mean))?;
-    d.set_item("std", f(s.std))?;
-    d.set_item("ci", (f(s.ci.0), f(s.ci.1)))?;
-    Ok(d)
-}
-
 /// The keywords `montecarlo` and `tune` take for themselves.
 const STUDY_KEYS: [&str; 3] = ["wind", "noise", "seed"];
 
@@ -162,55 +137,15 @@ fn study_spec(
         }
     }
     let mut base = FlightSpec::default();
-    base.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
+    if let Some(drag) = default_rotor_drag(&Wind::default(), true) {
+        base.vehicle.rotor_drag = drag;
+    }
     let mut spec = super::study::apply_flight_kwargs(base, kwargs, function, false)?;
     spec.disturbance.wind = wind_from(wind, course_altitude(&spec))?;
     spec.disturbance.noise = noise_from(noise)?;
     spec.disturbance.seed = seed;
     spec.validate()?;
     Ok(spec)
-}
-
-fn runs_list<'py>(
-    py: Python<'py>,
-    contenders: &[Contender],
-    runs: &[study::Run],
-) -> PyResult<Bound<'py, PyList>> {
-    let out = PyList::empty(py);
-    for r in runs {
-        let d = PyDict::new(py);
-        d.set_item("controller", &contenders[r.controller].name)?;
-        d.set_item("run", r.run)?;
-        for (q, name) in QUANTITIES.iter().enumerate().take(5) {
-            d.set_item(*name, r.quantity(q))?;
-        }
-        d.set_item("stable", r.quantity(5) == Some(1.0))?;
-        d.set_item("bounded", r.quantity(6) == Some(1.0))?;
-        match &r.outcome {
-            Ok(m) => {
-                d.set_item("instability", m.instability.map(|i| i.to_string()))?;
-                d.set_item("failed", None::<String>)?;
-            }
-            Err(msg) => {
-                d.set_item("instability", "the flight failed")?;
-                d.set_item("failed", msg)?;
-            }
-        }
-        out.append(d)?;
-    }
-    Ok(out)
-}
-
-/// The units of the summarised quantities for a spec whose error is `error_unit`.
-fn units<'py>(py: Python<'py>, error_unit: &str) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (q, u) in QUANTITIES
-        .iter()
-        .zip([error_unit, "m", "m", "s", "s", "1", "1"])
-    {
-        d.set_item(*q, u)?;
-    }
-    Ok(d)
 }
 
 /// Everything `montecarlo` reads from its arguments: the spec, the controllers, `n_runs`.
@@ -229,7 +164,7 @@ fn mc_setup(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<McSetup> {
     let n_runs = match n_runs.filter(|v| !v.is_none()) {
-        None => 100,
+        None => MonteCarlo::DEFAULT_RUNS,
         Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
     };
     let seed = match seed.filter(|v| !v.is_none()) {
@@ -275,147 +210,6 @@ fn mc_setup(
     })
 }
 
-fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
-    match d.get_item(key)? {
-        None => Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "invalid runs: a record without {key:?}"
-        ))),
-        Some(v) if v.is_none() => Ok(None),
-        Some(v) => Ok(Some(f64_arg(&v, &format!("runs[].{key}"))?)),
-    }
-}
-
-/// The result dict of `montecarlo` from the run records (in any order; each (controller,
-/// run) exactly once): the same bits whether the records were flown here or on workers.
-fn mc_result<'py>(
-    py: Python<'py>,
-    setup: &McSetup,
-    records: &Bound<'py, PyList>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let McSetup {
-        spec,
-        contenders,
-        n_runs,
-    } = setup;
-    let n = *n_runs as usize;
-    let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
-    if (names.len() as u128) * (n as u128) > study::MAX_FLIGHTS as u128 {
-        return Err(ParamError::new(
-            "n_runs",
-            n,
-            Expected::Custom(
-                format!(
-                    "must be at most {} with {} controllers",
-                    study::MAX_FLIGHTS / names.len().max(1),
-                    names.len()
-                )
-                .into(),
-            ),
-        )
-        .into());
-    }
-    let mut slots: Vec<Option<(study::RunValues, Bound<'py, PyAny>)>> =
-        (0..names.len() * n).map(|_| None).collect();
-    for item in records.iter() {
-        let d = dict_arg(&item, "runs[]")?;
-        let name: String = name_of(
-            &d.get_item("controller")?.ok_or_else(|| {
-                pyo3::exceptions::PyValueError::new_err("a run without controller")
-            })?,
-            "runs[].controller",
-        )?;
-        let c = names.iter().position(|x| *x == name).ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!("a run of unknown controller {name:?}"))
-        })?;
-        let k = match d.get_item("run")? {
-            Some(v) => int_arg(&v, "runs[].run", 0, n as u64 - 1)? as usize,
-            None => return Err(pyo3::exceptions::PyValueError::new_err("a run without run")),
-        };
-        let mut values = [None; QUANTITIES.len()];
-        for (q, key) in QUANTITIES.iter().enumerate().take(5) {
-            values[q] = get_f64(d, key)?;
-        }
-        let flag = |key: &str| -> PyResult<f64> {
-            Ok(
-                if d.get_item(key)?
-                    .is_some_and(|v| v.is_truthy().unwrap_or(false))
-                {
-                    1.0
-                } else {
-                    0.0
-                },
-            )
-        };
-        values[5] = Some(flag("stable")?);
-        values[6] = Some(flag("bounded")?);
-        let failed = d.get_item("failed")?.is_some_and(|v| !v.is_none());
-        let slot = &mut slots[c * n + k];
-        if slot.is_some() {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "run {k} of {name:?} given twice"
-            )));
-        }
-        *slot = Some((study::RunValues { values, failed }, item.clone()));
-    }
-    let mut values = Vec::with_capacity(slots.len());
-    let ordered = PyList::empty(py);
-    for (i, s) in slots.into_iter().enumerate() {
-        let (v, rec) = s.ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!(
-                "run {} of {:?} is missing",
-                i % n,
-                names[i / n]
-            ))
-        })?;
-        values.push(v);
-        ordered.append(rec)?;
-    }
-    let seed = spec.disturbance.seed;
-    let (summaries, differences) =
-        interruptible(py, |c| study::summarise(&names, &values, n, seed, c))?
-            .ok_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(()))?;
-    let d = PyDict::new(py);
-    let cs = PyList::empty(py);
-    for c in contenders {
-        cs.append(contender_dict(py, c)?)?;
-    }
-    d.set_item("controllers", cs)?;
-    d.set_item("n_runs", n_runs)?;
-    d.set_item("seed", seed)?;
-    d.set_item("wind", wind_dict(py, &spec.disturbance.wind)?)?;
-    d.set_item("noise", noise_dict(py, &spec.disturbance.noise)?)?;
-    d.set_item("quantities", QUANTITIES.to_vec())?;
-    let unit = if spec.metrics.error.name() == "mse" {
-        "m^2"
-    } else {
-        "m"
-    };
-    d.set_item("error_kind", spec.metrics.error.name())?;
-    d.set_item("units", units(py, unit)?)?;
-    d.set_item("confidence", study::CONFIDENCE)?;
-    d.set_item("runs", ordered)?;
-    let summary = PyDict::new(py);
-    for s in &summaries {
-        let sd = PyDict::new(py);
-        sd.set_item("n_failed", s.n_failed)?;
-        for (q, st) in QUANTITIES.iter().zip(&s.stats) {
-            sd.set_item(*q, stat_dict(py, st)?)?;
-        }
-        summary.set_item(&s.name, sd)?;
-    }
-    d.set_item("summary", summary)?;
-    let diffs = PyList::empty(py);
-    for p in &differences {
-        let pd = stat_dict(py, &p.stat)?;
-        pd.set_item("a", &names[p.a])?;
-        pd.set_item("b", &names[p.b])?;
-        pd.set_item("quantity", QUANTITIES[p.quantity])?;
-        diffs.append(pd)?;
-    }
-    d.set_item("differences", diffs)?;
-    Ok(d)
-}
-
 /// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
 #[pyfunction]
 #[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
@@ -429,18 +223,18 @@ pub fn montecarlo<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    let runs = interruptible(py, |c| {
-        study::montecarlo_runs(&setup.spec, &setup.contenders, 0..setup.n_runs, parallel, c)
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    let mc = interruptible(py, |c| {
+        study::montecarlo(&s.spec, &s.contenders, s.n_runs, parallel, c)
     })??;
-    let records = runs_list(py, &setup.contenders, &runs)?;
-    mc_result(py, &setup, &records)
+    Ok(mc.into_pyobject(py)?.into_any())
 }
 
-/// Runs `start..stop` of every controller of a `montecarlo` call, as its run records: the
-/// unit of work of a distributed Monte Carlo (`it2fpid.montecarlo(..., executor=...)`).
-/// `stop = start` checks the arguments and flies nothing.
+/// `(n_runs, runs)`: the run count of a `montecarlo` call and its runs `start..stop` of every
+/// controller as bytes, the unit of work of a distributed Monte Carlo
+/// (`it2fpid.montecarlo(..., executor=...)`). `stop = start` checks the arguments and flies
+/// nothing.
 #[pyfunction]
 #[pyo3(signature = (controllers, n_runs, start, stop, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
 #[allow(clippy::too_many_arguments)]
@@ -455,21 +249,24 @@ pub fn _montecarlo_runs<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyList>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    if start > stop || stop > setup.n_runs {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "invalid runs {start}..{stop}: must lie within 0..n_runs = 0..{}",
-            setup.n_runs
-        )));
+) -> PyResult<(u64, Bound<'py, PyBytes>)> {
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    if start > stop || stop > s.n_runs {
+        return Err(ParamError::formatted(
+            "runs",
+            format!("{start}..{stop}"),
+            Expected::Custom(format!("must lie within 0..n_runs = 0..{}", s.n_runs).into()),
+        )
+        .into());
     }
     let runs = interruptible(py, |c| {
-        study::montecarlo_runs(&setup.spec, &setup.contenders, start..stop, parallel, c)
+        study::montecarlo_runs(&s.spec, &s.contenders, start..stop, parallel, c)
     })??;
-    runs_list(py, &setup.contenders, &runs)
+    Ok((s.n_runs, PyBytes::new(py, &study::Run::to_bytes(&runs))))
 }
 
-/// The result of a `montecarlo` call from its run records (gathered from workers).
+/// The result of a `montecarlo` call from the run records of [`_montecarlo_runs`] (gathered
+/// from workers, in any order).
 #[pyfunction]
 #[pyo3(signature = (controllers, n_runs, records, *, wind=None, noise=None, seed=None, **kwargs))]
 #[allow(clippy::too_many_arguments)]
@@ -477,14 +274,22 @@ pub fn _montecarlo_result<'py>(
     py: Python<'py>,
     controllers: Option<&Bound<'py, PyAny>>,
     n_runs: Option<&Bound<'py, PyAny>>,
-    records: &Bound<'py, PyList>,
+    records: Vec<Bound<'py, PyBytes>>,
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    mc_result(py, &setup, records)
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    let mut runs = Vec::new();
+    for r in &records {
+        let bytes = r.as_bytes();
+        runs.extend(study::Run::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?);
+    }
+    let mc = interruptible(py, |c| {
+        MonteCarlo::from_runs(&s.spec, &s.contenders, s.n_runs, runs, c)
+    })??;
+    Ok(mc.into_pyobject(py)?.into_any())
 }
 
 /// Everything `tune` reads from its arguments.
@@ -550,19 +355,33 @@ fn tune_setup(
     })
 }
 
-fn tune_dict<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("controller", contender_dict(py, &t.contender)?)?;
-    d.set_item("cost", t.cost)?;
-    d.set_item("initial_cost", t.initial_cost)?;
-    d.set_item("evaluations", t.evaluations)?;
-    d.set_item("free_alpha", s.free_alpha)?;
-    d.set_item("budget", s.options.budget)?;
-    d.set_item("seed", s.options.seed)?;
-    d.set_item("overshoot_weight", s.options.overshoot_weight)?;
+/// The result of `tune` (as a dict).
+#[derive(IntoPyObject)]
+pub struct TuneResult<'py> {
+    controller: Bound<'py, PyAny>,
+    cost: f64,
+    initial_cost: f64,
+    evaluations: usize,
+    free_alpha: bool,
+    budget: usize,
+    seed: u64,
+    overshoot_weight: f64,
+    metrics: Bound<'py, PyDict>,
+}
+
+fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<TuneResult<'py>> {
     let flight_time = s.spec.course.reference()?.duration();
-    d.set_item("metrics", metrics_dict(py, &t.metrics, flight_time)?)?;
-    Ok(d)
+    Ok(TuneResult {
+        controller: t.contender.setting().into_pyobject(py)?,
+        cost: t.cost,
+        initial_cost: t.initial_cost,
+        evaluations: t.evaluations,
+        free_alpha: s.free_alpha,
+        budget: s.options.budget,
+        seed: s.options.seed,
+        overshoot_weight: s.options.overshoot_weight,
+        metrics: metrics_dict(py, &t.metrics, flight_time)?,
+    })
 }
 
 /// Tune one controller's gains on the course. See the stub.
@@ -584,7 +403,7 @@ pub fn tune<'py>(
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<TuneResult<'py>> {
     let s = tune_setup(
         py,
         controller,
@@ -602,7 +421,7 @@ pub fn tune<'py>(
     let t = interruptible(py, |c| {
         study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
     })??;
-    tune_dict(py, &s, t)
+    tune_result(py, &s, t)
 }
 
 /// The keywords of `tune` itself (the others are the flight's).
@@ -620,7 +439,8 @@ const TUNE_OWN: [&str; 9] = [
 
 /// One phase of a `tune` call (its keywords in `kwargs`), the units of work of a distributed
 /// tuning: `"chains"` -> the number of chains; `"chain"`, data `j` -> `(x, cost, evaluations)`
-/// of chain `j`; `"result"`, data the chains' triples in order -> the result of `tune`.
+/// of chain `j` as bytes ([`study::Minimum::to_bytes`]); `"result"`, data the chains' bytes
+/// in order -> the result of `tune`.
 #[pyfunction]
 #[pyo3(signature = (phase, data, **kwargs))]
 pub fn _tune_phase<'py>(
@@ -664,18 +484,21 @@ pub fn _tune_phase<'py>(
             let m = interruptible(py, |c| {
                 study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
             })??;
-            Ok((m.x, m.f, m.evaluations).into_pyobject(py)?.into_any())
+            Ok(PyBytes::new(py, &m.to_bytes()).into_any())
         }
         "result" => {
-            let found: Vec<(Vec<f64>, f64, usize)> = data.extract()?;
+            let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
             let minima: Vec<study::Minimum> = found
-                .into_iter()
-                .map(|(x, f, evaluations)| study::Minimum { x, f, evaluations })
-                .collect();
+                .iter()
+                .map(|b| {
+                    let bytes = b.as_bytes();
+                    study::Minimum::from_bytes(bytes).map_err(|e| e.named("chains", bytes.len()))
+                })
+                .collect::<Result<_, _>>()?;
             let t = interruptible(py, |c| {
                 study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
             })??;
-            Ok(tune_dict(py, &s, t)?.into_any())
+            Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
         }
         other => Err(pyo3::exceptions::PyValueError::new_err(format!(
             "unknown phase {other:?}"

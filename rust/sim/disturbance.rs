@@ -17,6 +17,16 @@ const STREAMS_PER_RUN: u64 = 8;
 /// Largest run index (the streams of every run stay distinct).
 pub const MAX_RUN: u64 = u64::MAX / STREAMS_PER_RUN - 1;
 
+/// The rotor drag of a flight's default vehicle \[N s/m per rad/s\] where it is not the
+/// calibrated vehicle's (`None`): wind acts on the vehicle only through its rotor drag, which
+/// the calibrated vehicle lacks, so a flight through wind, and every flight of an uncertainty
+/// study (`study`: so that its runs with and without wind compare alike), has the RotorS
+/// firefly's [`crate::uav::defaults::ROTORS_ROTOR_DRAG`]. A `vehicle` that states its own
+/// rotor drag keeps it.
+pub fn default_rotor_drag(wind: &Wind, study: bool) -> Option<f64> {
+    (study || !wind.is_calm()).then_some(crate::uav::defaults::ROTORS_ROTOR_DRAG)
+}
+
 /// Wind, sensor noise, seed and run of one flight. `Default`: calm air, exact sensors.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Disturbance {

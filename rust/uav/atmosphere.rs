@@ -174,6 +174,79 @@ impl WindField {
     }
 }
 
+/// A wind in Python: the dict of `wind=` that reads back as this wind (the turbulence as its
+/// intensities and length scales, with the airspeed it is carried at).
+#[cfg(feature = "python")]
+mod py {
+    use pyo3::prelude::*;
+    use pyo3::IntoPyObject;
+
+    use super::Wind;
+    use crate::uav::wind::Gust;
+
+    type Triple = (f64, f64, f64);
+
+    #[derive(IntoPyObject)]
+    struct Scales {
+        sigma: Triple,
+        length_scales: Triple,
+    }
+
+    /// A turbulent wind has its `airspeed`; a steady one has `turbulence` None and none.
+    #[derive(IntoPyObject)]
+    enum Echo {
+        Turbulent {
+            mean: Triple,
+            turbulence: Scales,
+            airspeed: f64,
+            gusts: Vec<Gust>,
+        },
+        Steady {
+            mean: Triple,
+            turbulence: Option<Scales>,
+            gusts: Vec<Gust>,
+        },
+    }
+
+    impl<'py> IntoPyObject<'py> for &Wind {
+        type Target = PyAny;
+        type Output = Bound<'py, PyAny>;
+        type Error = PyErr;
+
+        fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+            let mean = (self.mean.x, self.mean.y, self.mean.z);
+            let gusts = self.gusts.clone();
+            let echo = match &self.turbulence {
+                Some(t) => Echo::Turbulent {
+                    mean,
+                    turbulence: Scales {
+                        sigma: t.sigma.into(),
+                        length_scales: t.length.into(),
+                    },
+                    airspeed: t.airspeed,
+                    gusts,
+                },
+                None => Echo::Steady {
+                    mean,
+                    turbulence: None,
+                    gusts,
+                },
+            };
+            echo.into_pyobject(py)
+        }
+    }
+
+    impl<'py> IntoPyObject<'py> for Wind {
+        type Target = PyAny;
+        type Output = Bound<'py, PyAny>;
+        type Error = PyErr;
+
+        fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+            (&self).into_pyobject(py)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -34,8 +34,10 @@ use crate::random::SplitMix64;
 /// Longest measurement delay \[s\] (the delay line holds one state per physics step).
 pub const MAX_DELAY: f64 = 10.0;
 
-/// Standard deviations, rates and delay of the sensors. `Default`: no noise at all.
+/// Standard deviations, rates and delay of the sensors. `Default`: no noise at all. In Python
+/// the dict of `noise=` (its keys the fields).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct Noise {
     /// White noise on each position coordinate \[m\].
     pub position: f64,

@@ -337,9 +337,13 @@ pub fn dryden_gusts(
 /// `length / airspeed` seconds, the wind `amplitude/2 (1 - cos(pi x / length))` rising to
 /// `amplitude` \[m/s\] (a vector: its direction) at `x = length`, then held (the standard's
 /// "ramp"), or back to zero when `symmetric` (the full `1 - cos(2 pi x / length)` bump).
+///
+/// In Python the dict of a `wind=` gust (its keys the fields).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct Gust {
     /// Peak gust velocity, world \[m/s\].
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::triple))]
     pub amplitude: Vector3<f64>,
     /// Gust length \[m\].
     pub length: f64,
@@ -387,6 +391,23 @@ impl Gust {
             0.5 * (1.0 - (std::f64::consts::PI * x / self.length).cos())
         };
         self.amplitude * shape
+    }
+}
+
+/// Vectors in Python: `(x, y, z)` tuples.
+#[cfg(feature = "python")]
+pub(crate) mod py {
+    use std::borrow::Cow;
+
+    use nalgebra::Vector3;
+    use pyo3::prelude::*;
+    use pyo3::IntoPyObjectExt;
+
+    pub(crate) fn triple<'py>(
+        v: Cow<'_, Vector3<f64>>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        (v.x, v.y, v.z).into_bound_py_any(py)
     }
 }
 

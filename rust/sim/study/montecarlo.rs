@@ -10,7 +10,7 @@
 use rayon::prelude::*;
 
 use super::spec::{AxisKind, FlightSpec};
-use super::stats::Stat;
+use super::stats::{Stat, CONFIDENCE};
 use super::{fly::fly_until, DEFAULT_GAINS, DEFAULT_PID_GAINS, PAPER_SETTINGS};
 use crate::control::FpidGains;
 use crate::error::{Expected, ParamError};
@@ -18,8 +18,9 @@ use crate::fuzzy::Fou;
 use crate::random::SplitMix64;
 use crate::sim::disturbance::MAX_RUN;
 use crate::sim::error::FlightError;
-use crate::sim::metrics::{FlightMetrics, Instability};
+use crate::sim::metrics::{ErrorKind, FlightMetrics, Instability};
 use crate::sim::Cancel;
+use crate::uav::{Noise, Wind};
 
 /// One controller of a comparison: a name, the axis law and its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,54 +102,500 @@ pub fn default_contenders() -> Vec<Contender> {
 /// Most flights one Monte Carlo may fly (controllers x runs).
 pub const MAX_FLIGHTS: usize = 10_000_000;
 
-/// The quantities summarised, in this order: the metric spec's error (m or m^2), the mean
-/// overshoot (m), the largest tracking error (m), the mean rise and settling times (s; over
-/// the runs that rose / settled), stability (1 stable, 0 not: the metric spec's test, a
-/// growing oscillation or an error bound) and boundedness (1 when the flight completed with
-/// its tracking error within the spec's error bound). Under sensor noise the
-/// growing-oscillation test also flags a vehicle that wanders after a drifting GNSS bias, so
-/// the breakdown of a controller under disturbances is read from `bounded`.
-pub const QUANTITIES: [&str; 7] = [
-    "error",
-    "overshoot",
-    "max_error",
-    "rise_time",
-    "settling_time",
-    "stable",
-    "bounded",
-];
+/// A quantity summarised per controller. Under sensor noise the growing-oscillation test of
+/// [`Quantity::Stable`] also flags a vehicle that wanders after a drifting GNSS bias, so the
+/// breakdown of a controller under disturbances is read from [`Quantity::Bounded`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// The metric spec's error \[m, or m^2 for the MSE\].
+    Error,
+    /// The mean overshoot over the counted steps \[m\].
+    Overshoot,
+    /// The largest tracking error \[m\].
+    MaxError,
+    /// The mean rise time over the steps that rose \[s\].
+    RiseTime,
+    /// The mean settling time over the steps that settled \[s\].
+    SettlingTime,
+    /// 1 stable, 0 not: the metric spec's test (a growing oscillation or an error bound).
+    Stable,
+    /// 1 when the flight completed with its tracking error within the spec's error bound.
+    Bounded,
+}
 
-/// One flight of a Monte Carlo: its metrics, or why it ended early (a divergence).
-#[derive(Debug, Clone)]
+impl Quantity {
+    /// Every quantity, in the order of the results.
+    pub const ALL: [Quantity; 7] = [
+        Quantity::Error,
+        Quantity::Overshoot,
+        Quantity::MaxError,
+        Quantity::RiseTime,
+        Quantity::SettlingTime,
+        Quantity::Stable,
+        Quantity::Bounded,
+    ];
+
+    /// Its key in the results.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Quantity::Error => "error",
+            Quantity::Overshoot => "overshoot",
+            Quantity::MaxError => "max_error",
+            Quantity::RiseTime => "rise_time",
+            Quantity::SettlingTime => "settling_time",
+            Quantity::Stable => "stable",
+            Quantity::Bounded => "bounded",
+        }
+    }
+
+    /// Its unit when the error is measured as `error`.
+    pub fn unit(self, error: ErrorKind) -> &'static str {
+        match self {
+            Quantity::Error if error == ErrorKind::Mse => "m^2",
+            Quantity::Error | Quantity::Overshoot | Quantity::MaxError => "m",
+            Quantity::RiseTime | Quantity::SettlingTime => "s",
+            Quantity::Stable | Quantity::Bounded => "1",
+        }
+    }
+
+    /// Its place in [`Quantity::ALL`] (the bootstrap streams are numbered by it).
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// The names of `Quantity::ALL`, in order.
+pub const QUANTITIES: [&str; 7] = {
+    let mut names = [""; 7];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Quantity::ALL[i].name();
+        i += 1;
+    }
+    names
+};
+
+/// One value per [`Quantity`], by name (a dict keyed by [`QUANTITIES`] in Python).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+#[allow(missing_docs)]
+pub struct PerQuantity<T> {
+    pub error: T,
+    pub overshoot: T,
+    pub max_error: T,
+    pub rise_time: T,
+    pub settling_time: T,
+    pub stable: T,
+    pub bounded: T,
+}
+
+impl<T> PerQuantity<T> {
+    /// `f` of every quantity.
+    pub fn from_fn(mut f: impl FnMut(Quantity) -> T) -> Self {
+        PerQuantity {
+            error: f(Quantity::Error),
+            overshoot: f(Quantity::Overshoot),
+            max_error: f(Quantity::MaxError),
+            rise_time: f(Quantity::RiseTime),
+            settling_time: f(Quantity::SettlingTime),
+            stable: f(Quantity::Stable),
+            bounded: f(Quantity::Bounded),
+        }
+    }
+
+    /// The value of `q`.
+    pub fn get(&self, q: Quantity) -> &T {
+        match q {
+            Quantity::Error => &self.error,
+            Quantity::Overshoot => &self.overshoot,
+            Quantity::MaxError => &self.max_error,
+            Quantity::RiseTime => &self.rise_time,
+            Quantity::SettlingTime => &self.settling_time,
+            Quantity::Stable => &self.stable,
+            Quantity::Bounded => &self.bounded,
+        }
+    }
+}
+
+/// A controller as a setting (a `controllers=` item in Python, which reads it back).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+#[allow(missing_docs)]
+pub enum ControllerSetting {
+    /// A fuzzy PID, `controller` "fpid", `alpha1 = alpha2 = alpha`, its gains.
+    Fuzzy {
+        name: String,
+        controller: &'static str,
+        alpha: f64,
+        kp: f64,
+        kd: f64,
+        ka: f64,
+        kb: f64,
+    },
+    /// A PID, `controller` "pid", `pid_gains` `(kp, ki, kd)`.
+    Pid {
+        name: String,
+        controller: &'static str,
+        pid_gains: (f64, f64, f64),
+    },
+}
+
+impl Contender {
+    /// This controller as a setting.
+    pub fn setting(&self) -> ControllerSetting {
+        match self.axis {
+            AxisKind::Fuzzy => ControllerSetting::Fuzzy {
+                name: self.name.clone(),
+                controller: "fpid",
+                alpha: self.fou.alpha1(),
+                kp: self.gains.kp,
+                kd: self.gains.kd,
+                ka: self.gains.ka,
+                kb: self.gains.kb,
+            },
+            AxisKind::Pid { kp, ki, kd } => ControllerSetting::Pid {
+                name: self.name.clone(),
+                controller: "pid",
+                pid_gains: (kp, ki, kd),
+            },
+        }
+    }
+}
+
+/// One flight of a Monte Carlo: its `Quantity` values, or why it ended early (a
+/// divergence). The record that travels between processes ([`Run::to_bytes`]).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct Run {
-    /// Index of the controller.
-    pub controller: usize,
+    /// Name of the controller.
+    pub controller: String,
     /// Run index `k` (the realisation).
     pub run: u64,
-    /// The metrics, or the failure's message.
-    pub outcome: Result<FlightMetrics, String>,
+    /// `Quantity::Error`; `None` for a failed flight (and so on below).
+    pub error: Option<f64>,
+    /// `Quantity::Overshoot`.
+    pub overshoot: Option<f64>,
+    /// `Quantity::MaxError`.
+    pub max_error: Option<f64>,
+    /// `Quantity::RiseTime`; `None` too when no step rose.
+    pub rise_time: Option<f64>,
+    /// `Quantity::SettlingTime`; `None` too when no step settled.
+    pub settling_time: Option<f64>,
+    /// `Quantity::Stable`; a failed flight is unstable.
+    pub stable: bool,
+    /// `Quantity::Bounded`; a failed flight is not.
+    pub bounded: bool,
+    /// What the metric spec's stability test found, if anything.
+    pub instability: Option<String>,
+    /// Why the flight stopped early, if it did.
+    pub failed: Option<String>,
 }
 
 impl Run {
-    /// The value of quantity `q` ([`QUANTITIES`]) for this flight; `None` when undefined
-    /// (a failed flight; a time never reached). A failed flight counts as unstable.
-    pub fn quantity(&self, q: usize) -> Option<f64> {
-        let m = match &self.outcome {
-            Ok(m) => m,
-            Err(_) => return (q >= 5).then_some(0.0),
-        };
-        let yes = |b: bool| Some(if b { 1.0 } else { 0.0 });
+    /// Run `run` of `controller`, flown to `metrics` or failed with a message.
+    pub fn of(controller: &str, run: u64, outcome: Result<&FlightMetrics, String>) -> Run {
+        let controller = controller.to_string();
+        match outcome {
+            Ok(m) => Run {
+                controller,
+                run,
+                error: Some(m.error),
+                overshoot: Some(m.overshoot),
+                max_error: Some(m.max_error),
+                rise_time: m.rise_time,
+                settling_time: m.settling_time,
+                stable: m.instability.is_none(),
+                bounded: !matches!(m.instability, Some(Instability::ErrorBound { .. })),
+                instability: m.instability.as_ref().map(ToString::to_string),
+                failed: None,
+            },
+            Err(message) => Run {
+                controller,
+                run,
+                error: None,
+                overshoot: None,
+                max_error: None,
+                rise_time: None,
+                settling_time: None,
+                stable: false,
+                bounded: false,
+                instability: Some("the flight failed".to_string()),
+                failed: Some(message),
+            },
+        }
+    }
+
+    /// The value of `q` for this flight (1 or 0 for the flags); `None` when undefined (a
+    /// failed flight; a time never reached).
+    pub fn quantity(&self, q: Quantity) -> Option<f64> {
+        let flag = |b: bool| Some(if b { 1.0 } else { 0.0 });
         match q {
-            0 => Some(m.error),
-            1 => Some(m.overshoot),
-            2 => Some(m.max_error),
-            3 => m.rise_time,
-            4 => m.settling_time,
-            5 => yes(m.instability.is_none()),
-            _ => yes(!matches!(
-                m.instability,
-                Some(Instability::ErrorBound { .. })
-            )),
+            Quantity::Error => self.error,
+            Quantity::Overshoot => self.overshoot,
+            Quantity::MaxError => self.max_error,
+            Quantity::RiseTime => self.rise_time,
+            Quantity::SettlingTime => self.settling_time,
+            Quantity::Stable => flag(self.stable),
+            Quantity::Bounded => flag(self.bounded),
+        }
+    }
+
+    /// The values the summary uses.
+    pub fn values(&self) -> RunValues {
+        RunValues {
+            values: PerQuantity::from_fn(|q| self.quantity(q)),
+            failed: self.failed.is_some(),
+        }
+    }
+
+    /// `runs` as bytes: a version byte, the count, then each record's fields (strings as a
+    /// length and UTF-8, options as a flag and the value; integers and floats little-endian,
+    /// 8 bytes), so that a worker's flights reach the reduction bit for bit.
+    pub fn to_bytes(runs: &[Run]) -> Vec<u8> {
+        let mut w = Writer::new();
+        w.u64(runs.len() as u64);
+        for r in runs {
+            w.str(&r.controller);
+            w.u64(r.run);
+            for x in [
+                r.error,
+                r.overshoot,
+                r.max_error,
+                r.rise_time,
+                r.settling_time,
+            ] {
+                w.opt_f64(x);
+            }
+            w.flag(r.stable);
+            w.flag(r.bounded);
+            w.opt_str(r.instability.as_deref());
+            w.opt_str(r.failed.as_deref());
+        }
+        w.finish()
+    }
+
+    /// The runs of [`Run::to_bytes`]; a buffer of another version, cut short or with bytes
+    /// left over is an error.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Vec<Run>, RecordError> {
+        // the smallest record: an empty name, the run, five absent values, four flags
+        const LEAST: u64 = 8 + 8 + 5 + 2 + 2;
+        let mut r = Reader::new(bytes)?;
+        let n = r.count(LEAST)?;
+        let mut runs = Vec::with_capacity(n);
+        for _ in 0..n {
+            runs.push(Run {
+                controller: r.str()?,
+                run: r.u64()?,
+                error: r.opt_f64()?,
+                overshoot: r.opt_f64()?,
+                max_error: r.opt_f64()?,
+                rise_time: r.opt_f64()?,
+                settling_time: r.opt_f64()?,
+                stable: r.flag()?,
+                bounded: r.flag()?,
+                instability: r.opt_str()?,
+                failed: r.opt_str()?,
+            });
+        }
+        r.end()?;
+        Ok(runs)
+    }
+}
+
+/// First byte of every record buffer: the version of the encoding ([`Run::to_bytes`]).
+const RECORD_VERSION: u8 = 1;
+
+/// Why a buffer is not a record of this build's encoding.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RecordError {
+    /// No version byte.
+    #[error("an empty buffer")]
+    Empty,
+    /// Another version of the encoding.
+    #[error("encoding version {found}, this build reads version {RECORD_VERSION}")]
+    Version {
+        /// The version byte found.
+        found: u8,
+    },
+    /// The buffer ends inside a field.
+    #[error("{needed} bytes needed at byte {at} of {len}")]
+    Truncated {
+        /// Where the field starts.
+        at: usize,
+        /// Its size.
+        needed: u64,
+        /// The buffer's size.
+        len: usize,
+    },
+    /// A flag byte other than 0 or 1.
+    #[error("byte {at} is {found}, not a flag (0 or 1)")]
+    Flag {
+        /// Where.
+        at: usize,
+        /// The byte.
+        found: u8,
+    },
+    /// A string that is not UTF-8.
+    #[error("the string at byte {at} is not UTF-8")]
+    Utf8 {
+        /// Where it starts.
+        at: usize,
+    },
+    /// Bytes after the last record.
+    #[error("{0} bytes left after the last record")]
+    Trailing(usize),
+}
+
+impl RecordError {
+    /// The error as a bad value of parameter `name`, a buffer of `len` bytes.
+    pub fn named(self, name: &'static str, len: usize) -> ParamError {
+        ParamError::formatted(
+            name,
+            format!("{len} bytes"),
+            Expected::Custom(format!("not a record of this build: {self}").into()),
+        )
+    }
+}
+
+/// The encoder of the records.
+pub(super) struct Writer(Vec<u8>);
+
+impl Writer {
+    pub(super) fn new() -> Self {
+        Writer(vec![RECORD_VERSION])
+    }
+
+    pub(super) fn u64(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+
+    pub(super) fn f64(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+
+    fn flag(&mut self, b: bool) {
+        self.0.push(u8::from(b));
+    }
+
+    fn opt_f64(&mut self, x: Option<f64>) {
+        self.flag(x.is_some());
+        if let Some(x) = x {
+            self.f64(x);
+        }
+    }
+
+    fn str(&mut self, s: &str) {
+        self.u64(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+
+    fn opt_str(&mut self, s: Option<&str>) {
+        self.flag(s.is_some());
+        if let Some(s) = s {
+            self.str(s);
+        }
+    }
+
+    pub(super) fn finish(self) -> Vec<u8> {
+        self.0
+    }
+}
+
+/// The decoder of [`Writer`]'s buffers: every length is checked before it is read.
+pub(super) struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    pub(super) fn new(bytes: &'a [u8]) -> Result<Self, RecordError> {
+        match bytes.first() {
+            None => Err(RecordError::Empty),
+            Some(&RECORD_VERSION) => Ok(Reader { bytes, at: 1 }),
+            Some(&found) => Err(RecordError::Version { found }),
+        }
+    }
+
+    fn take(&mut self, n: u64) -> Result<&'a [u8], RecordError> {
+        let left = (self.bytes.len() - self.at) as u64;
+        if n > left {
+            return Err(RecordError::Truncated {
+                at: self.at,
+                needed: n,
+                len: self.bytes.len(),
+            });
+        }
+        let s = &self.bytes[self.at..self.at + n as usize];
+        self.at += n as usize;
+        Ok(s)
+    }
+
+    fn eight(&mut self) -> Result<[u8; 8], RecordError> {
+        let mut b = [0; 8];
+        b.copy_from_slice(self.take(8)?);
+        Ok(b)
+    }
+
+    pub(super) fn u64(&mut self) -> Result<u64, RecordError> {
+        Ok(u64::from_le_bytes(self.eight()?))
+    }
+
+    pub(super) fn f64(&mut self) -> Result<f64, RecordError> {
+        Ok(f64::from_le_bytes(self.eight()?))
+    }
+
+    /// A count of items of at least `least` bytes each, checked against what is left (so
+    /// that a corrupt count cannot ask for a huge allocation).
+    pub(super) fn count(&mut self, least: u64) -> Result<usize, RecordError> {
+        let at = self.at;
+        let n = self.u64()?;
+        let left = (self.bytes.len() - self.at) as u64;
+        if n.saturating_mul(least) > left {
+            return Err(RecordError::Truncated {
+                at,
+                needed: n.saturating_mul(least),
+                len: self.bytes.len(),
+            });
+        }
+        Ok(n as usize)
+    }
+
+    fn flag(&mut self) -> Result<bool, RecordError> {
+        let at = self.at;
+        match self.take(1)?[0] {
+            0 => Ok(false),
+            1 => Ok(true),
+            found => Err(RecordError::Flag { at, found }),
+        }
+    }
+
+    fn opt_f64(&mut self) -> Result<Option<f64>, RecordError> {
+        Ok(if self.flag()? {
+            Some(self.f64()?)
+        } else {
+            None
+        })
+    }
+
+    fn str(&mut self) -> Result<String, RecordError> {
+        let n = self.u64()?;
+        let at = self.at;
+        let s = self.take(n)?;
+        String::from_utf8(s.to_vec()).map_err(|_| RecordError::Utf8 { at })
+    }
+
+    fn opt_str(&mut self) -> Result<Option<String>, RecordError> {
+        Ok(if self.flag()? {
+            Some(self.str()?)
+        } else {
+            None
+        })
+    }
+
+    pub(super) fn end(self) -> Result<(), RecordError> {
+        match self.bytes.len() - self.at {
+            0 => Ok(()),
+            n => Err(RecordError::Trailing(n)),
         }
     }
 }
@@ -160,34 +607,159 @@ pub struct ControllerSummary {
     pub name: String,
     /// Flights that failed (diverged).
     pub n_failed: usize,
-    /// One [`Stat`] per quantity of [`QUANTITIES`].
-    pub stats: Vec<Stat>,
+    /// The summary of every quantity.
+    pub stats: PerQuantity<Stat>,
 }
 
-/// A paired difference `a - b` of one quantity over the runs where both are defined.
-#[derive(Debug, Clone)]
+/// A paired difference `a - b` of one quantity over the runs where both are defined: its
+/// [`Stat`] and what was compared.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct PairedDifference {
-    /// Index of `a`.
-    pub a: usize,
-    /// Index of `b`.
-    pub b: usize,
-    /// Index in [`QUANTITIES`].
-    pub quantity: usize,
-    /// The summary of the differences.
-    pub stat: Stat,
+    /// Runs where both are defined.
+    pub n: usize,
+    /// Mean of the differences (NaN when `n = 0`).
+    #[cfg_attr(feature = "python", pyo3(into_py_with = super::stats::py::finite))]
+    pub mean: f64,
+    /// Their sample standard deviation.
+    #[cfg_attr(feature = "python", pyo3(into_py_with = super::stats::py::finite))]
+    pub std: f64,
+    /// 95 % percentile-bootstrap interval of the mean.
+    #[cfg_attr(feature = "python", pyo3(into_py_with = super::stats::py::finite_pair))]
+    pub ci: (f64, f64),
+    /// Name of `a`.
+    pub a: String,
+    /// Name of `b`.
+    pub b: String,
+    /// The quantity.
+    pub quantity: Quantity,
 }
 
-/// The result of [`montecarlo`].
+impl PairedDifference {
+    /// The summary of the differences.
+    pub fn stat(&self) -> Stat {
+        Stat {
+            n: self.n,
+            mean: self.mean,
+            std: self.std,
+            ci: self.ci,
+        }
+    }
+}
+
+/// The result of a Monte Carlo ([`montecarlo`], [`MonteCarlo::from_runs`]): what was flown,
+/// every flight and the summaries (in Python, the dict of `it2fpid.montecarlo`).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct MonteCarlo {
     /// The controllers, in the order given.
-    pub contenders: Vec<Contender>,
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::settings))]
+    pub controllers: Vec<Contender>,
+    /// Runs per controller.
+    pub n_runs: u64,
+    /// Seed of the realisations and of the bootstrap.
+    pub seed: u64,
+    /// The wind every flight met (its realisation `k` in run `k`).
+    pub wind: Wind,
+    /// The sensor noise.
+    pub noise: Noise,
+    /// [`QUANTITIES`].
+    pub quantities: Vec<&'static str>,
+    /// Name of the error measure (`Quantity::Error`).
+    pub error_kind: &'static str,
+    /// Unit of every quantity.
+    pub units: PerQuantity<&'static str>,
+    /// Confidence level of the intervals.
+    pub confidence: f64,
     /// Every flight, controller-major then run.
     pub runs: Vec<Run>,
     /// One summary per controller.
-    pub summaries: Vec<ControllerSummary>,
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::summaries))]
+    pub summary: Vec<ControllerSummary>,
     /// Every ordered pair `a < b` and every quantity.
     pub differences: Vec<PairedDifference>,
+}
+
+impl MonteCarlo {
+    /// Runs per controller unless told.
+    pub const DEFAULT_RUNS: u64 = 100;
+
+    /// The study of `contenders` on `base` from its flights, in any order (gathered from
+    /// workers): each run `0..n_runs` of each controller exactly once. The same bits as
+    /// [`montecarlo`], whatever the order and the split.
+    pub fn from_runs(
+        base: &FlightSpec,
+        contenders: &[Contender],
+        n_runs: u64,
+        runs: Vec<Run>,
+        cancel: &Cancel,
+    ) -> Result<MonteCarlo, FlightError> {
+        specs_of(base, contenders, n_runs)?;
+        let n = n_runs as usize;
+        let count = runs.len();
+        let bad = |why: String| -> FlightError {
+            ParamError::formatted(
+                "runs",
+                format!("{count} runs"),
+                Expected::Custom(why.into()),
+            )
+            .into()
+        };
+        let mut slots: Vec<Option<Run>> = vec![None; contenders.len() * n];
+        for r in runs {
+            let c = contenders
+                .iter()
+                .position(|c| c.name == r.controller)
+                .ok_or_else(|| bad(format!("a run of unknown controller {:?}", r.controller)))?;
+            if r.run >= n_runs {
+                return Err(bad(format!(
+                    "run {} of {:?} is beyond n_runs = {n_runs}",
+                    r.run, r.controller
+                )));
+            }
+            let slot = &mut slots[c * n + r.run as usize];
+            if slot.is_some() {
+                return Err(bad(format!(
+                    "run {} of {:?} given twice",
+                    r.run, r.controller
+                )));
+            }
+            *slot = Some(r);
+        }
+        let runs: Vec<Run> = slots
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                s.ok_or_else(|| {
+                    bad(format!(
+                        "run {} of {:?} is missing",
+                        i % n,
+                        contenders[i / n].name
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
+        let values: Vec<RunValues> = runs.iter().map(Run::values).collect();
+        let seed = base.disturbance.seed;
+        let (summary, differences) = summarise(&names, &values, n, seed, cancel)
+            .ok_or(FlightError::Interrupted { t: 0.0 })?;
+        let error = base.metrics.error;
+        Ok(MonteCarlo {
+            controllers: contenders.to_vec(),
+            n_runs,
+            seed,
+            wind: base.disturbance.wind.clone(),
+            noise: base.disturbance.noise,
+            quantities: QUANTITIES.to_vec(),
+            error_kind: error.name(),
+            units: PerQuantity::from_fn(|q| q.unit(error)),
+            confidence: CONFIDENCE,
+            runs,
+            summary,
+            differences,
+        })
+    }
 }
 
 /// Check a study's controllers and run count; the specs each controller flies.
@@ -246,17 +818,13 @@ pub fn montecarlo_runs(
     let one = |&(c, k): &(usize, u64)| -> Result<Run, FlightError> {
         let mut spec = specs[c].clone();
         spec.disturbance.run = k;
-        let outcome = match fly_until(&spec, &|| cancel.is_cancelled()) {
-            Ok(f) => Ok(f.metrics),
-            Err(FlightError::Interrupted { t }) => return Err(FlightError::Interrupted { t }),
-            Err(e @ FlightError::Diverged(_)) => Err(e.to_string()),
-            Err(e) => return Err(e),
-        };
-        Ok(Run {
-            controller: c,
-            run: k,
-            outcome,
-        })
+        let name = &contenders[c].name;
+        match fly_until(&spec, &|| cancel.is_cancelled()) {
+            Ok(f) => Ok(Run::of(name, k, Ok(&f.metrics))),
+            Err(FlightError::Interrupted { t }) => Err(FlightError::Interrupted { t }),
+            Err(e @ FlightError::Diverged(_)) => Ok(Run::of(name, k, Err(e.to_string()))),
+            Err(e) => Err(e),
+        }
     };
     let out: Vec<Run> = if parallel {
         work.par_iter().map(one).collect::<Result<_, _>>()?
@@ -269,23 +837,13 @@ pub fn montecarlo_runs(
     Ok(out)
 }
 
-/// What the summary needs of one flight: its [`QUANTITIES`] and whether it failed.
+/// What the summary needs of one flight: its quantities and whether it failed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunValues {
     /// [`Run::quantity`] of every quantity.
-    pub values: [Option<f64>; QUANTITIES.len()],
+    pub values: PerQuantity<Option<f64>>,
     /// The flight stopped early.
     pub failed: bool,
-}
-
-impl Run {
-    /// The values the summary uses.
-    pub fn values(&self) -> RunValues {
-        RunValues {
-            values: std::array::from_fn(|q| self.quantity(q)),
-            failed: self.outcome.is_err(),
-        }
-    }
 }
 
 /// Summaries and paired differences of `runs` (controller-major, `n` runs each) with the
@@ -302,18 +860,18 @@ pub fn summarise(
     // the bootstrap streams: far from the flights' (8k + j), one per statistic
     let boot = |i: u64| SplitMix64::new(seed, u64::MAX - i);
     let of = |c: usize| &runs[c * n..(c + 1) * n];
-    let (m, nq) = (names.len(), QUANTITIES.len());
+    let (m, nq) = (names.len(), Quantity::ALL.len());
     // every statistic: (stream, controller a, controller b or None, quantity)
-    let mut jobs: Vec<(usize, usize, Option<usize>, usize)> = Vec::new();
+    let mut jobs: Vec<(usize, usize, Option<usize>, Quantity)> = Vec::new();
     for c in 0..m {
-        for q in 0..nq {
-            jobs.push((c * nq + q, c, None, q));
+        for q in Quantity::ALL {
+            jobs.push((c * nq + q.index(), c, None, q));
         }
     }
     for a in 0..m {
         for b in a + 1..m {
-            for q in 0..nq {
-                jobs.push(((m * nq) + ((a * m + b) * nq + q), a, Some(b), q));
+            for q in Quantity::ALL {
+                jobs.push(((m * nq) + ((a * m + b) * nq + q.index()), a, Some(b), q));
             }
         }
     }
@@ -324,11 +882,11 @@ pub fn summarise(
                 return None;
             }
             let x: Vec<f64> = match b {
-                None => of(a).iter().filter_map(|r| r.values[q]).collect(),
+                None => of(a).iter().filter_map(|r| *r.values.get(q)).collect(),
                 Some(b) => of(a)
                     .iter()
                     .zip(of(b))
-                    .filter_map(|(x, y)| Some(x.values[q]? - y.values[q]?))
+                    .filter_map(|(x, y)| Some((*x.values.get(q))? - (*y.values.get(q))?))
                     .collect(),
             };
             Some(Stat::of(&x, &mut boot(i as u64)))
@@ -339,17 +897,20 @@ pub fn summarise(
         .map(|c| ControllerSummary {
             name: names[c].clone(),
             n_failed: of(c).iter().filter(|r| r.failed).count(),
-            stats: stats[c * nq..(c + 1) * nq].to_vec(),
+            stats: PerQuantity::from_fn(|q| stats[c * nq + q.index()]),
         })
         .collect();
     let differences = jobs[m * nq..]
         .iter()
         .zip(&stats[m * nq..])
         .map(|(&(_, a, b, q), st)| PairedDifference {
-            a,
-            b: b.unwrap_or(a),
+            n: st.n,
+            mean: st.mean,
+            std: st.std,
+            ci: st.ci,
+            a: names[a].clone(),
+            b: names[b.unwrap_or(a)].clone(),
             quantity: q,
-            stat: *st,
         })
         .collect();
     Some((summaries, differences))
@@ -367,22 +928,67 @@ pub fn montecarlo(
 ) -> Result<MonteCarlo, FlightError> {
     specs_of(base, contenders, n_runs)?;
     let runs = montecarlo_runs(base, contenders, 0..n_runs, parallel, cancel)?;
-    let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
-    let values: Vec<RunValues> = runs.iter().map(Run::values).collect();
-    let (summaries, differences) = summarise(
-        &names,
-        &values,
-        n_runs as usize,
-        base.disturbance.seed,
-        cancel,
-    )
-    .ok_or(FlightError::Interrupted { t: 0.0 })?;
-    Ok(MonteCarlo {
-        contenders: contenders.to_vec(),
-        runs,
-        summaries,
-        differences,
-    })
+    MonteCarlo::from_runs(base, contenders, n_runs, runs, cancel)
+}
+
+/// The Python forms of the fields that are not a plain derive.
+#[cfg(feature = "python")]
+mod py {
+    use std::borrow::Cow;
+    use std::convert::Infallible;
+
+    use pyo3::prelude::*;
+    use pyo3::types::{PyDict, PyString};
+    use pyo3::IntoPyObjectExt;
+
+    use super::{Contender, ControllerSummary, Quantity};
+
+    /// The controllers as their settings.
+    // `into_py_with` hands over the field itself, a `Vec`
+    #[allow(clippy::owned_cow)]
+    pub(super) fn settings<'py>(
+        c: Cow<'_, Vec<Contender>>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let settings: Vec<_> = c.iter().map(Contender::setting).collect();
+        settings.into_bound_py_any(py)
+    }
+
+    /// `{name: {"n_failed": n, quantity: stat, ...}}` in the controllers' order.
+    #[allow(clippy::owned_cow)]
+    pub(super) fn summaries<'py>(
+        s: Cow<'_, Vec<ControllerSummary>>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let out = PyDict::new(py);
+        for c in s.iter() {
+            let d = PyDict::new(py);
+            d.set_item("n_failed", c.n_failed)?;
+            d.update(c.stats.into_pyobject(py)?.as_mapping())?;
+            out.set_item(&c.name, d)?;
+        }
+        Ok(out.into_any())
+    }
+
+    impl<'py> IntoPyObject<'py> for Quantity {
+        type Target = PyString;
+        type Output = Bound<'py, PyString>;
+        type Error = Infallible;
+
+        fn into_pyobject(self, py: Python<'py>) -> Result<Bound<'py, PyString>, Infallible> {
+            Ok(PyString::new(py, self.name()))
+        }
+    }
+
+    impl<'py> IntoPyObject<'py> for &Quantity {
+        type Target = PyString;
+        type Output = Bound<'py, PyString>;
+        type Error = Infallible;
+
+        fn into_pyobject(self, py: Python<'py>) -> Result<Bound<'py, PyString>, Infallible> {
+            (*self).into_pyobject(py)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -402,13 +1008,10 @@ mod tests {
         base
     }
 
-    fn bits(mc: &MonteCarlo) -> Vec<(usize, u64, Option<u64>)> {
+    fn bits(mc: &MonteCarlo) -> Vec<(String, u64, Option<u64>)> {
         mc.runs
             .iter()
-            .map(|r| {
-                let e = r.outcome.as_ref().ok().map(|m| m.error.to_bits());
-                (r.controller, r.run, e)
-            })
+            .map(|r| (r.controller.clone(), r.run, r.error.map(f64::to_bits)))
             .collect()
     }
 
@@ -423,7 +1026,8 @@ mod tests {
         assert_eq!(bits(&par), bits(&ser));
         let two = montecarlo(&base, &field, 2, true, &cancel).unwrap();
         for r in &two.runs {
-            let same = &par.runs[r.controller * 3 + r.run as usize];
+            let c = field.iter().position(|c| c.name == r.controller).unwrap();
+            let same = &par.runs[c * 3 + r.run as usize];
             assert_eq!(
                 bits(&MonteCarlo {
                     runs: vec![r.clone()],
@@ -436,24 +1040,103 @@ mod tests {
             );
         }
         // the realisations differ from run to run, and from the calm flight
-        let e: Vec<f64> = par.runs[..3]
-            .iter()
-            .map(|r| r.quantity(0).unwrap())
-            .collect();
+        let e: Vec<f64> = par.runs[..3].iter().map(|r| r.error.unwrap()).collect();
         assert!(e[0] != e[1] && e[1] != e[2], "{e:?}");
         let calm = FlightSpec {
             disturbance: Default::default(),
             ..base.clone()
         };
         let still = montecarlo(&calm, &field[..1], 1, true, &cancel).unwrap();
-        assert_ne!(still.runs[0].quantity(0), par.runs[0].quantity(0));
+        assert_ne!(still.runs[0].error, par.runs[0].error);
         // summaries: n, mean within the interval; differences for the one pair
-        let s = &par.summaries[0].stats[0];
+        let s = &par.summary[0].stats.error;
         assert_eq!(s.n, 3);
         assert!(s.ci.0 <= s.mean && s.mean <= s.ci.1);
-        assert_eq!(par.differences.len(), QUANTITIES.len());
+        assert_eq!(par.differences.len(), Quantity::ALL.len());
         // bad counts are named
         let e = montecarlo(&base, &field, 0, true, &cancel).unwrap_err();
         assert!(e.to_string().contains("n_runs"), "{e}");
+    }
+
+    #[test]
+    fn run_records_survive_bytes_bit_for_bit_and_bad_buffers_are_named() {
+        let flown = Run {
+            controller: "PS-1".into(),
+            run: 7,
+            error: Some(0.1 + 0.2),
+            overshoot: Some(-0.0),
+            max_error: Some(f64::MIN_POSITIVE),
+            rise_time: None,
+            settling_time: Some(3.5),
+            stable: true,
+            bounded: true,
+            instability: Some("growing oscillation \u{e9}".into()),
+            failed: None,
+        };
+        let failed = Run::of("PID", u64::MAX, Err("diverged".into()));
+        let runs = vec![flown, failed];
+        let bytes = Run::to_bytes(&runs);
+        let back = Run::from_bytes(&bytes).unwrap();
+        assert_eq!(back, runs);
+        assert_eq!(
+            back[0].overshoot.map(f64::to_bits),
+            Some((-0.0f64).to_bits())
+        );
+        assert_eq!(Run::from_bytes(&Run::to_bytes(&[])).unwrap(), vec![]);
+        assert_eq!(Run::from_bytes(&[]), Err(RecordError::Empty));
+        let mut other = bytes.clone();
+        other[0] = 9;
+        assert_eq!(
+            Run::from_bytes(&other),
+            Err(RecordError::Version { found: 9 })
+        );
+        for cut in 1..bytes.len() {
+            assert!(
+                matches!(
+                    Run::from_bytes(&bytes[..cut]),
+                    Err(RecordError::Truncated { .. })
+                ),
+                "{cut}"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert_eq!(Run::from_bytes(&longer), Err(RecordError::Trailing(1)));
+        // a corrupt count cannot ask for more records than the bytes could hold
+        let mut huge = bytes.clone();
+        huge[1..9].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(matches!(
+            Run::from_bytes(&huge),
+            Err(RecordError::Truncated { .. })
+        ));
+        let e = RecordError::Empty.named("records", 0).to_string();
+        assert!(e.contains("records"), "{e}");
+    }
+
+    #[test]
+    fn a_study_from_runs_in_any_order_is_the_study() {
+        let base = windy();
+        let field = [
+            default_contenders()[0].clone(),
+            default_contenders()[4].clone(),
+        ];
+        let cancel = Cancel::new();
+        let mc = montecarlo(&base, &field, 2, true, &cancel).unwrap();
+        let mut runs = mc.runs.clone();
+        runs.reverse();
+        let again = MonteCarlo::from_runs(&base, &field, 2, runs.clone(), &cancel).unwrap();
+        assert_eq!(again.runs, mc.runs);
+        // NaN marks a statistic without values: compare the bits, as Debug prints them
+        let bits = |m: &MonteCarlo| format!("{:?} {:?}", m.differences, m.summary);
+        assert_eq!(bits(&again), bits(&mc));
+        assert_eq!(mc.units.error, "m");
+        assert_eq!(mc.units.rise_time, "s");
+        runs.pop();
+        let e = MonteCarlo::from_runs(&base, &field, 2, runs.clone(), &cancel).unwrap_err();
+        assert!(e.to_string().contains("missing"), "{e}");
+        runs.push(runs[0].clone());
+        let e = MonteCarlo::from_runs(&base, &field, 2, runs, &cancel).unwrap_err();
+        assert!(e.to_string().contains("twice"), "{e}");
+        assert_eq!(QUANTITIES[5], Quantity::Stable.name());
     }
 }

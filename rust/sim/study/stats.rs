@@ -10,15 +10,20 @@ pub const BOOTSTRAP_RESAMPLES: usize = 2000;
 pub const CONFIDENCE: f64 = 0.95;
 
 /// Mean, spread and interval of one quantity over the runs where it is defined.
+/// In Python a dict whose undefined values (NaN) are `None`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct Stat {
     /// Runs that gave a value.
     pub n: usize,
     /// Their mean (NaN when `n = 0`, reported as missing).
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::finite))]
     pub mean: f64,
     /// Sample standard deviation (`n - 1` in the denominator; 0 for one value).
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::finite))]
     pub std: f64,
     /// 95 % percentile-bootstrap interval of the mean.
+    #[cfg_attr(feature = "python", pyo3(into_py_with = py::finite_pair))]
     pub ci: (f64, f64),
 }
 
@@ -57,6 +62,30 @@ impl Stat {
             std,
             ci: (q(tail), q(1.0 - tail)),
         }
+    }
+}
+
+/// A statistic in Python: a float, or `None` where it is undefined (no runs).
+#[cfg(feature = "python")]
+pub(super) mod py {
+    use std::borrow::Cow;
+
+    use pyo3::prelude::*;
+    use pyo3::IntoPyObjectExt;
+
+    fn defined(x: f64) -> Option<f64> {
+        Some(x).filter(|x| x.is_finite())
+    }
+
+    pub(crate) fn finite<'py>(x: Cow<'_, f64>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        defined(*x).into_bound_py_any(py)
+    }
+
+    pub(crate) fn finite_pair<'py>(
+        x: Cow<'_, (f64, f64)>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        (defined(x.0), defined(x.1)).into_bound_py_any(py)
     }
 }
 

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use super::calibrate::INFEASIBLE;
 use super::fly::fly_until;
-use super::montecarlo::Contender;
+use super::montecarlo::{Contender, Reader, RecordError, Writer};
 use super::optim::{nelder_mead, Minimum};
 use super::spec::{AxisKind, FlightSpec};
 use crate::check;
@@ -122,6 +122,33 @@ pub struct Tuned {
     pub initial_cost: f64,
     /// Flights flown.
     pub evaluations: usize,
+}
+
+impl Minimum {
+    /// A chain's result as bytes, the record a worker sends back (the encoding of
+    /// [`super::Run::to_bytes`]: the point's length and coordinates, the value, the
+    /// evaluations).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::new();
+        w.u64(self.x.len() as u64);
+        for &v in &self.x {
+            w.f64(v);
+        }
+        w.f64(self.f);
+        w.u64(self.evaluations as u64);
+        w.finish()
+    }
+
+    /// The result of [`Minimum::to_bytes`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<Minimum, RecordError> {
+        let mut r = Reader::new(bytes)?;
+        let n = r.count(8)?;
+        let x = (0..n).map(|_| r.f64()).collect::<Result<_, _>>()?;
+        let f = r.f64()?;
+        let evaluations = r.u64()? as usize;
+        r.end()?;
+        Ok(Minimum { x, f, evaluations })
+    }
 }
 
 /// The fuzzy PID's box: `kp` \[1/m\], `kd` \[s/m\], `ka` \[m/s\], `kb` \[m/s^2\], lower then
@@ -366,4 +393,24 @@ pub fn tune(
         idx.iter().map(|&j| chain(j)).collect::<Result<_, _>>()?
     };
     tune_finish(base, kind, start, name, options, &found, cancel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chain_result_survives_bytes_bit_for_bit() {
+        let m = Minimum {
+            x: vec![0.1, -2.5e-300, f64::MAX],
+            f: 1.0 / 3.0,
+            evaluations: 149,
+        };
+        let bytes = m.to_bytes();
+        assert_eq!(Minimum::from_bytes(&bytes), Ok(m));
+        assert!(matches!(
+            Minimum::from_bytes(&bytes[..bytes.len() - 1]),
+            Err(RecordError::Truncated { .. })
+        ));
+    }
 }
