@@ -120,6 +120,32 @@ impl fmt::Display for ParamError {
 
 impl std::error::Error for ParamError {}
 
+/// A name that is none of a choice's names: the `Err` of every named choice's `FromStr`
+/// (reference shape, controller, preset, metric definitions), named by the caller, who knows
+/// the parameter ([`UnknownName::named`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnknownName {
+    /// The name given.
+    pub value: String,
+    /// What was expected (usually [`Expected::OneOf`] the choice's names).
+    pub expected: Expected,
+}
+
+impl UnknownName {
+    /// `value` is not one of `names`.
+    pub fn one_of(value: &str, names: &'static [&'static str]) -> Self {
+        Self {
+            value: value.to_owned(),
+            expected: Expected::OneOf(names),
+        }
+    }
+
+    /// The parameter error of parameter `name`: `invalid {name} = "{value}": ...`.
+    pub fn named(self, name: impl Into<Cow<'static, str>>) -> ParamError {
+        ParamError::new(name, self.value, self.expected)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -42,6 +42,67 @@ pub enum ReferenceKind {
     },
 }
 
+/// The shape of a reference by name, without its speed: `"step"` or `"line"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceShape {
+    /// Steps between the waypoints ([`ReferenceKind::Step`]).
+    Step,
+    /// Lines between the waypoints ([`ReferenceKind::Line`]).
+    Line,
+}
+
+impl ReferenceShape {
+    /// The names, in the order of the variants.
+    pub const NAMES: &'static [&'static str] = &["step", "line"];
+
+    /// The name (`"step"`, `"line"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ReferenceShape::Step => "step",
+            ReferenceShape::Line => "line",
+        }
+    }
+}
+
+impl std::str::FromStr for ReferenceShape {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "step" => Ok(ReferenceShape::Step),
+            "line" => Ok(ReferenceShape::Line),
+            _ => Err(crate::error::UnknownName::one_of(s, Self::NAMES)),
+        }
+    }
+}
+
+impl ReferenceKind {
+    /// The shape of this reference.
+    pub fn shape(self) -> ReferenceShape {
+        match self {
+            ReferenceKind::Step => ReferenceShape::Step,
+            ReferenceKind::Line { .. } => ReferenceShape::Line,
+        }
+    }
+
+    /// The reference asked for by a `shape` and a `speed` \[m/s\] over this one (a preset's):
+    /// no shape keeps this one's (a `speed` alone changes a line's speed only); a line without
+    /// a speed keeps this one's speed, else [`DEFAULT_LINE_SPEED`].
+    pub fn resolve(self, shape: Option<ReferenceShape>, speed: Option<f64>) -> ReferenceKind {
+        let own_speed = match self {
+            ReferenceKind::Line { speed } => Some(speed),
+            ReferenceKind::Step => None,
+        };
+        match shape {
+            None if own_speed.is_none() => ReferenceKind::Step,
+            Some(ReferenceShape::Step) => ReferenceKind::Step,
+            None | Some(ReferenceShape::Line) => ReferenceKind::Line {
+                speed: speed.or(own_speed).unwrap_or(DEFAULT_LINE_SPEED),
+            },
+        }
+    }
+}
+
 /// One segment: from `t_start`, the reference goes from `from` to `to` (instantly or along the
 /// line in `travel` seconds) and then holds `to` for the hover time.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 
 import numpy as np
 import pytest
 
 import it2fpid
-from it2fpid import cli
+from it2fpid import _core, cli
 
 KEYS = ["alpha1", "alpha2", "kp", "kd", "ka", "kb", "reference", "speed", "mse", "error"]
 KEYS += ["error_kind", "overshoot", "rise_time", "settling_time", "flight_time", "stable"]
@@ -180,7 +181,7 @@ def test_pid_baseline_flies_and_steps():
         it2fpid.fly(1.0, 1.0, controller="pid", pid_gains=(1.0, -1.0, 0.0))
 
 
-def test_review_edge_cases_of_the_case_study_api():
+def test_edge_cases_of_the_case_study_api():
     with pytest.raises(ValueError, match="n_waypoints"):
         it2fpid.fly(0.5, 0.5, n_waypoints=10**18)
     # other rates: the attitude loop follows physics_dt, the log follows control_dt
@@ -202,3 +203,56 @@ def test_reproduce_in_parallel_equals_serial():
         for key, v in par[1][name].items():
             if isinstance(v, np.ndarray):
                 assert np.array_equal(v, ser[1][name][key]), key
+
+
+FLIGHT_KEYWORDS = [
+    "preset",
+    "metrics",
+    "kp",
+    "kd",
+    "ka",
+    "kb",
+    "controller",
+    "pid_gains",
+    "reference",
+    "speed",
+    "waypoints",
+    "n_waypoints",
+    "hover_time",
+    "integral_limit",
+    "derivative_filter",
+    "physics_dt",
+    "control_dt",
+    "vehicle",
+    "velocity_gains",
+    "wind",
+    "noise",
+    "seed",
+    "run",
+]
+
+
+@pytest.mark.parametrize("name", ["fly", "reproduce", "sweep"])
+def test_the_signature_lists_every_flight_keyword_with_its_default(name):
+    # the core's: `it2fpid.sweep` is the distributed wrapper around it
+    params = inspect.signature(getattr(_core, name)).parameters
+    for key in FLIGHT_KEYWORDS:
+        assert params[key].kind is inspect.Parameter.KEYWORD_ONLY, key
+        assert params[key].default is None, key
+    doc = getattr(_core, name).__doc__
+    for section in ["Parameters", "Returns", "Raises", "Examples"]:
+        assert section in doc, section
+    documented = {
+        name.strip()
+        for line in doc.splitlines()
+        if " : " in line and not line.startswith(" ")
+        for name in line.split(" : ")[0].split(",")
+    }
+    assert set(FLIGHT_KEYWORDS) <= documented, set(FLIGHT_KEYWORDS) - documented
+
+
+def test_an_unknown_flight_keyword_lists_the_known_ones():
+    msg = f'fly() got an unexpected keyword argument "kq"; expected one of {FLIGHT_KEYWORDS!r}'
+    with pytest.raises(TypeError) as e:
+        it2fpid.fly(0.5, 0.5, kq=1.0)
+    assert str(e.value) == msg.replace("'", '"')

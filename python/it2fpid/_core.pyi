@@ -591,13 +591,65 @@ def dryden_gusts(
     (the samples have the continuous autocovariance at every lag), seeded (seed 0 default;
     u, v, w from their own streams), Ctrl-C interruptible."""
 
-def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
+def fly(
+    alpha1: float,
+    alpha2: float,
+    *,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
+) -> Flight:
     """One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the
-    eq. (22) waypoints."""
+    eq. (22) waypoints (the parameters: ``help(it2fpid.fly)``)."""
 
 @overload
 def reproduce(
-    *, return_flights: Literal[False] = False, parallel: bool = True, **kwargs: Any
+    *,
+    return_flights: Literal[False] = False,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
 ) -> dict[str, Table2Row]:
     """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; PS-1 and PS-2 fly in lockstep
     on one core and PS-3 on the other (once PS-3 lands, the pair splits, one flight a core),
@@ -605,11 +657,62 @@ def reproduce(
 
 @overload
 def reproduce(
-    *, return_flights: Literal[True], parallel: bool = True, **kwargs: Any
+    *,
+    return_flights: Literal[True],
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
 ) -> tuple[dict[str, Table2Row], dict[str, Flight]]:
     """Table II and the three flights."""
 
-def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
+def sweep(
+    *,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | list[float] | None = None,
+    kd: float | list[float] | None = None,
+    ka: float | list[float] | None = None,
+    kb: float | list[float] | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
+) -> SweepResult:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
     default the preset's), PS-1..3 each, on both cores unless parallel=False."""
 
@@ -664,7 +767,20 @@ def calibrate(
     references: list[str] | None = None,
     metrics: list[str] | None = None,
     parallel: bool = True,
-    **kwargs: Any,
+    kp: tuple[float, float] | None = None,
+    kd: tuple[float, float] | None = None,
+    ka: tuple[float, float] | None = None,
+    kb: tuple[float, float] | None = None,
+    speed: tuple[float, float] | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
 ) -> Calibration:
     """Search kp, kd, ka, kb, the reference (step, or line and its speed) and the metric
     definition (of METRIC_CHOICES, or the names given) for the closest match to Table II.

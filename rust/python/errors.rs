@@ -8,7 +8,7 @@
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::error::ParamError;
+use crate::error::{ParamError, UnknownName};
 use crate::fuzzy::FuzzyError;
 use crate::sim::FlightError;
 use crate::uav::VehicleError;
@@ -69,6 +69,26 @@ pub fn unknown_keyword(function: &str, key: &str, known: &[&str]) -> PyErr {
     PyTypeError::new_err(format!(
         "{function}() got an unexpected keyword argument {key:?}; expected one of {known:?}"
     ))
+}
+
+/// A named choice of the core (any `FromStr` whose error is [`UnknownName`]) read from a
+/// Python `str`, as polars reads its enums: a non-str is a `TypeError`, an unknown name the
+/// core's `ValueError`, both naming the parameter.
+pub struct Wrap<T>(pub T);
+
+impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
+    /// The choice `v` names, for parameter `name`.
+    pub fn arg(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<T> {
+        Self::read(v, name).map(|w| w.0)
+    }
+
+    /// [`Wrap::arg`] kept wrapped.
+    pub fn read(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Self> {
+        let s: String = v.extract().map_err(|_| type_error(name, v, "a str"))?;
+        s.parse()
+            .map(Wrap)
+            .map_err(|e: UnknownName| e.named(name).into())
+    }
 }
 
 /// `repr(obj)`, shortened to 80 characters.

@@ -8,202 +8,372 @@ use pyo3::types::{PyDict, PyList};
 
 use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
-use super::errors::{type_error, unknown_keyword};
+use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
 use super::metrics::{
     metric_name, metric_spec_dict, metric_spec_from, metrics_dict, reals, summary_dict,
 };
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
+use crate::error::UnknownName;
 use crate::fuzzy::Fou;
-use crate::reference::{ReferenceKind, DEFAULT_LINE_SPEED};
+use crate::reference::{ReferenceKind, ReferenceShape as ReferenceName};
 use crate::sim::study::{
-    self, AxisKind, Flight, FlightSpec, Preset, SweepGrid, Waypoints, CLAIMS, DEFAULT_PID_GAINS,
-    ENTRIES, PAPER_SETTINGS, PRESET_NAMES,
+    self, ControllerKind, Entry, Flight, FlightSpec, Preset, SweepGrid, TableRow, Waypoints,
+    CLAIMS, DEFAULT_PID_GAINS, ENTRIES, PAPER_SETTINGS,
 };
 use crate::sim::SimConfig;
 use crate::uav::Y6;
 
-/// The keyword arguments of `fly`, `reproduce` and `sweep`.
-const FLIGHT_KEYS: [&str; 23] = [
-    "preset",
-    "metrics",
-    "kp",
-    "kd",
-    "ka",
-    "kb",
-    "controller",
-    "pid_gains",
-    "reference",
-    "speed",
-    "waypoints",
-    "n_waypoints",
-    "hover_time",
-    "integral_limit",
-    "derivative_filter",
-    "physics_dt",
-    "control_dt",
-    "vehicle",
-    "velocity_gains",
-    "wind",
-    "noise",
-    "seed",
-    "run",
-];
+/// Declares the keyword arguments of a flight once: the struct that holds them as given, the
+/// list of their names and the setter of a dict's key.
+macro_rules! flight_keywords {
+    ($($key:ident),* $(,)?) => {
+        /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
+        /// name from an explicit signature ([`flight_function!`]) or from a dict
+        /// ([`FlightKwargs::from_dict`]), applied to a [`FlightSpec`] by [`FlightKwargs::apply`].
+        #[derive(Default)]
+        pub(super) struct FlightKwargs<'py> {
+            $(pub $key: Option<Bound<'py, PyAny>>,)*
+        }
 
-fn str_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
-    v.extract::<String>()
-        .map_err(|_| type_error(name, v, "a str"))
+        /// The keyword arguments of `fly`, `reproduce` and `sweep`.
+        pub(super) const FLIGHT_KEYS: [&str; 23] = [$(stringify!($key)),*];
+
+        impl<'py> FlightKwargs<'py> {
+            /// Stores `v` under `key` (`None` keeps the default); false for an unknown key.
+            fn set(&mut self, key: &str, v: Bound<'py, PyAny>) -> bool {
+                let v = Some(v).filter(|v| !v.is_none());
+                match key {
+                    $(stringify!($key) => self.$key = v,)*
+                    _ => return false,
+                }
+                true
+            }
+        }
+    };
 }
 
-fn one_of(name: &'static str, value: &str, names: &'static [&'static str]) -> PyErr {
-    crate::error::ParamError::new(name, value, crate::error::Expected::OneOf(names)).into()
+flight_keywords!(
+    preset,
+    metrics,
+    kp,
+    kd,
+    ka,
+    kb,
+    controller,
+    pid_gains,
+    reference,
+    speed,
+    waypoints,
+    n_waypoints,
+    hover_time,
+    integral_limit,
+    derivative_filter,
+    physics_dt,
+    control_dt,
+    vehicle,
+    velocity_gains,
+    wind,
+    noise,
+    seed,
+    run,
+);
+
+/// The numpydoc entries of the 23 flight keywords, shared by every function that takes them.
+macro_rules! flight_parameters_doc {
+    () => {
+        "preset : str, optional
+    A named setup of the paper's flight (gains, reference and metric definitions), one of
+    ``PRESETS``: ``\"calibrated\"`` (default) or ``\"saturated\"``. Applied first; the other
+    keywords change it.
+metrics : str or MetricDefinitions, optional
+    The metric definitions: a name of ``METRIC_CHOICES`` or a dict of definitions applied
+    over the preset's (keys ``axes``, ``min_step``, ``max_step``, ``origin``, ``rise``,
+    ``band``, ``error``, ``tail``, ``divergence_factor``, ``growth_factor``).
+kp, kd, ka, kb : float, optional
+    Gains of the DI-IT2-FPID, eqs. (19)-(21): error scale ``kp`` [1/m], derivative scale
+    ``kd`` [s/m], proportional output ``ka`` [m/s] and integral output ``kb`` [m/s^2].
+    Default: the preset's.
+controller : str, optional
+    ``\"fpid\"`` (default, the DI-IT2-FPID) or ``\"pid\"`` (the conventional baseline).
+pid_gains : tuple of float, optional
+    ``(kp, ki, kd)`` of the PID baseline [1/s, 1/s^2, 1]; default ``(1, 0, 0)``.
+reference : str, optional
+    ``\"step\"`` (the reference jumps to each waypoint) or ``\"line\"`` (it travels each
+    segment at ``speed``); default the preset's.
+speed : float, optional
+    Travel speed of a line reference [m/s] (alone, it changes a line preset's speed; a step
+    stays a step). Default the preset's, else 1 m/s.
+waypoints : array_like, optional
+    An ``(n, 3)`` array of waypoints, world frame [m]; the first is the start.
+n_waypoints : int, optional
+    The first ``n`` waypoints of eq. (22), 1..=6 (default 6).
+hover_time : float, optional
+    Hover at each waypoint [s]; default 10.
+integral_limit : float, optional
+    Anti-windup bound of the integral state [m s]; default none.
+derivative_filter : float, optional
+    Time constant of the derivative filter [s]; default none (raw difference).
+physics_dt : float, optional
+    Physics (and attitude loop) step [s]; default 0.001.
+control_dt : float, optional
+    Position-control and log step [s], a multiple of ``physics_dt``; default 0.01.
+vehicle : dict, optional
+    Parameters of the Y6 (the keywords of ``Tricopter``); default the paper's vehicle (with
+    RotorS rotor drag when the flight is windy).
+velocity_gains : dict, optional
+    Gains of the geometric velocity controller (the keywords of ``VelocityController``);
+    default scaled to the vehicle.
+wind : str or WindSpec, optional
+    ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` or a dict (mean wind [m/s], Dryden
+    turbulence, 1-cosine gusts); default calm.
+noise : str or NoiseSpec, optional
+    ``\"consumer\"`` or a dict of sensor standard deviations; default none.
+seed : int, optional
+    Seed of the wind and noise realisations, 0..=2**64-1; default 0.
+run : int, optional
+    Index of the realisation for that seed; default 0.
+"
+    };
 }
 
-/// `spec` with the keyword arguments applied (a missing key or `None` keeps the default).
-/// `sweep` passes `gain_lists = true`: its gains are lists, read by [`sweep_grid`].
+/// A `#[pyfunction]` that takes the 23 keyword arguments of a flight by name, so that
+/// `inspect.signature` and `help()` list them. To adopt it, wrap the function in
+/// `flight_function! { ... }`: its doc up to its own parameters, `@flight_parameters`, the rest
+/// of its doc, then `fn name<'py>(py: Python<'py>, own: Type, ...) signature (own, *, kw=1,)
+/// flight kw -> Ret { body }`. The body reads `kw: FlightKwargs` and applies it with
+/// `kw.apply(spec, "name", false)?`; an unknown keyword is today's `TypeError`.
+macro_rules! flight_function {
+    (
+        $(#[doc = $head:tt])*
+        @flight_parameters
+        $(#[doc = $tail:tt])*
+        $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
+        signature ($($sig:tt)*) flight $flight:ident -> $ret:ty $body:block
+    ) => {
+        $(#[doc = $head])*
+        #[doc = flight_parameters_doc!()]
+        $(#[doc = $tail])*
+        #[pyfunction]
+        #[pyo3(signature = (
+            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
+            controller=None, pid_gains=None, reference=None, speed=None, waypoints=None,
+            n_waypoints=None, hover_time=None, integral_limit=None, derivative_filter=None,
+            physics_dt=None, control_dt=None, vehicle=None, velocity_gains=None, wind=None,
+            noise=None, seed=None, run=None, **kwargs
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$py>(
+            $pyv: Python<$py2>,
+            $($arg: $ty,)*
+            preset: Option<Bound<$py, PyAny>>,
+            metrics: Option<Bound<$py, PyAny>>,
+            kp: Option<Bound<$py, PyAny>>,
+            kd: Option<Bound<$py, PyAny>>,
+            ka: Option<Bound<$py, PyAny>>,
+            kb: Option<Bound<$py, PyAny>>,
+            controller: Option<Bound<$py, PyAny>>,
+            pid_gains: Option<Bound<$py, PyAny>>,
+            reference: Option<Bound<$py, PyAny>>,
+            speed: Option<Bound<$py, PyAny>>,
+            waypoints: Option<Bound<$py, PyAny>>,
+            n_waypoints: Option<Bound<$py, PyAny>>,
+            hover_time: Option<Bound<$py, PyAny>>,
+            integral_limit: Option<Bound<$py, PyAny>>,
+            derivative_filter: Option<Bound<$py, PyAny>>,
+            physics_dt: Option<Bound<$py, PyAny>>,
+            control_dt: Option<Bound<$py, PyAny>>,
+            vehicle: Option<Bound<$py, PyAny>>,
+            velocity_gains: Option<Bound<$py, PyAny>>,
+            wind: Option<Bound<$py, PyAny>>,
+            noise: Option<Bound<$py, PyAny>>,
+            seed: Option<Bound<$py, PyAny>>,
+            run: Option<Bound<$py, PyAny>>,
+            kwargs: Option<&Bound<$py, PyDict>>,
+        ) -> $ret {
+            // any other keyword is unknown: today's message, listing the flight's
+            if let Some(key) = kwargs.and_then(|kw| kw.keys().iter().next()) {
+                return Err(unknown_keyword(stringify!($name), &key.str()?.to_string(), &FLIGHT_KEYS));
+            }
+            let $flight = FlightKwargs {
+                preset, metrics, kp, kd, ka, kb, controller, pid_gains, reference, speed,
+                waypoints, n_waypoints, hover_time, integral_limit, derivative_filter,
+                physics_dt, control_dt, vehicle, velocity_gains, wind, noise, seed, run,
+            };
+            $body
+        }
+    };
+}
+
+impl<'py> FlightKwargs<'py> {
+    /// The keyword arguments in `kwargs` (`None` values keep the default); an unknown key is
+    /// a `TypeError` naming `function`.
+    pub(super) fn from_dict(kwargs: Option<&Bound<'py, PyDict>>, function: &str) -> PyResult<Self> {
+        let mut out = Self::default();
+        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
+            let key: String = k.extract()?;
+            if !out.set(&key, v) {
+                return Err(unknown_keyword(function, &key, &FLIGHT_KEYS));
+            }
+        }
+        Ok(out)
+    }
+
+    /// `spec` with the keyword arguments applied (a missing one keeps the default). `sweep`
+    /// passes `gain_lists = true`: its gains are lists, read by [`sweep_grid`].
+    pub(super) fn apply(&self, mut spec: FlightSpec, gain_lists: bool) -> PyResult<FlightSpec> {
+        // the preset first: the other keywords change it
+        if let Some(v) = &self.preset {
+            let p: Preset = Wrap::arg(v, "preset")?;
+            spec.gains = p.gains;
+            spec.course.kind = p.kind;
+            spec.metrics = p.metrics;
+        }
+        if let Some(v) = &self.metrics {
+            spec.metrics = metric_spec_from(v, spec.metrics)?;
+        }
+        if !gain_lists {
+            let g = &mut spec.gains;
+            for (field, v, name) in [
+                (&mut g.kp, &self.kp, "kp"),
+                (&mut g.kd, &self.kd, "kd"),
+                (&mut g.ka, &self.ka, "ka"),
+                (&mut g.kb, &self.kb, "kb"),
+            ] {
+                if let Some(v) = v {
+                    *field = f64_arg(v, name)?;
+                }
+            }
+        }
+        let controller: Option<ControllerKind> = self
+            .controller
+            .as_ref()
+            .map(|v| Wrap::arg(v, "controller"))
+            .transpose()?;
+        let pid_gains = match &self.pid_gains {
+            Some(v) => {
+                let [kp, ki, kd] = reals(v, "pid_gains", "a tuple (kp, ki, kd) of real numbers")?;
+                (kp, ki, kd)
+            }
+            None => DEFAULT_PID_GAINS,
+        };
+        let reference: Option<ReferenceName> = self
+            .reference
+            .as_ref()
+            .map(|v| Wrap::arg(v, "reference"))
+            .transpose()?;
+        let speed = self
+            .speed
+            .as_ref()
+            .map(|v| f64_arg(v, "speed"))
+            .transpose()?;
+        if let Some(v) = &self.waypoints {
+            let n = v
+                .len()
+                .map_err(|_| type_error("waypoints", v, "an (n, 3) array"))?;
+            let flat = array_arg(v, "waypoints", &[n, 3])?;
+            spec.course.waypoints =
+                Waypoints::Custom(flat.chunks(3).map(Vector3::from_column_slice).collect());
+        }
+        if let Some(v) = &self.n_waypoints {
+            let out_of_range = || {
+                let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
+                PyErr::from(crate::error::ParamError::formatted(
+                    "n_waypoints",
+                    super::errors::repr(v),
+                    crate::error::Expected::IntegerIn(1, most),
+                ))
+            };
+            if !v.is_instance_of::<pyo3::types::PyInt>() {
+                return Err(type_error("n_waypoints", v, "an int"));
+            }
+            let n = v.extract::<i64>().map_err(|_| out_of_range())?;
+            let n = usize::try_from(n).map_err(|_| out_of_range())?;
+            spec.course.waypoints = Waypoints::Paper(n);
+        }
+        if let Some(v) = &self.hover_time {
+            spec.course.hover_time = f64_arg(v, "hover_time")?;
+        }
+        if let Some(v) = &self.integral_limit {
+            spec.options.integral_limit = Some(f64_arg(v, "integral_limit")?);
+        }
+        if let Some(v) = &self.derivative_filter {
+            spec.options.derivative_filter = Some(f64_arg(v, "derivative_filter")?);
+        }
+        if let Some(v) = &self.physics_dt {
+            spec.config.physics_dt = f64_arg(v, "physics_dt")?;
+        }
+        if let Some(v) = &self.control_dt {
+            spec.config.control_dt = f64_arg(v, "control_dt")?;
+        }
+        let vehicle = self
+            .vehicle
+            .as_ref()
+            .map(|v| convert::dict_arg(v, "vehicle").cloned())
+            .transpose()?;
+        let velocity_gains = self
+            .velocity_gains
+            .as_ref()
+            .map(|v| convert::dict_arg(v, "velocity_gains").cloned())
+            .transpose()?;
+        if let Some(v) = &self.seed {
+            spec.disturbance.seed = int_arg(v, "seed", 0, u64::MAX)?;
+        }
+        if let Some(v) = &self.run {
+            spec.disturbance.run = int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?;
+        }
+        // the attitude loop runs with the physics and the log at the position-control rate
+        spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
+        spec.course.kind = spec.course.kind.resolve(reference, speed);
+        spec.axis = controller.unwrap_or_default().axis(pid_gains);
+        if let Some(w) = &self.wind {
+            let altitude = super::disturbance::course_altitude(&spec);
+            spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
+            // the wind acts through drag: a windy flight's default vehicle has RotorS rotor drag
+            if !spec.disturbance.wind.is_calm() {
+                spec.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
+            }
+        }
+        if let Some(n) = &self.noise {
+            spec.disturbance.noise = super::disturbance::noise_from(Some(n))?;
+        }
+        if let Some(d) = vehicle {
+            // a dict without `rotor_drag` keeps the default of this flight (see above)
+            let drag = spec.vehicle.rotor_drag;
+            spec.vehicle = convert::params_from(Some(&d))?;
+            if !d.contains("rotor_drag")? {
+                spec.vehicle.rotor_drag = drag;
+            }
+        }
+        if let Some(d) = velocity_gains {
+            let y6 = Y6::new(spec.vehicle.clone())?;
+            spec.velocity_gains = Some(gains_from(&y6, Some(&d))?);
+        }
+        Ok(spec)
+    }
+}
+
+/// `spec` with the keyword arguments in `kwargs` applied (a missing key or `None` keeps the
+/// default); an unknown key is a `TypeError` naming `function`. `sweep` passes `gain_lists =
+/// true`: its gains are lists.
 pub(super) fn apply_flight_kwargs(
-    mut spec: FlightSpec,
+    spec: FlightSpec,
     kwargs: Option<&Bound<'_, PyDict>>,
     function: &str,
     gain_lists: bool,
 ) -> PyResult<FlightSpec> {
-    let Some(kw) = kwargs else { return Ok(spec) };
-    // the preset first: the other keywords change it
-    if let Some(v) = kw.get_item("preset")?.filter(|v| !v.is_none()) {
-        let name = str_arg(&v, "preset")?;
-        let p = Preset::by_name(&name).ok_or_else(|| one_of("preset", &name, &PRESET_NAMES))?;
-        spec.gains = p.gains;
-        spec.course.kind = p.kind;
-        spec.metrics = p.metrics;
-    }
-    let (mut reference, mut speed) = (None, None);
-    let (mut controller, mut pid_gains) = (None, DEFAULT_PID_GAINS);
-    let (mut vehicle, mut velocity_gains) = (None, None);
-    let (mut wind, mut noise) = (None, None);
-    for (k, v) in kw.iter() {
-        let key: String = k.extract()?;
-        if v.is_none() {
-            if !FLIGHT_KEYS.contains(&key.as_str()) {
-                return Err(unknown_keyword(function, &key, &FLIGHT_KEYS));
-            }
-            continue;
-        }
-        let name = key.as_str();
-        match name {
-            "preset" => {}
-            "metrics" => spec.metrics = metric_spec_from(&v, spec.metrics)?,
-            "kp" | "kd" | "ka" | "kb" if gain_lists => {}
-            "kp" => spec.gains.kp = f64_arg(&v, name)?,
-            "kd" => spec.gains.kd = f64_arg(&v, name)?,
-            "ka" => spec.gains.ka = f64_arg(&v, name)?,
-            "kb" => spec.gains.kb = f64_arg(&v, name)?,
-            "controller" => controller = Some(str_arg(&v, name)?),
-            "pid_gains" => {
-                let [kp, ki, kd] = reals(&v, name, "a tuple (kp, ki, kd) of real numbers")?;
-                pid_gains = (kp, ki, kd)
-            }
-            "reference" => reference = Some(str_arg(&v, name)?),
-            "speed" => speed = Some(f64_arg(&v, name)?),
-            "waypoints" => {
-                let n = v
-                    .len()
-                    .map_err(|_| type_error(name, &v, "an (n, 3) array"))?;
-                let flat = array_arg(&v, name, &[n, 3])?;
-                spec.course.waypoints =
-                    Waypoints::Custom(flat.chunks(3).map(Vector3::from_column_slice).collect());
-            }
-            "n_waypoints" => {
-                let out_of_range = || {
-                    let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
-                    PyErr::from(crate::error::ParamError::formatted(
-                        "n_waypoints",
-                        super::errors::repr(&v),
-                        crate::error::Expected::IntegerIn(1, most),
-                    ))
-                };
-                if !v.is_instance_of::<pyo3::types::PyInt>() {
-                    return Err(type_error(name, &v, "an int"));
-                }
-                let n = v.extract::<i64>().map_err(|_| out_of_range())?;
-                let n = usize::try_from(n).map_err(|_| out_of_range())?;
-                spec.course.waypoints = Waypoints::Paper(n);
-            }
-            "hover_time" => spec.course.hover_time = f64_arg(&v, name)?,
-            "integral_limit" => spec.options.integral_limit = Some(f64_arg(&v, name)?),
-            "derivative_filter" => spec.options.derivative_filter = Some(f64_arg(&v, name)?),
-            "physics_dt" => spec.config.physics_dt = f64_arg(&v, name)?,
-            "control_dt" => spec.config.control_dt = f64_arg(&v, name)?,
-            "vehicle" => vehicle = Some(convert::dict_arg(&v, name)?.clone()),
-            "velocity_gains" => velocity_gains = Some(convert::dict_arg(&v, name)?.clone()),
-            "wind" => wind = Some(v.clone()),
-            "noise" => noise = Some(v.clone()),
-            "seed" => spec.disturbance.seed = int_arg(&v, "seed", 0, u64::MAX)?,
-            "run" => {
-                spec.disturbance.run = int_arg(&v, "run", 0, crate::sim::disturbance::MAX_RUN)?
-            }
-            _ => return Err(unknown_keyword(function, name, &FLIGHT_KEYS)),
-        }
-    }
-    // the attitude loop runs with the physics and the log at the position-control rate
-    spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
-    // no `reference`: the preset's; `speed` alone changes a line's speed
-    let preset_speed = match spec.course.kind {
-        ReferenceKind::Line { speed } => Some(speed),
-        ReferenceKind::Step => None,
-    };
-    spec.course.kind = match reference.as_deref() {
-        None if preset_speed.is_none() => ReferenceKind::Step,
-        Some("step") => ReferenceKind::Step,
-        None | Some("line") => ReferenceKind::Line {
-            speed: speed.or(preset_speed).unwrap_or(DEFAULT_LINE_SPEED),
-        },
-        Some(other) => return Err(one_of("reference", other, &["step", "line"])),
-    };
-    spec.axis = match controller.as_deref() {
-        None | Some("fpid") => AxisKind::Fuzzy,
-        Some("pid") => {
-            let (kp, ki, kd) = pid_gains;
-            AxisKind::Pid { kp, ki, kd }
-        }
-        Some(other) => return Err(one_of("controller", other, &["fpid", "pid"])),
-    };
-    if let Some(w) = &wind {
-        let altitude = super::disturbance::course_altitude(&spec);
-        spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
-        // the wind acts through drag: a windy flight's default vehicle has RotorS rotor drag
-        if !spec.disturbance.wind.is_calm() {
-            spec.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
-        }
-    }
-    if let Some(n) = &noise {
-        spec.disturbance.noise = super::disturbance::noise_from(Some(n))?;
-    }
-    if let Some(d) = vehicle {
-        // a dict without `rotor_drag` keeps the default of this flight (see above)
-        let drag = spec.vehicle.rotor_drag;
-        spec.vehicle = convert::params_from(Some(&d))?;
-        if !d.contains("rotor_drag")? {
-            spec.vehicle.rotor_drag = drag;
-        }
-    }
-    if let Some(d) = velocity_gains {
-        let y6 = Y6::new(spec.vehicle.clone())?;
-        spec.velocity_gains = Some(gains_from(&y6, Some(&d))?);
-    }
-    Ok(spec)
+    FlightKwargs::from_dict(kwargs, function)?.apply(spec, gain_lists)
 }
 
 /// The spec of `fly` / `reproduce`, validated so that a bad parameter is named before any
 /// flight.
-fn spec_from(fou: Fou, kwargs: Option<&Bound<'_, PyDict>>, function: &str) -> PyResult<FlightSpec> {
-    let spec = apply_flight_kwargs(
+fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
+    let spec = kw.apply(
         FlightSpec {
             fou,
             ..FlightSpec::default()
         },
-        kwargs,
-        function,
         false,
     )?;
     spec.validate()?;
@@ -251,31 +421,101 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
     Ok(d)
 }
 
-/// One flight of the case study. See the `.pyi` stub for the keyword arguments.
-#[pyfunction]
-#[pyo3(signature = (alpha1, alpha2, **kwargs))]
-pub fn fly<'py>(
-    py: Python<'py>,
-    alpha1: &Bound<'py, PyAny>,
-    alpha2: &Bound<'py, PyAny>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    f64_args!(alpha1, alpha2);
-    let spec = spec_from(Fou::new(alpha1, alpha2)?, kwargs, "fly")?;
-    let flight = interruptible(py, |c| study::fly_until(&spec, &|| c.is_cancelled()))??;
-    flight_dict(py, flight, &spec)
+flight_function! {
+    /// One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the eq. (22)
+    /// waypoints.
+    ///
+    /// Parameters
+    /// ----------
+    /// alpha1, alpha2 : float
+    ///     The FOU parameters of eq. (10), each in (0, 1] (1, 1: the type-1 FPID).
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// Flight
+    ///     The log (``t``, ``position``, ``velocity``, ``rotation``, ``angular_velocity``,
+    ///     ``rotor_speeds``, ``rotor_commands``, ``desired_velocity``, ``desired_yaw``, numpy
+    ///     arrays), ``commands`` (the velocity commands), ``reference`` (n, 3) [m],
+    ///     ``metrics`` (Table II's quantities and the per-step events), ``alpha1``, ``alpha2``,
+    ///     ``kp``, ``kd``, ``ka``, ``kb``.
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     A keyword of the wrong type, or an unknown keyword.
+    /// ValueError
+    ///     A bad value, naming the parameter; ``FlightDivergedError`` if the flight diverges.
+    ///
+    /// Examples
+    /// --------
+    /// >>> f = it2fpid.fly(0.5, 0.5, n_waypoints=2)
+    /// >>> f["metrics"]["stable"]
+    /// True
+    pub fn fly<'py>(
+        py: Python<'py>,
+        alpha1: &Bound<'py, PyAny>,
+        alpha2: &Bound<'py, PyAny>,
+    ) signature (alpha1, alpha2, *,) flight kw -> PyResult<Bound<'py, PyDict>> {
+        f64_args!(alpha1, alpha2);
+        let spec = spec_from(Fou::new(alpha1, alpha2)?, &kw)?;
+        let flight = interruptible(py, |c| study::fly_until(&spec, &|| c.is_cancelled()))??;
+        flight_dict(py, flight, &spec)
+    }
 }
 
-/// PS-1, PS-2, PS-3 with the same gains: Table II as a dict (and the flights when asked).
-#[pyfunction]
-#[pyo3(signature = (*, return_flights=false, parallel=true, **kwargs))]
-pub fn reproduce<'py>(
+flight_function! {
+    /// Table II: PS-1, PS-2 and PS-3 flown with the same gains.
+    ///
+    /// PS-1 and PS-2 fly in lockstep on one core and PS-3 on the other (once PS-3 lands, the
+    /// pair splits, one flight a core), unless ``parallel=False`` (one core; the result is the
+    /// same, bit for bit).
+    ///
+    /// Parameters
+    /// ----------
+    /// return_flights : bool, default False
+    ///     Also return the three flights.
+    /// parallel : bool, default True
+    ///     Fly on both cores.
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// dict[str, Table2Row] or tuple[dict[str, Table2Row], dict[str, Flight]]
+    ///     ``{"PS-1": row, "PS-2": row, "PS-3": row}``, each row with ``alpha1``, ``alpha2``,
+    ///     the gains, ``reference``, ``speed``, ``mse``, ``error``, ``error_kind``,
+    ///     ``overshoot``, ``rise_time``, ``settling_time``, ``flight_time``, ``stable``,
+    ///     ``instability``, ``metric``, ``definitions`` and ``relative_error``; with
+    ///     ``return_flights=True`` also the flights, keyed alike.
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     A keyword of the wrong type, or an unknown keyword.
+    /// ValueError
+    ///     A bad value, naming the parameter.
+    ///
+    /// Examples
+    /// --------
+    /// >>> table = it2fpid.reproduce()
+    /// >>> sorted(table)
+    /// ['PS-1', 'PS-2', 'PS-3']
+    pub fn reproduce<'py>(
+        py: Python<'py>,
+        return_flights: bool,
+        parallel: bool,
+    ) signature (*, return_flights=false, parallel=true,) flight kw -> PyResult<Bound<'py, PyAny>> {
+        reproduce_impl(py, return_flights, parallel, &kw)
+    }
+}
+
+fn reproduce_impl<'py>(
     py: Python<'py>,
     return_flights: bool,
     parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
+    kw: &FlightKwargs<'py>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = spec_from(Fou::type1(), kwargs, "reproduce")?;
+    let spec = spec_from(Fou::type1(), kw)?;
     let flights = interruptible(py, |c| {
         study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
     })??;
@@ -307,10 +547,14 @@ pub fn reproduce<'py>(
         row.set_item("definitions", m.get_item("definitions")?)?;
         // ours / paper - 1 per entry; PS-1's settling time is the paper's "-": no ratio
         let rel = PyDict::new(py);
-        rel.set_item("error", relative[i])?;
-        rel.set_item("overshoot", relative[3 + i])?;
-        rel.set_item("rise_time", relative[6 + i])?;
-        rel.set_item("settling_time", if i == 0 { None } else { relative[8 + i] })?;
+        for (key, row) in [
+            ("error", TableRow::Error),
+            ("overshoot", TableRow::Overshoot),
+            ("rise_time", TableRow::RiseTime),
+            ("settling_time", TableRow::SettlingTime),
+        ] {
+            rel.set_item(key, Entry::at(row, i).and_then(|e| e.of(&relative)))?;
+        }
         row.set_item("relative_error", rel)?;
         table.set_item(pf.setting.name, row)?;
         if return_flights {
@@ -326,27 +570,26 @@ pub fn reproduce<'py>(
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
 /// the base spec (the preset's).
-fn gain_values(kw: Option<&Bound<'_, PyDict>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
-    match kw.map(|d| d.get_item(key)).transpose()?.flatten() {
+fn gain_values(v: Option<&Bound<'_, PyAny>>, key: &str, default: f64) -> PyResult<Vec<f64>> {
+    match v {
         None => Ok(vec![default]),
-        Some(v) if v.is_none() => Ok(vec![default]),
         Some(v) => match v.extract::<f64>() {
             Ok(x) => Ok(vec![x]),
-            Err(_) => vector_arg(&v, key),
+            Err(_) => vector_arg(v, key),
         },
     }
 }
 
 /// The base spec and the gain sets of a `sweep` call.
-fn sweep_setup(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(FlightSpec, Vec<FpidGains>)> {
-    let base = apply_flight_kwargs(FlightSpec::default(), kwargs, "sweep", true)?;
+fn sweep_setup(kw: &FlightKwargs<'_>) -> PyResult<(FlightSpec, Vec<FpidGains>)> {
+    let base = kw.apply(FlightSpec::default(), true)?;
     base.validate()?;
     let d = base.gains;
     let (kp, kd, ka, kb) = (
-        gain_values(kwargs, "kp", d.kp)?,
-        gain_values(kwargs, "kd", d.kd)?,
-        gain_values(kwargs, "ka", d.ka)?,
-        gain_values(kwargs, "kb", d.kb)?,
+        gain_values(kw.kp.as_ref(), "kp", d.kp)?,
+        gain_values(kw.kd.as_ref(), "kd", d.kd)?,
+        gain_values(kw.ka.as_ref(), "ka", d.ka)?,
+        gain_values(kw.kb.as_ref(), "kb", d.kb)?,
     );
     let grid = study::gain_grid(&SweepGrid {
         kp: &kp,
@@ -426,19 +669,48 @@ fn sweep_result<'py>(
     Ok(out)
 }
 
-/// Fly PS-1..3 for every combination of the given gain values (each a number or a list),
-/// on both cores unless `parallel=False`; report which claims of Section IV-C hold.
-#[pyfunction]
-#[pyo3(signature = (*, parallel=true, **kwargs))]
-pub fn sweep<'py>(
-    py: Python<'py>,
-    parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let (base, grid) = sweep_setup(kwargs)?;
-    let rows = interruptible(py, |c| study::sweep(&base, &grid, parallel, c))??;
-    let list = rows_list(py, &rows)?;
-    sweep_result(py, &base, list)
+flight_function! {
+    /// Fly PS-1..3 for every combination of the given gain values and report which claims of
+    /// Section IV-C hold.
+    ///
+    /// ``kp``, ``kd``, ``ka`` and ``kb`` are each a number or a list of numbers (default the
+    /// preset's value); the grid is their product, at most ``MAX_GRID`` gain sets.
+    ///
+    /// Parameters
+    /// ----------
+    /// parallel : bool, default True
+    ///     Fly on both cores (the result is the same, bit for bit).
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// SweepResult
+    ///     ``claims`` (the names of ``CLAIMS``), ``fractions`` (per claim, of the stable gain
+    ///     sets), ``all_claims``, ``n_gain_sets``, ``n_failed``, ``n_unstable``,
+    ///     ``definitions`` and ``rows`` (per gain set: the gains, PS-1..3 summaries, ``error``
+    ///     and ``claims``).
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     A keyword of the wrong type, or an unknown keyword.
+    /// ValueError
+    ///     A bad value, naming the parameter (``gains`` for too large a grid).
+    ///
+    /// Examples
+    /// --------
+    /// >>> r = it2fpid.sweep(kp=[0.1, 0.2], n_waypoints=2)
+    /// >>> r["n_gain_sets"]
+    /// 2
+    pub fn sweep<'py>(
+        py: Python<'py>,
+        parallel: bool,
+    ) signature (*, parallel=true,) flight kw -> PyResult<Bound<'py, PyDict>> {
+        let (base, grid) = sweep_setup(&kw)?;
+        let rows = interruptible(py, |c| study::sweep(&base, &grid, parallel, c))??;
+        let list = rows_list(py, &rows)?;
+        sweep_result(py, &base, list)
+    }
 }
 
 /// Rows `start..stop` of a `sweep` call's grid, and the grid's size: the unit of work of a
@@ -452,7 +724,7 @@ pub fn _sweep_rows<'py>(
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(usize, Bound<'py, PyList>)> {
-    let (base, grid) = sweep_setup(kwargs)?;
+    let (base, grid) = sweep_setup(&FlightKwargs::from_dict(kwargs, "sweep")?)?;
     if start > stop || stop > grid.len() {
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
             "invalid rows {start}..{stop}: must lie within 0..{} (the gain sets)",
@@ -471,7 +743,7 @@ pub fn _sweep_result<'py>(
     rows: Bound<'py, PyList>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (base, grid) = sweep_setup(kwargs)?;
+    let (base, grid) = sweep_setup(&FlightKwargs::from_dict(kwargs, "sweep")?)?;
     if rows.len() != grid.len() {
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
             "invalid rows: {} rows for {} gain sets",
@@ -526,7 +798,6 @@ fn claims_dict<'py>(py: Python<'py>, c: &[bool; 7]) -> PyResult<Bound<'py, PyDic
 /// The spec, the searched space and the options of a `calibrate` call.
 #[allow(clippy::too_many_arguments)]
 fn calibrate_setup(
-    py: Python<'_>,
     budget: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
     chains: Option<&Bound<'_, PyAny>>,
@@ -536,7 +807,7 @@ fn calibrate_setup(
     references: Option<&Bound<'_, PyAny>>,
     metrics: Option<&Bound<'_, PyAny>>,
     parallel: bool,
-    kwargs: Option<&Bound<'_, PyDict>>,
+    search: &SearchKwargs<'_>,
 ) -> PyResult<(
     FlightSpec,
     study::CalibrationSpace,
@@ -570,10 +841,9 @@ fn calibrate_setup(
             .map_err(|_| type_error("references", v, "a list of \"step\" / \"line\""))?;
         space.references = names
             .iter()
-            .map(|n| match n.as_str() {
-                "step" => Ok(study::ReferenceChoice::Step),
-                "line" => Ok(study::ReferenceChoice::Line),
-                other => Err(one_of("references", other, &["step", "line"])),
+            .map(|n| {
+                n.parse()
+                    .map_err(|e: UnknownName| e.named("references").into())
             })
             .collect::<PyResult<_>>()?;
     }
@@ -597,25 +867,54 @@ fn calibrate_setup(
             })
             .collect::<PyResult<_>>()?;
     }
-    let flight_kw = PyDict::new(py);
-    if let Some(kw) = kwargs {
-        for (k, v) in kw.iter() {
-            let key: String = k.extract()?;
-            match key.as_str() {
-                "kp" => space.kp = range_arg(&v, "kp")?,
-                "kd" => space.kd = range_arg(&v, "kd")?,
-                "ka" => space.ka = range_arg(&v, "ka")?,
-                "kb" => space.kb = range_arg(&v, "kb")?,
-                "speed" => space.speed = range_arg(&v, "speed")?,
-                other if CALIBRATE_KEYS.contains(&other) => flight_kw.set_item(other, v)?,
-                other => return Err(unknown_keyword("calibrate", other, &CALIBRATE_KEYS)),
-            }
+    for ((range, v), name) in [
+        &mut space.kp,
+        &mut space.kd,
+        &mut space.ka,
+        &mut space.kb,
+        &mut space.speed,
+    ]
+    .into_iter()
+    .zip(&search.ranges)
+    .zip(RANGE_KEYS)
+    {
+        if let Some(v) = v {
+            *range = range_arg(v, name)?;
         }
     }
     space.validate()?;
-    let base = apply_flight_kwargs(FlightSpec::default(), Some(&flight_kw), "calibrate", false)?;
+    let base = search.flight.apply(FlightSpec::default(), false)?;
     base.validate()?;
     Ok((base, space, options))
+}
+
+/// The searched ranges of `calibrate`, in the order of [`SearchKwargs::ranges`].
+const RANGE_KEYS: [&str; 5] = ["kp", "kd", "ka", "kb", "speed"];
+
+/// The keyword arguments of `calibrate` besides its own, as given: the searched ranges and
+/// the parts of the flight that are not searched.
+#[derive(Default)]
+struct SearchKwargs<'py> {
+    /// `kp`, `kd`, `ka`, `kb`, `speed`: each a tuple (lo, hi).
+    ranges: [Option<Bound<'py, PyAny>>; 5],
+    /// The flight's keywords of [`CALIBRATE_KEYS`].
+    flight: FlightKwargs<'py>,
+}
+
+impl<'py> SearchKwargs<'py> {
+    /// From a dict of [`CALIBRATE_KEYS`] (`None` values keep the default).
+    fn from_dict(kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
+        let mut out = Self::default();
+        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
+            let key: String = k.extract()?;
+            if let Some(i) = RANGE_KEYS.iter().position(|r| *r == key) {
+                out.ranges[i] = Some(v).filter(|v| !v.is_none());
+            } else if !(CALIBRATE_KEYS.contains(&key.as_str()) && out.flight.set(&key, v)) {
+                return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
+            }
+        }
+        Ok(out)
+    }
 }
 
 fn calibration_dict<'py>(
@@ -677,11 +976,68 @@ fn calibration_dict<'py>(
     Ok(out)
 }
 
-/// Search the paper's unknowns for the closest match to Table II. See the `.pyi` stub.
+/// Search the paper's unknowns for the closest match to Table II.
+///
+/// The unknowns: kp, kd, ka, kb, the reference (step, or line and its speed) and the metric
+/// definition (of ``METRIC_CHOICES``, or the names given). Objective: the sum of
+/// ln(ours / paper)^2 over ``TABLE_ENTRIES``, + ``settle_penalty`` if PS-1 settles,
+/// + ``claim_penalty`` per failed claim; unstable setups score 1000. Random points (a quarter
+/// of the budget), then ``chains`` Nelder-Mead chains; deterministic for a seed and budget
+/// whatever the cores. Then ``robustness_samples`` perturbed gain sets at +-10 % and +-20 %.
+///
+/// Parameters
+/// ----------
+/// budget : int, optional
+///     Flight triples of the search, ``4 * chains``..=1000000; default 2000.
+/// seed : int, optional
+///     Seed of the random points and the chains; default 0.
+/// chains : int, optional
+///     Nelder-Mead chains, 1..=64; default 4.
+/// robustness_samples : int, optional
+///     Perturbed gain sets per level of the robustness report; default 100.
+/// settle_penalty : float, optional
+///     Added when PS-1 settles (the paper's "-"); default 1.
+/// claim_penalty : float, optional
+///     Added per claim of Section IV-C that fails; default 0.5.
+/// references : list of str, optional
+///     The reference types tried, of ``"step"`` and ``"line"``; default both.
+/// metrics : list of str, optional
+///     Names of ``METRIC_CHOICES`` tried; default all of them.
+/// parallel : bool, default True
+///     Search on every core (the result is the same).
+/// kp, kd, ka, kb : tuple of float, optional
+///     The searched ranges ``(lo, hi)`` of the gains, ``0 < lo < hi`` (log scale) [1/m, s/m,
+///     m/s, m/s^2].
+/// speed : tuple of float, optional
+///     The searched range of a line reference's speed [m/s].
+/// waypoints, n_waypoints, hover_time, integral_limit, derivative_filter, physics_dt, control_dt, vehicle, velocity_gains : optional
+///     The parts of the flight that are not searched, as for ``fly``.
+///
+/// Returns
+/// -------
+/// Calibration
+///     ``setup``, ``objective``, ``table``, ``relative_error``, ``claims``,
+///     ``evaluations``, ``budget``, ``seed``, ``robustness`` and ``alternatives``.
+///
+/// Raises
+/// ------
+/// TypeError
+///     A keyword of the wrong type, or an unknown keyword.
+/// ValueError
+///     A bad value, naming the parameter.
+///
+/// Examples
+/// --------
+/// >>> c = it2fpid.calibrate(budget=16, chains=1, robustness_samples=0, n_waypoints=2)
+/// >>> sorted(c["setup"])[:2]
+/// ['definitions', 'ka']
 #[pyfunction]
 #[pyo3(signature = (
     *, budget=None, seed=None, chains=None, robustness_samples=None, settle_penalty=None,
-    claim_penalty=None, references=None, metrics=None, parallel=true, **kwargs
+    claim_penalty=None, references=None, metrics=None, parallel=true, kp=None, kd=None,
+    ka=None, kb=None, speed=None, waypoints=None, n_waypoints=None, hover_time=None,
+    integral_limit=None, derivative_filter=None, physics_dt=None, control_dt=None,
+    vehicle=None, velocity_gains=None, **kwargs
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
@@ -695,10 +1051,42 @@ pub fn calibrate<'py>(
     references: Option<&Bound<'py, PyAny>>,
     metrics: Option<&Bound<'py, PyAny>>,
     parallel: bool,
+    kp: Option<Bound<'py, PyAny>>,
+    kd: Option<Bound<'py, PyAny>>,
+    ka: Option<Bound<'py, PyAny>>,
+    kb: Option<Bound<'py, PyAny>>,
+    speed: Option<Bound<'py, PyAny>>,
+    waypoints: Option<Bound<'py, PyAny>>,
+    n_waypoints: Option<Bound<'py, PyAny>>,
+    hover_time: Option<Bound<'py, PyAny>>,
+    integral_limit: Option<Bound<'py, PyAny>>,
+    derivative_filter: Option<Bound<'py, PyAny>>,
+    physics_dt: Option<Bound<'py, PyAny>>,
+    control_dt: Option<Bound<'py, PyAny>>,
+    vehicle: Option<Bound<'py, PyAny>>,
+    velocity_gains: Option<Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(key) = kwargs.and_then(|kw| kw.keys().iter().next()) {
+        let key: String = key.extract()?;
+        return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
+    }
+    let search = SearchKwargs {
+        ranges: [kp, kd, ka, kb, speed],
+        flight: FlightKwargs {
+            waypoints,
+            n_waypoints,
+            hover_time,
+            integral_limit,
+            derivative_filter,
+            physics_dt,
+            control_dt,
+            vehicle,
+            velocity_gains,
+            ..Default::default()
+        },
+    };
     let (base, space, options) = calibrate_setup(
-        py,
         budget,
         seed,
         chains,
@@ -708,7 +1096,7 @@ pub fn calibrate<'py>(
         references,
         metrics,
         parallel,
-        kwargs,
+        &search,
     )?;
     let c = interruptible(py, |cancel| {
         study::calibrate(&base, &space, &options, cancel)
@@ -719,13 +1107,7 @@ pub fn calibrate<'py>(
 fn scored_dict<'py>(py: Python<'py>, s: &study::Scored) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("f", s.f)?;
-    d.set_item(
-        "kind",
-        match s.kind {
-            study::ReferenceChoice::Step => "step",
-            study::ReferenceChoice::Line => "line",
-        },
-    )?;
+    d.set_item("kind", s.kind.name())?;
     d.set_item("x", s.x.clone())?;
     d.set_item("metric", s.metric)?;
     Ok(d)
@@ -737,11 +1119,7 @@ fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResul
         d.get_item(k)?
             .ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("a point without {k}")))
     };
-    let kind = match get("kind")?.extract::<String>()?.as_str() {
-        "step" => study::ReferenceChoice::Step,
-        "line" => study::ReferenceChoice::Line,
-        other => return Err(one_of("point.kind", other, &["step", "line"])),
-    };
+    let kind = Wrap::arg(&get("kind")?, "point.kind")?;
     let s = study::Scored {
         f: get("f")?.extract()?,
         kind,
@@ -824,7 +1202,6 @@ pub fn _calibrate_phase<'py>(
         None => true,
     };
     let (base, space, options) = calibrate_setup(
-        py,
         g("budget").as_ref(),
         g("seed").as_ref(),
         g("chains").as_ref(),
@@ -834,7 +1211,7 @@ pub fn _calibrate_phase<'py>(
         g("references").as_ref(),
         g("metrics").as_ref(),
         parallel,
-        Some(&rest),
+        &SearchKwargs::from_dict(Some(&rest))?,
     )?;
     match phase {
         "size" => Ok((study::random_points(&options), options.chains)

@@ -17,8 +17,9 @@ mod tune;
 pub use calibrate::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_random, calibrate_starts, entries,
     metric_choices, objective, paper_entries, random_points, relative_errors, Alternative,
-    Calibration, CalibrationOptions, CalibrationSpace, Found, MetricChoice, ReferenceChoice,
-    Robustness, Scored, Setup, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
+    Calibration, CalibrationOptions, CalibrationSpace, Entry, Found, MetricChoice, ReferenceChoice,
+    Robustness, Scored, Setup, TableRow, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET,
+    ROBUSTNESS_LEVELS,
 };
 pub use montecarlo::{
     default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSummary,
@@ -35,9 +36,9 @@ pub use fly::{
     fly, fly_all_until, fly_until, fly_with, max_lanes, reproduce, reproduce_until, set_max_lanes,
     Flight, PaperFlight, DEFAULT_LANES,
 };
-pub use spec::{AxisKind, Course, FlightSpec, Waypoints};
+pub use spec::{AxisKind, ControllerKind, Course, FlightSpec, Waypoints};
 pub use sweep::{
-    claim_fractions, claims, fractions_of, gain_grid, sweep, Summary, SweepRow, MAX_GRID,
+    claim_fractions, claims, fractions_of, gain_grid, sweep, Claim, Summary, SweepRow, MAX_GRID,
 };
 
 use crate::control::FpidGains;
@@ -175,6 +176,17 @@ impl Preset {
     }
 }
 
+impl std::str::FromStr for Preset {
+    type Err = crate::error::UnknownName;
+
+    /// One of [`PRESET_NAMES`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Preset::by_name(s)
+            .copied()
+            .ok_or_else(|| crate::error::UnknownName::one_of(s, &PRESET_NAMES))
+    }
+}
+
 /// Gains used by the reproduction unless others are given: the default preset's.
 pub const DEFAULT_GAINS: FpidGains = CALIBRATED.gains;
 
@@ -209,16 +221,16 @@ pub fn sweep_values(gains: FpidGains) -> [Vec<f64>; 4] {
     std::array::from_fn(|i| SWEEP_FACTORS[i].iter().map(|f| f * g[i]).collect())
 }
 
-/// The claims of Section IV-C, in this order.
-pub const CLAIMS: [&str; 7] = [
-    "PS-1 rises fastest",
-    "PS-1 has the most overshoot",
-    "PS-1 oscillates most (longest or no settling)",
-    "PS-3 rises slowest",
-    "PS-3 has the least overshoot",
-    "PS-2 has the lowest mean squared error",
-    "PS-2 has the lowest settling time",
-];
+/// The claims of Section IV-C, in the order of [`Claim::ALL`].
+pub const CLAIMS: [&str; 7] = {
+    let mut out = [""; 7];
+    let mut i = 0;
+    while i < 7 {
+        out[i] = Claim::ALL[i].name();
+        i += 1;
+    }
+    out
+};
 
 #[cfg(test)]
 mod tests {

@@ -28,6 +28,44 @@ pub enum AxisKind {
     },
 }
 
+/// Which controller flies the axes, by name: `"fpid"` (the default) or `"pid"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ControllerKind {
+    /// The DI-IT2-FPID ([`AxisKind::Fuzzy`]).
+    #[default]
+    Fpid,
+    /// The conventional PID baseline ([`AxisKind::Pid`]).
+    Pid,
+}
+
+impl ControllerKind {
+    /// The names, in the order of the variants.
+    pub const NAMES: &'static [&'static str] = &["fpid", "pid"];
+
+    /// The axis controller of this kind; `pid_gains` `(kp, ki, kd)` are the PID's.
+    pub fn axis(self, pid_gains: (f64, f64, f64)) -> AxisKind {
+        match self {
+            ControllerKind::Fpid => AxisKind::Fuzzy,
+            ControllerKind::Pid => {
+                let (kp, ki, kd) = pid_gains;
+                AxisKind::Pid { kp, ki, kd }
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "fpid" => Ok(ControllerKind::Fpid),
+            "pid" => Ok(ControllerKind::Pid),
+            _ => Err(crate::error::UnknownName::one_of(s, Self::NAMES)),
+        }
+    }
+}
+
 /// The waypoints of a course.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Waypoints {

@@ -59,26 +59,86 @@ fn time_key(t: Option<f64>) -> f64 {
     t.unwrap_or(f64::INFINITY)
 }
 
-/// Which claims of Section IV-C hold for the three summaries (strict inequalities; the
-/// "mean squared error" claim compares the first row under the chosen definition, `error`).
-/// None holds when a flight is unstable.
+/// A claim of Section IV-C about PS-1..3 (the order of [`Claim::ALL`] is that of
+/// [`super::CLAIMS`] and of every `[bool; 7]` of claims).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Claim {
+    /// PS-1 rises fastest.
+    Ps1RisesFastest,
+    /// PS-1 has the most overshoot.
+    Ps1MostOvershoot,
+    /// PS-1 oscillates most (longest or no settling).
+    Ps1OscillatesMost,
+    /// PS-3 rises slowest.
+    Ps3RisesSlowest,
+    /// PS-3 has the least overshoot.
+    Ps3LeastOvershoot,
+    /// PS-2 has the lowest mean squared error (the first row of Table II under the chosen
+    /// definition, [`Summary::error`]).
+    Ps2LowestError,
+    /// PS-2 has the lowest settling time.
+    Ps2SettlesFastest,
+}
+
+impl Claim {
+    /// Every claim, in the paper's order.
+    pub const ALL: [Claim; 7] = [
+        Claim::Ps1RisesFastest,
+        Claim::Ps1MostOvershoot,
+        Claim::Ps1OscillatesMost,
+        Claim::Ps3RisesSlowest,
+        Claim::Ps3LeastOvershoot,
+        Claim::Ps2LowestError,
+        Claim::Ps2SettlesFastest,
+    ];
+
+    /// The claim in words, as exported (`CLAIMS`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Claim::Ps1RisesFastest => "PS-1 rises fastest",
+            Claim::Ps1MostOvershoot => "PS-1 has the most overshoot",
+            Claim::Ps1OscillatesMost => "PS-1 oscillates most (longest or no settling)",
+            Claim::Ps3RisesSlowest => "PS-3 rises slowest",
+            Claim::Ps3LeastOvershoot => "PS-3 has the least overshoot",
+            Claim::Ps2LowestError => "PS-2 has the lowest mean squared error",
+            Claim::Ps2SettlesFastest => "PS-2 has the lowest settling time",
+        }
+    }
+
+    /// Whether this claim holds in `claims` (one flag per claim of [`Claim::ALL`]).
+    pub fn of(self, claims: &[bool; 7]) -> bool {
+        claims[self as usize]
+    }
+
+    /// Whether this claim holds for three stable summaries (strict inequalities; "never"
+    /// counts as longer than any time).
+    fn holds(self, s: &[Summary; 3]) -> bool {
+        // the setting that must beat the other two, and the quantity it is ranked by
+        // (`true`: the largest wins)
+        let (i, key, largest): (usize, fn(&Summary) -> f64, bool) = match self {
+            Claim::Ps1RisesFastest => (0, |x| time_key(x.rise_time), false),
+            Claim::Ps1MostOvershoot => (0, |x| x.overshoot, true),
+            Claim::Ps1OscillatesMost => (0, |x| time_key(x.settling_time), true),
+            Claim::Ps3RisesSlowest => (2, |x| time_key(x.rise_time), true),
+            Claim::Ps3LeastOvershoot => (2, |x| x.overshoot, false),
+            Claim::Ps2LowestError => (1, |x| x.error, false),
+            Claim::Ps2SettlesFastest => (1, |x| time_key(x.settling_time), false),
+        };
+        let v = s.map(|x| key(&x));
+        (0..3)
+            .filter(|&j| j != i)
+            .all(|j| if largest { v[i] > v[j] } else { v[i] < v[j] })
+    }
+}
+
+/// Which claims of Section IV-C hold for the three summaries, in the order of [`Claim::ALL`]
+/// (strict inequalities; the "mean squared error" claim compares the first row under the
+/// chosen definition, `error`). None holds when a flight is unstable.
 pub fn claims(s: &[Summary; 3]) -> [bool; 7] {
     if !s.iter().all(|x| x.stable) {
         return [false; 7];
     }
-    let rise = s.map(|x| time_key(x.rise_time));
-    let settle = s.map(|x| time_key(x.settling_time));
-    let os = s.map(|x| x.overshoot);
-    let mse = s.map(|x| x.error);
-    [
-        rise[0] < rise[1] && rise[0] < rise[2],
-        os[0] > os[1] && os[0] > os[2],
-        settle[0] > settle[1] && settle[0] > settle[2],
-        rise[2] > rise[0] && rise[2] > rise[1],
-        os[2] < os[0] && os[2] < os[1],
-        mse[1] < mse[0] && mse[1] < mse[2],
-        settle[1] < settle[0] && settle[1] < settle[2],
-    ]
+    Claim::ALL.map(|c| c.holds(s))
 }
 
 /// Most gain sets a sweep accepts: each is three 60 s flights, ~30 ms of work, so the limit is

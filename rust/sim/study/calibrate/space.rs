@@ -1,0 +1,220 @@
+//! What calibration searches and how it runs: the box of the gains and the speed, the
+//! reference types, the stated list of metric definitions, the options, and a setup.
+use crate::check;
+use crate::control::FpidGains;
+use crate::error::{Expected, ParamError};
+use crate::reference::ReferenceKind;
+use crate::sim::metrics::{ErrorKind, MetricSpec, TimeOrigin};
+use crate::sim::study::spec::FlightSpec;
+
+/// Most flight triples a calibration accepts (about 9 hours on two cores).
+pub const MAX_BUDGET: usize = 1_000_000;
+
+/// A named metric definition of the stated list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricChoice {
+    /// e.g. "x/rms/10-90/step".
+    pub name: String,
+    /// The definitions.
+    pub spec: MetricSpec,
+}
+
+/// The stated list of metric definitions calibration chooses from: events (every step
+/// "all", the 1 m x steps "x", the 10 m y legs "y") x first row (mse, rms, mae) x rise levels
+/// (10-90, 0-100) x time origin (step, arrival), 36 definitions, named
+/// `events/error/rise/origin`; the band (5 %) and the tail (2 s) are fixed.
+pub fn metric_choices() -> Vec<MetricChoice> {
+    let mut out = Vec::with_capacity(36);
+    let events: [(&str, [bool; 3]); 3] = [
+        ("all", [true; 3]),
+        ("x", [true, false, false]),
+        ("y", [false, true, false]),
+    ];
+    for (ev, axes) in events {
+        for error in [ErrorKind::Mse, ErrorKind::Rms, ErrorKind::Mae] {
+            for (rname, rise) in [("10-90", (0.1, 0.9)), ("0-100", (0.0, 1.0))] {
+                for origin in [TimeOrigin::Step, TimeOrigin::Arrival] {
+                    out.push(MetricChoice {
+                        name: format!("{ev}/{}/{rname}/{}", error.name(), origin.name()),
+                        spec: MetricSpec {
+                            axes,
+                            error,
+                            rise,
+                            origin,
+                            ..MetricSpec::default()
+                        },
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A reference type calibration may choose: steps, or lines at a speed from
+/// [`CalibrationSpace::speed`].
+pub type ReferenceChoice = crate::reference::ReferenceShape;
+
+/// What calibration searches: ranges `(lo, hi)` (searched on a log scale, `0 < lo < hi`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationSpace {
+    /// Range of `kp` \[1/m\].
+    pub kp: (f64, f64),
+    /// Range of `kd` \[s/m\].
+    pub kd: (f64, f64),
+    /// Range of `ka` \[m/s\].
+    pub ka: (f64, f64),
+    /// Range of `kb` \[m/s^2\].
+    pub kb: (f64, f64),
+    /// Range of the line reference's speed \[m/s\].
+    pub speed: (f64, f64),
+    /// Reference types to try.
+    pub references: Vec<ReferenceChoice>,
+    /// Metric definitions to choose from.
+    pub metrics: Vec<MetricChoice>,
+}
+
+impl Default for CalibrationSpace {
+    /// kp 0.05-10, kd 1e-4-2, ka 0.1-50, kb 0.001-10, speed 0.5-20 m/s, step and line, the
+    /// 36 definitions of [`metric_choices`].
+    fn default() -> Self {
+        CalibrationSpace {
+            kp: (0.05, 10.0),
+            kd: (1e-4, 2.0),
+            ka: (0.1, 50.0),
+            kb: (0.001, 10.0),
+            speed: (0.5, 20.0),
+            references: vec![ReferenceChoice::Step, ReferenceChoice::Line],
+            metrics: metric_choices(),
+        }
+    }
+}
+
+/// How calibration runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalibrationOptions {
+    /// Flight triples (PS-1..3) the search may fly.
+    pub budget: usize,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Nelder-Mead chains (shared between the reference types).
+    pub chains: usize,
+    /// Added to the objective if PS-1 settles (the paper's "-").
+    pub settle_penalty: f64,
+    /// Added for each failed claim of Section IV-C.
+    pub claim_penalty: f64,
+    /// Flight triples per perturbation level of the robustness report.
+    pub robustness_samples: usize,
+    /// Run on every core (else one): the result is the same.
+    pub parallel: bool,
+}
+
+impl Default for CalibrationOptions {
+    /// Budget 2000, seed 0, 4 chains, penalties 1 and 0.5, 100 robustness samples, parallel.
+    fn default() -> Self {
+        CalibrationOptions {
+            budget: 2000,
+            seed: 0,
+            chains: 4,
+            settle_penalty: 1.0,
+            claim_penalty: 0.5,
+            robustness_samples: 100,
+            parallel: true,
+        }
+    }
+}
+
+/// A setup of the paper's flight: what calibration chooses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// The gains (the same for PS-1..3).
+    pub gains: FpidGains,
+    /// Step or line (with its speed).
+    pub kind: ReferenceKind,
+    /// The metric definition, by name and value.
+    pub metric: MetricChoice,
+}
+
+impl Setup {
+    /// `base` with this setup's gains, reference and metric definitions.
+    pub fn apply(&self, base: &FlightSpec) -> FlightSpec {
+        let mut spec = base.clone();
+        spec.gains = self.gains;
+        spec.course.kind = self.kind;
+        spec.metrics = self.metric.spec;
+        spec
+    }
+}
+
+fn check_range(name: &'static str, r: (f64, f64)) -> Result<(), ParamError> {
+    check::positive(name, r.0)?;
+    if !(r.1.is_finite() && r.1 > r.0) {
+        return Err(ParamError::custom(
+            name,
+            r,
+            "must be a range (lo, hi) with 0 < lo < hi < inf",
+        ));
+    }
+    Ok(())
+}
+
+impl CalibrationSpace {
+    /// Every range positive and increasing, at least one reference and one definition, each
+    /// definition valid.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("kp", self.kp)?;
+        check_range("kd", self.kd)?;
+        check_range("ka", self.ka)?;
+        check_range("kb", self.kb)?;
+        check_range("speed", self.speed)?;
+        if self.references.is_empty() {
+            return Err(ParamError::new("references", "[]", Expected::NonEmpty));
+        }
+        if self.metrics.is_empty() {
+            return Err(ParamError::new("metrics", "[]", Expected::NonEmpty));
+        }
+        self.metrics.iter().try_for_each(|m| m.spec.validate())
+    }
+
+    pub(super) fn bounds(&self, kind: ReferenceChoice) -> (Vec<f64>, Vec<f64>) {
+        let mut r = vec![self.kp, self.kd, self.ka, self.kb];
+        if kind == ReferenceChoice::Line {
+            r.push(self.speed);
+        }
+        (
+            r.iter().map(|x| x.0.ln()).collect(),
+            r.iter().map(|x| x.1.ln()).collect(),
+        )
+    }
+}
+
+impl CalibrationOptions {
+    /// Budget in `chains + 1..=MAX_BUDGET`, at least one chain, finite non-negative penalties.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.chains == 0 || self.chains > 64 {
+            return Err(ParamError::new(
+                "chains",
+                self.chains,
+                Expected::IntegerIn(1, 64),
+            ));
+        }
+        let least = 4 * self.chains as u64;
+        if (self.budget as u64) < least || self.budget > MAX_BUDGET {
+            return Err(ParamError::new(
+                "budget",
+                self.budget,
+                Expected::IntegerIn(least, MAX_BUDGET as u64),
+            ));
+        }
+        if self.robustness_samples > MAX_BUDGET {
+            return Err(ParamError::new(
+                "robustness_samples",
+                self.robustness_samples,
+                Expected::IntegerIn(0, MAX_BUDGET as u64),
+            ));
+        }
+        check::non_negative("settle_penalty", self.settle_penalty)?;
+        check::non_negative("claim_penalty", self.claim_penalty)?;
+        Ok(())
+    }
+}
