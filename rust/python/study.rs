@@ -80,8 +80,9 @@ flight_keywords!(
     run,
 );
 
-/// The numpydoc entries of the 23 flight keywords, shared by every function that takes them.
-macro_rules! flight_parameters_doc {
+/// The numpydoc entries of the flight keywords a study of its own runs and controllers also
+/// takes (all but [`STUDY_OWN_KEYS`]).
+macro_rules! course_parameters_doc {
     () => {
         "preset : str, optional
     A named setup of the paper's flight (gains, reference and metric definitions), one of
@@ -95,10 +96,6 @@ kp, kd, ka, kb : float, optional
     Gains of the DI-IT2-FPID, eqs. (19)-(21): error scale ``kp`` [1/m], derivative scale
     ``kd`` [s/m], proportional output ``ka`` [m/s] and integral output ``kb`` [m/s^2].
     Default: the preset's.
-controller : str, optional
-    ``\"fpid\"`` (default, the DI-IT2-FPID) or ``\"pid\"`` (the conventional baseline).
-pid_gains : tuple of float, optional
-    ``(kp, ki, kd)`` of the PID baseline [1/s, 1/s^2, 1]; default ``(1, 0, 0)``.
 reference : str, optional
     ``\"step\"`` (the reference jumps to each waypoint) or ``\"line\"`` (it travels each
     segment at ``speed``); default the preset's.
@@ -125,6 +122,18 @@ vehicle : dict, optional
 velocity_gains : dict, optional
     Gains of the geometric velocity controller (the keywords of ``VelocityController``);
     default scaled to the vehicle.
+"
+    };
+}
+pub(super) use course_parameters_doc;
+
+/// The numpydoc entries of [`STUDY_OWN_KEYS`]: the controller and the disturbance.
+macro_rules! own_parameters_doc {
+    () => {
+        "controller : str, optional
+    ``\"fpid\"`` (default, the DI-IT2-FPID) or ``\"pid\"`` (the conventional baseline).
+pid_gains : tuple of float, optional
+    ``(kp, ki, kd)`` of the PID baseline [1/s, 1/s^2, 1]; default ``(1, 0, 0)``.
 wind : str or WindSpec, optional
     ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` or a dict (mean wind [m/s], Dryden
     turbulence, 1-cosine gusts); default calm.
@@ -137,13 +146,20 @@ run : int, optional
 "
     };
 }
+pub(super) use own_parameters_doc;
 
-/// A `#[pyfunction]` that takes the 23 keyword arguments of a flight by name, so that
-/// `inspect.signature` and `help()` list them. To adopt it, wrap the function in
-/// `flight_function! { ... }`: its doc up to its own parameters, `@flight_parameters`, the rest
-/// of its doc, then `fn name<'py>(py: Python<'py>, own: Type, ...) signature (own, *, kw=1,)
-/// flight kw -> Ret { body }`. The body reads `kw: FlightKwargs` and applies it with
-/// `kw.apply(spec, "name", false)?`; an unknown keyword is today's `TypeError`.
+/// The keywords of a flight that a study of its own runs and controllers (`montecarlo`,
+/// `tune`) sets itself: [`flight_function!`]'s `study` form leaves them out.
+#[allow(dead_code)] // read by the studies of uncertainty.rs
+pub(super) const STUDY_OWN_KEYS: [&str; 6] =
+    ["controller", "pid_gains", "wind", "noise", "seed", "run"];
+
+/// A `#[pyfunction]` taking a flight's keywords by name (listed by `inspect.signature`, with
+/// their numpydoc entries). To adopt it (`use super::study::flight_function;`) write
+/// `flight_function! { /// doc to the own parameters, @flight_parameters, /// the rest of the
+/// doc, fn name<'py>(py: Python<'py>, own: T, ...) signature (own, *, opt=None,) flight kw ->
+/// R { body } }` and apply `kw.apply(spec, false)?` in the body. `study fn ... flight kw, rest
+/// kwargs` leaves out [`STUDY_OWN_KEYS`] and hands the body the unnamed keywords to check.
 macro_rules! flight_function {
     (
         $(#[doc = $head:tt])*
@@ -153,9 +169,10 @@ macro_rules! flight_function {
         signature ($($sig:tt)*) flight $flight:ident -> $ret:ty $body:block
     ) => {
         $(#[doc = $head])*
-        #[doc = flight_parameters_doc!()]
+        #[doc = $crate::python::study::course_parameters_doc!()]
+        #[doc = $crate::python::study::own_parameters_doc!()]
         $(#[doc = $tail])*
-        #[pyfunction]
+        #[::pyo3::pyfunction]
         #[pyo3(signature = (
             $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
             controller=None, pid_gains=None, reference=None, speed=None, waypoints=None,
@@ -167,36 +184,34 @@ macro_rules! flight_function {
         $vis fn $name<$py>(
             $pyv: Python<$py2>,
             $($arg: $ty,)*
-            preset: Option<Bound<$py, PyAny>>,
-            metrics: Option<Bound<$py, PyAny>>,
-            kp: Option<Bound<$py, PyAny>>,
-            kd: Option<Bound<$py, PyAny>>,
-            ka: Option<Bound<$py, PyAny>>,
-            kb: Option<Bound<$py, PyAny>>,
-            controller: Option<Bound<$py, PyAny>>,
-            pid_gains: Option<Bound<$py, PyAny>>,
-            reference: Option<Bound<$py, PyAny>>,
-            speed: Option<Bound<$py, PyAny>>,
-            waypoints: Option<Bound<$py, PyAny>>,
-            n_waypoints: Option<Bound<$py, PyAny>>,
-            hover_time: Option<Bound<$py, PyAny>>,
-            integral_limit: Option<Bound<$py, PyAny>>,
-            derivative_filter: Option<Bound<$py, PyAny>>,
-            physics_dt: Option<Bound<$py, PyAny>>,
-            control_dt: Option<Bound<$py, PyAny>>,
-            vehicle: Option<Bound<$py, PyAny>>,
-            velocity_gains: Option<Bound<$py, PyAny>>,
-            wind: Option<Bound<$py, PyAny>>,
-            noise: Option<Bound<$py, PyAny>>,
-            seed: Option<Bound<$py, PyAny>>,
-            run: Option<Bound<$py, PyAny>>,
-            kwargs: Option<&Bound<$py, PyDict>>,
+            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            controller: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            pid_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            wind: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            noise: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            seed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            run: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
         ) -> $ret {
             // any other keyword is unknown: today's message, listing the flight's
-            if let Some(key) = kwargs.and_then(|kw| kw.keys().iter().next()) {
-                return Err(unknown_keyword(stringify!($name), &key.str()?.to_string(), &FLIGHT_KEYS));
-            }
-            let $flight = FlightKwargs {
+            $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
+            let $flight = $crate::python::study::FlightKwargs {
                 preset, metrics, kp, kd, ka, kb, controller, pid_gains, reference, speed,
                 waypoints, n_waypoints, hover_time, integral_limit, derivative_filter,
                 physics_dt, control_dt, vehicle, velocity_gains, wind, noise, seed, run,
@@ -204,6 +219,70 @@ macro_rules! flight_function {
             $body
         }
     };
+    (
+        $(#[doc = $head:tt])*
+        @flight_parameters
+        $(#[doc = $tail:tt])*
+        study $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
+        signature ($($sig:tt)*) flight $flight:ident, rest $rest:ident -> $ret:ty $body:block
+    ) => {
+        $(#[doc = $head])*
+        #[doc = $crate::python::study::course_parameters_doc!()]
+        $(#[doc = $tail])*
+        #[::pyo3::pyfunction]
+        #[pyo3(signature = (
+            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
+            reference=None, speed=None, waypoints=None, n_waypoints=None, hover_time=None,
+            integral_limit=None, derivative_filter=None, physics_dt=None, control_dt=None,
+            vehicle=None, velocity_gains=None, **kwargs
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$py>(
+            $pyv: Python<$py2>,
+            $($arg: $ty,)*
+            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
+            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
+        ) -> $ret {
+            let $rest = kwargs;
+            let $flight = $crate::python::study::FlightKwargs {
+                preset, metrics, kp, kd, ka, kb, reference, speed, waypoints, n_waypoints,
+                hover_time, integral_limit, derivative_filter, physics_dt, control_dt, vehicle,
+                velocity_gains, ..Default::default()
+            };
+            $body
+        }
+    };
+}
+#[allow(unused_imports)] // for the studies of uncertainty.rs
+pub(super) use flight_function;
+
+/// A `TypeError` for the first keyword of `kwargs` (the keywords a signature does not name),
+/// listing the flight's: `{function}() got an unexpected keyword argument ...`.
+pub(super) fn reject_unknown(kwargs: Option<&Bound<'_, PyDict>>, function: &str) -> PyResult<()> {
+    match kwargs.and_then(|kw| kw.keys().iter().next()) {
+        Some(key) => Err(unknown_keyword(
+            function,
+            &key.extract::<String>()?,
+            &FLIGHT_KEYS,
+        )),
+        None => Ok(()),
+    }
 }
 
 impl<'py> FlightKwargs<'py> {
