@@ -720,20 +720,55 @@ def montecarlo(
     controllers: list[str | ControllerSetting] | None = None,
     n_runs: int | None = None,
     *,
-    wind: str | WindSpec | None = None,
-    noise: str | NoiseSpec | None = None,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    seed: int | None = None,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+) -> MonteCarloResult:
+    """Fly each controller (None: CONTROLLERS) through runs 0..n_runs-1 (None: 100) of seed
+    (0), paired: run k of every controller meets the same wind and sensor noise, whatever
+    n_runs and the threads; per-run metrics and per-controller summaries (the parameters:
+    ``help(it2fpid.montecarlo)``)."""
+
+def _montecarlo_runs(
+    controllers: list[str | ControllerSetting] | None,
+    n_runs: int | None,
+    start: int,
+    stop: int,
+    *,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
     seed: int | None = None,
     parallel: bool = True,
     **kwargs: Any,
-) -> MonteCarloResult:
-    """Fly each controller (None: CONTROLLERS) through runs 0..n_runs-1 (100) of seed (0):
-    run k of every controller meets the same wind and sensor noise (paired), whatever n_runs
-    and the threads. The vehicle has RotorS rotor drag unless vehicle= sets rotor_drag.
-    Per-run metrics (no time series) and per controller the mean, standard deviation and 95 %
-    bootstrap interval of each MONTECARLO_QUANTITIES entry, and paired differences a - b for
-    every pair. Other keywords: those of fly. n_runs < 1 or a bad value is a ValueError naming
-    it; Ctrl-C stops it (KeyboardInterrupt)."""
-
+) -> tuple[int, bytes]: ...
+def _montecarlo_result(
+    controllers: list[str | ControllerSetting] | None,
+    n_runs: int | None,
+    records: list[bytes],
+    *,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    seed: int | None = None,
+    **kwargs: Any,
+) -> MonteCarloResult: ...
 def tune(
     controller: str | ControllerSetting | None = None,
     *,
@@ -743,19 +778,46 @@ def tune(
     overshoot_weight: float | None = None,
     chains: int | None = None,
     parallel: bool = True,
-    wind: str | WindSpec | None = None,
-    noise: str | NoiseSpec | None = None,
-    **kwargs: Any,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
 ) -> TuneResult:
-    """Tune a controller's gains (None: "PS-2"; a name of CONTROLLERS or a setting, whose gains
-    start the search) on the course given by the fly keywords, with RotorS rotor drag.
+    """Tune a controller's gains (None: "PS-2") on the course, the same search for every
+    controller: budget (300) flights of chains (2) Nelder-Mead chains, cost error +
+    overshoot_weight (1) x mean overshoot; deterministic for a seed (0) whatever the threads
+    (the parameters: ``help(it2fpid.tune)``)."""
 
-    Cost: error + overshoot_weight (1) x mean overshoot; unstable flights cost 1000. The FPID's
-    kp, kd, ka, kb (and alpha when free_alpha) or the PID's kp, ki, kd in a log box, `chains`
-    (2) Nelder-Mead chains from the start and seeded random points, budget (300) flights in
-    all; deterministic for a seed (0) whatever the threads. The same search for every
-    controller, so that comparisons are between equally tuned controllers."""
-
+def _tune_phase(
+    phase: Literal["chains", "chain", "result"],
+    data: Any,
+    *,
+    controller: str | ControllerSetting | None = None,
+    free_alpha: bool = False,
+    budget: int | None = None,
+    seed: int | None = None,
+    overshoot_weight: float | None = None,
+    chains: int | None = None,
+    parallel: bool = True,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    **kwargs: Any,
+) -> Any: ...
 def calibrate(
     *,
     budget: int | None = None,

@@ -21,6 +21,7 @@ returned. The workers need ``it2fpid`` installed (the wheel: see the README).
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -116,6 +117,43 @@ def _run(
     return results
 
 
+_EXECUTOR_DOC = """executor : concurrent.futures.Executor or dask.distributed.Client, optional
+    Run the study as chunks of flights on its workers (anything with ``submit``); each chunk
+    runs on one core of its worker. Default (None): on this machine's cores.
+"""
+_CHUNK_DOC = """chunk_size : int, optional
+    {unit} per chunk, >= 1. Default (None): a sixteenth of the study.
+"""
+_PROGRESS_DOC = """progress : callable, optional
+    ``progress(done, total)`` is called as chunks finish, counting
+    {counts}. With a progress callable and no executor the chunks run here one after
+    another. Default (None): none.
+"""
+
+
+def _like_core(core: Callable, counts: str, unit: str | None) -> Callable[[Callable], Callable]:
+    """The wrapper's signature and documentation: the core function's (every keyword named,
+    so that ``inspect.signature`` and ``help`` list them), with ``executor``, ``chunk_size``
+    and ``progress`` added."""
+
+    def wrap(f: Callable) -> Callable:
+        names = ["executor", "progress"] if unit is None else ["executor", "chunk_size", "progress"]
+        own = [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=None) for n in names]
+        sig = inspect.signature(core)
+        params = [p for p in sig.parameters.values() if p.kind is not p.VAR_KEYWORD]
+        f.__signature__ = sig.replace(parameters=params + own)  # type: ignore[attr-defined]
+        doc = core.__doc__ or ""
+        extra = _EXECUTOR_DOC + ("" if unit is None else _CHUNK_DOC.format(unit=unit))
+        extra += _PROGRESS_DOC.format(counts=counts)
+        at = doc.find("\n\nReturns\n-------")
+        extra = extra.rstrip()
+        f.__doc__ = doc + "\n\n" + extra if at < 0 else doc[:at].rstrip() + "\n" + extra + doc[at:]
+        return f
+
+    return wrap
+
+
+@_like_core(_core.montecarlo, "runs", "Runs of every controller")
 def montecarlo(
     controllers: list | None = None,
     n_runs: int | None = None,
@@ -147,6 +185,7 @@ def montecarlo(
     return _core._montecarlo_result(controllers, n_runs, records, **options)
 
 
+@_like_core(_core.sweep, "gain sets", "Gain sets")
 def sweep(
     *,
     parallel: bool = True,
@@ -169,6 +208,7 @@ def sweep(
     return _core._sweep_result([r for chunk in rows for r in chunk], **kwargs)
 
 
+@_like_core(_core.tune, "chains", None)
 def tune(
     controller: Any = None,
     *,
@@ -191,6 +231,7 @@ def tune(
     return _core._tune_phase("result", found, parallel=parallel, **kwargs)
 
 
+@_like_core(_core.calibrate, "random points and chains", "Random points")
 def calibrate(
     *,
     parallel: bool = True,

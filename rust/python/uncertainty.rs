@@ -11,6 +11,7 @@ use super::disturbance::{course_altitude, name_of, noise_from, wind_from};
 use super::errors::{type_error, unknown_keyword};
 use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
+use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
 use crate::error::{Expected, ParamError};
 use crate::sim::disturbance::default_rotor_drag;
 use crate::sim::study::{self, AxisKind, Contender, FlightSpec, MonteCarlo, TuneKind, TuneOptions};
@@ -106,27 +107,24 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     }
 }
 
-/// The keywords `montecarlo` and `tune` take for themselves.
-const STUDY_KEYS: [&str; 3] = ["wind", "noise", "seed"];
+/// The flight keywords of a study (applied to a base spec): those of its signature, or the
+/// `**kwargs` of its hidden phases.
+type Flight<'a> = dyn Fn(FlightSpec) -> PyResult<FlightSpec> + 'a;
 
-/// The base spec of a study: the fly options, the vehicle with RotorS rotor drag unless the
-/// options set `rotor_drag`, and `wind`, `noise`, `seed`.
-fn study_spec(
-    kwargs: Option<&Bound<'_, PyDict>>,
-    function: &str,
-    wind: Option<&Bound<'_, PyAny>>,
-    noise: Option<&Bound<'_, PyAny>>,
-    seed: u64,
-) -> PyResult<FlightSpec> {
-    if let Some(kw) = kwargs {
-        for k in STUDY_KEYS {
-            if kw.contains(k)? {
-                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "{function}() takes {k:?} as its own keyword only once"
-                )));
-            }
-        }
-        // the study chooses these itself: the runs, and the controllers from its own argument
+/// The `**kwargs` of a hidden phase of `function` as its flight keywords, after
+/// [`refuse_study_keys`].
+fn phase_flight<'a>(
+    kwargs: Option<&'a Bound<'_, PyDict>>,
+    function: &'a str,
+) -> PyResult<impl Fn(FlightSpec) -> PyResult<FlightSpec> + 'a> {
+    refuse_study_keys(kwargs, function)?;
+    Ok(move |base| apply_flight_kwargs(base, kwargs, function, false))
+}
+
+/// A `TypeError` for a keyword a study sets itself (its runs, its controllers) or for any
+/// other keyword its signature does not name.
+fn refuse_study_keys(rest: Option<&Bound<'_, PyDict>>, function: &str) -> PyResult<()> {
+    if let Some(kw) = rest {
         for k in ["run", "controller", "pid_gains"] {
             if kw.contains(k)? {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
@@ -136,11 +134,23 @@ fn study_spec(
             }
         }
     }
+    Ok(())
+}
+
+/// The base spec of a study: the flight keywords over a vehicle with the study's rotor drag
+/// (the core's rule; a `vehicle` that states `rotor_drag` keeps its own), and `wind`,
+/// `noise`, `seed`.
+fn study_spec(
+    flight: &Flight<'_>,
+    wind: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+) -> PyResult<FlightSpec> {
     let mut base = FlightSpec::default();
     if let Some(drag) = default_rotor_drag(&Wind::default(), true) {
         base.vehicle.rotor_drag = drag;
     }
-    let mut spec = super::study::apply_flight_kwargs(base, kwargs, function, false)?;
+    let mut spec = flight(base)?;
     spec.disturbance.wind = wind_from(wind, course_altitude(&spec))?;
     spec.disturbance.noise = noise_from(noise)?;
     spec.disturbance.seed = seed;
@@ -161,7 +171,7 @@ fn mc_setup(
     wind: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-    kwargs: Option<&Bound<'_, PyDict>>,
+    flight: &Flight<'_>,
 ) -> PyResult<McSetup> {
     let n_runs = match n_runs.filter(|v| !v.is_none()) {
         None => MonteCarlo::DEFAULT_RUNS,
@@ -171,7 +181,7 @@ fn mc_setup(
         None => 0,
         Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
     };
-    let spec = study_spec(kwargs, "montecarlo", wind, noise, seed)?;
+    let spec = study_spec(flight, wind, noise, seed)?;
     let contenders: Vec<Contender> = match controllers.filter(|v| !v.is_none()) {
         None => CONTENDER_NAMES
             .iter()
@@ -210,25 +220,88 @@ fn mc_setup(
     })
 }
 
-/// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
-#[pyfunction]
-#[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo<'py>(
-    py: Python<'py>,
-    controllers: Option<&Bound<'py, PyAny>>,
-    n_runs: Option<&Bound<'py, PyAny>>,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    let mc = interruptible(py, |c| {
-        study::montecarlo(&s.spec, &s.contenders, s.n_runs, parallel, c)
-    })??;
-    Ok(mc.into_pyobject(py)?.into_any())
+flight_function! {
+    /// Fly controllers through paired Monte Carlo runs of wind and sensor noise.
+    ///
+    /// Run ``k`` of every controller meets the same realisation of ``wind`` and ``noise``
+    /// (the streams of ``(seed, k)``), whatever ``n_runs`` and the threads, so that
+    /// differences between controllers are measured on the same disturbances. Each flight
+    /// keeps its metrics (no time series); per controller the mean, standard deviation and
+    /// 95 % percentile-bootstrap interval of each of ``MONTECARLO_QUANTITIES``, and the
+    /// paired differences ``a - b`` for every pair. The vehicle has RotorS rotor drag
+    /// (``ROTORS_ROTOR_DRAG``) unless ``vehicle`` sets ``rotor_drag``. Ctrl-C stops it.
+    ///
+    /// Parameters
+    /// ----------
+    /// controllers : list of str or ControllerSetting, optional
+    ///     The controllers compared, each a name of ``CONTROLLERS`` (``"PS-1"``, ``"PS-2"``,
+    ///     ``"PS-3"``, ``"T1"``, ``"PID"``: the fuzzy ones with this call's gains) or a dict
+    ///     (``name``, ``controller`` ``"fpid"`` or ``"pid"``, ``alpha``, ``kp``, ``kd``,
+    ///     ``ka``, ``kb``, ``pid_gains``); names must differ. Default (None): all of
+    ///     ``CONTROLLERS``.
+    /// n_runs : int, optional
+    ///     Runs per controller, >= 1 (at most 10,000,000 flights in all). Default (None): 100.
+    /// wind : str or WindSpec, optional
+    ///     ``"calm"``, ``"light"``, ``"moderate"``, ``"severe"`` (the MIL-F-8785C mean wind
+    ///     and Dryden turbulence at the course's altitude, along +x) or a dict (``mean``
+    ///     [m/s], ``turbulence``, ``altitude`` [m], ``airspeed`` [m/s], ``gusts``). Default
+    ///     (None): calm.
+    /// noise : str or NoiseSpec, optional
+    ///     ``"off"``, ``"consumer"`` (``NOISE_PRESETS``) or a dict of standard deviations
+    ///     (``position`` [m], ``position_bias`` [m], ``bias_time`` [s], ``velocity`` [m/s],
+    ///     ``attitude`` [rad], ``rate`` [rad/s], ``gnss_rate`` [Hz], ``delay`` [s]). Default
+    ///     (None): exact sensors.
+    /// seed : int, optional
+    ///     Seed of the realisations and of the bootstrap, >= 0. Default (None): 0.
+    /// parallel : bool, default True
+    ///     Fly on every core (the result is the same bits either way).
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// MonteCarloResult
+    ///     ``controllers`` (the settings flown), ``n_runs``, ``seed``, ``wind``, ``noise``
+    ///     (as dicts that read back), ``quantities``, ``error_kind``, ``units``,
+    ///     ``confidence``, ``runs`` (one record per flight: ``controller``, ``run``, each
+    ///     quantity, ``instability``, ``failed``), ``summary`` (per controller ``n_failed``
+    ///     and a ``Stat`` per quantity: ``n``, ``mean``, ``std``, ``ci``) and
+    ///     ``differences`` (``Stat`` with ``a``, ``b``, ``quantity``).
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An argument of the wrong type, an unknown keyword, or ``run``, ``controller``,
+    ///     ``pid_gains`` (the study sets them).
+    /// ValueError
+    ///     A bad value (``n_runs`` < 1, an unknown controller name, ...), naming it.
+    /// KeyboardInterrupt
+    ///     Ctrl-C.
+    ///
+    /// Examples
+    /// --------
+    /// >>> mc = it2fpid.montecarlo(["PS-1", "PID"], 5, wind="light", noise="consumer")
+    /// >>> sorted(mc["summary"])
+    /// ['PID', 'PS-1']
+    study pub fn montecarlo<'py>(
+        py: Python<'py>,
+        controllers: Option<&Bound<'py, PyAny>>,
+        n_runs: Option<&Bound<'py, PyAny>>,
+        wind: Option<&Bound<'py, PyAny>>,
+        noise: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        parallel: bool,
+    ) signature (
+        controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true,
+    ) flight kw, rest rest -> PyResult<Bound<'py, PyAny>> {
+        refuse_study_keys(rest, "montecarlo")?;
+        reject_unknown(rest, "montecarlo")?;
+        let flight = |base| kw.apply(base, false);
+        let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
+        let mc = interruptible(py, |c| {
+            study::montecarlo(&s.spec, &s.contenders, s.n_runs, parallel, c)
+        })??;
+        Ok(mc.into_pyobject(py)?.into_any())
+    }
 }
 
 /// `(n_runs, runs)`: the run count of a `montecarlo` call and its runs `start..stop` of every
@@ -250,7 +323,8 @@ pub fn _montecarlo_runs<'py>(
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(u64, Bound<'py, PyBytes>)> {
-    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    let flight = phase_flight(kwargs, "montecarlo")?;
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
     if start > stop || stop > s.n_runs {
         return Err(ParamError::formatted(
             "runs",
@@ -280,7 +354,8 @@ pub fn _montecarlo_result<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let s = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
+    let flight = phase_flight(kwargs, "montecarlo")?;
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
     let mut runs = Vec::new();
     for r in &records {
         let bytes = r.as_bytes();
@@ -313,7 +388,7 @@ fn tune_setup(
     parallel: bool,
     wind: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
-    kwargs: Option<&Bound<'_, PyDict>>,
+    flight: &Flight<'_>,
 ) -> PyResult<TuneSetup> {
     let mut options = TuneOptions {
         parallel,
@@ -333,7 +408,7 @@ fn tune_setup(
         options.overshoot_weight = w;
     }
     options.validate()?;
-    let spec = study_spec(kwargs, "tune", wind, noise, 0)?;
+    let spec = study_spec(flight, wind, noise, 0)?;
     let start = match controller.filter(|v| !v.is_none()) {
         None => named_contender("PS-2", &spec)?,
         Some(v) => contender_from(v, 0, &spec)
@@ -384,15 +459,117 @@ fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult
     })
 }
 
-/// Tune one controller's gains on the course. See the stub.
+flight_function! {
+    /// Tune one controller's gains on the course, the same way for every controller, so that
+    /// comparisons are between equally tuned controllers.
+    ///
+    /// Cost of a flight: its error (the metric definitions' first row) plus
+    /// ``overshoot_weight`` times its mean overshoot [m]; an unstable or failed flight costs
+    /// 1000. The FPID's ``kp``, ``kd``, ``ka``, ``kb`` (and ``alpha`` in [0.05, 1] when
+    /// ``free_alpha``) or the PID's ``kp``, ``ki``, ``kd`` are searched in a log box by
+    /// ``chains`` Nelder-Mead chains, the first from the given gains, the others from seeded
+    /// random points, ``budget`` flights in all; deterministic for a seed whatever the
+    /// threads. The vehicle has RotorS rotor drag unless ``vehicle`` sets ``rotor_drag``.
+    ///
+    /// Parameters
+    /// ----------
+    /// controller : str or ControllerSetting, optional
+    ///     The controller whose gains start the search: a name of ``CONTROLLERS`` or a dict
+    ///     (as an item of ``montecarlo``'s ``controllers``). Default (None): ``"PS-2"``.
+    /// free_alpha : bool, default False
+    ///     Search the FPID's ``alpha1 = alpha2`` too (else it stays the controller's).
+    /// budget : int, optional
+    ///     Flights the search may fly, at least 10 per chain and at most 1,000,000. Default
+    ///     (None): 300.
+    /// seed : int, optional
+    ///     Seed of the chains' random starts, >= 0. Default (None): 0.
+    /// overshoot_weight : float, optional
+    ///     Weight of the mean overshoot in the cost [1], finite and >= 0. Default (None): 1.
+    /// chains : int, optional
+    ///     Nelder-Mead chains, 1 to 64. Default (None): 2.
+    /// parallel : bool, default True
+    ///     Run the chains on every core (the result is the same bits either way).
+    /// wind : str or WindSpec, optional
+    ///     The wind the course is flown in, as for ``montecarlo``. Default (None): calm.
+    /// noise : str or NoiseSpec, optional
+    ///     The sensor noise, as for ``montecarlo``. Default (None): exact sensors.
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// TuneResult
+    ///     ``controller`` (the tuned setting, a valid ``controllers`` item), ``cost``,
+    ///     ``initial_cost`` (of the starting gains), ``evaluations``, ``free_alpha``,
+    ///     ``budget``, ``seed``, ``overshoot_weight`` and ``metrics`` (the tuned flight's).
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An argument of the wrong type, an unknown keyword, or ``run``, ``controller``
+    ///     given as a flight keyword, ``pid_gains`` (the study sets them).
+    /// ValueError
+    ///     A bad value (``budget`` below 10 per chain, a negative ``overshoot_weight``,
+    ///     ...), naming it.
+    /// KeyboardInterrupt
+    ///     Ctrl-C.
+    ///
+    /// Examples
+    /// --------
+    /// >>> t = it2fpid.tune("PS-1", budget=40, n_waypoints=2)
+    /// >>> t["cost"] <= t["initial_cost"]
+    /// True
+    study pub fn tune<'py>(
+        py: Python<'py>,
+        controller: Option<&Bound<'py, PyAny>>,
+        free_alpha: bool,
+        budget: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        overshoot_weight: Option<&Bound<'py, PyAny>>,
+        chains: Option<&Bound<'py, PyAny>>,
+        parallel: bool,
+        wind: Option<&Bound<'py, PyAny>>,
+        noise: Option<&Bound<'py, PyAny>>,
+    ) signature (
+        controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+        chains=None, parallel=true, wind=None, noise=None,
+    ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
+        refuse_study_keys(rest, "tune")?;
+        reject_unknown(rest, "tune")?;
+        let s = tune_setup(
+            py,
+            controller,
+            free_alpha,
+            budget,
+            seed,
+            overshoot_weight,
+            chains,
+            parallel,
+            wind,
+            noise,
+            &|base| kw.apply(base, false),
+        )?;
+        let name = s.start.name.clone();
+        let t = interruptible(py, |c| {
+            study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
+        })??;
+        tune_result(py, &s, t)
+    }
+}
+
+/// One phase of a `tune` call (its keywords), the units of work of a distributed tuning:
+/// `"chains"` -> the number of chains; `"chain"`, data `j` -> the result of chain `j` as bytes
+/// ([`study::Minimum::to_bytes`]); `"result"`, data the chains' bytes in order -> the result
+/// of `tune`.
 #[pyfunction]
 #[pyo3(signature = (
-    controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-    chains=None, parallel=true, wind=None, noise=None, **kwargs
+    phase, data, *, controller=None, free_alpha=false, budget=None, seed=None,
+    overshoot_weight=None, chains=None, parallel=true, wind=None, noise=None, **kwargs
 ))]
 #[allow(clippy::too_many_arguments)]
-pub fn tune<'py>(
+pub fn _tune_phase<'py>(
     py: Python<'py>,
+    phase: &str,
+    data: &Bound<'py, PyAny>,
     controller: Option<&Bound<'py, PyAny>>,
     free_alpha: bool,
     budget: Option<&Bound<'py, PyAny>>,
@@ -403,7 +580,8 @@ pub fn tune<'py>(
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<TuneResult<'py>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    let flight = phase_flight(kwargs, "tune")?;
     let s = tune_setup(
         py,
         controller,
@@ -415,66 +593,7 @@ pub fn tune<'py>(
         parallel,
         wind,
         noise,
-        kwargs,
-    )?;
-    let name = s.start.name.clone();
-    let t = interruptible(py, |c| {
-        study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
-    })??;
-    tune_result(py, &s, t)
-}
-
-/// The keywords of `tune` itself (the others are the flight's).
-const TUNE_OWN: [&str; 9] = [
-    "controller",
-    "free_alpha",
-    "budget",
-    "seed",
-    "overshoot_weight",
-    "chains",
-    "parallel",
-    "wind",
-    "noise",
-];
-
-/// One phase of a `tune` call (its keywords in `kwargs`), the units of work of a distributed
-/// tuning: `"chains"` -> the number of chains; `"chain"`, data `j` -> `(x, cost, evaluations)`
-/// of chain `j` as bytes ([`study::Minimum::to_bytes`]); `"result"`, data the chains' bytes
-/// in order -> the result of `tune`.
-#[pyfunction]
-#[pyo3(signature = (phase, data, **kwargs))]
-pub fn _tune_phase<'py>(
-    py: Python<'py>,
-    phase: &str,
-    data: &Bound<'py, PyAny>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let (own, rest) = (PyDict::new(py), PyDict::new(py));
-    if let Some(kw) = kwargs {
-        for (k, v) in kw.iter() {
-            let key: String = k.extract()?;
-            let to = if TUNE_OWN.contains(&key.as_str()) {
-                &own
-            } else {
-                &rest
-            };
-            to.set_item(k, v)?;
-        }
-    }
-    let g = |k: &str| own.get_item(k).ok().flatten();
-    let flag = |k: &str, default: bool| g(k).map_or(Ok(default), |v| v.is_truthy());
-    let s = tune_setup(
-        py,
-        g("controller").as_ref(),
-        flag("free_alpha", false)?,
-        g("budget").as_ref(),
-        g("seed").as_ref(),
-        g("overshoot_weight").as_ref(),
-        g("chains").as_ref(),
-        flag("parallel", true)?,
-        g("wind").as_ref(),
-        g("noise").as_ref(),
-        Some(&rest),
+        &flight,
     )?;
     let name = s.start.name.clone();
     match phase {
@@ -500,9 +619,12 @@ pub fn _tune_phase<'py>(
             })??;
             Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
         }
-        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "unknown phase {other:?}"
-        ))),
+        other => Err(ParamError::formatted(
+            "phase",
+            format!("{other:?}"),
+            Expected::OneOf(&["chains", "chain", "result"]),
+        )
+        .into()),
     }
 }
 
