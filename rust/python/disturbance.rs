@@ -5,8 +5,8 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
-use super::convert::{dict_arg, f64_arg};
-use super::errors::{type_error, unknown_keyword};
+use super::convert::f64_arg;
+use super::errors::type_error;
 use super::metrics::reals;
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{FlightSpec, Waypoints};
@@ -18,6 +18,47 @@ pub(super) fn name_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
     v.extract::<String>()
         .map_err(|_| type_error(name, v, "a str"))
 }
+
+/// A dict argument read by its keys: `dict_fields! { /// doc, Name { key, ... } }` makes
+/// `Name<'py>` with one optional raw value per key and `Name::read(value, what)`, which checks
+/// that `value` is a dict, refuses an unknown key with today's `TypeError` (listing
+/// `Name::KEYS`) and keeps a `None` value as absent; the caller converts each value, naming
+/// `what.key`. pyo3's `#[derive(FromPyObject)]` with `from_item_all` does not fit these
+/// arguments: it refuses a struct whose keys are all optional, and it reports a bad value as
+/// its own `TypeError` ("failed to extract field ..."), where the binding names the parameter
+/// and raises `ValueError` for a bad value.
+macro_rules! dict_fields {
+    ($(#[$doc:meta])* $name:ident { $($key:ident),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Default)]
+        struct $name<'py> {
+            $($key: Option<Bound<'py, PyAny>>,)*
+        }
+
+        impl<'py> $name<'py> {
+            const KEYS: &'static [&'static str] = &[$(stringify!($key)),*];
+
+            fn read(v: &Bound<'py, PyAny>, what: &str) -> PyResult<Self> {
+                let d = $crate::python::convert::dict_arg(v, what)?;
+                let mut out = Self::default();
+                for (k, val) in d.iter() {
+                    let k = $crate::python::disturbance::name_of(&k, &format!("{what} key"))?;
+                    let val = Some(val).filter(|v| !v.is_none());
+                    match k.as_str() {
+                        $(stringify!($key) => out.$key = val,)*
+                        _ => {
+                            return Err($crate::python::errors::unknown_keyword(
+                                what, &k, Self::KEYS,
+                            ))
+                        }
+                    }
+                }
+                Ok(out)
+            }
+        }
+    };
+}
+pub(super) use dict_fields;
 
 fn intensity_of(name: &str, param: &'static str) -> PyResult<Intensity> {
     Intensity::from_name(name).ok_or_else(|| {
@@ -39,9 +80,21 @@ pub fn course_altitude(spec: &FlightSpec) -> f64 {
     .max(0.0)
 }
 
-const WIND_KEYS: [&str; 5] = ["mean", "turbulence", "altitude", "airspeed", "gusts"];
-const TURBULENCE_KEYS: [&str; 3] = ["intensity", "sigma", "length_scales"];
-const GUST_KEYS: [&str; 5] = ["amplitude", "length", "start", "airspeed", "symmetric"];
+dict_fields! {
+    /// `wind=` as a dict.
+    WindDict { mean, turbulence, altitude, airspeed, gusts }
+}
+
+dict_fields! {
+    /// `wind={"turbulence": {...}}`.
+    TurbulenceDict { intensity, sigma, length_scales }
+}
+
+dict_fields! {
+    /// An item of `wind={"gusts": [...]}`.
+    GustDict { amplitude, length, start, airspeed, symmetric }
+}
+
 /// The wind levels of `wind="..."`.
 pub const WIND_LEVELS: [&str; 4] = ["calm", "light", "moderate", "severe"];
 
@@ -65,66 +118,49 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         })?;
         return Ok(Wind::of_intensity(i, altitude, Vector3::x())?);
     }
-    let d = dict_arg(v, "wind")?;
-    for k in d.keys() {
-        let k = name_of(&k, "wind key")?;
-        if !WIND_KEYS.contains(&k.as_str()) {
-            return Err(unknown_keyword("wind", &k, &WIND_KEYS));
-        }
-    }
-    let get = |k: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
-        Ok(d.get_item(k)?.filter(|v| !v.is_none()))
-    };
-    let mean = match get("mean")? {
+    let d = WindDict::read(v, "wind")?;
+    let triple =
+        |v: &Bound<'_, PyAny>, name: &str| reals::<3>(v, name, "a tuple of three real numbers");
+    let mean = match &d.mean {
         None => Vector3::zeros(),
-        Some(m) => Vector3::from(reals::<3>(
-            &m,
-            "wind.mean",
-            "a tuple of three real numbers",
-        )?),
+        Some(m) => Vector3::from(triple(m, "wind.mean")?),
     };
-    let altitude = match get("altitude")? {
+    let altitude = match &d.altitude {
         None => altitude,
-        Some(a) => f64_arg(&a, "wind.altitude")?,
+        Some(a) => f64_arg(a, "wind.altitude")?,
     };
-    let airspeed = match get("airspeed")? {
+    let airspeed = match &d.airspeed {
         None => mean.norm().max(MIN_AIRSPEED),
-        Some(a) => f64_arg(&a, "wind.airspeed")?,
+        Some(a) => f64_arg(a, "wind.airspeed")?,
     };
-    let turbulence = match get("turbulence")? {
+    let turbulence = match &d.turbulence {
         None => None,
         Some(t) if t.is_instance_of::<PyString>() => {
-            let i = intensity_of(&name_of(&t, "wind.turbulence")?, "wind.turbulence")?;
+            let i = intensity_of(&name_of(t, "wind.turbulence")?, "wind.turbulence")?;
             Some(
                 Dryden::low_altitude(airspeed, altitude, i, None, None)
                     .map_err(|e| e.prefixed("wind."))?,
             )
         }
         Some(t) => {
-            let td = dict_arg(&t, "wind.turbulence")?;
-            for k in td.keys() {
-                let k = name_of(&k, "wind.turbulence key")?;
-                if !TURBULENCE_KEYS.contains(&k.as_str()) {
-                    return Err(unknown_keyword("wind.turbulence", &k, &TURBULENCE_KEYS));
-                }
-            }
-            let tget = |k: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
-                Ok(td.get_item(k)?.filter(|v| !v.is_none()))
-            };
-            let i = match tget("intensity")? {
+            let td = TurbulenceDict::read(t, "wind.turbulence")?;
+            let i = match &td.intensity {
                 None => Intensity::Light,
                 Some(n) => intensity_of(
-                    &name_of(&n, "wind.turbulence.intensity")?,
+                    &name_of(n, "wind.turbulence.intensity")?,
                     "wind.turbulence.intensity",
                 )?,
             };
-            let triple = |k: &str, name: &str| -> PyResult<Option<[f64; 3]>> {
-                tget(k)?
-                    .map(|v| reals::<3>(&v, name, "a tuple of three real numbers"))
-                    .transpose()
-            };
-            let sigma = triple("sigma", "wind.turbulence.sigma")?;
-            let length = triple("length_scales", "wind.turbulence.length_scales")?;
+            let sigma = td
+                .sigma
+                .as_ref()
+                .map(|v| triple(v, "wind.turbulence.sigma"))
+                .transpose()?;
+            let length = td
+                .length_scales
+                .as_ref()
+                .map(|v| triple(v, "wind.turbulence.length_scales"))
+                .transpose()?;
             Some(
                 Dryden::low_altitude(airspeed, altitude, i, sigma, length)
                     .map_err(|e| e.prefixed("wind.turbulence."))?,
@@ -132,10 +168,10 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         }
     };
     let mut gusts = Vec::new();
-    if let Some(g) = get("gusts")? {
+    if let Some(g) = &d.gusts {
         let list = g
             .cast::<PyList>()
-            .map_err(|_| type_error("wind.gusts", &g, "a list of dicts"))?;
+            .map_err(|_| type_error("wind.gusts", g, "a list of dicts"))?;
         if list.len() > crate::uav::atmosphere::MAX_GUSTS {
             return Err(ParamError::formatted(
                 "wind.gusts",
@@ -152,37 +188,26 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         }
         for (k, item) in list.iter().enumerate() {
             let name = format!("wind.gusts[{k}]");
-            let gd = dict_arg(&item, &name)?;
-            for key in gd.keys() {
-                let key = name_of(&key, &format!("{name} key"))?;
-                if !GUST_KEYS.contains(&key.as_str()) {
-                    return Err(unknown_keyword(&name, &key, &GUST_KEYS));
-                }
-            }
-            let need = |key: &str| -> PyResult<Bound<'_, PyAny>> {
-                gd.get_item(key)?.filter(|v| !v.is_none()).ok_or_else(|| {
-                    pyo3::exceptions::PyTypeError::new_err(format!("{name} needs {key:?}"))
-                })
-            };
-            let amplitude = Vector3::from(reals::<3>(
-                &need("amplitude")?,
-                &format!("{name}.amplitude"),
-                "a tuple of three real numbers",
-            )?);
-            let length = f64_arg(&need("length")?, &format!("{name}.length"))?;
-            let start = match gd.get_item("start")?.filter(|v| !v.is_none()) {
+            let gd = GustDict::read(&item, &name)?;
+            let need =
+                |key: &str| pyo3::exceptions::PyTypeError::new_err(format!("{name} needs {key:?}"));
+            let amplitude = gd.amplitude.as_ref().ok_or_else(|| need("amplitude"))?;
+            let amplitude = Vector3::from(triple(amplitude, &format!("{name}.amplitude"))?);
+            let length = gd.length.as_ref().ok_or_else(|| need("length"))?;
+            let length = f64_arg(length, &format!("{name}.length"))?;
+            let start = match &gd.start {
                 None => 0.0,
-                Some(s) => f64_arg(&s, &format!("{name}.start"))?,
+                Some(s) => f64_arg(s, &format!("{name}.start"))?,
             };
-            let gust_airspeed = match gd.get_item("airspeed")?.filter(|v| !v.is_none()) {
+            let gust_airspeed = match &gd.airspeed {
                 None => airspeed,
-                Some(s) => f64_arg(&s, &format!("{name}.airspeed"))?,
+                Some(s) => f64_arg(s, &format!("{name}.airspeed"))?,
             };
-            let symmetric = match gd.get_item("symmetric")?.filter(|v| !v.is_none()) {
+            let symmetric = match &gd.symmetric {
                 None => false,
                 Some(s) => s
                     .extract::<bool>()
-                    .map_err(|_| type_error(&format!("{name}.symmetric"), &s, "a bool"))?,
+                    .map_err(|_| type_error(&format!("{name}.symmetric"), s, "a bool"))?,
             };
             gusts.push(Gust {
                 amplitude,
@@ -202,19 +227,13 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
     Ok(wind)
 }
 
-const NOISE_KEYS: [&str; 8] = [
-    "position",
-    "position_bias",
-    "bias_time",
-    "velocity",
-    "attitude",
-    "rate",
-    "gnss_rate",
-    "delay",
-];
+dict_fields! {
+    /// `noise=` as a dict.
+    NoiseDict { position, position_bias, bias_time, velocity, attitude, rate, gnss_rate, delay }
+}
 
 /// `noise=`: `None` or `"off"`; `"consumer"` ([`Noise::CONSUMER`]); or a dict of
-/// [`NOISE_KEYS`] (omitted: off; `bias_time` 60 s, `gnss_rate` every control sample).
+/// `NoiseDict::KEYS` (omitted: off; `bias_time` 60 s, `gnss_rate` every control sample).
 pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
     let Some(v) = v.filter(|v| !v.is_none()) else {
         return Ok(Noise::default());
@@ -231,30 +250,26 @@ pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
             .into()),
         };
     }
-    let d = dict_arg(v, "noise")?;
+    let d = NoiseDict::read(v, "noise")?;
     let mut n = Noise {
         bias_time: Noise::CONSUMER.bias_time,
         ..Noise::default()
     };
-    for (k, val) in d.iter() {
-        let k = name_of(&k, "noise key")?;
-        if !NOISE_KEYS.contains(&k.as_str()) {
-            return Err(unknown_keyword("noise", &k, &NOISE_KEYS));
+    for (field, v, key) in [
+        (&mut n.position, &d.position, "position"),
+        (&mut n.position_bias, &d.position_bias, "position_bias"),
+        (&mut n.bias_time, &d.bias_time, "bias_time"),
+        (&mut n.velocity, &d.velocity, "velocity"),
+        (&mut n.attitude, &d.attitude, "attitude"),
+        (&mut n.rate, &d.rate, "rate"),
+        (&mut n.delay, &d.delay, "delay"),
+    ] {
+        if let Some(v) = v {
+            *field = f64_arg(v, &format!("noise.{key}"))?;
         }
-        if val.is_none() {
-            continue;
-        }
-        let x = f64_arg(&val, &format!("noise.{k}"))?;
-        match k.as_str() {
-            "position" => n.position = x,
-            "position_bias" => n.position_bias = x,
-            "bias_time" => n.bias_time = x,
-            "velocity" => n.velocity = x,
-            "attitude" => n.attitude = x,
-            "rate" => n.rate = x,
-            "gnss_rate" => n.gnss_rate = Some(x),
-            _ => n.delay = x,
-        }
+    }
+    if let Some(v) = &d.gnss_rate {
+        n.gnss_rate = Some(f64_arg(v, "noise.gnss_rate")?);
     }
     n.validate()?;
     Ok(n)

@@ -6,9 +6,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
-use super::convert::{dict_arg, f64_arg, f64_args, int_arg};
-use super::disturbance::{course_altitude, name_of, noise_from, wind_from};
-use super::errors::{type_error, unknown_keyword};
+use super::convert::{f64_arg, f64_args, int_arg};
+use super::disturbance::{course_altitude, dict_fields, name_of, noise_from, wind_from};
+use super::errors::type_error;
 use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
 use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
@@ -19,16 +19,10 @@ use crate::uav::Wind;
 
 /// The names `controllers` may use.
 pub const CONTENDER_NAMES: [&str; 5] = ["PS-1", "PS-2", "PS-3", "T1", "PID"];
-const CONTENDER_KEYS: [&str; 8] = [
-    "name",
-    "controller",
-    "alpha",
-    "kp",
-    "kd",
-    "ka",
-    "kb",
-    "pid_gains",
-];
+dict_fields! {
+    /// A controller setting as a dict (`controllers=` items, `controller=` of `tune`).
+    SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains }
+}
 
 /// A named controller with `base`'s fuzzy gains (PS-1..3, T1) or the default PID.
 fn named_contender(name: &str, base: &FlightSpec) -> PyResult<Contender> {
@@ -50,7 +44,7 @@ fn named_contender(name: &str, base: &FlightSpec) -> PyResult<Contender> {
     Ok(c)
 }
 
-/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of [`CONTENDER_KEYS`]
+/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`
 /// (`controller` "fpid" (default) or "pid"; `alpha` default 1, the type-1 FPID; missing gains:
 /// `base`'s).
 pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyResult<Contender> {
@@ -58,33 +52,42 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     if v.is_instance_of::<PyString>() {
         return named_contender(&name_of(v, &what)?, base);
     }
-    let d = dict_arg(v, &what)?;
-    let mut name = format!("controller {k}");
-    let (mut kind, mut alpha, mut gains) = ("fpid".to_string(), 1.0, base.gains);
-    let mut pid = study::DEFAULT_PID_GAINS;
-    for (key, val) in d.iter() {
-        let key = name_of(&key, &format!("{what} key"))?;
-        if !CONTENDER_KEYS.contains(&key.as_str()) {
-            return Err(unknown_keyword(&what, &key, &CONTENDER_KEYS));
-        }
-        if val.is_none() {
-            continue;
-        }
-        let field = format!("{what}.{key}");
-        match key.as_str() {
-            "name" => name = name_of(&val, &field)?,
-            "controller" => kind = name_of(&val, &field)?,
-            "alpha" => alpha = f64_arg(&val, &field)?,
-            "kp" => gains.kp = f64_arg(&val, &field)?,
-            "kd" => gains.kd = f64_arg(&val, &field)?,
-            "ka" => gains.ka = f64_arg(&val, &field)?,
-            "kb" => gains.kb = f64_arg(&val, &field)?,
-            _ => {
-                let [a, b, c] = reals::<3>(&val, &field, "a tuple (kp, ki, kd) of real numbers")?;
-                pid = (a, b, c);
-            }
+    let d = SettingDict::read(v, &what)?;
+    let field = |key: &str| format!("{what}.{key}");
+    let name = match &d.name {
+        Some(v) => name_of(v, &field("name"))?,
+        None => format!("controller {k}"),
+    };
+    let kind = match &d.controller {
+        Some(v) => name_of(v, &field("controller"))?,
+        None => "fpid".to_string(),
+    };
+    let alpha = match &d.alpha {
+        Some(v) => f64_arg(v, &field("alpha"))?,
+        None => 1.0,
+    };
+    let mut gains = base.gains;
+    for (slot, v, key) in [
+        (&mut gains.kp, &d.kp, "kp"),
+        (&mut gains.kd, &d.kd, "kd"),
+        (&mut gains.ka, &d.ka, "ka"),
+        (&mut gains.kb, &d.kb, "kb"),
+    ] {
+        if let Some(v) = v {
+            *slot = f64_arg(v, &field(key))?;
         }
     }
+    let pid = match &d.pid_gains {
+        Some(v) => {
+            let [a, b, c] = reals::<3>(
+                v,
+                &field("pid_gains"),
+                "a tuple (kp, ki, kd) of real numbers",
+            )?;
+            (a, b, c)
+        }
+        None => study::DEFAULT_PID_GAINS,
+    };
     match kind.as_str() {
         "fpid" => {
             crate::control::FpidGains::new(gains.kp, gains.kd, gains.ka, gains.kb)
