@@ -60,7 +60,8 @@ macro_rules! dict_fields {
 }
 pub(super) use dict_fields;
 
-fn intensity_of(name: &str, param: &'static str) -> PyResult<Intensity> {
+/// The turbulence intensity named `name` (of [`Intensity::NAMES`]), for parameter `param`.
+pub(super) fn intensity_of(name: &str, param: &'static str) -> PyResult<Intensity> {
     Intensity::from_name(name).ok_or_else(|| {
         ParamError::formatted(
             param,
