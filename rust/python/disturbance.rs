@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
 use super::convert::f64_arg;
-use super::errors::type_error;
+use super::errors::{type_error, Wrap};
 use super::metrics::reals;
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{FlightSpec, Waypoints};
@@ -59,18 +59,6 @@ macro_rules! dict_fields {
     };
 }
 pub(super) use dict_fields;
-
-/// The turbulence intensity named `name` (of [`Intensity::NAMES`]), for parameter `param`.
-pub(super) fn intensity_of(name: &str, param: &'static str) -> PyResult<Intensity> {
-    Intensity::from_name(name).ok_or_else(|| {
-        ParamError::formatted(
-            param,
-            format!("{name:?}"),
-            Expected::OneOf(Intensity::NAMES),
-        )
-        .into()
-    })
-}
 
 /// The altitude of a course's start \[m\] (the turbulence tables' altitude by default).
 pub fn course_altitude(spec: &FlightSpec) -> f64 {
@@ -137,7 +125,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
     let turbulence = match &d.turbulence {
         None => None,
         Some(t) if t.is_instance_of::<PyString>() => {
-            let i = intensity_of(&name_of(t, "wind.turbulence")?, "wind.turbulence")?;
+            let i: Intensity = Wrap::arg(t, "wind.turbulence")?;
             Some(
                 Dryden::low_altitude(airspeed, altitude, i, None, None)
                     .map_err(|e| e.prefixed("wind."))?,
@@ -147,10 +135,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
             let td = TurbulenceDict::read(t, "wind.turbulence")?;
             let i = match &td.intensity {
                 None => Intensity::Light,
-                Some(n) => intensity_of(
-                    &name_of(n, "wind.turbulence.intensity")?,
-                    "wind.turbulence.intensity",
-                )?,
+                Some(n) => Wrap::arg(n, "wind.turbulence.intensity")?,
             };
             let sigma = td
                 .sigma
@@ -240,16 +225,7 @@ pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
         return Ok(Noise::default());
     };
     if v.is_instance_of::<PyString>() {
-        return match name_of(v, "noise")?.as_str() {
-            "off" => Ok(Noise::default()),
-            "consumer" => Ok(Noise::CONSUMER),
-            other => Err(ParamError::formatted(
-                "noise",
-                format!("{other:?}"),
-                Expected::OneOf(&["off", "consumer"]),
-            )
-            .into()),
-        };
+        return Wrap::arg(v, "noise");
     }
     let d = NoiseDict::read(v, "noise")?;
     let mut n = Noise {

@@ -3,7 +3,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use super::convert::{f64_args, int_arg};
-use super::disturbance::{intensity_of, name_of};
+use super::errors::Wrap;
 use super::interrupt::interruptible;
 use super::metrics::reals;
 use crate::uav::wind::{self, Dryden, Intensity, MAX_GUST_SAMPLES};
@@ -71,7 +71,7 @@ pub fn dryden_gusts<'py>(
     f64_args!(dt, airspeed, altitude);
     let intensity = match intensity.filter(|v| !v.is_none()) {
         None => Intensity::Light,
-        Some(v) => intensity_of(&name_of(v, "intensity")?, "intensity")?,
+        Some(v) => Wrap::arg(v, "intensity")?,
     };
     let triple = |v: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<[f64; 3]>> {
         v.filter(|v| !v.is_none())

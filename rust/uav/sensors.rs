@@ -28,7 +28,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::so3::hat;
 use super::state::State;
 use crate::check;
-use crate::error::{Expected, ParamError};
+use crate::error::{Expected, ParamError, UnknownName};
 use crate::random::SplitMix64;
 
 /// Longest measurement delay \[s\] (the delay line holds one state per physics step).
@@ -60,7 +60,24 @@ pub struct Noise {
 /// Largest standard deviation accepted (samples reach ~8 sigma and must stay finite).
 pub const MAX_SIGMA: f64 = 1e100;
 
+impl std::str::FromStr for Noise {
+    type Err = UnknownName;
+
+    /// The sensors named by one of [`Noise::PRESETS`]: `"off"` (exact) or `"consumer"`
+    /// ([`Noise::CONSUMER`]).
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        match name {
+            "off" => Ok(Noise::default()),
+            "consumer" => Ok(Noise::CONSUMER),
+            _ => Err(UnknownName::one_of(name, Noise::PRESETS)),
+        }
+    }
+}
+
 impl Noise {
+    /// The names of the sensor presets.
+    pub const PRESETS: &'static [&'static str] = &["off", "consumer"];
+
     /// A consumer GNSS receiver and MEMS IMU (module documentation).
     pub const CONSUMER: Noise = Noise {
         position: 0.2,

@@ -25,7 +25,7 @@
 use nalgebra::{Matrix2, Vector2, Vector3};
 
 use crate::check;
-use crate::error::{Expected, ParamError};
+use crate::error::{Expected, ParamError, UnknownName};
 use crate::random::SplitMix64;
 
 /// Metres per foot.
@@ -44,6 +44,15 @@ pub enum Intensity {
     Moderate,
     /// W20 = 45 kt.
     Severe,
+}
+
+impl std::str::FromStr for Intensity {
+    type Err = UnknownName;
+
+    /// The intensity of one of [`Intensity::NAMES`].
+    fn from_str(name: &str) -> Result<Self, UnknownName> {
+        Intensity::from_name(name).ok_or_else(|| UnknownName::one_of(name, Intensity::NAMES))
+    }
 }
 
 impl Intensity {
