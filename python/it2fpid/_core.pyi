@@ -627,13 +627,65 @@ def dryden_gusts(
     (the samples have the continuous autocovariance at every lag), seeded (seed 0 default;
     u, v, w from their own streams), Ctrl-C interruptible."""
 
-def fly(alpha1: float, alpha2: float, **kwargs: Any) -> Flight:
+def fly(
+    alpha1: float,
+    alpha2: float,
+    *,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
+) -> Flight:
     """One flight of three DI-IT2-FPID position sub-controllers (Fig. 6) through the
-    eq. (22) waypoints."""
+    eq. (22) waypoints (the parameters: ``help(it2fpid.fly)``)."""
 
 @overload
 def reproduce(
-    *, return_flights: Literal[False] = False, parallel: bool = True, **kwargs: Any
+    *,
+    return_flights: Literal[False] = False,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
 ) -> dict[str, Table2Row]:
     """Table II: {"PS-1": {...}, "PS-2": {...}, "PS-3": {...}}; PS-1 and PS-2 fly in lockstep
     on one core and PS-3 on the other (once PS-3 lands, the pair splits, one flight a core),
@@ -641,11 +693,62 @@ def reproduce(
 
 @overload
 def reproduce(
-    *, return_flights: Literal[True], parallel: bool = True, **kwargs: Any
+    *,
+    return_flights: Literal[True],
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
 ) -> tuple[dict[str, Table2Row], dict[str, Flight]]:
     """Table II and the three flights."""
 
-def sweep(*, parallel: bool = True, **kwargs: Any) -> SweepResult:
+def sweep(
+    *,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | list[float] | None = None,
+    kd: float | list[float] | None = None,
+    ka: float | list[float] | None = None,
+    kb: float | list[float] | None = None,
+    controller: Literal["fpid", "pid"] | None = None,
+    pid_gains: tuple[float, float, float] | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+    wind: str | WindSpec | None = None,
+    noise: str | NoiseSpec | None = None,
+    seed: int | None = None,
+    run: int | None = None,
+) -> SweepResult:
     """Every combination of the gain values given (each kp/kd/ka/kb a number or a list,
     default the preset's), PS-1..3 each, on both cores unless parallel=False."""
 
@@ -653,20 +756,55 @@ def montecarlo(
     controllers: list[str | ControllerSetting] | None = None,
     n_runs: int | None = None,
     *,
-    wind: str | WindSpec | None = None,
-    noise: str | NoiseSpec | None = None,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    seed: int | None = None,
+    parallel: bool = True,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
+) -> MonteCarloResult:
+    """Fly each controller (None: CONTROLLERS) through runs 0..n_runs-1 (None: 100) of seed
+    (0), paired: run k of every controller meets the same wind and sensor noise, whatever
+    n_runs and the threads; per-run metrics and per-controller summaries (the parameters:
+    ``help(it2fpid.montecarlo)``)."""
+
+def _montecarlo_runs(
+    controllers: list[str | ControllerSetting] | None,
+    n_runs: int | None,
+    start: int,
+    stop: int,
+    *,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
     seed: int | None = None,
     parallel: bool = True,
     **kwargs: Any,
-) -> MonteCarloResult:
-    """Fly each controller (None: CONTROLLERS) through runs 0..n_runs-1 (100) of seed (0):
-    run k of every controller meets the same wind and sensor noise (paired), whatever n_runs
-    and the threads. The vehicle has RotorS rotor drag unless vehicle= sets rotor_drag.
-    Per-run metrics (no time series) and per controller the mean, standard deviation and 95 %
-    bootstrap interval of each MONTECARLO_QUANTITIES entry, and paired differences a - b for
-    every pair. Other keywords: those of fly. n_runs < 1 or a bad value is a ValueError naming
-    it; Ctrl-C stops it (KeyboardInterrupt)."""
-
+) -> tuple[int, bytes]: ...
+def _montecarlo_result(
+    controllers: list[str | ControllerSetting] | None,
+    n_runs: int | None,
+    records: list[bytes],
+    *,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    seed: int | None = None,
+    **kwargs: Any,
+) -> MonteCarloResult: ...
 def tune(
     controller: str | ControllerSetting | None = None,
     *,
@@ -676,19 +814,46 @@ def tune(
     overshoot_weight: float | None = None,
     chains: int | None = None,
     parallel: bool = True,
-    wind: str | WindSpec | None = None,
-    noise: str | NoiseSpec | None = None,
-    **kwargs: Any,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    preset: Literal["calibrated", "saturated"] | None = None,
+    metrics: str | MetricDefinitions | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+    ka: float | None = None,
+    kb: float | None = None,
+    reference: Literal["step", "line"] | None = None,
+    speed: float | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
 ) -> TuneResult:
-    """Tune a controller's gains (None: "PS-2"; a name of CONTROLLERS or a setting, whose gains
-    start the search) on the course given by the fly keywords, with RotorS rotor drag.
+    """Tune a controller's gains (None: "PS-2") on the course, the same search for every
+    controller: budget (300) flights of chains (2) Nelder-Mead chains, cost error +
+    overshoot_weight (1) x mean overshoot; deterministic for a seed (0) whatever the threads
+    (the parameters: ``help(it2fpid.tune)``)."""
 
-    Cost: error + overshoot_weight (1) x mean overshoot; unstable flights cost 1000. The FPID's
-    kp, kd, ka, kb (and alpha when free_alpha) or the PID's kp, ki, kd in a log box, `chains`
-    (2) Nelder-Mead chains from the start and seeded random points, budget (300) flights in
-    all; deterministic for a seed (0) whatever the threads. The same search for every
-    controller, so that comparisons are between equally tuned controllers."""
-
+def _tune_phase(
+    phase: Literal["chains", "chain", "result"],
+    data: Any,
+    *,
+    controller: str | ControllerSetting | None = None,
+    free_alpha: bool = False,
+    budget: int | None = None,
+    seed: int | None = None,
+    overshoot_weight: float | None = None,
+    chains: int | None = None,
+    parallel: bool = True,
+    wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
+    noise: Literal["off", "consumer"] | NoiseSpec | None = None,
+    **kwargs: Any,
+) -> Any: ...
 def calibrate(
     *,
     budget: int | None = None,
@@ -700,7 +865,20 @@ def calibrate(
     references: list[str] | None = None,
     metrics: list[str] | None = None,
     parallel: bool = True,
-    **kwargs: Any,
+    kp: tuple[float, float] | None = None,
+    kd: tuple[float, float] | None = None,
+    ka: tuple[float, float] | None = None,
+    kb: tuple[float, float] | None = None,
+    speed: tuple[float, float] | None = None,
+    waypoints: ArrayLike | None = None,
+    n_waypoints: int | None = None,
+    hover_time: float | None = None,
+    integral_limit: float | None = None,
+    derivative_filter: float | None = None,
+    physics_dt: float | None = None,
+    control_dt: float | None = None,
+    vehicle: dict[str, Any] | None = None,
+    velocity_gains: dict[str, Any] | None = None,
 ) -> Calibration:
     """Search kp, kd, ka, kb, the reference (step, or line and its speed) and the metric
     definition (of METRIC_CHOICES, or the names given) for the closest match to Table II.

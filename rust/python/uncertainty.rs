@@ -1,30 +1,28 @@
 //! Tuning and Monte Carlo from Python: `tune`, `montecarlo` and their distributed phases.
-//! Dicts in, dicts out; the core validates and flies.
+//! Arguments in; the core validates, flies and builds the results, which convert by derive.
+//! The records workers send back are the core's bytes ([`study::Run::to_bytes`],
+//! [`study::Minimum::to_bytes`]), so a local study never builds its records as Python objects.
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyBytes, PyDict, PyString};
+use pyo3::IntoPyObject;
 
-use super::convert::{dict_arg, f64_arg, f64_args, int_arg};
-use super::disturbance::{course_altitude, name_of, noise_dict, noise_from, wind_dict, wind_from};
-use super::errors::{type_error, unknown_keyword};
+use super::convert::{f64_arg, f64_args, int_arg};
+use super::disturbance::{course_altitude, dict_fields, name_of, noise_from, wind_from};
+use super::errors::type_error;
 use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
+use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
 use crate::error::{Expected, ParamError};
-use crate::sim::study::{
-    self, AxisKind, Contender, FlightSpec, Stat, TuneKind, TuneOptions, QUANTITIES,
-};
+use crate::sim::disturbance::default_rotor_drag;
+use crate::sim::study::{self, AxisKind, Contender, FlightSpec, MonteCarlo, TuneKind, TuneOptions};
+use crate::uav::Wind;
 
 /// The names `controllers` may use.
 pub const CONTENDER_NAMES: [&str; 5] = ["PS-1", "PS-2", "PS-3", "T1", "PID"];
-const CONTENDER_KEYS: [&str; 8] = [
-    "name",
-    "controller",
-    "alpha",
-    "kp",
-    "kd",
-    "ka",
-    "kb",
-    "pid_gains",
-];
+dict_fields! {
+    /// A controller setting as a dict (`controllers=` items, `controller=` of `tune`).
+    SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains }
+}
 
 /// A named controller with `base`'s fuzzy gains (PS-1..3, T1) or the default PID.
 fn named_contender(name: &str, base: &FlightSpec) -> PyResult<Contender> {
@@ -46,7 +44,7 @@ fn named_contender(name: &str, base: &FlightSpec) -> PyResult<Contender> {
     Ok(c)
 }
 
-/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of [`CONTENDER_KEYS`]
+/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`
 /// (`controller` "fpid" (default) or "pid"; `alpha` default 1, the type-1 FPID; missing gains:
 /// `base`'s).
 pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyResult<Contender> {
@@ -54,33 +52,42 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     if v.is_instance_of::<PyString>() {
         return named_contender(&name_of(v, &what)?, base);
     }
-    let d = dict_arg(v, &what)?;
-    let mut name = format!("controller {k}");
-    let (mut kind, mut alpha, mut gains) = ("fpid".to_string(), 1.0, base.gains);
-    let mut pid = study::DEFAULT_PID_GAINS;
-    for (key, val) in d.iter() {
-        let key = name_of(&key, &format!("{what} key"))?;
-        if !CONTENDER_KEYS.contains(&key.as_str()) {
-            return Err(unknown_keyword(&what, &key, &CONTENDER_KEYS));
-        }
-        if val.is_none() {
-            continue;
-        }
-        let field = format!("{what}.{key}");
-        match key.as_str() {
-            "name" => name = name_of(&val, &field)?,
-            "controller" => kind = name_of(&val, &field)?,
-            "alpha" => alpha = f64_arg(&val, &field)?,
-            "kp" => gains.kp = f64_arg(&val, &field)?,
-            "kd" => gains.kd = f64_arg(&val, &field)?,
-            "ka" => gains.ka = f64_arg(&val, &field)?,
-            "kb" => gains.kb = f64_arg(&val, &field)?,
-            _ => {
-                let [a, b, c] = reals::<3>(&val, &field, "a tuple (kp, ki, kd) of real numbers")?;
-                pid = (a, b, c);
-            }
+    let d = SettingDict::read(v, &what)?;
+    let field = |key: &str| format!("{what}.{key}");
+    let name = match &d.name {
+        Some(v) => name_of(v, &field("name"))?,
+        None => format!("controller {k}"),
+    };
+    let kind = match &d.controller {
+        Some(v) => name_of(v, &field("controller"))?,
+        None => "fpid".to_string(),
+    };
+    let alpha = match &d.alpha {
+        Some(v) => f64_arg(v, &field("alpha"))?,
+        None => 1.0,
+    };
+    let mut gains = base.gains;
+    for (slot, v, key) in [
+        (&mut gains.kp, &d.kp, "kp"),
+        (&mut gains.kd, &d.kd, "kd"),
+        (&mut gains.ka, &d.ka, "ka"),
+        (&mut gains.kb, &d.kb, "kb"),
+    ] {
+        if let Some(v) = v {
+            *slot = f64_arg(v, &field(key))?;
         }
     }
+    let pid = match &d.pid_gains {
+        Some(v) => {
+            let [a, b, c] = reals::<3>(
+                v,
+                &field("pid_gains"),
+                "a tuple (kp, ki, kd) of real numbers",
+            )?;
+            (a, b, c)
+        }
+        None => study::DEFAULT_PID_GAINS,
+    };
     match kind.as_str() {
         "fpid" => {
             crate::control::FpidGains::new(gains.kp, gains.kd, gains.ka, gains.kb)
@@ -103,55 +110,24 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     }
 }
 
-/// A controller as the dict [`contender_from`] reads back.
-pub fn contender_dict<'py>(py: Python<'py>, c: &Contender) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("name", &c.name)?;
-    match c.axis {
-        AxisKind::Fuzzy => {
-            d.set_item("controller", "fpid")?;
-            d.set_item("alpha", c.fou.alpha1())?;
-            super::study::put_gains(&d, &c.gains)?;
-        }
-        AxisKind::Pid { kp, ki, kd } => {
-            d.set_item("controller", "pid")?;
-            d.set_item("pid_gains", (kp, ki, kd))?;
-        }
-    }
-    Ok(d)
+/// The flight keywords of a study (applied to a base spec): those of its signature, or the
+/// `**kwargs` of its hidden phases.
+type Flight<'a> = dyn Fn(FlightSpec) -> PyResult<FlightSpec> + 'a;
+
+/// The `**kwargs` of a hidden phase of `function` as its flight keywords, after
+/// [`refuse_study_keys`].
+fn phase_flight<'a>(
+    kwargs: Option<&'a Bound<'_, PyDict>>,
+    function: &'a str,
+) -> PyResult<impl Fn(FlightSpec) -> PyResult<FlightSpec> + 'a> {
+    refuse_study_keys(kwargs, function)?;
+    Ok(move |base| apply_flight_kwargs(base, kwargs, function, false))
 }
 
-fn stat_dict<'py>(py: Python<'py>, s: &Stat) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let f = |x: f64| Some(x).filter(|x| x.is_finite());
-    d.set_item("n", s.n)?;
-    d.set_item("mean", f(s.mean))?;
-    d.set_item("std", f(s.std))?;
-    d.set_item("ci", (f(s.ci.0), f(s.ci.1)))?;
-    Ok(d)
-}
-
-/// The keywords `montecarlo` and `tune` take for themselves.
-const STUDY_KEYS: [&str; 3] = ["wind", "noise", "seed"];
-
-/// The base spec of a study: the fly options, the vehicle with RotorS rotor drag unless the
-/// options set `rotor_drag`, and `wind`, `noise`, `seed`.
-fn study_spec(
-    kwargs: Option<&Bound<'_, PyDict>>,
-    function: &str,
-    wind: Option<&Bound<'_, PyAny>>,
-    noise: Option<&Bound<'_, PyAny>>,
-    seed: u64,
-) -> PyResult<FlightSpec> {
-    if let Some(kw) = kwargs {
-        for k in STUDY_KEYS {
-            if kw.contains(k)? {
-                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "{function}() takes {k:?} as its own keyword only once"
-                )));
-            }
-        }
-        // the study chooses these itself: the runs, and the controllers from its own argument
+/// A `TypeError` for a keyword a study sets itself (its runs, its controllers) or for any
+/// other keyword its signature does not name.
+fn refuse_study_keys(rest: Option<&Bound<'_, PyDict>>, function: &str) -> PyResult<()> {
+    if let Some(kw) = rest {
         for k in ["run", "controller", "pid_gains"] {
             if kw.contains(k)? {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
@@ -161,56 +137,28 @@ fn study_spec(
             }
         }
     }
+    Ok(())
+}
+
+/// The base spec of a study: the flight keywords over a vehicle with the study's rotor drag
+/// (the core's rule; a `vehicle` that states `rotor_drag` keeps its own), and `wind`,
+/// `noise`, `seed`.
+fn study_spec(
+    flight: &Flight<'_>,
+    wind: Option<&Bound<'_, PyAny>>,
+    noise: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+) -> PyResult<FlightSpec> {
     let mut base = FlightSpec::default();
-    base.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
-    let mut spec = super::study::apply_flight_kwargs(base, kwargs, function, false)?;
+    if let Some(drag) = default_rotor_drag(&Wind::default(), true) {
+        base.vehicle.rotor_drag = drag;
+    }
+    let mut spec = flight(base)?;
     spec.disturbance.wind = wind_from(wind, course_altitude(&spec))?;
     spec.disturbance.noise = noise_from(noise)?;
     spec.disturbance.seed = seed;
     spec.validate()?;
     Ok(spec)
-}
-
-fn runs_list<'py>(
-    py: Python<'py>,
-    contenders: &[Contender],
-    runs: &[study::Run],
-) -> PyResult<Bound<'py, PyList>> {
-    let out = PyList::empty(py);
-    for r in runs {
-        let d = PyDict::new(py);
-        d.set_item("controller", &contenders[r.controller].name)?;
-        d.set_item("run", r.run)?;
-        for (q, name) in QUANTITIES.iter().enumerate().take(5) {
-            d.set_item(*name, r.quantity(q))?;
-        }
-        d.set_item("stable", r.quantity(5) == Some(1.0))?;
-        d.set_item("bounded", r.quantity(6) == Some(1.0))?;
-        match &r.outcome {
-            Ok(m) => {
-                d.set_item("instability", m.instability.map(|i| i.to_string()))?;
-                d.set_item("failed", None::<String>)?;
-            }
-            Err(msg) => {
-                d.set_item("instability", "the flight failed")?;
-                d.set_item("failed", msg)?;
-            }
-        }
-        out.append(d)?;
-    }
-    Ok(out)
-}
-
-/// The units of the summarised quantities for a spec whose error is `error_unit`.
-fn units<'py>(py: Python<'py>, error_unit: &str) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (q, u) in QUANTITIES
-        .iter()
-        .zip([error_unit, "m", "m", "s", "s", "1", "1"])
-    {
-        d.set_item(*q, u)?;
-    }
-    Ok(d)
 }
 
 /// Everything `montecarlo` reads from its arguments: the spec, the controllers, `n_runs`.
@@ -226,17 +174,17 @@ fn mc_setup(
     wind: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-    kwargs: Option<&Bound<'_, PyDict>>,
+    flight: &Flight<'_>,
 ) -> PyResult<McSetup> {
     let n_runs = match n_runs.filter(|v| !v.is_none()) {
-        None => 100,
+        None => MonteCarlo::DEFAULT_RUNS,
         Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
     };
     let seed = match seed.filter(|v| !v.is_none()) {
         None => 0,
         Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
     };
-    let spec = study_spec(kwargs, "montecarlo", wind, noise, seed)?;
+    let spec = study_spec(flight, wind, noise, seed)?;
     let contenders: Vec<Contender> = match controllers.filter(|v| !v.is_none()) {
         None => CONTENDER_NAMES
             .iter()
@@ -275,172 +223,94 @@ fn mc_setup(
     })
 }
 
-fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
-    match d.get_item(key)? {
-        None => Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "invalid runs: a record without {key:?}"
-        ))),
-        Some(v) if v.is_none() => Ok(None),
-        Some(v) => Ok(Some(f64_arg(&v, &format!("runs[].{key}"))?)),
+flight_function! {
+    /// Fly controllers through paired Monte Carlo runs of wind and sensor noise.
+    ///
+    /// Run ``k`` of every controller meets the same realisation of ``wind`` and ``noise``
+    /// (the streams of ``(seed, k)``), whatever ``n_runs`` and the threads, so that
+    /// differences between controllers are measured on the same disturbances. Each flight
+    /// keeps its metrics (no time series); per controller the mean, standard deviation and
+    /// 95 % percentile-bootstrap interval of each of ``MONTECARLO_QUANTITIES``, and the
+    /// paired differences ``a - b`` for every pair. The vehicle has RotorS rotor drag
+    /// (``ROTORS_ROTOR_DRAG``) unless ``vehicle`` sets ``rotor_drag``. Ctrl-C stops it.
+    ///
+    /// Parameters
+    /// ----------
+    /// controllers : list of str or ControllerSetting, optional
+    ///     The controllers compared, each a name of ``CONTROLLERS`` (``"PS-1"``, ``"PS-2"``,
+    ///     ``"PS-3"``, ``"T1"``, ``"PID"``: the fuzzy ones with this call's gains) or a dict
+    ///     (``name``, ``controller`` ``"fpid"`` or ``"pid"``, ``alpha``, ``kp``, ``kd``,
+    ///     ``ka``, ``kb``, ``pid_gains``); names must differ. Default (None): all of
+    ///     ``CONTROLLERS``.
+    /// n_runs : int, optional
+    ///     Runs per controller, >= 1 (at most 10,000,000 flights in all). Default (None): 100.
+    /// wind : str or WindSpec, optional
+    ///     ``"calm"``, ``"light"``, ``"moderate"``, ``"severe"`` (the MIL-F-8785C mean wind
+    ///     and Dryden turbulence at the course's altitude, along +x) or a dict (``mean``
+    ///     [m/s], ``turbulence``, ``altitude`` [m], ``airspeed`` [m/s], ``gusts``). Default
+    ///     (None): calm.
+    /// noise : str or NoiseSpec, optional
+    ///     ``"off"``, ``"consumer"`` (``NOISE_PRESETS``) or a dict of standard deviations
+    ///     (``position`` [m], ``position_bias`` [m], ``bias_time`` [s], ``velocity`` [m/s],
+    ///     ``attitude`` [rad], ``rate`` [rad/s], ``gnss_rate`` [Hz], ``delay`` [s]). Default
+    ///     (None): exact sensors.
+    /// seed : int, optional
+    ///     Seed of the realisations and of the bootstrap, >= 0. Default (None): 0.
+    /// parallel : bool, default True
+    ///     Fly on every core (the result is the same bits either way).
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// MonteCarloResult
+    ///     ``controllers`` (the settings flown), ``n_runs``, ``seed``, ``wind``, ``noise``
+    ///     (as dicts that read back), ``quantities``, ``error_kind``, ``units``,
+    ///     ``confidence``, ``runs`` (one record per flight: ``controller``, ``run``, each
+    ///     quantity, ``instability``, ``failed``), ``summary`` (per controller ``n_failed``
+    ///     and a ``Stat`` per quantity: ``n``, ``mean``, ``std``, ``ci``) and
+    ///     ``differences`` (``Stat`` with ``a``, ``b``, ``quantity``).
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An argument of the wrong type, an unknown keyword, or ``run``, ``controller``,
+    ///     ``pid_gains`` (the study sets them).
+    /// ValueError
+    ///     A bad value (``n_runs`` < 1, an unknown controller name, ...), naming it.
+    /// KeyboardInterrupt
+    ///     Ctrl-C.
+    ///
+    /// Examples
+    /// --------
+    /// >>> mc = it2fpid.montecarlo(["PS-1", "PID"], 5, wind="light", noise="consumer")
+    /// >>> sorted(mc["summary"])
+    /// ['PID', 'PS-1']
+    study pub fn montecarlo<'py>(
+        py: Python<'py>,
+        controllers: Option<&Bound<'py, PyAny>>,
+        n_runs: Option<&Bound<'py, PyAny>>,
+        wind: Option<&Bound<'py, PyAny>>,
+        noise: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        parallel: bool,
+    ) signature (
+        controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true,
+    ) flight kw, rest rest -> PyResult<Bound<'py, PyAny>> {
+        refuse_study_keys(rest, "montecarlo")?;
+        reject_unknown(rest, "montecarlo")?;
+        let flight = |base| kw.apply(base, false);
+        let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
+        let mc = interruptible(py, |c| {
+            study::montecarlo(&s.spec, &s.contenders, s.n_runs, parallel, c)
+        })??;
+        Ok(mc.into_pyobject(py)?.into_any())
     }
 }
 
-/// The result dict of `montecarlo` from the run records (in any order; each (controller,
-/// run) exactly once): the same bits whether the records were flown here or on workers.
-fn mc_result<'py>(
-    py: Python<'py>,
-    setup: &McSetup,
-    records: &Bound<'py, PyList>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let McSetup {
-        spec,
-        contenders,
-        n_runs,
-    } = setup;
-    let n = *n_runs as usize;
-    let names: Vec<String> = contenders.iter().map(|c| c.name.clone()).collect();
-    if (names.len() as u128) * (n as u128) > study::MAX_FLIGHTS as u128 {
-        return Err(ParamError::new(
-            "n_runs",
-            n,
-            Expected::Custom(
-                format!(
-                    "must be at most {} with {} controllers",
-                    study::MAX_FLIGHTS / names.len().max(1),
-                    names.len()
-                )
-                .into(),
-            ),
-        )
-        .into());
-    }
-    let mut slots: Vec<Option<(study::RunValues, Bound<'py, PyAny>)>> =
-        (0..names.len() * n).map(|_| None).collect();
-    for item in records.iter() {
-        let d = dict_arg(&item, "runs[]")?;
-        let name: String = name_of(
-            &d.get_item("controller")?.ok_or_else(|| {
-                pyo3::exceptions::PyValueError::new_err("a run without controller")
-            })?,
-            "runs[].controller",
-        )?;
-        let c = names.iter().position(|x| *x == name).ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!("a run of unknown controller {name:?}"))
-        })?;
-        let k = match d.get_item("run")? {
-            Some(v) => int_arg(&v, "runs[].run", 0, n as u64 - 1)? as usize,
-            None => return Err(pyo3::exceptions::PyValueError::new_err("a run without run")),
-        };
-        let mut values = [None; QUANTITIES.len()];
-        for (q, key) in QUANTITIES.iter().enumerate().take(5) {
-            values[q] = get_f64(d, key)?;
-        }
-        let flag = |key: &str| -> PyResult<f64> {
-            Ok(
-                if d.get_item(key)?
-                    .is_some_and(|v| v.is_truthy().unwrap_or(false))
-                {
-                    1.0
-                } else {
-                    0.0
-                },
-            )
-        };
-        values[5] = Some(flag("stable")?);
-        values[6] = Some(flag("bounded")?);
-        let failed = d.get_item("failed")?.is_some_and(|v| !v.is_none());
-        let slot = &mut slots[c * n + k];
-        if slot.is_some() {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "run {k} of {name:?} given twice"
-            )));
-        }
-        *slot = Some((study::RunValues { values, failed }, item.clone()));
-    }
-    let mut values = Vec::with_capacity(slots.len());
-    let ordered = PyList::empty(py);
-    for (i, s) in slots.into_iter().enumerate() {
-        let (v, rec) = s.ok_or_else(|| {
-            pyo3::exceptions::PyValueError::new_err(format!(
-                "run {} of {:?} is missing",
-                i % n,
-                names[i / n]
-            ))
-        })?;
-        values.push(v);
-        ordered.append(rec)?;
-    }
-    let seed = spec.disturbance.seed;
-    let (summaries, differences) =
-        interruptible(py, |c| study::summarise(&names, &values, n, seed, c))?
-            .ok_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(()))?;
-    let d = PyDict::new(py);
-    let cs = PyList::empty(py);
-    for c in contenders {
-        cs.append(contender_dict(py, c)?)?;
-    }
-    d.set_item("controllers", cs)?;
-    d.set_item("n_runs", n_runs)?;
-    d.set_item("seed", seed)?;
-    d.set_item("wind", wind_dict(py, &spec.disturbance.wind)?)?;
-    d.set_item("noise", noise_dict(py, &spec.disturbance.noise)?)?;
-    d.set_item("quantities", QUANTITIES.to_vec())?;
-    let unit = if spec.metrics.error.name() == "mse" {
-        "m^2"
-    } else {
-        "m"
-    };
-    d.set_item("error_kind", spec.metrics.error.name())?;
-    d.set_item("units", units(py, unit)?)?;
-    d.set_item("confidence", study::CONFIDENCE)?;
-    d.set_item("runs", ordered)?;
-    let summary = PyDict::new(py);
-    for s in &summaries {
-        let sd = PyDict::new(py);
-        sd.set_item("n_failed", s.n_failed)?;
-        for (q, st) in QUANTITIES.iter().zip(&s.stats) {
-            sd.set_item(*q, stat_dict(py, st)?)?;
-        }
-        summary.set_item(&s.name, sd)?;
-    }
-    d.set_item("summary", summary)?;
-    let diffs = PyList::empty(py);
-    for p in &differences {
-        let pd = stat_dict(py, &p.stat)?;
-        pd.set_item("a", &names[p.a])?;
-        pd.set_item("b", &names[p.b])?;
-        pd.set_item("quantity", QUANTITIES[p.quantity])?;
-        diffs.append(pd)?;
-    }
-    d.set_item("differences", diffs)?;
-    Ok(d)
-}
-
-/// Fly `controllers` through `n_runs` paired realisations of `wind` and `noise`. See the stub.
-#[pyfunction]
-#[pyo3(signature = (controllers=None, n_runs=None, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
-#[allow(clippy::too_many_arguments)]
-pub fn montecarlo<'py>(
-    py: Python<'py>,
-    controllers: Option<&Bound<'py, PyAny>>,
-    n_runs: Option<&Bound<'py, PyAny>>,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    parallel: bool,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    let runs = interruptible(py, |c| {
-        study::montecarlo_runs(&setup.spec, &setup.contenders, 0..setup.n_runs, parallel, c)
-    })??;
-    let records = runs_list(py, &setup.contenders, &runs)?;
-    mc_result(py, &setup, &records)
-}
-
-/// Runs `start..stop` of every controller of a `montecarlo` call, as its run records: the
-/// unit of work of a distributed Monte Carlo (`it2fpid.montecarlo(..., executor=...)`).
-/// `stop = start` checks the arguments and flies nothing.
+/// `(n_runs, runs)`: the run count of a `montecarlo` call and its runs `start..stop` of every
+/// controller as bytes, the unit of work of a distributed Monte Carlo
+/// (`it2fpid.montecarlo(..., executor=...)`). `stop = start` checks the arguments and flies
+/// nothing.
 #[pyfunction]
 #[pyo3(signature = (controllers, n_runs, start, stop, *, wind=None, noise=None, seed=None, parallel=true, **kwargs))]
 #[allow(clippy::too_many_arguments)]
@@ -455,21 +325,25 @@ pub fn _montecarlo_runs<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     parallel: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyList>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    if start > stop || stop > setup.n_runs {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "invalid runs {start}..{stop}: must lie within 0..n_runs = 0..{}",
-            setup.n_runs
-        )));
+) -> PyResult<(u64, Bound<'py, PyBytes>)> {
+    let flight = phase_flight(kwargs, "montecarlo")?;
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
+    if start > stop || stop > s.n_runs {
+        return Err(ParamError::formatted(
+            "runs",
+            format!("{start}..{stop}"),
+            Expected::Custom(format!("must lie within 0..n_runs = 0..{}", s.n_runs).into()),
+        )
+        .into());
     }
     let runs = interruptible(py, |c| {
-        study::montecarlo_runs(&setup.spec, &setup.contenders, start..stop, parallel, c)
+        study::montecarlo_runs(&s.spec, &s.contenders, start..stop, parallel, c)
     })??;
-    runs_list(py, &setup.contenders, &runs)
+    Ok((s.n_runs, PyBytes::new(py, &study::Run::to_bytes(&runs))))
 }
 
-/// The result of a `montecarlo` call from its run records (gathered from workers).
+/// The result of a `montecarlo` call from the run records of [`_montecarlo_runs`] (gathered
+/// from workers, in any order).
 #[pyfunction]
 #[pyo3(signature = (controllers, n_runs, records, *, wind=None, noise=None, seed=None, **kwargs))]
 #[allow(clippy::too_many_arguments)]
@@ -477,14 +351,23 @@ pub fn _montecarlo_result<'py>(
     py: Python<'py>,
     controllers: Option<&Bound<'py, PyAny>>,
     n_runs: Option<&Bound<'py, PyAny>>,
-    records: &Bound<'py, PyList>,
+    records: Vec<Bound<'py, PyBytes>>,
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let setup = mc_setup(controllers, n_runs, wind, noise, seed, kwargs)?;
-    mc_result(py, &setup, records)
+) -> PyResult<Bound<'py, PyAny>> {
+    let flight = phase_flight(kwargs, "montecarlo")?;
+    let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
+    let mut runs = Vec::new();
+    for r in &records {
+        let bytes = r.as_bytes();
+        runs.extend(study::Run::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?);
+    }
+    let mc = interruptible(py, |c| {
+        MonteCarlo::from_runs(&s.spec, &s.contenders, s.n_runs, runs, c)
+    })??;
+    Ok(mc.into_pyobject(py)?.into_any())
 }
 
 /// Everything `tune` reads from its arguments.
@@ -508,7 +391,7 @@ fn tune_setup(
     parallel: bool,
     wind: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
-    kwargs: Option<&Bound<'_, PyDict>>,
+    flight: &Flight<'_>,
 ) -> PyResult<TuneSetup> {
     let mut options = TuneOptions {
         parallel,
@@ -528,7 +411,7 @@ fn tune_setup(
         options.overshoot_weight = w;
     }
     options.validate()?;
-    let spec = study_spec(kwargs, "tune", wind, noise, 0)?;
+    let spec = study_spec(flight, wind, noise, 0)?;
     let start = match controller.filter(|v| !v.is_none()) {
         None => named_contender("PS-2", &spec)?,
         Some(v) => contender_from(v, 0, &spec)
@@ -550,30 +433,146 @@ fn tune_setup(
     })
 }
 
-fn tune_dict<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("controller", contender_dict(py, &t.contender)?)?;
-    d.set_item("cost", t.cost)?;
-    d.set_item("initial_cost", t.initial_cost)?;
-    d.set_item("evaluations", t.evaluations)?;
-    d.set_item("free_alpha", s.free_alpha)?;
-    d.set_item("budget", s.options.budget)?;
-    d.set_item("seed", s.options.seed)?;
-    d.set_item("overshoot_weight", s.options.overshoot_weight)?;
-    let flight_time = s.spec.course.reference()?.duration();
-    d.set_item("metrics", metrics_dict(py, &t.metrics, flight_time)?)?;
-    Ok(d)
+/// The result of `tune` (as a dict).
+#[derive(IntoPyObject)]
+pub struct TuneResult<'py> {
+    controller: Bound<'py, PyAny>,
+    cost: f64,
+    initial_cost: f64,
+    evaluations: usize,
+    free_alpha: bool,
+    budget: usize,
+    seed: u64,
+    overshoot_weight: f64,
+    metrics: Bound<'py, PyDict>,
 }
 
-/// Tune one controller's gains on the course. See the stub.
+fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<TuneResult<'py>> {
+    let flight_time = s.spec.course.reference()?.duration();
+    Ok(TuneResult {
+        controller: t.contender.setting().into_pyobject(py)?,
+        cost: t.cost,
+        initial_cost: t.initial_cost,
+        evaluations: t.evaluations,
+        free_alpha: s.free_alpha,
+        budget: s.options.budget,
+        seed: s.options.seed,
+        overshoot_weight: s.options.overshoot_weight,
+        metrics: metrics_dict(py, &t.metrics, flight_time)?,
+    })
+}
+
+flight_function! {
+    /// Tune one controller's gains on the course, the same way for every controller, so that
+    /// comparisons are between equally tuned controllers.
+    ///
+    /// Cost of a flight: its error (the metric definitions' first row) plus
+    /// ``overshoot_weight`` times its mean overshoot [m]; an unstable or failed flight costs
+    /// 1000. The FPID's ``kp``, ``kd``, ``ka``, ``kb`` (and ``alpha`` in [0.05, 1] when
+    /// ``free_alpha``) or the PID's ``kp``, ``ki``, ``kd`` are searched in a log box by
+    /// ``chains`` Nelder-Mead chains, the first from the given gains, the others from seeded
+    /// random points, ``budget`` flights in all; deterministic for a seed whatever the
+    /// threads. The vehicle has RotorS rotor drag unless ``vehicle`` sets ``rotor_drag``.
+    ///
+    /// Parameters
+    /// ----------
+    /// controller : str or ControllerSetting, optional
+    ///     The controller whose gains start the search: a name of ``CONTROLLERS`` or a dict
+    ///     (as an item of ``montecarlo``'s ``controllers``). Default (None): ``"PS-2"``.
+    /// free_alpha : bool, default False
+    ///     Search the FPID's ``alpha1 = alpha2`` too (else it stays the controller's).
+    /// budget : int, optional
+    ///     Flights the search may fly, at least 10 per chain and at most 1,000,000. Default
+    ///     (None): 300.
+    /// seed : int, optional
+    ///     Seed of the chains' random starts, >= 0. Default (None): 0.
+    /// overshoot_weight : float, optional
+    ///     Weight of the mean overshoot in the cost [1], finite and >= 0. Default (None): 1.
+    /// chains : int, optional
+    ///     Nelder-Mead chains, 1 to 64. Default (None): 2.
+    /// parallel : bool, default True
+    ///     Run the chains on every core (the result is the same bits either way).
+    /// wind : str or WindSpec, optional
+    ///     The wind the course is flown in, as for ``montecarlo``. Default (None): calm.
+    /// noise : str or NoiseSpec, optional
+    ///     The sensor noise, as for ``montecarlo``. Default (None): exact sensors.
+    @flight_parameters
+    ///
+    /// Returns
+    /// -------
+    /// TuneResult
+    ///     ``controller`` (the tuned setting, a valid ``controllers`` item), ``cost``,
+    ///     ``initial_cost`` (of the starting gains), ``evaluations``, ``free_alpha``,
+    ///     ``budget``, ``seed``, ``overshoot_weight`` and ``metrics`` (the tuned flight's).
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An argument of the wrong type, an unknown keyword, or ``run``, ``controller``
+    ///     given as a flight keyword, ``pid_gains`` (the study sets them).
+    /// ValueError
+    ///     A bad value (``budget`` below 10 per chain, a negative ``overshoot_weight``,
+    ///     ...), naming it.
+    /// KeyboardInterrupt
+    ///     Ctrl-C.
+    ///
+    /// Examples
+    /// --------
+    /// >>> t = it2fpid.tune("PS-1", budget=40, n_waypoints=2)
+    /// >>> t["cost"] <= t["initial_cost"]
+    /// True
+    study pub fn tune<'py>(
+        py: Python<'py>,
+        controller: Option<&Bound<'py, PyAny>>,
+        free_alpha: bool,
+        budget: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        overshoot_weight: Option<&Bound<'py, PyAny>>,
+        chains: Option<&Bound<'py, PyAny>>,
+        parallel: bool,
+        wind: Option<&Bound<'py, PyAny>>,
+        noise: Option<&Bound<'py, PyAny>>,
+    ) signature (
+        controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
+        chains=None, parallel=true, wind=None, noise=None,
+    ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
+        refuse_study_keys(rest, "tune")?;
+        reject_unknown(rest, "tune")?;
+        let s = tune_setup(
+            py,
+            controller,
+            free_alpha,
+            budget,
+            seed,
+            overshoot_weight,
+            chains,
+            parallel,
+            wind,
+            noise,
+            &|base| kw.apply(base, false),
+        )?;
+        let name = s.start.name.clone();
+        let t = interruptible(py, |c| {
+            study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
+        })??;
+        tune_result(py, &s, t)
+    }
+}
+
+/// One phase of a `tune` call (its keywords), the units of work of a distributed tuning:
+/// `"chains"` -> the number of chains; `"chain"`, data `j` -> the result of chain `j` as bytes
+/// ([`study::Minimum::to_bytes`]); `"result"`, data the chains' bytes in order -> the result
+/// of `tune`.
 #[pyfunction]
 #[pyo3(signature = (
-    controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-    chains=None, parallel=true, wind=None, noise=None, **kwargs
+    phase, data, *, controller=None, free_alpha=false, budget=None, seed=None,
+    overshoot_weight=None, chains=None, parallel=true, wind=None, noise=None, **kwargs
 ))]
 #[allow(clippy::too_many_arguments)]
-pub fn tune<'py>(
+pub fn _tune_phase<'py>(
     py: Python<'py>,
+    phase: &str,
+    data: &Bound<'py, PyAny>,
     controller: Option<&Bound<'py, PyAny>>,
     free_alpha: bool,
     budget: Option<&Bound<'py, PyAny>>,
@@ -584,7 +583,8 @@ pub fn tune<'py>(
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    let flight = phase_flight(kwargs, "tune")?;
     let s = tune_setup(
         py,
         controller,
@@ -596,65 +596,7 @@ pub fn tune<'py>(
         parallel,
         wind,
         noise,
-        kwargs,
-    )?;
-    let name = s.start.name.clone();
-    let t = interruptible(py, |c| {
-        study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
-    })??;
-    tune_dict(py, &s, t)
-}
-
-/// The keywords of `tune` itself (the others are the flight's).
-const TUNE_OWN: [&str; 9] = [
-    "controller",
-    "free_alpha",
-    "budget",
-    "seed",
-    "overshoot_weight",
-    "chains",
-    "parallel",
-    "wind",
-    "noise",
-];
-
-/// One phase of a `tune` call (its keywords in `kwargs`), the units of work of a distributed
-/// tuning: `"chains"` -> the number of chains; `"chain"`, data `j` -> `(x, cost, evaluations)`
-/// of chain `j`; `"result"`, data the chains' triples in order -> the result of `tune`.
-#[pyfunction]
-#[pyo3(signature = (phase, data, **kwargs))]
-pub fn _tune_phase<'py>(
-    py: Python<'py>,
-    phase: &str,
-    data: &Bound<'py, PyAny>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let (own, rest) = (PyDict::new(py), PyDict::new(py));
-    if let Some(kw) = kwargs {
-        for (k, v) in kw.iter() {
-            let key: String = k.extract()?;
-            let to = if TUNE_OWN.contains(&key.as_str()) {
-                &own
-            } else {
-                &rest
-            };
-            to.set_item(k, v)?;
-        }
-    }
-    let g = |k: &str| own.get_item(k).ok().flatten();
-    let flag = |k: &str, default: bool| g(k).map_or(Ok(default), |v| v.is_truthy());
-    let s = tune_setup(
-        py,
-        g("controller").as_ref(),
-        flag("free_alpha", false)?,
-        g("budget").as_ref(),
-        g("seed").as_ref(),
-        g("overshoot_weight").as_ref(),
-        g("chains").as_ref(),
-        flag("parallel", true)?,
-        g("wind").as_ref(),
-        g("noise").as_ref(),
-        Some(&rest),
+        &flight,
     )?;
     let name = s.start.name.clone();
     match phase {
@@ -664,22 +606,28 @@ pub fn _tune_phase<'py>(
             let m = interruptible(py, |c| {
                 study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
             })??;
-            Ok((m.x, m.f, m.evaluations).into_pyobject(py)?.into_any())
+            Ok(PyBytes::new(py, &m.to_bytes()).into_any())
         }
         "result" => {
-            let found: Vec<(Vec<f64>, f64, usize)> = data.extract()?;
+            let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
             let minima: Vec<study::Minimum> = found
-                .into_iter()
-                .map(|(x, f, evaluations)| study::Minimum { x, f, evaluations })
-                .collect();
+                .iter()
+                .map(|b| {
+                    let bytes = b.as_bytes();
+                    study::Minimum::from_bytes(bytes).map_err(|e| e.named("chains", bytes.len()))
+                })
+                .collect::<Result<_, _>>()?;
             let t = interruptible(py, |c| {
                 study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
             })??;
-            Ok(tune_dict(py, &s, t)?.into_any())
+            Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
         }
-        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "unknown phase {other:?}"
-        ))),
+        other => Err(ParamError::formatted(
+            "phase",
+            format!("{other:?}"),
+            Expected::OneOf(&["chains", "chain", "result"]),
+        )
+        .into()),
     }
 }
 
