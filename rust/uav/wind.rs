@@ -329,14 +329,17 @@ pub fn dryden_gusts(
             Expected::Custom(format!("{n} x 3 samples cannot be allocated ({e})").into()),
         )
     })?;
-    out.resize(3 * n, 0.0);
-    for i in 0..3 {
-        let mut process = ComponentProcess::new(i, field, dt, seed, i as u64)?;
-        for k in 0..n {
-            if k % 65536 == 65535 && interrupted() {
-                return Ok(None);
-            }
-            out[3 * k + i] = process.next_sample();
+    // the three components advance together and the buffer fills as it goes, rather than
+    // being zeroed first: zeroing 3 n samples up front is a pass over memory (seconds for
+    // 1e8 samples on a busy machine) that no Ctrl-C can stop
+    let [u, v, w] = [0, 1, 2].map(|i| ComponentProcess::new(i, field, dt, seed, i as u64));
+    let mut processes = [u?, v?, w?];
+    for k in 0..n {
+        if k % 65536 == 65535 && interrupted() {
+            return Ok(None);
+        }
+        for p in &mut processes {
+            out.push(p.next_sample());
         }
     }
     Ok(Some(out))
@@ -503,6 +506,26 @@ mod tests {
             let s = dryden_gusts(100, dt, &d, 1, &|| false).unwrap().unwrap();
             assert!(s.iter().all(|x| x.is_finite()), "{airspeed} {length} {dt}");
         }
+    }
+
+    #[test]
+    fn each_component_is_its_process_alone() {
+        // the components are drawn together, row by row; each must be the bits of its own
+        // stream drawn alone, and an interruption returns nothing
+        let d = Dryden::low_altitude(8.0, 30.0, Intensity::Moderate, None, None).unwrap();
+        let n = 70_000;
+        let all = dryden_gusts(n, 0.01, &d, 3, &|| false).unwrap().unwrap();
+        for i in 0..3 {
+            let mut p = ComponentProcess::new(i, &d, 0.01, 3, i as u64).unwrap();
+            for k in 0..n {
+                assert_eq!(
+                    all[3 * k + i].to_bits(),
+                    p.next_sample().to_bits(),
+                    "{i} {k}"
+                );
+            }
+        }
+        assert_eq!(dryden_gusts(n, 0.01, &d, 3, &|| true).unwrap(), None);
     }
 
     #[test]
