@@ -1,13 +1,13 @@
 //! Metric definitions and results from and to Python: `metrics=` (a dict of definitions, or
 //! the name of one of the stated list), and the `metrics` dict of a flight.
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 use super::convert::f64_arg;
 use super::errors::{type_error, unknown_keyword};
 use crate::error::{Expected, ParamError};
 use crate::sim::metrics::{ErrorKind, FlightMetrics, MetricSpec, StepMetrics, TimeOrigin};
-use crate::sim::study::{metric_choices, Summary};
+use crate::sim::study::metric_choices;
 
 /// The keys of a `metrics=` dict.
 pub const METRIC_KEYS: [&str; 10] = [
@@ -163,67 +163,83 @@ pub fn metric_name(m: &MetricSpec) -> String {
 
 /// The definitions as a dict of [`METRIC_KEYS`] (plus `name`), accepted back by
 /// [`metric_spec_from`].
-pub fn metric_spec_dict<'py>(py: Python<'py>, m: &MetricSpec) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("name", metric_name(m))?;
-    d.set_item("axes", m.axes_name())?;
-    d.set_item("min_step", m.min_step)?;
-    d.set_item("max_step", Some(m.max_step).filter(|x| x.is_finite()))?;
-    d.set_item("origin", m.origin.name())?;
-    d.set_item("rise", m.rise)?;
-    d.set_item("band", m.band)?;
-    d.set_item("error", m.error.name())?;
-    d.set_item("tail", m.tail)?;
-    d.set_item("divergence_factor", m.divergence_factor)?;
-    d.set_item("growth_factor", m.growth_factor)?;
-    Ok(d)
+#[derive(IntoPyObject)]
+pub struct Definitions {
+    name: String,
+    axes: String,
+    min_step: f64,
+    /// `None`: no upper bound.
+    max_step: Option<f64>,
+    origin: &'static str,
+    rise: (f64, f64),
+    band: f64,
+    error: &'static str,
+    tail: f64,
+    divergence_factor: f64,
+    growth_factor: f64,
 }
 
-/// The four rows of Table II, the error and the stability of one flight.
-pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("mse", s.mse)?;
-    d.set_item("error", s.error)?;
-    d.set_item("overshoot", s.overshoot)?;
-    d.set_item("rise_time", s.rise_time)?;
-    d.set_item("settling_time", s.settling_time)?;
-    d.set_item("stable", s.stable)?;
-    Ok(d)
-}
-
-fn step_dict<'py>(py: Python<'py>, s: &StepMetrics) -> PyResult<Bound<'py, PyDict>> {
-    let e = PyDict::new(py);
-    e.set_item("axis", ["x", "y", "z"][s.axis])?;
-    e.set_item("t0", s.t0)?;
-    e.set_item("delta", s.delta)?;
-    e.set_item("overshoot", s.overshoot)?;
-    e.set_item("rise_time", s.rise_time)?;
-    e.set_item("settling_time", s.settling_time)?;
-    e.set_item("crossings", s.crossings)?;
-    e.set_item("residual", s.residual)?;
-    e.set_item("offset", s.offset)?;
-    // infinite: the earlier quarter was flat (None, as JSON has no infinity)
-    e.set_item("growth", Some(s.growth).filter(|g| g.is_finite()))?;
-    Ok(e)
+impl From<&MetricSpec> for Definitions {
+    fn from(m: &MetricSpec) -> Self {
+        Definitions {
+            name: metric_name(m),
+            axes: m.axes_name(),
+            min_step: m.min_step,
+            max_step: Some(m.max_step).filter(|x| x.is_finite()),
+            origin: m.origin.name(),
+            rise: m.rise,
+            band: m.band,
+            error: m.error.name(),
+            tail: m.tail,
+            divergence_factor: m.divergence_factor,
+            growth_factor: m.growth_factor,
+        }
+    }
 }
 
 /// The `metrics` dict of a flight: the summary, `error_kind`, `flight_time`, `max_error`,
 /// `instability` (a sentence or None), `definitions` and the per-event `steps`.
+#[derive(IntoPyObject)]
+pub struct MetricsOut {
+    mse: f64,
+    error: f64,
+    overshoot: f64,
+    rise_time: Option<f64>,
+    settling_time: Option<f64>,
+    stable: bool,
+    error_kind: &'static str,
+    flight_time: f64,
+    max_error: f64,
+    instability: Option<String>,
+    definitions: Definitions,
+    steps: Vec<StepMetrics>,
+}
+
+impl MetricsOut {
+    /// The metrics of a flight that lasted `flight_time` \[s\].
+    pub fn new(m: &FlightMetrics, flight_time: f64) -> Self {
+        MetricsOut {
+            mse: m.mse,
+            error: m.error,
+            overshoot: m.overshoot,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+            stable: m.is_stable(),
+            error_kind: m.spec.error.name(),
+            flight_time,
+            max_error: m.max_error,
+            instability: m.instability.map(|i| i.to_string()),
+            definitions: Definitions::from(&m.spec),
+            steps: m.steps.clone(),
+        }
+    }
+}
+
+/// [`MetricsOut`] as a dict.
 pub fn metrics_dict<'py>(
     py: Python<'py>,
     m: &FlightMetrics,
     flight_time: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let d = summary_dict(py, &Summary::from(m))?;
-    d.set_item("error_kind", m.spec.error.name())?;
-    d.set_item("flight_time", flight_time)?;
-    d.set_item("max_error", m.max_error)?;
-    d.set_item("instability", m.instability.map(|i| i.to_string()))?;
-    d.set_item("definitions", metric_spec_dict(py, &m.spec)?)?;
-    let steps = PyList::empty(py);
-    for s in &m.steps {
-        steps.append(step_dict(py, s)?)?;
-    }
-    d.set_item("steps", steps)?;
-    Ok(d)
+    MetricsOut::new(m, flight_time).into_pyobject(py)
 }

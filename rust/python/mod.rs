@@ -4,6 +4,8 @@
 //! results out, core errors to Python exceptions in one place ([`errors`]). Defaults,
 //! validation and the maths live in the core; the facts of the paper are exported from it
 //! as constants.
+use std::borrow::Cow;
+
 use pyo3::prelude::*;
 
 mod arrays;
@@ -14,17 +16,30 @@ mod errors;
 mod fuzzy;
 mod interrupt;
 mod metrics;
-mod sim;
+pub(crate) mod sim;
 mod study;
 mod threads;
 mod uav;
 mod uncertainty;
 mod wind;
 
+/// An axis index (0, 1, 2) by name ("x", "y", "z"): a field converter of the derived dicts.
+pub(crate) fn axis_name<'py>(i: Cow<'_, usize>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(pyo3::types::PyString::new(py, ["x", "y", "z"][*i % 3]).into_any())
+}
+
+/// A float, or `None` when it is not finite (JSON has no infinity): a field converter of the
+/// derived dicts.
+pub(crate) fn finite_or_none<'py>(x: Cow<'_, f64>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match Some(*x).filter(|x| x.is_finite()) {
+        Some(x) => pyo3::types::PyFloat::new(py, x).into_any(),
+        None => py.None().into_bound(py),
+    })
+}
+
 #[pymodule]
 mod _core {
     use pyo3::prelude::*;
-    use pyo3::types::PyDict;
 
     #[pymodule_export]
     use super::control::{PyFuzzyPid, PyPid, PyVelocityController};
@@ -106,9 +121,10 @@ mod _core {
         crate::sim::study::max_lanes()
     }
 
+    use super::study::{Named, SetupOut};
     use crate::sim::study::{
         metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
-        PAPER_TABLE_II, PRESETS,
+        PAPER_TABLE_II, PRESETS, PRESET_NAMES,
     };
     use crate::uav::Envelope;
 
@@ -123,71 +139,37 @@ mod _core {
         // first karnik_mendel of a process), so it is loaded here, at import, once
         let _ = numpy::PyArray1::<f64>::zeros(py, [0], false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        let settings = PyDict::new(py);
-        for s in PAPER_SETTINGS {
-            settings.set_item(s.name, (s.alpha, s.alpha))?;
-        }
-        m.add("PAPER_SETTINGS", settings)?;
-        let table = PyDict::new(py);
-        for (s, row) in PAPER_SETTINGS.iter().zip(PAPER_TABLE_II) {
-            let r = PyDict::new(py);
-            r.set_item("mse", row.mse)?;
-            r.set_item("overshoot", row.overshoot)?;
-            r.set_item("rise_time", row.rise_time)?;
-            r.set_item("settling_time", row.settling_time)?;
-            table.set_item(s.name, r)?;
-        }
-        m.add("PAPER_TABLE_II", table)?;
+        let names = PAPER_SETTINGS.map(|s| s.name);
+        m.add(
+            "PAPER_SETTINGS",
+            Named::of(names, PAPER_SETTINGS.map(|s| (s.alpha, s.alpha))),
+        )?;
+        m.add("PAPER_TABLE_II", Named::of(names, PAPER_TABLE_II))?;
         let g = DEFAULT_GAINS;
-        let gains = PyDict::new(py);
-        for (k, v) in [("kp", g.kp), ("kd", g.kd), ("ka", g.ka), ("kb", g.kb)] {
-            gains.set_item(k, v)?;
-        }
+        let gains = Named::of(["kp", "kd", "ka", "kb"], [g.kp, g.kd, g.ka, g.kb]);
         m.add("DEFAULT_GAINS", gains)?;
-        let grid_of = |g| -> PyResult<Bound<'_, PyDict>> {
-            let grid = PyDict::new(py);
-            for (k, v) in ["kp", "kd", "ka", "kb"].into_iter().zip(sweep_values(g)) {
-                grid.set_item(k, v)?;
-            }
-            Ok(grid)
-        };
-        m.add("DEFAULT_SWEEP", grid_of(DEFAULT_GAINS)?)?;
-        let grids = PyDict::new(py);
-        for p in PRESETS {
-            grids.set_item(p.name, grid_of(p.gains)?)?;
-        }
-        m.add("SWEEP_GRIDS", grids)?;
+        let grid_of = |g| Named::of(["kp", "kd", "ka", "kb"], sweep_values(g));
+        m.add("DEFAULT_SWEEP", grid_of(DEFAULT_GAINS))?;
+        m.add(
+            "SWEEP_GRIDS",
+            Named::of(PRESET_NAMES, PRESETS.map(|p| grid_of(p.gains))),
+        )?;
         m.add("CLAIMS", CLAIMS.to_vec())?;
         m.add("TABLE_ENTRIES", ENTRIES.to_vec())?;
         let names: Vec<String> = metric_choices().into_iter().map(|c| c.name).collect();
         m.add("METRIC_CHOICES", names)?;
-        let presets = PyDict::new(py);
-        for p in PRESETS {
-            let d = PyDict::new(py);
-            super::study::put_gains(&d, &p.gains)?;
-            super::study::put_reference(&d, p.kind)?;
-            d.set_item("metric", p.metric)?;
-            d.set_item(
-                "definitions",
-                super::metrics::metric_spec_dict(py, &p.metrics)?,
-            )?;
-            presets.set_item(p.name, d)?;
-        }
-        m.add("PRESETS", presets)?;
+        let presets = PRESETS.map(|p| SetupOut::new(&p.gains, p.kind, &p.metrics));
+        m.add("PRESETS", Named::of(PRESET_NAMES, presets))?;
         let e = Envelope::default();
-        let envelope = PyDict::new(py);
-        envelope.set_item("max_position", e.max_position)?;
-        envelope.set_item("max_velocity", e.max_velocity)?;
-        envelope.set_item("max_angular_velocity", e.max_angular_velocity)?;
+        let envelope = Named::of(
+            ["max_position", "max_velocity", "max_angular_velocity"],
+            [e.max_position, e.max_velocity, e.max_angular_velocity],
+        );
         m.add("ENVELOPE", envelope)?;
         // the uncertainty studies: wind levels, the sensor presets, the drag they fly with
         m.add("WIND_LEVELS", super::disturbance::WIND_LEVELS.to_vec())?;
-        let noise = PyDict::new(py);
-        noise.set_item(
-            "consumer",
-            super::disturbance::noise_dict(py, &crate::uav::Noise::CONSUMER)?,
-        )?;
-        m.add("NOISE_PRESETS", noise)?;
+        let consumer = super::disturbance::noise_dict(py, &crate::uav::Noise::CONSUMER)?;
+        m.add("NOISE_PRESETS", Named::of(["consumer"], [consumer]))?;
         m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;
         m.add("CONTROLLERS", super::uncertainty::CONTENDER_NAMES.to_vec())?;
         m.add(

@@ -2,7 +2,6 @@
 //! of a core [`FlightSpec`] (whose `Default` is the paper's flight) in one match; the core
 //! validates and flies it.
 use nalgebra::Vector3;
-use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -10,17 +9,16 @@ use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{
-    metric_name, metric_spec_dict, metric_spec_from, metrics_dict, reals, summary_dict,
-};
+use super::metrics::{metric_name, metric_spec_from, reals, Definitions, MetricsOut};
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
 use crate::fuzzy::Fou;
 use crate::reference::{ReferenceKind, ReferenceShape as ReferenceName};
+use crate::sim::metrics::MetricSpec;
 use crate::sim::study::{
-    self, ControllerKind, Entry, Flight, FlightSpec, Preset, SweepGrid, TableRow, Waypoints,
-    CLAIMS, DEFAULT_PID_GAINS, ENTRIES, PAPER_SETTINGS,
+    self, ControllerKind, Entry, Flight, FlightSpec, Preset, Summary, SweepGrid, TableRow,
+    Waypoints, CLAIMS, DEFAULT_PID_GAINS, ENTRIES, PAPER_SETTINGS,
 };
 use crate::sim::SimConfig;
 use crate::uav::Y6;
@@ -459,45 +457,183 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     Ok(spec)
 }
 
-/// `reference` ("step" / "line") and `speed` (None for a step).
-pub(super) fn put_reference(d: &Bound<'_, PyDict>, kind: ReferenceKind) -> PyResult<()> {
-    match kind {
-        ReferenceKind::Step => {
-            d.set_item("reference", "step")?;
-            d.set_item("speed", None::<f64>)?;
-        }
-        ReferenceKind::Line { speed } => {
-            d.set_item("reference", "line")?;
-            d.set_item("speed", speed)?;
-        }
+/// An ordered dict of named values: the Python form of the core's per-setting, per-entry and
+/// per-claim arrays (keys `PS-1`.., `TABLE_ENTRIES`, `CLAIMS`).
+pub(super) struct Named<T>(pub Vec<(&'static str, T)>);
+
+impl<T> Named<T> {
+    /// `values` under `names`, in order.
+    pub(super) fn of<const N: usize>(names: [&'static str; N], values: [T; N]) -> Self {
+        Named(names.into_iter().zip(values).collect())
     }
-    Ok(())
 }
 
+impl<'py, T: IntoPyObject<'py>> IntoPyObject<'py> for Named<T> {
+    type Target = PyDict;
+    type Output = Bound<'py, PyDict>;
+    type Error = PyErr;
+
+    fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in self.0 {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+}
+
+/// The names of PS-1..3.
+const SETTING_NAMES: [&str; 3] = [
+    PAPER_SETTINGS[0].name,
+    PAPER_SETTINGS[1].name,
+    PAPER_SETTINGS[2].name,
+];
+
+/// The gains and the reference of a setup (`reference` "step" / "line", `speed` None for a
+/// step), and the name and the definitions of its metrics.
+#[derive(IntoPyObject)]
+pub(super) struct SetupOut {
+    kp: f64,
+    kd: f64,
+    ka: f64,
+    kb: f64,
+    reference: &'static str,
+    speed: Option<f64>,
+    metric: String,
+    definitions: Definitions,
+}
+
+impl SetupOut {
+    pub(super) fn new(g: &FpidGains, kind: ReferenceKind, metrics: &MetricSpec) -> Self {
+        SetupOut {
+            kp: g.kp,
+            kd: g.kd,
+            ka: g.ka,
+            kb: g.kb,
+            reference: kind.shape().name(),
+            speed: match kind {
+                ReferenceKind::Step => None,
+                ReferenceKind::Line { speed } => Some(speed),
+            },
+            metric: metric_name(metrics),
+            definitions: Definitions::from(metrics),
+        }
+    }
+}
+
+/// `kp`, `kd`, `ka`, `kb` into `d`.
 pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
-    d.set_item("kp", g.kp)?;
-    d.set_item("kd", g.kd)?;
-    d.set_item("ka", g.ka)?;
-    d.set_item("kb", g.kb)?;
-    Ok(())
+    let py = d.py();
+    d.update(
+        Named::of(["kp", "kd", "ka", "kb"], [g.kp, g.kd, g.ka, g.kb])
+            .into_pyobject(py)?
+            .as_mapping(),
+    )
+}
+
+/// What a flight's dict holds besides its log.
+#[derive(IntoPyObject)]
+struct FlightOut {
+    /// The position controller's output, the velocity command: the log's `desired_velocity`.
+    commands: Py<PyAny>,
+    #[pyo3(into_py_with = super::sim::rows3)]
+    reference: Vec<f64>,
+    metrics: MetricsOut,
+    alpha1: f64,
+    alpha2: f64,
+    kp: f64,
+    kd: f64,
+    ka: f64,
+    kb: f64,
 }
 
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
-    let n = f.log.len();
     let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-    let metrics = metrics_dict(py, &f.metrics, flight_time)?;
+    let metrics = MetricsOut::new(&f.metrics, flight_time);
     let d = log_to_dict(py, f.log)?;
-    // the position controller's output is the velocity command: the "commands" of the issue
-    d.set_item("commands", d.get_item("desired_velocity")?)?;
-    d.set_item(
-        "reference",
-        numpy::PyArray1::from_vec(py, f.reference).reshape([n, 3])?,
-    )?;
-    d.set_item("metrics", metrics)?;
-    d.set_item("alpha1", spec.fou.alpha1())?;
-    d.set_item("alpha2", spec.fou.alpha2())?;
-    put_gains(&d, &spec.gains)?;
+    let g = spec.gains;
+    let out = FlightOut {
+        commands: d.as_any().get_item("desired_velocity")?.unbind(),
+        reference: f.reference,
+        metrics,
+        alpha1: spec.fou.alpha1(),
+        alpha2: spec.fou.alpha2(),
+        kp: g.kp,
+        kd: g.kd,
+        ka: g.ka,
+        kb: g.kb,
+    };
+    d.update(out.into_pyobject(py)?.as_mapping())?;
     Ok(d)
+}
+
+/// `ours / paper - 1` of one setting's entries; PS-1's settling time is the paper's "-": None.
+#[derive(IntoPyObject)]
+struct RelativeOut {
+    error: Option<f64>,
+    overshoot: Option<f64>,
+    rise_time: Option<f64>,
+    settling_time: Option<f64>,
+}
+
+/// One column of Table II as `reproduce` returns it.
+#[derive(IntoPyObject)]
+struct Table2RowOut {
+    alpha1: f64,
+    alpha2: f64,
+    kp: f64,
+    kd: f64,
+    ka: f64,
+    kb: f64,
+    reference: &'static str,
+    speed: Option<f64>,
+    mse: f64,
+    error: f64,
+    error_kind: &'static str,
+    overshoot: f64,
+    rise_time: Option<f64>,
+    settling_time: Option<f64>,
+    flight_time: f64,
+    stable: bool,
+    instability: Option<String>,
+    metric: String,
+    definitions: Definitions,
+    relative_error: RelativeOut,
+}
+
+impl Table2RowOut {
+    fn new(pf: &study::PaperFlight, i: usize, relative: &[Option<f64>; 11]) -> Self {
+        let m = &pf.flight.metrics;
+        let setup = SetupOut::new(&pf.spec.gains, pf.spec.course.kind, &pf.spec.metrics);
+        let rel = |row| Entry::at(row, i).and_then(|e| e.of(relative));
+        Table2RowOut {
+            alpha1: pf.setting.alpha,
+            alpha2: pf.setting.alpha,
+            kp: setup.kp,
+            kd: setup.kd,
+            ka: setup.ka,
+            kb: setup.kb,
+            reference: setup.reference,
+            speed: setup.speed,
+            mse: m.mse,
+            error: m.error,
+            error_kind: m.spec.error.name(),
+            overshoot: m.overshoot,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+            flight_time: pf.flight.log.t.last().copied().unwrap_or(0.0),
+            stable: m.is_stable(),
+            instability: m.instability.map(|x| x.to_string()),
+            metric: setup.metric,
+            definitions: Definitions::from(&m.spec),
+            relative_error: RelativeOut {
+                error: rel(TableRow::Error),
+                overshoot: rel(TableRow::Overshoot),
+                rise_time: rel(TableRow::RiseTime),
+                settling_time: rel(TableRow::SettlingTime),
+            },
+        }
+    }
 }
 
 flight_function! {
@@ -598,53 +734,24 @@ fn reproduce_impl<'py>(
     let flights = interruptible(py, |c| {
         study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
     })??;
-    let (table, all) = (PyDict::new(py), PyDict::new(py));
     let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
     let relative = study::relative_errors(&summaries);
-    for (i, pf) in flights.into_iter().enumerate() {
-        let row = PyDict::new(py);
-        row.set_item("alpha1", pf.setting.alpha)?;
-        row.set_item("alpha2", pf.setting.alpha)?;
-        put_gains(&row, &pf.spec.gains)?;
-        put_reference(&row, pf.spec.course.kind)?;
-        let flight_time = pf.flight.log.t.last().copied().unwrap_or(0.0);
-        let m = metrics_dict(py, &pf.flight.metrics, flight_time)?;
-        for key in [
-            "mse",
-            "error",
-            "error_kind",
-            "overshoot",
-            "rise_time",
-            "settling_time",
-            "flight_time",
-            "stable",
-            "instability",
-        ] {
-            row.set_item(key, m.get_item(key)?)?;
-        }
-        row.set_item("metric", metric_name(&pf.spec.metrics))?;
-        row.set_item("definitions", m.get_item("definitions")?)?;
-        // ours / paper - 1 per entry; PS-1's settling time is the paper's "-": no ratio
-        let rel = PyDict::new(py);
-        for (key, row) in [
-            ("error", TableRow::Error),
-            ("overshoot", TableRow::Overshoot),
-            ("rise_time", TableRow::RiseTime),
-            ("settling_time", TableRow::SettlingTime),
-        ] {
-            rel.set_item(key, Entry::at(row, i).and_then(|e| e.of(&relative)))?;
-        }
-        row.set_item("relative_error", rel)?;
-        table.set_item(pf.setting.name, row)?;
-        if return_flights {
-            all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
-        }
+    let table = Named(
+        flights
+            .iter()
+            .enumerate()
+            .map(|(i, pf)| (pf.setting.name, Table2RowOut::new(pf, i, &relative)))
+            .collect(),
+    )
+    .into_pyobject(py)?;
+    if !return_flights {
+        return Ok(table.into_any());
     }
-    if return_flights {
-        Ok((table, all).into_pyobject(py)?.into_any())
-    } else {
-        Ok(table.into_any())
+    let all = PyDict::new(py);
+    for pf in flights {
+        all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
     }
+    Ok((table, all).into_pyobject(py)?.into_any())
 }
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
@@ -679,24 +786,78 @@ fn sweep_setup(kw: &FlightKwargs<'_>) -> PyResult<(FlightSpec, Vec<FpidGains>)> 
     Ok((base, grid))
 }
 
-fn rows_list<'py>(py: Python<'py>, rows: &[study::SweepRow]) -> PyResult<Bound<'py, PyList>> {
-    let list = PyList::empty(py);
-    for r in rows {
-        let d = PyDict::new(py);
-        put_gains(&d, &r.gains)?;
+/// One gain set of a sweep: the gains, PS-1..3 summaries (absent when a flight failed),
+/// `error` (None or the failure) and `claims` (one bool per `CLAIMS`).
+#[derive(IntoPyObject)]
+enum SweepRowOut {
+    Flown {
+        kp: f64,
+        kd: f64,
+        ka: f64,
+        kb: f64,
+        #[pyo3(item("PS-1"))]
+        ps1: Summary,
+        #[pyo3(item("PS-2"))]
+        ps2: Summary,
+        #[pyo3(item("PS-3"))]
+        ps3: Summary,
+        error: Option<String>,
+        claims: Vec<bool>,
+    },
+    Failed {
+        kp: f64,
+        kd: f64,
+        ka: f64,
+        kb: f64,
+        error: String,
+        claims: Vec<bool>,
+    },
+}
+
+impl From<&study::SweepRow> for SweepRowOut {
+    fn from(r: &study::SweepRow) -> Self {
+        let FpidGains { kp, kd, ka, kb } = r.gains;
+        let claims = r.claims.to_vec();
         match &r.outcome {
-            Ok(s) => {
-                for (i, setting) in PAPER_SETTINGS.iter().enumerate() {
-                    d.set_item(setting.name, summary_dict(py, &s[i])?)?;
-                }
-                d.set_item("error", py.None())?;
-            }
-            Err(e) => d.set_item("error", e.to_string())?,
+            Ok([ps1, ps2, ps3]) => SweepRowOut::Flown {
+                kp,
+                kd,
+                ka,
+                kb,
+                ps1: *ps1,
+                ps2: *ps2,
+                ps3: *ps3,
+                error: None,
+                claims,
+            },
+            Err(e) => SweepRowOut::Failed {
+                kp,
+                kd,
+                ka,
+                kb,
+                error: e.to_string(),
+                claims,
+            },
         }
-        d.set_item("claims", r.claims.to_vec())?;
-        list.append(d)?;
     }
-    Ok(list)
+}
+
+fn rows_list<'py>(py: Python<'py>, rows: &[study::SweepRow]) -> PyResult<Bound<'py, PyList>> {
+    let rows: Vec<SweepRowOut> = rows.iter().map(SweepRowOut::from).collect();
+    Ok(rows.into_pyobject(py)?.cast_into::<PyList>()?)
+}
+
+/// The result of `sweep`.
+#[derive(IntoPyObject)]
+struct SweepOut {
+    claims: Vec<&'static str>,
+    fractions: Named<f64>,
+    all_claims: f64,
+    n_gain_sets: usize,
+    n_failed: usize,
+    n_unstable: usize,
+    definitions: Definitions,
+    rows: Py<PyList>,
 }
 
 /// The result dict of `sweep` from its rows in grid order (flown here or gathered from
@@ -732,20 +893,17 @@ fn sweep_result<'py>(
         pairs.push((stable, claims));
     }
     let (fractions, all) = study::fractions_of(pairs.into_iter());
-    let out = PyDict::new(py);
-    out.set_item("claims", CLAIMS.to_vec())?;
-    let fr = PyDict::new(py);
-    for (name, f) in CLAIMS.iter().zip(fractions) {
-        fr.set_item(*name, f)?;
+    SweepOut {
+        claims: CLAIMS.to_vec(),
+        fractions: Named::of(CLAIMS, fractions),
+        all_claims: all,
+        n_gain_sets: list.len(),
+        n_failed: failed,
+        n_unstable: unstable,
+        definitions: Definitions::from(&base.metrics),
+        rows: list.unbind(),
     }
-    out.set_item("fractions", fr)?;
-    out.set_item("all_claims", all)?;
-    out.set_item("n_gain_sets", list.len())?;
-    out.set_item("n_failed", failed)?;
-    out.set_item("n_unstable", unstable)?;
-    out.set_item("definitions", metric_spec_dict(py, &base.metrics)?)?;
-    out.set_item("rows", list)?;
-    Ok(out)
+    .into_pyobject(py)
 }
 
 flight_function! {
@@ -855,23 +1013,6 @@ const CALIBRATE_KEYS: [&str; 14] = [
 fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
     let [lo, hi] = reals(v, name, "a tuple (lo, hi) of real numbers")?;
     Ok((lo, hi))
-}
-
-/// Per entry; a non-finite statistic (no stable sample, or a time never reached) is None.
-fn entry_dict<'py>(py: Python<'py>, values: &[f64; 11]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in ENTRIES.iter().zip(values) {
-        d.set_item(*name, Some(*v).filter(|x| x.is_finite()))?;
-    }
-    Ok(d)
-}
-
-fn claims_dict<'py>(py: Python<'py>, c: &[bool; 7]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in CLAIMS.iter().zip(c) {
-        d.set_item(*name, *v)?;
-    }
-    Ok(d)
 }
 
 /// The spec, the searched space and the options of a `calibrate` call.
@@ -996,63 +1137,109 @@ impl<'py> SearchKwargs<'py> {
     }
 }
 
+/// A calibrated setup and its match to Table II.
+#[derive(IntoPyObject)]
+struct MatchOut {
+    setup: SetupOut,
+    objective: f64,
+    /// PS-1..3 summaries.
+    table: Named<Summary>,
+    /// Per `TABLE_ENTRIES`.
+    relative_error: Named<Option<f64>>,
+    /// Per `CLAIMS`.
+    claims: Named<bool>,
+}
+
+impl MatchOut {
+    fn new(a: &study::Alternative) -> Self {
+        let s = &a.setup;
+        MatchOut {
+            setup: SetupOut::new(&s.gains, s.kind, &s.metric.spec),
+            objective: a.objective,
+            table: Named::of(SETTING_NAMES, a.table),
+            relative_error: Named::of(ENTRIES, a.relative_error),
+            claims: Named::of(CLAIMS, a.claims),
+        }
+    }
+}
+
+/// The robustness report at one level; a non-finite statistic (no stable sample, or a time
+/// never reached) is None.
+#[derive(IntoPyObject)]
+struct RobustnessOut {
+    level: f64,
+    samples: usize,
+    unstable: usize,
+    claim_fractions: Named<f64>,
+    all_claims: f64,
+    median_error: Named<Option<f64>>,
+    worst_error: Named<Option<f64>>,
+    median_worst_entry: Option<f64>,
+    worst_worst_entry: Option<f64>,
+}
+
+impl From<&study::Robustness> for RobustnessOut {
+    fn from(r: &study::Robustness) -> Self {
+        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
+        RobustnessOut {
+            level: r.level,
+            samples: r.samples,
+            unstable: r.unstable,
+            claim_fractions: Named::of(CLAIMS, r.claim_fractions),
+            all_claims: r.all_claims,
+            median_error: Named::of(ENTRIES, r.median_error.map(finite)),
+            worst_error: Named::of(ENTRIES, r.worst_error.map(finite)),
+            median_worst_entry: finite(r.median_worst_entry),
+            worst_worst_entry: finite(r.worst_worst_entry),
+        }
+    }
+}
+
+/// The result of `calibrate`.
+#[derive(IntoPyObject)]
+struct CalibrationOut {
+    setup: SetupOut,
+    objective: f64,
+    table: Named<Summary>,
+    relative_error: Named<Option<f64>>,
+    claims: Named<bool>,
+    evaluations: usize,
+    budget: usize,
+    seed: u64,
+    robustness: Vec<RobustnessOut>,
+    alternatives: Named<Option<MatchOut>>,
+}
+
 fn calibration_dict<'py>(
     py: Python<'py>,
     c: &study::Calibration,
     options: &study::CalibrationOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    put_match(
-        &out,
-        &c.setup,
-        c.objective,
-        &c.table,
-        &c.relative_error,
-        &c.claims,
-    )?;
-    out.set_item("evaluations", c.evaluations)?;
-    out.set_item("budget", options.budget)?;
-    out.set_item("seed", options.seed)?;
-    let rob = PyList::empty(py);
-    for r in &c.robustness {
-        let d = PyDict::new(py);
-        d.set_item("level", r.level)?;
-        d.set_item("samples", r.samples)?;
-        d.set_item("unstable", r.unstable)?;
-        let f = PyDict::new(py);
-        for (name, v) in CLAIMS.iter().zip(r.claim_fractions) {
-            f.set_item(*name, v)?;
-        }
-        d.set_item("claim_fractions", f)?;
-        d.set_item("all_claims", r.all_claims)?;
-        d.set_item("median_error", entry_dict(py, &r.median_error)?)?;
-        d.set_item("worst_error", entry_dict(py, &r.worst_error)?)?;
-        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
-        d.set_item("median_worst_entry", finite(r.median_worst_entry))?;
-        d.set_item("worst_worst_entry", finite(r.worst_worst_entry))?;
-        rob.append(d)?;
+    let best = MatchOut::new(&study::Alternative {
+        setup: c.setup.clone(),
+        objective: c.objective,
+        table: c.table,
+        relative_error: c.relative_error,
+        claims: c.claims,
+    });
+    CalibrationOut {
+        setup: best.setup,
+        objective: best.objective,
+        table: best.table,
+        relative_error: best.relative_error,
+        claims: best.claims,
+        evaluations: c.evaluations,
+        budget: options.budget,
+        seed: options.seed,
+        robustness: c.robustness.iter().map(RobustnessOut::from).collect(),
+        alternatives: Named(
+            c.alternatives
+                .iter()
+                .map(|(label, a)| (*label, a.as_ref().map(MatchOut::new)))
+                .collect(),
+        ),
     }
-    out.set_item("robustness", rob)?;
-    let alt = PyDict::new(py);
-    for (label, a) in &c.alternatives {
-        match a {
-            None => alt.set_item(*label, py.None())?,
-            Some(a) => {
-                let d = PyDict::new(py);
-                put_match(
-                    &d,
-                    &a.setup,
-                    a.objective,
-                    &a.table,
-                    &a.relative_error,
-                    &a.claims,
-                )?;
-                alt.set_item(*label, d)?;
-            }
-        }
-    }
-    out.set_item("alternatives", alt)?;
-    Ok(out)
+    .into_pyobject(py)
 }
 
 /// Search the paper's unknowns for the closest match to Table II.
@@ -1183,13 +1370,24 @@ pub fn calibrate<'py>(
     calibration_dict(py, &c, &options)
 }
 
-fn scored_dict<'py>(py: Python<'py>, s: &study::Scored) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("f", s.f)?;
-    d.set_item("kind", s.kind.name())?;
-    d.set_item("x", s.x.clone())?;
-    d.set_item("metric", s.metric)?;
-    Ok(d)
+/// A point of the search: objective `f`, reference `kind`, coordinates `x`, `metric` index.
+#[derive(IntoPyObject)]
+struct ScoredOut {
+    f: f64,
+    kind: &'static str,
+    x: Vec<f64>,
+    metric: usize,
+}
+
+impl From<&study::Scored> for ScoredOut {
+    fn from(s: &study::Scored) -> Self {
+        ScoredOut {
+            f: s.f,
+            kind: s.kind.name(),
+            x: s.x.clone(),
+            metric: s.metric,
+        }
+    }
 }
 
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
@@ -1209,15 +1407,8 @@ fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResul
     Ok(s)
 }
 
-fn found_list<'py>(py: Python<'py>, f: &study::Found) -> PyResult<Bound<'py, PyList>> {
-    let l = PyList::empty(py);
-    for s in f {
-        match s {
-            None => l.append(py.None())?,
-            Some(s) => l.append(scored_dict(py, s)?)?,
-        }
-    }
-    Ok(l)
+fn found_list(f: &study::Found) -> Vec<Option<ScoredOut>> {
+    f.iter().map(|s| s.as_ref().map(ScoredOut::from)).collect()
 }
 
 fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Found> {
@@ -1307,22 +1498,17 @@ pub fn _calibrate_phase<'py>(
             let r = interruptible(py, |c| {
                 study::calibrate_random(&base, &space, &options, a..b, c)
             })??;
-            let l = PyList::empty(py);
-            for f in &r {
-                l.append(found_list(py, f)?)?;
-            }
-            Ok(l.into_any())
+            let found: Vec<_> = r.iter().map(found_list).collect();
+            Ok(found.into_pyobject(py)?.into_any())
         }
         "starts" => {
             let random: Vec<study::Found> = data
                 .try_iter()?
                 .map(|f| found_from(&f?, &space))
                 .collect::<PyResult<_>>()?;
-            let l = PyList::empty(py);
-            for s in study::calibrate_starts(&space, &options, &random)? {
-                l.append(scored_dict(py, &s)?)?;
-            }
-            Ok(l.into_any())
+            let starts = study::calibrate_starts(&space, &options, &random)?;
+            let starts: Vec<ScoredOut> = starts.iter().map(ScoredOut::from).collect();
+            Ok(starts.into_pyobject(py)?.into_any())
         }
         "chain" => {
             let (j, start): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
@@ -1337,7 +1523,7 @@ pub fn _calibrate_phase<'py>(
             let (found, n) = interruptible(py, |c| {
                 study::calibrate_chain(&base, &space, &options, j, &start, c)
             })??;
-            Ok((found_list(py, &found)?, n).into_pyobject(py)?.into_any())
+            Ok((found_list(&found), n).into_pyobject(py)?.into_any())
         }
         "finish" => {
             let (random, chains): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
@@ -1361,35 +1547,4 @@ pub fn _calibrate_phase<'py>(
             "unknown phase {other:?}"
         ))),
     }
-}
-
-/// `setup`, `objective`, `table`, `relative_error` and `claims` of a calibrated setup.
-fn put_match(
-    out: &Bound<'_, PyDict>,
-    s: &study::Setup,
-    objective: f64,
-    table: &[study::Summary; 3],
-    relative_error: &[Option<f64>; 11],
-    claims: &[bool; 7],
-) -> PyResult<()> {
-    let py = out.py();
-    let setup = PyDict::new(py);
-    put_gains(&setup, &s.gains)?;
-    put_reference(&setup, s.kind)?;
-    setup.set_item("metric", s.metric.name.clone())?;
-    setup.set_item("definitions", metric_spec_dict(py, &s.metric.spec)?)?;
-    out.set_item("setup", setup)?;
-    out.set_item("objective", objective)?;
-    let t = PyDict::new(py);
-    for (setting, row) in PAPER_SETTINGS.iter().zip(table) {
-        t.set_item(setting.name, summary_dict(py, row)?)?;
-    }
-    out.set_item("table", t)?;
-    let rel = PyDict::new(py);
-    for (name, v) in ENTRIES.iter().zip(relative_error) {
-        rel.set_item(*name, *v)?;
-    }
-    out.set_item("relative_error", rel)?;
-    out.set_item("claims", claims_dict(py, claims)?)?;
-    Ok(())
 }

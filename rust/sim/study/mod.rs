@@ -70,8 +70,9 @@ pub const PAPER_SETTINGS: [Setting; 3] = [
     },
 ];
 
-/// One column of the paper's Table II, as printed.
+/// One column of the paper's Table II, as printed (a Python dict of the same keys).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct PaperRow {
     /// "Mean squared error, \[m\]" (a squared error has unit m^2).
     pub mse: f64,

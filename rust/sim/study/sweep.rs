@@ -11,8 +11,9 @@ use crate::sim::engine::Cancel;
 use crate::sim::error::FlightError;
 use crate::sim::metrics::FlightMetrics;
 
-/// Summary of one flight in a sweep.
+/// Summary of one flight in a sweep (a Python dict of the same keys).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct Summary {
     /// Mean squared error \[m^2\].
     pub mse: f64,

@@ -135,7 +135,7 @@ impl Entry {
     }
 }
 
-/// The eleven entries of Table II, in the order of [`Calibration::relative_error`].
+/// The eleven entries of Table II, in the order of [`super::Calibration::relative_error`].
 pub const ENTRIES: [&str; 11] = {
     let mut out = [""; 11];
     let mut i = 0;

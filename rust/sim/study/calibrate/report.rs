@@ -46,7 +46,7 @@ pub struct Calibration {
     pub objective: f64,
     /// PS-1..3 under the chosen definitions.
     pub table: [Summary; 3],
-    /// Per entry of [`ENTRIES`], `ours / paper - 1`; `None`: never reached.
+    /// Per entry of [`super::ENTRIES`], `ours / paper - 1`; `None`: never reached.
     pub relative_error: [Option<f64>; 11],
     /// Which claims of Section IV-C hold.
     pub claims: [bool; 7],
@@ -54,7 +54,7 @@ pub struct Calibration {
     pub evaluations: usize,
     /// One report per [`ROBUSTNESS_LEVELS`].
     pub robustness: Vec<Robustness>,
-    /// For each constrained category of [`CATEGORIES`], the best setup the search flew that
+    /// For each constrained category of [`super::CATEGORIES`], the best setup the search flew that
     /// satisfies it (`None`: none did), to say what the constraint costs.
     pub alternatives: Vec<(&'static str, Option<Alternative>)>,
 }
@@ -68,7 +68,7 @@ pub struct Alternative {
     pub objective: f64,
     /// PS-1..3 under its definitions.
     pub table: [Summary; 3],
-    /// Per entry of [`ENTRIES`], `ours / paper - 1`.
+    /// Per entry of [`super::ENTRIES`], `ours / paper - 1`.
     pub relative_error: [Option<f64>; 11],
     /// Which claims hold.
     pub claims: [bool; 7],
