@@ -6,7 +6,7 @@ use pyo3::types::PyDict;
 use super::convert::f64_arg;
 use super::errors::{type_error, unknown_keyword};
 use crate::error::{Expected, ParamError};
-use crate::sim::metrics::{ErrorKind, FlightMetrics, MetricSpec, StepMetrics, TimeOrigin};
+use crate::sim::metrics::{ErrorKind, FlightMetrics, MetricSpec, TimeOrigin};
 use crate::sim::study::metric_choices;
 
 /// The keys of a `metrics=` dict.
@@ -153,93 +153,11 @@ pub fn metric_spec_from(obj: &Bound<'_, PyAny>, base: MetricSpec) -> PyResult<Me
     Ok(m)
 }
 
-/// The name of `m` in the stated list, or "custom".
-pub fn metric_name(m: &MetricSpec) -> String {
-    metric_choices()
-        .into_iter()
-        .find(|c| c.spec == *m)
-        .map_or_else(|| "custom".to_owned(), |c| c.name)
-}
-
-/// The definitions as a dict of [`METRIC_KEYS`] (plus `name`), accepted back by
-/// [`metric_spec_from`].
-#[derive(IntoPyObject)]
-pub struct Definitions {
-    name: String,
-    axes: String,
-    min_step: f64,
-    /// `None`: no upper bound.
-    max_step: Option<f64>,
-    origin: &'static str,
-    rise: (f64, f64),
-    band: f64,
-    error: &'static str,
-    tail: f64,
-    divergence_factor: f64,
-    growth_factor: f64,
-}
-
-impl From<&MetricSpec> for Definitions {
-    fn from(m: &MetricSpec) -> Self {
-        Definitions {
-            name: metric_name(m),
-            axes: m.axes_name(),
-            min_step: m.min_step,
-            max_step: Some(m.max_step).filter(|x| x.is_finite()),
-            origin: m.origin.name(),
-            rise: m.rise,
-            band: m.band,
-            error: m.error.name(),
-            tail: m.tail,
-            divergence_factor: m.divergence_factor,
-            growth_factor: m.growth_factor,
-        }
-    }
-}
-
-/// The `metrics` dict of a flight: the summary, `error_kind`, `flight_time`, `max_error`,
-/// `instability` (a sentence or None), `definitions` and the per-event `steps`.
-#[derive(IntoPyObject)]
-pub struct MetricsOut {
-    mse: f64,
-    error: f64,
-    overshoot: f64,
-    rise_time: Option<f64>,
-    settling_time: Option<f64>,
-    stable: bool,
-    error_kind: &'static str,
-    flight_time: f64,
-    max_error: f64,
-    instability: Option<String>,
-    definitions: Definitions,
-    steps: Vec<StepMetrics>,
-}
-
-impl MetricsOut {
-    /// The metrics of a flight that lasted `flight_time` \[s\].
-    pub fn new(m: &FlightMetrics, flight_time: f64) -> Self {
-        MetricsOut {
-            mse: m.mse,
-            error: m.error,
-            overshoot: m.overshoot,
-            rise_time: m.rise_time,
-            settling_time: m.settling_time,
-            stable: m.is_stable(),
-            error_kind: m.spec.error.name(),
-            flight_time,
-            max_error: m.max_error,
-            instability: m.instability.map(|i| i.to_string()),
-            definitions: Definitions::from(&m.spec),
-            steps: m.steps.clone(),
-        }
-    }
-}
-
-/// [`MetricsOut`] as a dict.
+/// The `metrics` dict of a flight that lasted `flight_time` \[s\].
 pub fn metrics_dict<'py>(
     py: Python<'py>,
     m: &FlightMetrics,
     flight_time: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    MetricsOut::new(m, flight_time).into_pyobject(py)
+    crate::sim::study::MetricsReport::new(m, flight_time).into_pyobject(py)
 }

@@ -121,10 +121,9 @@ mod _core {
         crate::sim::study::max_lanes()
     }
 
-    use super::study::{Named, SetupOut};
     use crate::sim::study::{
-        metric_choices, sweep_values, CLAIMS, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS,
-        PAPER_TABLE_II, PRESETS, PRESET_NAMES,
+        metric_choices, sweep_values, Named, SetupReport, CLAIMS, DEFAULT_GAINS, ENTRIES,
+        PAPER_SETTINGS, PAPER_TABLE_II, PRESETS, PRESET_NAMES,
     };
     use crate::uav::Envelope;
 
@@ -158,7 +157,7 @@ mod _core {
         m.add("TABLE_ENTRIES", ENTRIES.to_vec())?;
         let names: Vec<String> = metric_choices().into_iter().map(|c| c.name).collect();
         m.add("METRIC_CHOICES", names)?;
-        let presets = PRESETS.map(|p| SetupOut::new(&p.gains, p.kind, &p.metrics));
+        let presets = PRESETS.map(|p| SetupReport::new(&p.gains, p.kind, &p.metrics));
         m.add("PRESETS", Named::of(PRESET_NAMES, presets))?;
         let e = Envelope::default();
         let envelope = Named::of(

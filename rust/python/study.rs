@@ -9,16 +9,16 @@ use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{metric_name, metric_spec_from, reals, Definitions, MetricsOut};
+use super::metrics::{metric_spec_from, reals};
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
 use crate::fuzzy::Fou;
-use crate::reference::{ReferenceKind, ReferenceShape as ReferenceName};
-use crate::sim::metrics::MetricSpec;
+use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
-    self, ControllerKind, Entry, Flight, FlightSpec, Preset, Summary, SweepGrid, TableRow,
-    Waypoints, CLAIMS, DEFAULT_PID_GAINS, ENTRIES, PAPER_SETTINGS,
+    self, CalibrationReport, ControllerKind, Flight, FlightSpec, MatchReport, MetricDefinitions,
+    MetricsReport, Named, Preset, RobustnessReport, ScoredReport, SweepGrid, SweepRowReport,
+    Table2Row, Waypoints, CLAIMS, DEFAULT_PID_GAINS, PAPER_SETTINGS,
 };
 use crate::sim::SimConfig;
 use crate::uav::Y6;
@@ -160,108 +160,57 @@ pub(super) const STUDY_OWN_KEYS: [&str; 6] =
 /// kwargs` leaves out [`STUDY_OWN_KEYS`] and hands the body the unnamed keywords to check.
 macro_rules! flight_function {
     (
-        $(#[doc = $head:tt])*
-        @flight_parameters
-        $(#[doc = $tail:tt])*
+        $(#[doc = $head:tt])* @flight_parameters $(#[doc = $tail:tt])*
         $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident -> $ret:ty $body:block
     ) => {
-        $(#[doc = $head])*
-        #[doc = $crate::python::study::course_parameters_doc!()]
-        #[doc = $crate::python::study::own_parameters_doc!()]
-        $(#[doc = $tail])*
-        #[::pyo3::pyfunction]
-        #[pyo3(signature = (
-            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
-            controller=None, pid_gains=None, reference=None, speed=None, waypoints=None,
-            n_waypoints=None, hover_time=None, integral_limit=None, derivative_filter=None,
-            physics_dt=None, control_dt=None, vehicle=None, velocity_gains=None, wind=None,
-            noise=None, seed=None, run=None, **kwargs
-        ))]
-        #[allow(clippy::too_many_arguments)]
-        $vis fn $name<$py>(
-            $pyv: Python<$py2>,
-            $($arg: $ty,)*
-            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            controller: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            pid_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            wind: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            noise: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            seed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            run: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
-        ) -> $ret {
-            // any other keyword is unknown: today's message, listing the flight's
-            $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
-            let $flight = $crate::python::study::FlightKwargs {
-                preset, metrics, kp, kd, ka, kb, controller, pid_gains, reference, speed,
-                waypoints, n_waypoints, hover_time, integral_limit, derivative_filter,
-                physics_dt, control_dt, vehicle, velocity_gains, wind, noise, seed, run,
-            };
-            $body
-        }
+        $crate::python::study::flight_function!(@emit
+            [$(#[doc = $head])*
+            #[doc = $crate::python::study::course_parameters_doc!()]
+            #[doc = $crate::python::study::own_parameters_doc!()]
+            $(#[doc = $tail])*]
+            [preset metrics kp kd ka kb controller pid_gains reference speed waypoints
+            n_waypoints hover_time integral_limit derivative_filter physics_dt control_dt
+            vehicle velocity_gains wind noise seed run]
+            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
+            -> $ret {
+                // any other keyword is unknown: today's message, listing the flight's
+                $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
+                $body
+            }
+        );
     };
     (
-        $(#[doc = $head:tt])*
-        @flight_parameters
-        $(#[doc = $tail:tt])*
+        $(#[doc = $head:tt])* @flight_parameters $(#[doc = $tail:tt])*
         study $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident, rest $rest:ident -> $ret:ty $body:block
     ) => {
-        $(#[doc = $head])*
-        #[doc = $crate::python::study::course_parameters_doc!()]
-        $(#[doc = $tail])*
+        $crate::python::study::flight_function!(@emit
+            [$(#[doc = $head])*
+            #[doc = $crate::python::study::course_parameters_doc!()]
+            $(#[doc = $tail])*]
+            [preset metrics kp kd ka kb reference speed waypoints n_waypoints hover_time
+            integral_limit derivative_filter physics_dt control_dt vehicle velocity_gains]
+            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, $rest
+            -> $ret $body
+        );
+    };
+    (@emit [$($doc:tt)*] [$($key:ident)*] $vis:vis fn $name:ident<$py:lifetime>($($args:tt)*)
+        ($($sig:tt)*) $flight:ident, $rest:ident -> $ret:ty $body:block
+    ) => {
+        $($doc)*
         #[::pyo3::pyfunction]
-        #[pyo3(signature = (
-            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
-            reference=None, speed=None, waypoints=None, n_waypoints=None, hover_time=None,
-            integral_limit=None, derivative_filter=None, physics_dt=None, control_dt=None,
-            vehicle=None, velocity_gains=None, **kwargs
-        ))]
+        #[pyo3(signature = ($($sig)* $($key=None,)* **$rest))]
         #[allow(clippy::too_many_arguments)]
         $vis fn $name<$py>(
-            $pyv: Python<$py2>,
-            $($arg: $ty,)*
-            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
+            $($args)*,
+            $($key: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,)*
+            $rest: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
         ) -> $ret {
-            let $rest = kwargs;
+            #[allow(clippy::needless_update)]
             let $flight = $crate::python::study::FlightKwargs {
-                preset, metrics, kp, kd, ka, kb, reference, speed, waypoints, n_waypoints,
-                hover_time, integral_limit, derivative_filter, physics_dt, control_dt, vehicle,
-                velocity_gains, ..Default::default()
+                $($key,)*
+                ..Default::default()
             };
             $body
         }
@@ -457,70 +406,6 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     Ok(spec)
 }
 
-/// An ordered dict of named values: the Python form of the core's per-setting, per-entry and
-/// per-claim arrays (keys `PS-1`.., `TABLE_ENTRIES`, `CLAIMS`).
-pub(super) struct Named<T>(pub Vec<(&'static str, T)>);
-
-impl<T> Named<T> {
-    /// `values` under `names`, in order.
-    pub(super) fn of<const N: usize>(names: [&'static str; N], values: [T; N]) -> Self {
-        Named(names.into_iter().zip(values).collect())
-    }
-}
-
-impl<'py, T: IntoPyObject<'py>> IntoPyObject<'py> for Named<T> {
-    type Target = PyDict;
-    type Output = Bound<'py, PyDict>;
-    type Error = PyErr;
-
-    fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (k, v) in self.0 {
-            d.set_item(k, v)?;
-        }
-        Ok(d)
-    }
-}
-
-/// The names of PS-1..3.
-const SETTING_NAMES: [&str; 3] = [
-    PAPER_SETTINGS[0].name,
-    PAPER_SETTINGS[1].name,
-    PAPER_SETTINGS[2].name,
-];
-
-/// The gains and the reference of a setup (`reference` "step" / "line", `speed` None for a
-/// step), and the name and the definitions of its metrics.
-#[derive(IntoPyObject)]
-pub(super) struct SetupOut {
-    kp: f64,
-    kd: f64,
-    ka: f64,
-    kb: f64,
-    reference: &'static str,
-    speed: Option<f64>,
-    metric: String,
-    definitions: Definitions,
-}
-
-impl SetupOut {
-    pub(super) fn new(g: &FpidGains, kind: ReferenceKind, metrics: &MetricSpec) -> Self {
-        SetupOut {
-            kp: g.kp,
-            kd: g.kd,
-            ka: g.ka,
-            kb: g.kb,
-            reference: kind.shape().name(),
-            speed: match kind {
-                ReferenceKind::Step => None,
-                ReferenceKind::Line { speed } => Some(speed),
-            },
-            metric: metric_name(metrics),
-            definitions: Definitions::from(metrics),
-        }
-    }
-}
-
 /// `kp`, `kd`, `ka`, `kb` into `d`.
 pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
     let py = d.py();
@@ -538,7 +423,7 @@ struct FlightOut {
     commands: Py<PyAny>,
     #[pyo3(into_py_with = super::sim::rows3)]
     reference: Vec<f64>,
-    metrics: MetricsOut,
+    metrics: MetricsReport,
     alpha1: f64,
     alpha2: f64,
     kp: f64,
@@ -549,7 +434,7 @@ struct FlightOut {
 
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
     let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-    let metrics = MetricsOut::new(&f.metrics, flight_time);
+    let metrics = MetricsReport::new(&f.metrics, flight_time);
     let d = log_to_dict(py, f.log)?;
     let g = spec.gains;
     let out = FlightOut {
@@ -565,75 +450,6 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
     };
     d.update(out.into_pyobject(py)?.as_mapping())?;
     Ok(d)
-}
-
-/// `ours / paper - 1` of one setting's entries; PS-1's settling time is the paper's "-": None.
-#[derive(IntoPyObject)]
-struct RelativeOut {
-    error: Option<f64>,
-    overshoot: Option<f64>,
-    rise_time: Option<f64>,
-    settling_time: Option<f64>,
-}
-
-/// One column of Table II as `reproduce` returns it.
-#[derive(IntoPyObject)]
-struct Table2RowOut {
-    alpha1: f64,
-    alpha2: f64,
-    kp: f64,
-    kd: f64,
-    ka: f64,
-    kb: f64,
-    reference: &'static str,
-    speed: Option<f64>,
-    mse: f64,
-    error: f64,
-    error_kind: &'static str,
-    overshoot: f64,
-    rise_time: Option<f64>,
-    settling_time: Option<f64>,
-    flight_time: f64,
-    stable: bool,
-    instability: Option<String>,
-    metric: String,
-    definitions: Definitions,
-    relative_error: RelativeOut,
-}
-
-impl Table2RowOut {
-    fn new(pf: &study::PaperFlight, i: usize, relative: &[Option<f64>; 11]) -> Self {
-        let m = &pf.flight.metrics;
-        let setup = SetupOut::new(&pf.spec.gains, pf.spec.course.kind, &pf.spec.metrics);
-        let rel = |row| Entry::at(row, i).and_then(|e| e.of(relative));
-        Table2RowOut {
-            alpha1: pf.setting.alpha,
-            alpha2: pf.setting.alpha,
-            kp: setup.kp,
-            kd: setup.kd,
-            ka: setup.ka,
-            kb: setup.kb,
-            reference: setup.reference,
-            speed: setup.speed,
-            mse: m.mse,
-            error: m.error,
-            error_kind: m.spec.error.name(),
-            overshoot: m.overshoot,
-            rise_time: m.rise_time,
-            settling_time: m.settling_time,
-            flight_time: pf.flight.log.t.last().copied().unwrap_or(0.0),
-            stable: m.is_stable(),
-            instability: m.instability.map(|x| x.to_string()),
-            metric: setup.metric,
-            definitions: Definitions::from(&m.spec),
-            relative_error: RelativeOut {
-                error: rel(TableRow::Error),
-                overshoot: rel(TableRow::Overshoot),
-                rise_time: rel(TableRow::RiseTime),
-                settling_time: rel(TableRow::SettlingTime),
-            },
-        }
-    }
 }
 
 flight_function! {
@@ -740,7 +556,7 @@ fn reproduce_impl<'py>(
         flights
             .iter()
             .enumerate()
-            .map(|(i, pf)| (pf.setting.name, Table2RowOut::new(pf, i, &relative)))
+            .map(|(i, pf)| (pf.setting.name, Table2Row::new(pf, i, &relative)))
             .collect(),
     )
     .into_pyobject(py)?;
@@ -786,64 +602,8 @@ fn sweep_setup(kw: &FlightKwargs<'_>) -> PyResult<(FlightSpec, Vec<FpidGains>)> 
     Ok((base, grid))
 }
 
-/// One gain set of a sweep: the gains, PS-1..3 summaries (absent when a flight failed),
-/// `error` (None or the failure) and `claims` (one bool per `CLAIMS`).
-#[derive(IntoPyObject)]
-enum SweepRowOut {
-    Flown {
-        kp: f64,
-        kd: f64,
-        ka: f64,
-        kb: f64,
-        #[pyo3(item("PS-1"))]
-        ps1: Summary,
-        #[pyo3(item("PS-2"))]
-        ps2: Summary,
-        #[pyo3(item("PS-3"))]
-        ps3: Summary,
-        error: Option<String>,
-        claims: Vec<bool>,
-    },
-    Failed {
-        kp: f64,
-        kd: f64,
-        ka: f64,
-        kb: f64,
-        error: String,
-        claims: Vec<bool>,
-    },
-}
-
-impl From<&study::SweepRow> for SweepRowOut {
-    fn from(r: &study::SweepRow) -> Self {
-        let FpidGains { kp, kd, ka, kb } = r.gains;
-        let claims = r.claims.to_vec();
-        match &r.outcome {
-            Ok([ps1, ps2, ps3]) => SweepRowOut::Flown {
-                kp,
-                kd,
-                ka,
-                kb,
-                ps1: *ps1,
-                ps2: *ps2,
-                ps3: *ps3,
-                error: None,
-                claims,
-            },
-            Err(e) => SweepRowOut::Failed {
-                kp,
-                kd,
-                ka,
-                kb,
-                error: e.to_string(),
-                claims,
-            },
-        }
-    }
-}
-
 fn rows_list<'py>(py: Python<'py>, rows: &[study::SweepRow]) -> PyResult<Bound<'py, PyList>> {
-    let rows: Vec<SweepRowOut> = rows.iter().map(SweepRowOut::from).collect();
+    let rows: Vec<SweepRowReport> = rows.iter().map(SweepRowReport::from).collect();
     Ok(rows.into_pyobject(py)?.cast_into::<PyList>()?)
 }
 
@@ -856,7 +616,7 @@ struct SweepOut {
     n_gain_sets: usize,
     n_failed: usize,
     n_unstable: usize,
-    definitions: Definitions,
+    definitions: MetricDefinitions,
     rows: Py<PyList>,
 }
 
@@ -900,7 +660,7 @@ fn sweep_result<'py>(
         n_gain_sets: list.len(),
         n_failed: failed,
         n_unstable: unstable,
-        definitions: Definitions::from(&base.metrics),
+        definitions: MetricDefinitions::from(&base.metrics),
         rows: list.unbind(),
     }
     .into_pyobject(py)
@@ -1137,92 +897,19 @@ impl<'py> SearchKwargs<'py> {
     }
 }
 
-/// A calibrated setup and its match to Table II.
-#[derive(IntoPyObject)]
-struct MatchOut {
-    setup: SetupOut,
-    objective: f64,
-    /// PS-1..3 summaries.
-    table: Named<Summary>,
-    /// Per `TABLE_ENTRIES`.
-    relative_error: Named<Option<f64>>,
-    /// Per `CLAIMS`.
-    claims: Named<bool>,
-}
-
-impl MatchOut {
-    fn new(a: &study::Alternative) -> Self {
-        let s = &a.setup;
-        MatchOut {
-            setup: SetupOut::new(&s.gains, s.kind, &s.metric.spec),
-            objective: a.objective,
-            table: Named::of(SETTING_NAMES, a.table),
-            relative_error: Named::of(ENTRIES, a.relative_error),
-            claims: Named::of(CLAIMS, a.claims),
-        }
-    }
-}
-
-/// The robustness report at one level; a non-finite statistic (no stable sample, or a time
-/// never reached) is None.
-#[derive(IntoPyObject)]
-struct RobustnessOut {
-    level: f64,
-    samples: usize,
-    unstable: usize,
-    claim_fractions: Named<f64>,
-    all_claims: f64,
-    median_error: Named<Option<f64>>,
-    worst_error: Named<Option<f64>>,
-    median_worst_entry: Option<f64>,
-    worst_worst_entry: Option<f64>,
-}
-
-impl From<&study::Robustness> for RobustnessOut {
-    fn from(r: &study::Robustness) -> Self {
-        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
-        RobustnessOut {
-            level: r.level,
-            samples: r.samples,
-            unstable: r.unstable,
-            claim_fractions: Named::of(CLAIMS, r.claim_fractions),
-            all_claims: r.all_claims,
-            median_error: Named::of(ENTRIES, r.median_error.map(finite)),
-            worst_error: Named::of(ENTRIES, r.worst_error.map(finite)),
-            median_worst_entry: finite(r.median_worst_entry),
-            worst_worst_entry: finite(r.worst_worst_entry),
-        }
-    }
-}
-
-/// The result of `calibrate`.
-#[derive(IntoPyObject)]
-struct CalibrationOut {
-    setup: SetupOut,
-    objective: f64,
-    table: Named<Summary>,
-    relative_error: Named<Option<f64>>,
-    claims: Named<bool>,
-    evaluations: usize,
-    budget: usize,
-    seed: u64,
-    robustness: Vec<RobustnessOut>,
-    alternatives: Named<Option<MatchOut>>,
-}
-
 fn calibration_dict<'py>(
     py: Python<'py>,
     c: &study::Calibration,
     options: &study::CalibrationOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let best = MatchOut::new(&study::Alternative {
+    let best = MatchReport::new(&study::Alternative {
         setup: c.setup.clone(),
         objective: c.objective,
         table: c.table,
         relative_error: c.relative_error,
         claims: c.claims,
     });
-    CalibrationOut {
+    CalibrationReport {
         setup: best.setup,
         objective: best.objective,
         table: best.table,
@@ -1231,11 +918,11 @@ fn calibration_dict<'py>(
         evaluations: c.evaluations,
         budget: options.budget,
         seed: options.seed,
-        robustness: c.robustness.iter().map(RobustnessOut::from).collect(),
+        robustness: c.robustness.iter().map(RobustnessReport::from).collect(),
         alternatives: Named(
             c.alternatives
                 .iter()
-                .map(|(label, a)| (*label, a.as_ref().map(MatchOut::new)))
+                .map(|(label, a)| (*label, a.as_ref().map(MatchReport::new)))
                 .collect(),
         ),
     }
@@ -1370,26 +1057,6 @@ pub fn calibrate<'py>(
     calibration_dict(py, &c, &options)
 }
 
-/// A point of the search: objective `f`, reference `kind`, coordinates `x`, `metric` index.
-#[derive(IntoPyObject)]
-struct ScoredOut {
-    f: f64,
-    kind: &'static str,
-    x: Vec<f64>,
-    metric: usize,
-}
-
-impl From<&study::Scored> for ScoredOut {
-    fn from(s: &study::Scored) -> Self {
-        ScoredOut {
-            f: s.f,
-            kind: s.kind.name(),
-            x: s.x.clone(),
-            metric: s.metric,
-        }
-    }
-}
-
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
     let d = convert::dict_arg(v, "point")?;
     let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
@@ -1407,8 +1074,10 @@ fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResul
     Ok(s)
 }
 
-fn found_list(f: &study::Found) -> Vec<Option<ScoredOut>> {
-    f.iter().map(|s| s.as_ref().map(ScoredOut::from)).collect()
+fn found_list(f: &study::Found) -> Vec<Option<ScoredReport>> {
+    f.iter()
+        .map(|s| s.as_ref().map(ScoredReport::from))
+        .collect()
 }
 
 fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Found> {
@@ -1507,7 +1176,7 @@ pub fn _calibrate_phase<'py>(
                 .map(|f| found_from(&f?, &space))
                 .collect::<PyResult<_>>()?;
             let starts = study::calibrate_starts(&space, &options, &random)?;
-            let starts: Vec<ScoredOut> = starts.iter().map(ScoredOut::from).collect();
+            let starts: Vec<ScoredReport> = starts.iter().map(ScoredReport::from).collect();
             Ok(starts.into_pyobject(py)?.into_any())
         }
         "chain" => {

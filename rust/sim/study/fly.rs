@@ -6,6 +6,8 @@ use crate::control::{
     VelocityController, VelocitySource,
 };
 use crate::fuzzy::Fou;
+use crate::sim::metrics::StepMetrics;
+use crate::sim::study::{Entry, MetricDefinitions, SetupReport, TableRow};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -410,7 +412,8 @@ impl Drop for Task<'_> {
 }
 
 impl Idle {
-    fn new(tasks: usize) -> Self {
+    /// The report of these results.
+    pub fn new(tasks: usize) -> Self {
         let nested = rayon::current_thread_index().is_some();
         Idle {
             threads: if nested {
@@ -503,4 +506,152 @@ pub(crate) fn reproduce_in_lanes(
             })
         })
         .collect()
+}
+
+/// The `metrics` dict of a flight: the summary, `error_kind`, `flight_time`, `max_error`,
+/// `instability` (a sentence or None), `definitions` and the per-event `steps`.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct MetricsReport {
+    /// Mean squared error \[m^2\].
+    pub mse: f64,
+    /// The first row of Table II under the definitions (or its relative error, or the error kind's name).
+    pub error: f64,
+    /// Overshoot \[m\] (or its relative error).
+    pub overshoot: f64,
+    /// Rise time \[s\]; `None`: never rose (or no ratio).
+    pub rise_time: Option<f64>,
+    /// Settling time \[s\]; `None`: never settled (or no ratio).
+    pub settling_time: Option<f64>,
+    /// No instability.
+    pub stable: bool,
+    /// Name of the error of the first row (`"mse"`, `"rms"`, `"mae"`).
+    pub error_kind: &'static str,
+    /// Duration of the flight \[s\].
+    pub flight_time: f64,
+    /// Largest tracking error \[m\].
+    pub max_error: f64,
+    /// The instability in words; `None`: stable.
+    pub instability: Option<String>,
+    /// The metric definitions.
+    pub definitions: MetricDefinitions,
+    /// The per-event metrics.
+    pub steps: Vec<StepMetrics>,
+}
+
+impl MetricsReport {
+    /// The metrics of a flight that lasted `flight_time` \[s\].
+    pub fn new(m: &FlightMetrics, flight_time: f64) -> Self {
+        MetricsReport {
+            mse: m.mse,
+            error: m.error,
+            overshoot: m.overshoot,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+            stable: m.is_stable(),
+            error_kind: m.spec.error.name(),
+            flight_time,
+            max_error: m.max_error,
+            instability: m.instability.map(|i| i.to_string()),
+            definitions: MetricDefinitions::from(&m.spec),
+            steps: m.steps.clone(),
+        }
+    }
+}
+
+/// `ours / paper - 1` of one setting's entries; PS-1's settling time is the paper's "-": None.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct RelativeErrors {
+    /// The first row of Table II under the definitions (or its relative error, or the error kind's name).
+    pub error: Option<f64>,
+    /// Overshoot \[m\] (or its relative error).
+    pub overshoot: Option<f64>,
+    /// Rise time \[s\]; `None`: never rose (or no ratio).
+    pub rise_time: Option<f64>,
+    /// Settling time \[s\]; `None`: never settled (or no ratio).
+    pub settling_time: Option<f64>,
+}
+
+/// One column of Table II as `reproduce` returns it.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct Table2Row {
+    /// FOU parameter alpha1.
+    pub alpha1: f64,
+    /// FOU parameter alpha2.
+    pub alpha2: f64,
+    /// Error scale \[1/m\].
+    pub kp: f64,
+    /// Derivative scale \[s/m\].
+    pub kd: f64,
+    /// Proportional output \[m/s\].
+    pub ka: f64,
+    /// Integral output \[m/s^2\].
+    pub kb: f64,
+    /// `"step"` or `"line"`.
+    pub reference: &'static str,
+    /// Speed of a line reference \[m/s\]; `None` for a step.
+    pub speed: Option<f64>,
+    /// Mean squared error \[m^2\].
+    pub mse: f64,
+    /// The first row of Table II under the definitions (or its relative error, or the error kind's name).
+    pub error: f64,
+    /// Name of the error of the first row (`"mse"`, `"rms"`, `"mae"`).
+    pub error_kind: &'static str,
+    /// Overshoot \[m\] (or its relative error).
+    pub overshoot: f64,
+    /// Rise time \[s\]; `None`: never rose (or no ratio).
+    pub rise_time: Option<f64>,
+    /// Settling time \[s\]; `None`: never settled (or no ratio).
+    pub settling_time: Option<f64>,
+    /// Duration of the flight \[s\].
+    pub flight_time: f64,
+    /// No instability.
+    pub stable: bool,
+    /// The instability in words; `None`: stable.
+    pub instability: Option<String>,
+    /// The metric definition: its name, or its index in the searched list.
+    pub metric: String,
+    /// The metric definitions.
+    pub definitions: MetricDefinitions,
+    /// `ours / paper - 1` per entry; `None`: no ratio.
+    pub relative_error: RelativeErrors,
+}
+
+impl Table2Row {
+    /// The report of these results.
+    pub fn new(
+        pf: &crate::sim::study::PaperFlight,
+        i: usize,
+        relative: &[Option<f64>; 11],
+    ) -> Self {
+        let m = &pf.flight.metrics;
+        let setup = SetupReport::new(&pf.spec.gains, pf.spec.course.kind, &pf.spec.metrics);
+        let rel = |row| Entry::at(row, i).and_then(|e| e.of(relative));
+        Table2Row {
+            alpha1: pf.setting.alpha,
+            alpha2: pf.setting.alpha,
+            kp: setup.kp,
+            kd: setup.kd,
+            ka: setup.ka,
+            kb: setup.kb,
+            reference: setup.reference,
+            speed: setup.speed,
+            mse: m.mse,
+            error: m.error,
+            error_kind: m.spec.error.name(),
+            overshoot: m.overshoot,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+            flight_time: pf.flight.log.t.last().copied().unwrap_or(0.0),
+            stable: m.is_stable(),
+            instability: m.instability.map(|x| x.to_string()),
+            metric: setup.metric,
+            definitions: MetricDefinitions::from(&m.spec),
+            relative_error: RelativeErrors {
+                error: rel(TableRow::Error),
+                overshoot: rel(TableRow::Overshoot),
+                rise_time: rel(TableRow::RiseTime),
+                settling_time: rel(TableRow::SettlingTime),
+            },
+        }
+    }
 }

@@ -16,10 +16,11 @@ mod tune;
 
 pub use calibrate::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_random, calibrate_starts, entries,
-    metric_choices, objective, paper_entries, random_points, relative_errors, Alternative,
-    Calibration, CalibrationOptions, CalibrationSpace, Entry, Found, MetricChoice, ReferenceChoice,
-    Robustness, Scored, Setup, TableRow, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET,
-    ROBUSTNESS_LEVELS,
+    metric_choices, metric_name, objective, paper_entries, random_points, relative_errors,
+    Alternative, Calibration, CalibrationOptions, CalibrationReport, CalibrationSpace, Entry,
+    Found, MatchReport, MetricChoice, MetricDefinitions, ReferenceChoice, Robustness,
+    RobustnessReport, Scored, ScoredReport, Setup, SetupReport, TableRow, CATEGORIES, ENTRIES,
+    INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use montecarlo::{
     default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSummary,
@@ -34,11 +35,12 @@ pub use tune::{
 
 pub use fly::{
     fly, fly_all_until, fly_until, fly_with, max_lanes, reproduce, reproduce_until, set_max_lanes,
-    Flight, PaperFlight, DEFAULT_LANES,
+    Flight, MetricsReport, PaperFlight, RelativeErrors, Table2Row, DEFAULT_LANES,
 };
 pub use spec::{AxisKind, ControllerKind, Course, FlightSpec, Waypoints};
 pub use sweep::{
-    claim_fractions, claims, fractions_of, gain_grid, sweep, Claim, Summary, SweepRow, MAX_GRID,
+    claim_fractions, claims, fractions_of, gain_grid, sweep, Claim, Summary, SweepRow,
+    SweepRowReport, MAX_GRID,
 };
 
 use crate::control::FpidGains;
@@ -232,6 +234,40 @@ pub const CLAIMS: [&str; 7] = {
     }
     out
 };
+
+/// An ordered dict of named values: the Python form of the core's per-setting, per-entry and
+/// per-claim arrays (keys `PS-1`.., `TABLE_ENTRIES`, `CLAIMS`).
+pub struct Named<T>(pub Vec<(&'static str, T)>);
+
+impl<T> Named<T> {
+    /// `values` under `names`, in order.
+    pub fn of<const N: usize>(names: [&'static str; N], values: [T; N]) -> Self {
+        Named(names.into_iter().zip(values).collect())
+    }
+}
+
+#[cfg(feature = "python")]
+impl<'py, T: pyo3::IntoPyObject<'py>> pyo3::IntoPyObject<'py> for Named<T> {
+    type Target = pyo3::types::PyDict;
+    type Output = pyo3::Bound<'py, pyo3::types::PyDict>;
+    type Error = pyo3::PyErr;
+
+    fn into_pyobject(self, py: pyo3::Python<'py>) -> pyo3::PyResult<Self::Output> {
+        use pyo3::types::PyDictMethods;
+        let d = pyo3::types::PyDict::new(py);
+        for (k, v) in self.0 {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+}
+
+/// The names of PS-1..3.
+pub const SETTING_NAMES: [&str; 3] = [
+    PAPER_SETTINGS[0].name,
+    PAPER_SETTINGS[1].name,
+    PAPER_SETTINGS[2].name,
+];
 
 #[cfg(test)]
 mod tests {

@@ -268,3 +268,76 @@ pub fn fractions_of(rows: impl Iterator<Item = (bool, [bool; 7])>) -> ([f64; 7],
     let all = rows.iter().filter(|r| r.iter().all(|&c| c)).count() as f64 / n;
     (f, all)
 }
+
+/// One gain set of a sweep: the gains, PS-1..3 summaries (absent when a flight failed),
+/// `error` (None or the failure) and `claims` (one bool per `CLAIMS`).
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub enum SweepRowReport {
+    /// The three flights completed.
+    Flown {
+        /// Error scale \[1/m\].
+        kp: f64,
+        /// Derivative scale \[s/m\].
+        kd: f64,
+        /// Proportional output \[m/s\].
+        ka: f64,
+        /// Integral output \[m/s^2\].
+        kb: f64,
+        /// PS-1 summary.
+        #[cfg_attr(feature = "python", pyo3(item("PS-1")))]
+        ps1: Summary,
+        /// PS-2 summary.
+        #[cfg_attr(feature = "python", pyo3(item("PS-2")))]
+        ps2: Summary,
+        /// PS-3 summary.
+        #[cfg_attr(feature = "python", pyo3(item("PS-3")))]
+        ps3: Summary,
+        /// Always `None`.
+        error: Option<String>,
+        /// Per claim of [`Claim::ALL`], whether it holds.
+        claims: Vec<bool>,
+    },
+    /// A flight stopped with an error.
+    Failed {
+        /// Error scale \[1/m\].
+        kp: f64,
+        /// Derivative scale \[s/m\].
+        kd: f64,
+        /// Proportional output \[m/s\].
+        ka: f64,
+        /// Integral output \[m/s^2\].
+        kb: f64,
+        /// The error that stopped it.
+        error: String,
+        /// All false.
+        claims: Vec<bool>,
+    },
+}
+
+impl From<&crate::sim::study::SweepRow> for SweepRowReport {
+    fn from(r: &crate::sim::study::SweepRow) -> Self {
+        let FpidGains { kp, kd, ka, kb } = r.gains;
+        let claims = r.claims.to_vec();
+        match &r.outcome {
+            Ok([ps1, ps2, ps3]) => SweepRowReport::Flown {
+                kp,
+                kd,
+                ka,
+                kb,
+                ps1: *ps1,
+                ps2: *ps2,
+                ps3: *ps3,
+                error: None,
+                claims,
+            },
+            Err(e) => SweepRowReport::Failed {
+                kp,
+                kd,
+                ka,
+                kb,
+                error: e.to_string(),
+                claims,
+            },
+        }
+    }
+}

@@ -28,12 +28,15 @@ pub use objective::{
 };
 pub use phases::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_random, calibrate_starts,
-    random_points, Found, Scored,
+    random_points, Found, Scored, ScoredReport,
 };
-pub use report::{Alternative, Calibration, Robustness, ROBUSTNESS_LEVELS};
+pub use report::{
+    Alternative, Calibration, CalibrationReport, MatchReport, Robustness, RobustnessReport,
+    ROBUSTNESS_LEVELS,
+};
 pub use space::{
-    metric_choices, CalibrationOptions, CalibrationSpace, MetricChoice, ReferenceChoice, Setup,
-    MAX_BUDGET,
+    metric_choices, metric_name, CalibrationOptions, CalibrationSpace, MetricChoice,
+    MetricDefinitions, ReferenceChoice, Setup, SetupReport, MAX_BUDGET,
 };
 
 #[cfg(test)]

@@ -385,3 +385,27 @@ pub fn calibrate(
     .collect::<Result<Vec<_>, _>>()?;
     calibrate_finish(base, space, options, &random, &chains, cancel)
 }
+
+/// A point of the search: objective `f`, reference `kind`, coordinates `x`, `metric` index.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct ScoredReport {
+    /// Objective.
+    pub f: f64,
+    /// `"step"` or `"line"`.
+    pub kind: &'static str,
+    /// Coordinates (log scale).
+    pub x: Vec<f64>,
+    /// The metric definition: its name, or its index in the searched list.
+    pub metric: usize,
+}
+
+impl From<&crate::sim::study::Scored> for ScoredReport {
+    fn from(s: &crate::sim::study::Scored) -> Self {
+        ScoredReport {
+            f: s.f,
+            kind: s.kind.name(),
+            x: s.x.clone(),
+            metric: s.metric,
+        }
+    }
+}

@@ -7,7 +7,9 @@ use crate::sim::study::sweep::{claims, Summary};
 
 use super::objective::relative_errors;
 use super::phases::{map_maybe_par, summaries, triple, Problem};
-use super::space::{CalibrationOptions, Setup};
+use super::space::{CalibrationOptions, Setup, SetupReport};
+use super::ENTRIES;
+use crate::sim::study::{Named, CLAIMS, SETTING_NAMES};
 
 /// The perturbation levels of the robustness report: every gain times `1 + level u`, `u`
 /// uniform in `[-1, 1]`, jointly.
@@ -153,4 +155,99 @@ pub(super) fn robustness(
         median_worst_entry: median(&mut worst_entry.clone()),
         worst_worst_entry: worst_entry.iter().copied().fold(f64::NAN, f64::max),
     })
+}
+
+/// A calibrated setup and its match to Table II.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct MatchReport {
+    /// The setup.
+    pub setup: SetupReport,
+    /// The objective.
+    pub objective: f64,
+    /// PS-1..3 summaries.
+    pub table: Named<Summary>,
+    /// Per `TABLE_ENTRIES`.
+    pub relative_error: Named<Option<f64>>,
+    /// Per `CLAIMS`.
+    pub claims: Named<bool>,
+}
+
+impl MatchReport {
+    /// The report of these results.
+    pub fn new(a: &crate::sim::study::Alternative) -> Self {
+        let s = &a.setup;
+        MatchReport {
+            setup: SetupReport::new(&s.gains, s.kind, &s.metric.spec),
+            objective: a.objective,
+            table: Named::of(SETTING_NAMES, a.table),
+            relative_error: Named::of(ENTRIES, a.relative_error),
+            claims: Named::of(CLAIMS, a.claims),
+        }
+    }
+}
+
+/// The robustness report at one level; a non-finite statistic (no stable sample, or a time
+/// never reached) is None.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct RobustnessReport {
+    /// Perturbation level (0.1: +-10 %).
+    pub level: f64,
+    /// Perturbed gain sets flown.
+    pub samples: usize,
+    /// Samples with an unstable or failed flight.
+    pub unstable: usize,
+    /// Per claim, the fraction of stable samples where it holds.
+    pub claim_fractions: Named<f64>,
+    /// Fraction where all claims hold.
+    pub all_claims: f64,
+    /// Per entry, the median error; `None` if not finite.
+    pub median_error: Named<Option<f64>>,
+    /// Per entry, the worst error; `None` if not finite.
+    pub worst_error: Named<Option<f64>>,
+    /// Median over the samples of the worst entry error; `None` if not finite.
+    pub median_worst_entry: Option<f64>,
+    /// Worst over the samples of the worst entry error; `None` if not finite.
+    pub worst_worst_entry: Option<f64>,
+}
+
+impl From<&crate::sim::study::Robustness> for RobustnessReport {
+    fn from(r: &crate::sim::study::Robustness) -> Self {
+        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
+        RobustnessReport {
+            level: r.level,
+            samples: r.samples,
+            unstable: r.unstable,
+            claim_fractions: Named::of(CLAIMS, r.claim_fractions),
+            all_claims: r.all_claims,
+            median_error: Named::of(ENTRIES, r.median_error.map(finite)),
+            worst_error: Named::of(ENTRIES, r.worst_error.map(finite)),
+            median_worst_entry: finite(r.median_worst_entry),
+            worst_worst_entry: finite(r.worst_worst_entry),
+        }
+    }
+}
+
+/// The result of `calibrate`.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct CalibrationReport {
+    /// The setup.
+    pub setup: SetupReport,
+    /// The objective.
+    pub objective: f64,
+    /// PS-1..3 summaries.
+    pub table: Named<Summary>,
+    /// `ours / paper - 1` per entry; `None`: no ratio.
+    pub relative_error: Named<Option<f64>>,
+    /// Per claim of Section IV-C, whether it holds.
+    pub claims: Named<bool>,
+    /// Flight triples flown by the search.
+    pub evaluations: usize,
+    /// The budget.
+    pub budget: usize,
+    /// The seed.
+    pub seed: u64,
+    /// One report per level.
+    pub robustness: Vec<RobustnessReport>,
+    /// The best setup of each constrained category, or `None`.
+    pub alternatives: Named<Option<MatchReport>>,
 }

@@ -218,3 +218,98 @@ impl CalibrationOptions {
         Ok(())
     }
 }
+
+/// The name of `m` in the stated list ([`metric_choices`]), or "custom".
+pub fn metric_name(m: &MetricSpec) -> String {
+    metric_choices()
+        .into_iter()
+        .find(|c| c.spec == *m)
+        .map_or_else(|| "custom".to_owned(), |c| c.name)
+}
+
+/// The metric definitions as Python sees them: a dict of the keys `metrics=` accepts (plus
+/// `name`), accepted back by it.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct MetricDefinitions {
+    /// Name in the stated list, or `"custom"`.
+    pub name: String,
+    /// Axes counted, letters of `"xyz"`.
+    pub axes: String,
+    /// Smallest step counted \[m\].
+    pub min_step: f64,
+    /// `None`: no upper bound.
+    pub max_step: Option<f64>,
+    /// Time origin (`"step"` or `"arrival"`).
+    pub origin: &'static str,
+    /// Rise levels (lo, hi) as fractions of the step.
+    pub rise: (f64, f64),
+    /// Settling band, a fraction of the step.
+    pub band: f64,
+    /// The first row of Table II under the definitions (or its relative error, or the error kind's name).
+    pub error: &'static str,
+    /// Tail for the residual \[s\].
+    pub tail: f64,
+    /// Divergence factor.
+    pub divergence_factor: f64,
+    /// Growth factor of a growing oscillation.
+    pub growth_factor: f64,
+}
+
+impl From<&MetricSpec> for MetricDefinitions {
+    fn from(m: &MetricSpec) -> Self {
+        MetricDefinitions {
+            name: metric_name(m),
+            axes: m.axes_name(),
+            min_step: m.min_step,
+            max_step: Some(m.max_step).filter(|x| x.is_finite()),
+            origin: m.origin.name(),
+            rise: m.rise,
+            band: m.band,
+            error: m.error.name(),
+            tail: m.tail,
+            divergence_factor: m.divergence_factor,
+            growth_factor: m.growth_factor,
+        }
+    }
+}
+
+/// The gains and the reference of a setup (`reference` "step" / "line", `speed` None for a
+/// step), and the name and the definitions of its metrics.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct SetupReport {
+    /// Error scale \[1/m\].
+    pub kp: f64,
+    /// Derivative scale \[s/m\].
+    pub kd: f64,
+    /// Proportional output \[m/s\].
+    pub ka: f64,
+    /// Integral output \[m/s^2\].
+    pub kb: f64,
+    /// `"step"` or `"line"`.
+    pub reference: &'static str,
+    /// Speed of a line reference \[m/s\]; `None` for a step.
+    pub speed: Option<f64>,
+    /// The metric definition: its name, or its index in the searched list.
+    pub metric: String,
+    /// The metric definitions.
+    pub definitions: MetricDefinitions,
+}
+
+impl SetupReport {
+    /// The report of these results.
+    pub fn new(g: &FpidGains, kind: ReferenceKind, metrics: &MetricSpec) -> Self {
+        SetupReport {
+            kp: g.kp,
+            kd: g.kd,
+            ka: g.ka,
+            kb: g.kb,
+            reference: kind.shape().name(),
+            speed: match kind {
+                ReferenceKind::Step => None,
+                ReferenceKind::Line { speed } => Some(speed),
+            },
+            metric: metric_name(metrics),
+            definitions: MetricDefinitions::from(metrics),
+        }
+    }
+}
