@@ -297,27 +297,9 @@ def simulate(
     """
 
 # --- case study (rust/python/study.rs) ---------------------------------------------------
-# Keyword arguments shared by fly / reproduce / sweep (all optional):
-#   kp, kd, ka, kb: FPID gains (finite, >= 0); defaults kp=1, kd=0.2, ka=8, kb=1
-#   reference: "step" (default) or "line"; speed [m/s] for "line" (default 1)
-#   waypoints: (n, 3) array [m], or n_waypoints (default 6) of eq. (22); hover_time [s] (10)
-#   integral_limit [s] (anti-windup clamp of the integral of phi), derivative_filter [s]
-#   physics_dt [s] (0.001), control_dt [s] (0.01; also the log period)
-#   controller: "fpid" (default) or "pid" with pid_gains = (kp, ki, kd) (the baseline)
-#   vehicle: Tricopter parameter dict; velocity_gains: VelocityController gain dict
-#   wind: None / "calm", "light", "moderate", "severe" (the MIL-F-8785C mean wind by the shear
-#     profile at the course's altitude, along +x, and the low-altitude Dryden turbulence of that
-#     intensity) or a WindSpec dict. A windy flight's default vehicle has RotorS rotor drag
-#     (ROTORS_ROTOR_DRAG) unless vehicle sets rotor_drag: the wind acts through drag.
-#   noise: None / "off", "consumer" (NOISE_PRESETS) or a NoiseSpec dict (omitted keys: off)
-#   seed (0), run (0): the random streams of the wind and the noise (run k of seed s)
-
-# An unknown keyword is a TypeError naming it and listing the known ones.
-
-#   preset: "calibrated" (default) or "saturated" (PRESETS): gains, reference and metric
-#     definitions, applied before the other keywords
-#   metrics: a dict of metric definitions (MetricDefinitions keys, any subset) or a name of
-#     METRIC_CHOICES
+# fly / reproduce / sweep take the 23 keywords of a flight by name (help(it2fpid.fly) gives
+# their units, defaults and accepted values); an unknown keyword is a TypeError naming it and
+# listing the known ones.
 
 class TurbulenceSpec(TypedDict, total=False):
     intensity: Literal["light", "moderate", "severe"]  # the tables' intensity ("light")

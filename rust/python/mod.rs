@@ -4,6 +4,15 @@
 //! results out, core errors to Python exceptions in one place ([`errors`]). Defaults,
 //! validation and the maths live in the core; the facts of the paper are exported from it
 //! as constants.
+//!
+//! **Results by pyo3's derive, not serde.** A core result struct converts to the dict Python
+//! sees by `#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]` beside its
+//! definition (its fields are the keys, in order), numpy fields through `into_py_with`
+//! converters ([`sim::rows3`], ...), named arrays through the ordered `Named` wrapper. pyo3
+//! is linked anyway and its derive moves a `Vec<f64>` into numpy without a copy, where
+//! `pythonize` would add serde and a dependency and build lists of floats; keyword arguments
+//! are read by explicit signatures so that `inspect.signature` lists them, and named choices
+//! by the core's `FromStr` through [`errors::Wrap`].
 use std::borrow::Cow;
 
 use pyo3::prelude::*;

@@ -20,8 +20,31 @@ use crate::control::{
 use crate::sim::{SimConfig, SimLog, Simulator};
 use crate::uav::{Envelope, State};
 
-/// Built-in piecewise-constant velocity schedule: row k of `velocities` (k, 3) [m/s] and
-/// `yaws[k]` [rad] apply from `times[k]` [s] on; hover before `times[0]`.
+/// Built-in piecewise-constant velocity schedule for `simulate`.
+///
+/// Row k of ``velocities`` and ``yaws[k]`` apply from ``times[k]`` on; hover before
+/// ``times[0]``. It runs without the GIL.
+///
+/// Parameters
+/// ----------
+/// times : array_like
+///     Switching times [s], (k,), finite and strictly increasing.
+/// velocities : array_like
+///     Desired velocities [m/s], (k, 3), world frame.
+/// yaws : array_like, optional
+///     Desired yaws [rad], (k,); default 0.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument that is not an array of real numbers.
+/// ValueError
+///     A wrong shape or a bad value, naming the parameter.
+///
+/// Examples
+/// --------
+/// >>> steps = it2fpid.VelocitySteps([0.0, 1.0], [[0.5, 0, 0], [0, 0, 0]])
+/// >>> log = it2fpid.simulate(steps, 2.0)
 #[pyclass(module = "it2fpid._core", name = "VelocitySteps")]
 #[derive(Clone)]
 pub struct PyVelocitySteps {
@@ -69,8 +92,30 @@ impl PyVelocitySteps {
     }
 }
 
-/// Built-in proportional waypoint law: desired velocity `gain * (position - p)` [m/s]
-/// saturated to `|v| <= max_speed`, fixed `yaw` [rad].
+/// Built-in proportional waypoint law for `simulate`: desired velocity
+/// ``gain * (position - p)`` saturated to ``|v| <= max_speed``, at a fixed ``yaw``.
+///
+/// Parameters
+/// ----------
+/// position : array_like
+///     The waypoint [m], (3,), world frame.
+/// gain : float, optional
+///     Proportional gain [1/s], > 0; default 1.
+/// max_speed : float, optional
+///     Speed limit [m/s], > 0; default 2.
+/// yaw : float, optional
+///     Desired yaw [rad]; default 0.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument of the wrong type.
+/// ValueError
+///     A bad value, naming the parameter.
+///
+/// Examples
+/// --------
+/// >>> log = it2fpid.simulate(it2fpid.Waypoint([1.0, 0, 0]), 3.0)
 #[pyclass(module = "it2fpid._core", name = "Waypoint")]
 #[derive(Clone)]
 pub struct PyWaypoint {
@@ -207,7 +252,57 @@ fn run_builtin<S: VelocitySource + Send>(
     Ok(())
 }
 
-/// Closed-loop flight. See the `.pyi` stub for the full contract.
+/// Closed-loop flight of the Y6 under a velocity source.
+///
+/// The source is a callable ``f(t, state) -> v`` or ``(v, yaw)`` called every
+/// ``control_dt`` (a desired velocity (3,) [m/s], yaw [rad]), a built-in ``VelocitySteps``
+/// or ``Waypoint``, or a constant velocity (3,); the built-in ones run without the GIL. The
+/// flight lasts ``ceil(duration / physics_dt)`` physics steps; the log is sampled every
+/// ``log_dt`` from t = 0.
+///
+/// Parameters
+/// ----------
+/// controller : callable, VelocitySteps, Waypoint or array_like
+///     The velocity source.
+/// duration : float
+///     Flight time [s], > 0.
+/// physics_dt : float, optional
+///     Physics step [s]; default 0.001.
+/// control_dt : float, optional
+///     Velocity-source step [s], a multiple of ``physics_dt``; default 0.01.
+/// attitude_dt : float, optional
+///     Attitude-loop step [s], a multiple of ``physics_dt``; default ``physics_dt``.
+/// log_dt : float, optional
+///     Log step [s], a multiple of ``physics_dt``; default ``control_dt``.
+/// initial_state : dict, optional
+///     ``position``, ``velocity``, ``rotation``, ``angular_velocity``, ``rotor_speeds``
+///     (any subset); default hover at the origin.
+/// vehicle : Tricopter or dict, optional
+///     The vehicle (its parameters); default the paper's Y6.
+/// gains : VelocityController or dict, optional
+///     The velocity controller (an instance is used as is), or its gains for ``vehicle``;
+///     default scaled to the vehicle.
+///
+/// Returns
+/// -------
+/// dict
+///     ``t`` (n,), ``position`` (n, 3), ``velocity`` (n, 3), ``rotation`` (n, 3, 3),
+///     ``angular_velocity`` (n, 3), ``rotor_speeds`` (n, 6), ``rotor_commands`` (n, 6),
+///     ``desired_velocity`` (n, 3), ``desired_yaw`` (n,), numpy arrays.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument of the wrong type.
+/// ValueError
+///     A bad value, naming the parameter; ``FlightDivergedError`` on divergence; an object
+///     in use by a call in progress. Exceptions raised by the callable propagate.
+///
+/// Examples
+/// --------
+/// >>> log = it2fpid.simulate([0.5, 0.0, 0.0], 1.0)
+/// >>> log["position"].shape
+/// (101, 3)
 #[pyfunction]
 #[pyo3(signature = (
     controller, duration, *, physics_dt=None, control_dt=None, attitude_dt=None, log_dt=None,

@@ -107,7 +107,7 @@ n_waypoints : int, optional
 hover_time : float, optional
     Hover at each waypoint [s]; default 10.
 integral_limit : float, optional
-    Anti-windup bound of the integral state [m s]; default none.
+    Anti-windup clamp of the integral of phi [s]; default none.
 derivative_filter : float, optional
     Time constant of the derivative filter [s]; default none (raw difference).
 physics_dt : float, optional
@@ -133,10 +133,13 @@ macro_rules! own_parameters_doc {
 pid_gains : tuple of float, optional
     ``(kp, ki, kd)`` of the PID baseline [1/s, 1/s^2, 1]; default ``(1, 0, 0)``.
 wind : str or WindSpec, optional
-    ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` or a dict (mean wind [m/s], Dryden
-    turbulence, 1-cosine gusts); default calm.
+    ``\"calm\"`` (default), ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` (the
+    MIL-F-8785C mean wind at the course's altitude along +x and the Dryden turbulence of
+    that intensity) or a dict (mean wind [m/s], turbulence, 1-cosine gusts). It acts through
+    rotor drag: a windy flight's default vehicle has ``ROTORS_ROTOR_DRAG``.
 noise : str or NoiseSpec, optional
-    ``\"consumer\"`` or a dict of sensor standard deviations; default none.
+    ``\"off\"`` (default), ``\"consumer\"`` (``NOISE_PRESETS``) or a dict of sensor
+    standard deviations (omitted keys: off).
 seed : int, optional
     Seed of the wind and noise realisations, 0..=2**64-1; default 0.
 run : int, optional
@@ -831,11 +834,10 @@ fn calibrate_setup(
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
-        let all = study::metric_choices();
         space.metrics = names
             .iter()
             .map(|n| {
-                all.iter().find(|c| &c.name == n).cloned().ok_or_else(|| {
+                n.parse::<study::MetricChoice>().map_err(|_| {
                     PyErr::from(crate::error::ParamError::formatted(
                         "metrics",
                         format!("{n:?}"),

@@ -1,7 +1,7 @@
 //! Closed-loop facts of the case study, through the public API.
 use it2fpid::reference::{Reference, ReferenceKind};
 use it2fpid::sim::study::{
-    claims, fly, gain_grid, sweep, AxisKind, Course, Flight, FlightSpec, Summary, SweepGrid,
+    claims, fly, gain_grid, sweep, AxisKind, Claim, Course, Flight, FlightSpec, Summary, SweepGrid,
     Waypoints, PAPER_SETTINGS, SATURATED,
 };
 use it2fpid::sim::Cancel;
@@ -139,7 +139,7 @@ fn claims_follow_their_definitions() {
     // the "mean squared error" claim compares the chosen first row
     let mut rms = rows;
     rms[1].error = 10.0;
-    assert!(!claims(&rms)[5]);
+    assert!(!Claim::Ps2LowestError.of(&claims(&rms)));
 }
 
 #[test]

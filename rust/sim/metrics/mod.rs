@@ -34,7 +34,7 @@
 //! largest step of the course (a divergence).
 mod spec;
 
-pub use spec::{ErrorKind, MetricSpec, TimeOrigin};
+pub use spec::{Axes, ErrorKind, MetricSpec, RiseLevels, TimeOrigin};
 
 /// Metrics of one step on one axis (a Python dict of the same keys, `axis` named).
 #[derive(Debug, Clone, Copy, PartialEq)]

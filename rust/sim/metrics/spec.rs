@@ -1,7 +1,7 @@
 //! What the metrics of Table II mean: the paper does not define them, so every choice is an
 //! option with a default, stated once here.
 use crate::check;
-use crate::error::{Expected, ParamError};
+use crate::error::{Expected, ParamError, UnknownName};
 
 /// The time origin of a step event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,6 +75,65 @@ impl TimeOrigin {
             "step" => Some(TimeOrigin::Step),
             "arrival" => Some(TimeOrigin::Arrival),
             _ => None,
+        }
+    }
+}
+
+impl std::str::FromStr for ErrorKind {
+    type Err = UnknownName;
+
+    /// One of [`ErrorKind::NAMES`].
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        ErrorKind::from_name(s).ok_or_else(|| UnknownName::one_of(s, ErrorKind::NAMES))
+    }
+}
+
+impl std::str::FromStr for TimeOrigin {
+    type Err = UnknownName;
+
+    /// One of [`TimeOrigin::NAMES`].
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        TimeOrigin::from_name(s).ok_or_else(|| UnknownName::one_of(s, TimeOrigin::NAMES))
+    }
+}
+
+/// The counted axes by name: letters of `"xyz"` (`"x"`, `"xy"`, ...), [`MetricSpec::axes`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Axes(pub [bool; 3]);
+
+impl std::str::FromStr for Axes {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        if s.is_empty() || !s.chars().all(|c| "xyz".contains(c)) {
+            return Err(UnknownName {
+                value: s.to_owned(),
+                expected: Expected::Custom(
+                    "must be letters of \"xyz\", e.g. \"x\" or \"xyz\"".into(),
+                ),
+            });
+        }
+        Ok(Axes([s.contains('x'), s.contains('y'), s.contains('z')]))
+    }
+}
+
+/// The rise levels by name ([`MetricSpec::rise`]): `"10-90"` (0.1, 0.9) or `"0-100"` (0, 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RiseLevels(pub (f64, f64));
+
+impl RiseLevels {
+    /// The names.
+    pub const NAMES: &'static [&'static str] = &["10-90", "0-100"];
+}
+
+impl std::str::FromStr for RiseLevels {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        match s {
+            "10-90" => Ok(RiseLevels((0.1, 0.9))),
+            "0-100" => Ok(RiseLevels((0.0, 1.0))),
+            _ => Err(UnknownName::one_of(s, RiseLevels::NAMES)),
         }
     }
 }

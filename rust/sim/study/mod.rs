@@ -283,4 +283,40 @@ mod tests {
         }
         assert_eq!(DEFAULT_GAINS, PRESETS[0].gains);
     }
+
+    #[test]
+    fn named_choices_parse_their_names_and_name_the_rest() {
+        use crate::reference::ReferenceShape;
+        for p in PRESETS {
+            assert_eq!(p.name.parse::<Preset>(), Ok(p));
+        }
+        for (i, n) in ReferenceShape::NAMES.iter().enumerate() {
+            assert_eq!(
+                n.parse::<ReferenceShape>().unwrap().name(),
+                ReferenceShape::NAMES[i]
+            );
+        }
+        assert_eq!("pid".parse(), Ok(ControllerKind::Pid));
+        let e = "lqr"
+            .parse::<ControllerKind>()
+            .unwrap_err()
+            .named("controller");
+        assert_eq!(
+            e.to_string(),
+            "invalid controller = \"lqr\": must be one of [\"fpid\", \"pid\"]"
+        );
+    }
+
+    #[test]
+    fn claims_and_entries_are_named_in_their_order() {
+        assert_eq!(CLAIMS[5], Claim::Ps2LowestError.name());
+        assert_eq!(Claim::ALL.map(|c| c as usize), [0, 1, 2, 3, 4, 5, 6]);
+        assert_eq!(Entry::ALL.map(|e| e as usize), std::array::from_fn(|i| i));
+        assert_eq!(Entry::at(TableRow::SettlingTime, 0), None);
+        assert_eq!(
+            Entry::at(TableRow::SettlingTime, 1).map(Entry::name),
+            Some("PS-2 settling_time")
+        );
+        assert_eq!(ENTRIES[9], "PS-2 settling_time");
+    }
 }

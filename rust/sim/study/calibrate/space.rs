@@ -219,6 +219,30 @@ impl CalibrationOptions {
     }
 }
 
+impl std::str::FromStr for MetricChoice {
+    type Err = crate::error::UnknownName;
+
+    /// The definition of [`metric_choices`] named `s`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let choices = metric_choices();
+        let n = choices.len();
+        let example = choices[0].name.clone();
+        choices
+            .into_iter()
+            .find(|c| c.name == s)
+            .ok_or_else(|| crate::error::UnknownName {
+                value: s.to_owned(),
+                expected: Expected::Custom(
+                    format!(
+                        "must be a dict of definitions or one of the {n} names of \
+                     it2fpid.METRIC_CHOICES (e.g. {example:?})"
+                    )
+                    .into(),
+                ),
+            })
+    }
+}
+
 /// The name of `m` in the stated list ([`metric_choices`]), or "custom".
 pub fn metric_name(m: &MetricSpec) -> String {
     metric_choices()
