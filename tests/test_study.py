@@ -256,3 +256,13 @@ def test_an_unknown_flight_keyword_lists_the_known_ones():
     with pytest.raises(TypeError) as e:
         it2fpid.fly(0.5, 0.5, kq=1.0)
     assert str(e.value) == msg.replace("'", '"')
+
+
+def test_calibrate_names_its_searched_ranges_and_the_flight_it_keeps():
+    params = inspect.signature(_core.calibrate).parameters
+    for key in ["budget", "seed", "kp", "speed", "n_waypoints", "vehicle", "velocity_gains"]:
+        assert params[key].kind is inspect.Parameter.KEYWORD_ONLY, key
+    with pytest.raises(
+        TypeError, match='calibrate\\(\\) got an unexpected keyword argument "wind"'
+    ):
+        _core.calibrate(wind="light")
