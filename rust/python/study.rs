@@ -1,6 +1,7 @@
-//! The case study from Python: `fly`, `reproduce`, `sweep`. Keyword arguments fill the fields
-//! of a core [`FlightSpec`] (whose `Default` is the paper's flight) in one match; the core
-//! validates and flies it.
+//! The case study from Python: `fly`, `reproduce`, `sweep`, `calibrate` and their distributed
+//! phases. A flight's keywords, named in each signature ([`flight_function!`]), fill a core
+//! [`FlightSpec`] (whose `Default` is the paper's flight); the core validates and flies it and
+//! its reports convert to dicts by derive.
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
