@@ -4,6 +4,8 @@
 //! Errors: a wrong type is a `TypeError`, a bad value a `ValueError` naming the parameter; a
 //! flight that becomes non-finite or leaves the envelope raises `FlightDivergedError`.
 //! Exceptions raised by a Python velocity callable propagate unchanged.
+use std::borrow::Cow;
+
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -18,8 +20,31 @@ use crate::control::{
 use crate::sim::{SimConfig, SimLog, Simulator};
 use crate::uav::{Envelope, State};
 
-/// Built-in piecewise-constant velocity schedule: row k of `velocities` (k, 3) [m/s] and
-/// `yaws[k]` [rad] apply from `times[k]` [s] on; hover before `times[0]`.
+/// Built-in piecewise-constant velocity schedule for `simulate`.
+///
+/// Row k of ``velocities`` and ``yaws[k]`` apply from ``times[k]`` on; hover before
+/// ``times[0]``. It runs without the GIL.
+///
+/// Parameters
+/// ----------
+/// times : array_like
+///     Switching times [s], (k,), finite and strictly increasing.
+/// velocities : array_like
+///     Desired velocities [m/s], (k, 3), world frame.
+/// yaws : array_like, optional
+///     Desired yaws [rad], (k,); default 0.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument that is not an array of real numbers.
+/// ValueError
+///     A wrong shape or a bad value, naming the parameter.
+///
+/// Examples
+/// --------
+/// >>> steps = it2fpid.VelocitySteps([0.0, 1.0], [[0.5, 0, 0], [0, 0, 0]])
+/// >>> log = it2fpid.simulate(steps, 2.0)
 #[pyclass(module = "it2fpid._core", name = "VelocitySteps")]
 #[derive(Clone)]
 pub struct PyVelocitySteps {
@@ -67,8 +92,30 @@ impl PyVelocitySteps {
     }
 }
 
-/// Built-in proportional waypoint law: desired velocity `gain * (position - p)` [m/s]
-/// saturated to `|v| <= max_speed`, fixed `yaw` [rad].
+/// Built-in proportional waypoint law for `simulate`: desired velocity
+/// ``gain * (position - p)`` saturated to ``|v| <= max_speed``, at a fixed ``yaw``.
+///
+/// Parameters
+/// ----------
+/// position : array_like
+///     The waypoint [m], (3,), world frame.
+/// gain : float, optional
+///     Proportional gain [1/s], > 0; default 1.
+/// max_speed : float, optional
+///     Speed limit [m/s], > 0; default 2.
+/// yaw : float, optional
+///     Desired yaw [rad]; default 0.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument of the wrong type.
+/// ValueError
+///     A bad value, naming the parameter.
+///
+/// Examples
+/// --------
+/// >>> log = it2fpid.simulate(it2fpid.Waypoint([1.0, 0, 0]), 3.0)
 #[pyclass(module = "it2fpid._core", name = "Waypoint")]
 #[derive(Clone)]
 pub struct PyWaypoint {
@@ -144,28 +191,50 @@ impl VelocitySource for PySource<'_> {
     }
 }
 
+/// A flat row-major buffer as a numpy array of rows of shape `row` (moved, not copied): the
+/// field converters of the derived [`SimLog`] dict.
+// the derive hands an owned field as `Cow::Owned(Vec)`: taking it whole moves the buffer
+#[allow(clippy::owned_cow)]
+fn rows<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>, row: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let data = v.into_owned();
+    let width: usize = row.iter().product();
+    let mut shape = vec![data.len() / width.max(1)];
+    shape.extend_from_slice(row);
+    let a = numpy::PyArray1::from_vec(py, data);
+    if row.is_empty() {
+        Ok(a.into_any())
+    } else {
+        Ok(numpy::PyArrayMethods::reshape(&a, shape)?.into_any())
+    }
+}
+
+/// `n` samples as an array of shape `(n,)`.
+#[allow(clippy::owned_cow)]
+pub(crate) fn column<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    rows(v, py, &[])
+}
+
+/// `n x 3` samples as an array of shape `(n, 3)`.
+#[allow(clippy::owned_cow)]
+pub(crate) fn rows3<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    rows(v, py, &[3])
+}
+
+/// `n x 6` samples as an array of shape `(n, 6)`.
+#[allow(clippy::owned_cow)]
+pub(crate) fn rows6<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    rows(v, py, &[6])
+}
+
+/// `n x 3 x 3` samples as an array of shape `(n, 3, 3)`.
+#[allow(clippy::owned_cow)]
+pub(crate) fn rows3x3<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    rows(v, py, &[3, 3])
+}
+
 /// The log as a dict of numpy arrays (moved, not copied).
 pub fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyDict>> {
-    let n = log.len();
-    let d = PyDict::new(py);
-    let put = |name: &str, data: Vec<f64>, shape: &[usize]| -> PyResult<()> {
-        let a = numpy::PyArray1::from_vec(py, data);
-        if shape.len() == 1 {
-            d.set_item(name, a)
-        } else {
-            d.set_item(name, numpy::PyArrayMethods::reshape(&a, shape)?)
-        }
-    };
-    put("t", log.t, &[n])?;
-    put("position", log.position, &[n, 3])?;
-    put("velocity", log.velocity, &[n, 3])?;
-    put("rotation", log.rotation, &[n, 3, 3])?;
-    put("angular_velocity", log.angular_velocity, &[n, 3])?;
-    put("rotor_speeds", log.rotor_speeds, &[n, 6])?;
-    put("rotor_commands", log.rotor_commands, &[n, 6])?;
-    put("desired_velocity", log.desired_velocity, &[n, 3])?;
-    put("desired_yaw", log.desired_yaw, &[n])?;
-    Ok(d)
+    log.into_pyobject(py)
 }
 
 /// A built-in source: without the GIL, interruptible by Ctrl-C.
@@ -183,7 +252,57 @@ fn run_builtin<S: VelocitySource + Send>(
     Ok(())
 }
 
-/// Closed-loop flight. See the `.pyi` stub for the full contract.
+/// Closed-loop flight of the Y6 under a velocity source.
+///
+/// The source is a callable ``f(t, state) -> v`` or ``(v, yaw)`` called every
+/// ``control_dt`` (a desired velocity (3,) [m/s], yaw [rad]), a built-in ``VelocitySteps``
+/// or ``Waypoint``, or a constant velocity (3,); the built-in ones run without the GIL. The
+/// flight lasts ``ceil(duration / physics_dt)`` physics steps; the log is sampled every
+/// ``log_dt`` from t = 0.
+///
+/// Parameters
+/// ----------
+/// controller : callable, VelocitySteps, Waypoint or array_like
+///     The velocity source.
+/// duration : float
+///     Flight time [s], > 0.
+/// physics_dt : float, optional
+///     Physics step [s]; default 0.001.
+/// control_dt : float, optional
+///     Velocity-source step [s], a multiple of ``physics_dt``; default 0.01.
+/// attitude_dt : float, optional
+///     Attitude-loop step [s], a multiple of ``physics_dt``; default ``physics_dt``.
+/// log_dt : float, optional
+///     Log step [s], a multiple of ``physics_dt``; default ``control_dt``.
+/// initial_state : dict, optional
+///     ``position``, ``velocity``, ``rotation``, ``angular_velocity``, ``rotor_speeds``
+///     (any subset); default hover at the origin.
+/// vehicle : Tricopter or dict, optional
+///     The vehicle (its parameters); default the paper's Y6.
+/// gains : VelocityController or dict, optional
+///     The velocity controller (an instance is used as is), or its gains for ``vehicle``;
+///     default scaled to the vehicle.
+///
+/// Returns
+/// -------
+/// dict
+///     ``t`` (n,), ``position`` (n, 3), ``velocity`` (n, 3), ``rotation`` (n, 3, 3),
+///     ``angular_velocity`` (n, 3), ``rotor_speeds`` (n, 6), ``rotor_commands`` (n, 6),
+///     ``desired_velocity`` (n, 3), ``desired_yaw`` (n,), numpy arrays.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An argument of the wrong type.
+/// ValueError
+///     A bad value, naming the parameter; ``FlightDivergedError`` on divergence; an object
+///     in use by a call in progress. Exceptions raised by the callable propagate.
+///
+/// Examples
+/// --------
+/// >>> log = it2fpid.simulate([0.5, 0.0, 0.0], 1.0)
+/// >>> log["position"].shape
+/// (101, 3)
 #[pyfunction]
 #[pyo3(signature = (
     controller, duration, *, physics_dt=None, control_dt=None, attitude_dt=None, log_dt=None,

@@ -1,8 +1,8 @@
-//! The case study from Python: `fly`, `reproduce`, `sweep`. Keyword arguments fill the fields
-//! of a core [`FlightSpec`] (whose `Default` is the paper's flight) in one match; the core
-//! validates and flies it.
+//! The case study from Python: `fly`, `reproduce`, `sweep`, `calibrate` and their distributed
+//! phases. A flight's keywords, named in each signature ([`flight_function!`]), fill a core
+//! [`FlightSpec`] (whose `Default` is the paper's flight); the core validates and flies it and
+//! its reports convert to dicts by derive.
 use nalgebra::Vector3;
-use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -10,17 +10,16 @@ use super::control::gains_from;
 use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{
-    metric_name, metric_spec_dict, metric_spec_from, metrics_dict, reals, summary_dict,
-};
+use super::metrics::{metric_spec_from, reals};
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
 use crate::fuzzy::Fou;
-use crate::reference::{ReferenceKind, ReferenceShape as ReferenceName};
+use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
-    self, ControllerKind, Entry, Flight, FlightSpec, Preset, SweepGrid, TableRow, Waypoints,
-    CLAIMS, DEFAULT_PID_GAINS, ENTRIES, PAPER_SETTINGS,
+    self, CalibrationReport, ControllerKind, Flight, FlightSpec, MatchReport, MetricDefinitions,
+    MetricsReport, Named, Preset, RobustnessReport, ScoredReport, SweepGrid, SweepRowReport,
+    Table2Row, Waypoints, CLAIMS, DEFAULT_PID_GAINS, PAPER_SETTINGS,
 };
 use crate::sim::SimConfig;
 use crate::uav::Y6;
@@ -109,7 +108,7 @@ n_waypoints : int, optional
 hover_time : float, optional
     Hover at each waypoint [s]; default 10.
 integral_limit : float, optional
-    Anti-windup bound of the integral state [m s]; default none.
+    Anti-windup clamp of the integral of phi [s]; default none.
 derivative_filter : float, optional
     Time constant of the derivative filter [s]; default none (raw difference).
 physics_dt : float, optional
@@ -135,10 +134,13 @@ macro_rules! own_parameters_doc {
 pid_gains : tuple of float, optional
     ``(kp, ki, kd)`` of the PID baseline [1/s, 1/s^2, 1]; default ``(1, 0, 0)``.
 wind : str or WindSpec, optional
-    ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` or a dict (mean wind [m/s], Dryden
-    turbulence, 1-cosine gusts); default calm.
+    ``\"calm\"`` (default), ``\"light\"``, ``\"moderate\"``, ``\"severe\"`` (the
+    MIL-F-8785C mean wind at the course's altitude along +x and the Dryden turbulence of
+    that intensity) or a dict (mean wind [m/s], turbulence, 1-cosine gusts). It acts through
+    rotor drag: a windy flight's default vehicle has ``ROTORS_ROTOR_DRAG``.
 noise : str or NoiseSpec, optional
-    ``\"consumer\"`` or a dict of sensor standard deviations; default none.
+    ``\"off\"`` (default), ``\"consumer\"`` (``NOISE_PRESETS``) or a dict of sensor
+    standard deviations (omitted keys: off).
 seed : int, optional
     Seed of the wind and noise realisations, 0..=2**64-1; default 0.
 run : int, optional
@@ -162,108 +164,57 @@ pub(super) const STUDY_OWN_KEYS: [&str; 6] =
 /// kwargs` leaves out [`STUDY_OWN_KEYS`] and hands the body the unnamed keywords to check.
 macro_rules! flight_function {
     (
-        $(#[doc = $head:tt])*
-        @flight_parameters
-        $(#[doc = $tail:tt])*
+        $(#[doc = $head:tt])* @flight_parameters $(#[doc = $tail:tt])*
         $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident -> $ret:ty $body:block
     ) => {
-        $(#[doc = $head])*
-        #[doc = $crate::python::study::course_parameters_doc!()]
-        #[doc = $crate::python::study::own_parameters_doc!()]
-        $(#[doc = $tail])*
-        #[::pyo3::pyfunction]
-        #[pyo3(signature = (
-            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
-            controller=None, pid_gains=None, reference=None, speed=None, waypoints=None,
-            n_waypoints=None, hover_time=None, integral_limit=None, derivative_filter=None,
-            physics_dt=None, control_dt=None, vehicle=None, velocity_gains=None, wind=None,
-            noise=None, seed=None, run=None, **kwargs
-        ))]
-        #[allow(clippy::too_many_arguments)]
-        $vis fn $name<$py>(
-            $pyv: Python<$py2>,
-            $($arg: $ty,)*
-            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            controller: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            pid_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            wind: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            noise: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            seed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            run: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
-        ) -> $ret {
-            // any other keyword is unknown: today's message, listing the flight's
-            $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
-            let $flight = $crate::python::study::FlightKwargs {
-                preset, metrics, kp, kd, ka, kb, controller, pid_gains, reference, speed,
-                waypoints, n_waypoints, hover_time, integral_limit, derivative_filter,
-                physics_dt, control_dt, vehicle, velocity_gains, wind, noise, seed, run,
-            };
-            $body
-        }
+        $crate::python::study::flight_function!(@emit
+            [$(#[doc = $head])*
+            #[doc = $crate::python::study::course_parameters_doc!()]
+            #[doc = $crate::python::study::own_parameters_doc!()]
+            $(#[doc = $tail])*]
+            [preset metrics kp kd ka kb controller pid_gains reference speed waypoints
+            n_waypoints hover_time integral_limit derivative_filter physics_dt control_dt
+            vehicle velocity_gains wind noise seed run]
+            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
+            -> $ret {
+                // any other keyword is unknown: today's message, listing the flight's
+                $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
+                $body
+            }
+        );
     };
     (
-        $(#[doc = $head:tt])*
-        @flight_parameters
-        $(#[doc = $tail:tt])*
+        $(#[doc = $head:tt])* @flight_parameters $(#[doc = $tail:tt])*
         study $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident, rest $rest:ident -> $ret:ty $body:block
     ) => {
-        $(#[doc = $head])*
-        #[doc = $crate::python::study::course_parameters_doc!()]
-        $(#[doc = $tail])*
+        $crate::python::study::flight_function!(@emit
+            [$(#[doc = $head])*
+            #[doc = $crate::python::study::course_parameters_doc!()]
+            $(#[doc = $tail])*]
+            [preset metrics kp kd ka kb reference speed waypoints n_waypoints hover_time
+            integral_limit derivative_filter physics_dt control_dt vehicle velocity_gains]
+            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, $rest
+            -> $ret $body
+        );
+    };
+    (@emit [$($doc:tt)*] [$($key:ident)*] $vis:vis fn $name:ident<$py:lifetime>($($args:tt)*)
+        ($($sig:tt)*) $flight:ident, $rest:ident -> $ret:ty $body:block
+    ) => {
+        $($doc)*
         #[::pyo3::pyfunction]
-        #[pyo3(signature = (
-            $($sig)* preset=None, metrics=None, kp=None, kd=None, ka=None, kb=None,
-            reference=None, speed=None, waypoints=None, n_waypoints=None, hover_time=None,
-            integral_limit=None, derivative_filter=None, physics_dt=None, control_dt=None,
-            vehicle=None, velocity_gains=None, **kwargs
-        ))]
+        #[pyo3(signature = ($($sig)* $($key=None,)* **$rest))]
         #[allow(clippy::too_many_arguments)]
         $vis fn $name<$py>(
-            $pyv: Python<$py2>,
-            $($arg: $ty,)*
-            preset: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            metrics: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kp: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kd: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            ka: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kb: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            reference: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            speed: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            n_waypoints: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            hover_time: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            integral_limit: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            derivative_filter: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            physics_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            control_dt: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            vehicle: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            velocity_gains: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,
-            kwargs: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
+            $($args)*,
+            $($key: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,)*
+            $rest: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
         ) -> $ret {
-            let $rest = kwargs;
+            #[allow(clippy::needless_update)]
             let $flight = $crate::python::study::FlightKwargs {
-                preset, metrics, kp, kd, ka, kb, reference, speed, waypoints, n_waypoints,
-                hover_time, integral_limit, derivative_filter, physics_dt, control_dt, vehicle,
-                velocity_gains, ..Default::default()
+                $($key,)*
+                ..Default::default()
             };
             $body
         }
@@ -459,44 +410,49 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     Ok(spec)
 }
 
-/// `reference` ("step" / "line") and `speed` (None for a step).
-pub(super) fn put_reference(d: &Bound<'_, PyDict>, kind: ReferenceKind) -> PyResult<()> {
-    match kind {
-        ReferenceKind::Step => {
-            d.set_item("reference", "step")?;
-            d.set_item("speed", None::<f64>)?;
-        }
-        ReferenceKind::Line { speed } => {
-            d.set_item("reference", "line")?;
-            d.set_item("speed", speed)?;
-        }
-    }
-    Ok(())
+/// `kp`, `kd`, `ka`, `kb` into `d`.
+pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
+    let py = d.py();
+    d.update(
+        Named::of(["kp", "kd", "ka", "kb"], [g.kp, g.kd, g.ka, g.kb])
+            .into_pyobject(py)?
+            .as_mapping(),
+    )
 }
 
-pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
-    d.set_item("kp", g.kp)?;
-    d.set_item("kd", g.kd)?;
-    d.set_item("ka", g.ka)?;
-    d.set_item("kb", g.kb)?;
-    Ok(())
+/// What a flight's dict holds besides its log.
+#[derive(IntoPyObject)]
+struct FlightOut {
+    /// The position controller's output, the velocity command: the log's `desired_velocity`.
+    commands: Py<PyAny>,
+    #[pyo3(into_py_with = super::sim::rows3)]
+    reference: Vec<f64>,
+    metrics: MetricsReport,
+    alpha1: f64,
+    alpha2: f64,
+    kp: f64,
+    kd: f64,
+    ka: f64,
+    kb: f64,
 }
 
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
-    let n = f.log.len();
     let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-    let metrics = metrics_dict(py, &f.metrics, flight_time)?;
+    let metrics = MetricsReport::new(&f.metrics, flight_time);
     let d = log_to_dict(py, f.log)?;
-    // the position controller's output is the velocity command: the "commands" of the issue
-    d.set_item("commands", d.get_item("desired_velocity")?)?;
-    d.set_item(
-        "reference",
-        numpy::PyArray1::from_vec(py, f.reference).reshape([n, 3])?,
-    )?;
-    d.set_item("metrics", metrics)?;
-    d.set_item("alpha1", spec.fou.alpha1())?;
-    d.set_item("alpha2", spec.fou.alpha2())?;
-    put_gains(&d, &spec.gains)?;
+    let g = spec.gains;
+    let out = FlightOut {
+        commands: d.as_any().get_item("desired_velocity")?.unbind(),
+        reference: f.reference,
+        metrics,
+        alpha1: spec.fou.alpha1(),
+        alpha2: spec.fou.alpha2(),
+        kp: g.kp,
+        kd: g.kd,
+        ka: g.ka,
+        kb: g.kb,
+    };
+    d.update(out.into_pyobject(py)?.as_mapping())?;
     Ok(d)
 }
 
@@ -598,53 +554,24 @@ fn reproduce_impl<'py>(
     let flights = interruptible(py, |c| {
         study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
     })??;
-    let (table, all) = (PyDict::new(py), PyDict::new(py));
     let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
     let relative = study::relative_errors(&summaries);
-    for (i, pf) in flights.into_iter().enumerate() {
-        let row = PyDict::new(py);
-        row.set_item("alpha1", pf.setting.alpha)?;
-        row.set_item("alpha2", pf.setting.alpha)?;
-        put_gains(&row, &pf.spec.gains)?;
-        put_reference(&row, pf.spec.course.kind)?;
-        let flight_time = pf.flight.log.t.last().copied().unwrap_or(0.0);
-        let m = metrics_dict(py, &pf.flight.metrics, flight_time)?;
-        for key in [
-            "mse",
-            "error",
-            "error_kind",
-            "overshoot",
-            "rise_time",
-            "settling_time",
-            "flight_time",
-            "stable",
-            "instability",
-        ] {
-            row.set_item(key, m.get_item(key)?)?;
-        }
-        row.set_item("metric", metric_name(&pf.spec.metrics))?;
-        row.set_item("definitions", m.get_item("definitions")?)?;
-        // ours / paper - 1 per entry; PS-1's settling time is the paper's "-": no ratio
-        let rel = PyDict::new(py);
-        for (key, row) in [
-            ("error", TableRow::Error),
-            ("overshoot", TableRow::Overshoot),
-            ("rise_time", TableRow::RiseTime),
-            ("settling_time", TableRow::SettlingTime),
-        ] {
-            rel.set_item(key, Entry::at(row, i).and_then(|e| e.of(&relative)))?;
-        }
-        row.set_item("relative_error", rel)?;
-        table.set_item(pf.setting.name, row)?;
-        if return_flights {
-            all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
-        }
+    let table = Named(
+        flights
+            .iter()
+            .enumerate()
+            .map(|(i, pf)| (pf.setting.name, Table2Row::new(pf, i, &relative)))
+            .collect(),
+    )
+    .into_pyobject(py)?;
+    if !return_flights {
+        return Ok(table.into_any());
     }
-    if return_flights {
-        Ok((table, all).into_pyobject(py)?.into_any())
-    } else {
-        Ok(table.into_any())
+    let all = PyDict::new(py);
+    for pf in flights {
+        all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
     }
+    Ok((table, all).into_pyobject(py)?.into_any())
 }
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
@@ -680,23 +607,21 @@ fn sweep_setup(kw: &FlightKwargs<'_>) -> PyResult<(FlightSpec, Vec<FpidGains>)> 
 }
 
 fn rows_list<'py>(py: Python<'py>, rows: &[study::SweepRow]) -> PyResult<Bound<'py, PyList>> {
-    let list = PyList::empty(py);
-    for r in rows {
-        let d = PyDict::new(py);
-        put_gains(&d, &r.gains)?;
-        match &r.outcome {
-            Ok(s) => {
-                for (i, setting) in PAPER_SETTINGS.iter().enumerate() {
-                    d.set_item(setting.name, summary_dict(py, &s[i])?)?;
-                }
-                d.set_item("error", py.None())?;
-            }
-            Err(e) => d.set_item("error", e.to_string())?,
-        }
-        d.set_item("claims", r.claims.to_vec())?;
-        list.append(d)?;
-    }
-    Ok(list)
+    let rows: Vec<SweepRowReport> = rows.iter().map(SweepRowReport::from).collect();
+    Ok(rows.into_pyobject(py)?.cast_into::<PyList>()?)
+}
+
+/// The result of `sweep`.
+#[derive(IntoPyObject)]
+struct SweepOut {
+    claims: Vec<&'static str>,
+    fractions: Named<f64>,
+    all_claims: f64,
+    n_gain_sets: usize,
+    n_failed: usize,
+    n_unstable: usize,
+    definitions: MetricDefinitions,
+    rows: Py<PyList>,
 }
 
 /// The result dict of `sweep` from its rows in grid order (flown here or gathered from
@@ -732,20 +657,17 @@ fn sweep_result<'py>(
         pairs.push((stable, claims));
     }
     let (fractions, all) = study::fractions_of(pairs.into_iter());
-    let out = PyDict::new(py);
-    out.set_item("claims", CLAIMS.to_vec())?;
-    let fr = PyDict::new(py);
-    for (name, f) in CLAIMS.iter().zip(fractions) {
-        fr.set_item(*name, f)?;
+    SweepOut {
+        claims: CLAIMS.to_vec(),
+        fractions: Named::of(CLAIMS, fractions),
+        all_claims: all,
+        n_gain_sets: list.len(),
+        n_failed: failed,
+        n_unstable: unstable,
+        definitions: MetricDefinitions::from(&base.metrics),
+        rows: list.unbind(),
     }
-    out.set_item("fractions", fr)?;
-    out.set_item("all_claims", all)?;
-    out.set_item("n_gain_sets", list.len())?;
-    out.set_item("n_failed", failed)?;
-    out.set_item("n_unstable", unstable)?;
-    out.set_item("definitions", metric_spec_dict(py, &base.metrics)?)?;
-    out.set_item("rows", list)?;
-    Ok(out)
+    .into_pyobject(py)
 }
 
 flight_function! {
@@ -857,23 +779,6 @@ fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
     Ok((lo, hi))
 }
 
-/// Per entry; a non-finite statistic (no stable sample, or a time never reached) is None.
-fn entry_dict<'py>(py: Python<'py>, values: &[f64; 11]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in ENTRIES.iter().zip(values) {
-        d.set_item(*name, Some(*v).filter(|x| x.is_finite()))?;
-    }
-    Ok(d)
-}
-
-fn claims_dict<'py>(py: Python<'py>, c: &[bool; 7]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in CLAIMS.iter().zip(c) {
-        d.set_item(*name, *v)?;
-    }
-    Ok(d)
-}
-
 /// The spec, the searched space and the options of a `calibrate` call.
 #[allow(clippy::too_many_arguments)]
 fn calibrate_setup(
@@ -930,11 +835,10 @@ fn calibrate_setup(
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
-        let all = study::metric_choices();
         space.metrics = names
             .iter()
             .map(|n| {
-                all.iter().find(|c| &c.name == n).cloned().ok_or_else(|| {
+                n.parse::<study::MetricChoice>().map_err(|_| {
                     PyErr::from(crate::error::ParamError::formatted(
                         "metrics",
                         format!("{n:?}"),
@@ -1001,58 +905,31 @@ fn calibration_dict<'py>(
     c: &study::Calibration,
     options: &study::CalibrationOptions,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    put_match(
-        &out,
-        &c.setup,
-        c.objective,
-        &c.table,
-        &c.relative_error,
-        &c.claims,
-    )?;
-    out.set_item("evaluations", c.evaluations)?;
-    out.set_item("budget", options.budget)?;
-    out.set_item("seed", options.seed)?;
-    let rob = PyList::empty(py);
-    for r in &c.robustness {
-        let d = PyDict::new(py);
-        d.set_item("level", r.level)?;
-        d.set_item("samples", r.samples)?;
-        d.set_item("unstable", r.unstable)?;
-        let f = PyDict::new(py);
-        for (name, v) in CLAIMS.iter().zip(r.claim_fractions) {
-            f.set_item(*name, v)?;
-        }
-        d.set_item("claim_fractions", f)?;
-        d.set_item("all_claims", r.all_claims)?;
-        d.set_item("median_error", entry_dict(py, &r.median_error)?)?;
-        d.set_item("worst_error", entry_dict(py, &r.worst_error)?)?;
-        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
-        d.set_item("median_worst_entry", finite(r.median_worst_entry))?;
-        d.set_item("worst_worst_entry", finite(r.worst_worst_entry))?;
-        rob.append(d)?;
+    let best = MatchReport::new(&study::Alternative {
+        setup: c.setup.clone(),
+        objective: c.objective,
+        table: c.table,
+        relative_error: c.relative_error,
+        claims: c.claims,
+    });
+    CalibrationReport {
+        setup: best.setup,
+        objective: best.objective,
+        table: best.table,
+        relative_error: best.relative_error,
+        claims: best.claims,
+        evaluations: c.evaluations,
+        budget: options.budget,
+        seed: options.seed,
+        robustness: c.robustness.iter().map(RobustnessReport::from).collect(),
+        alternatives: Named(
+            c.alternatives
+                .iter()
+                .map(|(label, a)| (*label, a.as_ref().map(MatchReport::new)))
+                .collect(),
+        ),
     }
-    out.set_item("robustness", rob)?;
-    let alt = PyDict::new(py);
-    for (label, a) in &c.alternatives {
-        match a {
-            None => alt.set_item(*label, py.None())?,
-            Some(a) => {
-                let d = PyDict::new(py);
-                put_match(
-                    &d,
-                    &a.setup,
-                    a.objective,
-                    &a.table,
-                    &a.relative_error,
-                    &a.claims,
-                )?;
-                alt.set_item(*label, d)?;
-            }
-        }
-    }
-    out.set_item("alternatives", alt)?;
-    Ok(out)
+    .into_pyobject(py)
 }
 
 /// Search the paper's unknowns for the closest match to Table II.
@@ -1183,15 +1060,6 @@ pub fn calibrate<'py>(
     calibration_dict(py, &c, &options)
 }
 
-fn scored_dict<'py>(py: Python<'py>, s: &study::Scored) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("f", s.f)?;
-    d.set_item("kind", s.kind.name())?;
-    d.set_item("x", s.x.clone())?;
-    d.set_item("metric", s.metric)?;
-    Ok(d)
-}
-
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
     let d = convert::dict_arg(v, "point")?;
     let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
@@ -1209,15 +1077,10 @@ fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResul
     Ok(s)
 }
 
-fn found_list<'py>(py: Python<'py>, f: &study::Found) -> PyResult<Bound<'py, PyList>> {
-    let l = PyList::empty(py);
-    for s in f {
-        match s {
-            None => l.append(py.None())?,
-            Some(s) => l.append(scored_dict(py, s)?)?,
-        }
-    }
-    Ok(l)
+fn found_list(f: &study::Found) -> Vec<Option<ScoredReport>> {
+    f.iter()
+        .map(|s| s.as_ref().map(ScoredReport::from))
+        .collect()
 }
 
 fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Found> {
@@ -1307,22 +1170,17 @@ pub fn _calibrate_phase<'py>(
             let r = interruptible(py, |c| {
                 study::calibrate_random(&base, &space, &options, a..b, c)
             })??;
-            let l = PyList::empty(py);
-            for f in &r {
-                l.append(found_list(py, f)?)?;
-            }
-            Ok(l.into_any())
+            let found: Vec<_> = r.iter().map(found_list).collect();
+            Ok(found.into_pyobject(py)?.into_any())
         }
         "starts" => {
             let random: Vec<study::Found> = data
                 .try_iter()?
                 .map(|f| found_from(&f?, &space))
                 .collect::<PyResult<_>>()?;
-            let l = PyList::empty(py);
-            for s in study::calibrate_starts(&space, &options, &random)? {
-                l.append(scored_dict(py, &s)?)?;
-            }
-            Ok(l.into_any())
+            let starts = study::calibrate_starts(&space, &options, &random)?;
+            let starts: Vec<ScoredReport> = starts.iter().map(ScoredReport::from).collect();
+            Ok(starts.into_pyobject(py)?.into_any())
         }
         "chain" => {
             let (j, start): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
@@ -1337,7 +1195,7 @@ pub fn _calibrate_phase<'py>(
             let (found, n) = interruptible(py, |c| {
                 study::calibrate_chain(&base, &space, &options, j, &start, c)
             })??;
-            Ok((found_list(py, &found)?, n).into_pyobject(py)?.into_any())
+            Ok((found_list(&found), n).into_pyobject(py)?.into_any())
         }
         "finish" => {
             let (random, chains): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
@@ -1361,35 +1219,4 @@ pub fn _calibrate_phase<'py>(
             "unknown phase {other:?}"
         ))),
     }
-}
-
-/// `setup`, `objective`, `table`, `relative_error` and `claims` of a calibrated setup.
-fn put_match(
-    out: &Bound<'_, PyDict>,
-    s: &study::Setup,
-    objective: f64,
-    table: &[study::Summary; 3],
-    relative_error: &[Option<f64>; 11],
-    claims: &[bool; 7],
-) -> PyResult<()> {
-    let py = out.py();
-    let setup = PyDict::new(py);
-    put_gains(&setup, &s.gains)?;
-    put_reference(&setup, s.kind)?;
-    setup.set_item("metric", s.metric.name.clone())?;
-    setup.set_item("definitions", metric_spec_dict(py, &s.metric.spec)?)?;
-    out.set_item("setup", setup)?;
-    out.set_item("objective", objective)?;
-    let t = PyDict::new(py);
-    for (setting, row) in PAPER_SETTINGS.iter().zip(table) {
-        t.set_item(setting.name, summary_dict(py, row)?)?;
-    }
-    out.set_item("table", t)?;
-    let rel = PyDict::new(py);
-    for (name, v) in ENTRIES.iter().zip(relative_error) {
-        rel.set_item(*name, *v)?;
-    }
-    out.set_item("relative_error", rel)?;
-    out.set_item("claims", claims_dict(py, claims)?)?;
-    Ok(())
 }
