@@ -64,6 +64,7 @@ from ._core import (
     DEFAULT_SWEEP,
     ENVELOPE,
     METRIC_CHOICES,
+    MONTECARLO_DEFAULT_RUNS,
     MONTECARLO_QUANTITIES,
     NOISE_PRESETS,
     PAPER_SETTINGS,
@@ -105,6 +106,7 @@ from .table import to_frame
 __all__ = [
     "CLAIMS",
     "CONTROLLERS",
+    "MONTECARLO_DEFAULT_RUNS",
     "MONTECARLO_QUANTITIES",
     "NOISE_PRESETS",
     "ROTORS_ROTOR_DRAG",

@@ -46,6 +46,7 @@ ROTORS_ROTOR_DRAG: float
 CONTROLLERS: list[str]
 """The controller names montecarlo and tune take: PS-1..3, T1 (type-1 FPID), PID."""
 MONTECARLO_QUANTITIES: list[str]
+MONTECARLO_DEFAULT_RUNS: int
 """What montecarlo summarises per controller, in order."""
 
 # --- threads and CPU dispatch of the element-wise functions ------------------------------

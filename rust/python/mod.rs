@@ -184,6 +184,10 @@ mod _core {
             "MONTECARLO_QUANTITIES",
             crate::sim::study::QUANTITIES.to_vec(),
         )?;
+        m.add(
+            "MONTECARLO_DEFAULT_RUNS",
+            crate::sim::study::MonteCarlo::DEFAULT_RUNS,
+        )?;
         Ok(())
     }
 }

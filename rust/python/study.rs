@@ -360,9 +360,10 @@ impl<'py> FlightKwargs<'py> {
         if let Some(w) = &self.wind {
             let altitude = super::disturbance::course_altitude(&spec);
             spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
-            // the wind acts through drag: a windy flight's default vehicle has RotorS rotor drag
-            if !spec.disturbance.wind.is_calm() {
-                spec.vehicle.rotor_drag = crate::uav::defaults::ROTORS_ROTOR_DRAG;
+            if let Some(d) =
+                crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false)
+            {
+                spec.vehicle.rotor_drag = d;
             }
         }
         if let Some(n) = &self.noise {
@@ -408,16 +409,6 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     )?;
     spec.validate()?;
     Ok(spec)
-}
-
-/// `kp`, `kd`, `ka`, `kb` into `d`.
-pub(super) fn put_gains(d: &Bound<'_, PyDict>, g: &FpidGains) -> PyResult<()> {
-    let py = d.py();
-    d.update(
-        Named::of(["kp", "kd", "ka", "kb"], [g.kp, g.kd, g.ka, g.kb])
-            .into_pyobject(py)?
-            .as_mapping(),
-    )
 }
 
 /// What a flight's dict holds besides its log.

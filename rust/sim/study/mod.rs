@@ -23,8 +23,9 @@ pub use calibrate::{
     INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
 pub use montecarlo::{
-    default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSummary,
-    MonteCarlo, PairedDifference, Run, RunValues, MAX_FLIGHTS, QUANTITIES,
+    default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSetting,
+    ControllerSummary, MonteCarlo, PairedDifference, PerQuantity, Quantity, RecordError, Run,
+    RunValues, MAX_FLIGHTS, QUANTITIES,
 };
 pub use optim::{nelder_mead, Minimum};
 pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
