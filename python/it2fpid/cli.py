@@ -1,24 +1,10 @@
-"""The ``it2fpid`` command line.
+"""The it2fpid command line: the case study of the DI-IT2-FPID paper from a shell.
 
-* ``it2fpid reproduce [--preset NAME] [--json PATH] [--out DIR]``: fly PS-1, PS-2, PS-3
-  (Section IV) with the same setup (default: the calibrated preset) and print Table II beside
-  the paper's figures with the relative error of each entry; ``--out`` also saves the time
-  series (npz) and Figs. 7 and 8.
-* ``it2fpid calibrate [--budget N] [--seed S] [--json PATH]``: search the paper's unknown setup
-  (gains, reference, metric definition) for the closest match to Table II, and report the
-  match and its robustness to gain perturbations.
-* ``it2fpid sweep [--json PATH]``: fly the three settings over a grid of gains and report, for
-  each claim of Section IV-C, the fraction of the grid where it holds.
-* ``it2fpid robustness [--runs N] [--budget N] [--seed S] [--json PATH] [--csv PATH]
-  [--out DIR]``: tune PS-1..3, the type-1 FPID and the PID alike, fly them through paired
-  Monte Carlo runs over wind levels and sensor-noise levels, print the table, write the JSON,
-  the CSV and the figure (``robustness.png`` in ``--out``).
-* ``reproduce`` and ``sweep`` also write their table (``it2fpid.to_frame``, units in the
-  column names) with ``--csv PATH`` (needs the ``table`` extra) and ``--parquet PATH`` (and
-  pyarrow).
-* ``it2fpid figures --out DIR [--svg]``: write Figs. 3, 4, 5, 7 and 8.
-* ``it2fpid demo``: the fuzzy map, its regions and contours as text, and the check of the closed
-  form against exact Karnik-Mendel.
+Subcommands: reproduce (Table II beside the paper's, optionally the time series and Figs. 7
+and 8), sweep (the claims of Section IV-C over a grid of gains), calibrate (the paper's unknown
+setup closest to Table II), robustness (five controllers tuned alike, flown through wind and
+sensor noise), figures (Figs. 3, 4, 5, 7 and 8) and demo (the fuzzy map as text). Every
+subcommand's --help lists its options with their units and defaults.
 """
 
 from __future__ import annotations
@@ -209,8 +195,14 @@ TABLE_FORMATS = {
 
 
 def _add_table_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--csv", metavar="PATH", help="write the table as CSV (it2fpid[table])")
-    p.add_argument("--parquet", metavar="PATH", help="write the table as Parquet (+ pyarrow)")
+    p.add_argument(
+        "--csv", metavar="PATH", help="write the table as CSV (needs pandas: it2fpid[table])"
+    )
+    p.add_argument(
+        "--parquet",
+        metavar="PATH",
+        help="write the table as Parquet (needs pandas and pyarrow: it2fpid[parquet])",
+    )
 
 
 def _check_table_options(args: argparse.Namespace) -> None:
@@ -561,36 +553,146 @@ def _noise_scale(text: str) -> float:
     return k
 
 
+# the preset fly / reproduce use unless told otherwise: the first the core lists
+DEFAULT_PRESET = next(iter(_core.PRESETS))
+
+
+def _help(text: str) -> str:
+    """``text`` for argparse, which reads ``%`` as the start of a format."""
+    return text.replace("%", "%%")
+
+
+def _per_preset(show, table: dict | None = None) -> str:
+    """ "default: the preset's (calibrated: X; saturated: Y)", ``show`` reading each preset's
+    entry of ``table`` (default: the presets themselves)."""
+    table = _core.PRESETS if table is None else table
+    cells = "; ".join(f"{name}: {show(entry)}" for name, entry in table.items())
+    return f"default: the preset's ({cells})"
+
+
+def _levels(rise) -> str:
+    return "-".join(f"{100 * v:.0f}" for v in rise)
+
+
 def _add_flight_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
+    g = p.add_argument_group("flight setup (each overrides the preset's)")
+    g.add_argument(
         "--preset",
         choices=list(_core.PRESETS),
-        default=next(iter(_core.PRESETS)),
-        help="gains, reference and metric definitions (default: %(default)s)",
+        default=DEFAULT_PRESET,
+        help="the named setup: gains, reference and metric definition (default: %(default)s)",
     )
-    p.add_argument("--reference", choices=["step", "line"], help="default: the preset's")
-    p.add_argument("--speed", type=float, help="line reference speed [m/s]")
-    p.add_argument(
+    g.add_argument(
+        "--reference",
+        choices=["step", "line"],
+        help=_help(
+            "the reference between waypoints: a step or a line flown at --speed; "
+            + _per_preset(lambda q: q["reference"])
+        ),
+    )
+    g.add_argument(
+        "--speed",
+        type=float,
+        metavar="M_PER_S",
+        help=_help(
+            "speed of the line reference [m/s]; "
+            + _per_preset(lambda q: "none" if q["speed"] is None else f"{q['speed']:.4g}")
+        ),
+    )
+    g.add_argument(
         "--metric",
         choices=_core.METRIC_CHOICES,
         metavar="NAME",
-        help="a whole metric definition events/error/rise/origin (e.g. all/mse/10-90/step)",
+        help=_help(
+            "a whole metric definition named events/error/rise/origin, one of the "
+            f"{len(_core.METRIC_CHOICES)} calibrate chooses from (e.g. all/mse/10-90/step); "
+            + _per_preset(lambda q: q["metric"])
+        ),
     )
-    p.add_argument("--axes", help="axes whose step events count, e.g. x or xyz")
-    p.add_argument("--origin", choices=["step", "arrival"], help="time origin of an event")
-    p.add_argument("--rise", choices=["10-90", "0-100"], help="rise-time levels [%%]")
-    p.add_argument("--band", type=float, help="settling band, a fraction of the step (0.05)")
-    p.add_argument("--error", choices=["mse", "rms", "mae"], help="the first row of Table II")
+    g.add_argument(
+        "--axes",
+        help=_help(
+            "the axes whose steps count as events, e.g. x or xyz; "
+            + _per_preset(lambda q: q["definitions"]["axes"])
+        ),
+    )
+    g.add_argument(
+        "--origin",
+        choices=["step", "arrival"],
+        help=_help(
+            "where the times of an event start: the step of the reference or its arrival; "
+            + _per_preset(lambda q: q["definitions"]["origin"])
+        ),
+    )
+    g.add_argument(
+        "--rise",
+        choices=["10-90", "0-100"],
+        help=_help(
+            "the levels of the rise time [% of the step]; "
+            + _per_preset(lambda q: _levels(q["definitions"]["rise"]))
+        ),
+    )
+    g.add_argument(
+        "--band",
+        type=float,
+        metavar="FRACTION",
+        help=_help(
+            "the settling band, a fraction of the step; "
+            + _per_preset(lambda q: f"{q['definitions']['band']:g}")
+        ),
+    )
+    g.add_argument(
+        "--error",
+        choices=list(ERROR_LABELS),
+        help=_help(
+            "the first row of Table II: mean squared [m^2], RMS [m] or mean absolute [m] "
+            "error; " + _per_preset(lambda q: q["definitions"]["error"])
+        ),
+    )
+
+
+def _add_gain_options(p: argparse.ArgumentParser) -> None:
+    for g, (unit, what) in GAINS.items():
+        p.add_argument(
+            f"--{g}",
+            type=float,
+            metavar="VALUE",
+            help=_help(f"{what} [{unit}]; " + _per_preset(lambda q, g=g: f"{q[g]:.4g}")),
+        )
+
+
+def _add_grid_options(p: argparse.ArgumentParser) -> None:
+    def values(v: list) -> str:
+        return f"{len(v)} values {min(v):.4g} to {max(v):.4g}"
+
+    for g, (unit, what) in GAINS.items():
+        p.add_argument(
+            f"--{g}",
+            type=float,
+            nargs="+",
+            metavar="VALUE",
+            help=_help(
+                f"the values of {g}, the {what} [{unit}]; "
+                + _per_preset(lambda grid, g=g: values(grid[g]), SWEEP_GRIDS)
+            ),
+        )
 
 
 def _add_executor_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--jobs", type=_positive_int, metavar="N", help="run the flights on N worker processes"
+    g = p.add_argument_group("where the flights run (default: this machine's cores)")
+    g.add_argument(
+        "--serial", action="store_true", help="fly on one core instead of rayon's threads"
     )
-    p.add_argument(
+    g.add_argument(
+        "--jobs",
+        type=_positive_int,
+        metavar="N",
+        help="fly on N worker processes of this machine (2 to 100000)",
+    )
+    g.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="run the flights on a Dask cluster (e.g. tcp://host:8786; needs it2fpid[distributed])",
+        help="fly on a Dask cluster, e.g. tcp://host:8786 (needs it2fpid[distributed])",
     )
 
 
@@ -604,81 +706,234 @@ def _positive_int(text: str) -> int:
     return n
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="it2fpid", description=__doc__.split("\n\n")[0])
+# the units of the four gains of Fig. 2 (rust/control/fpid.rs) and what each scales
+GAINS = {
+    "kp": ("1/m", "scaling of the position error onto the fuzzy input"),
+    "kd": ("s/m", "scaling of the error rate onto the fuzzy input"),
+    "ka": ("m/s", "output gain of the PD-type part"),
+    "kb": ("m/s^2", "output gain of the PI-type part"),
+}
+# calibrate's defaults: CalibrationOptions::default() of the core, which the binding does not
+# export as a constant
+CALIBRATE_DEFAULTS = {"budget": 2000, "seed": 0, "chains": 4, "samples": 100}
+
+DESCRIPTION = """\
+Interval type-2 fuzzy PID control of a Y6 tricopter: the case study of the DI-IT2-FPID paper.
+Fly the paper's three parameter settings, compare the results with its Table II and figures,
+sweep and calibrate the gains, and compare controllers in wind and sensor noise."""
+
+EPILOG = """\
+examples:
+  it2fpid reproduce                  Table II beside the paper's, with the relative errors
+  it2fpid reproduce --out results    the same, plus the time series and Figs. 7 and 8
+  it2fpid figures --out figures      Figs. 3, 4, 5, 7 and 8 as PNG files
+  it2fpid sweep --json sweep.json    how often each claim of Section IV-C holds
+  it2fpid COMMAND --help             the options of one command, with units and defaults"""
+
+
+def _subparser(sub, name: str, summary: str, description: str, func) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        name, help=summary, description=f"{summary[0].upper()}{summary[1:]}: {description}"
+    )
+    p.set_defaults(func=func, summary=summary)
+    return p
+
+
+def _commands(sub) -> str:
+    """The list of commands for the main help, in one column (argparse's own listing wraps
+    the names longer than its indent onto lines of their own)."""
+    width = max(map(len, sub.choices)) + 2
+    lines = [f"  {name:{width}s}{p.get_default('summary')}" for name, p in sub.choices.items()]
+    return "commands:\n" + "\n".join(lines)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of the command line: every option with its unit and its default."""
+    import inspect
+
+    from . import robustness as study
+
+    parser = argparse.ArgumentParser(
+        prog="it2fpid",
+        usage="%(prog)s [-h] [--version] [--debug] COMMAND [OPTIONS]",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        # the description, the commands and the examples keep their lines
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_core.__version__}")
     parser.add_argument(
         "--debug", action="store_true", help="show the Python traceback of an error"
     )
-    sub = parser.add_subparsers(dest="command", required=True)
-    p_rep = sub.add_parser("reproduce", help="fly PS-1..3 and print Table II")
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS, prog="it2fpid"
+    )
+
+    p_rep = _subparser(
+        sub,
+        "reproduce",
+        "fly PS-1, PS-2 and PS-3 and print Table II",
+        "the three settings of Section IV-C fly the same course with the same setup (default: "
+        f"the {DEFAULT_PRESET} preset); the table shows each entry beside the paper's and the "
+        "relative error.",
+        reproduce,
+    )
     p_rep.add_argument("--json", metavar="PATH", help="write the table as JSON")
-    p_rep.add_argument("--out", metavar="DIR", help="save time series (npz) and Figs. 7-8")
-    p_rep.add_argument("--svg", action="store_true", help="also write SVG figures")
+    p_rep.add_argument(
+        "--out", metavar="DIR", help="save the time series (.npz) and Figs. 7 and 8 in DIR"
+    )
+    p_rep.add_argument("--svg", action="store_true", help="also write the figures as SVG")
     _add_table_options(p_rep)
-    for g in ("kp", "kd", "ka", "kb"):
-        p_rep.add_argument(f"--{g}", type=float, help=f"FPID gain {g} (default: the preset's)")
+    _add_gain_options(p_rep)
     _add_flight_options(p_rep)
-    p_rep.set_defaults(func=reproduce)
-    p_sw = sub.add_parser("sweep", help="sweep gains against the claims of Section IV-C")
+
+    p_sw = _subparser(
+        sub,
+        "sweep",
+        "sweep the gains against the claims of Section IV-C",
+        "the three settings fly every gain set of a grid; the result is the fraction of the "
+        "grid where each claim holds.",
+        sweep,
+    )
     p_sw.add_argument("--json", metavar="PATH", help="write every row as JSON")
-    p_sw.add_argument("--serial", action="store_true", help="one core instead of rayon")
     _add_executor_options(p_sw)
     _add_table_options(p_sw)
-    for g in ("kp", "kd", "ka", "kb"):
-        p_sw.add_argument(
-            f"--{g}", type=float, nargs="+", help=f"values of {g} (default: the preset's x 0.5-2)"
-        )
+    _add_grid_options(p_sw)
     _add_flight_options(p_sw)
-    p_sw.set_defaults(func=sweep)
-    p_cal = sub.add_parser("calibrate", help="match the paper's unknown setup to Table II")
-    p_cal.add_argument("--budget", type=int, default=2000, help="flight triples (2000)")
-    p_cal.add_argument("--seed", type=int, default=0)
-    p_cal.add_argument("--chains", type=int, default=4, help="Nelder-Mead chains (4)")
-    p_cal.add_argument(
-        "--samples", type=int, default=100, help="perturbed gain sets per robustness level"
+
+    p_cal = _subparser(
+        sub,
+        "calibrate",
+        "find the paper's unknown setup that matches Table II best",
+        "a random search, then Nelder-Mead chains, over the gains, the reference and the "
+        "metric definition; then the match's robustness to perturbed gains.",
+        calibrate,
     )
-    p_cal.add_argument("--serial", action="store_true", help="one core instead of rayon")
+    d = CALIBRATE_DEFAULTS
+    p_cal.add_argument(
+        "--budget",
+        type=int,
+        default=d["budget"],
+        metavar="N",
+        help="flight triples to search (default: %(default)s)",
+    )
+    p_cal.add_argument(
+        "--seed",
+        type=int,
+        default=d["seed"],
+        help="seed of the random search (default: %(default)s)",
+    )
+    p_cal.add_argument(
+        "--chains",
+        type=int,
+        default=d["chains"],
+        metavar="N",
+        help="Nelder-Mead chains (default: %(default)s)",
+    )
+    p_cal.add_argument(
+        "--samples",
+        type=int,
+        default=d["samples"],
+        metavar="N",
+        help="perturbed gain sets per robustness level (default: %(default)s)",
+    )
     _add_executor_options(p_cal)
     p_cal.add_argument("--json", metavar="PATH", help="write the result as JSON")
-    p_cal.set_defaults(func=calibrate)
-    p_rob = sub.add_parser(
-        "robustness", help="tune five controllers alike and compare them under wind and noise"
+
+    p_rob = _subparser(
+        sub,
+        "robustness",
+        "tune five controllers alike and compare them in wind and sensor noise",
+        "PS-1..3, the type-1 fuzzy PID and the PID are tuned with the same budget, then fly "
+        "paired Monte Carlo runs at each wind level (exact sensors) and each noise scale "
+        "(calm air).",
+        robustness,
     )
-    p_rob.add_argument("--runs", type=_positive_int, default=20, help="paired runs (20)")
-    p_rob.add_argument("--budget", type=int, default=300, help="tuning flights each (300)")
-    p_rob.add_argument("--seed", type=int, default=0)
+    run = inspect.signature(study.run).parameters
     p_rob.add_argument(
-        "--wind-levels", nargs="+", choices=_core.WIND_LEVELS, default=list(_core.WIND_LEVELS)
+        "--runs",
+        type=_positive_int,
+        default=run["n_runs"].default,
+        metavar="N",
+        help="paired Monte Carlo runs per condition, 2 to 100000 (default: %(default)s)",
     )
+    p_rob.add_argument(
+        "--budget",
+        type=int,
+        default=run["budget"].default,
+        metavar="N",
+        help="tuning flights per controller (default: %(default)s)",
+    )
+    p_rob.add_argument(
+        "--seed",
+        type=int,
+        default=run["seed"].default,
+        help="seed of the tuning and of the runs (default: %(default)s)",
+    )
+    p_rob.add_argument(
+        "--wind-levels",
+        nargs="+",
+        choices=_core.WIND_LEVELS,
+        default=list(_core.WIND_LEVELS),
+        metavar="LEVEL",
+        help="MIL-F-8785C turbulence levels flown with exact sensors, of "
+        + ", ".join(_core.WIND_LEVELS)
+        + " (default: all)",
+    )
+    scales = [k for k in study.NOISE_SCALES if k > 0]  # 0 is the calm flight of the wind axis
     p_rob.add_argument(
         "--noise-scales",
         nargs="+",
         type=_noise_scale,
-        default=[0.25, 0.5, 1.0, 2.0, 4.0],
-        help="multiples of the consumer GNSS/IMU noise (0.25 0.5 1 2 4)",
+        default=scales,
+        metavar="K",
+        help="multiples of the consumer GNSS/IMU noise flown in calm air (default: "
+        + " ".join(f"{k:g}" for k in scales)
+        + ")",
     )
     p_rob.add_argument(
         "--preset",
         choices=list(_core.PRESETS),
-        default=next(iter(_core.PRESETS)),
-        help="the course and metric definitions (default: %(default)s)",
+        default=DEFAULT_PRESET,
+        help="the course and metric definition (default: %(default)s)",
     )
-    p_rob.add_argument("--serial", action="store_true", help="one core instead of rayon")
     _add_executor_options(p_rob)
     p_rob.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p_rob.add_argument("--csv", metavar="PATH", help="write the summary table as CSV")
-    p_rob.add_argument("--out", metavar="DIR", help="write robustness.png")
-    p_rob.set_defaults(func=robustness)
-    p_fig = sub.add_parser("figures", help="write Figs. 3, 4, 5, 7, 8 as PNG")
-    p_fig.add_argument("--out", metavar="DIR", required=True)
-    p_fig.add_argument("--svg", action="store_true")
-    p_fig.set_defaults(func=figures)
-    p_demo = sub.add_parser("demo", help="tables of the fuzzy map, contours and checks")
-    p_demo.add_argument(
-        "--grid", type=_positive_int, default=1001, help="side of the check grid (>= 2)"
+    p_rob.add_argument("--out", metavar="DIR", help="write the figure robustness.png in DIR")
+
+    p_fig = _subparser(
+        sub,
+        "figures",
+        "write Figs. 3, 4, 5, 7 and 8",
+        "the fuzzy map and its regions (Figs. 3-5) and the flights of PS-1..3 with the "
+        f"{DEFAULT_PRESET} preset (Figs. 7 and 8), as PNG files.",
+        figures,
     )
-    p_demo.set_defaults(func=demo)
-    args = parser.parse_args(argv)
+    p_fig.add_argument("--out", metavar="DIR", required=True, help="the folder to write to")
+    p_fig.add_argument("--svg", action="store_true", help="also write the figures as SVG")
+
+    p_demo = _subparser(
+        sub,
+        "demo",
+        "print the fuzzy map, its contours and checks as text",
+        "for each paper setting, the map and its regions on a 9 x 9 grid, the contours of "
+        "eq. (17), and the closed form checked against exact Karnik-Mendel type reduction.",
+        demo,
+    )
+    p_demo.add_argument(
+        "--grid",
+        type=_positive_int,
+        default=1001,
+        metavar="N",
+        help="points per side of the check grid, 2 to 100000 (default: %(default)s)",
+    )
+    parser.epilog = f"{_commands(sub)}\n\n{EPILOG}"
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
     except (UsageError, TypeError, ValueError) as e:
