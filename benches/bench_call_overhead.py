@@ -4,8 +4,8 @@
 
 Prints the median (over --repeat timings of --number calls each) time per call of `np.add` and
 of `it2fpid.fuzzy_map` / `it2fpid.type_reduce` on Python floats and on a 10-element float64
-array, with each figure's ratio to the numpy call of the same size and the target of issue
-"The house", item 4 (scalar <= 1.0x `np.add(0.1, 0.2)`, 10 elements <= 1.5x `np.add(a, a)`).
+array, with each figure's ratio to the numpy call of the same size and its target
+(scalar <= 1.0x `np.add(0.1, 0.2)`, 10 elements <= 1.5x `np.add(a, a)`).
 It never fails on timings (machines are noisy): it prints, and marks each target met or missed.
 """
 
@@ -22,8 +22,8 @@ import it2fpid
 
 def per_call(stmts, names, repeat, number):
     """Median seconds per call of each statement in `stmts` (run as is, no lambda in between,
-    with `names` as globals) over `repeat` timings of `number` calls. The timings go round-robin
-    over the statements, so that a change of machine load hits every figure alike."""
+    with `names` as globals) over `repeat` timings of `number` calls. The timings take the
+    statements in turn, so that a change of machine load hits every figure alike."""
     timers = [timeit.Timer(s, globals=names) for s in stmts]
     for t in timers:
         t.timeit(max(1, number // 10))  # warm up

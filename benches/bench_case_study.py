@@ -7,7 +7,7 @@ flights of the calibrated preset, metrics and time series included) as shipped (
 lockstep pairs, `_core._lanes()` lanes, on both cores), against the baseline of the same call
 with every flight alone (`_core._set_lanes(1)`, the three on both cores as before lockstep),
 and both on one core (`parallel=False`), with real-time factors and whether every variant
-gives the same table; the calls of the variants are interleaved round by round (the machine
+gives the same table; the calls of the variants are interleaved, one of each in turn (the machine
 is shared and noisy). Then the default `it2fpid sweep` grid (400 gain sets x 3 flights) on
 both cores (rayon) and serial, two flights of each gain set in lockstep or every flight alone
 (the baseline: serial, alone).
@@ -32,7 +32,7 @@ def timed(f):
 
 
 def interleaved(variants, repeat):
-    """Median time and last result of each `(lanes, thunk)`, calls alternated round by round."""
+    """Median time and last result of each `(lanes, thunk)`, one call of each in turn."""
     times = {name: [] for name in variants}
     out = {}
     for _ in range(repeat):

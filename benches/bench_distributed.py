@@ -1,11 +1,11 @@
 """Distributed studies on a real Dask LocalCluster, against the local (rayon) run measured in
-the same session, with the projection of larger studies.
+the same invocation, with the projection of larger studies.
 
     python benches/bench_distributed.py [--repeat 3] [--flights 400]
 
 1. The default `it2fpid sweep` grid (400 gain sets x 3 flights): on this machine's cores with
    rayon, and on a LocalCluster of two single-threaded worker processes (default chunks);
-   the distributed overhead = cluster time / rayon time - 1 (issue 12 target: <= 15 %), and
+   the distributed overhead = cluster time / rayon time - 1 (target: <= 15 %), and
    whether the results are identical.
 2. A Monte Carlo of `--flights` 60 s flights under light wind and consumer noise: locally, on
    one worker and on two; flights per second, the per-worker rate and the projection of 1e5

@@ -7,7 +7,7 @@ Flies `--flights` 60 s flights (the paper's course with a step reference: six wa
 each; PS-2 with the default gains, one controller) through light
 turbulence with its mean wind and the consumer GNSS/IMU noise with `it2fpid.montecarlo` on
 every core, and the same flights in calm air with exact sensors; prints the median wall time of
-each, flights per second, real-time factor and the ratio disturbed / calm. Issue target: 1000
+each, flights per second, real-time factor and the ratio disturbed / calm. Target: 1000
 flights in under 30 s on a 2-core machine.
 """
 

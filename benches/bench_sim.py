@@ -190,7 +190,7 @@ class NumpyY6:
 
     def run(self, duration, w_hover, dt=1e-3, every=10):
         s = (np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3), w_hover.copy())
-        n = round(duration / dt)
+        n = int(np.rint(duration / dt))
         vd = np.zeros(3)
         for k in range(n):
             if k % every == 0:
@@ -222,7 +222,7 @@ def rotorpy_runner(t_step: float, duration: float):
     def go():
         s = {k: v.copy() for k, v in x0.items()}
         t = 0.0
-        for _ in range(round(duration / t_step)):
+        for _ in range(int(np.rint(duration / t_step))):
             c = ctl.update(t, s, traj.update(t))
             s = vehicle.step(s, c, t_step)
             t += t_step

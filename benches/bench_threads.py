@@ -1,14 +1,14 @@
-"""The issue's targets in one run: the fuzzy map and the exact-KM system on many points, beside
+"""The speed targets in one run: the fuzzy map and the exact-KM system on many points, beside
 numpy's own memory-bound floor, on 1 and 2 threads and at each CPU dispatch path.
 
     python benches/bench_threads.py [--n 10000000] [--repeat 15] [--no-paths]
 
 `np.add(s1, s2)` makes the same memory traffic as `fuzzy_map(s1, s2, a1, a2)` (two float64
 reads and one fresh float64 output per point), so it is the floor a compute kernel can reach.
-Each case runs once per round, the rounds interleaved, and the medians are compared: on a
-shared, noisy machine a burst of load then hits every case alike. Targets (issue "Speed near
-the machine's limit"): one thread at least 60 % of np.add, two threads at least 1.6x one, the
-KM system at least 60 M evals/s on one thread. The exit status is 0 whether or not they are met.
+Each case runs once per pass, the passes interleaved, and the medians are compared: on a shared,
+noisy machine a burst of load then hits every case alike. Targets: one thread at least 60 % of
+np.add, two threads at least 1.6x one, the KM system at least 60 M evals/s on one thread. The exit
+status is 0 whether or not they are met.
 """
 
 from __future__ import annotations
@@ -107,7 +107,7 @@ def main():
     floor = rate["np.add(s1, s2) (memory floor)"]
     one = rate["fuzzy_map, 1 thread"]
     print(
-        f"n = {n:.0e} float64 points, median of {args.repeat} interleaved rounds; "
+        f"n = {n:.0e} float64 points, median of {args.repeat} interleaved passes; "
         f"{os.cpu_count()} CPUs ({cpu_model()}; {cpu_flags()}); paths {paths}, best {best}"
     )
     for k, r in rate.items():

@@ -25,7 +25,7 @@ The inputs run in worker subprocesses; the parent counts, per input:
 * nonfinite: a NaN or inf in the output of a call whose numeric inputs were all finite
   (the documented NaN of `gradient` on its kink set excepted).
 
-Findings in KNOWN (open findings, listed in the closing note of the issue) are counted apart. The
+Findings in KNOWN (open findings, known and not yet fixed) are counted apart. The
 exit status is 1 if anything else was found, else 0.
 """
 
@@ -499,7 +499,7 @@ def describe(x, depth=0) -> str:
         return repr(x) if math.isfinite(x) else f"float({str(x)!r})"
     if isinstance(x, int) and not isinstance(x, bool) and abs(x) > 2**64:
         for b in (10, 2):
-            k = round(math.log(abs(x), b))
+            k = int(np.rint(math.log(abs(x), b)))
             if abs(x) == b**k:
                 return f"{'-' if x < 0 else ''}{b}**{k}"
     if isinstance(x, (list, tuple)) and depth < 2:

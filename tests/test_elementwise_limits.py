@@ -1,4 +1,4 @@
-"""Hostile input for the element-wise functions (issue "Hostile input", items 1-3): sizes that
+"""Hostile input for the element-wise functions: sizes that
 used to abort the interpreter are refused before any work, validation of a broadcast view of
 2**40 elements is instant, and a call on 1e9 elements answers Ctrl-C. Whatever could abort or
 hang runs in a subprocess with a timeout."""
@@ -38,12 +38,12 @@ def _python(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
 # count overflows) a ValueError naming the inputs and their shapes. 2**45 float64 are 256 TiB,
 # more than any address space, so those fail whatever the kernel's overcommit policy.
 ABORTS = {
-    "fuzzy_map 1e6 x 1e6 (the issue's)": (
+    "fuzzy_map 1e6 x 1e6": (
         "it2fpid.fuzzy_map(np.zeros((10**6, 1)), np.zeros((1, 10**6)), 0.5, 0.5)",
         "MemoryError",
         ["fuzzy_map", "(1000000, 1000000)", "TiB"],
     ),
-    "fuzzy_map of a 2**40 zero-stride view (the issue's)": (
+    "fuzzy_map of a 2**40 zero-stride view": (
         "it2fpid.fuzzy_map(const(2**40), 0.0, 0.5, 0.5)",
         "MemoryError",
         ["fuzzy_map", "(1099511627776,)"],
@@ -89,7 +89,7 @@ ABORTS = {
         "MemoryError",
         ["FuzzySystem.type_reduce"],
     ),
-    "FuzzySystem.firing 1e5 x 1e5 x rules (the issue's)": (
+    "FuzzySystem.firing 1e5 x 1e5 x rules": (
         "S.firing(np.zeros((10**5, 1)), np.zeros((1, 10**5)))",
         "MemoryError",
         ["FuzzySystem.firing", "(100000, 100000, 3, 3)"],
@@ -159,7 +159,7 @@ def test_bound_is_isize_max_over_8():
 
 # each is then refused for its output (2**45 elements: more than any address space)
 HANGS = {
-    "alpha1 (the issue's)": "it2fpid.fuzzy_map(0.1, 0.1, const(2**40, 0.5), 0.5)",
+    "alpha1 of 2**40": "it2fpid.fuzzy_map(0.1, 0.1, const(2**40, 0.5), 0.5)",
     "alpha1 of 2**45": "it2fpid.fuzzy_map(0.1, 0.1, const(2**45, 0.5), 0.5)",
     "alpha2 of another dtype": "it2fpid.type_reduce(0.1, 0.1, 0.5, const(2**45, 1, np.int8))",
     "a 2-D broadcast of alphas": (
@@ -254,7 +254,7 @@ def test_firing_of_broadcast_inputs_matches_point_by_point():
 
 # --- 3. Ctrl-C in long element-wise calls ------------------------------------------------------
 
-# each runs for seconds (1e9 elements for fuzzy_map, as in the issue); outputs of 0.8-8 GB
+# each runs for seconds (1e9 elements for fuzzy_map); outputs of 0.8-8 GB
 # are reserved, but only what is computed before the signal is ever touched
 LONG = {
     "fuzzy_map, 1e9 elements": (

@@ -48,7 +48,7 @@ def round_tol(a1, a2):
 
 @given(wide, wide, alpha, alpha)
 def test_closed_form_equals_exact_km_at_random_points(s1, s2, a1, a2):
-    # 1e-12 as the issue asks, except where rounding alone exceeds it: both computations carry
+    # 1e-12 as stated, except where rounding alone exceeds it: both computations carry
     # about eps / (alpha1 alpha2) (every denominator is >= alpha1 alpha2), which passes 1e-12
     # for alpha1 alpha2 < 3.5e-3 (e.g. 1.3e-12 seen at alpha1 = alpha2 = 2**-8)
     tol = max(1e-12, round_tol(a1, a2))
@@ -585,14 +585,14 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
     # iterate is the value of some switch point: it can only be on the feasible side of the
     # exact optimum, by at most about its tolerance. Ours is the optimum (vertex-checked above),
     # so it must be at least as good, and within that tolerance.
-    slack = round_tol(a1, a2)  # both sides round; ours is good to about eps / (a1 a2)
+    slack = round_tol(a1, a2)  # both sides are rounded; ours is good to about eps / (a1 a2)
     for algorithm in (pyit2fls.KM_algorithm, pyit2fls.EIASC_algorithm):
         left, right = algorithm(intervals)
         assert yl <= left + slack and left - yl <= 1e-6
         assert yr >= right - slack and yr - right <= 1e-6
 
 
-# --- edge cases found in review -------------------------------------------------------------
+# --- edges: thin FOUs, huge targets, broadcast alphas, degenerate spacings -------------------
 
 
 def test_thin_fous_stay_exact_and_underflowing_ones_are_rejected():

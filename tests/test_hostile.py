@@ -1,5 +1,5 @@
 """Hostile input: what a careless or malicious caller can throw at the package, one test per
-class of the issue "Hostile input" (sizes, hangs, Ctrl-C, extremes, blame, the command line).
+class of input (sizes, hangs, Ctrl-C, extremes, blame, the command line).
 Anything that could abort the interpreter runs in a subprocess."""
 
 from __future__ import annotations
@@ -279,12 +279,12 @@ def test_exceptions_not_about_the_value_pass_every_float_parameter_unchanged(k, 
 
 
 def test_ints_within_float64_still_convert_correctly_rounded():
-    big = 2**1024 - 2**970 - 1  # rounds down to the largest finite float64
+    big = 2**1024 - 2**970 - 1  # is rounded down to the largest finite float64
     assert it2fpid.PID(big, 0, 0).__getnewargs_ex__()[0][0] == np.finfo(float).max
     assert it2fpid.PID(10**30, 0, 0).__getnewargs_ex__()[0][0] == 1e30
     assert it2fpid.PID(np.int64(3), np.float32(0.5), True).__getnewargs_ex__()[0] == (3, 0.5, 1)
     with pytest.raises(ValueError, match="too large for float64"):
-        it2fpid.PID(2**1024 - 2**970, 0, 0)  # rounds up to 2**1024: no float64
+        it2fpid.PID(2**1024 - 2**970, 0, 0)  # is rounded up to 2**1024: no float64
 
 
 # --- extremes: never NaN or inf from finite input ---------------------------------------------

@@ -1,4 +1,4 @@
-"""Save and load (issue "Beyond one machine", item 4): ``to_dict`` / ``from_dict`` of every
+"""Save and load: ``to_dict`` / ``from_dict`` of every
 class are plain JSON, hold the memory, and continue bit-identically, also in a new process;
 ``save`` / ``load`` write and read versioned JSON files atomically; every bad file or dict is a
 ValueError naming the field."""

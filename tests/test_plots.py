@@ -261,7 +261,7 @@ def test_flight_figures_reject_bad_flights(plot, flights):
 
 def expected_pixels(fig, dpi: float) -> tuple[int, int]:
     w, h = fig.get_size_inches() * dpi
-    return round(h), round(w)
+    return int(np.rint(h)), int(np.rint(w))
 
 
 MAKERS = {

@@ -1,4 +1,4 @@
-"""Speed without a change of result (issue "Speed near the machine's limit"): every CPU dispatch
+"""Speed without a change of result: every CPU dispatch
 path and every thread count give the bits of the serial baseline, for every element-wise
 function, on edge cases, strided and broadcast inputs; `set_num_threads` checks its argument;
 RAYON_NUM_THREADS is read at import; a forked child still computes."""

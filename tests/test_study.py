@@ -63,7 +63,7 @@ def test_changing_alpha_changes_the_numbers(table_and_flights):
 
 
 def test_the_saturated_preset_shows_the_claims_of_section_iv_c():
-    """With the saturated preset (the first round's default) every claim holds."""
+    """With the saturated preset every claim holds."""
     t = it2fpid.reproduce(preset="saturated")
     p1, p2, p3 = t["PS-1"], t["PS-2"], t["PS-3"]
     assert (p1["kp"], p1["kd"], p1["ka"], p1["kb"]) == (1.0, 0.2, 8.0, 1.0)
@@ -180,7 +180,7 @@ def test_pid_baseline_flies_and_steps():
         it2fpid.fly(1.0, 1.0, controller="pid", pid_gains=(1.0, -1.0, 0.0))
 
 
-def test_review_edge_cases_of_the_case_study_api():
+def test_case_study_edges_huge_course_other_rates_and_non_finite_samples():
     with pytest.raises(ValueError, match="n_waypoints"):
         it2fpid.fly(0.5, 0.5, n_waypoints=10**18)
     # other rates: the attitude loop follows physics_dt, the log follows control_dt

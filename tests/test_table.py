@@ -1,4 +1,4 @@
-"""Tables (issue "Beyond one machine", item 2): ``to_frame`` of the results of reproduce,
+"""Tables: ``to_frame`` of the results of reproduce,
 sweep, calibrate and of a flight's step events, with units in the column names and the rest
 in ``attrs``; the CLI's ``--csv`` / ``--parquet``."""
 
@@ -186,7 +186,7 @@ def test_reproduce_writes_the_same_table_as_csv(tmp_path, capsys, reproduced):
     df = to_frame(reproduced)
     assert list(back.columns) == list(df.columns)
     numbers = [c for c in df.columns if df[c].dtype == "float64"]
-    pd.testing.assert_frame_equal(back[numbers], df[numbers])  # floats round-trip exactly
+    pd.testing.assert_frame_equal(back[numbers], df[numbers])  # floats read back exactly
     assert sorted(p.name for p in path.parent.iterdir()) == ["table2.csv"]
 
 

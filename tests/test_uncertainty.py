@@ -1,4 +1,4 @@
-"""Wind and sensor noise in the flights, tuning and the Monte Carlo (issue: uncertainty).
+"""Wind and sensor noise in the flights, tuning and the Monte Carlo.
 
 The wind's and the sensors' statistics are tested in the Rust core (rust/uav/atmosphere.rs,
 rust/uav/sensors.rs, rust/uav/tests.rs) and the generator in test_wind.py; here: what a user of
