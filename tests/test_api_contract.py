@@ -20,6 +20,7 @@ from it2fpid import _core
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_stubs_match_the_built_module_by_stubtest():
     out = subprocess.run(
         [
@@ -209,6 +210,7 @@ def test_flight_diverged_error_pickles_and_reports_module_it2fpid():
 # --- python-control: the FuzzyPID as an nlsys block ---------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("filtered", [False, True])
 def test_control_system_response_equals_stepping_the_controller(filtered):
     control = pytest.importorskip("control")

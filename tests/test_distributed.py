@@ -57,12 +57,14 @@ def test_progress_chunks_give_the_local_result(local):
     assert sw == local[1] and rows[-1] == (6, 6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("chunk", [1, 3, 100])
 def test_a_process_pool_gives_the_local_result(local, pool, chunk):
     assert it2fpid.montecarlo(["PS-1", "PID"], 7, executor=pool, chunk_size=chunk, **MC) == local[0]
     assert it2fpid.sweep(executor=pool, chunk_size=chunk, **SWEEP) == local[1]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("chunk", [None, 2])
 def test_a_dask_local_cluster_gives_the_local_result(local, dask_client, chunk):
     mc = it2fpid.montecarlo(["PS-1", "PID"], 7, executor=dask_client, chunk_size=chunk, **MC)
@@ -70,6 +72,7 @@ def test_a_dask_local_cluster_gives_the_local_result(local, dask_client, chunk):
     assert it2fpid.sweep(executor=dask_client, chunk_size=chunk, **SWEEP) == local[1]
 
 
+@pytest.mark.slow
 def test_tune_chains_on_an_executor_give_the_local_result(pool, dask_client):
     kw = dict(n_waypoints=2, hover_time=3.0, budget=30, seed=2)
     local = it2fpid.tune("PS-1", **kw)
@@ -82,6 +85,7 @@ def test_tune_chains_on_an_executor_give_the_local_result(pool, dask_client):
     assert it2fpid.tune("PID", executor=dask_client, **pid) == it2fpid.tune("PID", **pid)
 
 
+@pytest.mark.slow
 def test_calibrate_on_an_executor_gives_the_local_result(pool, dask_client):
     kw = dict(budget=40, chains=2, robustness_samples=3, seed=1, n_waypoints=2, hover_time=3.0)
     local = it2fpid.calibrate(**kw)
@@ -106,6 +110,7 @@ def test_bad_executors_and_chunks_are_refused_before_any_work():
         it2fpid.sweep(kp=[-1.0], progress=print)
 
 
+@pytest.mark.slow
 def test_ctrl_c_cancels_a_distributed_study_promptly():
     code = (
         "import concurrent.futures as cf, multiprocessing as mp, sys, it2fpid\n"
@@ -140,6 +145,7 @@ def test_ctrl_c_cancels_a_distributed_study_promptly():
     assert "KeyboardInterrupt" in err and p.returncode != 0, err
 
 
+@pytest.mark.slow
 def test_the_command_line_runs_a_sweep_on_a_scheduler_and_on_jobs(dask_client, tmp_path):
     import json
 

@@ -309,6 +309,7 @@ def interrupt_latency(setup: str, call: str, wait: float = 0.5) -> tuple[float, 
     return t_raised, t_exit, (err.strip().splitlines() or [""])[-1]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(LONG))
 def test_ctrl_c_stops_a_long_elementwise_call_within_a_fifth_of_a_second(case):
     t_raised, t_exit, last = interrupt_latency(*LONG[case])

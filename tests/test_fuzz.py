@@ -30,6 +30,7 @@ def _fuzz(tmp_path, *args, timeout=120):
     return json.loads(out.read_text()), p
 
 
+@pytest.mark.slow
 def test_the_harness_sees_aborts_hangs_and_panics(tmp_path):
     report, p = _fuzz(
         tmp_path, "--n", "40", "--seed", "3", "--timeout", "2", "--targets",
@@ -44,6 +45,7 @@ def test_the_harness_sees_aborts_hangs_and_panics(tmp_path):
     assert p.returncode == 1  # findings: a failing exit status
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [20261213])
 def test_fuzzing_finds_nothing_new(tmp_path, seed):
     report, p = _fuzz(tmp_path, "--n", "15000", "--seed", str(seed), "--timeout", "30")

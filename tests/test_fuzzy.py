@@ -572,6 +572,7 @@ def test_gil_is_released_on_large_arrays():
 # --- independent cross-check: PyIT2FLS (a test dependency, not a runtime one) ----------------
 
 
+@pytest.mark.slow
 @given(wide, wide, alpha, alpha)
 def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
     pyit2fls = pytest.importorskip("pyit2fls")

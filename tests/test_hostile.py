@@ -64,6 +64,7 @@ def test_courses_too_long_to_log_blame_their_own_parameter(kwargs, name):
     assert "log_dt" not in msg and "duration" not in msg and len(msg) < 250, msg
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc: Linux")
 def test_karnik_mendel_without_memory_for_its_working_copies_is_a_memory_error():
     # the rules (24 bytes each) are gathered, then the sort needs two working copies of them:
@@ -122,6 +123,7 @@ LONG_CALLS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(LONG_CALLS))
 def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     call = LONG_CALLS[name]
@@ -147,6 +149,7 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     assert elapsed < 0.5, f"{elapsed:.3f} s"
 
 
+@pytest.mark.slow
 def test_karnik_mendel_of_millions_of_rules_releases_the_gil():
     n = 2**22  # about a second: validation, sort and search run without the GIL
     rng = np.random.default_rng(0)

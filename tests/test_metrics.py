@@ -29,6 +29,7 @@ def _events(f):
         yield t[lo:hi] - e["t0"], p[lo:hi, axis] - (target - e["delta"]), e["delta"], e
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "definitions", [{}, {"rise": "0-100", "band": 0.02}, {"rise": (0.2, 0.8), "band": 0.1}]
 )
@@ -191,6 +192,7 @@ def small_calibration():
     return it2fpid.calibrate(seed=3, **SMALL)
 
 
+@pytest.mark.slow
 def test_calibration_is_deterministic_and_parallel_equals_serial(small_calibration):
     assert it2fpid.calibrate(seed=3, parallel=False, **SMALL) == small_calibration
     other = it2fpid.calibrate(seed=4, **SMALL)
@@ -198,6 +200,7 @@ def test_calibration_is_deterministic_and_parallel_equals_serial(small_calibrati
     json.dumps(small_calibration)
 
 
+@pytest.mark.slow
 def test_calibration_reports_a_real_flight_and_its_objective(small_calibration):
     c = small_calibration
     s = c["setup"]
@@ -273,6 +276,7 @@ def test_fig8_behaviours_hold_on_the_reproduction(flights):
     assert m["PS-2"]["settling_time"] is not None and os_["PS-2"] <= 0.5 * os_["PS-1"]
 
 
+@pytest.mark.slow
 def test_calibration_alternatives_satisfy_their_constraint(small_calibration):
     alt = small_calibration["alternatives"]
     assert list(alt) == ["all claims hold", "PS-1 never settles"]
@@ -284,6 +288,7 @@ def test_calibration_alternatives_satisfy_their_constraint(small_calibration):
         assert a is None or a["objective"] >= small_calibration["objective"]
 
 
+@pytest.mark.slow
 def test_cli_calibrate_prints_the_match_and_writes_json(tmp_path, capsys):
     from it2fpid import cli
 

@@ -273,6 +273,7 @@ MAKERS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("svg", [False, True])
 def test_write_figures_writes_every_file_at_the_stated_size(tmp_path, flights, svg):
     dpi = 40
@@ -291,6 +292,7 @@ def test_write_figures_writes_every_file_at_the_stated_size(tmp_path, flights, s
             assert text.lstrip().startswith("<?xml") and "<svg" in text
 
 
+@pytest.mark.slow
 def test_write_figures_without_flights_and_flight_figures_only(tmp_path, flights):
     paths = figures.write_figures(tmp_path / "a", dpi=30)
     assert [p.name for p in paths] == ["regions.png", "surfaces.png", "sections.png"]
@@ -320,6 +322,7 @@ print(len(paths))
 """
 
 
+@pytest.mark.slow
 def test_plotting_works_headless_without_pyplot(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env.pop("MPLBACKEND", None)

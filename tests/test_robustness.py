@@ -64,6 +64,7 @@ def test_the_figure_plots_the_summary(result):
     assert data["wind/PID"]["mean"][1] == want
 
 
+@pytest.mark.slow
 def test_the_command_writes_json_csv_and_the_figure(tmp_path, capsys):
     argv = ["robustness", "--runs", "2", "--budget", "20", "--wind-levels", "calm",
             "--noise-scales", "0.5", "--json", str(tmp_path / "r.json"),

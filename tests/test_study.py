@@ -81,6 +81,7 @@ def test_line_reference_and_custom_waypoints():
     assert f["reference"][i, 0] == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_sweep_parallel_equals_serial_and_counts_claims():
     grid = {"kp": [0.5, 1.0], "kd": [0.2, 1.0], "ka": [4.0], "kb": [0.0, 1.0]}
     par = it2fpid.sweep(**grid)
@@ -126,6 +127,7 @@ def test_bad_alpha_is_a_value_error(a1, a2, name):
         it2fpid.fly(a1, a2)
 
 
+@pytest.mark.slow
 def test_cli_reproduce_writes_json_and_time_series(tmp_path, capsys):
     path = tmp_path / "new" / "t2.json"  # the folder does not exist yet
     assert cli.main(["reproduce", "--json", str(path), "--out", str(tmp_path / "o")]) == 0

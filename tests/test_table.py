@@ -107,6 +107,7 @@ def test_a_failed_gain_set_is_a_row_of_nan_with_its_failure(swept):
     assert not df.loc[4, swept["claims"]].any()
 
 
+@pytest.mark.slow
 def test_calibrate_gives_its_table_ii():
     c = it2fpid.calibrate(budget=8, seed=0, chains=1, robustness_samples=2)
     df = to_frame(c)

@@ -317,6 +317,7 @@ def test_divergence_names_time_and_state():
     assert "t = " in msg and "velocity" in msg and "position" in msg
 
 
+@pytest.mark.slow
 def test_builtin_sources_release_the_gil():
     # Time a long built-in flight, then run it in a thread while the main thread keeps
     # ticking: with the GIL released the main thread never stalls for the whole flight.

@@ -135,6 +135,7 @@ def test_a_controller_named_or_given_as_a_setting_flies_the_same():
     assert list(default["summary"]) == it2fpid.CONTROLLERS
 
 
+@pytest.mark.slow
 def test_tune_is_deterministic_improves_its_start_and_its_result_flies_in_montecarlo():
     kw = dict(SHORT, budget=40, seed=1)
     a = it2fpid.tune("PS-1", **kw)

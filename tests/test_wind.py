@@ -29,6 +29,7 @@ def psd(i, omega, v, sigma, length):
     return sigma**2 * tau / math.pi * (1 + 3 * x) / (1 + x) ** 2
 
 
+@pytest.mark.slow
 def test_sample_variance_matches_the_tables():
     """4e6 samples at 50 Hz over time scales of 0.5-6 s: the standard error of a variance
     estimate is ~sigma^2 sqrt(2 T_corr / T), under 2 % here."""
@@ -41,6 +42,7 @@ def test_sample_variance_matches_the_tables():
         assert np.abs(g.mean(axis=0)).max() < 0.05 * su
 
 
+@pytest.mark.slow
 def test_welch_psd_matches_the_analytic_spectra():
     signal = pytest.importorskip("scipy.signal")
     v, dt, n = 8.0, 0.01, 2**21
