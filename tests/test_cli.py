@@ -4,6 +4,7 @@ defaults come from the core's constants."""
 from __future__ import annotations
 
 import argparse
+import pathlib
 import re
 import subprocess
 import sys
@@ -33,9 +34,11 @@ def test_version_prints_the_package_version(capsys):
 
 
 def test_the_installed_command_and_python_m_print_the_same_help():
+    # the console script installed beside this interpreter, whatever PATH says
+    script = str(pathlib.Path(sys.executable).with_name("it2fpid"))
     runs = [
         subprocess.run(cmd, capture_output=True, text=True, check=True)
-        for cmd in ([sys.executable, "-m", "it2fpid", "--help"], ["it2fpid", "--help"])
+        for cmd in ([sys.executable, "-m", "it2fpid", "--help"], [script, "--help"])
     ]
     assert runs[0].stdout.replace("__main__.py", "it2fpid") == runs[1].stdout
     assert "usage: it2fpid" in runs[1].stdout
