@@ -732,7 +732,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(3000))]
+        // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+        #![proptest_config(prop::test_runner::contextualize_config(
+            ProptestConfig::with_cases(3000)
+        ))]
 
         /// Any finite velocity, angular velocity and command (magnitudes log-uniform over the
         /// whole float range) at any attitude: finite thrust and moment, rotor speeds within

@@ -303,7 +303,10 @@ fn the_km_system_gives_the_same_bits_at_every_level() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(200)
+    ))]
 
     /// Any valid system (cores at any scale, consequents up to `f64::MAX`, FOUs down to the
     /// thinnest) on inputs next to its cores and anywhere.

@@ -374,7 +374,10 @@ pub(super) mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(2000))]
+        // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+        #![proptest_config(prop::test_runner::contextualize_config(
+            ProptestConfig::with_cases(2000)
+        ))]
 
         /// Any valid system (cores at any scale, consequents up to f64::MAX, FOUs down to the
         /// thinnest) at any finite input, on a core, next to one or beyond the edges: a finite

@@ -797,7 +797,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 3000, max_global_rejects: 100_000, ..ProptestConfig::default() })]
+        // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+        #![proptest_config(prop::test_runner::contextualize_config(
+            ProptestConfig { cases: 3000, max_global_rejects: 100_000, ..ProptestConfig::default() }
+        ))]
 
         /// A convex combination of the firing consequents: never NaN, never infinite, never
         /// outside [min, max] of the consequents of the rules that fire, for every valid finite

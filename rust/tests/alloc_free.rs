@@ -191,6 +191,7 @@ fn wind_turbulence_gusts_noise_and_delay_allocate_nothing_per_step() {
 /// A lockstep run allocates its logs and results before the loop and nothing in it: the count
 /// does not grow with the duration.
 #[test]
+#[ignore = "flies minutes: run with --include-ignored"]
 fn lockstep_flights_allocate_nothing_per_step() {
     use it2fpid::control::{AxisOptions, Fpid, FpidGains, PositionController};
     use it2fpid::fuzzy::Fou;

@@ -95,6 +95,7 @@ fn reproduction_numbers_come_from_the_simulation() {
 }
 
 #[test]
+#[ignore = "flies minutes: run with --include-ignored"]
 fn parallel_sweep_equals_serial() {
     let base = FlightSpec::with_alpha(0.5).unwrap();
     let grid = gain_grid(&SweepGrid {

@@ -199,6 +199,7 @@ fn never() -> Box<dyn Fn() -> bool> {
 
 /// Four flights that end in four ways at four times, in every lane type and every order.
 #[test]
+#[ignore = "flies minutes: run with --include-ignored"]
 fn each_lane_is_its_own_flight_however_the_others_end() {
     let sim = simulator(Y6Params::default());
     let base = Vector3::new(1.0, -0.5, 0.3);
@@ -331,6 +332,7 @@ fn an_invalid_initial_state_fails_its_lane_only() {
 /// groups: the case study's three, the saturated preset (another vehicle), a PID flight, a
 /// windy flight (flown alone), for one, two and four lanes, serial and on rayon's threads.
 #[test]
+#[ignore = "flies minutes: run with --include-ignored"]
 fn fly_all_gives_each_flight_of_fly_until() {
     let mut specs: Vec<FlightSpec> = PAPER_SETTINGS
         .iter()
@@ -371,6 +373,7 @@ fn fly_all_gives_each_flight_of_fly_until() {
 
 /// `reproduce` and the sweep give the same flights for every lane setting.
 #[test]
+#[ignore = "flies minutes: run with --include-ignored"]
 fn reproduce_and_sweep_are_the_same_for_every_lane_setting() {
     let base = FlightSpec::default();
     set_max_lanes(1);

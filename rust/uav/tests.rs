@@ -641,7 +641,10 @@ fn wrench_takes_rotor_speeds_within_zero_and_the_maximum_only() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(2000)
+    ))]
 
     /// Over the whole accepted range of speed and coefficient scales (up to the limits of
     /// `Y6Params::validate`), the full-speed wrench, thrust_to_weight and the allocation of

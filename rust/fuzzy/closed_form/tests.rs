@@ -75,7 +75,10 @@ fn closed_form_equals_km_on_the_contours() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(4000)
+    ))]
 
     #[test]
     fn closed_form_equals_km_at_random_points(s1 in -1.5..1.5f64, s2 in -1.5..1.5f64, a1 in 0.001..=1.0f64, a2 in 0.001..=1.0f64) {
@@ -460,7 +463,10 @@ fn thin_fou() -> impl Strategy<Value = Fou> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(4000)
+    ))]
 
     /// The definition (rule base, memberships of eq. 6, exact KM) and the closed form agree to a
     /// few ulps of the output range [-1, 1] at inputs whose memberships are tiny or subnormal and
@@ -492,7 +498,10 @@ fn ulps_apart(a: f64, b: f64) -> u64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(4000)
+    ))]
 
     /// Every accepted target, sqrt(2) up to the aggressiveness of the thinnest FOU, has an
     /// inverse that is a valid FOU product in [MIN_ALPHA_PRODUCT, 1], and eq. (18) of it gives
@@ -660,7 +669,10 @@ fn type1_contours_are_the_antidiagonal_bit_for_bit() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(4000)
+    ))]
 
     /// Any product in (0, 1] (log-uniform down to the subnormals) and any input, near the
     /// corners included: both contours within 5 u of the ~100-bit reference.
@@ -752,7 +764,10 @@ fn the_kernels_are_the_literal_map_to_the_bit_on_awkward_inputs() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4000))]
+    // PROPTEST_CASES, when set, overrides the count (the fast tier of .ci/run lowers it)
+    #![proptest_config(prop::test_runner::contextualize_config(
+        ProptestConfig::with_cases(4000)
+    ))]
 
     /// Anywhere on the plane and beyond the saturation, any FOU.
     #[test]
