@@ -499,7 +499,7 @@ def describe(x, depth=0) -> str:
         return repr(x) if math.isfinite(x) else f"float({str(x)!r})"
     if isinstance(x, int) and not isinstance(x, bool) and abs(x) > 2**64:
         for b in (10, 2):
-            k = round(math.log(abs(x), b))
+            k = int(np.rint(math.log(abs(x), b)))
             if abs(x) == b**k:
                 return f"{'-' if x < 0 else ''}{b}**{k}"
     if isinstance(x, (list, tuple)) and depth < 2:

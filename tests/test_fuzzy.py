@@ -574,6 +574,7 @@ def test_gil_is_released_on_large_arrays():
 # --- independent cross-check: PyIT2FLS (a test dependency, not a runtime one) ----------------
 
 
+@pytest.mark.slow
 @given(wide, wide, alpha, alpha)
 def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
     pyit2fls = pytest.importorskip("pyit2fls")
@@ -587,7 +588,7 @@ def test_type_reduction_agrees_with_pyit2fls_km_and_eiasc(s1, s2, a1, a2):
     # iterate is the value of some switch point: it can only be on the feasible side of the
     # exact optimum, by at most about its tolerance. Ours is the optimum (vertex-checked above),
     # so it must be at least as good, and within that tolerance.
-    slack = round_tol(a1, a2)  # both sides round; ours is good to about eps / (a1 a2)
+    slack = round_tol(a1, a2)  # both sides are rounded; ours is good to about eps / (a1 a2)
     for algorithm in (pyit2fls.KM_algorithm, pyit2fls.EIASC_algorithm):
         left, right = algorithm(intervals)
         assert yl <= left + slack and left - yl <= 1e-6

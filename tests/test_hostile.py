@@ -64,6 +64,7 @@ def test_courses_too_long_to_log_blame_their_own_parameter(kwargs, name):
     assert "log_dt" not in msg and "duration" not in msg and len(msg) < 250, msg
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc: Linux")
 def test_karnik_mendel_without_memory_for_its_working_copies_is_a_memory_error():
     # the rules (24 bytes each) are gathered, then the sort needs two working copies of them:
@@ -122,6 +123,7 @@ LONG_CALLS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(LONG_CALLS))
 def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     call = LONG_CALLS[name]
@@ -147,6 +149,7 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     assert elapsed < 0.5, f"{elapsed:.3f} s"
 
 
+@pytest.mark.slow
 def test_karnik_mendel_of_millions_of_rules_releases_the_gil():
     n = 2**22  # about a second: validation, sort and search run without the GIL
     rng = np.random.default_rng(0)
@@ -279,12 +282,12 @@ def test_exceptions_not_about_the_value_pass_every_float_parameter_unchanged(k, 
 
 
 def test_ints_within_float64_still_convert_correctly_rounded():
-    big = 2**1024 - 2**970 - 1  # rounds down to the largest finite float64
+    big = 2**1024 - 2**970 - 1  # is rounded down to the largest finite float64
     assert it2fpid.PID(big, 0, 0).__getnewargs_ex__()[0][0] == np.finfo(float).max
     assert it2fpid.PID(10**30, 0, 0).__getnewargs_ex__()[0][0] == 1e30
     assert it2fpid.PID(np.int64(3), np.float32(0.5), True).__getnewargs_ex__()[0] == (3, 0.5, 1)
     with pytest.raises(ValueError, match="too large for float64"):
-        it2fpid.PID(2**1024 - 2**970, 0, 0)  # rounds up to 2**1024: no float64
+        it2fpid.PID(2**1024 - 2**970, 0, 0)  # is rounded up to 2**1024: no float64
 
 
 # --- extremes: never NaN or inf from finite input ---------------------------------------------

@@ -1,4 +1,4 @@
-"""Tables (issue "Beyond one machine", item 2): ``to_frame`` of the results of reproduce,
+"""Tables: ``to_frame`` of the results of reproduce,
 sweep, calibrate and of a flight's step events, with units in the column names and the rest
 in ``attrs``; the CLI's ``--csv`` / ``--parquet``."""
 
@@ -107,6 +107,7 @@ def test_a_failed_gain_set_is_a_row_of_nan_with_its_failure(swept):
     assert not df.loc[4, swept["claims"]].any()
 
 
+@pytest.mark.slow
 def test_calibrate_gives_its_table_ii():
     c = it2fpid.calibrate(budget=8, seed=0, chains=1, robustness_samples=2)
     df = to_frame(c)
@@ -186,7 +187,7 @@ def test_reproduce_writes_the_same_table_as_csv(tmp_path, capsys, reproduced):
     df = to_frame(reproduced)
     assert list(back.columns) == list(df.columns)
     numbers = [c for c in df.columns if df[c].dtype == "float64"]
-    pd.testing.assert_frame_equal(back[numbers], df[numbers])  # floats round-trip exactly
+    pd.testing.assert_frame_equal(back[numbers], df[numbers])  # floats read back exactly
     assert sorted(p.name for p in path.parent.iterdir()) == ["table2.csv"]
 
 

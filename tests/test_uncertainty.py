@@ -1,4 +1,4 @@
-"""Wind and sensor noise in the flights, tuning and the Monte Carlo (issue: uncertainty).
+"""Wind and sensor noise in the flights, tuning and the Monte Carlo.
 
 The wind's and the sensors' statistics are tested in the Rust core (rust/uav/atmosphere.rs,
 rust/uav/sensors.rs, rust/uav/tests.rs) and the generator in test_wind.py; here: what a user of
@@ -135,6 +135,7 @@ def test_a_controller_named_or_given_as_a_setting_flies_the_same():
     assert list(default["summary"]) == it2fpid.CONTROLLERS
 
 
+@pytest.mark.slow
 def test_tune_is_deterministic_improves_its_start_and_its_result_flies_in_montecarlo():
     kw = dict(SHORT, budget=40, seed=1)
     a = it2fpid.tune("PS-1", **kw)
