@@ -110,8 +110,11 @@ def test_robustness_shows_the_study_defaults(capsys):
 
 def test_calibrate_and_demo_show_their_defaults(capsys):
     text = help_text(capsys, "calibrate")
-    for option, value in cli.CALIBRATE_DEFAULTS.items():
-        assert re.search(rf"--{option} \S+ [^()]*\(default: {value}\)", text), option
+    d = _core.CALIBRATE_DEFAULTS
+    options = {"budget": "budget", "seed": "seed", "chains": "chains"}
+    options["samples"] = "robustness_samples"
+    for option, key in options.items():
+        assert re.search(rf"--{option} \S+ [^()]*\(default: {d[key]}\)", text), option
     assert "(default: 1001)" in help_text(capsys, "demo")
 
 

@@ -58,6 +58,7 @@ DataFrames with units in the column names (``table`` extra).
 """
 
 from ._core import (
+    CALIBRATE_DEFAULTS,
     CLAIMS,
     CONTROLLERS,
     DEFAULT_GAINS,
@@ -104,6 +105,7 @@ from .io import load, save
 from .table import to_frame
 
 __all__ = [
+    "CALIBRATE_DEFAULTS",
     "CLAIMS",
     "CONTROLLERS",
     "MONTECARLO_DEFAULT_RUNS",

@@ -47,6 +47,7 @@ CONTROLLERS: list[str]
 """The controller names montecarlo and tune take: PS-1..3, T1 (type-1 FPID), PID."""
 MONTECARLO_QUANTITIES: list[str]
 MONTECARLO_DEFAULT_RUNS: int
+CALIBRATE_DEFAULTS: dict[str, Any]
 """What montecarlo summarises per controller, in order."""
 
 # --- threads and CPU dispatch of the element-wise functions ------------------------------

@@ -713,9 +713,6 @@ GAINS = {
     "ka": ("m/s", "output gain of the PD-type part"),
     "kb": ("m/s^2", "output gain of the PI-type part"),
 }
-# calibrate's defaults: CalibrationOptions::default() of the core, which the binding does not
-# export as a constant
-CALIBRATE_DEFAULTS = {"budget": 2000, "seed": 0, "chains": 4, "samples": 100}
 
 DESCRIPTION = """\
 Interval type-2 fuzzy PID control of a Y6 tricopter: the case study of the DI-IT2-FPID paper.
@@ -809,7 +806,7 @@ def build_parser() -> argparse.ArgumentParser:
         "metric definition; then the match's robustness to perturbed gains.",
         calibrate,
     )
-    d = CALIBRATE_DEFAULTS
+    d = _core.CALIBRATE_DEFAULTS
     p_cal.add_argument(
         "--budget",
         type=int,
@@ -833,7 +830,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_cal.add_argument(
         "--samples",
         type=int,
-        default=d["samples"],
+        default=d["robustness_samples"],
         metavar="N",
         help="perturbed gain sets per robustness level (default: %(default)s)",
     )

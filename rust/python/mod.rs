@@ -185,6 +185,10 @@ mod _core {
             crate::sim::study::QUANTITIES.to_vec(),
         )?;
         m.add(
+            "CALIBRATE_DEFAULTS",
+            crate::sim::study::CalibrationOptions::default(),
+        )?;
+        m.add(
             "MONTECARLO_DEFAULT_RUNS",
             crate::sim::study::MonteCarlo::DEFAULT_RUNS,
         )?;

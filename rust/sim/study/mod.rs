@@ -149,7 +149,7 @@ pub const CALIBRATED: Preset = Preset {
     },
 };
 
-/// The reproduction of the previous round, kept as a result: gains kp = 1, kd = 0.2, ka = 8,
+/// The first reproduction setup, kept as a result: gains kp = 1, kd = 0.2, ka = 8,
 /// kb = 1, chosen from the first sweep grid (the one gain set of 400 where all seven claims
 /// held), step reference, the default metric definitions. With kp = 1 the error input
 /// saturates over most of every step, so the FOU acts only in the last centimetres and the

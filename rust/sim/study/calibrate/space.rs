@@ -90,8 +90,9 @@ impl Default for CalibrationSpace {
     }
 }
 
-/// How calibration runs.
+/// How calibration runs. Its `Default` is exported to Python as `CALIBRATE_DEFAULTS`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct CalibrationOptions {
     /// Flight triples (PS-1..3) the search may fly.
     pub budget: usize,
