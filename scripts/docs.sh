@@ -14,9 +14,10 @@ fi
 if ! "$py" -c "import mkdocs, mkdocstrings_handlers.python, material" 2>/dev/null; then
     # the docs extra's requirements, without building the package again
     mapfile -t reqs < <("$py" - <<'PY'
-import re
+import ast, re
 text = open("pyproject.toml", encoding="utf-8").read()
-for req in re.findall(r'"([^"]+)"', re.search(r"^docs = \[([^\]]*)\]", text, re.M).group(1)):
+# one line, a list literal (its entries may hold brackets: "mkdocstrings[python]")
+for req in ast.literal_eval(re.search(r"^docs = (\[.*\])\s*$", text, re.M).group(1)):
     print(req)
 PY
 )
