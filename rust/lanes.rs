@@ -1,7 +1,6 @@
 //! Several flights in lockstep: the arithmetic of the flight kernels for one flight (`f64`) or
 //! several at once (a [`Pack`]: [`F64x2`], [`F64x4`], one flight per lane), so that one core
-//! flies two flights in little more than the time of one (issue "Speed near the machine's
-//! limit", item 4).
+//! flies two flights in little more than the time of one.
 //!
 //! # Bit-identical per lane
 //! The kernels (`Physics::advance`, the plain cases of the geometric controller and of the

@@ -1,5 +1,5 @@
 """Hostile input for the element-wise functions: sizes that
-used to abort the interpreter are refused before any work, validation of a broadcast view of
+would abort the interpreter are refused before any work, validation of a broadcast view of
 2**40 elements is instant, and a call on 1e9 elements answers Ctrl-C. Whatever could abort or
 hang runs in a subprocess with a timeout."""
 

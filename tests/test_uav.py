@@ -337,7 +337,7 @@ def test_builtin_sources_release_the_gil():
 
 def test_reentrant_use_of_a_busy_tricopter_raises_value_error_not_panic():
     # Tricopter.step holds the vehicle mutably while it converts dt; a __float__ that uses
-    # the same vehicle used to hit a Rust panic ("Already mutably borrowed").
+    # the same vehicle must not reach a Rust panic ("Already mutably borrowed").
     tri = Tricopter()
     w = tri.hover_rotor_speeds()
     errors = []

@@ -21,7 +21,7 @@ pub(super) fn name_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
 
 /// A dict argument read by its keys: `dict_fields! { /// doc, Name { key, ... } }` makes
 /// `Name<'py>` with one optional raw value per key and `Name::read(value, what)`, which checks
-/// that `value` is a dict, refuses an unknown key with today's `TypeError` (listing
+/// that `value` is a dict, refuses an unknown key with the `TypeError` (listing
 /// `Name::KEYS`) and keeps a `None` value as absent; the caller converts each value, naming
 /// `what.key`. pyo3's `#[derive(FromPyObject)]` with `from_item_all` does not fit these
 /// arguments: it refuses a struct whose keys are all optional, and it reports a bad value as

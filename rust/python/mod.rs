@@ -143,8 +143,8 @@ mod _core {
         // RAYON_NUM_THREADS is read at import, as rayon reads it when its pool starts
         super::threads::init();
         // rust-numpy loads numpy's C API on first use, running Python code; a KeyboardInterrupt
-        // landing there would make it panic inside a user's call (seen: Ctrl-C during the
-        // first karnik_mendel of a process), so it is loaded here, at import, once
+        // landing there would make it panic inside a user's call (Ctrl-C during the first
+        // karnik_mendel of a process), so it is loaded here, at import, once
         let _ = numpy::PyArray1::<f64>::zeros(py, [0], false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         let names = PAPER_SETTINGS.map(|s| s.name);

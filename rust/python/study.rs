@@ -178,7 +178,7 @@ macro_rules! flight_function {
             vehicle velocity_gains wind noise seed run]
             $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
             -> $ret {
-                // any other keyword is unknown: today's message, listing the flight's
+                // any other keyword is unknown: the TypeError listing the flight's
                 $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
                 $body
             }

@@ -425,8 +425,8 @@ fn saturated_climb_from_tilted_start_levels() {
     assert!((v - Vector3::new(0.0, 0.0, 8.0)).norm() < 0.01, "final {v}");
 }
 
-/// Saturated climb and forward flight [8, 0, 8] m/s from a 30 deg roll: before the fix the
-/// tilt peaked at 44.7 deg, beyond the 35 deg limit. The commanded tilt is
+/// Saturated climb and forward flight [8, 0, 8] m/s from a 30 deg roll: the tilt must stay
+/// within the 35 deg limit. The commanded tilt is
 /// atan(2 * 8 / 25.8) = 31.8 deg < 35 deg and the roll error is removed without overshoot,
 /// so the tilt must stay within the 35 deg limit with no margin at all (measured peak: the
 /// initial 30 deg). Both velocity components converge.

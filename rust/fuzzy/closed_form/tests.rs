@@ -632,8 +632,8 @@ fn contours_are_exact_at_the_corners_and_close_to_the_exact_value_at_tiny_produc
         1.5,
     ];
     for a in TINY_PRODUCTS {
-        // the corners: omega12(-1) = 1 and omega23(1) = -1 for every a (inf before the fix
-        // for a < 1.1e-16, where 1 - (1 - a) cancelled to 0)
+        // the corners: omega12(-1) = 1 and omega23(1) = -1 for every a (a form with
+        // 1 - (1 - a) gives inf for a < 1.1e-16, where it cancels to 0)
         assert_eq!(contours_product(-1.0, a).0, 1.0, "a = {a:e}");
         assert_eq!(contours_product(1.0, a).1, -1.0, "a = {a:e}");
         assert_eq!(contours_product(0.0, a), (0.0, 0.0));

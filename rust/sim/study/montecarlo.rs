@@ -381,16 +381,19 @@ impl Run {
         const LEAST: u64 = 8 + 8 + 5 + 2 + 2;
         let mut r = Reader::new(bytes)?;
         let n = r.count(LEAST)?;
+        if n > MAX_FLIGHTS {
+            return Err(RecordError::TooMany { found: n });
+        }
         let mut runs = Vec::with_capacity(n);
         for _ in 0..n {
             runs.push(Run {
                 controller: r.str()?,
                 run: r.u64()?,
-                error: r.opt_f64()?,
-                overshoot: r.opt_f64()?,
-                max_error: r.opt_f64()?,
-                rise_time: r.opt_f64()?,
-                settling_time: r.opt_f64()?,
+                error: r.opt_finite()?,
+                overshoot: r.opt_finite()?,
+                max_error: r.opt_finite()?,
+                rise_time: r.opt_finite()?,
+                settling_time: r.opt_finite()?,
                 stable: r.flag()?,
                 bounded: r.flag()?,
                 instability: r.opt_str()?,
@@ -444,6 +447,18 @@ pub enum RecordError {
     /// Bytes after the last record.
     #[error("{0} bytes left after the last record")]
     Trailing(usize),
+    /// A metric that is NaN or infinite (a flown run's metrics are finite, or absent).
+    #[error("the value at byte {at} is not a finite number")]
+    NotFinite {
+        /// Where it starts.
+        at: usize,
+    },
+    /// More records than a study may hold.
+    #[error("{found} records, more than the {MAX_FLIGHTS} flights a study may hold")]
+    TooMany {
+        /// The count found.
+        found: usize,
+    },
 }
 
 impl RecordError {
@@ -575,6 +590,15 @@ impl<'a> Reader<'a> {
         } else {
             None
         })
+    }
+
+    /// [`Self::opt_f64`] that refuses NaN and infinities.
+    fn opt_finite(&mut self) -> Result<Option<f64>, RecordError> {
+        let at = self.at + 1;
+        match self.opt_f64()? {
+            Some(value) if !value.is_finite() => Err(RecordError::NotFinite { at }),
+            v => Ok(v),
+        }
     }
 
     fn str(&mut self) -> Result<String, RecordError> {
@@ -1102,6 +1126,16 @@ mod tests {
         let mut longer = bytes.clone();
         longer.push(0);
         assert_eq!(Run::from_bytes(&longer), Err(RecordError::Trailing(1)));
+        // a metric that is not finite is refused, naming its byte
+        let mut nan = runs.clone();
+        for bad in [f64::NAN, f64::NEG_INFINITY] {
+            nan[1].settling_time = Some(bad);
+            let bytes = Run::to_bytes(&nan);
+            let Err(RecordError::NotFinite { at }) = Run::from_bytes(&bytes) else {
+                panic!("{bad} accepted");
+            };
+            assert_eq!(bytes[at..at + 8], bad.to_le_bytes());
+        }
         // a corrupt count cannot ask for more records than the bytes could hold
         let mut huge = bytes.clone();
         huge[1..9].copy_from_slice(&u64::MAX.to_le_bytes());

@@ -353,7 +353,18 @@ pub fn tune_finish(
         .into());
     }
     let initial_cost = problem.cost(&x0);
-    let evaluations = 1 + chains.iter().map(|m| m.evaluations).sum::<usize>();
+    // the counts may come from another process: summed without overflow
+    let evaluations = chains
+        .iter()
+        .try_fold(1usize, |sum, m| sum.checked_add(m.evaluations))
+        .ok_or_else(|| {
+            let counts: Vec<usize> = chains.iter().map(|m| m.evaluations).collect();
+            ParamError::new(
+                "chains[].evaluations",
+                format!("{counts:?}"),
+                Expected::Custom("must add up to a count of flights".into()),
+            )
+        })?;
     let mut best = (x0.clone(), initial_cost);
     for m in chains {
         if m.f < best.1 {
