@@ -5,6 +5,7 @@ Anything that could abort the interpreter runs in a subprocess."""
 from __future__ import annotations
 
 import math
+import os
 import pickle
 import signal
 import subprocess
@@ -594,3 +595,16 @@ def test_control_system_names_a_bad_dt():
     for bad in (0.0, -1.0, math.nan, math.inf):
         with pytest.raises(ValueError, match=r"^invalid dt = "):
             it2fpid.control_system(c, bad)
+
+
+def test_a_numpy_that_cannot_be_imported_is_an_import_error_not_a_panic(tmp_path):
+    broken = tmp_path / "numpy"
+    broken.mkdir()
+    (broken / "__init__.py").write_text('raise ImportError("numpy cannot be imported")\n')
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    p = subprocess.run(
+        [sys.executable, "-c", "import it2fpid"], env=env, capture_output=True, text=True
+    )
+    assert p.returncode == 1
+    assert "Panic" not in p.stderr, p.stderr
+    assert p.stderr.strip().splitlines()[-1] == "ImportError: numpy cannot be imported", p.stderr

@@ -145,6 +145,9 @@ mod _core {
         // rust-numpy loads numpy's C API on first use, running Python code; a KeyboardInterrupt
         // landing there would make it panic inside a user's call (Ctrl-C during the first
         // karnik_mendel of a process), so it is loaded here, at import, once
+        // (numpy imported first: a numpy that cannot be imported is that ImportError, where
+        // rust-numpy's own import would panic)
+        py.import("numpy")?;
         let _ = numpy::PyArray1::<f64>::zeros(py, [0], false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         let names = PAPER_SETTINGS.map(|s| s.name);
