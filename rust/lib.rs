@@ -37,4 +37,6 @@ pub mod simd;
 pub mod uav;
 
 #[cfg(feature = "python")]
+mod pyfield;
+#[cfg(feature = "python")]
 mod python;

@@ -13,7 +13,6 @@
 //! `pythonize` would add serde and a dependency and build lists of floats; keyword arguments
 //! are read by explicit signatures so that `inspect.signature` lists them, and named choices
 //! by the core's `FromStr` through [`errors::Wrap`].
-use std::borrow::Cow;
 
 use pyo3::prelude::*;
 
@@ -31,20 +30,6 @@ mod threads;
 mod uav;
 mod uncertainty;
 mod wind;
-
-/// An axis index (0, 1, 2) by name ("x", "y", "z"): a field converter of the derived dicts.
-pub(crate) fn axis_name<'py>(i: Cow<'_, usize>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    Ok(pyo3::types::PyString::new(py, ["x", "y", "z"][*i % 3]).into_any())
-}
-
-/// A float, or `None` when it is not finite (JSON has no infinity): a field converter of the
-/// derived dicts.
-pub(crate) fn finite_or_none<'py>(x: Cow<'_, f64>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    Ok(match Some(*x).filter(|x| x.is_finite()) {
-        Some(x) => pyo3::types::PyFloat::new(py, x).into_any(),
-        None => py.None().into_bound(py),
-    })
-}
 
 #[pymodule]
 mod _core {

@@ -4,7 +4,6 @@
 //! Errors: a wrong type is a `TypeError`, a bad value a `ValueError` naming the parameter; a
 //! flight that becomes non-finite or leaves the envelope raises `FlightDivergedError`.
 //! Exceptions raised by a Python velocity callable propagate unchanged.
-use std::borrow::Cow;
 
 use nalgebra::Vector3;
 use pyo3::prelude::*;
@@ -189,47 +188,6 @@ impl VelocitySource for PySource<'_> {
             }
         })
     }
-}
-
-/// A flat row-major buffer as a numpy array of rows of shape `row` (moved, not copied): the
-/// field converters of the derived [`SimLog`] dict.
-// the derive hands an owned field as `Cow::Owned(Vec)`: taking it whole moves the buffer
-#[allow(clippy::owned_cow)]
-fn rows<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>, row: &[usize]) -> PyResult<Bound<'py, PyAny>> {
-    let data = v.into_owned();
-    let width: usize = row.iter().product();
-    let mut shape = vec![data.len() / width.max(1)];
-    shape.extend_from_slice(row);
-    let a = numpy::PyArray1::from_vec(py, data);
-    if row.is_empty() {
-        Ok(a.into_any())
-    } else {
-        Ok(numpy::PyArrayMethods::reshape(&a, shape)?.into_any())
-    }
-}
-
-/// `n` samples as an array of shape `(n,)`.
-#[allow(clippy::owned_cow)]
-pub(crate) fn column<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    rows(v, py, &[])
-}
-
-/// `n x 3` samples as an array of shape `(n, 3)`.
-#[allow(clippy::owned_cow)]
-pub(crate) fn rows3<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    rows(v, py, &[3])
-}
-
-/// `n x 6` samples as an array of shape `(n, 6)`.
-#[allow(clippy::owned_cow)]
-pub(crate) fn rows6<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    rows(v, py, &[6])
-}
-
-/// `n x 3 x 3` samples as an array of shape `(n, 3, 3)`.
-#[allow(clippy::owned_cow)]
-pub(crate) fn rows3x3<'py>(v: Cow<'_, Vec<f64>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    rows(v, py, &[3, 3])
 }
 
 /// The log as a dict of numpy arrays (moved, not copied).

@@ -416,7 +416,7 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
 struct FlightOut {
     /// The position controller's output, the velocity command: the log's `desired_velocity`.
     commands: Py<PyAny>,
-    #[pyo3(into_py_with = super::sim::rows3)]
+    #[pyo3(into_py_with = crate::pyfield::rows3)]
     reference: Vec<f64>,
     metrics: MetricsReport,
     alpha1: f64,

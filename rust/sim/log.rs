@@ -16,31 +16,31 @@ pub const MAX_LOG_SAMPLES: usize = 10_000_000;
 #[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct SimLog {
     /// Sample times \[s\], `n`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::column))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::column))]
     pub t: Vec<f64>,
     /// Positions \[m\], `n x 3`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows3))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
     pub position: Vec<f64>,
     /// Velocities \[m/s\], `n x 3`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows3))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
     pub velocity: Vec<f64>,
     /// Rotations body->world, `n x 3 x 3`, row-major (`R[i][j]` at `9k + 3i + j`).
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows3x3))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3x3))]
     pub rotation: Vec<f64>,
     /// Body angular velocities \[rad/s\], `n x 3`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows3))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
     pub angular_velocity: Vec<f64>,
     /// Rotor speeds \[rad/s\], `n x 6`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows6))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows6))]
     pub rotor_speeds: Vec<f64>,
     /// Rotor-speed commands in force at the sample \[rad/s\], `n x 6`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows6))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows6))]
     pub rotor_commands: Vec<f64>,
     /// Desired velocity in force at the sample \[m/s\], `n x 3`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::rows3))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
     pub desired_velocity: Vec<f64>,
     /// Desired yaw in force at the sample \[rad\], `n`.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::sim::column))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::column))]
     pub desired_yaw: Vec<f64>,
 }
 

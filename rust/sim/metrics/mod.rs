@@ -41,7 +41,7 @@ pub use spec::{Axes, ErrorKind, MetricSpec, RiseLevels, TimeOrigin};
 #[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct StepMetrics {
     /// 0, 1, 2 for x, y, z.
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::axis_name))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::axis_name))]
     pub axis: usize,
     /// The event's time origin \[s\] (the step time or the arrival, [`TimeOrigin`]).
     pub t0: f64,
@@ -62,7 +62,7 @@ pub struct StepMetrics {
     /// Peak-to-peak over the last quarter of the segment over the one of its second quarter
     /// (1 when a quarter holds fewer than two samples; infinite when the earlier one was flat
     /// and the last one is not).
-    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::python::finite_or_none))]
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::finite_or_none))]
     pub growth: f64,
 }
 

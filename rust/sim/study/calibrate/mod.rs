@@ -19,6 +19,7 @@
 //! space only, whatever the number of threads.
 mod objective;
 mod phases;
+mod problem;
 mod report;
 mod space;
 
@@ -28,8 +29,9 @@ pub use objective::{
 };
 pub use phases::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_random, calibrate_starts,
-    random_points, Found, Scored, ScoredReport,
+    random_points, ScoredReport,
 };
+pub use problem::{Found, Scored};
 pub use report::{
     Alternative, Calibration, CalibrationReport, MatchReport, Robustness, RobustnessReport,
     ROBUSTNESS_LEVELS,

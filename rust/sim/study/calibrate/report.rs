@@ -6,7 +6,7 @@ use crate::sim::error::FlightError;
 use crate::sim::study::sweep::{claims, Summary};
 
 use super::objective::relative_errors;
-use super::phases::{map_maybe_par, summaries, triple, Problem};
+use super::problem::{map_maybe_par, summaries, triple, Problem};
 use super::space::{CalibrationOptions, Setup, SetupReport};
 use super::ENTRIES;
 use crate::sim::study::{Named, CLAIMS, SETTING_NAMES};
