@@ -10,6 +10,7 @@ subcommand's --help lists its options with their units and defaults.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -488,6 +489,41 @@ def format_calibration(c: dict) -> str:
 
 
 def robustness(args: argparse.Namespace) -> int:
+    from . import decisive
+
+    _check_file_option("--json", args.json)
+    _check_dir_option("--out", args.out)
+    design = decisive.QUICK if args.quick else decisive.FULL
+    if args.skip_convergence:
+        design = dataclasses.replace(design, convergence=False)
+    with _executor(args) as (executor, _how):
+        report = decisive.run(
+            design,
+            executor=executor,
+            parallel=not args.serial,
+            progress=lambda msg: print(msg, flush=True),
+        )
+    print()
+    print(decisive.summary(report))
+    print(f"(the study in {report['wall_time_s']:.0f} s)")
+    if args.json:
+        _write_json(args.json, report, indent=1)
+    if args.out:
+        out = pathlib.Path(args.out)
+        try:
+            from .plots import decisive_figures
+        except ImportError as e:  # matplotlib is the optional `plot` extra
+            print(f"figures skipped ({e}); install it2fpid[plot]", file=sys.stderr)
+            return 0
+        with _writing("--out", args.out):
+            out.mkdir(parents=True, exist_ok=True)
+            for name, fig in decisive_figures(report).items():
+                fig.savefig(out / f"{name}.png", dpi=120)
+                print(f"wrote {out / name}.png")
+    return 0
+
+
+def explore(args: argparse.Namespace) -> int:
     from . import robustness as study
 
     _check_file_option("--json", args.json)
@@ -837,14 +873,36 @@ def build_parser() -> argparse.ArgumentParser:
     _add_executor_options(p_cal)
     p_cal.add_argument("--json", metavar="PATH", help="write the result as JSON")
 
-    p_rob = _subparser(
+    p_dec = _subparser(
         sub,
         "robustness",
-        "tune five controllers alike and compare them in wind and sensor noise",
+        "the decisive study: six classes tuned alike on a disturbance distribution, compared",
+        "PS-1..3, IT2 (free alpha), the type-1 fuzzy PID and the PID are tuned by IPOP-CMA-ES "
+        "on the expected cost over 16 realisations of D from five seeds, flown through 300 "
+        "fresh ones, and the two primary contrasts decided by the protocol of "
+        "docs/robustness.md (about an hour on 2 cores; --quick: every step at a tiny size).",
+        robustness,
+    )
+    p_dec.add_argument(
+        "--quick", action="store_true", help="every step at a tiny size (decides nothing)"
+    )
+    p_dec.add_argument(
+        "--skip-convergence",
+        action="store_true",
+        help="leave out the calm convergence check of tune (five seeds per class)",
+    )
+    _add_executor_options(p_dec)
+    p_dec.add_argument("--json", metavar="PATH", help="write the report as JSON")
+    p_dec.add_argument("--out", metavar="DIR", help="write the figures in DIR")
+
+    p_rob = _subparser(
+        sub,
+        "explore",
+        "the exploratory study: five controllers tuned in calm air, flown in wind and noise",
         "PS-1..3, the type-1 fuzzy PID and the PID are tuned with the same budget, then fly "
         "paired Monte Carlo runs at each wind level (exact sensors) and each noise scale "
         "(calm air).",
-        robustness,
+        explore,
     )
     run = inspect.signature(study.run).parameters
     p_rob.add_argument(

@@ -26,6 +26,7 @@ mod fuzzy;
 mod gym;
 mod interrupt;
 mod metrics;
+mod robust;
 pub(crate) mod sim;
 mod study;
 mod threads;
@@ -50,6 +51,11 @@ mod _core {
     };
     #[pymodule_export]
     use super::gym::{PyStepper, PySteppers};
+    #[pymodule_export]
+    use super::robust::{
+        _at_alpha, _benjamini_hochberg, _holm, _linear_null, _ratio_contrast, _robust_evaluate,
+        _robust_tune, _slope_trend,
+    };
     #[pymodule_export]
     use super::sim::{simulate, PyVelocitySteps, PyWaypoint};
     #[pymodule_export]

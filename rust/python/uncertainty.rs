@@ -452,7 +452,11 @@ fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult
         budget: s.options.budget,
         seed: s.options.seed,
         overshoot_weight: s.options.overshoot_weight,
-        metrics: metrics_dict(py, &t.metrics, flight_time)?,
+        // a plain tuning (no failure cost) returns an error rather than a failed best
+        metrics: match &t.metrics {
+            Some(m) => metrics_dict(py, m, flight_time)?,
+            None => PyDict::new(py),
+        },
     })
 }
 
@@ -598,7 +602,15 @@ pub fn _tune_phase<'py>(
         "chain" => {
             let j = int_arg(data, "chain", 0, u64::MAX)? as usize;
             let m = interruptible(py, |c| {
-                study::tune_chain(&s.spec, s.kind, &s.start, &name, &s.options, j, c)
+                study::tune_chain(
+                    std::slice::from_ref(&s.spec),
+                    s.kind,
+                    &s.start,
+                    &name,
+                    &s.options,
+                    j,
+                    c,
+                )
             })??;
             Ok(PyBytes::new(py, &m.to_bytes()).into_any())
         }
@@ -612,7 +624,15 @@ pub fn _tune_phase<'py>(
                 })
                 .collect::<Result<_, _>>()?;
             let t = interruptible(py, |c| {
-                study::tune_finish(&s.spec, s.kind, &s.start, &name, &s.options, &minima, c)
+                study::tune_finish(
+                    std::slice::from_ref(&s.spec),
+                    s.kind,
+                    &s.start,
+                    &name,
+                    &s.options,
+                    &minima,
+                    c,
+                )
             })??;
             Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
         }

@@ -6,9 +6,11 @@
 //! Every fact of the study is stated here once: the paper's settings, its Table II, the default
 //! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
 mod calibrate;
+mod cmaes;
 mod fly;
 mod montecarlo;
 mod optim;
+mod robust;
 mod spec;
 mod stats;
 mod sweep;
@@ -22,16 +24,25 @@ pub use calibrate::{
     RobustnessReport, Scored, ScoredReport, Setup, SetupReport, TableRow, CATEGORIES, ENTRIES,
     INFEASIBLE, MAX_BUDGET, ROBUSTNESS_LEVELS,
 };
+pub use cmaes::{cmaes, default_population, CmaesReport, CMAES_SIGMA0};
 pub use montecarlo::{
     default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSetting,
     ControllerSummary, MonteCarlo, PairedDifference, PerQuantity, Quantity, RecordError, Run,
     RunValues, MAX_FLIGHTS, QUANTITIES,
 };
 pub use optim::{nelder_mead, Minimum};
-pub use stats::{Stat, BOOTSTRAP_RESAMPLES, CONFIDENCE};
+pub use robust::{
+    at_alpha, evaluate, linear_null, realisation, realisations, robust_options, robust_tune,
+    run_cost, small_signal_slope, study_base, Class, Stratum, BREEZE_SPEED, DESIGN_SEED,
+    FAILURE_COST, GUST, OUT_OF_SAMPLE_FIRST,
+};
+pub use stats::{
+    benjamini_hochberg, holm, ratio_contrast, slope_trend, Contrast, Stat, BOOTSTRAP_RESAMPLES,
+    CONFIDENCE,
+};
 pub use tune::{
-    tune, tune_chain, tune_finish, tuning_cost, TuneKind, TuneOptions, Tuned, FPID_BOX,
-    MAX_TUNE_BUDGET, PID_BOX,
+    flight_cost, tune, tune_chain, tune_finish, tune_over, tuning_cost, Optimiser, Risk, TuneKind,
+    TuneOptions, Tuned, FPID_BOX, MAX_TUNE_BUDGET, PID_BOX,
 };
 
 pub use fly::{

@@ -7,15 +7,21 @@
 //! [`TuneOptions::overshoot_weight`] (default 1); an unstable or failed flight costs
 //! [`super::INFEASIBLE`].
 //!
+//! **Robust cost**: over several flights of the same controller (the realisations of a
+//! disturbance distribution, [`tune_over`]), the mean of their costs or its CVaR
+//! ([`Risk`]); with [`TuneOptions::failure_cost`] a flight that ends early costs that value
+//! and the metrics' instability flag is not used (under turbulence its growth test measures
+//! the wind, not the controller).
+//!
 //! **Search**: the gains in a log box ([`FPID_BOX`], [`PID_BOX`]: a decade or more beyond the
 //! calibration's box on each side that tuning reached), and `alpha` in `[0.05, 1]` when it is
-//! free; Nelder-Mead chains
-//! ([`super::nelder_mead`]) in parallel, the first from the given gains, the others from
-//! seeded random points, the budget split evenly. Deterministic for `(seed, budget, chains)`
-//! whatever the threads.
+//! free; chains of Nelder-Mead ([`super::nelder_mead`]) or IPOP-CMA-ES ([`super::cmaes`])
+//! ([`Optimiser`]), the first from the given gains, the others from seeded random points, the
+//! budget split evenly. Deterministic for `(seed, budget, chains)` whatever the threads.
 use rayon::prelude::*;
 
 use super::calibrate::INFEASIBLE;
+use super::cmaes::cmaes;
 use super::fly::fly_until;
 use super::montecarlo::{Contender, Reader, RecordError, Writer};
 use super::optim::{nelder_mead, Minimum};
@@ -42,19 +48,85 @@ pub enum TuneKind {
     Pid,
 }
 
-/// Budget, seed and cost weight of a tuning.
+/// The search of a tuning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Optimiser {
+    /// Nelder-Mead with restarts ([`super::nelder_mead`]).
+    #[default]
+    NelderMead,
+    /// IPOP-CMA-ES ([`super::cmaes`]); a generation's points are flown in parallel.
+    Cmaes,
+}
+
+impl Optimiser {
+    /// The names, in the order of the variants.
+    pub const NAMES: &'static [&'static str] = &["nelder-mead", "cmaes"];
+}
+
+impl std::str::FromStr for Optimiser {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "nelder-mead" => Ok(Optimiser::NelderMead),
+            "cmaes" => Ok(Optimiser::Cmaes),
+            _ => Err(crate::error::UnknownName::one_of(s, Self::NAMES)),
+        }
+    }
+}
+
+/// How the costs of a controller's flights over several realisations make one cost.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Risk {
+    /// Their mean (the expected cost).
+    #[default]
+    Mean,
+    /// The conditional value at risk: the mean of the worst `ceil(tail n)` of the `n` costs
+    /// (`tail` 0.1: CVaR-90).
+    Cvar {
+        /// The fraction of the worst costs averaged, in `(0, 1]`.
+        tail: f64,
+    },
+}
+
+impl Risk {
+    /// The one cost of `costs` (not empty).
+    pub fn of(self, costs: &[f64]) -> f64 {
+        match self {
+            Risk::Mean => costs.iter().sum::<f64>() / costs.len() as f64,
+            Risk::Cvar { tail } => {
+                let k = ((tail * costs.len() as f64).ceil() as usize).clamp(1, costs.len());
+                let mut sorted = costs.to_vec();
+                sorted.sort_by(|a, b| b.total_cmp(a));
+                sorted[..k].iter().sum::<f64>() / k as f64
+            }
+        }
+    }
+}
+
+/// Budget, seed, search and cost of a tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TuneOptions {
-    /// Flights the search may fly.
+    /// Evaluations the search may spend (an evaluation flies every realisation once: flights
+    /// for one course).
     pub budget: usize,
     /// Seed of the chains' random starts and restarts.
     pub seed: u64,
     /// Weight `w` of the mean overshoot in the cost \[1\].
     pub overshoot_weight: f64,
-    /// Nelder-Mead chains (run in parallel).
+    /// Chains (run in parallel).
     pub chains: usize,
-    /// Run the chains on rayon's threads (same result either way).
+    /// Run the chains (and a generation's flights) on rayon's threads (same result either
+    /// way).
     pub parallel: bool,
+    /// The search.
+    pub optimiser: Optimiser,
+    /// How the costs of several realisations make one.
+    pub risk: Risk,
+    /// `None`: an unstable or failed flight costs [`super::INFEASIBLE`]. `Some(c)`: a flight
+    /// that ends early (diverged, hit the ground) costs `c` \[m\] and the instability flag
+    /// is not used.
+    pub failure_cost: Option<f64>,
 }
 
 impl Default for TuneOptions {
@@ -65,6 +137,9 @@ impl Default for TuneOptions {
             overshoot_weight: 1.0,
             chains: 2,
             parallel: true,
+            optimiser: Optimiser::NelderMead,
+            risk: Risk::Mean,
+            failure_cost: None,
         }
     }
 }
@@ -92,6 +167,18 @@ impl TuneOptions {
             ));
         }
         check::non_negative("overshoot_weight", self.overshoot_weight)?;
+        if let Risk::Cvar { tail } = self.risk {
+            if !(tail > 0.0 && tail <= 1.0) {
+                return Err(ParamError::new(
+                    "cvar_tail",
+                    tail,
+                    Expected::Custom("must be in (0, 1]".into()),
+                ));
+            }
+        }
+        if let Some(c) = self.failure_cost {
+            check::positive("failure_cost", c)?;
+        }
         Ok(())
     }
 }
@@ -109,15 +196,37 @@ pub fn tuning_cost(m: &FlightMetrics, overshoot_weight: f64) -> f64 {
     }
 }
 
+/// The cost of one flight (module documentation): `Err` is a flight that ended early.
+pub fn flight_cost(outcome: Result<&FlightMetrics, ()>, options: &TuneOptions) -> f64 {
+    match (outcome, options.failure_cost) {
+        (Ok(m), None) => tuning_cost(m, options.overshoot_weight),
+        (Err(()), None) => INFEASIBLE,
+        (Ok(m), Some(failed)) => {
+            let c = m.error + options.overshoot_weight * m.overshoot;
+            if c.is_finite() {
+                c
+            } else {
+                failed
+            }
+        }
+        (Err(()), Some(failed)) => failed,
+    }
+}
+
 /// What a tuning found.
 #[derive(Debug, Clone)]
 pub struct Tuned {
     /// The tuned controller.
     pub contender: Contender,
-    /// Its cost.
+    /// Its cost (of its flights over the realisations, by the options' [`Risk`]).
     pub cost: f64,
-    /// Its metrics on the course.
-    pub metrics: FlightMetrics,
+    /// The cost of each realisation's flight, in order.
+    pub costs: Vec<f64>,
+    /// Its metrics on the course (the first realisation's flight; `None` when it ended early).
+    pub metrics: Option<FlightMetrics>,
+    /// The best point's coordinates on a bound of the search box, by name (`"kp"`, ...,
+    /// `"alpha"`).
+    pub on_bound: Vec<&'static str>,
     /// The cost of the starting gains.
     pub initial_cost: f64,
     /// Flights flown.
@@ -159,7 +268,8 @@ pub const PID_BOX: ([f64; 3], [f64; 3]) = ([0.05, 1e-4, 1e-4], [20.0, 10.0, 10.0
 const ALPHA_BOX: (f64, f64) = (0.05, 1.0);
 
 struct Problem<'a> {
-    base: &'a FlightSpec,
+    /// The realisations every point is flown through (one: a plain tuning).
+    scenarios: &'a [FlightSpec],
     kind: TuneKind,
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -191,21 +301,65 @@ impl Problem<'_> {
         }
     }
 
-    fn flight(&self, x: &[f64]) -> Option<FlightMetrics> {
+    /// The flight of `contender` through realisation `i`: its metrics, or `Err` if it ended
+    /// early (or the tuning was cancelled: the cost is then never used).
+    fn flight(&self, contender: &Contender, i: usize) -> Result<FlightMetrics, ()> {
         if self.cancel.is_cancelled() {
-            return None;
+            return Err(());
         }
-        fly_until(&self.contender(x).apply(self.base), &|| {
+        fly_until(&contender.apply(&self.scenarios[i]), &|| {
             self.cancel.is_cancelled()
         })
-        .ok()
         .map(|f| f.metrics)
+        .map_err(|_| ())
+    }
+
+    /// The cost of each realisation's flight at `x`.
+    fn costs(&self, x: &[f64]) -> Vec<f64> {
+        let c = self.contender(x);
+        let one = |i: usize| flight_cost(self.flight(&c, i).as_ref().map_err(|_| ()), self.options);
+        if self.options.parallel && self.scenarios.len() > 1 {
+            (0..self.scenarios.len()).into_par_iter().map(one).collect()
+        } else {
+            (0..self.scenarios.len()).map(one).collect()
+        }
     }
 
     fn cost(&self, x: &[f64]) -> f64 {
-        self.flight(x).map_or(INFEASIBLE, |m| {
-            tuning_cost(&m, self.options.overshoot_weight)
-        })
+        self.options.risk.of(&self.costs(x))
+    }
+
+    /// The costs of a generation's points, every (point, realisation) flight in parallel.
+    fn batch(&self, xs: &[Vec<f64>]) -> Vec<f64> {
+        if !self.options.parallel {
+            return xs.iter().map(|x| self.cost(x)).collect();
+        }
+        let n = self.scenarios.len();
+        let contenders: Vec<Contender> = xs.iter().map(|x| self.contender(x)).collect();
+        let flat: Vec<f64> = (0..xs.len() * n)
+            .into_par_iter()
+            .map(|k| {
+                let m = self.flight(&contenders[k / n], k % n);
+                flight_cost(m.as_ref().map_err(|_| ()), self.options)
+            })
+            .collect();
+        flat.chunks(n).map(|c| self.options.risk.of(c)).collect()
+    }
+
+    /// The names of `x`'s coordinates on a bound of the box.
+    fn on_bound(&self, x: &[f64]) -> Vec<&'static str> {
+        let names: &[&'static str] = match self.kind {
+            TuneKind::Pid => &["kp", "ki", "kd"],
+            TuneKind::Fuzzy { .. } => &["kp", "kd", "ka", "kb", "alpha"],
+        };
+        // within 1e-6 of the side: a point the search projected onto the bound
+        (0..x.len())
+            .filter(|&i| {
+                let tol = 1e-6 * (self.hi[i] - self.lo[i]);
+                x[i] <= self.lo[i] + tol || x[i] >= self.hi[i] - tol
+            })
+            .map(|i| names[i])
+            .collect()
     }
 }
 
@@ -219,7 +373,7 @@ struct Setup<'a> {
 }
 
 fn setup<'a>(
-    base: &'a FlightSpec,
+    scenarios: &'a [FlightSpec],
     kind: TuneKind,
     start: &Contender,
     name: &'a str,
@@ -227,7 +381,17 @@ fn setup<'a>(
     cancel: &'a Cancel,
 ) -> Result<Setup<'a>, FlightError> {
     options.validate()?;
-    base.validate()?;
+    if scenarios.is_empty() {
+        return Err(ParamError::new(
+            "scenarios",
+            0,
+            Expected::Custom("must hold at least one flight".into()),
+        )
+        .into());
+    }
+    for s in scenarios {
+        s.validate()?;
+    }
     if let TuneKind::Fuzzy { alpha: Some(a) } = kind {
         Fou::new(a, a)
             .map_err(|e| ParamError::new("alpha", a, Expected::Custom(e.to_string().into())))?;
@@ -242,7 +406,7 @@ fn setup<'a>(
         hi.push(ALPHA_BOX.1);
     }
     let problem = Problem {
-        base,
+        scenarios,
         kind,
         lo,
         hi,
@@ -272,10 +436,11 @@ fn setup<'a>(
 }
 
 /// Chain `j` of a tuning (of `options.chains`): from the start for `j = 0`, else from the
-/// seeded random point of stream `j`; `(budget - 1) / chains` flights. The unit of work of a
-/// distributed tuning: a pure function of its arguments.
+/// seeded random point of stream `j`; `(budget - 1) / chains` evaluations, each flying every
+/// realisation of `scenarios` once. The unit of work of a distributed tuning: a pure function
+/// of its arguments.
 pub fn tune_chain(
-    base: &FlightSpec,
+    scenarios: &[FlightSpec],
     kind: TuneKind,
     start: &Contender,
     name: &str,
@@ -283,7 +448,7 @@ pub fn tune_chain(
     j: usize,
     cancel: &Cancel,
 ) -> Result<Minimum, FlightError> {
-    let Setup { problem, x0 } = setup(base, kind, start, name, options, cancel)?;
+    let Setup { problem, x0 } = setup(scenarios, kind, start, name, options, cancel)?;
     if j >= options.chains {
         return Err(ParamError::new(
             "chain",
@@ -293,7 +458,7 @@ pub fn tune_chain(
         .into());
     }
     let per_chain = (options.budget - 1) / options.chains;
-    // a stream domain of its own: a flight's disturbance draws from streams 8k..8k+3 of the
+    // a stream domain of its own: a flight's disturbance draws from streams 8k..8k+7 of the
     // same seed (rust/sim/disturbance.rs)
     let mut rng = SplitMix64::new(options.seed, TUNE_STREAMS + j as u64);
     let x = if j == 0 {
@@ -303,16 +468,24 @@ pub fn tune_chain(
             .map(|i| problem.lo[i] + rng.uniform() * (problem.hi[i] - problem.lo[i]))
             .collect()
     };
-    let mut f = |x: &[f64]| problem.cost(x);
-    let m = nelder_mead(
-        &mut f,
-        &x,
-        &problem.lo,
-        &problem.hi,
-        0.15,
-        per_chain,
-        &mut rng,
-    );
+    let m = match options.optimiser {
+        Optimiser::NelderMead => {
+            let mut f = |x: &[f64]| problem.cost(x);
+            nelder_mead(
+                &mut f,
+                &x,
+                &problem.lo,
+                &problem.hi,
+                0.15,
+                per_chain,
+                &mut rng,
+            )
+        }
+        Optimiser::Cmaes => {
+            let mut f = |xs: &[Vec<f64>]| problem.batch(xs);
+            cmaes(&mut f, &x, &problem.lo, &problem.hi, per_chain, &mut rng).minimum
+        }
+    };
     if cancel.is_cancelled() {
         return Err(FlightError::Interrupted { t: 0.0 });
     }
@@ -320,9 +493,10 @@ pub fn tune_chain(
 }
 
 /// The result of a tuning from its chains (in chain order): the start, then the chains in
-/// order, strict improvement only (a fixed reduction); the best flown once more.
+/// order, strict improvement only (a fixed reduction); the best flown once more through
+/// every realisation.
 pub fn tune_finish(
-    base: &FlightSpec,
+    scenarios: &[FlightSpec],
     kind: TuneKind,
     start: &Contender,
     name: &str,
@@ -330,7 +504,7 @@ pub fn tune_finish(
     chains: &[Minimum],
     cancel: &Cancel,
 ) -> Result<Tuned, FlightError> {
-    let Setup { problem, x0 } = setup(base, kind, start, name, options, cancel)?;
+    let Setup { problem, x0 } = setup(scenarios, kind, start, name, options, cancel)?;
     if chains.len() != options.chains {
         return Err(ParamError::new(
             "chains",
@@ -372,29 +546,43 @@ pub fn tune_finish(
         }
     }
     let contender = problem.contender(&best.0);
-    let flight = fly_until(&contender.apply(base), &|| cancel.is_cancelled())?;
+    let costs = problem.costs(&best.0);
+    if cancel.is_cancelled() {
+        return Err(FlightError::Interrupted { t: 0.0 });
+    }
+    let metrics = match fly_until(&contender.apply(&scenarios[0]), &|| cancel.is_cancelled()) {
+        Ok(f) => Some(f.metrics),
+        Err(FlightError::Interrupted { t }) => return Err(FlightError::Interrupted { t }),
+        // a plain tuning's failed best is its own error, as before
+        Err(e) if options.failure_cost.is_none() => return Err(e),
+        Err(_) => None,
+    };
     Ok(Tuned {
-        cost: tuning_cost(&flight.metrics, options.overshoot_weight),
-        metrics: flight.metrics,
+        cost: options.risk.of(&costs),
+        costs,
+        metrics,
+        on_bound: problem.on_bound(&best.0),
         contender,
         initial_cost,
         evaluations,
     })
 }
 
-/// Tune `kind` on `base`'s course (and its disturbance, if any) from `start` (its gains; its
-/// alpha when alpha is free). `name` names the result. The chains run in parallel unless
-/// `options.parallel` is false ([`tune_chain`], [`tune_finish`]: the same result).
-pub fn tune(
-    base: &FlightSpec,
+/// Tune `kind` through the flights `scenarios` (one: its course and its disturbance, if any;
+/// several: the realisations of a disturbance distribution, every evaluation flying each
+/// once, common random numbers) from `start` (its gains; its alpha when alpha is free).
+/// `name` names the result. The chains run in parallel unless `options.parallel` is false
+/// ([`tune_chain`], [`tune_finish`]: the same result).
+pub fn tune_over(
+    scenarios: &[FlightSpec],
     kind: TuneKind,
     start: &Contender,
     name: &str,
     options: &TuneOptions,
     cancel: &Cancel,
 ) -> Result<Tuned, FlightError> {
-    setup(base, kind, start, name, options, cancel)?;
-    let chain = |j: usize| tune_chain(base, kind, start, name, options, j, cancel);
+    setup(scenarios, kind, start, name, options, cancel)?;
+    let chain = |j: usize| tune_chain(scenarios, kind, start, name, options, j, cancel);
     let idx: Vec<usize> = (0..options.chains).collect();
     let found: Vec<Minimum> = if options.parallel {
         idx.par_iter()
@@ -403,7 +591,26 @@ pub fn tune(
     } else {
         idx.iter().map(|&j| chain(j)).collect::<Result<_, _>>()?
     };
-    tune_finish(base, kind, start, name, options, &found, cancel)
+    tune_finish(scenarios, kind, start, name, options, &found, cancel)
+}
+
+/// Tune `kind` on `base`'s course (and its disturbance, if any): [`tune_over`] of one flight.
+pub fn tune(
+    base: &FlightSpec,
+    kind: TuneKind,
+    start: &Contender,
+    name: &str,
+    options: &TuneOptions,
+    cancel: &Cancel,
+) -> Result<Tuned, FlightError> {
+    tune_over(
+        std::slice::from_ref(base),
+        kind,
+        start,
+        name,
+        options,
+        cancel,
+    )
 }
 
 #[cfg(test)]

@@ -1,0 +1,267 @@
+//! The decisive robustness study's units of work ([`crate::sim::study`]'s `robust` module):
+//! tune a class on the in-sample realisations of D, fly controllers through realisations,
+//! and the study's statistics. `it2fpid.robustness.study` runs them (locally or on an
+//! executor) and writes the report.
+use pyo3::prelude::*;
+
+use super::convert::int_arg;
+use super::errors::Wrap;
+use super::interrupt::interruptible;
+use super::uncertainty::contender_from;
+use crate::error::{Expected, ParamError};
+use crate::random::SplitMix64;
+use crate::sim::study::{self, Class, Contrast, ControllerSetting, FlightSpec, Risk, Waypoints};
+
+/// The study's base flight, on the first `n_waypoints` of eq. (22) (None: all six).
+fn base(n_waypoints: Option<&Bound<'_, PyAny>>) -> PyResult<FlightSpec> {
+    let mut b = study::study_base();
+    if let Some(v) = n_waypoints.filter(|v| !v.is_none()) {
+        let n = int_arg(
+            v,
+            "n_waypoints",
+            2,
+            crate::reference::PAPER_WAYPOINTS as u64,
+        )?;
+        b.course.waypoints = Waypoints::Paper(n as usize);
+    }
+    Ok(b)
+}
+
+/// An optional integer argument in `[lo, hi]`, `default` when None.
+fn opt_int(
+    v: Option<&Bound<'_, PyAny>>,
+    name: &'static str,
+    lo: u64,
+    hi: u64,
+    default: u64,
+) -> PyResult<u64> {
+    match v.filter(|v| !v.is_none()) {
+        Some(v) => int_arg(v, name, lo, hi),
+        None => Ok(default),
+    }
+}
+
+/// The risk named `risk`: "mean" or "cvar90".
+fn risk_of(risk: &str) -> PyResult<Risk> {
+    match risk {
+        "mean" => Ok(Risk::Mean),
+        "cvar90" => Ok(Risk::Cvar { tail: 0.1 }),
+        other => Err(ParamError::formatted(
+            "risk",
+            format!("{other:?}"),
+            Expected::OneOf(&["mean", "cvar90"]),
+        )
+        .into()),
+    }
+}
+
+/// A class tuned on the in-sample realisations (a dict).
+#[derive(IntoPyObject)]
+pub struct RobustTuned {
+    class_: &'static str,
+    seed: u64,
+    risk: String,
+    controller: ControllerSetting,
+    cost: f64,
+    costs: Vec<f64>,
+    initial_cost: f64,
+    evaluations: usize,
+    on_bound: Vec<&'static str>,
+}
+
+/// Tune `class_` ("PS-1", "PS-2", "PS-3", "IT2", "T1" or "PID") at tuning seed `seed` on
+/// `per_stratum` in-sample realisations of each stratum of D, by IPOP-CMA-ES with `budget`
+/// evaluations of the cost by `risk` ("mean" or "cvar90").
+#[pyfunction]
+#[pyo3(signature = (class_, seed, *, per_stratum=None, budget=None, risk="mean", n_waypoints=None, parallel=true))]
+#[allow(clippy::too_many_arguments)]
+pub fn _robust_tune(
+    py: Python<'_>,
+    class_: &Bound<'_, PyAny>,
+    seed: &Bound<'_, PyAny>,
+    per_stratum: Option<&Bound<'_, PyAny>>,
+    budget: Option<&Bound<'_, PyAny>>,
+    risk: &str,
+    n_waypoints: Option<&Bound<'_, PyAny>>,
+    parallel: bool,
+) -> PyResult<RobustTuned> {
+    let class: Class = Wrap::arg(class_, "class_")?;
+    let seed = int_arg(seed, "seed", 0, u64::MAX)?;
+    let per_stratum = opt_int(per_stratum, "per_stratum", 1, 1 << 16, 4)? as usize;
+    let budget = opt_int(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64, 200)? as usize;
+    let r = risk_of(risk)?;
+    let base = base(n_waypoints)?;
+    let options = study::TuneOptions {
+        parallel,
+        ..study::robust_options(budget, seed, r)
+    };
+    let t = interruptible(py, |c| {
+        study::robust_tune(class, &base, per_stratum, &options, c)
+    })??;
+    Ok(RobustTuned {
+        class_: class.name(),
+        seed,
+        risk: risk.to_string(),
+        controller: t.contender.setting(),
+        cost: t.cost,
+        costs: t.costs,
+        initial_cost: t.initial_cost,
+        evaluations: t.evaluations,
+        on_bound: t.on_bound,
+    })
+}
+
+/// Flights of several controllers through the same realisations (a dict; arrays
+/// controller-major, `n_controllers * n_realisations` long).
+#[derive(IntoPyObject)]
+pub struct Evaluated {
+    names: Vec<String>,
+    strata: Vec<usize>,
+    cost: Vec<f64>,
+    failed: Vec<bool>,
+    crashed: Vec<bool>,
+    command_rate: Vec<f64>,
+    saturated_time: Vec<f64>,
+}
+
+/// Fly each of `controllers` (settings, as `montecarlo`'s) through `per_stratum` realisations
+/// of each stratum of D from index `first` (default: the out-of-sample ones).
+#[pyfunction]
+#[pyo3(signature = (controllers, *, per_stratum=None, first=None, n_waypoints=None, parallel=true))]
+pub fn _robust_evaluate(
+    py: Python<'_>,
+    controllers: Vec<Bound<'_, PyAny>>,
+    per_stratum: Option<&Bound<'_, PyAny>>,
+    first: Option<&Bound<'_, PyAny>>,
+    n_waypoints: Option<&Bound<'_, PyAny>>,
+    parallel: bool,
+) -> PyResult<Evaluated> {
+    let per_stratum = opt_int(per_stratum, "per_stratum", 1, 1 << 16, 75)? as usize;
+    let first = match first.filter(|v| !v.is_none()) {
+        Some(v) => int_arg(v, "first", 0, (1 << 32) - (1 << 16))?,
+        None => study::OUT_OF_SAMPLE_FIRST,
+    };
+    let base = base(n_waypoints)?;
+    let contenders: Vec<study::Contender> = controllers
+        .iter()
+        .enumerate()
+        .map(|(k, v)| contender_from(v, k, &base))
+        .collect::<PyResult<_>>()?;
+    let (scenarios, strata) = study::realisations(&base, per_stratum, first)?;
+    let runs = interruptible(py, |c| {
+        study::evaluate(&contenders, &scenarios, parallel, c)
+    })??;
+    Ok(Evaluated {
+        names: contenders.iter().map(|c| c.name.clone()).collect(),
+        strata,
+        cost: runs.iter().map(study::run_cost).collect(),
+        failed: runs.iter().map(|r| r.failed.is_some()).collect(),
+        crashed: runs.iter().map(|r| r.crashed).collect(),
+        command_rate: runs
+            .iter()
+            .map(|r| r.command_rate.unwrap_or(f64::NAN))
+            .collect(),
+        saturated_time: runs
+            .iter()
+            .map(|r| r.saturated_time.unwrap_or(f64::NAN))
+            .collect(),
+    })
+}
+
+/// A seeds x realisations table from nested lists, every row `n` long.
+fn table(rows: Vec<Vec<f64>>, name: &'static str, n: usize) -> PyResult<Vec<Vec<f64>>> {
+    if rows.is_empty()
+        || rows
+            .iter()
+            .any(|r| r.len() != n || r.iter().any(|v| !v.is_finite()))
+    {
+        return Err(ParamError::custom(
+            name,
+            format!("{} rows", rows.len()),
+            format!("must be a non-empty list of rows of {n} finite costs"),
+        )
+        .into());
+    }
+    Ok(rows)
+}
+
+/// `R = J(a) / J(b) - 1` with its two-stage cluster bootstrap (seeds, then realisations within
+/// strata): `a`, `b` seeds x realisations costs, `strata` each realisation's stratum.
+#[pyfunction]
+#[pyo3(signature = (a, b, strata, *, margin=None, resamples=None, seed=None))]
+pub fn _ratio_contrast(
+    py: Python<'_>,
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    strata: Vec<usize>,
+    margin: Option<f64>,
+    resamples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Contrast> {
+    let n = strata.len();
+    let a = table(a, "a", n)?;
+    let b = table(b, "b", n)?;
+    if a.len() != b.len() {
+        return Err(ParamError::custom("b", b.len(), "must have as many seeds as a").into());
+    }
+    let resamples = opt_int(resamples, "resamples", 100, 1_000_000, 10_000)? as usize;
+    let mut rng = SplitMix64::new(opt_int(seed, "seed", 0, u64::MAX, 0)?, 0);
+    Ok(py.detach(|| study::ratio_contrast(&a, &b, &strata, margin, resamples, &mut rng)))
+}
+
+/// The least-squares slope of the mean cost against `x` (one row of realisation costs per
+/// value), bootstrapped over the realisations within strata.
+#[pyfunction]
+#[pyo3(signature = (x, costs, strata, *, resamples=None, seed=None))]
+pub fn _slope_trend(
+    py: Python<'_>,
+    x: Vec<f64>,
+    costs: Vec<Vec<f64>>,
+    strata: Vec<usize>,
+    resamples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Contrast> {
+    let costs = table(costs, "costs", strata.len())?;
+    if costs.len() != x.len() || x.len() < 2 {
+        return Err(
+            ParamError::custom("x", x.len(), "must give one value per row, at least 2").into(),
+        );
+    }
+    let resamples = opt_int(resamples, "resamples", 100, 1_000_000, 10_000)? as usize;
+    let mut rng = SplitMix64::new(opt_int(seed, "seed", 0, u64::MAX, 0)?, 0);
+    Ok(py.detach(|| study::slope_trend(&x, &costs, &strata, resamples, &mut rng)))
+}
+
+/// Holm-adjusted p-values, in the input's order.
+#[pyfunction]
+pub fn _holm(p: Vec<f64>) -> Vec<f64> {
+    study::holm(&p)
+}
+
+/// Benjamini-Hochberg adjusted p-values, in the input's order.
+#[pyfunction]
+pub fn _benjamini_hochberg(p: Vec<f64>) -> Vec<f64> {
+    study::benjamini_hochberg(&p)
+}
+
+/// The linear null of a fuzzy PID setting (its small-signal PID), a setting.
+#[pyfunction]
+pub fn _linear_null(controller: &Bound<'_, PyAny>) -> PyResult<ControllerSetting> {
+    let c = contender_from(controller, 0, &study::study_base())?;
+    if !matches!(c.axis, study::AxisKind::Fuzzy) {
+        return Err(ParamError::custom("controller", &c.name, "must be a fuzzy PID").into());
+    }
+    Ok(study::linear_null(&c).setting())
+}
+
+/// A fuzzy PID setting at `alpha1 = alpha2 = alpha`, raw or slope-matched.
+#[pyfunction]
+#[pyo3(signature = (controller, alpha, *, slope_matched=false))]
+pub fn _at_alpha(
+    controller: &Bound<'_, PyAny>,
+    alpha: f64,
+    slope_matched: bool,
+) -> PyResult<ControllerSetting> {
+    let c = contender_from(controller, 0, &study::study_base())?;
+    Ok(study::at_alpha(&c, alpha, slope_matched)?.setting())
+}
