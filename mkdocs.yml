@@ -83,6 +83,7 @@ nav:
       - it2fpid.interop: api/interop.md
       - it2fpid.distributed: api/distributed.md
       - it2fpid.robustness: api/robustness.md
+      - it2fpid.decisive: api/decisive.md
       - it2fpid.gym: api/gym.md
       - it2fpid.fls: api/fls.md
   - Changelog: changelog.md

@@ -14,7 +14,7 @@ import pytest
 import it2fpid
 from it2fpid import _core, cli
 
-COMMANDS = ["reproduce", "sweep", "calibrate", "robustness", "figures", "demo"]
+COMMANDS = ["reproduce", "sweep", "calibrate", "robustness", "explore", "figures", "demo"]
 
 
 def help_text(capsys, *argv: str) -> str:
@@ -98,10 +98,10 @@ def test_sweep_shows_each_presets_grid_from_the_core(capsys):
     assert "--scheduler ADDRESS" in text and "--jobs N" in text
 
 
-def test_robustness_shows_the_study_defaults(capsys):
+def test_explore_shows_the_study_defaults(capsys):
     from it2fpid import robustness
 
-    text = help_text(capsys, "robustness")
+    text = help_text(capsys, "explore")
     scales = " ".join(f"{k:g}" for k in robustness.NOISE_SCALES if k > 0)
     assert f"(default: {scales})" in text
     assert ", ".join(_core.WIND_LEVELS) in text
@@ -120,7 +120,7 @@ def test_calibrate_and_demo_show_their_defaults(capsys):
 
 def test_the_parsed_defaults_are_the_ones_the_help_states():
     parser = cli.build_parser()
-    rob = parser.parse_args(["robustness"])
+    rob = parser.parse_args(["explore"])
     assert rob.noise_scales == [0.25, 0.5, 1.0, 2.0, 4.0]
     assert (rob.runs, rob.budget, rob.seed) == (20, 300, 0)
     assert rob.wind_levels == list(_core.WIND_LEVELS)

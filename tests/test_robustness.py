@@ -1,4 +1,4 @@
-"""The standard robustness study (``it2fpid robustness``) at a small size: its structure, its
+"""The exploratory robustness study (``it2fpid explore``) at a small size: its structure, its
 table and CSV, the figure, the command line."""
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def test_the_figure_plots_the_summary(result):
 
 @pytest.mark.slow
 def test_the_command_writes_json_csv_and_the_figure(tmp_path, capsys):
-    argv = ["robustness", "--runs", "2", "--budget", "20", "--wind-levels", "calm",
+    argv = ["explore", "--runs", "2", "--budget", "20", "--wind-levels", "calm",
             "--noise-scales", "0.5", "--json", str(tmp_path / "r.json"),
             "--csv", str(tmp_path / "r.csv"), "--out", str(tmp_path)]  # fmt: skip
     assert cli.main(argv) == 0
@@ -78,5 +78,5 @@ def test_the_command_writes_json_csv_and_the_figure(tmp_path, capsys):
 
 
 def test_a_bad_budget_is_one_line_and_status_2(capsys):
-    assert cli.main(["robustness", "--runs", "2", "--budget", "3"]) == 2
+    assert cli.main(["explore", "--runs", "2", "--budget", "3"]) == 2
     assert "budget" in capsys.readouterr().err

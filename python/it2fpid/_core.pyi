@@ -1,6 +1,6 @@
 """Type stubs of the compiled core, ``it2fpid._core`` (checked by ``mypy.stubtest`` in CI)."""
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
@@ -916,6 +916,7 @@ def tune(
     seed: int | None = None,
     overshoot_weight: float | None = None,
     chains: int | None = None,
+    optimiser: Literal["nelder-mead", "cmaes"] | None = None,
     parallel: bool = True,
     wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
     noise: Literal["off", "consumer"] | NoiseSpec | None = None,
@@ -954,6 +955,7 @@ def _tune_phase(
     seed: int | None = None,
     overshoot_weight: float | None = None,
     chains: int | None = None,
+    optimiser: Literal["nelder-mead", "cmaes"] | None = None,
     parallel: bool = True,
     wind: Literal["calm", "light", "moderate", "severe"] | WindSpec | None = None,
     noise: Literal["off", "consumer"] | NoiseSpec | None = None,
@@ -1139,3 +1141,73 @@ def _fls_reduce(
     n: float,
 ) -> dict[str, Any]: ...
 def _fls_names() -> tuple[list[str], list[str]]: ...
+
+# the decisive robustness study's units of work (it2fpid.decisive runs them)
+class RobustTuned(TypedDict):
+    class_: str
+    seed: int
+    risk: str
+    controller: ControllerSetting
+    cost: float  # the in-sample cost by risk [m]
+    costs: list[float]  # each in-sample realisation's flight cost [m]
+    initial_cost: float
+    evaluations: int
+    on_bound: list[str]
+
+class Evaluated(TypedDict):
+    names: list[str]
+    strata: list[int]
+    cost: list[float]  # controller-major, n_controllers x n_realisations
+    failed: list[bool]
+    crashed: list[bool]
+    command_rate: list[float]
+    saturated_time: list[float]
+
+class Contrast(TypedDict):
+    estimate: float
+    ci: tuple[float, float]
+    se: float
+    p: float
+    p_tost: float
+
+def _robust_tune(
+    class_: Literal["PS-1", "PS-2", "PS-3", "IT2", "T1", "PID"],
+    seed: int,
+    *,
+    per_stratum: int | None = None,
+    budget: int | None = None,
+    risk: Literal["mean", "cvar90"] = "mean",
+    n_waypoints: int | None = None,
+    parallel: bool = True,
+) -> RobustTuned: ...
+def _robust_evaluate(
+    controllers: Sequence[str | ControllerSetting],
+    *,
+    per_stratum: int | None = None,
+    first: int | None = None,
+    n_waypoints: int | None = None,
+    parallel: bool = True,
+) -> Evaluated: ...
+def _ratio_contrast(
+    a: Sequence[Sequence[float]],
+    b: Sequence[Sequence[float]],
+    strata: Sequence[int],
+    *,
+    margin: float | None = None,
+    resamples: int | None = None,
+    seed: int | None = None,
+) -> Contrast: ...
+def _slope_trend(
+    x: Sequence[float],
+    costs: Sequence[Sequence[float]],
+    strata: Sequence[int],
+    *,
+    resamples: int | None = None,
+    seed: int | None = None,
+) -> Contrast: ...
+def _holm(p: Sequence[float]) -> list[float]: ...
+def _benjamini_hochberg(p: Sequence[float]) -> list[float]: ...
+def _linear_null(controller: str | ControllerSetting) -> ControllerSetting: ...
+def _at_alpha(
+    controller: str | ControllerSetting, alpha: float, *, slope_matched: bool = False
+) -> ControllerSetting: ...

@@ -12,7 +12,9 @@ regions and contours are exactly what :func:`it2fpid.fuzzy_map`, :func:`it2fpid.
 * :func:`trajectory_3d` - 3D paths of flights against the reference (Fig. 7).
 * :func:`axes` - x, y, z against time with the reference (Fig. 8).
 * :func:`robustness` - a metric against the disturbance level per controller, with its 95 %
-  intervals, and the fraction of bounded flights (the result of ``it2fpid robustness``).
+  intervals, and the fraction of bounded flights (the result of ``it2fpid explore``).
+* :func:`decisive_figures` - the decisive study's contrasts (a forest plot), its pure FOU
+  effect (J against alpha) and each class's cost by tuning seed (``it2fpid robustness``).
 
 Each artist that carries plotted data has a ``gid`` (``"regions"``, ``"omega12"``, ``"omega23"``,
 ``"surface"``, ``"section"``, ``"tangent"``, ``"reference"``, ``"flight"``) and each figure has an
@@ -501,3 +503,69 @@ def robustness(result: Mapping[str, Any], quantity: str = "error") -> Figure:
     grid[0, 0].legend(fontsize=8)
     fig.it2fpid_data = data  # type: ignore[attr-defined]
     return fig
+
+
+def _forest(report: Mapping[str, Any]) -> Figure:
+    """The contrasts of the decisive study: each estimate with its 95 % interval, the
+    primaries first, the equivalence margin shaded."""
+    rows = [(p["contrast"] + " (primary)", p) for p in report["primary"]]
+    rows += [(s["contrast"], s) for s in report["secondary"] if s["family"] != "pure FOU"]
+    fig = Figure(figsize=(7.5, 0.26 * len(rows) + 1.2), layout="constrained")
+    ax = fig.add_subplot()
+    y = np.arange(len(rows))[::-1]
+    est = np.array([100 * r["estimate"] for _, r in rows])
+    lo = np.array([100 * r["ci"][0] for _, r in rows])
+    hi = np.array([100 * r["ci"][1] for _, r in rows])
+    margin = 100 * report["design"]["margin"]
+    ax.axvspan(-margin, margin, color="0.9", label=f"equivalence margin +-{margin:g} %")
+    ax.axvline(0, color="0.5", lw=0.8)
+    ax.errorbar(est, y, xerr=[est - lo, hi - est], fmt="o", ms=3, color="k", gid="contrast")
+    ax.set_yticks(y, [name for name, _ in rows], fontsize=7)
+    ax.set_xlabel("R = J(a) / J(b) - 1 [%] (95 % cluster-bootstrap interval)")
+    ax.legend(loc="lower right", fontsize=7)
+    fig.it2fpid_data = {"estimate": est, "low": lo, "high": hi}
+    return fig
+
+
+def _alpha_trend(report: Mapping[str, Any]) -> Figure:
+    """The pure FOU effect: J against alpha at the tuned type-1 gains, raw and slope-matched."""
+    f = report["pure_fou"]
+    fig = Figure(figsize=(5.5, 3.6), layout="constrained")
+    ax = fig.add_subplot()
+    for kind, style in (("raw", "o-"), ("matched", "s--")):
+        t = f[kind]["trend"]
+        label = f"{kind}: slope {t['estimate']:+.3f} m per unit alpha"
+        ax.plot(f["alphas"], f[kind]["J"], style, label=label, gid=f"trend_{kind}")
+    ax.set_xlabel("alpha1 = alpha2")
+    ax.set_ylabel("J: mean out-of-sample cost [m]")
+    ax.set_title(f"gains of {f['gains_of']}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.it2fpid_data = {k: np.asarray(f[k]["J"]) for k in ("raw", "matched")}
+    return fig
+
+
+def _cost_by_seed(report: Mapping[str, Any]) -> Figure:
+    """Each class's tuned cost per tuning seed, in sample and out of sample."""
+    classes = report["classes"]
+    fig = Figure(figsize=(6.5, 3.6), layout="constrained")
+    ax = fig.add_subplot()
+    for i, c in enumerate(classes.values()):
+        ins = [p["in_sample"] for p in c["per_seed"]]
+        oos = [p["out_of_sample"] for p in c["per_seed"]]
+        x = i + np.linspace(-0.2, 0.2, len(ins))
+        ax.plot(x, ins, "o", color="C0", ms=4, label="in sample (K)" if i == 0 else None)
+        ax.plot(x, oos, "x", color="C3", ms=5, label="out of sample (N)" if i == 0 else None)
+    ax.set_xticks(range(len(classes)), list(classes))
+    ax.set_ylabel("cost per flight [m]")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def decisive_figures(report: Mapping[str, Any]) -> dict[str, Figure]:
+    """The figures of the decisive study's report (``it2fpid robustness``): ``forest`` (the
+    contrasts), ``alpha_trend`` (the pure FOU effect) and ``cost_by_seed``."""
+    return {
+        "forest": _forest(report),
+        "alpha_trend": _alpha_trend(report),
+        "cost_by_seed": _cost_by_seed(report),
+    }

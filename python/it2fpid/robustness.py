@@ -1,5 +1,6 @@
-"""The standard robustness study (``it2fpid robustness``): the paper's future work, "compare
-the performances of DI-IT2-FPID with other controllers in a variety of input noise and wind
+"""The exploratory robustness study (``it2fpid explore``; the decisive one is
+:mod:`it2fpid.decisive`, ``it2fpid robustness``): the paper's future work, "compare the
+performances of DI-IT2-FPID with other controllers in a variety of input noise and wind
 conditions", with every controller tuned alike.
 
 1. Tune PS-1, PS-2, PS-3 (the DI-IT2-FPID at alpha 0.3, 0.5, 0.9), the type-1 FPID (alpha 1)
@@ -154,7 +155,7 @@ def table(result: dict[str, Any], quantity: str = "error") -> str:
 
 def rows(result: dict[str, Any]) -> list[dict[str, Any]]:
     """The summary as flat rows (condition, controller, quantity, n, mean, std, ci_low,
-    ci_high), the CSV of ``it2fpid robustness``."""
+    ci_high), the CSV of ``it2fpid explore``."""
     out = []
     for c in result["conditions"]:
         for name, s in c["summary"].items():

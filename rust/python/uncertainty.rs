@@ -8,7 +8,7 @@ use pyo3::IntoPyObject;
 
 use super::convert::{f64_arg, f64_args, int_arg};
 use super::disturbance::{dict_fields, name_of, noise_from, wind_from};
-use super::errors::type_error;
+use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
 use super::metrics::{metrics_dict, reals};
 use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
@@ -382,6 +382,7 @@ fn tune_setup(
     seed: Option<&Bound<'_, PyAny>>,
     overshoot_weight: Option<&Bound<'_, PyAny>>,
     chains: Option<&Bound<'_, PyAny>>,
+    optimiser: Option<&Bound<'_, PyAny>>,
     parallel: bool,
     wind: Option<&Bound<'_, PyAny>>,
     noise: Option<&Bound<'_, PyAny>>,
@@ -391,6 +392,9 @@ fn tune_setup(
         parallel,
         ..TuneOptions::default()
     };
+    if let Some(v) = optimiser.filter(|v| !v.is_none()) {
+        options.optimiser = Wrap::arg(v, "optimiser")?;
+    }
     if let Some(v) = chains.filter(|v| !v.is_none()) {
         options.chains = int_arg(v, "chains", 1, 64)? as usize;
     }
@@ -487,7 +491,10 @@ flight_function! {
     /// overshoot_weight : float, optional
     ///     Weight of the mean overshoot in the cost [1], finite and >= 0. Default (None): 1.
     /// chains : int, optional
-    ///     Nelder-Mead chains, 1 to 64. Default (None): 2.
+    ///     Chains of the search, 1 to 64. Default (None): 2.
+    /// optimiser : {"nelder-mead", "cmaes"}, optional
+    ///     The search: Nelder-Mead with restarts, or IPOP-CMA-ES (a generation's flights in
+    ///     parallel). Default (None): "nelder-mead".
     /// parallel : bool, default True
     ///     Run the chains on every core (the result is the same bits either way).
     /// wind : str or WindSpec, optional
@@ -527,12 +534,13 @@ flight_function! {
         seed: Option<&Bound<'py, PyAny>>,
         overshoot_weight: Option<&Bound<'py, PyAny>>,
         chains: Option<&Bound<'py, PyAny>>,
+        optimiser: Option<&Bound<'py, PyAny>>,
         parallel: bool,
         wind: Option<&Bound<'py, PyAny>>,
         noise: Option<&Bound<'py, PyAny>>,
     ) signature (
         controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
-        chains=None, parallel=true, wind=None, noise=None,
+        chains=None, optimiser=None, parallel=true, wind=None, noise=None,
     ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
         refuse_study_keys(rest, "tune")?;
         reject_unknown(rest, "tune")?;
@@ -544,6 +552,7 @@ flight_function! {
             seed,
             overshoot_weight,
             chains,
+            optimiser,
             parallel,
             wind,
             noise,
@@ -564,7 +573,8 @@ flight_function! {
 #[pyfunction]
 #[pyo3(signature = (
     phase, data, *, controller=None, free_alpha=false, budget=None, seed=None,
-    overshoot_weight=None, chains=None, parallel=true, wind=None, noise=None, **kwargs
+    overshoot_weight=None, chains=None, optimiser=None, parallel=true, wind=None, noise=None,
+    **kwargs
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn _tune_phase<'py>(
@@ -577,6 +587,7 @@ pub fn _tune_phase<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     overshoot_weight: Option<&Bound<'py, PyAny>>,
     chains: Option<&Bound<'py, PyAny>>,
+    optimiser: Option<&Bound<'py, PyAny>>,
     parallel: bool,
     wind: Option<&Bound<'py, PyAny>>,
     noise: Option<&Bound<'py, PyAny>>,
@@ -591,6 +602,7 @@ pub fn _tune_phase<'py>(
         seed,
         overshoot_weight,
         chains,
+        optimiser,
         parallel,
         wind,
         noise,

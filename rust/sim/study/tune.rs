@@ -631,4 +631,57 @@ mod tests {
             Err(RecordError::Truncated { .. })
         ));
     }
+
+    #[test]
+    fn cvar_is_the_mean_of_the_worst_tail() {
+        let c = [1.0, 5.0, 2.0, 4.0, 3.0];
+        assert_eq!(Risk::Mean.of(&c), 3.0);
+        // ceil(0.1 * 5) = 1: the worst one; ceil(0.4 * 5) = 2: the worst two
+        assert_eq!(Risk::Cvar { tail: 0.1 }.of(&c), 5.0);
+        assert_eq!(Risk::Cvar { tail: 0.4 }.of(&c), 4.5);
+        assert_eq!(Risk::Cvar { tail: 1.0 }.of(&c), 3.0);
+        let bad = TuneOptions {
+            risk: Risk::Cvar { tail: 0.0 },
+            ..TuneOptions::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("cvar_tail"));
+        assert_eq!("cmaes".parse(), Ok(Optimiser::Cmaes));
+        assert!("bfgs".parse::<Optimiser>().is_err());
+    }
+
+    #[test]
+    fn a_robust_cmaes_tuning_improves_and_is_the_same_serial_and_parallel() {
+        use super::super::{realisations, study_base, Class, Waypoints};
+        let mut base = study_base();
+        base.course.waypoints = Waypoints::Paper(2);
+        let (scenarios, _) = realisations(&base, 1, 0).unwrap();
+        let (kind, start) = Class::Pid.start();
+        let o = TuneOptions {
+            budget: 24,
+            chains: 1,
+            optimiser: Optimiser::Cmaes,
+            failure_cost: Some(10.0),
+            ..TuneOptions::default()
+        };
+        let cancel = Cancel::new();
+        let par = tune_over(&scenarios, kind, &start, "PID", &o, &cancel).unwrap();
+        let ser = tune_over(
+            &scenarios,
+            kind,
+            &start,
+            "PID",
+            &TuneOptions {
+                parallel: false,
+                ..o
+            },
+            &cancel,
+        )
+        .unwrap();
+        assert_eq!(par.cost.to_bits(), ser.cost.to_bits());
+        assert_eq!(par.contender, ser.contender);
+        assert_eq!(par.costs.len(), 4);
+        assert!(par.cost < par.initial_cost, "{} {}", par.cost, par.initial_cost);
+        assert_eq!(par.cost, Risk::Mean.of(&par.costs));
+        assert_eq!(par.evaluations, 24);
+    }
 }
