@@ -493,6 +493,13 @@ def robustness(args: argparse.Namespace) -> int:
 
     _check_file_option("--json", args.json)
     _check_dir_option("--out", args.out)
+    if args.convergence_only:
+        report = decisive.convergence(
+            parallel=not args.serial, progress=lambda msg: print(msg, flush=True)
+        )
+        if args.json:
+            _write_json(args.json, report, indent=1)
+        return 0
     design = decisive.QUICK if args.quick else decisive.FULL
     if args.skip_convergence:
         design = dataclasses.replace(design, convergence=False)
@@ -890,6 +897,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--skip-convergence",
         action="store_true",
         help="leave out the calm convergence check of tune (five seeds per class)",
+    )
+    p_dec.add_argument(
+        "--convergence-only",
+        action="store_true",
+        help="run only the calm convergence check of tune (five seeds per class)",
     )
     _add_executor_options(p_dec)
     p_dec.add_argument("--json", metavar="PATH", help="write the report as JSON")

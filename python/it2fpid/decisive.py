@@ -19,14 +19,14 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import _core
 
-__all__ = ["FULL", "QUICK", "Design", "run"]
+__all__ = ["FULL", "QUICK", "Design", "convergence", "run", "summary"]
 
 STRATA: tuple[str, ...] = ("calm", "breeze", "light", "gust")
 CLASSES: tuple[str, ...] = ("PS-1", "PS-2", "PS-3", "IT2", "T1", "PID")
@@ -350,19 +350,7 @@ def run(
             "mean_tuned_out_of_sample_cvar90": float(np.mean(np.sort(mean_tuned)[-k:])),
             "controller": t["controller"],
         }
-    convergence: dict[str, Any] = {}
-    if design.convergence:
-        for c in CLASSES:
-            start = "PS-2" if c == "IT2" else c
-            costs = []
-            for s in seeds:
-                r = _core.tune(start, free_alpha=(c == "IT2"), seed=s, parallel=parallel)
-                costs.append(r["cost"])
-            convergence[c] = {
-                "costs": costs,
-                "within_1pct": int(sum(v <= 1.01 * min(costs) for v in costs)),
-            }
-            say(f"calm convergence {c}: {convergence[c]['within_1pct']} of {len(costs)}")
+    conv = convergence(seeds, parallel=parallel, progress=say) if design.convergence else {}
     return {
         "design": dataclasses.asdict(design),
         "strata": list(STRATA),
@@ -375,9 +363,44 @@ def run(
         "classes": classes,
         "pure_fou": pure_fou,
         "cvar": cvar,
-        "convergence": convergence,
+        "convergence": conv,
         "wall_time_s": time.perf_counter() - t0,
     }
+
+
+def convergence(
+    seeds: Sequence[int] = (0, 1, 2, 3, 4),
+    *,
+    classes: Sequence[str] = CLASSES,
+    parallel: bool = True,
+    progress: Callable[[str], Any] | None = None,
+    **tune_kwargs: Any,
+) -> dict[str, Any]:
+    """The calm convergence check: :func:`it2fpid.tune` of each class (IT2: PS-2's start
+    with ``free_alpha``) from each seed at its defaults (``tune_kwargs`` override them).
+
+    Returns
+    -------
+    dict
+        Per class: ``costs`` (per seed), ``within_1pct`` (seeds within 1 % of the best),
+        ``controllers`` (the tuned settings, per seed).
+    """
+    out: dict[str, Any] = {"tune_options": dict(tune_kwargs)}
+    for c in classes:
+        start = "PS-2" if c == "IT2" else c
+        runs = [
+            _core.tune(start, free_alpha=(c == "IT2"), seed=s, parallel=parallel, **tune_kwargs)
+            for s in seeds
+        ]
+        costs = [r["cost"] for r in runs]
+        out[c] = {
+            "costs": costs,
+            "within_1pct": int(sum(v <= 1.01 * min(costs) for v in costs)),
+            "controllers": [r["controller"] for r in runs],
+        }
+        if progress is not None:
+            progress(f"calm convergence {c}: {out[c]['within_1pct']} of {len(costs)} within 1 %")
+    return out
 
 
 def summary(report: dict[str, Any]) -> str:
