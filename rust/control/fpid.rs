@@ -7,10 +7,85 @@
 //! one, i.e. a fuzzy PID. The authors' ROS node integrates first and then forms `v`; so does this.
 //! With `alpha1 = alpha2 = 1` it is the type-1 fuzzy PID; [`super::Pid`] is a conventional PID
 //! with the same interface.
+//!
+//! Which map gives `phi` is the [`Law`]: the definition (exact KM, eq. 12, in closed form) or
+//! the closed form the authors' ROS node codes ([`crate::fuzzy::authors`]).
 use super::axis::{AxisController, AxisOptions, AxisState};
 use crate::check;
-use crate::error::ParamError;
-use crate::fuzzy::{closed_form, Fou};
+use crate::error::{ParamError, UnknownName};
+use crate::fuzzy::{authors, closed_form, Fou};
+
+/// Which per-axis law the FPID flies: the paper's definition or the authors' ROS node.
+///
+/// Both take `e = p* - p` \[m\] (eq. 21) and `de = v* - v` \[m/s\], scale and clamp
+/// them to `sigma1 = sat(kp e)`, `sigma2 = sat(kd de)` on [-1, 1], integrate `I += phi dt`
+/// (forward sum, integrating before the output is formed) and output
+/// `v = ka phi + kb I` \[m/s\]. They differ in `phi` only.
+///
+/// [`Law::Authors`] is the law of `src/DI-IT2-FLC-FM.cpp` in the public repository
+/// `andriyukr/controllers`, line by line:
+///
+/// * `odometryCallback`, `trajectoryCallback`, `trajectoryVelocityCallback`: the measured pose
+///   and velocity, the desired pose and the desired velocity, world frame, SI units (m, m/s);
+/// * `run`: `error = pose_d - pose` (eq. 21) and `error_d = velocity_d - velocity`, the
+///   derivative input as desired minus measured velocity (no differencing, no filter): the
+///   `de` every flight here feeds its axis controllers;
+/// * `run`, `bound`: `sigma1 = bound(k_p error)`, `sigma2 = bound(k_d error_d)`, `bound` the
+///   clamp to [-1, 1] (`f64::clamp` here, the same for every number);
+/// * `phi` with `phi1`, `phi2`, `phi3`, `omega12`, `omega23`: the node's closed form, which
+///   is exact KM only where `sigma1` and `sigma2` share a sign (and on quadrant 4's `Omega2`
+///   strip); [`authors::phi`] documents each piece and where it is wrong;
+/// * `run`: `phi_i += phi_p * dt` with `dt = 1/100` s, the period of its `ros::Rate(100)`
+///   loop; here `dt` is the sampling interval of the position loop, 0.01 s in every flight of
+///   the case study (the node's exactly), and no clamp unless `integral_limit` is set (the
+///   node has none);
+/// * `run`: `velocity_msg = k_a phi_p + k_b phi_i` per axis x, y, z, in m/s: the velocity
+///   command of the inner loop, as [`Fpid`] returns it. The node's fourth channel (yaw rate
+///   `phi_p(3)`, without `k_a`) has no counterpart: the flights here hold the yaw.
+///
+/// The gains are read in the same units as the paper's law's (`k_p` 1/m, `k_d` s/m, `k_a`
+/// m/s, `k_b` m/s^2); the node's defaults (its constructor and `cfg/setDIT2FLC.cfg`) are
+/// in `docs/case_study.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum Law {
+    /// `phi` is the definition: exact KM type reduction of Table I (eq. 12) in closed form,
+    /// [`closed_form::fuzzy_map_product`], valid on the whole plane.
+    #[default]
+    Paper,
+    /// `phi` is the closed form the authors' ROS node codes, [`authors::phi`].
+    Authors,
+}
+
+impl Law {
+    /// The names, in the order of the variants.
+    pub const NAMES: &'static [&'static str] = &["paper", "authors"];
+
+    /// The name of this law.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// `phi(sigma1, sigma2)` under this law, `a = alpha1 alpha2`, inputs in [-1, 1].
+    #[inline]
+    pub fn phi(self, s1: f64, s2: f64, a: f64) -> f64 {
+        match self {
+            Law::Paper => closed_form::fuzzy_map_product(s1, s2, a),
+            Law::Authors => authors::phi(s1, s2, a),
+        }
+    }
+}
+
+impl std::str::FromStr for Law {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "paper" => Ok(Law::Paper),
+            "authors" => Ok(Law::Authors),
+            _ => Err(UnknownName::one_of(s, Self::NAMES)),
+        }
+    }
+}
 
 /// The four gains of Fig. 2: input scalings `kp` \[1/m\] and `kd` \[s/m\] (for a position
 /// loop), output scalings `ka` (PD part) and `kb` (PI part, per second) in the output's unit.
@@ -44,19 +119,31 @@ pub struct Fpid {
     gains: FpidGains,
     fou: Fou,
     options: AxisOptions,
+    law: Law,
     state: AxisState,
 }
 
 impl Fpid {
-    /// A controller at rest; the options are validated.
+    /// A controller at rest flying the paper's law; the options are validated.
     pub fn new(gains: FpidGains, fou: Fou, options: AxisOptions) -> Result<Self, ParamError> {
         options.validate()?;
         Ok(Fpid {
             gains,
             fou,
             options,
+            law: Law::Paper,
             state: AxisState::default(),
         })
+    }
+
+    /// This controller flying `law` (its state kept).
+    pub fn with_law(self, law: Law) -> Self {
+        Fpid { law, ..self }
+    }
+
+    /// The law flown.
+    pub fn law(&self) -> Law {
+        self.law
     }
 
     /// The type-1 baseline: the same structure with `alpha1 = alpha2 = 1`.
@@ -89,11 +176,7 @@ impl Fpid {
     pub fn fuzzy_part(&self, e: f64, de: f64) -> (f64, f64, f64) {
         let s1 = (self.gains.kp * e).clamp(-1.0, 1.0);
         let s2 = (self.gains.kd * de).clamp(-1.0, 1.0);
-        (
-            s1,
-            s2,
-            closed_form::fuzzy_map_product(s1, s2, self.fou.product()),
-        )
+        (s1, s2, self.law.phi(s1, s2, self.fou.product()))
     }
 }
 
@@ -205,6 +288,24 @@ mod tests {
         let mut s = AxisState::default();
         s.filter(0.0, 0.01, Some(0.05));
         assert!((s.filter(1.0, 0.01, Some(0.05)) - 0.01 / 0.06).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_law_chooses_phi_and_nothing_else() {
+        let paper = fpid(0.5, AxisOptions::default());
+        assert_eq!(paper.law(), Law::Paper);
+        let mut authors = paper.clone().with_law(Law::Authors);
+        // quadrant 4 (e > 0 > de), outside the node's Omega2 strip: the two maps differ
+        let (e, de) = (0.15, -0.6); // sigma = (kp e, kd de) = (0.3, -0.9)
+        let (s1, s2, theirs) = authors.fuzzy_part(e, de);
+        assert_eq!((s1, s2), (2.0 * e, 1.5 * de));
+        assert_eq!(theirs, crate::fuzzy::authors::phi(s1, s2, 0.25));
+        assert!((theirs - paper.fuzzy_part(e, de).2).abs() > 0.1);
+        // the same scaling, integral and output gains around it
+        let v = authors.step(e, de, 0.01);
+        assert!((v - (1.2 * theirs + 0.3 * theirs * 0.01)).abs() < 1e-15);
+        // both inputs of one sign: the same phi (to rounding: two forms of one function)
+        assert!((paper.fuzzy_part(0.2, 0.3).2 - authors.fuzzy_part(0.2, 0.3).2).abs() < 1e-15);
     }
 
     #[test]

@@ -15,7 +15,7 @@ pub mod position;
 pub mod source;
 
 pub use axis::{AxisController, AxisOptions, AxisState};
-pub use fpid::{Fpid, FpidGains};
+pub use fpid::{Fpid, FpidGains, Law};
 pub use geometric::{ControlOutput, GeometricGains, Setpoint, VelocityController};
 pub use pid::Pid;
 pub use position::PositionController;

@@ -5,7 +5,9 @@
 //! ([`sets`]), product t-norm firing intervals (eq. 5) and exact Karnik-Mendel centre-of-sets type
 //! reduction ([`type_reduction`], eq. 12), assembled in [`system`]. The closed form of the paper
 //! (eqs. 13-18) is in [`closed_form`], corrected where the printed text is wrong; the formulas as
-//! printed are kept verbatim in [`printed`] so that tests can show where each one holds.
+//! printed are kept verbatim in [`printed`] so that tests can show where each one holds, and the
+//! closed form the authors' ROS node codes is in [`authors`].
+pub mod authors;
 mod batch;
 pub mod closed_form;
 #[cfg(test)]

@@ -19,12 +19,13 @@ use crate::sim::study::{self, FlightSpec};
 use crate::sim::{Observed, Stepper, OBSERVATION_LEN};
 
 /// The flight keywords of an outer loop the stepper leaves to its caller.
-const OUTER_LOOP_KEYS: [&str; 9] = [
+const OUTER_LOOP_KEYS: [&str; 10] = [
     "metrics",
     "kp",
     "kd",
     "ka",
     "kb",
+    "law",
     "controller",
     "pid_gains",
     "integral_limit",

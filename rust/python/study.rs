@@ -35,7 +35,7 @@ macro_rules! flight_keywords {
         }
 
         /// The keyword arguments of `fly`, `reproduce` and `sweep`.
-        pub(super) const FLIGHT_KEYS: [&str; 25] = [$(stringify!($key)),*];
+        pub(super) const FLIGHT_KEYS: [&str; 26] = [$(stringify!($key)),*];
 
         impl<'py> FlightKwargs<'py> {
             /// Stores `v` under `key` (`None` keeps the default); false for an unknown key.
@@ -58,6 +58,7 @@ flight_keywords!(
     kd,
     ka,
     kb,
+    law,
     controller,
     pid_gains,
     reference,
@@ -95,6 +96,12 @@ kp, kd, ka, kb : float, optional
     Gains of the DI-IT2-FPID, eqs. (19)-(21): error scale ``kp`` [1/m], derivative scale
     ``kd`` [s/m], proportional output ``ka`` [m/s] and integral output ``kb`` [m/s^2].
     Default: the preset's.
+law : {\"paper\", \"authors\"}, optional
+    Which map gives phi: ``\"paper\"`` (default) the definition, exact Karnik-Mendel type
+    reduction of Table I (eq. 12) in closed form; ``\"authors\"`` the closed form coded in
+    the authors' ROS node (``DI-IT2-FLC-FM.cpp``), exact only where e and de share a sign.
+    Both integrate phi and output ``ka phi + kb int(phi) dt`` [m/s] at the position-loop
+    rate (``docs/case_study.md``).
 reference : str, optional
     ``\"step\"`` (the reference jumps to each waypoint) or ``\"line\"`` (it travels each
     segment at ``speed``); default the preset's.
@@ -181,7 +188,7 @@ macro_rules! flight_function {
             #[doc = $crate::python::study::course_parameters_doc!()]
             #[doc = $crate::python::study::own_parameters_doc!()]
             $(#[doc = $tail])*]
-            [preset metrics kp kd ka kb controller pid_gains reference speed waypoints
+            [preset metrics kp kd ka kb law controller pid_gains reference speed waypoints
             n_waypoints hover_time altitude estimator integral_limit derivative_filter
             physics_dt control_dt vehicle velocity_gains wind noise seed run]
             $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
@@ -201,7 +208,7 @@ macro_rules! flight_function {
             [$(#[doc = $head])*
             #[doc = $crate::python::study::course_parameters_doc!()]
             $(#[doc = $tail])*]
-            [preset metrics kp kd ka kb reference speed waypoints n_waypoints hover_time altitude
+            [preset metrics kp kd ka kb law reference speed waypoints n_waypoints hover_time altitude
             estimator integral_limit derivative_filter physics_dt control_dt vehicle velocity_gains]
             $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, $rest
             -> $ret $body
@@ -283,6 +290,9 @@ impl<'py> FlightKwargs<'py> {
                     *field = f64_arg(v, name)?;
                 }
             }
+        }
+        if let Some(v) = &self.law {
+            spec.law = Wrap::arg(v, "law")?;
         }
         let controller: Option<ControllerKind> = self
             .controller

@@ -74,7 +74,7 @@ pub fn fly_until(spec: &FlightSpec, interrupted: &dyn Fn() -> bool) -> Result<Fl
     match spec.axis {
         AxisKind::Fuzzy => fly_with(
             spec,
-            Fpid::new(spec.gains, spec.fou, spec.options)?,
+            Fpid::new(spec.gains, spec.fou, spec.options)?.with_law(spec.law),
             interrupted,
         ),
         AxisKind::Pid { kp, ki, kd } => {
@@ -281,9 +281,11 @@ impl<S> Prepared<S> {
 
 fn prepare_spec(spec: &FlightSpec) -> Result<Prepared<Axes>, FlightError> {
     Ok(match spec.axis {
-        AxisKind::Fuzzy => {
-            prepare(spec, Fpid::new(spec.gains, spec.fou, spec.options)?)?.map(Axes::Fuzzy)
-        }
+        AxisKind::Fuzzy => prepare(
+            spec,
+            Fpid::new(spec.gains, spec.fou, spec.options)?.with_law(spec.law),
+        )?
+        .map(Axes::Fuzzy),
         AxisKind::Pid { kp, ki, kd } => {
             prepare(spec, Pid::new(kp, ki, kd, spec.options)?)?.map(Axes::Pid)
         }

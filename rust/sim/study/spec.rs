@@ -2,7 +2,7 @@
 use nalgebra::Vector3;
 
 use super::{Preset, Setting, PAPER_SETTINGS, PRESETS};
-use crate::control::{AxisOptions, FpidGains, GeometricGains, Pid};
+use crate::control::{AxisOptions, FpidGains, GeometricGains, Law, Pid};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::reference::{Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS};
@@ -146,6 +146,8 @@ pub struct FlightSpec {
     pub gains: FpidGains,
     /// Anti-windup and derivative filter of either axis controller.
     pub options: AxisOptions,
+    /// The fuzzy PID's law: the paper's definition (default) or the authors' ROS node's.
+    pub law: Law,
     /// The course flown.
     pub course: Course,
     /// Rates of the loop.
@@ -188,6 +190,7 @@ impl FlightSpec {
             fou: Fou::new_unchecked(setting.alpha, setting.alpha),
             gains: preset.gains,
             options: AxisOptions::default(),
+            law: Law::Paper,
             course: Course {
                 kind: preset.kind,
                 ..Course::default()
