@@ -214,6 +214,7 @@ FLIGHT_KEYWORDS = [
     "kd",
     "ka",
     "kb",
+    "law",
     "controller",
     "pid_gains",
     "reference",
@@ -270,3 +271,20 @@ def test_calibrate_names_its_searched_ranges_and_the_flight_it_keeps():
         TypeError, match='calibrate\\(\\) got an unexpected keyword argument "wind"'
     ):
         _core.calibrate(wind="light")
+
+
+def test_the_authors_law_is_a_flight_keyword_and_changes_only_phi():
+    cfg = dict(kp=0.5, kd=0.1, ka=3.0, kb=0.0, reference="step")
+    ours = it2fpid.fly(0.5, 0.5, **cfg)
+    again = it2fpid.fly(0.5, 0.5, law="paper", **cfg)
+    theirs = it2fpid.fly(0.5, 0.5, law="authors", **cfg)
+    assert (ours["law"], theirs["law"]) == ("paper", "authors")
+    assert np.array_equal(ours["position"], again["position"])
+    assert not np.array_equal(ours["position"], theirs["position"])
+    # kb = 0: the command is ka phi; the pole of the node's phi2 sends it far past ka
+    assert np.abs(ours["commands"]).max() <= 3.0
+    assert np.abs(theirs["commands"]).max() > 30.0
+    with pytest.raises(ValueError, match="law.*'author'|law.*\"author\""):
+        it2fpid.fly(0.5, 0.5, law="author")
+    with pytest.raises(TypeError, match="law"):
+        it2fpid.fly(0.5, 0.5, law=1)

@@ -643,6 +643,7 @@ class Flight(TypedDict):
     kd: float
     ka: float
     kb: float
+    law: Literal["paper", "authors"]  # the FPID's law (``law=``)
 
 class SweepResult(TypedDict):
     """The claims, the fraction of the stable gain sets where each holds, and every row (the
@@ -730,6 +731,7 @@ def fly(
     kd: float | None = None,
     ka: float | None = None,
     kb: float | None = None,
+    law: Literal["paper", "authors"] | None = None,
     controller: Literal["fpid", "pid"] | None = None,
     pid_gains: tuple[float, float, float] | None = None,
     reference: Literal["step", "line"] | None = None,
@@ -764,6 +766,7 @@ def reproduce(
     kd: float | None = None,
     ka: float | None = None,
     kb: float | None = None,
+    law: Literal["paper", "authors"] | None = None,
     controller: Literal["fpid", "pid"] | None = None,
     pid_gains: tuple[float, float, float] | None = None,
     reference: Literal["step", "line"] | None = None,
@@ -799,6 +802,7 @@ def reproduce(
     kd: float | None = None,
     ka: float | None = None,
     kb: float | None = None,
+    law: Literal["paper", "authors"] | None = None,
     controller: Literal["fpid", "pid"] | None = None,
     pid_gains: tuple[float, float, float] | None = None,
     reference: Literal["step", "line"] | None = None,
@@ -830,6 +834,7 @@ def sweep(
     kd: float | list[float] | None = None,
     ka: float | list[float] | None = None,
     kb: float | list[float] | None = None,
+    law: Literal["paper", "authors"] | None = None,
     controller: Literal["fpid", "pid"] | None = None,
     pid_gains: tuple[float, float, float] | None = None,
     reference: Literal["step", "line"] | None = None,
@@ -867,6 +872,7 @@ def montecarlo(
     kd: float | None = None,
     ka: float | None = None,
     kb: float | None = None,
+    law: Literal["paper", "authors"] | None = None,
     reference: Literal["step", "line"] | None = None,
     speed: float | None = None,
     waypoints: ArrayLike | None = None,
@@ -925,6 +931,7 @@ def tune(
     kd: float | None = None,
     ka: float | None = None,
     kb: float | None = None,
+    law: Literal["paper", "authors"] | None = None,
     reference: Literal["step", "line"] | None = None,
     speed: float | None = None,
     waypoints: ArrayLike | None = None,

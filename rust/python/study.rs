@@ -458,6 +458,8 @@ struct FlightOut {
     kd: f64,
     ka: f64,
     kb: f64,
+    /// The FPID's law by name (`"paper"` or `"authors"`).
+    law: &'static str,
 }
 
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
@@ -476,6 +478,7 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
         kd: g.kd,
         ka: g.ka,
         kb: g.kb,
+        law: spec.law.name(),
     };
     d.update(out.into_pyobject(py)?.as_mapping())?;
     Ok(d)
