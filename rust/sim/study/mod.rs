@@ -1,7 +1,11 @@
 //! The case study of Section IV: fly the Y6 with three DI-IT2-FPID position sub-controllers
 //! through the eq. (22) waypoints ([`fly`]), compute Table II for PS-1..3 ([`reproduce`]), and
 //! sweep gains for the claims of Section IV-C ([`sweep`]); and the paper's future work: tune
-//! controllers alike ([`tune`]) and compare them under wind and sensor noise ([`montecarlo`]).
+//! controllers alike ([`tune`], by Nelder-Mead or IPOP-CMA-ES, [`cmaes`]) and compare them
+//! under wind and sensor noise ([`montecarlo`]), and the decisive robustness study: tuning on
+//! the expected cost over a disturbance distribution ([`robust_tune`]), the linear null and
+//! the pure FOU family ([`linear_null`], [`at_alpha`]), and its statistics
+//! ([`ratio_contrast`], [`holm`], [`benjamini_hochberg`]).
 //!
 //! Every fact of the study is stated here once: the paper's settings, its Table II, the default
 //! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
