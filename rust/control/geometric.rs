@@ -25,6 +25,7 @@
 
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 
+use super::rates::RateController;
 use super::VelocityCommand;
 use crate::check;
 use crate::error::{Expected, ParamError};
@@ -289,6 +290,19 @@ impl VelocityController {
     /// The gains.
     pub fn gains(&self) -> &GeometricGains {
         &self.gains
+    }
+
+    /// The rate part of this controller's attitude law as a loop of its own
+    /// ([`super::rates`]): its angular-rate gain `k_Omega`, inertia and allocation, for a
+    /// collective thrust and body rates commanded from outside (the gains were validated at
+    /// construction).
+    pub fn rate_loop(&self) -> RateController {
+        RateController::from_model(
+            self.gains.k_omega,
+            self.inertia,
+            self.allocator.clone(),
+            self.mass * self.gravity,
+        )
     }
 
     /// Whether the velocity loop has an integral (some `k_vi > 0` and a bound `> 0`): without

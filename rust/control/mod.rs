@@ -6,12 +6,16 @@
 //!   single-axis controllers ([`axis`]): the DI-IT2-FPID ([`fpid`]) or a PID ([`pid`]).
 //! * Inner loop: the geometric SE(3) velocity controller ([`geometric`], Lee, Leok,
 //!   McClamroch 2010) turns the command into rotor-speed commands.
+//! * Below it: the body-rate loop ([`rates`], the rate part of the geometric controller's
+//!   attitude law) turns a collective thrust and body rates commanded from outside into
+//!   rotor-speed commands.
 
 pub mod axis;
 pub mod fpid;
 pub mod geometric;
 pub mod pid;
 pub mod position;
+pub mod rates;
 pub mod source;
 
 pub use axis::{AxisController, AxisOptions, AxisState};
@@ -19,6 +23,7 @@ pub use fpid::{Fpid, FpidGains};
 pub use geometric::{ControlOutput, GeometricGains, Setpoint, VelocityController};
 pub use pid::Pid;
 pub use position::PositionController;
+pub use rates::{RateController, RatesCommand};
 pub use source::{
     ConstantVelocity, FnSource, SourceError, VelocitySource, VelocitySteps, Waypoint,
 };

@@ -18,7 +18,9 @@ use super::disturbance::{Calm, Environment, Surroundings};
 use super::error::FlightError;
 use super::log::{SimLog, MAX_LOG_SAMPLES};
 use crate::check;
-use crate::control::{Setpoint, VelocityCommand, VelocityController, VelocitySource};
+use crate::control::{
+    RateController, RatesCommand, Setpoint, VelocityCommand, VelocityController, VelocitySource,
+};
 use crate::error::{Expected, ParamError};
 use crate::uav::dynamics::Physics;
 use crate::uav::{Envelope, State, Y6};
@@ -404,6 +406,32 @@ impl Simulator {
         }
         *att_in -= 1;
         Ok(())
+    }
+
+    /// [`Simulator::decide`] with a collective thrust and body rates in place of the source
+    /// and the geometric controller: the rate loop `rates` evaluated on `seen` when the
+    /// controller is due, `command` checked by the caller. The source's counter runs on (the
+    /// periods stay where they are); the velocity command logged and the velocity integral are
+    /// left as they were.
+    #[inline(always)]
+    pub(super) fn decide_rates(
+        &self,
+        fixed: &Fixed,
+        seen: &State,
+        rates: &RateController,
+        command: &RatesCommand,
+        carry: &mut Carry,
+    ) {
+        let [ctl_in, att_in, _] = &mut carry.due;
+        if *ctl_in == 0 {
+            *ctl_in = fixed.ratios.control;
+        }
+        *ctl_in -= 1;
+        if *att_in == 0 {
+            *att_in = fixed.ratios.attitude;
+            carry.w_cmd = rates.command(seen, command);
+        }
+        *att_in -= 1;
     }
 
     /// The second half of step `k`: log if due; then, unless `k` is the flight's last step

@@ -9,13 +9,17 @@
 //! position controller. The loop stops after the measurement that opens the next period, so
 //! the caller sees exactly what the position controller of `fly` would see there: driven by the
 //! commands that controller gives, a stepper flies `fly`'s flight bit for bit.
+//!
+//! A period may instead hold a collective thrust and body rates ([`Stepper::step_rates`]):
+//! the geometric controller gives way to its rate loop ([`crate::control::rates`]), the rest
+//! of the loop (allocation, motors, dynamics, sensors, wind) is the same.
 use nalgebra::Vector3;
 
 use super::disturbance::{Disturbance, Environment, Surroundings};
 use super::engine::{Carry, Simulator};
 use super::error::FlightError;
 use super::log::SimLog;
-use crate::control::{ConstantVelocity, VelocityCommand};
+use crate::control::{ConstantVelocity, RateController, RatesCommand, VelocityCommand};
 use crate::error::{Expected, ParamError};
 use crate::reference::Reference;
 use crate::uav::State;
@@ -53,6 +57,8 @@ pub struct Observed {
 #[derive(Clone, Debug)]
 pub struct Stepper {
     sim: Simulator,
+    /// The rate part of the geometric controller, for [`Stepper::step_rates`].
+    rates: RateController,
     reference: Reference,
     disturbance: Disturbance,
     gravity: f64,
@@ -93,6 +99,7 @@ impl Stepper {
             seen: initial.clone(),
             environment: Environment::none(),
             log: SimLog::default(),
+            rates: sim.controller().rate_loop(),
             sim,
             reference,
             disturbance,
@@ -135,15 +142,7 @@ impl Stepper {
     /// `action`, before anything moves; so is a step past the episode's end or after a failed
     /// period. A divergence ends the episode (reset to fly again).
     pub fn step(&mut self, command: &VelocityCommand) -> Result<Observed, FlightError> {
-        let k0 = self.carry.k;
-        if self.is_over() {
-            return Err(ParamError::custom(
-                "t",
-                self.time(),
-                "the episode is over: reset it before the next step",
-            )
-            .into());
-        }
+        self.check_open()?;
         if !command.is_finite() {
             let v = command.velocity;
             return Err(ParamError::new(
@@ -153,27 +152,62 @@ impl Stepper {
             )
             .into());
         }
+        self.period(Held::Velocity(ConstantVelocity(*command)))
+    }
+
+    /// One control period with a collective thrust \[N\] and body rates \[rad/s\] held, in
+    /// place of the geometric controller: its rate loop ([`RateController`], the same
+    /// `k_Omega`) turns them into rotor commands at the controller's rate, the allocation,
+    /// motors, dynamics, sensors and wind are those of [`Stepper::step`]. A thrust outside
+    /// `[0, max_thrust]` or not finite is a [`ParamError`] naming `thrust`, non-finite rates
+    /// one naming `rates`, before anything moves; the end of the episode and a failed period
+    /// as for [`Stepper::step`]. Such a period logs no velocity command: the log's desired
+    /// velocity and yaw are the last velocity command's (zero if none), its rotor commands
+    /// those of the rate loop.
+    pub fn step_rates(&mut self, command: &RatesCommand) -> Result<Observed, FlightError> {
+        self.check_open()?;
+        self.rates.check(command)?;
+        self.period(Held::Rates(*command))
+    }
+
+    /// An error unless a period can be flown.
+    fn check_open(&self) -> Result<(), FlightError> {
+        if self.is_over() {
+            return Err(ParamError::custom(
+                "t",
+                self.time(),
+                "the episode is over: reset it before the next step",
+            )
+            .into());
+        }
+        Ok(())
+    }
+
+    /// One control period with `held`, checked: every physics step of it the decision
+    /// ([`Simulator::decide`] or `Simulator::decide_rates`) and `Simulator::advance`, then the
+    /// measurement that opens the next period.
+    fn period(&mut self, mut held: Held) -> Result<Observed, FlightError> {
+        let k0 = self.carry.k;
         self.failed = true;
         let fixed = self.sim.fixed();
-        let mut source = ConstantVelocity(*command);
         let never = || false;
         let every = self.sim.ratios().control;
-        // the period's first step: the controllers see the measurement already taken
-        self.sim
-            .decide(&fixed, k0, &self.seen, &mut source, &mut self.carry)?;
-        self.sim.advance(
-            &fixed,
-            k0,
-            &mut self.state,
-            &mut self.log,
-            &mut self.carry,
-            &never,
-            &mut self.environment,
-        )?;
-        for k in k0 + 1..k0 + every {
-            let seen = self.environment.measure(k, &self.state)?;
-            self.sim
-                .decide(&fixed, k, seen, &mut source, &mut self.carry)?;
+        for k in k0..k0 + every {
+            // the period's first step: the controllers see the measurement already taken
+            let seen = if k == k0 {
+                &self.seen
+            } else {
+                self.environment.measure(k, &self.state)?
+            };
+            match &mut held {
+                Held::Velocity(source) => {
+                    self.sim.decide(&fixed, k, seen, source, &mut self.carry)?
+                }
+                Held::Rates(command) => {
+                    self.sim
+                        .decide_rates(&fixed, seen, &self.rates, command, &mut self.carry)
+                }
+            }
             self.sim.advance(
                 &fixed,
                 k,
@@ -247,6 +281,11 @@ impl Stepper {
         &self.disturbance
     }
 
+    /// The rate loop of [`Stepper::step_rates`].
+    pub fn rate_loop(&self) -> &RateController {
+        &self.rates
+    }
+
     /// The simulator (vehicle, controller, rates).
     pub fn simulator(&self) -> &Simulator {
         &self.sim
@@ -258,6 +297,14 @@ impl Stepper {
     pub fn log(&self) -> &SimLog {
         &self.log
     }
+}
+
+/// What a period holds.
+enum Held {
+    /// A velocity command, through the geometric controller.
+    Velocity(ConstantVelocity),
+    /// A thrust and body rates, through the rate loop.
+    Rates(RatesCommand),
 }
 
 #[cfg(test)]
@@ -314,6 +361,149 @@ mod tests {
         spec.disturbance.noise = Noise::CONSUMER;
         spec.disturbance.seed = 7;
         same_as_fly(&spec);
+    }
+
+    /// A one-waypoint course (hover at the start) of `duration` seconds, periods of
+    /// `control_dt`, with the motors' time constants scaled by `motor_lag`.
+    fn hovering(duration: f64, control_dt: f64, motor_lag: f64) -> Stepper {
+        let mut spec = FlightSpec::paper(PAPER_SETTINGS[1]);
+        spec.course.waypoints = crate::sim::study::Waypoints::Paper(1);
+        spec.config = crate::sim::SimConfig::with_rates(1e-3, control_dt);
+        spec.vehicle.motor_time_constant_up *= motor_lag;
+        spec.vehicle.motor_time_constant_down *= motor_lag;
+        stepper(&spec, Some(duration)).unwrap()
+    }
+
+    #[test]
+    fn the_hover_thrust_without_rates_holds_the_hover() {
+        let mut s = hovering(5.0, 0.01, 1.0);
+        let start = s.reset(0, 0).unwrap();
+        let hover = RatesCommand::new(s.rate_loop().hover_thrust(), Vector3::zeros());
+        let mut out = start.clone();
+        while !out.last {
+            out = s.step_rates(&hover).unwrap();
+        }
+        assert_eq!(out.t, 5.0);
+        let moved = out
+            .position
+            .iter()
+            .zip(&start.position)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(moved < 1e-9, "moved {moved} m: {:?}", out.position);
+        assert!(out.velocity.iter().all(|v| v.abs() < 1e-9), "{out:?}");
+        let st = s.state();
+        assert!(st.angular_velocity.amax() < 1e-12, "{st:?}");
+        assert!((st.rotation - nalgebra::Matrix3::identity()).amax() < 1e-12);
+    }
+
+    /// After a step of the roll-rate command from hover to `rate` \[rad/s\]: the time \[s\]
+    /// at which the roll rate first reaches `1 - 1/e` of `rate`, the largest pitch or yaw
+    /// rate on the way and the body rates at the end of `duration`.
+    fn roll_rate_step(motor_lag: f64, rate: f64, duration: f64) -> (f64, f64, Vector3<f64>) {
+        let mut s = hovering(duration, 1e-3, motor_lag);
+        s.reset(0, 0).unwrap();
+        let cmd = RatesCommand::new(s.rate_loop().hover_thrust(), Vector3::new(rate, 0.0, 0.0));
+        let target = rate * (1.0 - (-1.0f64).exp());
+        let (mut before, mut t_before, mut rise, mut cross) = (0.0, 0.0, None, 0.0f64);
+        let mut out = s.observed();
+        while !out.last {
+            out = s.step_rates(&cmd).unwrap();
+            let w = s.state().angular_velocity;
+            cross = cross.max(w.y.abs()).max(w.z.abs());
+            if rise.is_none() && rate * (w.x - target) >= 0.0 {
+                // linear between the two samples around the crossing
+                rise = Some(t_before + (out.t - t_before) * (target - before) / (w.x - before));
+            }
+            (before, t_before) = (w.x, out.t);
+        }
+        (rise.unwrap(), cross, s.state().angular_velocity)
+    }
+
+    #[test]
+    fn a_commanded_roll_rate_is_reached_with_the_rate_loops_time_constant() {
+        let s = hovering(1.0, 0.01, 1.0);
+        let tau = s.rate_loop().time_constants();
+        assert!((tau.x - 1.0 / 32.0).abs() < 1e-12, "{tau:?}");
+        // near-instant motors: the first-order response J w' = -k_Omega (w - w_d) of the
+        // module equations, about the roll axis alone (diagonal inertia, exact allocation);
+        // after 0.3 s = 9.6 tau the error is exp(-9.6) = 7e-5 of the step
+        let (rise, cross, end) = roll_rate_step(1e-3, 1.0, 0.3);
+        assert!(
+            (rise - tau.x).abs() < 0.03 * tau.x,
+            "{rise} s against {} s",
+            tau.x
+        );
+        assert!(cross < 1e-9, "{cross}");
+        assert!((end.x - 1.0).abs() < 1e-4, "{end:?}");
+        // the default motors (12.5 ms up, 25 ms down) slow it, by less than the slower
+        // time constant; their asymmetry (the rotors speeding up lead those slowing down)
+        // disturbs pitch and thrust on the way, which the loop takes out again
+        let (rise, _, end) = roll_rate_step(1.0, 1.0, 0.3);
+        assert!(
+            rise > tau.x && rise < tau.x + 0.025,
+            "{rise} s against {} s",
+            tau.x
+        );
+        assert!((end - Vector3::x()).amax() < 1e-2, "{end:?}");
+        // the other way round
+        let (rise, _, end) = roll_rate_step(1.0, -1.0, 0.3);
+        assert!(
+            rise > tau.x && rise < tau.x + 0.025,
+            "{rise} s against {} s",
+            tau.x
+        );
+        assert!((end + Vector3::x()).amax() < 1e-2, "{end:?}");
+    }
+
+    #[test]
+    fn bad_thrust_and_rates_are_refused_before_anything_moves() {
+        let mut s = hovering(1.0, 0.01, 1.0);
+        s.reset(0, 0).unwrap();
+        let max = s.rate_loop().max_thrust();
+        for (f, w, name) in [
+            (-1.0, 0.0, "thrust"),
+            (max * 1.01, 0.0, "thrust"),
+            (f64::NAN, 0.0, "thrust"),
+            (10.0, f64::INFINITY, "rates"),
+        ] {
+            let e = s
+                .step_rates(&RatesCommand::new(f, Vector3::new(0.0, w, 0.0)))
+                .unwrap_err();
+            match e {
+                FlightError::Param(p) => assert_eq!(p.name, name),
+                other => panic!("{other}"),
+            }
+            assert_eq!(s.time(), 0.0);
+        }
+        // and the episode goes on
+        assert!(s
+            .step_rates(&RatesCommand::new(max, Vector3::zeros()))
+            .is_ok());
+    }
+
+    #[test]
+    fn velocity_and_rate_periods_mix_and_replay_identically() {
+        let mut s = hovering(1.0, 0.01, 1.0);
+        let fly_it = |s: &mut Stepper| {
+            s.reset(3, 1).unwrap();
+            let f = s.rate_loop().hover_thrust() * 1.1;
+            let mut outs = vec![];
+            for i in 0..20 {
+                outs.push(
+                    if i % 3 == 0 {
+                        s.step(&VelocityCommand::new(Vector3::new(0.5, 0.0, 0.2), 0.3))
+                    } else {
+                        s.step_rates(&RatesCommand::new(f, Vector3::new(0.2, -0.1, 0.3)))
+                    }
+                    .unwrap(),
+                );
+            }
+            outs
+        };
+        let a = fly_it(&mut s);
+        let b = fly_it(&mut s);
+        assert_eq!(a, b);
     }
 
     #[test]
