@@ -1,7 +1,8 @@
 //! The Y6 one control period at a time from Python: `Stepper`, the engine under
-//! `it2fpid.gym.Y6Env`. A step is one call into the core ([`crate::sim::Stepper::step`]), the
-//! physics, allocation and 1 kHz inner loop of `fly` with the command held; its result is the
-//! core's [`crate::sim::Observed`] by derive.
+//! `it2fpid.gym.Y6Env`. A step is one call into the core ([`crate::sim::Stepper::step`], or
+//! [`crate::sim::Stepper::step_rates`] for a collective thrust and body rates), the physics,
+//! allocation and 1 kHz inner loop of `fly` with the command held; its result is the core's
+//! [`crate::sim::Observed`] by derive.
 //!
 //! A step takes a few microseconds, too short to poll Ctrl-C within or to be worth releasing the
 //! GIL for. The stepper pickles and copies by replay: its constructor keywords, the seed and run
@@ -14,7 +15,7 @@ use super::convert::{borrow, borrow_mut, int_arg};
 use super::errors::unknown_keyword;
 use super::sim::log_to_dict;
 use super::study::{FlightKwargs, FLIGHT_KEYS};
-use crate::control::VelocityCommand;
+use crate::control::{RatesCommand, VelocityCommand};
 use crate::sim::study::{self, FlightSpec};
 use crate::sim::{Observed, Stepper, OBSERVATION_LEN};
 
@@ -37,7 +38,9 @@ const OUTER_LOOP_KEYS: [&str; 9] = [
 /// ``fly`` with the same keywords, flown from hover at the course's first point; each
 /// :meth:`step` holds a velocity command for ``control_dt`` and returns what the position
 /// controller of ``fly`` would see next. Driven by the commands of ``fly``'s controller it flies
-/// ``fly``'s flight bit for bit. ``it2fpid.gym.Y6Env`` is the gymnasium environment over it.
+/// ``fly``'s flight bit for bit. :meth:`step_rates` holds a collective thrust and body rates
+/// instead, flown by the rate part of the geometric controller's attitude law.
+/// ``it2fpid.gym.Y6Env`` is the gymnasium environment over it.
 ///
 /// Parameters
 /// ----------
@@ -70,8 +73,59 @@ pub struct PyStepper {
     options: Py<PyDict>,
     /// Seed and run of the last reset.
     reset: (u64, u64),
-    /// The commands since the last reset, `[vx, vy, vz, yaw]` each.
-    history: Vec<[f64; 4]>,
+    /// The commands since the last reset.
+    history: Vec<Flown>,
+}
+
+/// A command flown, for the replay of pickling: its kind and its four numbers.
+#[derive(Clone, Copy)]
+enum Flown {
+    /// `[vx, vy, vz, yaw]` \[m/s, rad\], [`PyStepper::step`].
+    Velocity([f64; 4]),
+    /// `[thrust, p, q, r]` \[N, rad/s\], [`PyStepper::step_rates`].
+    Rates([f64; 4]),
+}
+
+impl Flown {
+    /// The kinds as `__getstate__` spells them.
+    const VELOCITY: &'static str = "velocity";
+    const RATES: &'static str = "thrust_rates";
+
+    /// `(kind, numbers)`, the entry of `__getstate__`.
+    fn to_state(self) -> (&'static str, [f64; 4]) {
+        match self {
+            Flown::Velocity(c) => (Self::VELOCITY, c),
+            Flown::Rates(c) => (Self::RATES, c),
+        }
+    }
+
+    /// An entry of `__setstate__`'s commands.
+    fn from_state(kind: &str, c: [f64; 4]) -> PyResult<Self> {
+        match kind {
+            Self::VELOCITY => Ok(Flown::Velocity(c)),
+            Self::RATES => Ok(Flown::Rates(c)),
+            _ => Err(crate::error::ParamError::custom(
+                "state",
+                kind,
+                format!(
+                    "a command's kind must be {:?} or {:?}",
+                    Self::VELOCITY,
+                    Self::RATES
+                ),
+            )
+            .into()),
+        }
+    }
+
+    /// Fly it on `stepper`.
+    fn fly(self, stepper: &mut Stepper) -> Result<Observed, crate::sim::FlightError> {
+        match self {
+            Flown::Velocity([vx, vy, vz, yaw]) => {
+                stepper.step(&PyStepper::command(vx, vy, vz, yaw))
+            }
+            Flown::Rates([f, p, q, r]) => stepper.step_rates(&PyStepper::rates(f, p, q, r)),
+        }
+    }
 }
 
 impl PyStepper {
@@ -107,6 +161,10 @@ impl PyStepper {
 
     fn command(vx: f64, vy: f64, vz: f64, yaw: f64) -> VelocityCommand {
         VelocityCommand::new(nalgebra::Vector3::new(vx, vy, vz), yaw)
+    }
+
+    fn rates(thrust: f64, p: f64, q: f64, r: f64) -> RatesCommand {
+        RatesCommand::new(thrust, nalgebra::Vector3::new(p, q, r))
     }
 }
 
@@ -184,8 +242,53 @@ impl PyStepper {
     fn step(slf: &Bound<'_, Self>, vx: f64, vy: f64, vz: f64, yaw: f64) -> PyResult<Observed> {
         let mut this = borrow_mut(slf)?;
         let out = this.inner.step(&Self::command(vx, vy, vz, yaw))?;
-        this.history.push([vx, vy, vz, yaw]);
+        this.history.push(Flown::Velocity([vx, vy, vz, yaw]));
         Ok(out)
+    }
+
+    /// One control period with the collective thrust ``thrust`` [N] (along the body z axis)
+    /// and the body rates ``rates`` (3,) [rad/s, body axes] held, in place of the velocity
+    /// command: the rate loop ``M = -k_Omega (Omega - Omega_d) + Omega x J Omega`` (the rate
+    /// part of the geometric controller's attitude law, its gain ``k_Omega``) and the
+    /// allocation give the rotor commands at the controller's rate; the motors, dynamics,
+    /// wind and sensors are :meth:`step`'s. The log's desired velocity and yaw stay the last
+    /// velocity command's.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     As :meth:`reset`, at the end of the period.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A thrust outside ``[0, max_thrust]`` or not finite (naming ``thrust``), rates not
+    ///     finite or not of shape (3,) (naming ``rates``; nothing moves), a step after the
+    ///     episode's end or after a failed step; ``FlightDivergedError`` as for :meth:`step`.
+    #[pyo3(signature = (thrust, rates))]
+    fn step_rates(
+        slf: &Bound<'_, Self>,
+        thrust: f64,
+        rates: &Bound<'_, PyAny>,
+    ) -> PyResult<Observed> {
+        let w = super::convert::vec3_arg(rates, "rates")?;
+        let mut this = borrow_mut(slf)?;
+        let flown = Flown::Rates([thrust, w.x, w.y, w.z]);
+        let out = flown.fly(&mut this.inner)?;
+        this.history.push(flown);
+        Ok(out)
+    }
+
+    /// The thrust that holds a level hover in calm air, the weight ``m g`` [N].
+    #[getter]
+    fn hover_thrust(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(borrow(slf)?.inner.rate_loop().hover_thrust())
+    }
+
+    /// The largest thrust :meth:`step_rates` accepts, every rotor at full speed [N].
+    #[getter]
+    fn max_thrust(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(borrow(slf)?.inner.rate_loop().max_thrust())
     }
 
     /// The flight so far, ``fly``'s columns (``t``, ``position``, ..., ``desired_velocity``),
@@ -241,29 +344,41 @@ impl PyStepper {
         Ok((PyTuple::empty(py), options))
     }
 
-    /// ``(seed, run, commands)``: the last reset and the commands since.
+    /// ``(seed, run, commands)``: the last reset and the commands since, each
+    /// ``("velocity", [vx, vy, vz, yaw])`` or ``("thrust_rates", [thrust, p, q, r])``.
     #[pyo3(signature = ())]
-    fn __getstate__(slf: &Bound<'_, Self>) -> PyResult<(u64, u64, Vec<[f64; 4]>)> {
+    fn __getstate__(slf: &Bound<'_, Self>) -> PyResult<State> {
         let this = borrow(slf)?;
-        Ok((this.reset.0, this.reset.1, this.history.clone()))
+        let commands = this.history.iter().map(|c| c.to_state()).collect();
+        Ok((this.reset.0, this.reset.1, commands))
     }
 
     /// Reset with the seed and run and fly the commands again.
     #[pyo3(signature = (state, /))]
-    fn __setstate__(slf: &Bound<'_, Self>, state: (u64, u64, Vec<[f64; 4]>)) -> PyResult<()> {
+    fn __setstate__(
+        slf: &Bound<'_, Self>,
+        state: (u64, u64, Vec<(String, [f64; 4])>),
+    ) -> PyResult<()> {
         let mut this = borrow_mut(slf)?;
         let (seed, run, commands) = state;
+        let commands = commands
+            .iter()
+            .map(|(kind, c)| Flown::from_state(kind, *c))
+            .collect::<PyResult<Vec<_>>>()?;
         this.inner.reset(seed, run)?;
         this.reset = (seed, run);
         this.history.clear();
-        for [vx, vy, vz, yaw] in commands {
+        for flown in commands {
             // a step that failed was not recorded: every one recorded flies again
-            this.inner.step(&Self::command(vx, vy, vz, yaw))?;
-            this.history.push([vx, vy, vz, yaw]);
+            flown.fly(&mut this.inner)?;
+            this.history.push(flown);
         }
         Ok(())
     }
 }
+
+/// What [`PyStepper::__getstate__`] returns: seed, run and the commands flown since.
+type State = (u64, u64, Vec<(&'static str, [f64; 4])>);
 
 /// Vehicles [`PySteppers::step`] steps between two runs of Python's signal handlers (some
 /// milliseconds of work).
@@ -368,6 +483,56 @@ impl PySteppers {
         commands: &Bound<'_, PyAny>,
         active: Vec<bool>,
     ) -> PyResult<StepsOut> {
+        Self::step_all(slf, commands, active, |i, _, c| {
+            if !PyStepper::command(c[0], c[1], c[2], c[3]).is_finite() {
+                return Err(crate::error::ParamError::new(
+                    format!("action[{i}]"),
+                    c,
+                    crate::error::Expected::Finite,
+                ));
+            }
+            Ok(Flown::Velocity([c[0], c[1], c[2], c[3]]))
+        })
+    }
+
+    /// :meth:`step` with ``commands[i] = (thrust, p, q, r)`` [N, rad/s] held as
+    /// :meth:`Stepper.step_rates` holds them.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A command array of another shape than ``(n, 4)``, a thrust outside
+    ///     ``[0, max_thrust]`` or rates not finite of an active vehicle (naming ``thrust[i]``
+    ///     or ``rates[i]``; no vehicle moves) or an active vehicle whose episode is over.
+    #[pyo3(signature = (commands, active))]
+    fn step_rates(
+        slf: &Bound<'_, Self>,
+        commands: &Bound<'_, PyAny>,
+        active: Vec<bool>,
+    ) -> PyResult<StepsOut> {
+        Self::step_all(slf, commands, active, |i, s, c| {
+            // the core's check, its parameter named for the vehicle
+            s.rate_loop()
+                .check(&PyStepper::rates(c[0], c[1], c[2], c[3]))
+                .map_err(|e| crate::error::ParamError {
+                    name: format!("{}[{i}]", e.name).into(),
+                    ..e
+                })?;
+            Ok(Flown::Rates([c[0], c[1], c[2], c[3]]))
+        })
+    }
+}
+
+impl PySteppers {
+    /// Row `i` of `commands` ``(n, 4)`` read and checked by `read(i, stepper i, row)` for
+    /// every active vehicle, each of those refused if its episode is over, before any moves;
+    /// then the active ones flown.
+    fn step_all(
+        slf: &Bound<'_, Self>,
+        commands: &Bound<'_, PyAny>,
+        active: Vec<bool>,
+        read: impl Fn(usize, &Stepper, &[f64]) -> Result<Flown, crate::error::ParamError>,
+    ) -> PyResult<StepsOut> {
         let mut this = borrow_mut(slf)?;
         let n = this.inner.len();
         let c = super::convert::array_arg(commands, "commands", &[n, 4])?;
@@ -377,19 +542,14 @@ impl PySteppers {
                 active.len()
             )));
         }
-        let command =
-            |i: usize| PyStepper::command(c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]);
+        let mut flown = Vec::with_capacity(n);
         for (i, s) in this.inner.iter().enumerate() {
-            if active[i] && !command(i).is_finite() {
-                let v = &c[4 * i..4 * i + 4];
-                return Err(crate::error::ParamError::new(
-                    format!("action[{i}]"),
-                    v,
-                    crate::error::Expected::Finite,
-                )
-                .into());
+            if !active[i] {
+                flown.push(None);
+                continue;
             }
-            if active[i] && s.is_over() {
+            let command = read(i, s, &c[4 * i..4 * i + 4])?;
+            if s.is_over() {
                 return Err(crate::error::ParamError::custom(
                     format!("t[{i}]"),
                     s.time(),
@@ -397,6 +557,7 @@ impl PySteppers {
                 )
                 .into());
             }
+            flown.push(Some(command));
         }
         let mut out = StepsOut {
             t: Vec::with_capacity(n),
@@ -408,19 +569,18 @@ impl PySteppers {
             error: Vec::with_capacity(n),
         };
         let py = slf.py();
-        for (i, s) in this.inner.iter_mut().enumerate() {
+        for (i, (s, command)) in this.inner.iter_mut().zip(flown).enumerate() {
             // a step is microseconds; many vehicles add up: Ctrl-C between them (a stopped
             // call leaves the vehicles stepped so far stepped, the episode to be reset)
             if i % POLL_EVERY == POLL_EVERY - 1 {
                 py.check_signals()?;
             }
-            let (o, error) = if active[i] {
-                match s.step(&command(i)) {
+            let (o, error) = match command {
+                Some(command) => match command.fly(s) {
                     Ok(o) => (o, None),
                     Err(e) => (s.observed(), Some(e.to_string())),
-                }
-            } else {
-                (s.observed(), None)
+                },
+                None => (s.observed(), None),
             };
             out.t.push(o.t);
             out.observation.extend_from_slice(&o.observation);
