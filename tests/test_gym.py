@@ -36,7 +36,14 @@ def run(env, policy, seed=0):
 
 @pytest.mark.parametrize(
     "options",
-    [{}, {"course": "hover", "duration": 1.0}, {"course": "random"}, {"action": "velocity_yaw"}],
+    [
+        {},
+        {"course": "hover", "duration": 1.0},
+        {"course": "random"},
+        {"action": "velocity_yaw"},
+        {"action": "thrust_rates"},
+        {"action": "thrust_rates", "course": "hover", "noise": "consumer", "wind": "light"},
+    ],
 )
 def test_gymnasium_env_checker_passes_without_a_warning(options):
     env = gymnasium.make(y6gym.ENV_ID, **options)
@@ -55,8 +62,11 @@ def test_make_vec_in_sync_mode_steps_every_env():
     envs.close()
 
 
-def test_reset_with_a_seed_is_reproducible_bit_for_bit():
-    env = gymnasium.make(y6gym.ENV_ID, course="random", noise="consumer", wind="light").unwrapped
+@pytest.mark.parametrize("action", ["velocity", "thrust_rates"])
+def test_reset_with_a_seed_is_reproducible_bit_for_bit(action):
+    env = gymnasium.make(
+        y6gym.ENV_ID, course="random", noise="consumer", wind="light", action=action
+    ).unwrapped
     first = []
     for _ in range(2):
         obs, info = env.reset(seed=42)
@@ -138,12 +148,14 @@ def test_bad_options_name_the_parameter():
         y6gym.Y6Env(colour="red")
     with pytest.raises(ValueError, match="course"):
         y6gym.Y6Env(course="moon")
-    with pytest.raises(ValueError, match="velocity.*velocity_yaw.*not supported"):
-        y6gym.Y6Env(action="thrust_rates")
+    with pytest.raises(ValueError, match="action.*velocity.*velocity_yaw.*thrust_rates"):
+        y6gym.Y6Env(action="thrust")
     with pytest.raises(ValueError, match="control_dt"):
         y6gym.Y6Env(control_dt=0.0105)
     with pytest.raises(ValueError, match="max_speed"):
         y6gym.Y6Env(max_speed=-1.0)
+    with pytest.raises(ValueError, match="max_rate"):
+        y6gym.Y6Env(action="thrust_rates", max_rate=0.0)
     with pytest.raises(TypeError, match="effort_weight"):
         y6gym.Y6Env(effort_weight="a lot")
     with pytest.raises(ValueError, match="n_waypoints"):
@@ -222,7 +234,7 @@ def test_the_fuzzy_pid_policy_flies_fly_with_noise_through_the_same_streams():
     assert np.array(positions).tobytes() == flight["position"][:201].tobytes()
 
 
-@pytest.mark.parametrize("action", ["velocity", "velocity_yaw"])
+@pytest.mark.parametrize("action", ["velocity", "velocity_yaw", "thrust_rates"])
 def test_the_native_vector_env_is_n_single_envs_bit_for_bit(action):
     # short episodes, so that the autoreset comes round; noise and wind: the streams of each
     # environment's seed; one vehicle pushed out of its envelope, so that one terminates
@@ -283,3 +295,119 @@ def test_the_yaw_action_turns_the_vehicle():
     # the body x axis (the rotation's first column) points along world y at yaw pi/2
     x_body = obs[y6gym.OBSERVATION_LAYOUT["rotation"]].reshape(3, 3)[:, 0]
     assert np.allclose(x_body, [0.0, 1.0, 0.0], atol=1e-2), x_body
+
+
+# -- action="thrust_rates": collective thrust and body rates -------------------------------
+
+
+def test_thrust_rates_zeros_hold_the_hover():
+    # m g and no rates from the exact hover in calm air: the forces and moments balance, so
+    # the vehicle stays where it started but for rounding
+    env = y6gym.Y6Env(action="thrust_rates", course="hover", duration=3.0)
+    obs, info = env.reset(seed=0)
+    start = info["position"]
+    for _ in range(300):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(4))
+    assert truncated and not terminated and info["t"] == pytest.approx(3.0)
+    assert np.max(np.abs(info["position"] - start)) < 1e-9, info["position"]
+    assert np.max(np.abs(info["velocity"])) < 1e-9, info["velocity"]
+    lay = y6gym.OBSERVATION_LAYOUT
+    assert np.max(np.abs(obs[lay["rotation"]] - np.eye(3).ravel())) < 1e-12
+    # no effort at the hover: the reward is the tracking error alone
+    assert reward == -info["tracking_error"]
+
+
+def test_thrust_rates_normalisation_and_effort():
+    env = y6gym.Y6Env(action="thrust_rates", course="hover", duration=1.0)
+    stepper = env._stepper
+    assert env.hover_thrust == stepper.hover_thrust
+    # the Y6's rotors at full speed give 2.08 m g: an action of 1 (2 m g) is not clipped
+    assert 2.0 * env.hover_thrust < env.max_thrust < 2.1 * env.hover_thrust
+    assert env.max_rate == 1.0
+    env.reset(seed=0)
+    a = np.array([0.25, -0.5, 0.125, 3.0])  # the last one clipped to 1
+    _, reward, *_, info = env.step(a)
+    thrust, rates = env.hover_thrust * 1.25, [-0.5, 0.125, 1.0]
+    # the environment's step is the core's step_rates with the documented command
+    env2 = y6gym.Y6Env(action="thrust_rates", course="hover", duration=1.0)
+    env2.reset(seed=0)
+    out = env2._stepper.step_rates(thrust, rates)
+    assert out["position"].tobytes() == info["position"].tobytes()
+    effort = 0.25**2 + 0.5**2 + 0.125**2 + 1.0
+    assert reward == pytest.approx(-info["tracking_error"] - env.effort_weight * effort, rel=1e-12)
+
+
+def test_a_body_rate_action_gives_that_body_rate():
+    # full scale in roll: 1 rad/s; the rate loop's 31 ms lag and the motors' are long over
+    # after 0.3 s
+    env = y6gym.Y6Env(action="thrust_rates", course="hover", duration=1.0)
+    env.reset(seed=0)
+    for _ in range(30):
+        obs, *_ = env.step(np.array([0.0, 1.0, 0.0, 0.0]))
+    w = obs[y6gym.OBSERVATION_LAYOUT["angular_velocity"]]
+    assert np.max(np.abs(w - [1.0, 0.0, 0.0])) < 1e-2, w
+    # and the other way round in yaw (a 125 ms lag: 0.6 s is about five of them)
+    env.reset(seed=0)
+    for _ in range(60):
+        obs, *_ = env.step(np.array([0.0, 0.0, 0.0, -0.5]))
+    w = obs[y6gym.OBSERVATION_LAYOUT["angular_velocity"]]
+    assert np.max(np.abs(w - [0.0, 0.0, -0.5])) < 1e-2, w
+
+
+def test_thrust_rates_nan_actions_are_value_errors_and_the_episode_goes_on():
+    env = y6gym.Y6Env(action="thrust_rates", course="hover", duration=1.0)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([0.0, np.nan, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([np.inf, 0.0, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.zeros(3))
+    obs, _, _, _, info = env.step(np.zeros(4))
+    assert np.all(np.isfinite(obs)) and info["t"] == pytest.approx(0.01)
+
+
+def test_the_core_refuses_bad_thrust_and_rates_naming_them():
+    s = it2fpid.Stepper(n_waypoints=1, hover_time=1.0)
+    for thrust in (-1.0, s.max_thrust * 1.001, float("nan")):
+        with pytest.raises(ValueError, match="thrust"):
+            s.step_rates(thrust, [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="rates"):
+        s.step_rates(s.hover_thrust, [0.0, float("nan"), 0.0])
+    with pytest.raises(ValueError, match="rates"):
+        s.step_rates(s.hover_thrust, [0.0, 0.0])
+    assert s.time == 0.0
+    assert s.step_rates(s.max_thrust, np.zeros(3))["t"] == pytest.approx(0.01)
+    many = it2fpid.Steppers(2, n_waypoints=1, hover_time=1.0)
+    bad = np.array([[s.hover_thrust, 0, 0, 0], [-1.0, 0, 0, 0]])
+    with pytest.raises(ValueError, match=r"thrust\[1\]"):
+        many.step_rates(bad, [True, True])
+    # an inactive vehicle's row is not flown, so not checked
+    out = many.step_rates(bad, [True, False])
+    assert out["t"].tolist() == [pytest.approx(0.01), 0.0]
+
+
+def test_thrust_rates_env_pickles_and_continues_identically():
+    env = y6gym.Y6Env(action="thrust_rates", course="hover", noise="consumer", wind="light")
+    env.reset(seed=7)
+    env.action_space.seed(1)
+    for _ in range(30):
+        env.step(0.2 * env.action_space.sample())
+    copy = pickle.loads(pickle.dumps(env))
+    for _ in range(30):
+        a = 0.2 * env.action_space.sample()
+        o1, r1, t1, u1, i1 = env.step(a)
+        o2, r2, t2, u2, i2 = copy.step(a)
+        assert o1.tobytes() == o2.tobytes() and r1 == r2 and (t1, u1) == (t2, u2)
+    # a stepper of velocity and rate periods mixed replays both kinds
+    s = it2fpid.Stepper(n_waypoints=1, hover_time=1.0)
+    s.step(0.1, 0.0, 0.2, 0.0)
+    s.step_rates(s.hover_thrust * 1.05, [0.1, -0.2, 0.3])
+    kinds = [kind for kind, _ in s.__getstate__()[2]]
+    assert kinds == ["velocity", "thrust_rates"]
+    c = pickle.loads(pickle.dumps(s))
+    assert c.step(0.0, 0.0, 0.0)["observation"].tobytes() == (
+        s.step(0.0, 0.0, 0.0)["observation"].tobytes()
+    )
+    with pytest.raises(ValueError, match="kind"):
+        c.__setstate__((0, 0, [("jump", [0.0, 0.0, 0.0, 0.0])]))

@@ -7,9 +7,11 @@ it; ``import it2fpid`` alone never imports gymnasium.
 A step is one position-control period of the Rust engine (:class:`it2fpid.Stepper`): the
 physics, rotor allocation, geometric velocity controller at 1 kHz, wind and sensors of
 :func:`it2fpid.fly`, with the agent's velocity command held for ``control_dt``; no Python runs
-inside the period. :class:`FuzzyPIDPolicy` and :class:`PIDPolicy` are the package's position
-controllers as policies on the observations: on the paper's course they fly ``fly``'s flight
-bit for bit.
+inside the period. With ``action="thrust_rates"`` the agent gives a collective thrust and body
+rates instead, flown by the rate part of the geometric controller's attitude law
+(:meth:`it2fpid.Stepper.step_rates`). :class:`FuzzyPIDPolicy` and :class:`PIDPolicy` are the
+package's position controllers as policies on the observations: on the paper's course they
+fly ``fly``'s flight bit for bit.
 
 The observation (float64, 21 values; :data:`OBSERVATION_LAYOUT`) is what the position
 controller of ``fly`` sees, through the sensors when ``noise=`` is given:
@@ -23,9 +25,12 @@ controller of ``fly`` sees, through the sensors when ``noise=`` is given:
 ==========  ==================================================================
 
 The action is normalised to [-1, 1]: the world velocity command is ``max_speed * action[:3]``
-and, with ``action="velocity_yaw"``, the yaw ``pi * action[3]``. Actions outside the box are
-clipped to it; an action of another shape or with a NaN or infinity raises ``ValueError``
-naming ``action`` (the episode goes on from where it was).
+and, with ``action="velocity_yaw"``, the yaw ``pi * action[3]``; with
+``action="thrust_rates"``, the collective thrust ``m g (1 + action[0])`` [N] (0 at -1, the
+hover at 0, twice the weight at 1; clipped to the rotors' full thrust) and the body rates
+``max_rate * action[1:4]`` [rad/s, body axes]. Actions outside the box are clipped to it; an
+action of another shape or with a NaN or infinity raises ``ValueError`` naming ``action`` (the
+episode goes on from where it was).
 """
 
 from __future__ import annotations
@@ -64,8 +69,9 @@ OBSERVATION_LAYOUT: dict[str, slice] = {
     "reference_velocity": slice(18, 21),
 }
 
-#: The supported action modes (``"thrust_rates"``, collective thrust and body rates, is not).
-ACTION_MODES = ("velocity", "velocity_yaw")
+#: The action modes: a world velocity (3), a velocity and the yaw (4), a collective thrust and
+#: body rates (4).
+ACTION_MODES = ("velocity", "velocity_yaw", "thrust_rates")
 
 #: The courses: the eq. (22) waypoints, a hover at the start, random waypoints.
 COURSES = ("paper", "hover", "random")
@@ -90,6 +96,7 @@ _OPTIONS = (
     "action",
     "max_speed",
     "yaw",
+    "max_rate",
     "wind",
     "noise",
     "estimator",
@@ -143,21 +150,35 @@ class Y6Env(gymnasium.Env[np.ndarray, np.ndarray]):
         (``hover``: 10 s). ``gymnasium.make(..., max_episode_steps=n)`` truncates earlier.
     control_dt : float
         The step, a multiple of the 1 ms physics step; default 0.01 s.
-    action : {"velocity", "velocity_yaw"}
+    action : {"velocity", "velocity_yaw", "thrust_rates"}
         The velocity command (3) with the yaw held at ``yaw``, or with the yaw as a fourth
-        action. ``"thrust_rates"`` is not supported (ValueError).
+        action; or ``"thrust_rates"`` (4): the collective thrust ``m g (1 + action[0])`` [N]
+        along the body z axis, clipped to ``[0, max_thrust]`` (every rotor at full speed,
+        2.08 m g for the Y6), and the desired body rates ``max_rate * action[1:4]``
+        [rad/s], held by the body-rate loop ``M = -k_Omega (Omega - Omega_d) + Omega x J
+        Omega`` below the geometric controller's attitude law (its gain: time constants of
+        31 ms in roll and pitch, 125 ms in yaw). Zeros hover. The geometric controller and
+        ``max_speed``, ``yaw`` take no part.
     max_speed : float
         The velocity command at action 1 [m/s]; default 4 (a power of two: a policy's velocity
         divided by it and scaled back is the same float).
     yaw : float
         The yaw held in ``"velocity"`` mode [rad]; default 0 (``fly``'s).
+    max_rate : float
+        The body rate at action 1 in ``"thrust_rates"`` mode [rad/s], each axis; default 1:
+        a power of two, as ``max_speed``; about three times the largest body rate of the
+        geometric controller on the paper's course (0.35 rad/s); a full-scale step in roll or
+        in pitch alone from the hover keeps the rotors within their limits (a yaw step of
+        1 rad/s reaches full speed for a while: the Y6's yaw authority is its smallest).
     wind, noise, estimator : str or dict, optional
         As :func:`it2fpid.fly` takes them; their random streams are seeded from the reset's
         seed (``reset(options={"seed": s, "run": k})`` flies ``fly``'s ``seed=s, run=k``).
     tracking_weight, effort_weight : float
-        The reward of a step: ``-tracking_weight * |p_ref - p| - effort_weight * |v_cmd|^2``
-        with the true position ``p`` at the step's end [m] and the velocity command [m/s];
-        defaults 1 and 0.01.
+        The reward of a step: ``-tracking_weight * |p_ref - p| - effort_weight * effort``
+        with the true position ``p`` at the step's end [m] and the effort ``|v_cmd|^2`` of
+        the velocity command [m/s] (``"thrust_rates"``: ``(f / (m g) - 1)^2 + |Omega_d|^2``,
+        the thrust's departure from the hover's and the body rates [rad/s]); defaults 1 and
+        0.01.
     termination_penalty : float
         Subtracted from the reward of a step that ends the episode early; default 100.
     margin : float
@@ -188,6 +209,7 @@ class Y6Env(gymnasium.Env[np.ndarray, np.ndarray]):
         action: str = "velocity",
         max_speed: float = 4.0,
         yaw: float = 0.0,
+        max_rate: float = 1.0,
         wind: str | dict[str, Any] | None = None,
         noise: str | dict[str, Any] | None = None,
         estimator: str | None = None,
@@ -207,14 +229,12 @@ class Y6Env(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"course must be one of {list(COURSES)}, got {course!r}")
         action = options.get("action", "velocity")
         if action not in ACTION_MODES:
-            raise ValueError(
-                f"action must be one of {list(ACTION_MODES)}, got {action!r}"
-                + ("; thrust and body rates are not supported" if action == "thrust_rates" else "")
-            )
+            raise ValueError(f"action must be one of {list(ACTION_MODES)}, got {action!r}")
         self.course: str = course
         self.action_mode: str = action
         self.max_speed = _real("max_speed", options.get("max_speed", 4.0), positive=True)
         self.yaw = _real("yaw", options.get("yaw", 0.0))
+        self.max_rate = _real("max_rate", options.get("max_rate", 1.0), positive=True)
         self.tracking_weight = _real("tracking_weight", options.get("tracking_weight", 1.0), low=0)
         self.effort_weight = _real("effort_weight", options.get("effort_weight", 0.01), low=0)
         self.termination_penalty = _real(
@@ -264,7 +284,10 @@ class Y6Env(gymnasium.Env[np.ndarray, np.ndarray]):
         # the first stepper validates every option (a random course's: at the box's centre)
         self._stepper = self._make_stepper(self._random_waypoints(np.random.default_rng(0)))
         self.control_dt: float = self._stepper.control_dt
-        n_actions = 4 if action == "velocity_yaw" else 3
+        #: ``m g`` [N] and the rotors' full thrust [N], for ``"thrust_rates"``.
+        self.hover_thrust: float = self._stepper.hover_thrust
+        self.max_thrust: float = self._stepper.max_thrust
+        n_actions = 3 if action == "velocity" else 4
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n_actions,), dtype=np.float64)
         self.observation_space = spaces.Box(-_OBS_HIGH, _OBS_HIGH, dtype=np.float64)
         self._observation: np.ndarray | None = None
@@ -328,11 +351,19 @@ class Y6Env(gymnasium.Env[np.ndarray, np.ndarray]):
         if not all(map(math.isfinite, values)):
             raise ValueError(f"action must be finite, got {a!r}")
         clipped = [min(1.0, max(-1.0, x)) for x in values]
-        vx, vy, vz = (x * self.max_speed for x in clipped[:3])
-        yaw = clipped[3] * math.pi if len(clipped) == 4 else self.yaw
-        effort = vx * vx + vy * vy + vz * vz
         try:
-            out = self._stepper.step(vx, vy, vz, yaw)
+            if self.action_mode == "thrust_rates":
+                thrust = min(self.max_thrust, self.hover_thrust * (1.0 + clipped[0]))
+                rates = [x * self.max_rate for x in clipped[1:]]
+                df = thrust / self.hover_thrust - 1.0
+                p, q, r = rates
+                effort = df * df + p * p + q * q + r * r
+                out = self._stepper.step_rates(thrust, rates)
+            else:
+                vx, vy, vz = (x * self.max_speed for x in clipped[:3])
+                yaw = clipped[3] * math.pi if len(clipped) == 4 else self.yaw
+                effort = vx * vx + vy * vy + vz * vz
+                out = self._stepper.step(vx, vy, vz, yaw)
         except FlightDivergedError as e:
             self._done = True
             assert self._observation is not None
@@ -485,18 +516,31 @@ class Y6VectorEnv(gymnasium.vector.VectorEnv):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {a!r}")
         clipped = np.clip(a, -1.0, 1.0)
-        v = clipped[:, :3] * t.max_speed
-        if t.action_mode == "velocity_yaw":
-            yaw = clipped[:, 3] * math.pi
+        if t.action_mode == "thrust_rates":
+            # Y6Env's operations, in its order, on arrays: the same floats
+            thrust = np.minimum(t.max_thrust, t.hover_thrust * (1.0 + clipped[:, 0]))
+            rates = clipped[:, 1:] * t.max_rate
+            df = thrust / t.hover_thrust - 1.0
+            p, q, r = rates[:, 0], rates[:, 1], rates[:, 2]
+            effort = df * df + p * p + q * q + r * r
+            commands = np.column_stack([thrust, rates])
         else:
-            yaw = np.full(self.num_envs, t.yaw)
+            v = clipped[:, :3] * t.max_speed
+            if t.action_mode == "velocity_yaw":
+                yaw = clipped[:, 3] * math.pi
+            else:
+                yaw = np.full(self.num_envs, t.yaw)
+            effort = v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]
+            commands = np.column_stack([v, yaw])
         restarted = self._ended.copy()
         for i in np.flatnonzero(restarted):
             self._reset_one(int(i), {})
         active = ~restarted
-        out = self._steppers.step(np.column_stack([v, yaw]), active.tolist())
+        if t.action_mode == "thrust_rates":
+            out = self._steppers.step_rates(commands, active.tolist())
+        else:
+            out = self._steppers.step(commands, active.tolist())
         infos = self._infos(out)
-        effort = v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2]
         rewards = -t.tracking_weight * infos["tracking_error"] - t.effort_weight * effort
         p = out["position"]
         crashed = p[:, 2] < t.floor
