@@ -74,13 +74,13 @@ def test_a_dask_local_cluster_gives_the_local_result(local, dask_client, chunk):
 
 @pytest.mark.slow
 def test_tune_chains_on_an_executor_give_the_local_result(pool, dask_client):
-    kw = dict(n_waypoints=2, hover_time=3.0, budget=30, seed=2)
+    kw = dict(n_waypoints=2, hover_time=3.0, budget=30, chains=2, seed=2)
     local = it2fpid.tune("PS-1", **kw)
     seen = []
     assert it2fpid.tune("PS-1", progress=lambda d, t: seen.append((d, t)), **kw) == local
     assert seen == [(0, 2), (1, 2), (2, 2)]
     assert it2fpid.tune("PS-1", executor=pool, **kw) == local
-    assert it2fpid.tune("PS-1", executor=dask_client, chains=2, **kw) == local
+    assert it2fpid.tune("PS-1", executor=dask_client, **kw) == local
     pid = dict(kw, chains=3)
     assert it2fpid.tune("PID", executor=dask_client, **pid) == it2fpid.tune("PID", **pid)
 

@@ -13,7 +13,7 @@ from it2fpid import MONTECARLO_QUANTITIES, cli, robustness
 
 SMALL = dict(
     n_runs=2,
-    budget=20,
+    budget=40,
     wind_levels=("calm", "light"),
     noise_scales=(0.0, 1.0),
     controllers=("PS-1", "PID"),
@@ -66,7 +66,7 @@ def test_the_figure_plots_the_summary(result):
 
 @pytest.mark.slow
 def test_the_command_writes_json_csv_and_the_figure(tmp_path, capsys):
-    argv = ["explore", "--runs", "2", "--budget", "20", "--wind-levels", "calm",
+    argv = ["explore", "--runs", "2", "--budget", "40", "--wind-levels", "calm",
             "--noise-scales", "0.5", "--json", str(tmp_path / "r.json"),
             "--csv", str(tmp_path / "r.csv"), "--out", str(tmp_path)]  # fmt: skip
     assert cli.main(argv) == 0

@@ -961,7 +961,7 @@ def tune(
     velocity_gains: dict[str, Any] | None = None,
 ) -> TuneResult:
     """Tune a controller's gains (None: "PS-2") on the course, the same search for every
-    controller: budget (300) flights of chains (2) Nelder-Mead chains, cost error +
+    controller: budget (1200) flights of chains (4) Nelder-Mead chains, cost error +
     overshoot_weight (1) x mean overshoot; deterministic for a seed (0) whatever the threads
     (the parameters: ``help(it2fpid.tune)``)."""
 

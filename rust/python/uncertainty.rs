@@ -485,13 +485,13 @@ flight_function! {
     ///     Search the FPID's ``alpha1 = alpha2`` too (else it stays the controller's).
     /// budget : int, optional
     ///     Flights the search may fly, at least 10 per chain and at most 1,000,000. Default
-    ///     (None): 300.
+    ///     (None): 1200.
     /// seed : int, optional
     ///     Seed of the chains' random starts, >= 0. Default (None): 0.
     /// overshoot_weight : float, optional
     ///     Weight of the mean overshoot in the cost [1], finite and >= 0. Default (None): 1.
     /// chains : int, optional
-    ///     Chains of the search, 1 to 64. Default (None): 2.
+    ///     Chains of the search, 1 to 64. Default (None): 4.
     /// optimiser : {"nelder-mead", "cmaes"}, optional
     ///     The search: Nelder-Mead with restarts, or IPOP-CMA-ES (a generation's flights in
     ///     parallel). Default (None): "nelder-mead".

@@ -132,10 +132,13 @@ pub struct TuneOptions {
 impl Default for TuneOptions {
     fn default() -> Self {
         TuneOptions {
-            budget: 300,
+            // four Nelder-Mead chains of 300 flights: the PS-2 tuning of the calm course ends
+            // within 1 % of its best cost from every seed (docs/robustness.md); two of 150
+            // did so from two of five
+            budget: 1200,
             seed: 0,
             overshoot_weight: 1.0,
-            chains: 2,
+            chains: 4,
             parallel: true,
             optimiser: Optimiser::NelderMead,
             risk: Risk::Mean,
@@ -644,7 +647,11 @@ mod tests {
             risk: Risk::Cvar { tail: 0.0 },
             ..TuneOptions::default()
         };
-        assert!(bad.validate().unwrap_err().to_string().contains("cvar_tail"));
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("cvar_tail"));
         assert_eq!("cmaes".parse(), Ok(Optimiser::Cmaes));
         assert!("bfgs".parse::<Optimiser>().is_err());
     }
@@ -680,7 +687,12 @@ mod tests {
         assert_eq!(par.cost.to_bits(), ser.cost.to_bits());
         assert_eq!(par.contender, ser.contender);
         assert_eq!(par.costs.len(), 4);
-        assert!(par.cost < par.initial_cost, "{} {}", par.cost, par.initial_cost);
+        assert!(
+            par.cost < par.initial_cost,
+            "{} {}",
+            par.cost,
+            par.initial_cost
+        );
         assert_eq!(par.cost, Risk::Mean.of(&par.costs));
         assert_eq!(par.evaluations, 24);
     }
