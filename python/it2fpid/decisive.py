@@ -26,7 +26,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["FULL", "QUICK", "Design", "convergence", "run", "summary"]
+__all__ = ["FULL", "QUICK", "Design", "convergence", "markdown", "run", "summary"]
 
 STRATA: tuple[str, ...] = ("calm", "breeze", "light", "gust")
 CLASSES: tuple[str, ...] = ("PS-1", "PS-2", "PS-3", "IT2", "T1", "PID")
@@ -426,3 +426,75 @@ def summary(report: dict[str, Any]) -> str:
             f"[{s['ci'][0]:+.4f}, {s['ci'][1]:+.4f}] q {s['q']:.4f}"
         )
     return "\n".join(lines)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:+.2f} %"
+
+
+def markdown(report: dict[str, Any]) -> str:
+    """The report's tables in Markdown (the results section of ``docs/robustness.md``)."""
+    out = [
+        "| contrast | R | 95 % interval | p (Holm) | p TOST (Holm) | MDE | decision |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for p in report["primary"]:
+        out.append(
+            f"| {p['contrast']} | {_pct(p['estimate'])} | [{_pct(p['ci'][0])}, "
+            f"{_pct(p['ci'][1])}] | {p['p_adjusted']:.4f} | {p['p_tost_adjusted']:.4f} | "
+            f"{100 * p['mde']:.2f} % | **{p['decision']}** |"
+        )
+    seeds = report["tuning_seeds"]
+    out += [
+        "",
+        "| class | J [m] | in-sample cost by seed [m] | out-of-sample / in-sample - 1 | on a bound "
+        "| failures | command rate | saturated time [s] | J of its linear null [m] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c, v in report["classes"].items():
+        ps = v["per_seed"]
+        ins = " / ".join(f"{p['in_sample']:.4f}" for p in ps)
+        oos = " / ".join(f"{100 * p['oos_vs_in_sample']:+.1f} %" for p in ps)
+        bound = "; ".join(f"{p['seed']}: {', '.join(p['on_bound'])}" for p in ps if p["on_bound"])
+        fails = sum(p["failures"] for p in ps)
+        rate = np.mean([p["command_rate"] for p in ps])
+        sat = np.mean([p["saturated_time"] for p in ps])
+        null = f"{v['J_linear_null']:.4f}" if "J_linear_null" in v else "-"
+        out.append(
+            f"| {c} | {v['J']:.4f} | {ins} | {oos} | {bound or '-'} | {fails} | "
+            f"{rate:.0f} | {sat:.2f} | {null} |"
+        )
+    out += ["", f"(seeds {', '.join(map(str, seeds))}; failures summed over the seeds' flights)"]
+    out += [
+        "",
+        "| secondary | family | R or slope | 95 % interval | q (BH) |",
+        "|---|---|---|---|---|",
+    ]
+    for s in report["secondary"]:
+        trend = s["family"] == "pure FOU"
+        est = f"{s['estimate']:+.4f} m" if trend else _pct(s["estimate"])
+        ci = (
+            f"[{s['ci'][0]:+.4f}, {s['ci'][1]:+.4f}]"
+            if trend
+            else f"[{_pct(s['ci'][0])}, {_pct(s['ci'][1])}]"
+        )
+        mark = " *" if s["significant"] else ""
+        out.append(f"| {s['contrast']} | {s['family']} | {est} | {ci} | {s['q']:.4f}{mark} |")
+    f = report["pure_fou"]
+    out += ["", "| alpha | " + " | ".join(f"{a:g}" for a in f["alphas"]) + " |"]
+    out.append("|---|" + "---|" * len(f["alphas"]))
+    for kind in ("raw", "matched"):
+        out.append(f"| J {kind} [m] | " + " | ".join(f"{j:.4f}" for j in f[kind]["J"]) + " |")
+    if report["cvar"]:
+        out += [
+            "",
+            "| class | in-sample CVaR-90 | out-of-sample CVaR-90 | out-of-sample mean "
+            "| CVaR-90 of the mean-tuned |",
+            "|---|---|---|---|---|",
+        ]
+        for c, v in report["cvar"].items():
+            out.append(
+                f"| {c} | {v['in_sample_cvar90']:.4f} | {v['out_of_sample_cvar90']:.4f} | "
+                f"{v['out_of_sample_mean']:.4f} | {v['mean_tuned_out_of_sample_cvar90']:.4f} |"
+            )
+    return "\n".join(out) + "\n"
