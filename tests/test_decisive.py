@@ -72,6 +72,8 @@ def test_the_study_is_the_same_on_an_executor_and_serial():
     for other in (serial, remote):
         for key in ("primary", "secondary", "classes", "pure_fou", "best_it2"):
             assert other[key] == local[key], key
+    # a report is valid JSON: no NaN where a statistic does not apply
+    json.dumps(local, allow_nan=False)
 
 
 def test_holm_and_bh_match_hand_computed_values():

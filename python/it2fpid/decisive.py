@@ -254,9 +254,12 @@ def run(
             a = [[row[i] for i in sub] for row in a]
             b = [[row[i] for i in sub] for row in b]
             st = [strata[i] for i in sub]
-        return _core._ratio_contrast(
+        c = _core._ratio_contrast(
             a, b, st, margin=margin, resamples=design.resamples, seed=next(stream)
         )
+        if margin is None:  # no equivalence test: JSON has no NaN
+            c["p_tost"] = None
+        return c
 
     # 3. the primaries
     primary = []
@@ -297,6 +300,7 @@ def run(
             resamples=design.resamples,
             seed=next(stream),
         )
+        trend["p_tost"] = None
         pure_fou[kind] = {"J": [float(np.mean(r)) for r in rows], "trend": trend}
         secondary.append(dict(family="pure FOU", contrast=f"J vs alpha ({kind})", **trend))
     q = _core._benjamini_hochberg([s["p"] for s in secondary])
