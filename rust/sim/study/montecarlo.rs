@@ -356,6 +356,26 @@ impl Run {
         }
     }
 
+    /// Fly `spec` as run `run` of `controller`: its record, a divergence (or a crash on the
+    /// ground) recorded as a failed flight; any other error (an interruption) returned.
+    pub fn flown(
+        controller: &str,
+        run: u64,
+        spec: &FlightSpec,
+        cancel: &Cancel,
+    ) -> Result<Run, FlightError> {
+        match fly_until(spec, &|| cancel.is_cancelled()) {
+            Ok(f) => Ok(Run::of(controller, run, Ok((&f.metrics, &f.effort)))),
+            Err(FlightError::Diverged(d)) => {
+                let crashed = d.reason == crate::uav::DivergenceReason::Ground;
+                let mut r = Run::of(controller, run, Err(FlightError::Diverged(d).to_string()));
+                r.crashed = crashed;
+                Ok(r)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
     /// The value of `q` for this flight (1 or 0 for the flags); `None` when undefined (a
     /// failed flight; a time never reached).
     pub fn quantity(&self, q: Quantity) -> Option<f64> {
@@ -884,18 +904,7 @@ pub fn montecarlo_runs(
     let one = |&(c, k): &(usize, u64)| -> Result<Run, FlightError> {
         let mut spec = specs[c].clone();
         spec.disturbance.run = k;
-        let name = &contenders[c].name;
-        match fly_until(&spec, &|| cancel.is_cancelled()) {
-            Ok(f) => Ok(Run::of(name, k, Ok((&f.metrics, &f.effort)))),
-            Err(FlightError::Interrupted { t }) => Err(FlightError::Interrupted { t }),
-            Err(FlightError::Diverged(d)) => {
-                let crashed = d.reason == crate::uav::DivergenceReason::Ground;
-                let mut run = Run::of(name, k, Err(FlightError::Diverged(d).to_string()));
-                run.crashed = crashed;
-                Ok(run)
-            }
-            Err(e) => Err(e),
-        }
+        Run::flown(&contenders[c].name, k, &spec, cancel)
     };
     let out: Vec<Run> = if parallel {
         work.par_iter().map(one).collect::<Result<_, _>>()?

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use super::montecarlo::{Contender, Run};
 use super::spec::{AxisKind, FlightSpec};
 use super::tune::{tune_over, Optimiser, Risk, TuneKind, TuneOptions, Tuned};
-use super::{fly_until, CALIBRATED, PAPER_SETTINGS};
+use super::{CALIBRATED, PAPER_SETTINGS};
 use crate::control::FpidGains;
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
@@ -291,16 +291,7 @@ pub fn evaluate(
         let (c, r) = (&contenders[k / n], k % n);
         let spec = c.apply(&scenarios[r]);
         spec.validate()?;
-        match fly_until(&spec, &|| cancel.is_cancelled()) {
-            Ok(f) => Ok(Run::of(&c.name, r as u64, Ok((&f.metrics, &f.effort)))),
-            Err(FlightError::Diverged(d)) => {
-                let crashed = d.reason == crate::uav::DivergenceReason::Ground;
-                let mut run = Run::of(&c.name, r as u64, Err(FlightError::Diverged(d).to_string()));
-                run.crashed = crashed;
-                Ok(run)
-            }
-            Err(e) => Err(e),
-        }
+        Run::flown(&c.name, r as u64, &spec, cancel)
     };
     let total = contenders.len() * n;
     let out: Vec<Run> = if parallel {

@@ -47,9 +47,7 @@ impl Stat {
         };
         let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
             .map(|_| {
-                let s: f64 = (0..n)
-                    .map(|_| x[((rng.uniform() * n as f64) as usize).min(n - 1)])
-                    .sum();
+                let s: f64 = (0..n).map(|_| x[draw(rng, n)]).sum();
                 s / n as f64
             })
             .collect();
@@ -95,6 +93,7 @@ fn by_stratum(strata: &[usize]) -> Vec<Vec<usize>> {
     out
 }
 
+/// An index drawn uniformly from `0..n` (`n > 0`).
 fn draw(rng: &mut SplitMix64, n: usize) -> usize {
     ((rng.uniform() * n as f64) as usize).min(n - 1)
 }

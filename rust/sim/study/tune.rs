@@ -199,12 +199,12 @@ pub fn tuning_cost(m: &FlightMetrics, overshoot_weight: f64) -> f64 {
     }
 }
 
-/// The cost of one flight (module documentation): `Err` is a flight that ended early.
-pub fn flight_cost(outcome: Result<&FlightMetrics, ()>, options: &TuneOptions) -> f64 {
+/// The cost of one flight (module documentation): `None` is a flight that ended early.
+pub fn flight_cost(outcome: Option<&FlightMetrics>, options: &TuneOptions) -> f64 {
     match (outcome, options.failure_cost) {
-        (Ok(m), None) => tuning_cost(m, options.overshoot_weight),
-        (Err(()), None) => INFEASIBLE,
-        (Ok(m), Some(failed)) => {
+        (Some(m), None) => tuning_cost(m, options.overshoot_weight),
+        (None, None) => INFEASIBLE,
+        (Some(m), Some(failed)) => {
             let c = m.error + options.overshoot_weight * m.overshoot;
             if c.is_finite() {
                 c
@@ -212,7 +212,7 @@ pub fn flight_cost(outcome: Result<&FlightMetrics, ()>, options: &TuneOptions) -
                 failed
             }
         }
-        (Err(()), Some(failed)) => failed,
+        (None, Some(failed)) => failed,
     }
 }
 
@@ -304,23 +304,23 @@ impl Problem<'_> {
         }
     }
 
-    /// The flight of `contender` through realisation `i`: its metrics, or `Err` if it ended
+    /// The flight of `contender` through realisation `i`: its metrics, or `None` if it ended
     /// early (or the tuning was cancelled: the cost is then never used).
-    fn flight(&self, contender: &Contender, i: usize) -> Result<FlightMetrics, ()> {
+    fn flight(&self, contender: &Contender, i: usize) -> Option<FlightMetrics> {
         if self.cancel.is_cancelled() {
-            return Err(());
+            return None;
         }
         fly_until(&contender.apply(&self.scenarios[i]), &|| {
             self.cancel.is_cancelled()
         })
+        .ok()
         .map(|f| f.metrics)
-        .map_err(|_| ())
     }
 
     /// The cost of each realisation's flight at `x`.
     fn costs(&self, x: &[f64]) -> Vec<f64> {
         let c = self.contender(x);
-        let one = |i: usize| flight_cost(self.flight(&c, i).as_ref().map_err(|_| ()), self.options);
+        let one = |i: usize| flight_cost(self.flight(&c, i).as_ref(), self.options);
         if self.options.parallel && self.scenarios.len() > 1 {
             (0..self.scenarios.len()).into_par_iter().map(one).collect()
         } else {
@@ -343,7 +343,7 @@ impl Problem<'_> {
             .into_par_iter()
             .map(|k| {
                 let m = self.flight(&contenders[k / n], k % n);
-                flight_cost(m.as_ref().map_err(|_| ()), self.options)
+                flight_cost(m.as_ref(), self.options)
             })
             .collect();
         flat.chunks(n).map(|c| self.options.risk.of(c)).collect()
