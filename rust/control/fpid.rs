@@ -9,8 +9,10 @@
 //! with the same interface.
 //!
 //! Which map gives `phi` is the [`Law`]: the definition (exact KM, eq. 12, in closed form) or
-//! the closed form the authors' ROS node codes ([`crate::fuzzy::authors`]).
+//! the closed form the authors' ROS node codes ([`crate::fuzzy::authors`]); or, in place of
+//! Table I, any two-input system of [`crate::fls`] ([`Fpid::with_system`], [`SystemMap`]).
 use super::axis::{AxisController, AxisOptions, AxisState};
+use super::map::SystemMap;
 use crate::check;
 use crate::error::{ParamError, UnknownName};
 use crate::fuzzy::{authors, closed_form, Fou};
@@ -120,6 +122,7 @@ pub struct Fpid {
     fou: Fou,
     options: AxisOptions,
     law: Law,
+    system: Option<SystemMap>,
     state: AxisState,
 }
 
@@ -132,6 +135,7 @@ impl Fpid {
             fou,
             options,
             law: Law::Paper,
+            system: None,
             state: AxisState::default(),
         })
     }
@@ -144,6 +148,17 @@ impl Fpid {
     /// The law flown.
     pub fn law(&self) -> Law {
         self.law
+    }
+
+    /// This controller with `system`'s map in place of Table I's (`None`: the law's); the
+    /// FOU and the law are then unused. Its state is kept.
+    pub fn with_system(self, system: Option<SystemMap>) -> Self {
+        Fpid { system, ..self }
+    }
+
+    /// The system flown in place of Table I, if any.
+    pub fn system(&self) -> Option<&SystemMap> {
+        self.system.as_ref()
     }
 
     /// The type-1 baseline: the same structure with `alpha1 = alpha2 = 1`.
@@ -176,7 +191,11 @@ impl Fpid {
     pub fn fuzzy_part(&self, e: f64, de: f64) -> (f64, f64, f64) {
         let s1 = (self.gains.kp * e).clamp(-1.0, 1.0);
         let s2 = (self.gains.kd * de).clamp(-1.0, 1.0);
-        (s1, s2, self.law.phi(s1, s2, self.fou.product()))
+        let phi = match &self.system {
+            Some(m) => m.phi_alone(s1, s2),
+            None => self.law.phi(s1, s2, self.fou.product()),
+        };
+        (s1, s2, phi)
     }
 }
 
@@ -184,7 +203,14 @@ impl AxisController for Fpid {
     #[inline]
     fn step(&mut self, e: f64, de: f64, dt: f64) -> f64 {
         let de = self.state.filter(de, dt, self.options.derivative_filter);
-        let (_, _, phi) = self.fuzzy_part(e, de);
+        let phi = match &mut self.system {
+            Some(m) => {
+                let s1 = (self.gains.kp * e).clamp(-1.0, 1.0);
+                let s2 = (self.gains.kd * de).clamp(-1.0, 1.0);
+                m.phi(s1, s2)
+            }
+            None => self.fuzzy_part(e, de).2,
+        };
         let integral = self.state.integrate(phi, dt, self.options.integral_limit);
         self.gains.ka * phi + self.gains.kb * integral
     }

@@ -1,9 +1,10 @@
-//! Flight controllers (Fig. 2 and Fig. 6), built on [`crate::fuzzy`], [`crate::uav`] and
-//! [`crate::reference`] only.
+//! Flight controllers (Fig. 2 and Fig. 6), built on [`crate::fuzzy`], [`crate::fls`],
+//! [`crate::uav`] and [`crate::reference`] only.
 //!
 //! * Outer loop: a [`VelocitySource`] turns the state into a [`VelocityCommand`]
 //!   ([`source`]); the paper's is the [`PositionController`] ([`position`]) of three
-//!   single-axis controllers ([`axis`]): the DI-IT2-FPID ([`fpid`]) or a PID ([`pid`]).
+//!   single-axis controllers ([`axis`]): the DI-IT2-FPID ([`fpid`]), a fuzzy PID on any
+//!   two-input system of [`crate::fls`] ([`map`]) or a PID ([`pid`]).
 //! * Inner loop: the geometric SE(3) velocity controller ([`geometric`], Lee, Leok,
 //!   McClamroch 2010) turns the command into rotor-speed commands.
 //! * Below it: the body-rate loop ([`rates`], the rate part of the geometric controller's
@@ -13,6 +14,7 @@
 pub mod axis;
 pub mod fpid;
 pub mod geometric;
+pub mod map;
 pub mod pid;
 pub mod position;
 pub mod rates;
@@ -21,6 +23,7 @@ pub mod source;
 pub use axis::{AxisController, AxisOptions, AxisState};
 pub use fpid::{Fpid, FpidGains, Law};
 pub use geometric::{ControlOutput, GeometricGains, Setpoint, VelocityController};
+pub use map::SystemMap;
 pub use pid::Pid;
 pub use position::PositionController;
 pub use rates::{RateController, RatesCommand};

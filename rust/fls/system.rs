@@ -451,6 +451,26 @@ impl Tsk {
         Ok(())
     }
 
+    /// Output `o` at the point `x` (one value per input) with the system's own reducer, in
+    /// `ws` ([`Tsk::workspace`]): `(y_l, y_r, y)`, allocating nothing. A NaN input gives NaN;
+    /// the degenerate cases of [`super::reducers`] are errors (at point 0).
+    pub fn output_at(
+        &self,
+        x: &[f64],
+        o: usize,
+        ws: &mut Workspace,
+    ) -> Result<(f64, f64, f64), FlsError> {
+        assert!(
+            x.len() == self.inputs.len() && o < self.outputs.len(),
+            "output_at: wrong sizes"
+        );
+        if x.iter().any(|v| v.is_nan()) {
+            return Ok((f64::NAN, f64::NAN, f64::NAN));
+        }
+        self.fire(x, ws);
+        self.reduce_output(o, x, self.reducer, ws)
+    }
+
     /// One point, every output: `(y_l, y_r, y)` per output.
     pub fn evaluate(&self, x: &[f64], reducer: Reducer) -> Result<Vec<(f64, f64, f64)>, FlsError> {
         let m = self.outputs.len();

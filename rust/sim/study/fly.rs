@@ -74,7 +74,9 @@ pub fn fly_until(spec: &FlightSpec, interrupted: &dyn Fn() -> bool) -> Result<Fl
     match spec.axis {
         AxisKind::Fuzzy => fly_with(
             spec,
-            Fpid::new(spec.gains, spec.fou, spec.options)?.with_law(spec.law),
+            Fpid::new(spec.gains, spec.fou, spec.options)?
+                .with_law(spec.law)
+                .with_system(spec.system.clone()),
             interrupted,
         ),
         AxisKind::Pid { kp, ki, kd } => {
@@ -283,7 +285,9 @@ fn prepare_spec(spec: &FlightSpec) -> Result<Prepared<Axes>, FlightError> {
     Ok(match spec.axis {
         AxisKind::Fuzzy => prepare(
             spec,
-            Fpid::new(spec.gains, spec.fou, spec.options)?.with_law(spec.law),
+            Fpid::new(spec.gains, spec.fou, spec.options)?
+                .with_law(spec.law)
+                .with_system(spec.system.clone()),
         )?
         .map(Axes::Fuzzy),
         AxisKind::Pid { kp, ki, kd } => {

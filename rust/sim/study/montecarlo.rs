@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::spec::{AxisKind, FlightSpec};
 use super::stats::{Stat, CONFIDENCE};
 use super::{fly::fly_until, CALIBRATED, DEFAULT_PID_GAINS, PAPER_SETTINGS};
-use crate::control::FpidGains;
+use crate::control::{FpidGains, SystemMap};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::random::SplitMix64;
@@ -33,6 +33,9 @@ pub struct Contender {
     pub fou: Fou,
     /// Gains of the fuzzy PID.
     pub gains: FpidGains,
+    /// A two-input [`crate::fls`] system the fuzzy PID flies in place of Table I (`fou` then
+    /// unused); `None`: Table I.
+    pub system: Option<SystemMap>,
 }
 
 impl Contender {
@@ -45,6 +48,7 @@ impl Contender {
                 ParamError::new("alpha", alpha, Expected::Custom(e.to_string().into()))
             })?,
             gains,
+            system: None,
         })
     }
 
@@ -55,6 +59,7 @@ impl Contender {
             axis: AxisKind::Pid { kp, ki, kd },
             fou: Fou::type1(),
             gains: CALIBRATED.gains,
+            system: None,
         }
     }
 
@@ -64,6 +69,7 @@ impl Contender {
             axis: self.axis,
             fou: self.fou,
             gains: self.gains,
+            system: self.system.clone(),
             ..base.clone()
         }
     }
@@ -87,6 +93,7 @@ pub fn default_contenders() -> Vec<Contender> {
             axis: AxisKind::Fuzzy,
             fou: Fou::new_unchecked(s.alpha, s.alpha),
             gains: CALIBRATED.gains,
+            system: None,
         })
         .collect();
     c.push(Contender {
@@ -94,6 +101,7 @@ pub fn default_contenders() -> Vec<Contender> {
         axis: AxisKind::Fuzzy,
         fou: Fou::type1(),
         gains: CALIBRATED.gains,
+        system: None,
     });
     let (kp, ki, kd) = DEFAULT_PID_GAINS;
     c.push(Contender::pid("PID", kp, ki, kd));
@@ -160,6 +168,9 @@ pub struct ControllerSpec {
     pub kb: Option<f64>,
     /// `(kp, ki, kd)` of the PID; `None`: [`DEFAULT_PID_GAINS`].
     pub pid_gains: Option<(f64, f64, f64)>,
+    /// The fuzzy PID's [`crate::fls`] system in place of Table I (`alpha` then not given);
+    /// `None`: Table I.
+    pub system: Option<SystemMap>,
 }
 
 impl ControllerSpec {
@@ -186,8 +197,23 @@ impl ControllerSpec {
                     kb: self.kb.unwrap_or(g.kb),
                 };
                 FpidGains::new(gains.kp, gains.kd, gains.ka, gains.kb).map_err(prefixed)?;
-                Contender::fuzzy(&name, self.alpha.unwrap_or(1.0), gains).map_err(prefixed)
+                if let (Some(a), Some(_)) = (self.alpha, &self.system) {
+                    return Err(prefixed(ParamError::custom(
+                        "alpha",
+                        a,
+                        "has no meaning with a system (its sets carry their own FOU)",
+                    )));
+                }
+                let mut c =
+                    Contender::fuzzy(&name, self.alpha.unwrap_or(1.0), gains).map_err(prefixed)?;
+                c.system = self.system.clone();
+                Ok(c)
             }
+            "pid" if self.system.is_some() => Err(ParamError::formatted(
+                format!("{what}.system"),
+                "a fuzzy system".into(),
+                Expected::Custom("is flown by the fuzzy PID only, not by the PID".into()),
+            )),
             "pid" => {
                 let (a, b, c) = self.pid_gains.unwrap_or(DEFAULT_PID_GAINS);
                 crate::control::Pid::new(a, b, c, base.options).map_err(prefixed)?;

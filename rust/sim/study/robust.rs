@@ -215,6 +215,7 @@ impl Class {
             axis: AxisKind::Fuzzy,
             fou: Fou::new_unchecked(alpha, alpha),
             gains: CALIBRATED.gains,
+            system: None,
         };
         match self {
             Class::Paper(i) => {
@@ -359,6 +360,7 @@ pub fn at_alpha(c: &Contender, alpha: f64, slope_matched: bool) -> Result<Conten
             kb: c.gains.kb * k,
             ..c.gains
         },
+        system: None,
     })
 }
 
@@ -396,6 +398,7 @@ mod tests {
                 axis: AxisKind::Fuzzy,
                 fou: Fou::new(alpha, alpha).unwrap(),
                 gains,
+                system: None,
             };
             let AxisKind::Pid { kp, ki, kd } = linear_null(&c).axis else {
                 panic!()

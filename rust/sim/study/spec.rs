@@ -2,7 +2,7 @@
 use nalgebra::Vector3;
 
 use super::{Preset, Setting, PAPER_SETTINGS, PRESETS};
-use crate::control::{AxisOptions, FpidGains, GeometricGains, Law, Pid};
+use crate::control::{AxisOptions, FpidGains, GeometricGains, Law, Pid, SystemMap};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::reference::{Reference, ReferenceKind, PAPER_HOVER_TIME, PAPER_WAYPOINTS};
@@ -148,6 +148,9 @@ pub struct FlightSpec {
     pub options: AxisOptions,
     /// The fuzzy PID's law: the paper's definition (default) or the authors' ROS node's.
     pub law: Law,
+    /// A two-input system of [`crate::fls`] flown by the fuzzy PID in place of Table I (its
+    /// `fou` and `law` then unused); `None`: Table I with the spec's FOU and law.
+    pub system: Option<SystemMap>,
     /// The course flown.
     pub course: Course,
     /// Rates of the loop.
@@ -191,6 +194,7 @@ impl FlightSpec {
             gains: preset.gains,
             options: AxisOptions::default(),
             law: Law::Paper,
+            system: None,
             course: Course {
                 kind: preset.kind,
                 ..Course::default()
@@ -308,6 +312,13 @@ impl FlightSpec {
         self.metrics.validate()?;
         if let AxisKind::Pid { kp, ki, kd } = self.axis {
             Pid::new(kp, ki, kd, self.options)?;
+            if self.system.is_some() {
+                return Err(ParamError::formatted(
+                    "system",
+                    "a fuzzy system".into(),
+                    Expected::Custom("is flown by the fuzzy PID only, not by the PID".into()),
+                ));
+            }
         }
         FpidGains::new(self.gains.kp, self.gains.kd, self.gains.ka, self.gains.kb)?;
         self.vehicle.validate()?;

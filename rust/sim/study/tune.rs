@@ -27,7 +27,7 @@ use super::montecarlo::{Contender, Reader, RecordError, Writer};
 use super::optim::{nelder_mead, Minimum};
 use super::spec::{AxisKind, FlightSpec};
 use crate::check;
-use crate::control::FpidGains;
+use crate::control::{FpidGains, SystemMap};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
 use crate::random::SplitMix64;
@@ -293,6 +293,8 @@ struct Problem<'a> {
     options: &'a TuneOptions,
     cancel: &'a Cancel,
     name: &'a str,
+    /// The start's system, flown at every point (fuzzy kinds).
+    system: Option<SystemMap>,
 }
 
 impl Problem<'_> {
@@ -313,6 +315,7 @@ impl Problem<'_> {
                         ka: g(2),
                         kb: g(3),
                     },
+                    system: self.system.clone(),
                 }
             }
         }
@@ -409,6 +412,17 @@ fn setup<'a>(
     for s in scenarios {
         s.validate()?;
     }
+    if let (TuneKind::Fuzzy { alpha: None }, Some(_)) = (kind, &start.system) {
+        return Err(ParamError::formatted(
+            "free_alpha",
+            "True".into(),
+            Expected::Custom(
+                "has no meaning for a controller with a system (its sets carry their own FOU)"
+                    .into(),
+            ),
+        )
+        .into());
+    }
     if let TuneKind::Fuzzy { alpha: Some(a) } = kind {
         Fou::new(a, a)
             .map_err(|e| ParamError::new("alpha", a, Expected::Custom(e.to_string().into())))?;
@@ -430,6 +444,7 @@ fn setup<'a>(
         options,
         cancel,
         name,
+        system: start.system.clone(),
     };
     let mut x0: Vec<f64> = match (kind, start.axis) {
         (TuneKind::Pid, AxisKind::Pid { kp, ki, kd }) => vec![kp, ki, kd],
