@@ -122,7 +122,8 @@ pub struct Fpid {
     fou: Fou,
     options: AxisOptions,
     law: Law,
-    system: Option<SystemMap>,
+    /// Boxed: the position loop holds three controllers by value, mostly without a system.
+    system: Option<Box<SystemMap>>,
     state: AxisState,
 }
 
@@ -153,12 +154,15 @@ impl Fpid {
     /// This controller with `system`'s map in place of Table I's (`None`: the law's); the
     /// FOU and the law are then unused. Its state is kept.
     pub fn with_system(self, system: Option<SystemMap>) -> Self {
-        Fpid { system, ..self }
+        Fpid {
+            system: system.map(Box::new),
+            ..self
+        }
     }
 
     /// The system flown in place of Table I, if any.
     pub fn system(&self) -> Option<&SystemMap> {
-        self.system.as_ref()
+        self.system.as_deref()
     }
 
     /// The type-1 baseline: the same structure with `alpha1 = alpha2 = 1`.
