@@ -163,3 +163,19 @@ def test_the_command_line_runs_a_sweep_on_a_scheduler_and_on_jobs(dask_client, t
         outs[name] = json.loads(path.read_text())
     assert outs["dask"] == outs["local"] == outs["jobs"]
     assert cli.main(["sweep", "--jobs", "2", "--scheduler", "tcp://nowhere:1"]) == 2
+
+
+@pytest.mark.slow
+def test_a_contender_with_a_system_on_a_dask_cluster_gives_the_local_result(dask_client):
+    from it2fpid import fls
+
+    npz = {k: fls.gauss(m, (0.3, 0.5)) for k, m in (("N", -1), ("Z", 0), ("P", 1))}
+    rules = [
+        f"if s1 is {a} and s2 is {b} then phi = {max(-1, min(1, i + j - 2))}"
+        for j, b in enumerate("NZP")
+        for i, a in enumerate("NZP")
+    ]
+    c = [{"name": "gauss", "system": fls.TSK({"s1": npz, "s2": npz}, rules)}, "PS-2"]
+    local = it2fpid.montecarlo(c, 4, **MC)
+    assert isinstance(local["controllers"][0]["system"], fls.TSK)
+    assert it2fpid.montecarlo(c, 4, executor=dask_client, chunk_size=2, **MC) == local

@@ -7,6 +7,8 @@ import numpy as np
 import numpy.typing as npt
 from numpy.typing import ArrayLike, NDArray
 
+from .fls import TSK
+
 # a numpy scalar for scalar inputs, an ndarray otherwise (ufunc convention)
 FloatOut = np.float64 | npt.NDArray[np.float64]
 IntOut = np.int8 | npt.NDArray[np.int8]
@@ -1434,6 +1436,7 @@ class ControllerSetting(TypedDict, total=False):
     ka: float
     kb: float  # FPID gains (default: the preset's)
     pid_gains: tuple[float, float, float]  # (kp, ki, kd) of the PID ((1, 0, 0))
+    system: TSK  # a two-input fls system flown in place of Table I (no ``alpha`` then)
 
 class Stat(TypedDict):
     n: int  # runs where the quantity is defined
@@ -1600,8 +1603,8 @@ class Flight(TypedDict):
     reference: _F  # (n, 3) [m]
     metrics: Metrics
     effort: Effort
-    alpha1: float
-    alpha2: float
+    alpha1: float | None  # None when a ``system`` was flown
+    alpha2: float | None
     kp: float
     kd: float
     ka: float
@@ -1722,9 +1725,10 @@ def dryden_gusts(
     """
 
 def fly(
-    alpha1: float,
-    alpha2: float,
+    alpha1: float | None = None,
+    alpha2: float | None = None,
     *,
+    system: TSK | None = None,
     preset: Literal["normalised", "calibrated", "saturated"] | None = None,
     metrics: str | MetricDefinitions | None = None,
     kp: float | None = None,
@@ -1758,7 +1762,14 @@ def fly(
     Parameters
     ----------
     alpha1, alpha2 : float
-        The FOU parameters of eq. (10), each in (0, 1] (1, 1: the type-1 FPID).
+        The FOU parameters of eq. (10), each in (0, 1] (1, 1: the type-1 FPID). Required
+        unless ``system`` is given, and not given with it.
+    system : it2fpid.fls.TSK, optional
+        Any two-input, one-output interval type-2 system flown in place of Table I: its first
+        input is ``sigma1 = sat(kp e)``, its second ``sigma2 = sat(kd de)`` (both on [-1, 1]),
+        its output phi (by the system's own reducer); the rest of Fig. 2 is unchanged. It must
+        give a finite output on a 41 x 41 grid of [-1, 1]^2 (``ValueError`` naming
+        ``system`` otherwise); ``law`` is then unused.
     preset : str, optional
         A named setup of the paper's flight (gains, reference and metric definitions), one of
         ``PRESETS``: ``"normalised"`` (default), ``"calibrated"`` or ``"saturated"``. Applied
@@ -1836,8 +1847,8 @@ def fly(
         The log (``t``, ``position``, ``velocity``, ``rotation``, ``angular_velocity``,
         ``rotor_speeds``, ``rotor_commands``, ``desired_velocity``, ``desired_yaw``, numpy
         arrays), ``commands`` (the velocity commands), ``reference`` (n, 3) [m],
-        ``metrics`` (Table II's quantities and the per-step events), ``alpha1``, ``alpha2``,
-        ``kp``, ``kd``, ``ka``, ``kb``.
+        ``metrics`` (Table II's quantities and the per-step events), ``alpha1``, ``alpha2``
+        (None when a ``system`` was flown), ``kp``, ``kd``, ``ka``, ``kb``.
 
     Raises
     ------
@@ -1851,6 +1862,14 @@ def fly(
     >>> f = it2fpid.fly(0.5, 0.5, n_waypoints=2)
     >>> f["metrics"]["stable"]
     True
+    >>> from it2fpid import fls
+    >>> npz = {"N": fls.gauss(-1, (0.3, 0.5)), "Z": fls.gauss(0, (0.3, 0.5)),
+    ...        "P": fls.gauss(1, (0.3, 0.5))}
+    >>> rules = [f"if s1 is {a} and s2 is {b} then phi = {max(-1, min(1, i + j - 2))}"
+    ...          for j, b in enumerate("NZP") for i, a in enumerate("NZP")]
+    >>> g = it2fpid.fly(system=fls.TSK({"s1": npz, "s2": npz}, rules), n_waypoints=2)
+    >>> g["metrics"]["stable"], g["alpha1"]
+    (True, None)
     """
 
 @overload
@@ -2214,8 +2233,9 @@ def montecarlo(
         The controllers compared, each a name of ``CONTROLLERS`` (``"PS-1"``, ``"PS-2"``,
         ``"PS-3"``, ``"T1"``, ``"PID"``: the fuzzy ones with this call's gains) or a dict
         (``name``, ``controller`` ``"fpid"`` or ``"pid"``, ``alpha``, ``kp``, ``kd``,
-        ``ka``, ``kb``, ``pid_gains``); names must differ. Default (None): all of
-        ``CONTROLLERS``.
+        ``ka``, ``kb``, ``pid_gains``, ``system``: an ``it2fpid.fls.TSK`` of two inputs and
+        one output the FPID flies in place of Table I, as ``fly``'s ``system``); names must
+        differ. Default (None): all of ``CONTROLLERS``.
     n_runs : int, optional
         Runs per controller, >= 1 (at most 10,000,000 flights in all). Default (None): 100.
     wind : str or WindSpec, optional
@@ -2395,7 +2415,8 @@ def tune(
         The controller whose gains start the search: a name of ``CONTROLLERS`` or a dict
         (as an item of ``montecarlo``'s ``controllers``). Default (None): ``"PS-2"``.
     free_alpha : bool, default False
-        Search the FPID's ``alpha1 = alpha2`` too (else it stays the controller's).
+        Search the FPID's ``alpha1 = alpha2`` too (else it stays the controller's); not for
+        a controller with a ``system`` (``ValueError`` naming ``free_alpha``).
     budget : int, optional
         Flights the search may fly, at least 10 per chain and at most 1,000,000. Default
         (None): 1200.
@@ -2859,6 +2880,7 @@ class _FlsSet:
 
 @final
 class _FlsTsk:
+    def __eq__(self, value: object, /) -> bool: ...
     def __new__(
         cls,
         inputs: list[tuple[str, list[tuple[str, _FlsSet]]]],

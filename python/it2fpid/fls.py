@@ -16,6 +16,8 @@ points at once, without the GIL.
   ``.t2fis`` of the IT2-FLS toolbox for MATLAB (Taskin and Kumbasar), parsed and written in
   Rust; a system written and read gives the same outputs, bit for bit.
 
+A two-input, one-output :class:`TSK` flies as the fuzzy PID's map in place of Table I:
+``it2fpid.fly(system=...)``, and a ``"system"`` in a controller of ``montecarlo`` and ``tune``.
 Mamdani systems are not in this module yet. Plots of a system's sets and output surface are
 :func:`it2fpid.plots.fls_sets` and :func:`it2fpid.plots.fls_surface`.
 """
@@ -837,6 +839,13 @@ class TSK:
         # the rules as text: index rows are written out when the system is built
         kwargs = {"t_norm": self._t_norm, "reducer": self._reducer, "bmm": self._bmm}
         return (_remake_tsk, (self._sets, list(self._rules), kwargs))
+
+    def __eq__(self, other: object) -> bool:
+        # the same system (inputs, sets, rules, t-norm, reducer): a study's report that
+        # carries one compares equal to the same study's
+        return isinstance(other, TSK) and self._inner == other._inner
+
+    __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return repr(self._inner)

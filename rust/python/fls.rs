@@ -3,11 +3,14 @@
 //! gives the public API over them. Conversion only: the shapes, checks, rule grammar,
 //! reducers and file formats are the core's.
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use std::sync::Arc;
+
+use pyo3::exceptions::{PyAttributeError, PyValueError};
 use pyo3::prelude::*;
 
 use super::arrays::{array_to_py, maybe_detach, run_sized, try_vec};
-use super::errors::Wrap;
+use super::errors::{type_error, Wrap};
+use crate::control::SystemMap;
 use crate::elementwise::MAX_ELEMENTS;
 use crate::fls::files::Format;
 use crate::fls::sets::Kind;
@@ -328,6 +331,13 @@ impl PyFlsTsk {
         array_to_py(py, &shape, out)
     }
 
+    /// The same system: inputs, sets, rules, t-norm and reducer.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyFlsTsk>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
     fn __repr__(&self) -> String {
         let names: Vec<&str> = self
             .inner
@@ -392,7 +402,12 @@ pub fn _fls_read(
     format: &Bound<'_, PyAny>,
 ) -> PyResult<(PyFlsTsk, Vec<InputOut>, Vec<String>)> {
     let format: Format = Wrap::arg(format, "format")?;
-    let tsk = crate::fls::files::read(data, format)?;
+    Ok(parts(crate::fls::files::read(data, format)?))
+}
+
+/// What `it2fpid.fls._from_core` wraps into an `fls.TSK`: the system, its inputs' sets and
+/// its rules as text.
+fn parts(tsk: Tsk) -> (PyFlsTsk, Vec<InputOut>, Vec<String>) {
     let inputs = tsk
         .inputs()
         .iter()
@@ -406,7 +421,43 @@ pub fn _fls_read(
         })
         .collect();
     let rules = tsk.rule_texts();
-    Ok((PyFlsTsk { inner: tsk }, inputs, rules))
+    (PyFlsTsk { inner: tsk }, inputs, rules)
+}
+
+/// A fuzzy PID's system (`system=` of `fly`, a controller's `"system"`): an `fls.TSK` or the
+/// core system it wraps, as a [`SystemMap`]; errors name `{prefix}system`.
+pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemMap> {
+    let name = format!("{prefix}system");
+    let core = match v.cast::<PyFlsTsk>() {
+        Ok(t) => t.clone(),
+        Err(_) => match v.getattr("_inner") {
+            Ok(i) if i.is_instance_of::<PyFlsTsk>() => i.cast_into::<PyFlsTsk>()?,
+            Err(e) if !e.is_instance_of::<PyAttributeError>(v.py()) => return Err(e),
+            _ => {
+                return Err(type_error(
+                    &name,
+                    v,
+                    "an it2fpid.fls.TSK of two inputs and one output",
+                ))
+            }
+        },
+    };
+    SystemMap::new(Arc::new(core.get().inner.clone()))
+        .map_err(|e| e.prefixed(prefix).into())
+}
+
+/// A fuzzy PID's system back as an `fls.TSK` (a controller setting of a study's report).
+impl<'py> IntoPyObject<'py> for SystemMap {
+    type Target = PyAny;
+    type Output = Bound<'py, PyAny>;
+    type Error = PyErr;
+
+    fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let parts = parts(Tsk::clone(self.system()));
+        py.import("it2fpid.fls")?
+            .getattr("_from_core")?
+            .call1(parts)
+    }
 }
 
 /// `system` as the text of a file of format `format`.

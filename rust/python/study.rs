@@ -344,8 +344,8 @@ struct FlightOut {
     reference: Vec<f64>,
     metrics: MetricsReport,
     effort: crate::sim::metrics::Effort,
-    alpha1: f64,
-    alpha2: f64,
+    alpha1: Option<f64>,
+    alpha2: Option<f64>,
     kp: f64,
     kd: f64,
     ka: f64,
@@ -363,8 +363,9 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
         reference: f.reference,
         metrics,
         effort: f.effort,
-        alpha1: spec.fou.alpha1(),
-        alpha2: spec.fou.alpha2(),
+        // a system's sets carry their own FOU
+        alpha1: spec.system.is_none().then(|| spec.fou.alpha1()),
+        alpha2: spec.system.is_none().then(|| spec.fou.alpha2()),
         kp: g.kp,
         kd: g.kd,
         ka: g.ka,
@@ -378,11 +379,42 @@ fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<B
 flight_function! {
     pub fn fly<'py>(
         py: Python<'py>,
-        alpha1: &Bound<'py, PyAny>,
-        alpha2: &Bound<'py, PyAny>,
-    ) signature (alpha1, alpha2, *,) flight kw -> PyResult<Bound<'py, PyDict>> {
-        f64_args!(alpha1, alpha2);
-        let spec = spec_from(Fou::new(alpha1, alpha2)?, &kw)?;
+        alpha1: Option<&Bound<'py, PyAny>>,
+        alpha2: Option<&Bound<'py, PyAny>>,
+        system: Option<&Bound<'py, PyAny>>,
+    ) signature (alpha1=None, alpha2=None, *, system=None,) flight kw -> PyResult<Bound<'py, PyDict>> {
+        let spec = match system.filter(|s| !s.is_none()) {
+            Some(s) => {
+                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
+                    if let Some(v) = v.filter(|v| !v.is_none()) {
+                        return Err(crate::error::ParamError::formatted(
+                            name,
+                            super::errors::repr(v),
+                            crate::error::Expected::Custom(
+                                "has no meaning with system= (its sets carry their own FOU): \
+                                 leave it out"
+                                    .into(),
+                            ),
+                        )
+                        .into());
+                    }
+                }
+                let system = super::fls::system_arg(s, "")?;
+                let mut spec = spec_from(Fou::type1(), &kw)?;
+                spec.system = Some(system);
+                spec.validate()?;
+                spec
+            }
+            None => {
+                let (Some(alpha1), Some(alpha2)) = (alpha1, alpha2) else {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(
+                        "fly() missing a required argument: give alpha1 and alpha2, or system=",
+                    ));
+                };
+                f64_args!(alpha1, alpha2);
+                spec_from(Fou::new(alpha1, alpha2)?, &kw)?
+            }
+        };
         let flight = interruptible(py, |c| study::fly_until(&spec, &|| c.is_cancelled()))??;
         flight_dict(py, flight, &spec)
     }

@@ -19,7 +19,7 @@ use crate::sim::study::{
 
 dict_fields! {
     /// A controller setting as a dict (`controllers=` items, `controller=` of `tune`).
-    SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains }
+    SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains, system }
 }
 
 /// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`, read
@@ -56,6 +56,11 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
                 )?;
                 PyResult::Ok((a, b, c))
             })
+            .transpose()?,
+        system: d
+            .system
+            .as_ref()
+            .map(|v| super::fls::system_arg(v, &format!("{what}.")))
             .transpose()?,
     };
     Ok(spec.contender(&what, k, base)?)

@@ -376,6 +376,16 @@ pub enum ControllerSetting {
         ka: f64,
         kb: f64,
     },
+    /// A fuzzy PID on an [`crate::fls`] system, `controller` "fpid", its gains and system.
+    System {
+        name: String,
+        controller: &'static str,
+        system: SystemMap,
+        kp: f64,
+        kd: f64,
+        ka: f64,
+        kb: f64,
+    },
     /// A PID, `controller` "pid", `pid_gains` `(kp, ki, kd)`.
     Pid {
         name: String,
@@ -387,8 +397,17 @@ pub enum ControllerSetting {
 impl Contender {
     /// This controller as a setting.
     pub fn setting(&self) -> ControllerSetting {
-        match self.axis {
-            AxisKind::Fuzzy => ControllerSetting::Fuzzy {
+        match (self.axis, &self.system) {
+            (AxisKind::Fuzzy, Some(system)) => ControllerSetting::System {
+                name: self.name.clone(),
+                controller: "fpid",
+                system: system.clone(),
+                kp: self.gains.kp,
+                kd: self.gains.kd,
+                ka: self.gains.ka,
+                kb: self.gains.kb,
+            },
+            (AxisKind::Fuzzy, None) => ControllerSetting::Fuzzy {
                 name: self.name.clone(),
                 controller: "fpid",
                 alpha: self.fou.alpha1(),
@@ -397,7 +416,7 @@ impl Contender {
                 ka: self.gains.ka,
                 kb: self.gains.kb,
             },
-            AxisKind::Pid { kp, ki, kd } => ControllerSetting::Pid {
+            (AxisKind::Pid { kp, ki, kd }, _) => ControllerSetting::Pid {
                 name: self.name.clone(),
                 controller: "pid",
                 pid_gains: (kp, ki, kd),

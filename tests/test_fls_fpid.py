@@ -1,0 +1,114 @@
+"""A fuzzy PID on any two-input ``it2fpid.fls`` system: ``fly(system=)``, a ``"system"`` in a
+controller of ``montecarlo`` and ``tune``, and what cannot be one refused by name."""
+
+from __future__ import annotations
+
+import pickle
+
+import pytest
+
+import it2fpid
+from it2fpid import fls
+
+INF = float("inf")
+
+
+def table1(alpha: float) -> fls.TSK:
+    """Table I through ``fls``: N, Z, P triangles (shoulders outside), lower = alpha * upper."""
+    npz = {
+        "N": fls.tri(-INF, -1, 0, alpha=alpha),
+        "Z": fls.tri(-1, 0, 1, alpha=alpha),
+        "P": fls.tri(0, 1, INF, alpha=alpha),
+    }
+    rules = [
+        f"if s1 is {a} and s2 is {b} then phi = {max(-1, min(1, i + j - 2))}"
+        for j, b in enumerate("NZP")
+        for i, a in enumerate("NZP")
+    ]
+    return fls.TSK({"s1": npz, "s2": npz}, rules)
+
+
+def gaussian() -> fls.TSK:
+    """Table I's rules on Gaussian sets of uncertain standard deviation."""
+    npz = {k: fls.gauss(m, (0.3, 0.5)) for k, m in (("N", -1), ("Z", 0), ("P", 1))}
+    rules = [
+        f"if s1 is {a} and s2 is {b} then phi = {max(-1, min(1, i + j - 2))}"
+        for j, b in enumerate("NZP")
+        for i, a in enumerate("NZP")
+    ]
+    return fls.TSK({"s1": npz, "s2": npz}, rules)
+
+
+def test_table1_through_fls_flies_the_papers_controller() -> None:
+    # PS-2 and PS-3: the default preset's PS-1 is sensitive to rounding (rust/tests/fls_fpid.rs)
+    for alpha in (0.5, 0.9):
+        a = it2fpid.fly(alpha, alpha, n_waypoints=3)
+        b = it2fpid.fly(system=table1(alpha), n_waypoints=3)
+        assert b["alpha1"] is None and b["alpha2"] is None
+        ea, eb = a["metrics"]["error"], b["metrics"]["error"]
+        assert abs(ea - eb) <= 1e-9 * ea, (alpha, ea, eb)
+
+
+def test_a_gaussian_system_flies_and_flies_otherwise() -> None:
+    a = it2fpid.fly(0.5, 0.5, n_waypoints=3)
+    g = it2fpid.fly(system=gaussian(), n_waypoints=3)
+    assert g["metrics"]["stable"]
+    assert abs(g["metrics"]["error"] - a["metrics"]["error"]) > 1e-3 * a["metrics"]["error"]
+
+
+def test_fly_refuses_what_is_not_a_fuzzy_pid_naming_the_parameter() -> None:
+    with pytest.raises(TypeError, match="alpha1 and alpha2, or system="):
+        it2fpid.fly()
+    with pytest.raises(ValueError, match="alpha1"):
+        it2fpid.fly(0.5, None, system=table1(0.5))
+    with pytest.raises(TypeError, match="system must be an it2fpid.fls.TSK"):
+        it2fpid.fly(system="table1")
+    npz = {"N": fls.tri(-INF, -1, 0), "P": fls.tri(0, 1, INF)}
+    three = fls.TSK({"a": npz, "b": npz, "c": npz}, ["if a is N then phi = -1"])
+    with pytest.raises(ValueError, match="system.*3 inputs"):
+        it2fpid.fly(system=three)
+    gap = fls.TSK({"s1": npz, "s2": npz}, ["if s1 is N then phi = -1"])
+    with pytest.raises(ValueError, match=r"system.*\(0, -1\)"):
+        it2fpid.fly(system=gap)
+    with pytest.raises(ValueError, match="system.*not by the PID"):
+        it2fpid.fly(system=table1(0.5), controller="pid")
+
+
+def test_a_montecarlo_contender_flies_its_system_and_its_setting_reads_back() -> None:
+    kw = dict(wind="light", n_waypoints=2, seed=3, parallel=False)
+    g = {"name": "gauss", "system": gaussian()}
+    r = it2fpid.montecarlo(["PS-2", g], 2, **kw)
+    setting = r["controllers"][1]
+    assert setting["name"] == "gauss" and isinstance(setting["system"], fls.TSK)
+    assert "alpha" not in setting
+    again = it2fpid.montecarlo([setting], 2, **kw)
+    assert [x["error"] for x in again["runs"]] == [x["error"] for x in r["runs"][2:]]
+    # the same system as Table I at PS-2's FOU is PS-2, to rounding
+    t = it2fpid.montecarlo(["PS-2", {"name": "t", "system": table1(0.5)}], 2, **kw)
+    for a, b in zip(t["runs"][:2], t["runs"][2:]):
+        assert abs(a["error"] - b["error"]) <= 1e-9 * a["error"]
+    with pytest.raises(ValueError, match=r"controllers\[0\]\.system.*not by the PID"):
+        it2fpid.montecarlo([{"controller": "pid", "system": gaussian()}], 1, **kw)
+    with pytest.raises(ValueError, match=r"controllers\[0\]\.alpha"):
+        it2fpid.montecarlo([{"alpha": 0.5, "system": gaussian()}], 1, **kw)
+    with pytest.raises(TypeError, match=r"controllers\[0\]\.system"):
+        it2fpid.montecarlo([{"system": 1.0}], 1, **kw)
+
+
+def test_tune_keeps_the_system_and_refuses_a_free_alpha() -> None:
+    start = {"name": "gauss", "system": gaussian()}
+    with pytest.raises(ValueError, match="free_alpha"):
+        it2fpid.tune(start, free_alpha=True, budget=40, n_waypoints=2)
+    r = it2fpid.tune(start, budget=12, chains=1, n_waypoints=2, parallel=False)
+    c = r["controller"]
+    assert isinstance(c["system"], fls.TSK) and c["name"] == "gauss"
+    # the tuned setting is a controllers= item that flies its system
+    m = it2fpid.montecarlo([c], 1, n_waypoints=2, parallel=False)
+    assert m["runs"][0]["error"] is not None
+
+
+def test_a_system_setting_pickles() -> None:
+    r = it2fpid.montecarlo([{"name": "g", "system": gaussian()}], 1, n_waypoints=2)
+    s = pickle.loads(pickle.dumps(r["controllers"][0]))
+    x = [[0.3, -0.2], [0.9, 0.1]]
+    assert list(s["system"].evaluate(x)) == list(gaussian().evaluate(x))
