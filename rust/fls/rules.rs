@@ -400,8 +400,24 @@ fn consequent_text(c: &Consequent, inputs: &[(String, Vec<String>)]) -> String {
 /// names, `outputs` the output names; both must be names of the grammar.
 pub fn render(rule: &Rule, names: &Names<'_>, outputs: &[String]) -> String {
     let inputs = names.inputs;
-    let clauses: Vec<String> = rule
-        .clauses
+    let then: Vec<String> = rule
+        .consequents
+        .iter()
+        .zip(outputs)
+        .map(|(c, o)| format!("{o} = {}", consequent_text(c, inputs)))
+        .collect();
+    rule_text(&rule.clauses, rule.connective, rule.weight, inputs, &then)
+}
+
+/// `if <clauses> then <then> [with w]`.
+fn rule_text(
+    clauses: &[Clause],
+    connective: Connective,
+    weight: f64,
+    inputs: &[(String, Vec<String>)],
+    then: &[String],
+) -> String {
+    let clauses: Vec<String> = clauses
         .iter()
         .map(|c| {
             let (input, sets) = &inputs[c.input];
@@ -409,19 +425,13 @@ pub fn render(rule: &Rule, names: &Names<'_>, outputs: &[String]) -> String {
             format!("{input} is {not}{}", sets[c.set])
         })
         .collect();
-    let joint = match rule.connective {
+    let joint = match connective {
         Connective::And => " and ",
         Connective::Or => " or ",
     };
-    let then: Vec<String> = rule
-        .consequents
-        .iter()
-        .zip(outputs)
-        .map(|(c, o)| format!("{o} = {}", consequent_text(c, inputs)))
-        .collect();
     let mut text = format!("if {} then {}", clauses.join(joint), then.join(", "));
-    if rule.weight.to_bits() != 1f64.to_bits() {
-        text.push_str(&format!(" with {}", number_text(rule.weight)));
+    if weight.to_bits() != 1f64.to_bits() {
+        text.push_str(&format!(" with {}", number_text(weight)));
     }
     text
 }
@@ -460,26 +470,7 @@ fn parse_one(text: &str, names: &Names<'_>) -> Result<Parsed, String> {
         len: text.chars().count(),
         names,
     };
-    p.expect_keyword("if")?;
-    let mut clauses = vec![p.clause()?];
-    let mut connective = None;
-    loop {
-        let c = match p.peek() {
-            Some(t) if keyword(t, "and") => Connective::And,
-            Some(t) if keyword(t, "or") => Connective::Or,
-            _ => break,
-        };
-        if connective.is_some_and(|k| k != c) {
-            return Err(format!(
-                "\"and\" and \"or\" mixed at {}: one connective per rule",
-                p.at()
-            ));
-        }
-        connective = Some(c);
-        p.pos += 1;
-        clauses.push(p.clause()?);
-    }
-    p.expect_keyword("then")?;
+    let (clauses, connective) = p.condition()?;
     let mut assignments: Vec<(String, Consequent)> = Vec::new();
     loop {
         let (at, out) = p.name("an output")?;
@@ -497,23 +488,151 @@ fn parse_one(text: &str, names: &Names<'_>) -> Result<Parsed, String> {
             break;
         }
     }
-    let mut weight = 1.0;
-    if p.peek().is_some_and(|t| keyword(t, "with")) {
-        p.pos += 1;
-        weight = p.number()?;
-        if !(0.0..=1.0).contains(&weight) {
-            return Err(format!("weight {weight:?} must be in [0, 1]"));
-        }
-    }
-    if p.peek().is_some() {
-        return p.err("the end of the rule");
-    }
+    let weight = p.weight()?;
     Ok(Parsed {
         clauses,
-        connective: connective.unwrap_or(Connective::And),
+        connective,
         weight,
         assignments,
     })
+}
+
+impl Parser<'_> {
+    /// `"if" condition "then"`: the clauses and their connective (`and` for one clause).
+    fn condition(&mut self) -> Result<(Vec<Clause>, Connective), String> {
+        self.expect_keyword("if")?;
+        let mut clauses = vec![self.clause()?];
+        let mut connective = None;
+        loop {
+            let c = match self.peek() {
+                Some(t) if keyword(t, "and") => Connective::And,
+                Some(t) if keyword(t, "or") => Connective::Or,
+                _ => break,
+            };
+            if connective.is_some_and(|k| k != c) {
+                return Err(format!(
+                    "\"and\" and \"or\" mixed at {}: one connective per rule",
+                    self.at()
+                ));
+            }
+            connective = Some(c);
+            self.pos += 1;
+            clauses.push(self.clause()?);
+        }
+        self.expect_keyword("then")?;
+        Ok((clauses, connective.unwrap_or(Connective::And)))
+    }
+
+    /// `["with" number]` and the end of the rule: the weight (1 by default).
+    fn weight(&mut self) -> Result<f64, String> {
+        let mut weight = 1.0;
+        if self.peek().is_some_and(|t| keyword(t, "with")) {
+            self.pos += 1;
+            weight = self.number()?;
+            if !(0.0..=1.0).contains(&weight) {
+                return Err(format!("weight {weight:?} must be in [0, 1]"));
+            }
+        }
+        if self.peek().is_some() {
+            return self.err("the end of the rule");
+        }
+        Ok(weight)
+    }
+}
+
+/// A Mamdani rule: clauses, their connective, a weight and, per output it names, one of that
+/// output's sets (`then u is HIGH`); an output it leaves out gets nothing from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetRule {
+    /// The clauses (inputs left out are don't-cares); at least one.
+    pub clauses: Vec<Clause>,
+    /// How they combine.
+    pub connective: Connective,
+    /// In [0, 1].
+    pub weight: f64,
+    /// `(output, set)` indices, at most one per output, at least one.
+    pub consequents: Vec<(usize, usize)>,
+}
+
+/// Parse Mamdani rules (`if e is N and de is Z then u is NEG, v is POS with 0.5`: the
+/// grammar above with `assignment := output "is" set`) against the inputs' and the outputs'
+/// names. A rule that does not parse or names an unknown input, output or set is a
+/// [`FlsError::Rule`] naming it and the place.
+pub fn parse_set_rules(
+    texts: &[&str],
+    names: &Names<'_>,
+    outputs: &Names<'_>,
+) -> Result<Vec<SetRule>, FlsError> {
+    texts
+        .iter()
+        .enumerate()
+        .map(|(i, text)| {
+            parse_set_rule(text, names, outputs).map_err(|message| FlsError::Rule {
+                index: i,
+                text: (*text).to_owned(),
+                message,
+            })
+        })
+        .collect()
+}
+
+fn parse_set_rule(text: &str, names: &Names<'_>, outputs: &Names<'_>) -> Result<SetRule, String> {
+    let toks = tokens(text)?;
+    let mut p = Parser {
+        toks,
+        pos: 0,
+        len: text.chars().count(),
+        names,
+    };
+    let (clauses, connective) = p.condition()?;
+    let mut consequents: Vec<(usize, usize)> = Vec::new();
+    loop {
+        let (at, out) = p.name("an output")?;
+        let Some(o) = outputs.inputs.iter().position(|(n, _)| *n == out) else {
+            let known: Vec<&str> = outputs.inputs.iter().map(|(n, _)| n.as_str()).collect();
+            return Err(format!(
+                "unknown output {out:?} at {at} (outputs: {known:?})"
+            ));
+        };
+        if consequents.iter().any(|&(k, _)| k == o) {
+            return Err(format!("output {out:?} assigned twice (at {at})"));
+        }
+        p.expect_keyword("is")?;
+        let (at, set) = p.name("a set")?;
+        let sets = &outputs.inputs[o].1;
+        let Some(k) = sets.iter().position(|n| *n == set) else {
+            return Err(format!(
+                "unknown set {set:?} of output {out:?} at {at} (sets: {sets:?})"
+            ));
+        };
+        consequents.push((o, k));
+        if !p.sym(',') {
+            break;
+        }
+    }
+    let weight = p.weight()?;
+    Ok(SetRule {
+        clauses,
+        connective,
+        weight,
+        consequents,
+    })
+}
+
+/// A Mamdani rule as text that [`parse_set_rules`] reads back into the same rule.
+pub fn render_set_rule(rule: &SetRule, names: &Names<'_>, outputs: &Names<'_>) -> String {
+    let then: Vec<String> = rule
+        .consequents
+        .iter()
+        .map(|&(o, k)| format!("{} is {}", outputs.inputs[o].0, outputs.inputs[o].1[k]))
+        .collect();
+    rule_text(
+        &rule.clauses,
+        rule.connective,
+        rule.weight,
+        names.inputs,
+        &then,
+    )
 }
 
 /// Parse rules against the inputs' names; returns the rules and the output names (in order of

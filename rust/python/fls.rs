@@ -442,8 +442,7 @@ pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemM
             }
         },
     };
-    SystemMap::new(Arc::new(core.get().inner.clone()))
-        .map_err(|e| e.prefixed(prefix).into())
+    SystemMap::new(Arc::new(core.get().inner.clone())).map_err(|e| e.prefixed(prefix).into())
 }
 
 /// A fuzzy PID's system back as an `fls.TSK` (a controller setting of a study's report).
