@@ -10,7 +10,8 @@ points at once, without the GIL.
   ``alpha=`` (the seed paper's ``lower = alpha * upper``); without any, a type-1 set.
   :func:`pair` pairs any two type-1 MFs. Each set is callable: ``s(x) -> (lower, upper)``.
 * Systems: :class:`TSK`, any number of inputs and outputs, order-0 or order-1, crisp or
-  interval consequents, rules as text or index rows.
+  interval consequents, rules as text or index rows; :class:`Mamdani`, IT2 output sets
+  (centroid on stated samples, centre of sets, height).
 * Reducers: :func:`reduce` on firing intervals; the names in :data:`REDUCERS`.
 * Files: :func:`read` and :func:`write` of MATLAB's ``.fis`` (type-1 Sugeno) and the
   ``.t2fis`` of the IT2-FLS toolbox for MATLAB (Taskin and Kumbasar), parsed and written in
@@ -18,7 +19,7 @@ points at once, without the GIL.
 
 A two-input, one-output :class:`TSK` flies as the fuzzy PID's map in place of Table I:
 ``it2fpid.fly(system=...)``, and a ``"system"`` in a controller of ``montecarlo`` and ``tune``.
-Mamdani systems are not in this module yet. Plots of a system's sets and output surface are
+Plots of a system's sets and output surface are
 :func:`it2fpid.plots.fls_sets` and :func:`it2fpid.plots.fls_surface`.
 """
 
@@ -38,9 +39,11 @@ from . import _core
 
 __all__ = [
     "FORMATS",
+    "METHODS",
     "REDUCERS",
     "T_NORMS",
     "IT2Set",
+    "Mamdani",
     "TSK",
     "gauss",
     "gbell",
@@ -53,13 +56,15 @@ __all__ = [
     "write",
 ]
 
-_REDUCERS, _T_NORMS = _core._fls_names()
+_REDUCERS, _T_NORMS, _METHODS = _core._fls_names()
 #: The type reducers' names: ``exact``, ``km``, ``ekm``, ``iasc``, ``eiasc``, ``wm``, ``nt``,
 #: ``bmm``.
 REDUCERS: tuple[str, ...] = tuple(_REDUCERS)
 #: The t-norms' names: ``product`` (``or`` is the probabilistic sum) and ``min`` (``or`` is
 #: ``max``).
 T_NORMS: tuple[str, ...] = tuple(_T_NORMS)
+#: The methods of a :class:`Mamdani` system: ``centroid``, ``cos`` (centre of sets), ``height``.
+METHODS: tuple[str, ...] = tuple(_METHODS)
 
 #: The file formats of :func:`read` and :func:`write`, by extension: ``fis`` (MATLAB's Fuzzy
 #: Logic Toolbox, type-1 Sugeno) and ``t2fis`` (the IT2-FLS toolbox, interval type-2 Sugeno).
@@ -530,128 +535,10 @@ def _consequent(where: str, c: object) -> str:
     return f"[{_format(lo)}, {_format(hi)}]"
 
 
-class TSK:
-    """An interval type-2 Takagi-Sugeno-Kang fuzzy system.
-
-    Firing intervals by the t-norm (eq. 5 of the seed paper for the product), a type-reduced
-    interval per output by the reducer, the output its midpoint (eq. 11). Order-0 and order-1
-    consequents, crisp or interval, any number of inputs and outputs. Mamdani systems are not
-    in this module yet.
-
-    Parameters
-    ----------
-    inputs : dict of str to dict of str to IT2Set
-        Each input's name and its named sets, in order (index rows count the sets from 1 in
-        this order).
-    rules : sequence of str or of index rows
-        Text rules in the grammar of ``docs/fls.md`` (``"if e is N and de is not P then u = -1
-        with 0.5"``), or index rows ``(i_1, ..., i_n, c_1, ..., c_m[, weight])``: ``i_j`` the
-        1-based set of input ``j``, 0 a don't-care, negative for ``not``; ``c_k`` a number or a
-        ``(left, right)`` pair for each output of ``outputs``; the clauses joined by ``and``.
-    t_norm : {"product", "min"}, optional
-        Keyword only; default "product". ``or`` is its dual (probabilistic sum, max).
-    reducer : str, optional
-        Keyword only; one of :data:`REDUCERS`, default "km".
-    outputs : sequence of str, optional
-        Keyword only. The output names of index rows; default ``("y",)``. Text rules name
-        their outputs themselves.
-    bmm : (float, float), optional
-        Keyword only. ``m`` and ``n`` of the ``bmm`` reducer; default (0.5, 0.5).
-
-    Raises
-    ------
-    TypeError
-        If an argument is of the wrong type.
-    ValueError
-        If a rule does not parse or names an unknown input, set or output (naming the rule and
-        the place), or a name is unknown.
-
-    Examples
-    --------
-    >>> from it2fpid import fls
-    >>> sets = {"N": fls.tri(-2, -1, 0, alpha=0.5), "P": fls.tri(0, 1, 2, alpha=0.5),
-    ...         "Z": fls.tri(-1, 0, 1, alpha=0.5)}
-    >>> tsk = fls.TSK({"e": sets}, ["if e is N then u = -1", "if e is Z then u = 0",
-    ...                             "if e is P then u = 1"])
-    >>> round(float(tsk.evaluate([[0.5]])[0]), 6)
-    0.5
-    """
+class _System:
+    """What :class:`TSK` and :class:`Mamdani` share: the points, the evaluation, the firing."""
 
     __slots__ = ("_inner", "_inputs", "_rules", "_bmm", "_sets", "_t_norm", "_reducer", "_shapes")
-
-    def __init__(
-        self,
-        inputs: Mapping[str, Mapping[str, IT2Set]],
-        rules: Sequence[str | Sequence[Any]],
-        *,
-        t_norm: str = "product",
-        reducer: str = "km",
-        outputs: Sequence[str] = ("y",),
-        bmm: Sequence[Number] = (0.5, 0.5),
-    ) -> None:
-        if not isinstance(inputs, Mapping):
-            raise TypeError(f"inputs must be a dict of input name to dict of sets, got {inputs!r}")
-        spec = []
-        for name, sets in inputs.items():
-            if not isinstance(name, str) or not isinstance(sets, Mapping):
-                raise TypeError(f"inputs[{name!r}] must be a dict of set name to IT2Set")
-            row = []
-            for s, v in sets.items():
-                if not isinstance(s, str) or not isinstance(v, IT2Set):
-                    raise TypeError(f"inputs[{name!r}][{s!r}] must be an IT2Set, got {v!r}")
-                row.append((s, v._inner))
-            spec.append((name, row))
-        if isinstance(rules, str) or not isinstance(rules, Sequence):
-            raise TypeError(f"rules must be a sequence of rules, got {rules!r}")
-        if isinstance(outputs, str) or not all(isinstance(o, str) for o in outputs):
-            raise TypeError(f"outputs must be a sequence of str, got {outputs!r}")
-        texts = [
-            r if isinstance(r, str) else self._row(i, r, spec, list(outputs))
-            for i, r in enumerate(rules)
-        ]
-        red, m, n = _reducer(reducer, bmm)
-        self._inner = _core._FlsTsk(spec, texts, t_norm, red, m, n)
-        self._sets = {name: dict(sets) for name, sets in inputs.items()}
-        self._t_norm = t_norm
-        self._reducer = red
-        self._inputs = tuple(name for name, _ in spec)
-        self._rules = tuple(texts)
-        self._bmm = (m, n)
-        self._shapes = _shapes(len(spec), self._inner)
-
-    @staticmethod
-    def _row(i: int, row: object, spec: list[Any], outputs: list[str]) -> str:
-        where = f"rules[{i}]"
-        if isinstance(row, (str, bytes)) or not isinstance(row, (Sequence, np.ndarray)):
-            raise TypeError(f"{where} must be a str or an index row, got {row!r}")
-        d, m = len(spec), len(outputs)
-        if len(row) not in (d + m, d + m + 1):
-            raise ValueError(
-                f"invalid {where} = {row!r}: must hold {d} set indices, {m} consequents and "
-                "optionally a weight"
-            )
-        clauses = []
-        for j, (name, sets) in enumerate(spec):
-            k = row[j]
-            if isinstance(k, bool) or not isinstance(k, numbers.Integral):
-                raise TypeError(f"{where}[{j}] must be an int set index, got {k!r}")
-            k = int(k)
-            if k == 0:
-                continue
-            if abs(k) > len(sets):
-                raise ValueError(
-                    f"invalid {where}[{j}] = {k}: input {name!r} has sets 1..{len(sets)}"
-                )
-            clauses.append(f"{name} is {'not ' if k < 0 else ''}{sets[abs(k) - 1][0]}")
-        if not clauses:
-            raise ValueError(f"invalid {where} = {row!r}: must name at least one set")
-        then = ", ".join(
-            f"{o} = {_consequent(f'{where}[{d + k}]', row[d + k])}" for k, o in enumerate(outputs)
-        )
-        text = f"if {' and '.join(clauses)} then {then}"
-        if len(row) == d + m + 1:
-            text += f" with {_format(_real(f'{where}[{d + m}]', row[-1]))}"
-        return text
 
     @property
     def inputs(self) -> tuple[str, ...]:
@@ -667,11 +554,6 @@ class TSK:
     def rules(self) -> tuple[str, ...]:
         """The rules as text (index rows written out)."""
         return self._rules
-
-    @property
-    def order(self) -> int:
-        """0 if every consequent is a constant, else 1."""
-        return int(self._inner.order)
 
     @property
     def reducer(self) -> str:
@@ -835,20 +717,299 @@ class TSK:
         f = self._inner.firing(pts)
         return np.asarray(f).reshape(shape + f.shape[1:])
 
-    def __reduce__(self) -> tuple[Any, ...]:
-        # the rules as text: index rows are written out when the system is built
-        kwargs = {"t_norm": self._t_norm, "reducer": self._reducer, "bmm": self._bmm}
-        return (_remake_tsk, (self._sets, list(self._rules), kwargs))
-
     def __eq__(self, other: object) -> bool:
         # the same system (inputs, sets, rules, t-norm, reducer): a study's report that
         # carries one compares equal to the same study's
-        return isinstance(other, TSK) and self._inner == other._inner
+        return type(other) is type(self) and self._inner == other._inner
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return repr(self._inner)
+
+
+class TSK(_System):
+    """An interval type-2 Takagi-Sugeno-Kang fuzzy system.
+
+    Firing intervals by the t-norm (eq. 5 of the seed paper for the product), a type-reduced
+    interval per output by the reducer, the output its midpoint (eq. 11). Order-0 and order-1
+    consequents, crisp or interval, any number of inputs and outputs (:class:`Mamdani` for set
+    consequents).
+
+    Parameters
+    ----------
+    inputs : dict of str to dict of str to IT2Set
+        Each input's name and its named sets, in order (index rows count the sets from 1 in
+        this order).
+    rules : sequence of str or of index rows
+        Text rules in the grammar of ``docs/fls.md`` (``"if e is N and de is not P then u = -1
+        with 0.5"``), or index rows ``(i_1, ..., i_n, c_1, ..., c_m[, weight])``: ``i_j`` the
+        1-based set of input ``j``, 0 a don't-care, negative for ``not``; ``c_k`` a number or a
+        ``(left, right)`` pair for each output of ``outputs``; the clauses joined by ``and``.
+    t_norm : {"product", "min"}, optional
+        Keyword only; default "product". ``or`` is its dual (probabilistic sum, max).
+    reducer : str, optional
+        Keyword only; one of :data:`REDUCERS`, default "km".
+    outputs : sequence of str, optional
+        Keyword only. The output names of index rows; default ``("y",)``. Text rules name
+        their outputs themselves.
+    bmm : (float, float), optional
+        Keyword only. ``m`` and ``n`` of the ``bmm`` reducer; default (0.5, 0.5).
+
+    Raises
+    ------
+    TypeError
+        If an argument is of the wrong type.
+    ValueError
+        If a rule does not parse or names an unknown input, set or output (naming the rule and
+        the place), or a name is unknown.
+
+    Examples
+    --------
+    >>> from it2fpid import fls
+    >>> sets = {"N": fls.tri(-2, -1, 0, alpha=0.5), "P": fls.tri(0, 1, 2, alpha=0.5),
+    ...         "Z": fls.tri(-1, 0, 1, alpha=0.5)}
+    >>> tsk = fls.TSK({"e": sets}, ["if e is N then u = -1", "if e is Z then u = 0",
+    ...                             "if e is P then u = 1"])
+    >>> round(float(tsk.evaluate([[0.5]])[0]), 6)
+    0.5
+    """
+
+    __slots__ = ()
+
+    def __init__(
+        self,
+        inputs: Mapping[str, Mapping[str, IT2Set]],
+        rules: Sequence[str | Sequence[Any]],
+        *,
+        t_norm: str = "product",
+        reducer: str = "km",
+        outputs: Sequence[str] = ("y",),
+        bmm: Sequence[Number] = (0.5, 0.5),
+    ) -> None:
+        spec = _set_spec("inputs", inputs)
+        if isinstance(rules, str) or not isinstance(rules, Sequence):
+            raise TypeError(f"rules must be a sequence of rules, got {rules!r}")
+        if isinstance(outputs, str) or not all(isinstance(o, str) for o in outputs):
+            raise TypeError(f"outputs must be a sequence of str, got {outputs!r}")
+        texts = [
+            r if isinstance(r, str) else self._row(i, r, spec, list(outputs))
+            for i, r in enumerate(rules)
+        ]
+        red, m, n = _reducer(reducer, bmm)
+        self._inner = _core._FlsTsk(spec, texts, t_norm, red, m, n)
+        self._sets = {name: dict(sets) for name, sets in inputs.items()}
+        self._t_norm = t_norm
+        self._reducer = red
+        self._inputs = tuple(name for name, _ in spec)
+        self._rules = tuple(texts)
+        self._bmm = (m, n)
+        self._shapes = _shapes(len(spec), self._inner)
+
+    @staticmethod
+    def _row(i: int, row: object, spec: list[Any], outputs: list[str]) -> str:
+        where = f"rules[{i}]"
+        if isinstance(row, (str, bytes)) or not isinstance(row, (Sequence, np.ndarray)):
+            raise TypeError(f"{where} must be a str or an index row, got {row!r}")
+        d, m = len(spec), len(outputs)
+        if len(row) not in (d + m, d + m + 1):
+            raise ValueError(
+                f"invalid {where} = {row!r}: must hold {d} set indices, {m} consequents and "
+                "optionally a weight"
+            )
+        clauses = []
+        for j, (name, sets) in enumerate(spec):
+            k = row[j]
+            if isinstance(k, bool) or not isinstance(k, numbers.Integral):
+                raise TypeError(f"{where}[{j}] must be an int set index, got {k!r}")
+            k = int(k)
+            if k == 0:
+                continue
+            if abs(k) > len(sets):
+                raise ValueError(
+                    f"invalid {where}[{j}] = {k}: input {name!r} has sets 1..{len(sets)}"
+                )
+            clauses.append(f"{name} is {'not ' if k < 0 else ''}{sets[abs(k) - 1][0]}")
+        if not clauses:
+            raise ValueError(f"invalid {where} = {row!r}: must name at least one set")
+        then = ", ".join(
+            f"{o} = {_consequent(f'{where}[{d + k}]', row[d + k])}" for k, o in enumerate(outputs)
+        )
+        text = f"if {' and '.join(clauses)} then {then}"
+        if len(row) == d + m + 1:
+            text += f" with {_format(_real(f'{where}[{d + m}]', row[-1]))}"
+        return text
+
+    @property
+    def order(self) -> int:
+        """0 if every consequent is a constant, else 1."""
+        return int(self._inner.order)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # the rules as text: index rows are written out when the system is built
+        kwargs = {"t_norm": self._t_norm, "reducer": self._reducer, "bmm": self._bmm}
+        return (_remake_tsk, (self._sets, list(self._rules), kwargs))
+
+
+class Mamdani(_System):
+    """An interval type-2 Mamdani fuzzy system: rules whose consequents are IT2 sets.
+
+    Firing intervals as for :class:`TSK`. Each output is sampled at ``points`` equally spaced
+    values of its domain; ``method`` makes its type-reduced interval, reduced by ``reducer``:
+    ``"centroid"`` the centroid of the aggregated output set (rule ``r`` implies
+    ``[t(f_l, lower_B), t(f_u, upper_B)]`` with the t-norm ``t``, the rules aggregate by the
+    maximum), ``"cos"`` centre of sets (each consequent set replaced by its centroid interval
+    on the samples), ``"height"`` (each consequent set replaced by the point of its largest
+    upper membership on the samples, a plateau's centre). The output is the midpoint.
+
+    Parameters
+    ----------
+    inputs : dict of str to dict of str to IT2Set
+        Each input's name and its named sets, in order.
+    outputs : dict of str to dict of str to IT2Set
+        Each output's name and its named sets.
+    rules : sequence of str
+        Text rules: ``"if e is N and de is not P then u is NEG, v is POS with 0.5"`` (the
+        grammar of :class:`TSK` with ``output is set`` consequents); a rule may leave an
+        output out.
+    domains : dict of str to (float, float)
+        Keyword only, required: each output's ``(lo, hi)``, finite with ``lo < hi``.
+    t_norm : {"min", "product"}, optional
+        Keyword only; of ``and`` and of the implication; default "min".
+    reducer : str, optional
+        Keyword only; one of :data:`REDUCERS`, default "km".
+    method : {"centroid", "cos", "height"}, optional
+        Keyword only; default "centroid" (:data:`METHODS`).
+    points : int, optional
+        Keyword only; samples of each output's domain, 2 to 1,000,000; default 1001.
+    bmm : (float, float), optional
+        Keyword only. ``m`` and ``n`` of the ``bmm`` reducer; default (0.5, 0.5).
+
+    Raises
+    ------
+    TypeError
+        If an argument is of the wrong type.
+    ValueError
+        If a rule does not parse or names an unknown input, output or set (naming the rule
+        and the place), a domain is not finite with ``lo < hi``, an output set has no upper
+        membership above 0 on its domain's samples, or a name is unknown.
+
+    Examples
+    --------
+    >>> from it2fpid import fls
+    >>> inf = float("inf")
+    >>> e = {"lo": fls.tri(-inf, 0, 1, alpha=0.5), "hi": fls.tri(0, 1, inf, alpha=0.5)}
+    >>> u = {"neg": fls.tri(-1, -0.5, 0, alpha=0.5), "pos": fls.tri(0, 0.5, 1, alpha=0.5)}
+    >>> rules = ["if e is lo then u is neg", "if e is hi then u is pos"]
+    >>> m = fls.Mamdani({"e": e}, {"u": u}, rules, domains={"u": (-1, 1)})
+    >>> round(float(m.evaluate([0.5])), 12)
+    0.0
+    """
+
+    __slots__ = ("_outputs_sets", "_domains", "_method", "_n_points")
+
+    def __init__(
+        self,
+        inputs: Mapping[str, Mapping[str, IT2Set]],
+        outputs: Mapping[str, Mapping[str, IT2Set]],
+        rules: Sequence[str],
+        *,
+        domains: Mapping[str, Sequence[Number]],
+        t_norm: str = "min",
+        reducer: str = "km",
+        method: str = "centroid",
+        points: int = 1001,
+        bmm: Sequence[Number] = (0.5, 0.5),
+    ) -> None:
+        spec = _set_spec("inputs", inputs)
+        out = _set_spec("outputs", outputs)
+        if not isinstance(domains, Mapping):
+            raise TypeError(f"domains must be a dict of output name to (lo, hi), got {domains!r}")
+        unknown = [k for k in domains if k not in outputs]
+        if unknown:
+            raise ValueError(f"invalid domains key {unknown[0]!r}: must be an output's name")
+        outs = []
+        for name, row in out:
+            if name not in domains:
+                raise ValueError(f"invalid domains: no (lo, hi) for output {name!r}")
+            lo, hi = _reals(f"domains[{name!r}]", domains[name], 2)
+            outs.append((name, (lo, hi), row))
+        if isinstance(rules, str) or not isinstance(rules, Sequence):
+            raise TypeError(f"rules must be a sequence of rules, got {rules!r}")
+        texts = list(rules)
+        for i, r in enumerate(texts):
+            if not isinstance(r, str):
+                raise TypeError(f"rules[{i}] must be a str, got {r!r}")
+        if isinstance(points, bool) or not isinstance(points, numbers.Integral):
+            raise TypeError(f"points must be an int, got {points!r}")
+        red, m, n = _reducer(reducer, bmm)
+        self._inner = _core._FlsMamdani(spec, outs, texts, t_norm, red, m, n, method, int(points))
+        self._sets = {name: dict(sets) for name, sets in inputs.items()}
+        self._outputs_sets = {name: dict(sets) for name, sets in outputs.items()}
+        self._domains = {name: d for name, d, _ in outs}
+        self._t_norm = t_norm
+        self._reducer = red
+        self._method = method
+        self._n_points = int(points)
+        self._inputs = tuple(name for name, _ in spec)
+        self._rules = tuple(texts)
+        self._bmm = (m, n)
+        self._shapes = _shapes(len(spec), self._inner)
+
+    @property
+    def method(self) -> str:
+        """The method: ``"centroid"``, ``"cos"`` or ``"height"``."""
+        return self._method
+
+    @property
+    def points(self) -> int:
+        """Samples of each output's domain."""
+        return self._n_points
+
+    @property
+    def domains(self) -> dict[str, tuple[float, float]]:
+        """Each output's ``(lo, hi)``."""
+        return dict(self._domains)
+
+    def set_summaries(self) -> dict[str, dict[str, dict[str, Any]]]:
+        """Each output set's ``centroid`` interval ``(c_l, c_r)`` and ``height`` point on the
+        samples: what ``"cos"`` and ``"height"`` reduce."""
+        return {
+            o: {s: {"centroid": c, "height": h} for s, (c, h) in sets}
+            for o, sets in self._inner.set_summaries()
+        }
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        kwargs = {
+            "domains": self._domains,
+            "t_norm": self._t_norm,
+            "reducer": self._reducer,
+            "method": self._method,
+            "points": self._n_points,
+            "bmm": self._bmm,
+        }
+        return (_remake_mamdani, (self._sets, self._outputs_sets, list(self._rules), kwargs))
+
+
+def _remake_mamdani(inputs: Any, outputs: Any, rules: list[str], kwargs: dict[str, Any]) -> Mamdani:
+    return Mamdani(inputs, outputs, rules, **kwargs)
+
+
+def _set_spec(what: str, sets_of: object) -> list[tuple[str, list[tuple[str, Any]]]]:
+    """``inputs`` / ``outputs`` as the core takes them: ``[(name, [(set, core set), ...])]``."""
+    if not isinstance(sets_of, Mapping):
+        raise TypeError(f"{what} must be a dict of name to dict of sets, got {sets_of!r}")
+    spec = []
+    for name, sets in sets_of.items():
+        if not isinstance(name, str) or not isinstance(sets, Mapping):
+            raise TypeError(f"{what}[{name!r}] must be a dict of set name to IT2Set")
+        row = []
+        for s, v in sets.items():
+            if not isinstance(s, str) or not isinstance(v, IT2Set):
+                raise TypeError(f"{what}[{name!r}][{s!r}] must be an IT2Set, got {v!r}")
+            row.append((s, v._inner))
+        spec.append((name, row))
+    return spec
 
 
 _F64 = np.dtype(np.float64)

@@ -15,7 +15,9 @@ use crate::elementwise::MAX_ELEMENTS;
 use crate::fls::files::Format;
 use crate::fls::sets::Kind;
 use crate::fls::system::Outputs;
-use crate::fls::{FlsError, Input, It2Set, Mf, Reduced, Reducer, Shape, TNorm, Tsk};
+use crate::fls::{
+    FlsError, Input, It2Set, Mamdani, Method, Mf, Output, Reduced, Reducer, Shape, TNorm, Tsk,
+};
 
 /// A set's MF as `(kind, parameters, height)`, the arguments of the constructors below.
 type MfSpec = (&'static str, Vec<f64>, f64);
@@ -240,54 +242,16 @@ impl PyFlsTsk {
         reducer_name: Option<&Bound<'py, PyAny>>,
         m: f64,
         n: f64,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        const FUNCTION: &str = "TSK.evaluate";
+    ) -> PyResult<Triple<'py>> {
         let red = match reducer_name {
             None => self.inner.reducer(),
             Some(r) => reducer(r, m, n)?,
         };
-        let d = self.inner.inputs().len();
-        let [points, cols] = [x.shape()[0], x.shape()[1]];
-        if cols != d {
-            return Err(PyValueError::new_err(format!(
-                "invalid X = <array of shape ({points}, {cols})>: must have one column per input ({d})"
-            )));
-        }
-        let outs = self.inner.outputs().len();
-        let total = points
-            .checked_mul(outs)
-            .filter(|&t| t <= MAX_ELEMENTS)
-            .ok_or_else(|| {
-                PyValueError::new_err(format!("{FUNCTION}: {points} points: too many"))
-            })?;
-        let shape = [points, outs];
-        let mut yl: Vec<f64> = try_vec(FUNCTION, "y_l", &shape, "float64", total)?;
-        let mut yr: Vec<f64> = try_vec(FUNCTION, "y_r", &shape, "float64", total)?;
-        let mut y: Vec<f64> = try_vec(FUNCTION, "y", &shape, "float64", total)?;
-        yl.resize(total, 0.0);
-        yr.resize(total, 0.0);
-        y.resize(total, 0.0);
-        let xs = x.as_slice()?;
-        let inner = &self.inner;
-        let work = points.saturating_mul(inner.rules().len());
-        let result = run_sized(py, work, |cancel| {
-            let stop = || cancel.is_some_and(|c| c.is_cancelled());
-            let out = Outputs {
-                y_l: &mut yl,
-                y_r: &mut yr,
-                y: &mut y,
-            };
-            match inner.evaluate_into(xs, red, out, &stop) {
-                Err(FlsError::Interrupted) => None,
-                r => Some(r),
-            }
-        })?;
-        result?;
-        Ok((
-            array_to_py(py, &shape, yl)?,
-            array_to_py(py, &shape, yr)?,
-            array_to_py(py, &shape, y)?,
-        ))
+        let t = &self.inner;
+        let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
+        evaluate_rows(py, "TSK.evaluate", x, size, |xs, out, stop| {
+            t.evaluate_into(xs, red, out, stop)
+        })
     }
 
     /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
@@ -297,38 +261,16 @@ impl PyFlsTsk {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        const FUNCTION: &str = "TSK.firing";
-        let d = self.inner.inputs().len();
-        let [points, cols] = [x.shape()[0], x.shape()[1]];
-        if cols != d {
-            return Err(PyValueError::new_err(format!(
-                "invalid X = <array of shape ({points}, {cols})>: must have one column per input ({d})"
-            )));
-        }
-        let r = self.inner.rules().len();
-        let total = points
-            .checked_mul(2 * r)
-            .filter(|&t| t <= MAX_ELEMENTS)
-            .ok_or_else(|| {
-                PyValueError::new_err(format!("{FUNCTION}: {points} points: too many"))
-            })?;
-        let shape = [points, r, 2];
-        let mut out: Vec<f64> =
-            try_vec(FUNCTION, "the firing intervals", &shape, "float64", total)?;
-        let xs = x.as_slice()?;
-        let inner = &self.inner;
-        maybe_detach(py, points * r, || {
-            let mut ws = inner.workspace();
-            let mut buf = vec![(0.0, 0.0); r];
-            for p in xs.chunks_exact(d) {
-                inner.firing_into(p, &mut ws, &mut buf);
-                for &(l, u) in &buf {
-                    out.push(l);
-                    out.push(u);
-                }
+        let t = &self.inner;
+        let size = (t.inputs().len(), t.rules().len());
+        firing_rows(py, "TSK.firing", x, size, |xs, out| {
+            let mut ws = t.workspace();
+            let mut buf = vec![(0.0, 0.0); size.1];
+            for p in xs.chunks_exact(size.0) {
+                t.firing_into(p, &mut ws, &mut buf);
+                out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
             }
-        });
-        array_to_py(py, &shape, out)
+        })
     }
 
     /// The same system: inputs, sets, rules, t-norm and reducer.
@@ -381,17 +323,258 @@ pub fn _fls_reduce(
     )?)
 }
 
-/// The reducers' and t-norms' names.
+/// The reducers', t-norms' and Mamdani methods' names.
 #[pyfunction]
-pub fn _fls_names() -> (Vec<&'static str>, Vec<&'static str>) {
+pub fn _fls_names() -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
     (
         crate::fls::REDUCER_NAMES.to_vec(),
         crate::fls::system::T_NORM_NAMES.to_vec(),
+        crate::fls::mamdani::METHOD_NAMES.to_vec(),
     )
 }
 
 /// One input's name and its named sets.
 type InputOut = (String, Vec<(String, PyFlsSet)>);
+
+type Triple<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+/// The numpy side of a system's `evaluate`: `x` checked against `(n_inputs, n_outputs,
+/// n_rules)`, the three outputs allocated (sizes checked first), `run` without the GIL for
+/// large inputs, Ctrl-C polled.
+fn evaluate_rows<'py>(
+    py: Python<'py>,
+    function: &str,
+    x: PyReadonlyArray2<'py, f64>,
+    (d, outs, rules): (usize, usize, usize),
+    run: impl Fn(&[f64], Outputs<'_>, &dyn Fn() -> bool) -> Result<(), FlsError> + Send + Sync,
+) -> PyResult<Triple<'py>> {
+    let [points, cols] = [x.shape()[0], x.shape()[1]];
+    if cols != d {
+        return Err(PyValueError::new_err(format!(
+            "invalid X = <array of shape ({points}, {cols})>: must have one column per input ({d})"
+        )));
+    }
+    let total = points
+        .checked_mul(outs)
+        .filter(|&t| t <= MAX_ELEMENTS)
+        .ok_or_else(|| PyValueError::new_err(format!("{function}: {points} points: too many")))?;
+    let shape = [points, outs];
+    let mut yl: Vec<f64> = try_vec(function, "y_l", &shape, "float64", total)?;
+    let mut yr: Vec<f64> = try_vec(function, "y_r", &shape, "float64", total)?;
+    let mut y: Vec<f64> = try_vec(function, "y", &shape, "float64", total)?;
+    yl.resize(total, 0.0);
+    yr.resize(total, 0.0);
+    y.resize(total, 0.0);
+    let xs = x.as_slice()?;
+    let work = points.saturating_mul(rules);
+    let result = run_sized(py, work, |cancel| {
+        let stop = || cancel.is_some_and(|c| c.is_cancelled());
+        let out = Outputs {
+            y_l: &mut yl,
+            y_r: &mut yr,
+            y: &mut y,
+        };
+        match run(xs, out, &stop) {
+            Err(FlsError::Interrupted) => None,
+            r => Some(r),
+        }
+    })?;
+    result?;
+    Ok((
+        array_to_py(py, &shape, yl)?,
+        array_to_py(py, &shape, yr)?,
+        array_to_py(py, &shape, y)?,
+    ))
+}
+
+/// The numpy side of a system's `firing`: `(n, n_rules, 2)` filled by `fill` (the rows of
+/// `x` in, `lower, upper` per rule out).
+fn firing_rows<'py>(
+    py: Python<'py>,
+    function: &str,
+    x: PyReadonlyArray2<'py, f64>,
+    (d, r): (usize, usize),
+    fill: impl FnOnce(&[f64], &mut Vec<f64>) + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let [points, cols] = [x.shape()[0], x.shape()[1]];
+    if cols != d {
+        return Err(PyValueError::new_err(format!(
+            "invalid X = <array of shape ({points}, {cols})>: must have one column per input ({d})"
+        )));
+    }
+    let total = points
+        .checked_mul(2 * r)
+        .filter(|&t| t <= MAX_ELEMENTS)
+        .ok_or_else(|| PyValueError::new_err(format!("{function}: {points} points: too many")))?;
+    let shape = [points, r, 2];
+    let mut out: Vec<f64> = try_vec(function, "the firing intervals", &shape, "float64", total)?;
+    let xs = x.as_slice()?;
+    maybe_detach(py, points * r, || fill(xs, &mut out));
+    array_to_py(py, &shape, out)
+}
+
+/// An IT2 Mamdani system (private: built by `it2fpid.fls.Mamdani`).
+#[pyclass(name = "_FlsMamdani", module = "it2fpid._core", frozen)]
+pub struct PyFlsMamdani {
+    inner: Mamdani,
+}
+
+type OutputSpec<'py> = (String, (f64, f64), Vec<(String, PyRef<'py, PyFlsSet>)>);
+
+#[pymethods]
+impl PyFlsMamdani {
+    #[new]
+    #[pyo3(signature = (inputs, outputs, rules, t_norm, reducer_name, m, n, method, points))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        inputs: Vec<InputSpec<'_>>,
+        outputs: Vec<OutputSpec<'_>>,
+        rules: Vec<String>,
+        t_norm: &Bound<'_, PyAny>,
+        reducer_name: &Bound<'_, PyAny>,
+        m: f64,
+        n: f64,
+        method: &Bound<'_, PyAny>,
+        points: usize,
+    ) -> PyResult<Self> {
+        let t_norm: TNorm = Wrap::arg(t_norm, "t_norm")?;
+        let method: Method = Wrap::arg(method, "method")?;
+        let reducer = reducer(reducer_name, m, n)?;
+        let inputs = inputs
+            .into_iter()
+            .map(|(name, sets)| Input {
+                name,
+                sets: sets.into_iter().map(|(s, set)| (s, set.inner)).collect(),
+            })
+            .collect();
+        let outputs = outputs
+            .into_iter()
+            .map(|(name, domain, sets)| Output {
+                name,
+                domain,
+                sets: sets.into_iter().map(|(s, set)| (s, set.inner)).collect(),
+            })
+            .collect();
+        let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
+        Ok(PyFlsMamdani {
+            inner: Mamdani::from_text(inputs, outputs, &rules, t_norm, reducer, method, points)?,
+        })
+    }
+
+    /// The output names, in order.
+    #[getter]
+    fn outputs(&self) -> Vec<String> {
+        self.inner
+            .outputs()
+            .iter()
+            .map(|o| o.name.clone())
+            .collect()
+    }
+
+    /// Number of rules.
+    #[getter]
+    fn n_rules(&self) -> usize {
+        self.inner.rules().len()
+    }
+
+    /// The default reducer's name.
+    #[getter]
+    fn reducer(&self) -> &'static str {
+        self.inner.reducer().name()
+    }
+
+    /// `(m, n)` of the default reducer if it is `bmm`, else None.
+    #[getter]
+    fn bmm(&self) -> Option<(f64, f64)> {
+        match self.inner.reducer() {
+            Reducer::Bmm { m, n } => Some((m, n)),
+            _ => None,
+        }
+    }
+
+    /// The method's name.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.inner.method().name()
+    }
+
+    /// Each output's sets: `{output: {set: ((c_l, c_r), height point)}}` on the samples.
+    fn set_summaries(&self) -> Vec<(String, Vec<(String, ((f64, f64), f64))>)> {
+        let m = &self.inner;
+        m.outputs()
+            .iter()
+            .enumerate()
+            .map(|(o, out)| {
+                let sets = (0..out.sets.len())
+                    .map(|s| (out.sets[s].0.clone(), m.set_summary(o, s)))
+                    .collect();
+                (out.name.clone(), sets)
+            })
+            .collect()
+    }
+
+    /// `(y_l, y_r, y)`, each `(n, n_outputs)`, at the rows of `x` (`(n, n_inputs)`).
+    #[pyo3(signature = (x, reducer_name, m, n))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+        reducer_name: Option<&Bound<'py, PyAny>>,
+        m: f64,
+        n: f64,
+    ) -> PyResult<Triple<'py>> {
+        let red = match reducer_name {
+            None => self.inner.reducer(),
+            Some(r) => reducer(r, m, n)?,
+        };
+        let t = &self.inner;
+        let per_point = t.rules().len().saturating_mul(t.points());
+        let size = (t.inputs().len(), t.outputs().len(), per_point);
+        evaluate_rows(py, "Mamdani.evaluate", x, size, |xs, out, stop| {
+            t.evaluate_into(xs, red, out, stop)
+        })
+    }
+
+    /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
+    #[pyo3(signature = (x))]
+    fn firing<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = &self.inner;
+        let size = (t.inputs().len(), t.rules().len());
+        firing_rows(py, "Mamdani.firing", x, size, |xs, out| {
+            let mut ws = t.workspace();
+            let mut buf = vec![(0.0, 0.0); size.1];
+            for p in xs.chunks_exact(size.0) {
+                t.firing_into(p, &mut ws, &mut buf);
+                out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
+            }
+        })
+    }
+
+    /// The same system.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyFlsMamdani>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.inner;
+        let ins: Vec<&str> = m.inputs().iter().map(|i| i.name.as_str()).collect();
+        let outs: Vec<&str> = m.outputs().iter().map(|o| o.name.as_str()).collect();
+        format!(
+            "Mamdani(inputs={ins:?}, outputs={outs:?}, {} rules, method={:?}, points={}, \
+             reducer={:?})",
+            m.rules().len(),
+            m.method().name(),
+            m.points(),
+            m.reducer().name()
+        )
+    }
+}
 
 /// The system in `data` (a file's bytes) of format `format` (`"fis"`, `"t2fis"`): the
 /// system, its inputs' sets and its rules as text.

@@ -52,7 +52,9 @@ mod _core {
     #[pymodule_export]
     use super::errors::FlightDivergedError;
     #[pymodule_export]
-    use super::fls::{_fls_names, _fls_read, _fls_reduce, _fls_write, PyFlsSet, PyFlsTsk};
+    use super::fls::{
+        _fls_names, _fls_read, _fls_reduce, _fls_write, PyFlsMamdani, PyFlsSet, PyFlsTsk,
+    };
     #[pymodule_export]
     use super::fuzzy::{
         aggressiveness, alpha_product_for_aggressiveness, contours, fuzzy_map, gradient,
