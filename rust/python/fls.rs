@@ -419,6 +419,9 @@ pub struct PyFlsMamdani {
     inner: Mamdani,
 }
 
+/// A set's name, its centroid interval and its height point.
+type SetSummary = (String, ((f64, f64), f64));
+
 type OutputSpec<'py> = (String, (f64, f64), Vec<(String, PyRef<'py, PyFlsSet>)>);
 
 #[pymethods]
@@ -499,7 +502,7 @@ impl PyFlsMamdani {
     }
 
     /// Each output's sets: `{output: {set: ((c_l, c_r), height point)}}` on the samples.
-    fn set_summaries(&self) -> Vec<(String, Vec<(String, ((f64, f64), f64))>)> {
+    fn set_summaries(&self) -> Vec<(String, Vec<SetSummary>)> {
         let m = &self.inner;
         m.outputs()
             .iter()
