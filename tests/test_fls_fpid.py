@@ -112,3 +112,13 @@ def test_a_system_setting_pickles() -> None:
     s = pickle.loads(pickle.dumps(r["controllers"][0]))
     x = [[0.3, -0.2], [0.9, 0.1]]
     assert list(s["system"].evaluate(x)) == list(gaussian().evaluate(x))
+
+
+def test_the_table_i_only_transforms_refuse_a_system() -> None:
+    from it2fpid import _core
+
+    c = {"name": "gauss", "system": gaussian()}
+    with pytest.raises(ValueError, match="small-signal gains are not derived"):
+        _core._linear_null(c)
+    with pytest.raises(ValueError, match="alpha.*has no meaning"):
+        _core._at_alpha(c, 0.5)

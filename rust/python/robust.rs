@@ -243,8 +243,13 @@ pub fn _benjamini_hochberg(p: Vec<f64>) -> Vec<f64> {
 #[pyfunction]
 pub fn _linear_null(controller: &Bound<'_, PyAny>) -> PyResult<ControllerSetting> {
     let c = contender_from(controller, 0, &study::study_base())?;
-    if !matches!(c.axis, study::AxisKind::Fuzzy) {
-        return Err(ParamError::custom("controller", &c.name, "must be a fuzzy PID").into());
+    if !matches!(c.axis, study::AxisKind::Fuzzy) || c.system.is_some() {
+        return Err(ParamError::custom(
+            "controller",
+            &c.name,
+            "must be a fuzzy PID on Table I (a system's small-signal gains are not derived)",
+        )
+        .into());
     }
     Ok(study::linear_null(&c).setting())
 }

@@ -316,7 +316,8 @@ pub fn small_signal_slope(fou: Fou) -> f64 {
     0.5 * (a + 1.0 / a)
 }
 
-/// The linear null of a fuzzy PID: the PID with its small-signal gains, `P = g (ka kp + kb
+/// The linear null of a fuzzy PID on Table I (a contender's [`Contender::system`] is not
+/// read): the PID with its small-signal gains, `P = g (ka kp + kb
 /// kd)`, `I = g kb kp`, `D = g ka kd` ([`small_signal_slope`]), named `"<name> null"`.
 pub fn linear_null(c: &Contender) -> Contender {
     Contender {
@@ -340,6 +341,13 @@ pub fn linear_null_axis(fou: Fou, gains: FpidGains) -> AxisKind {
 /// `c`'s gains at `alpha1 = alpha2 = alpha`; `slope_matched`: `ka`, `kb` divided by
 /// [`small_signal_slope`] so that the map's slope at the origin stays that of the type-1 map.
 pub fn at_alpha(c: &Contender, alpha: f64, slope_matched: bool) -> Result<Contender, ParamError> {
+    if c.system.is_some() {
+        return Err(ParamError::custom(
+            "alpha",
+            alpha,
+            "has no meaning for a controller with a system (its sets carry their own FOU)",
+        ));
+    }
     let fou = Fou::new(alpha, alpha)
         .map_err(|e| ParamError::new("alpha", alpha, Expected::Custom(e.to_string().into())))?;
     let k = if slope_matched {
