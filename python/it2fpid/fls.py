@@ -13,6 +13,8 @@ points at once, without the GIL.
   interval consequents, rules as text or index rows; :class:`Mamdani`, IT2 output sets
   (centroid on stated samples, centre of sets, height).
 * Reducers: :func:`reduce` on firing intervals; the names in :data:`REDUCERS`.
+* JSON: ``it2fpid.save`` / ``it2fpid.load`` of any system (:func:`to_plain`,
+  :func:`from_plain`).
 * Files: :func:`read` and :func:`write` of MATLAB's ``.fis`` (type-1 Sugeno) and the
   ``.t2fis`` of the IT2-FLS toolbox for MATLAB (Taskin and Kumbasar), parsed and written in
   Rust; a system written and read gives the same outputs, bit for bit.
@@ -45,6 +47,7 @@ __all__ = [
     "IT2Set",
     "Mamdani",
     "TSK",
+    "from_plain",
     "gauss",
     "gbell",
     "pair",
@@ -52,6 +55,7 @@ __all__ = [
     "reduce",
     "sigmoid",
     "trap",
+    "to_plain",
     "tri",
     "write",
 ]
@@ -1010,6 +1014,139 @@ def _set_spec(what: str, sets_of: object) -> list[tuple[str, list[tuple[str, Any
             row.append((s, v._inner))
         spec.append((name, row))
     return spec
+
+
+def _plain(v: Any, where: str) -> Any:
+    """``v`` (a set's constructor argument) as JSON values: a set as ``{"set", "args",
+    "kwargs"}``, tuples as lists, an infinite float as ``"inf"`` / ``"-inf"``."""
+    if isinstance(v, IT2Set):
+        if v._made is None:
+            raise TypeError(f"{where}: this IT2Set was not made by an it2fpid.fls constructor")
+        name, args, kwargs = v._made
+        return {
+            "set": name,
+            "args": [_plain(a, f"{where}.args[{i}]") for i, a in enumerate(args)],
+            "kwargs": {k: _plain(a, f"{where}.kwargs.{k}") for k, a in kwargs.items()},
+        }
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_plain(a, f"{where}[{i}]") for i, a in enumerate(v)]
+    if isinstance(v, dict):
+        return {k: _plain(a, f"{where}.{k}" if where else k) for k, a in v.items()}
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return v
+    if isinstance(v, numbers.Integral):
+        return int(v)
+    if isinstance(v, numbers.Real):
+        f = float(v)
+        return f if math.isfinite(f) else ("inf" if f > 0 else "-inf")
+    raise TypeError(f"{where}: cannot be written as JSON: {v!r}")
+
+
+_SET_MAKERS = ("tri", "trap", "gauss", "gbell", "sigmoid", "pair", "_file_set")
+
+
+def _unplain(v: Any, where: str) -> Any:
+    """The inverse of :func:`_plain`; an unknown constructor or a malformed set is a
+    ``ValueError`` naming ``where``."""
+    if isinstance(v, dict):
+        if set(v) != {"set", "args", "kwargs"} or v["set"] not in _SET_MAKERS:
+            raise ValueError(
+                f"invalid {where}: a set must be {{'set': one of {list(_SET_MAKERS)}, 'args': "
+                f"[...], 'kwargs': {{...}}}}, got {v!r}"
+            )
+        args, kwargs = v["args"], v["kwargs"]
+        if not isinstance(args, list) or not isinstance(kwargs, dict):
+            raise ValueError(f"invalid {where}: 'args' must be a list and 'kwargs' an object")
+        args = [_unplain(a, f"{where}.args[{i}]") for i, a in enumerate(args)]
+        kwargs = {k: _unplain(a, f"{where}.kwargs.{k}") for k, a in kwargs.items()}
+        try:
+            if v["set"] == "_file_set":
+                return _file_set(tuple(args[0]))
+            made: IT2Set = globals()[v["set"]](*args, **kwargs)
+        except (TypeError, ValueError, IndexError) as e:
+            raise ValueError(f"invalid {where}: {e}") from e
+        return made
+    if isinstance(v, list):
+        return [_unplain(a, f"{where}[{i}]") for i, a in enumerate(v)]
+    if v in ("inf", "-inf"):
+        return float(v)
+    return v
+
+
+def _sets_plain(what: str, sets_of: Mapping[str, Mapping[str, IT2Set]]) -> dict[str, Any]:
+    return {
+        n: {k: _plain(s, f"{what}.{n}.{k}") for k, s in sets.items()} for n, sets in sets_of.items()
+    }
+
+
+def _sets_unplain(what: str, d: Any) -> dict[str, dict[str, IT2Set]]:
+    if not isinstance(d, dict) or not all(isinstance(v, dict) for v in d.values()):
+        raise ValueError(f"invalid {what}: expected an object of name to object of sets")
+    return {
+        n: {k: _unplain(s, f"{what}.{n}.{k}") for k, s in sets.items()} for n, sets in d.items()
+    }
+
+
+def to_plain(system: TSK | Mamdani) -> dict[str, Any]:
+    """``system`` as JSON values (what ``it2fpid.save`` writes): its sets by their
+    constructors and arguments, its rules as text, its options."""
+    if isinstance(system, TSK):
+        _, (sets, rules, kwargs) = system.__reduce__()
+        return {"inputs": _sets_plain("inputs", sets), "rules": list(rules), **_plain(kwargs, "")}
+    if isinstance(system, Mamdani):
+        _, (sets, outs, rules, kwargs) = system.__reduce__()
+        return {
+            "inputs": _sets_plain("inputs", sets),
+            "outputs": _sets_plain("outputs", outs),
+            "rules": list(rules),
+            **_plain(kwargs, ""),
+        }
+    raise TypeError(f"system must be an fls.TSK or fls.Mamdani, got {type(system).__name__}")
+
+
+_PLAIN_KEYS = {
+    "TSK": ("inputs", "rules", "t_norm", "reducer", "bmm"),
+    "Mamdani": (
+        "inputs",
+        "outputs",
+        "rules",
+        "domains",
+        "t_norm",
+        "reducer",
+        "method",
+        "points",
+        "bmm",
+    ),
+}
+
+
+def from_plain(kind: str, data: Any) -> TSK | Mamdani:
+    """The system :func:`to_plain` wrote, ``kind`` ``"TSK"`` or ``"Mamdani"``; a missing or
+    unknown field or an invalid value is a ``ValueError`` naming it."""
+    keys = _PLAIN_KEYS[kind]
+    if not isinstance(data, dict):
+        raise ValueError(f"invalid {kind} data: expected an object, got {type(data).__name__}")
+    for k in data:
+        if k not in keys:
+            raise ValueError(f"invalid {kind} data: unknown field {k!r}; expected {list(keys)}")
+    for k in keys:
+        if k not in data:
+            raise ValueError(f"invalid {kind} data: missing field {k!r}")
+    inputs = _sets_unplain("inputs", data["inputs"])
+    rest = {
+        k: _unplain(data[k], k) for k in keys if k not in ("inputs", "outputs", "rules", "domains")
+    }
+    if kind == "Mamdani":
+        d = data["domains"]
+        if not isinstance(d, dict):
+            raise ValueError(f"invalid domains = {d!r}: expected an object of output to [lo, hi]")
+        rest["domains"] = {k: _unplain(v, f"domains.{k}") for k, v in d.items()}
+    try:
+        if kind == "TSK":
+            return TSK(inputs, data["rules"], **rest)
+        return Mamdani(inputs, _sets_unplain("outputs", data["outputs"]), data["rules"], **rest)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"invalid {kind} data: {e}") from e
 
 
 _F64 = np.dtype(np.float64)

@@ -8,7 +8,10 @@
 * ``Class.from_dict(d)`` - the object back, continuing bit-identically (also in another
   process: floats are written by ``repr`` and read back exactly).
 * :func:`save` and :func:`load` - a file ``{"schema": "it2fpid", "version": 1, "type":
-  "FuzzyPID", "data": obj.to_dict()}``, written atomically.
+  "FuzzyPID", "data": obj.to_dict()}``, written atomically; also for the general systems
+  ``it2fpid.fls.TSK`` and ``it2fpid.fls.Mamdani`` (types ``"fls.TSK"``, ``"fls.Mamdani"``:
+  their sets by constructor and arguments, an infinite corner as ``"inf"``, their rules as
+  text; :func:`it2fpid.fls.to_plain`), which load back to the same outputs, bit for bit.
 
 There is one description of each object's state: the pickle protocol of the compiled class
 (``__getnewargs_ex__`` / ``__getnewargs__`` for the constructor arguments, ``__getstate__`` /
@@ -30,7 +33,7 @@ import os
 import pathlib
 import secrets
 import stat
-from typing import Any, Callable, Union
+from typing import TYPE_CHECKING, Any, Callable, Union
 
 import numpy as np
 
@@ -43,6 +46,9 @@ from ._core import (
     VelocitySteps,
     Waypoint,
 )
+
+if TYPE_CHECKING:
+    from .fls import TSK, Mamdani
 
 __all__ = ["SCHEMA", "VERSION", "load", "save"]
 
@@ -70,14 +76,27 @@ _CLASSES: dict[str, tuple[type, tuple[str, ...], tuple[str, ...]]] = {
 }
 _NAMES = {cls: name for name, (cls, _, _) in _CLASSES.items()}
 
-Saveable = Union[FuzzySystem, FuzzyPID, PID, Tricopter, VelocityController, VelocitySteps, Waypoint]
+Saveable = Union[
+    FuzzySystem,
+    FuzzyPID,
+    PID,
+    Tricopter,
+    VelocityController,
+    VelocitySteps,
+    Waypoint,
+    "TSK",
+    "Mamdani",
+]
 PathLike = Union[str, "os.PathLike[str]"]
 
 
 def _type_name(obj: object) -> str:
     name = _NAMES.get(type(obj))
     if name is None:
-        raise TypeError(f"obj must be one of {', '.join(_CLASSES)}, got {type(obj).__name__}")
+        raise TypeError(
+            f"obj must be one of {', '.join(_CLASSES)}, fls.TSK or fls.Mamdani, got "
+            f"{type(obj).__name__}"
+        )
     return name
 
 
@@ -248,13 +267,26 @@ def atomic_write(path: PathLike, write: Callable[[str], None]) -> None:
         raise
 
 
+#: The ``type`` entries of the general systems, read and written by ``it2fpid.fls``.
+_FLS_TYPES = ("fls.TSK", "fls.Mamdani")
+
+
+def _document(obj: Any) -> dict[str, Any]:
+    from . import fls
+
+    if isinstance(obj, (fls.TSK, fls.Mamdani)):
+        name, data = f"fls.{type(obj).__name__}", fls.to_plain(obj)
+    else:
+        name, data = _type_name(obj), to_dict(obj)
+    return {"schema": SCHEMA, "version": VERSION, "type": name, "data": data}
+
+
 def save(obj: Saveable, path: PathLike) -> None:
     """Write ``obj`` to ``path`` as JSON: ``{"schema": "it2fpid", "version": 1, "type":
     "<class name>", "data": obj.to_dict()}``. The file is written atomically (a temporary file
     beside it, then ``os.replace``), so an error leaves the old file or none. An object of
     another class is a ``TypeError``; an unwritable path raises its ``OSError``."""
-    document = {"schema": SCHEMA, "version": VERSION, "type": _type_name(obj), "data": to_dict(obj)}
-    text = json.dumps(document, indent=1, allow_nan=False) + "\n"
+    text = json.dumps(_document(obj), indent=1, allow_nan=False) + "\n"
 
     def write(tmp: str) -> None:
         with open(tmp, "w", encoding="utf-8") as f:
@@ -303,8 +335,12 @@ def _from_document(document: Any) -> Saveable:
             f"invalid version = {version}: this it2fpid reads version {VERSION} or older; "
             "the file was written by a newer it2fpid"
         )
-    if name not in _CLASSES:
-        raise ValueError(f"invalid type = {name!r}: expected one of {list(_CLASSES)}")
+    if name not in _CLASSES and name not in _FLS_TYPES:
+        raise ValueError(f"invalid type = {name!r}: expected one of {[*_CLASSES, *_FLS_TYPES]}")
     if not isinstance(data, dict):
         raise ValueError(f"invalid data = {data!r}: expected an object")
+    if name in _FLS_TYPES:
+        from . import fls
+
+        return fls.from_plain(name[4:], data)
     return from_dict(_CLASSES[name][0], data)
