@@ -3,8 +3,10 @@ controller of ``montecarlo`` and ``tune``, and what cannot be one refused by nam
 
 from __future__ import annotations
 
+import json
 import pickle
 
+import numpy as np
 import pytest
 
 import it2fpid
@@ -122,3 +124,60 @@ def test_the_table_i_only_transforms_refuse_a_system() -> None:
         _core._linear_null(c)
     with pytest.raises(ValueError, match="alpha.*has no meaning"):
         _core._at_alpha(c, 0.5)
+
+
+def mamdani() -> fls.Mamdani:
+    """Table I's shape as a Mamdani system: output sets NB, Z, PB at -1, 0, 1."""
+    npz = {
+        "N": fls.tri(-INF, -1, 0, alpha=0.5),
+        "Z": fls.tri(-1, 0, 1, alpha=0.5),
+        "P": fls.tri(0, 1, INF, alpha=0.5),
+    }
+    out = {
+        "NB": fls.tri(-2, -1, 0, alpha=0.5),
+        "Z": fls.tri(-1, 0, 1, alpha=0.5),
+        "PB": fls.tri(0, 1, 2, alpha=0.5),
+    }
+    names = {-1: "NB", 0: "Z", 1: "PB"}
+    rules = [
+        f"if s1 is {a} and s2 is {b} then phi is {names[max(-1, min(1, i + j - 2))]}"
+        for j, b in enumerate("NZP")
+        for i, a in enumerate("NZP")
+    ]
+    return fls.Mamdani(
+        {"s1": npz, "s2": npz}, {"phi": out}, rules, domains={"phi": (-1.5, 1.5)}, method="cos"
+    )
+
+
+def test_the_fuzzy_pid_class_takes_a_system() -> None:
+    import copy
+
+    a = it2fpid.FuzzyPID(0.5, 0.5, 1.0, 0.5, 2.0, 1.0)
+    b = it2fpid.FuzzyPID(None, None, 1.0, 0.5, 2.0, 1.0, system=table1(0.5))
+    for k in range(200):
+        e, de = 1.5 * np.sin(0.05 * k), np.cos(0.11 * k)
+        assert abs(a.step(e, de, 0.01) - b.step(e, de, 0.01)) <= 1e-14
+    c = pickle.loads(pickle.dumps(b))
+    d = copy.deepcopy(b)
+    assert c.step(0.3, -0.2, 0.01) == d.step(0.3, -0.2, 0.01) == b.step(0.3, -0.2, 0.01)
+    assert "system=" in repr(b) and "alpha1=None" in repr(b)
+    with pytest.raises(ValueError, match="alpha1"):
+        it2fpid.FuzzyPID(0.5, None, 1.0, 0.5, 2.0, 1.0, system=table1(0.5))
+    with pytest.raises(TypeError, match="alpha1"):
+        it2fpid.FuzzyPID(None, None, 1.0, 0.5, 2.0, 1.0)
+    # JSON: the system by its sets and rules, the memory kept
+    j = it2fpid.FuzzyPID.from_dict(json.loads(json.dumps(b.to_dict(), allow_nan=False)))
+    assert j.step(0.1, 0.2, 0.01) == b.step(0.1, 0.2, 0.01)
+    assert it2fpid.FuzzyPID(0.5, 0.5, 1.0, 0.5, 2.0, 1.0).to_dict()["system"] is None
+    m = it2fpid.FuzzyPID(None, None, 1.0, 0.5, 2.0, 1.0, system=mamdani())
+    assert np.isfinite(m.step(0.4, 0.1, 0.01))
+
+
+def test_a_mamdani_system_flies_and_comes_back_from_a_study() -> None:
+    f = it2fpid.fly(system=mamdani(), n_waypoints=3)
+    assert f["metrics"]["stable"]
+    r = it2fpid.montecarlo([{"name": "m", "system": mamdani()}], 1, n_waypoints=2)
+    back = r["controllers"][0]["system"]
+    assert isinstance(back, fls.Mamdani) and back == mamdani()
+    x = [[0.3, -0.2], [-0.9, 0.4]]
+    assert np.array_equal(back.evaluate(x), mamdani().evaluate(x))

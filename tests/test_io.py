@@ -103,8 +103,12 @@ def test_the_dict_names_the_constructor_arguments_and_the_memory():
     d = c.to_dict()
     assert list(d) == [
         "alpha1", "alpha2", "kp", "kd", "ka", "kb", "integral_limit", "derivative_filter",
-        "integral", "rate",
+        "system", "integral", "rate",
     ]  # fmt: skip
+    assert d["system"] is None
+    # a dict written before controllers took a system (no "system" entry) still reads
+    old = {k: v for k, v in d.items() if k != "system"}
+    assert type(c).from_dict(old).to_dict() == d
     assert (d["alpha1"], d["alpha2"], d["kp"], d["kb"]) == (0.3, 0.7, 1.1, 1.3)
     assert (d["integral_limit"], d["derivative_filter"]) == (0.75, 0.05)
     assert d["integral"] == c.integral != 0.0

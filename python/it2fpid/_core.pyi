@@ -7,7 +7,7 @@ import numpy as np
 import numpy.typing as npt
 from numpy.typing import ArrayLike, NDArray
 
-from .fls import TSK
+from .fls import TSK, Mamdani
 
 # a numpy scalar for scalar inputs, an ndarray otherwise (ufunc convention)
 FloatOut = np.float64 | npt.NDArray[np.float64]
@@ -1436,7 +1436,7 @@ class ControllerSetting(TypedDict, total=False):
     ka: float
     kb: float  # FPID gains (default: the preset's)
     pid_gains: tuple[float, float, float]  # (kp, ki, kd) of the PID ((1, 0, 0))
-    system: TSK  # a two-input fls system flown in place of Table I (no ``alpha`` then)
+    system: TSK | Mamdani  # a two-input fls system flown in place of Table I (no ``alpha``)
 
 class Stat(TypedDict):
     n: int  # runs where the quantity is defined
@@ -1728,7 +1728,7 @@ def fly(
     alpha1: float | None = None,
     alpha2: float | None = None,
     *,
-    system: TSK | None = None,
+    system: TSK | Mamdani | None = None,
     preset: Literal["normalised", "calibrated", "saturated"] | None = None,
     metrics: str | MetricDefinitions | None = None,
     kp: float | None = None,
@@ -1764,7 +1764,7 @@ def fly(
     alpha1, alpha2 : float
         The FOU parameters of eq. (10), each in (0, 1] (1, 1: the type-1 FPID). Required
         unless ``system`` is given, and not given with it.
-    system : it2fpid.fls.TSK, optional
+    system : it2fpid.fls.TSK or it2fpid.fls.Mamdani, optional
         Any two-input, one-output interval type-2 system flown in place of Table I: its first
         input is ``sigma1 = sat(kp e)``, its second ``sigma2 = sat(kd de)`` (both on [-1, 1]),
         its output phi (by the system's own reducer); the rest of Fig. 2 is unchanged. It must
@@ -2645,8 +2645,9 @@ class FuzzyPID:
 
     Parameters
     ----------
-    alpha1, alpha2 : float
-        The FOU parameters of eq. (10), each in (0, 1]; smaller is more aggressive.
+    alpha1, alpha2 : float or None
+        The FOU parameters of eq. (10), each in (0, 1]; smaller is more aggressive. None (and
+        only None) with ``system``.
     kp : float
         Input scaling of the error, finite and > 0 (1/m for a position error in m).
     kd : float
@@ -2661,6 +2662,9 @@ class FuzzyPID:
     derivative_filter : float or None, optional, keyword-only
         Time constant in s of a first-order low-pass on de, finite and > 0. Default None,
         unfiltered.
+    system : it2fpid.fls.TSK or it2fpid.fls.Mamdani, optional, keyword-only
+        A two-input, one-output system whose output is phi in place of Table I's (its first
+        input sigma1, its second sigma2; ``fly``'s ``system``). Default None, Table I.
 
     Raises
     ------
@@ -2679,8 +2683,8 @@ class FuzzyPID:
 
     def __new__(
         cls,
-        alpha1: float,
-        alpha2: float,
+        alpha1: float | None,
+        alpha2: float | None,
         kp: float,
         kd: float,
         ka: float,
@@ -2688,6 +2692,7 @@ class FuzzyPID:
         *,
         integral_limit: float | None = None,
         derivative_filter: float | None = None,
+        system: TSK | Mamdani | None = None,
     ) -> FuzzyPID: ...
     def step(self, e: float, de: float, dt: float) -> float:
         """Advance one sample.
@@ -2932,6 +2937,10 @@ class _FlsMamdani:
     def bmm(self) -> tuple[float, float] | None: ...
     @property
     def method(self) -> str: ...
+    @property
+    def t_norm(self) -> str: ...
+    @property
+    def points(self) -> int: ...
     def set_summaries(
         self,
     ) -> list[tuple[str, list[tuple[str, tuple[tuple[float, float], float]]]]]: ...

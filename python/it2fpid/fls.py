@@ -19,8 +19,9 @@ points at once, without the GIL.
   ``.t2fis`` of the IT2-FLS toolbox for MATLAB (Taskin and Kumbasar), parsed and written in
   Rust; a system written and read gives the same outputs, bit for bit.
 
-A two-input, one-output :class:`TSK` flies as the fuzzy PID's map in place of Table I:
-``it2fpid.fly(system=...)``, and a ``"system"`` in a controller of ``montecarlo`` and ``tune``.
+A two-input, one-output :class:`TSK` or :class:`Mamdani` flies as the fuzzy PID's map in place
+of Table I: ``it2fpid.fly(system=...)``, ``it2fpid.FuzzyPID(None, None, kp, kd, ka, kb,
+system=...)``, and a ``"system"`` in a controller of ``montecarlo`` and ``tune``.
 Plots of a system's sets and output surface are
 :func:`it2fpid.plots.fls_sets` and :func:`it2fpid.plots.fls_surface`.
 """
@@ -1195,6 +1196,28 @@ def _from_core(inner: Any, inputs: list[Any], rules: list[str]) -> TSK:
     tsk._bmm = (0.5, 0.5) if bmm is None else (float(bmm[0]), float(bmm[1]))
     tsk._shapes = _shapes(len(inputs), inner)
     return tsk
+
+
+def _mamdani_from_core(
+    inner: Any, inputs: list[Any], outputs: list[Any], rules: list[str]
+) -> Mamdani:
+    """A :class:`Mamdani` of a core system (a study's report giving back a controller's
+    system): its sets, its outputs with their domains, its rules as text."""
+    m: Mamdani = object.__new__(Mamdani)
+    bmm = inner.bmm
+    m._inner = inner
+    m._sets = {name: {s: _wrap_set(v) for s, v in row} for name, row in inputs}
+    m._outputs_sets = {name: {s: _wrap_set(v) for s, v in row} for name, _, row in outputs}
+    m._domains = {name: (float(d[0]), float(d[1])) for name, d, _ in outputs}
+    m._t_norm = inner.t_norm
+    m._reducer = inner.reducer
+    m._method = inner.method
+    m._n_points = int(inner.points)
+    m._inputs = tuple(name for name, _ in inputs)
+    m._rules = tuple(rules)
+    m._bmm = (0.5, 0.5) if bmm is None else (float(bmm[0]), float(bmm[1]))
+    m._shapes = _shapes(len(inputs), inner)
+    return m
 
 
 PathLike = Union[str, "os.PathLike[str]"]

@@ -65,7 +65,17 @@ _CLASSES: dict[str, tuple[type, tuple[str, ...], tuple[str, ...]]] = {
     "FuzzySystem": (FuzzySystem, ("rules", "alpha1", "alpha2", "cores1", "cores2"), ()),
     "FuzzyPID": (
         FuzzyPID,
-        ("alpha1", "alpha2", "kp", "kd", "ka", "kb", "integral_limit", "derivative_filter"),
+        (
+            "alpha1",
+            "alpha2",
+            "kp",
+            "kd",
+            "ka",
+            "kb",
+            "integral_limit",
+            "derivative_filter",
+            "system",
+        ),
         ("integral", "rate"),
     ),
     "PID": (PID, ("kp", "ki", "kd", "integral_limit", "derivative_filter"), ("integral", "rate")),
@@ -134,10 +144,37 @@ def to_dict(self: Saveable) -> dict[str, Any]:
     data.update((k, v) for k, v in kwargs.items() if k in named)
     if rest is not None:
         data[rest] = {k: v for k, v in kwargs.items() if k not in named}
+    if "system" in named:
+        data["system"] = _system_plain(data.get("system"))
     data = {k: _plain(data[k]) for k in [*named, *([rest] if rest else [])]}
     if memory:
         data.update(zip(memory, _plain(self.__getstate__())))
     return data
+
+
+def _system_plain(system: Any) -> Any:
+    """A controller's ``system`` (an ``fls`` system or None) as JSON values."""
+    if system is None:
+        return None
+    from . import fls
+
+    return {"type": f"fls.{type(system).__name__}", "data": fls.to_plain(system)}
+
+
+def _system_unplain(owner: str, value: Any) -> Any:
+    """The inverse of :func:`_system_plain`, errors naming ``owner.system``."""
+    if value is None:
+        return None
+    from . import fls
+
+    if not isinstance(value, dict) or set(value) != {"type", "data"}:
+        raise ValueError(f"invalid {owner}.system: expected null or {{'type', 'data'}}")
+    if value["type"] not in _FLS_TYPES:
+        raise ValueError(f"invalid {owner}.system.type = {value['type']!r}: expected {_FLS_TYPES}")
+    try:
+        return fls.from_plain(value["type"][4:], value["data"])
+    except ValueError as e:
+        raise ValueError(f"invalid {owner}.system: {e}") from e
 
 
 def _check_plain(owner: str, path: str, value: Any) -> None:
@@ -196,10 +233,13 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
     for k in data:
         if k not in fields:
             raise ValueError(f"invalid {name} data: unknown field {k!r}; expected {fields}")
+    # a file written before controllers took a system has none
+    data = {"system": None, **data} if "system" in fields else data
     for k in fields:
         if k not in data:
             raise ValueError(f"invalid {name} data: missing field {k!r}")
-        _check_plain(name, k, data[k])
+        if k != "system":
+            _check_plain(name, k, data[k])
     # the nested dicts (parameters, gains, state) against those of a default object, if the
     # class has one, so that their unknown keys are named like the others
     template = _default_dict(cls)
@@ -207,6 +247,8 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
         for k in fields:
             _same_keys(name, k, data[k], template[k])
     kwargs = {k: data[k] for k in named}
+    if "system" in kwargs:
+        kwargs["system"] = _system_unplain(name, kwargs["system"])
     if rest is not None:
         if not isinstance(data[rest], dict):
             raise ValueError(f"invalid {name}.{rest} = {data[rest]!r}: expected an object")

@@ -1,5 +1,5 @@
 //! The fuzzy map `phi(sigma1, sigma2)` of a fuzzy PID (Fig. 2) taken from any two-input
-//! interval type-2 system of [`crate::fls`], in place of the paper's Table I.
+//! interval type-2 system of [`crate::fls`] (TSK or Mamdani), in place of the paper's Table I.
 //!
 //! The FPID's structure is kept: the scaled inputs `sigma1 = sat(kp e)` and
 //! `sigma2 = sat(kd de)` on [-1, 1] are the system's first and second inputs (in the order
@@ -10,18 +10,73 @@
 use std::sync::Arc;
 
 use crate::error::{Expected, ParamError};
-use crate::fls::{Tsk, Workspace};
+use crate::fls::mamdani::Workspace as MamdaniWorkspace;
+use crate::fls::{FlsError, Mamdani, Tsk, Workspace};
 
 /// Points per side of the grid on [-1, 1]^2 where [`SystemMap::new`] requires the system to
 /// give a finite output (a gap in its rule base there would stop a flight mid-way).
 pub const CHECK_GRID: usize = 41;
 
-/// A two-input, one-output [`Tsk`] as the fuzzy map of a fuzzy PID, with the buffers of its
-/// evaluation (one per controller: a step allocates nothing).
+/// The system of a [`SystemMap`]: a TSK or a Mamdani system of [`crate::fls`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum MapSystem {
+    /// A TSK system.
+    Tsk(Arc<Tsk>),
+    /// A Mamdani system.
+    Mamdani(Arc<Mamdani>),
+}
+
+impl From<Arc<Tsk>> for MapSystem {
+    fn from(t: Arc<Tsk>) -> Self {
+        MapSystem::Tsk(t)
+    }
+}
+
+impl From<Arc<Mamdani>> for MapSystem {
+    fn from(m: Arc<Mamdani>) -> Self {
+        MapSystem::Mamdani(m)
+    }
+}
+
+/// The buffers of either kind of system.
+#[derive(Debug, Clone)]
+enum Buffers {
+    Tsk(Workspace),
+    Mamdani(MamdaniWorkspace),
+}
+
+impl MapSystem {
+    fn sizes(&self) -> (usize, usize) {
+        match self {
+            MapSystem::Tsk(t) => (t.inputs().len(), t.outputs().len()),
+            MapSystem::Mamdani(m) => (m.inputs().len(), m.outputs().len()),
+        }
+    }
+
+    fn buffers(&self) -> Buffers {
+        match self {
+            MapSystem::Tsk(t) => Buffers::Tsk(t.workspace()),
+            MapSystem::Mamdani(m) => Buffers::Mamdani(m.workspace()),
+        }
+    }
+
+    /// Output 0 at `(s1, s2)` with the system's own reducer.
+    fn phi(&self, s1: f64, s2: f64, ws: &mut Buffers) -> Result<f64, FlsError> {
+        match (self, ws) {
+            (MapSystem::Tsk(t), Buffers::Tsk(ws)) => Ok(t.output_at(&[s1, s2], 0, ws)?.2),
+            (MapSystem::Mamdani(m), Buffers::Mamdani(ws)) => Ok(m.output_at(&[s1, s2], 0, ws)?.2),
+            // a map's buffers are made from its own system
+            _ => Ok(f64::NAN),
+        }
+    }
+}
+
+/// A two-input, one-output system of [`crate::fls`] as the fuzzy map of a fuzzy PID, with
+/// the buffers of its evaluation (one per controller: a step allocates nothing).
 #[derive(Debug, Clone)]
 pub struct SystemMap {
-    system: Arc<Tsk>,
-    ws: Workspace,
+    system: MapSystem,
+    ws: Buffers,
 }
 
 impl PartialEq for SystemMap {
@@ -35,7 +90,8 @@ impl SystemMap {
     /// The map of `system`: exactly two inputs and one output, and a finite output at every
     /// point of a [`CHECK_GRID`]-point grid on each input's [-1, 1]; else an error naming
     /// `system`.
-    pub fn new(system: Arc<Tsk>) -> Result<Self, ParamError> {
+    pub fn new(system: impl Into<MapSystem>) -> Result<Self, ParamError> {
+        let system = system.into();
         let shape =
             |what: String| {
                 ParamError::formatted("system", what, Expected::Custom(
@@ -44,22 +100,18 @@ impl SystemMap {
                     .into(),
             ))
             };
-        if system.inputs().len() != 2 || system.outputs().len() != 1 {
+        let (n_in, n_out) = system.sizes();
+        if n_in != 2 || n_out != 1 {
             return Err(shape(format!(
-                "a system of {} inputs and {} outputs",
-                system.inputs().len(),
-                system.outputs().len()
+                "a system of {n_in} inputs and {n_out} outputs"
             )));
         }
-        let mut ws = system.workspace();
+        let mut ws = system.buffers();
         let at = |k: usize| -1.0 + 2.0 * k as f64 / (CHECK_GRID - 1) as f64;
         for i in 0..CHECK_GRID {
             for j in 0..CHECK_GRID {
                 let (s1, s2) = (at(i), at(j));
-                let ok = match system.output_at(&[s1, s2], 0, &mut ws) {
-                    Ok((_, _, y)) => y.is_finite(),
-                    Err(_) => false,
-                };
+                let ok = system.phi(s1, s2, &mut ws).is_ok_and(f64::is_finite);
                 if !ok {
                     return Err(ParamError::formatted(
                         "system",
@@ -77,7 +129,7 @@ impl SystemMap {
     }
 
     /// The system.
-    pub fn system(&self) -> &Arc<Tsk> {
+    pub fn system(&self) -> &MapSystem {
         &self.system
     }
 
@@ -86,18 +138,12 @@ impl SystemMap {
     /// its non-finite-command error naming the time.
     #[inline]
     pub fn phi(&mut self, s1: f64, s2: f64) -> f64 {
-        match self.system.output_at(&[s1, s2], 0, &mut self.ws) {
-            Ok((_, _, y)) => y,
-            Err(_) => f64::NAN,
-        }
+        self.system.phi(s1, s2, &mut self.ws).unwrap_or(f64::NAN)
     }
 
     /// [`SystemMap::phi`] without the controller's buffers (allocating its own).
     pub fn phi_alone(&self, s1: f64, s2: f64) -> f64 {
-        let mut ws = self.system.workspace();
-        match self.system.output_at(&[s1, s2], 0, &mut ws) {
-            Ok((_, _, y)) => y,
-            Err(_) => f64::NAN,
-        }
+        let mut ws = self.system.buffers();
+        self.system.phi(s1, s2, &mut ws).unwrap_or(f64::NAN)
     }
 }

@@ -383,6 +383,28 @@ impl Mamdani {
         Ok((l.y, r.y, centre(l.y, r.y)))
     }
 
+    /// Output `o` at the point `x` with the system's own reducer, in `ws`
+    /// ([`Mamdani::workspace`]): `(y_l, y_r, y)`, allocating nothing. A NaN input gives NaN;
+    /// no rule firing is an error (at point 0).
+    pub fn output_at(
+        &self,
+        x: &[f64],
+        o: usize,
+        ws: &mut Workspace,
+    ) -> Result<(f64, f64, f64), FlsError> {
+        assert!(
+            x.len() == self.inputs().len() && o < self.outputs.len(),
+            "output_at: wrong sizes"
+        );
+        if x.iter().any(|v| v.is_nan()) {
+            return Ok((f64::NAN, f64::NAN, f64::NAN));
+        }
+        let mut fire = std::mem::take(&mut ws.fire);
+        self.antecedents.firing_into(x, &mut ws.tsk, &mut fire);
+        ws.fire = fire;
+        self.reduce_output(o, self.reducer(), ws)
+    }
+
     /// Every output at every point, as [`Tsk::evaluate_into`]: `xs` holds `n` points of
     /// `n_inputs` values, row-major; `out`'s slices `n * n_outputs`; `stop` is asked every
     /// [`POLL`] points. A NaN input gives NaN outputs.

@@ -110,7 +110,7 @@ pub struct PyFuzzyPid {
 
 axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
     #[new]
-    #[pyo3(signature = (alpha1, alpha2, kp, kd, ka, kb, *, integral_limit=None, derivative_filter=None))]
+    #[pyo3(signature = (alpha1, alpha2, kp, kd, ka, kb, *, integral_limit=None, derivative_filter=None, system=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         alpha1: &Bound<'_, PyAny>,
@@ -121,17 +121,37 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         kb: &Bound<'_, PyAny>,
         integral_limit: Option<&Bound<'_, PyAny>>,
         derivative_filter: Option<&Bound<'_, PyAny>>,
+        system: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        f64_args!(alpha1, alpha2, kp, kd, ka, kb, ?integral_limit, ?derivative_filter);
+        f64_args!(kp, kd, ka, kb, ?integral_limit, ?derivative_filter);
         let options = AxisOptions {
             integral_limit,
             derivative_filter,
         };
-        let inner = Fpid::new(
-            FpidGains::new(kp, kd, ka, kb)?,
-            Fou::new(alpha1, alpha2)?,
-            options,
-        )?;
+        let gains = FpidGains::new(kp, kd, ka, kb)?;
+        let inner = match system.filter(|s| !s.is_none()) {
+            Some(s) => {
+                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
+                    if !v.is_none() {
+                        return Err(crate::error::ParamError::formatted(
+                            name,
+                            super::errors::repr(v),
+                            crate::error::Expected::Custom(
+                                "must be None with a system (its sets carry their own FOU)"
+                                    .into(),
+                            ),
+                        )
+                        .into());
+                    }
+                }
+                let map = super::fls::system_arg(s, "")?;
+                Fpid::new(gains, Fou::type1(), options)?.with_system(Some(map))
+            }
+            None => {
+                f64_args!(alpha1, alpha2);
+                Fpid::new(gains, Fou::new(alpha1, alpha2)?, options)?
+            }
+        };
         Ok(PyFuzzyPid { inner })
     }
 
@@ -143,18 +163,28 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         let py = slf.py();
         let this = borrow(slf)?;
         let (f, g) = (this.inner.fou(), this.inner.gains());
-        let args = (f.alpha1(), f.alpha2(), g.kp, g.kd, g.ka, g.kb).into_pyobject(py)?;
-        Ok((args, this.inner.options().into_pyobject(py)?))
+        let kwargs = this.inner.options().into_pyobject(py)?;
+        let system = this.inner.system().cloned();
+        // a system's sets carry the FOU: no alphas then
+        let alphas = system.is_none().then(|| (f.alpha1(), f.alpha2()));
+        let (a1, a2) = (alphas.map(|a| a.0), alphas.map(|a| a.1));
+        if let Some(m) = system {
+            kwargs.set_item("system", m)?;
+        }
+        let args = (a1, a2, g.kp, g.kd, g.ka, g.kb).into_pyobject(py)?;
+        Ok((args, kwargs))
     }
 
     fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
         let this = borrow(slf)?;
         let (f, g, o) = (this.inner.fou(), this.inner.gains(), this.inner.options());
+        let (alpha1, alpha2, system) = match this.inner.system() {
+            Some(_) => ("None".to_owned(), "None".to_owned(), ", system=...".to_owned()),
+            None => (format!("{:?}", f.alpha1()), format!("{:?}", f.alpha2()), String::new()),
+        };
         Ok(format!(
-            "FuzzyPID(alpha1={:?}, alpha2={:?}, kp={:?}, kd={:?}, ka={:?}, kb={:?}, \
-             integral_limit={}, derivative_filter={})",
-            f.alpha1(),
-            f.alpha2(),
+            "FuzzyPID(alpha1={alpha1}, alpha2={alpha2}, kp={:?}, kd={:?}, ka={:?}, kb={:?}, \
+             integral_limit={}, derivative_filter={}{system})",
             g.kp,
             g.kd,
             g.ka,

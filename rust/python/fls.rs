@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 
 use super::arrays::{array_to_py, maybe_detach, run_sized, try_vec};
 use super::errors::{type_error, Wrap};
+use crate::control::map::MapSystem;
 use crate::control::SystemMap;
 use crate::elementwise::MAX_ELEMENTS;
 use crate::fls::files::Format;
@@ -227,10 +228,7 @@ impl PyFlsTsk {
     /// The t-norm's name.
     #[getter]
     fn t_norm(&self) -> &'static str {
-        match self.inner.t_norm() {
-            TNorm::Product => "product",
-            TNorm::Min => "min",
-        }
+        t_norm_name(self.inner.t_norm())
     }
 
     /// `(y_l, y_r, y)`, each `(n, n_outputs)`, at the rows of `x` (`(n, n_inputs)`).
@@ -501,6 +499,18 @@ impl PyFlsMamdani {
         self.inner.method().name()
     }
 
+    /// The t-norm's name.
+    #[getter]
+    fn t_norm(&self) -> &'static str {
+        t_norm_name(self.inner.t_norm())
+    }
+
+    /// Samples per output domain.
+    #[getter]
+    fn points(&self) -> usize {
+        self.inner.points()
+    }
+
     /// Each output's sets: `{output: {set: ((c_l, c_r), height point)}}` on the samples.
     fn set_summaries(&self) -> Vec<(String, Vec<SetSummary>)> {
         let m = &self.inner;
@@ -610,38 +620,76 @@ fn parts(tsk: Tsk) -> (PyFlsTsk, Vec<InputOut>, Vec<String>) {
     (PyFlsTsk { inner: tsk }, inputs, rules)
 }
 
-/// A fuzzy PID's system (`system=` of `fly`, a controller's `"system"`): an `fls.TSK` or the
-/// core system it wraps, as a [`SystemMap`]; errors name `{prefix}system`.
-pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemMap> {
-    let name = format!("{prefix}system");
-    let core = match v.cast::<PyFlsTsk>() {
-        Ok(t) => t.clone(),
-        Err(_) => match v.getattr("_inner") {
-            Ok(i) if i.is_instance_of::<PyFlsTsk>() => i.cast_into::<PyFlsTsk>()?,
-            Err(e) if !e.is_instance_of::<PyAttributeError>(v.py()) => return Err(e),
-            _ => {
-                return Err(type_error(
-                    &name,
-                    v,
-                    "an it2fpid.fls.TSK of two inputs and one output",
-                ))
-            }
-        },
-    };
-    SystemMap::new(Arc::new(core.get().inner.clone())).map_err(|e| e.prefixed(prefix).into())
+fn t_norm_name(t: TNorm) -> &'static str {
+    match t {
+        TNorm::Product => "product",
+        TNorm::Min => "min",
+    }
 }
 
-/// A fuzzy PID's system back as an `fls.TSK` (a controller setting of a study's report).
+/// A Mamdani output: its name, its domain and its sets.
+type OutputOut = (String, (f64, f64), Vec<(String, PyFlsSet)>);
+
+fn set_row(sets: &[(String, It2Set)]) -> Vec<(String, PyFlsSet)> {
+    sets.iter()
+        .map(|(n, s)| (n.clone(), PyFlsSet { inner: *s }))
+        .collect()
+}
+
+/// A fuzzy PID's system (`system=` of `fly`, a controller's `"system"`): an `fls.TSK` or
+/// `fls.Mamdani` (or the core system it wraps), as a [`SystemMap`]; errors name
+/// `{prefix}system`.
+pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemMap> {
+    let name = format!("{prefix}system");
+    let inner = match v.getattr("_inner") {
+        Ok(i) => i,
+        Err(e) if !e.is_instance_of::<PyAttributeError>(v.py()) => return Err(e),
+        Err(_) => v.clone(),
+    };
+    let system: MapSystem = if let Ok(t) = inner.cast::<PyFlsTsk>() {
+        Arc::new(t.get().inner.clone()).into()
+    } else if let Ok(m) = inner.cast::<PyFlsMamdani>() {
+        Arc::new(m.get().inner.clone()).into()
+    } else {
+        return Err(type_error(
+            &name,
+            v,
+            "an it2fpid.fls.TSK or fls.Mamdani of two inputs and one output",
+        ));
+    };
+    SystemMap::new(system).map_err(|e| e.prefixed(prefix).into())
+}
+
+/// A fuzzy PID's system back as an `fls.TSK` or `fls.Mamdani` (a controller setting of a
+/// study's report).
 impl<'py> IntoPyObject<'py> for SystemMap {
     type Target = PyAny;
     type Output = Bound<'py, PyAny>;
     type Error = PyErr;
 
     fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let parts = parts(Tsk::clone(self.system()));
-        py.import("it2fpid.fls")?
-            .getattr("_from_core")?
-            .call1(parts)
+        let fls = py.import("it2fpid.fls")?;
+        match self.system() {
+            MapSystem::Tsk(t) => fls.getattr("_from_core")?.call1(parts(Tsk::clone(t))),
+            MapSystem::Mamdani(m) => {
+                let inputs: Vec<InputOut> = m
+                    .inputs()
+                    .iter()
+                    .map(|i| (i.name.clone(), set_row(&i.sets)))
+                    .collect();
+                let outputs: Vec<OutputOut> = m
+                    .outputs()
+                    .iter()
+                    .map(|o| (o.name.clone(), o.domain, set_row(&o.sets)))
+                    .collect();
+                let rules = m.rule_texts();
+                let core = PyFlsMamdani {
+                    inner: Mamdani::clone(m),
+                };
+                fls.getattr("_mamdani_from_core")?
+                    .call1((core, inputs, outputs, rules))
+            }
+        }
     }
 }
 

@@ -235,3 +235,57 @@ fn ps1_of_the_default_preset_is_sensitive_to_rounding() {
         }
     }
 }
+
+#[test]
+fn a_mamdani_system_flies_as_the_map() {
+    use it2fpid::fls::{Mamdani, Method, Output};
+    let out = |n: &str, a, b, c| {
+        let up = Mf::new("upper", Shape::Tri { a, b, c }, 1.0).unwrap();
+        (n.to_owned(), It2Set::scaled(up, 0.5, (0.0, 0.0)).unwrap())
+    };
+    let names = ["NB", "Z", "PB"];
+    let rules: Vec<String> = table1_rules()
+        .iter()
+        .map(|r| {
+            let (head, c) = r.split_once(" then phi = ").unwrap();
+            let k: i32 = c.parse().unwrap();
+            format!("{head} then phi is {}", names[(k + 1) as usize])
+        })
+        .collect();
+    let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
+    let inputs = vec![
+        Input {
+            name: "s1".into(),
+            sets: npz(0.5),
+        },
+        Input {
+            name: "s2".into(),
+            sets: npz(0.5),
+        },
+    ];
+    let outputs = vec![Output {
+        name: "phi".into(),
+        domain: (-1.5, 1.5),
+        sets: vec![
+            out("NB", -2.0, -1.0, 0.0),
+            out("Z", -1.0, 0.0, 1.0),
+            out("PB", 0.0, 1.0, 2.0),
+        ],
+    }];
+    let m = Mamdani::from_text(
+        inputs,
+        outputs,
+        &rules,
+        TNorm::Product,
+        Reducer::Exact,
+        Method::CentreOfSets,
+        301,
+    )
+    .unwrap();
+    let spec = FlightSpec {
+        system: Some(SystemMap::new(Arc::new(m)).unwrap()),
+        ..FlightSpec::paper(PAPER_SETTINGS[1])
+    };
+    let f = fly(&spec).unwrap();
+    assert!(f.metrics.is_stable() && f.metrics.error.is_finite());
+}
