@@ -169,7 +169,7 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         let alphas = system.is_none().then(|| (f.alpha1(), f.alpha2()));
         let (a1, a2) = (alphas.map(|a| a.0), alphas.map(|a| a.1));
         if let Some(m) = system {
-            kwargs.set_item("system", m)?;
+            kwargs.set_item("system", m.system().clone())?;
         }
         let args = (a1, a2, g.kp, g.kd, g.ka, g.kb).into_pyobject(py)?;
         Ok((args, kwargs))

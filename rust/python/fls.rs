@@ -661,15 +661,15 @@ pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemM
 }
 
 /// A fuzzy PID's system back as an `fls.TSK` or `fls.Mamdani` (a controller setting of a
-/// study's report).
-impl<'py> IntoPyObject<'py> for SystemMap {
+/// study's report, `FuzzyPID.__getnewargs_ex__`).
+impl<'py> IntoPyObject<'py> for MapSystem {
     type Target = PyAny;
     type Output = Bound<'py, PyAny>;
     type Error = PyErr;
 
     fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let fls = py.import("it2fpid.fls")?;
-        match self.system() {
+        match &self {
             MapSystem::Tsk(t) => fls.getattr("_from_core")?.call1(parts(Tsk::clone(t))),
             MapSystem::Mamdani(m) => {
                 let inputs: Vec<InputOut> = m

@@ -12,6 +12,7 @@ use rayon::prelude::*;
 use super::spec::{AxisKind, FlightSpec};
 use super::stats::{Stat, CONFIDENCE};
 use super::{fly::fly_until, CALIBRATED, DEFAULT_PID_GAINS, PAPER_SETTINGS};
+use crate::control::map::MapSystem;
 use crate::control::{FpidGains, SystemMap};
 use crate::error::{Expected, ParamError};
 use crate::fuzzy::Fou;
@@ -380,7 +381,7 @@ pub enum ControllerSetting {
     System {
         name: String,
         controller: &'static str,
-        system: SystemMap,
+        system: MapSystem,
         kp: f64,
         kd: f64,
         ka: f64,
@@ -401,7 +402,7 @@ impl Contender {
             (AxisKind::Fuzzy, Some(system)) => ControllerSetting::System {
                 name: self.name.clone(),
                 controller: "fpid",
-                system: system.clone(),
+                system: system.system().clone(),
                 kp: self.gains.kp,
                 kd: self.gains.kd,
                 ka: self.gains.ka,
