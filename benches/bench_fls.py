@@ -12,7 +12,8 @@ extra; MIT licence) in PyIT2FLS 0.9:
   nine first-order consequents, product t-norm.
 
 Timed in turns (each figure timed once, then the next, ``--repeat`` times over, so that a change
-of load hits all alike), the median, one call over all the points (one thread):
+of load hits all alike), the median, one call over all the points (one thread; then the exact
+reducer again over every thread of the machine, the points split into spans):
 
 * ``it2fpid.fls.TSK.evaluate`` with the ``exact``, ``km`` and ``eiasc`` reducers;
 * for ``table1``, ``it2fpid.FuzzySystem.evaluate`` (the fuzzy core's specialised system, same
@@ -224,6 +225,18 @@ def main() -> None:
             if base is not None:
                 line += f"   {base / t:7.2f}x numpy"
             if peer_t is not None and name.startswith("it2fpid.fls"):
+                ratio = peer_t / t
+                verdict = "met" if ratio >= 1000 else "MISSED"
+                line += f"   {ratio:8.0f}x PyIT2FLS (target >= 1000x: {verdict})"
+            print(line)
+        if threads > 1:
+            # the same call over the threads of the machine (the points split into spans)
+            it2fpid.set_num_threads(threads)
+            s = systems["exact"]
+            t = in_turns([lambda s=s: s.evaluate(X)], args.repeat)[0] / args.n
+            it2fpid.set_num_threads(1)
+            line = f"{f'it2fpid.fls.TSK (exact, {threads} threads)':46s} {t * 1e9:12.1f} ns/point"
+            if peer_t is not None:
                 ratio = peer_t / t
                 verdict = "met" if ratio >= 1000 else "MISSED"
                 line += f"   {ratio:8.0f}x PyIT2FLS (target >= 1000x: {verdict})"

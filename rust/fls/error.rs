@@ -90,6 +90,18 @@ pub enum FlsError {
 }
 
 impl FlsError {
+    /// The same error `by` points further on (a span of a split call).
+    pub fn shifted(self, by: usize) -> Self {
+        match self {
+            FlsError::NoRuleFires { point } => FlsError::NoRuleFires { point: point + by },
+            FlsError::ZeroLowerFiring { reducer, point } => FlsError::ZeroLowerFiring {
+                reducer,
+                point: point + by,
+            },
+            e => e,
+        }
+    }
+
     /// The same error at point `point` of a many-point call.
     pub fn at_point(self, point: usize) -> Self {
         match self {

@@ -15,6 +15,7 @@ pub mod mamdani;
 pub mod reducers;
 pub mod rules;
 pub mod sets;
+pub mod split;
 pub mod system;
 
 pub use error::FlsError;

@@ -15,6 +15,7 @@ use crate::control::SystemMap;
 use crate::elementwise::MAX_ELEMENTS;
 use crate::fls::files::Format;
 use crate::fls::sets::Kind;
+use crate::fls::split::{split_points, Serial};
 use crate::fls::system::Outputs;
 use crate::fls::{
     FlsError, Input, It2Set, Mamdani, Method, Mf, Output, Reduced, Reducer, Shape, TNorm, Tsk,
@@ -247,7 +248,7 @@ impl PyFlsTsk {
         };
         let t = &self.inner;
         let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
-        evaluate_rows(py, "TSK.evaluate", x, size, |xs, out, stop| {
+        evaluate_rows(py, "TSK.evaluate", x, size, &|xs, out, stop| {
             t.evaluate_into(xs, red, out, stop)
         })
     }
@@ -337,14 +338,15 @@ type InputOut = (String, Vec<(String, PyFlsSet)>);
 type Triple<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
 
 /// The numpy side of a system's `evaluate`: `x` checked against `(n_inputs, n_outputs,
-/// n_rules)`, the three outputs allocated (sizes checked first), `run` without the GIL for
-/// large inputs, Ctrl-C polled.
+/// work a point)`, the three outputs allocated (sizes checked first), `run` (the system's
+/// serial loop) without the GIL for large inputs and over the threads for larger ones
+/// ([`split_points`]), Ctrl-C polled.
 fn evaluate_rows<'py>(
     py: Python<'py>,
     function: &str,
     x: PyReadonlyArray2<'py, f64>,
     (d, outs, rules): (usize, usize, usize),
-    run: impl Fn(&[f64], Outputs<'_>, &dyn Fn() -> bool) -> Result<(), FlsError> + Send + Sync,
+    run: &Serial<'_>,
 ) -> PyResult<Triple<'py>> {
     let [points, cols] = [x.shape()[0], x.shape()[1]];
     if cols != d {
@@ -372,7 +374,7 @@ fn evaluate_rows<'py>(
             y_r: &mut yr,
             y: &mut y,
         };
-        match run(xs, out, &stop) {
+        match split_points(xs, d, outs, out, rules, &stop, run) {
             Err(FlsError::Interrupted) => None,
             r => Some(r),
         }
@@ -543,7 +545,7 @@ impl PyFlsMamdani {
         let t = &self.inner;
         let per_point = t.rules().len().saturating_mul(t.points());
         let size = (t.inputs().len(), t.outputs().len(), per_point);
-        evaluate_rows(py, "Mamdani.evaluate", x, size, |xs, out, stop| {
+        evaluate_rows(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
             t.evaluate_into(xs, red, out, stop)
         })
     }
