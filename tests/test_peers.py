@@ -378,10 +378,11 @@ def test_pyit2fls_wm_on_random_cases_and_ours_bracket():
 
 
 def test_pyit2fls_mamdani_cosum_raises_and_height_takes_a_plateau_edge():
-    """Not a comparison (fls has no Mamdani systems yet): the two PyIT2FLS 0.9 Mamdani
-    defects of docs/peers.md, kept true for the pinned version. ``CoSum`` calls ``meet`` with
-    five arguments (it takes four): TypeError on any input. ``Height`` takes ``argmax`` of
-    the upper MF, the first point of a plateau: 0.21 for a plateau on [0.2, 0.6]."""
+    """The two PyIT2FLS 0.9 Mamdani defects of docs/peers.md, kept true for the pinned
+    version, and ours on the same system. ``CoSum`` calls ``meet`` with five arguments (it
+    takes four): TypeError on any input. ``Height`` takes ``argmax`` of the upper MF, the first
+    point of a plateau: 0.21 for a plateau on [0.2, 0.6], where ``fls.Mamdani`` gives its centre
+    0.4. Their ``Centroid`` (KM on the same 201 samples) and ours agree."""
     p = pyit2fls
     dom = np.linspace(-1, 1, 201)
 
@@ -407,6 +408,24 @@ def test_pyit2fls_mamdani_cosum_raises_and_height_takes_a_plateau_edge():
         warnings.simplefilter("ignore")
         yl, yr = system("Height").evaluate({"x": 0.3})["y"]
     assert yl == yr and 0.2 <= yl < 0.22  # the plateau's centre is 0.4
+    ours = fls.Mamdani(
+        {"x": {"a": fls.tri(-1, 0, 1, lower=(-1, 0, 1, 0.5))}},
+        {"y": {"b": fls.trap(0.0, 0.2, 0.6, 0.8, lower=(0.0, 0.2, 0.6, 0.8, 0.5))}},
+        ["if x is a then y is b"],
+        domains={"y": (-1, 1)},
+        t_norm="product",
+        reducer="exact",
+        points=201,
+    )
+    height = ours.set_summaries()["y"]["b"]["height"]
+    assert abs(height - 0.4) <= 0.005  # half a sample step
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        # Centroid gives (the type-reduced sets, {output: (y_l, y_r)})
+        theirs = system("Centroid").evaluate({"x": 0.3})[1]["y"]
+    got = ours.interval([0.3])
+    # their KM stops at a relative 1e-9 step; the samples differ by rounding only
+    assert abs(got[0] - theirs[0]) <= 1e-6 and abs(got[1] - theirs[1]) <= 1e-6, (got, theirs)
 
 
 def juzzy_left(lower, upper, c):
