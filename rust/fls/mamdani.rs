@@ -93,6 +93,10 @@ struct Sampled {
     centroid: Vec<(f64, f64)>,
     /// Each set's height point.
     height: Vec<f64>,
+    /// `(rule, c_l, c_r)` of the rules with a consequent for this output, by `c_l` and by
+    /// `c_r` (stable: ties keep the rules' order), for the method's consequents: sorted once.
+    by_left: Vec<(usize, f64, f64)>,
+    by_right: Vec<(usize, f64, f64)>,
 }
 
 /// An interval type-2 Mamdani system.
@@ -213,10 +217,27 @@ impl Mamdani {
             })
             .collect();
         let antecedents = Tsk::new(inputs, vec!["_".into()], as_tsk, t_norm, reducer)?;
-        let sampled = outputs
+        let mut sampled = outputs
             .iter()
             .map(|o| sample(o, points))
             .collect::<Result<Vec<_>, _>>()?;
+        for (o, smp) in sampled.iter_mut().enumerate() {
+            let ends: Vec<(usize, f64, f64)> = set_rules
+                .iter()
+                .enumerate()
+                .filter_map(|(r, rule)| {
+                    let s = rule.consequents.iter().find(|c| c.0 == o)?.1;
+                    Some(match method {
+                        Method::Height => (r, smp.height[s], smp.height[s]),
+                        _ => (r, smp.centroid[s].0, smp.centroid[s].1),
+                    })
+                })
+                .collect();
+            let (mut by_left, mut by_right) = (ends.clone(), ends);
+            by_left.sort_by(|a, b| a.1.total_cmp(&b.1));
+            by_right.sort_by(|a, b| a.2.total_cmp(&b.2));
+            (smp.by_left, smp.by_right) = (by_left, by_right);
+        }
         Ok(Mamdani {
             antecedents,
             outputs,
@@ -353,29 +374,22 @@ impl Mamdani {
                 reduce_sorted(reducer, left, None)?
             }
             Method::CentreOfSets | Method::Height => {
-                for (rule, &(lower, upper)) in self.rules.iter().zip(fire.iter()) {
-                    let Some(s) = consequent(rule) else { continue };
-                    if upper <= 0.0 {
-                        continue;
+                let push = |to: &mut Vec<Firing>, r: usize, c: f64| {
+                    let (lower, upper) = fire[r];
+                    if upper > 0.0 {
+                        to.push(Firing {
+                            lower,
+                            upper,
+                            consequent: c,
+                        });
                     }
-                    let (cl, cr) = match self.method {
-                        Method::CentreOfSets => smp.centroid[s],
-                        _ => (smp.height[s], smp.height[s]),
-                    };
-                    left.push(Firing {
-                        lower,
-                        upper,
-                        consequent: cl,
-                    });
-                    right.push(Firing {
-                        lower,
-                        upper,
-                        consequent: cr,
-                    });
+                };
+                for &(r, cl, _) in &smp.by_left {
+                    push(left, r, cl);
                 }
-                // stable: tied consequents keep the rules' order
-                left.sort_by(|a, b| a.consequent.total_cmp(&b.consequent));
-                right.sort_by(|a, b| a.consequent.total_cmp(&b.consequent));
+                for &(r, _, cr) in &smp.by_right {
+                    push(right, r, cr);
+                }
                 let crisp = self.method == Method::Height;
                 reduce_sorted(reducer, left, (!crisp).then_some(&mut right[..]))?
             }
@@ -521,6 +535,8 @@ fn sample(o: &Output, points: usize) -> Result<Sampled, FlsError> {
         mf,
         centroid,
         height,
+        by_left: Vec::new(),
+        by_right: Vec::new(),
     })
 }
 

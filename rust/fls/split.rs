@@ -52,7 +52,7 @@ pub fn split_points(
             .collect()
     });
     // the first span's error in point order; a stop anywhere is a stop
-    if results.iter().any(|r| *r == Err(FlsError::Interrupted)) {
+    if results.contains(&Err(FlsError::Interrupted)) {
         return Err(FlsError::Interrupted);
     }
     results.into_iter().collect()
@@ -68,8 +68,24 @@ mod tests {
     fn split_outputs_are_the_serial_ones_and_errors_name_the_global_point() {
         let set = |m: f64| {
             It2Set::pair(
-                Mf::new("u", Shape::Gauss { mean: m, sigma: 0.5 }, 1.0).unwrap(),
-                Mf::new("l", Shape::Gauss { mean: m, sigma: 0.3 }, 1.0).unwrap(),
+                Mf::new(
+                    "u",
+                    Shape::Gauss {
+                        mean: m,
+                        sigma: 0.5,
+                    },
+                    1.0,
+                )
+                .unwrap(),
+                Mf::new(
+                    "l",
+                    Shape::Gauss {
+                        mean: m,
+                        sigma: 0.3,
+                    },
+                    1.0,
+                )
+                .unwrap(),
             )
             .unwrap()
         };
@@ -95,7 +111,9 @@ mod tests {
         )
         .unwrap();
         let n = 100_003;
-        let xs: Vec<f64> = (0..2 * n).map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0).collect();
+        let xs: Vec<f64> = (0..2 * n)
+            .map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0)
+            .collect();
         let run = |split: bool| {
             let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             let out = Outputs {
