@@ -181,3 +181,27 @@ def test_a_mamdani_system_flies_and_comes_back_from_a_study() -> None:
     assert isinstance(back, fls.Mamdani) and back == mamdani()
     x = [[0.3, -0.2], [-0.9, 0.4]]
     assert np.array_equal(back.evaluate(x), mamdani().evaluate(x))
+
+
+def test_a_system_with_the_authors_law_is_refused_and_a_copy_keeps_the_memory() -> None:
+    import copy
+
+    with pytest.raises(ValueError, match="law"):
+        it2fpid.fly(system=table1(0.5), law="authors", n_waypoints=2)
+    c = it2fpid.FuzzyPID(None, None, 1.0, 0.5, 2.0, 1.0, system=mamdani())
+    c.step(0.3, 0.1, 0.01)
+    for d in (copy.copy(c), copy.deepcopy(c)):
+        assert d.integral == c.integral != 0.0
+        assert d.step(0.1, 0.0, 0.01) == copy.copy(c).step(0.1, 0.0, 0.01)
+
+
+def test_a_fuzzy_pid_file_with_a_system_in_constructor_form_loads(tmp_path) -> None:
+    c = it2fpid.FuzzyPID(None, None, 1.0, 0.5, 2.0, 1.0, system=gaussian())
+    d = c.to_dict()
+    d["system"] = {"type": "fls.TSK", "data": fls.to_plain(gaussian())}
+    back = it2fpid.FuzzyPID.from_dict(json.loads(json.dumps(d)))
+    assert back.step(0.2, -0.1, 0.01) == c.step(0.2, -0.1, 0.01)
+    with pytest.raises(ValueError, match="kind"):
+        fls.from_plain("Spline", {})
+    with pytest.raises(ValueError, match="nan"):
+        fls._plain(float("nan"), "x")

@@ -137,6 +137,16 @@ def test_bad_arguments_are_named():
         system(points=1)
     with pytest.raises(TypeError, match="points"):
         system(points=True)
+    with pytest.raises(ValueError, match="points"):
+        system(points=10**30)
+    with pytest.raises(ValueError, match="points.*output sets"):
+        fls.Mamdani(
+            {"e": E},
+            {"u": {f"s{k}": fls.tri(-1, 0, 1) for k in range(20)}},
+            ["if e is N then u is s0"],
+            domains={"u": (-1, 1)},
+            points=1_000_000,
+        )
     with pytest.raises(ValueError, match="method"):
         system(method="mom")
     with pytest.raises(TypeError, match="system"):
@@ -152,3 +162,45 @@ def test_pickles_and_compares_by_content():
     assert m.method == "cos" and m.points == 1001 and m.domains == {"u": (-1.0, 1.0)}
     assert fls.METHODS == ("centroid", "cos", "height")
     assert m.firing(X).shape == (50, 4, 2)
+
+
+def test_a_domain_too_wide_and_an_output_no_rule_names_are_refused():
+    with pytest.raises(ValueError, match='domains\\["u"\\].*finite width'):
+        system(domains={"u": (-1e308, 1e308)})
+    with pytest.raises(ValueError, match='outputs\\["v"\\].*at least one rule'):
+        fls.Mamdani(
+            {"e": E},
+            {"u": U, "v": U},
+            ["if e is N then u is neg"],
+            domains={"u": (-1, 1), "v": (-1, 1)},
+        )
+
+
+@pytest.mark.parametrize("make", ["tsk", "centroid", "cos"])
+def test_many_points_over_two_threads_are_the_bits_of_one(make):
+    import it2fpid
+
+    m = (
+        fls.TSK(
+            {"e": E, "de": E},
+            [
+                r.replace("u is neg", "u = -1")
+                .replace("u is zero", "u = 0")
+                .replace("u is pos", "u = 0.5 e")
+                for r in RULES
+            ],
+        )
+        if make == "tsk"
+        else system(method=make, points=201)
+    )
+    X = np.random.default_rng(5).uniform(-1.5, 1.5, (30_000, 2))
+    X[23_456] = [50.0, 50.0]  # only "e is P or de is P" fires
+    threads = it2fpid.get_num_threads()
+    try:
+        it2fpid.set_num_threads(1)
+        one = m.interval(X)
+        it2fpid.set_num_threads(2)
+        two = m.interval(X)
+    finally:
+        it2fpid.set_num_threads(threads)
+    assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1])

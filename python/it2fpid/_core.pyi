@@ -1769,7 +1769,7 @@ def fly(
         input is ``sigma1 = sat(kp e)``, its second ``sigma2 = sat(kd de)`` (both on [-1, 1]),
         its output phi (by the system's own reducer); the rest of Fig. 2 is unchanged. It must
         give a finite output on a 41 x 41 grid of [-1, 1]^2 (``ValueError`` naming
-        ``system`` otherwise); ``law`` is then unused.
+        ``system`` otherwise); ``law`` is then not given (``ValueError``).
     preset : str, optional
         A named setup of the paper's flight (gains, reference and metric definitions), one of
         ``PRESETS``: ``"normalised"`` (default), ``"calibrated"`` or ``"saturated"``. Applied
@@ -2233,9 +2233,9 @@ def montecarlo(
         The controllers compared, each a name of ``CONTROLLERS`` (``"PS-1"``, ``"PS-2"``,
         ``"PS-3"``, ``"T1"``, ``"PID"``: the fuzzy ones with this call's gains) or a dict
         (``name``, ``controller`` ``"fpid"`` or ``"pid"``, ``alpha``, ``kp``, ``kd``,
-        ``ka``, ``kb``, ``pid_gains``, ``system``: an ``it2fpid.fls.TSK`` of two inputs and
-        one output the FPID flies in place of Table I, as ``fly``'s ``system``); names must
-        differ. Default (None): all of ``CONTROLLERS``.
+        ``ka``, ``kb``, ``pid_gains``, ``system``: an ``it2fpid.fls.TSK`` or ``fls.Mamdani``
+        of two inputs and one output the FPID flies in place of Table I, as ``fly``'s
+        ``system``); names must differ. Default (None): all of ``CONTROLLERS``.
     n_runs : int, optional
         Runs per controller, >= 1 (at most 10,000,000 flights in all). Default (None): 100.
     wind : str or WindSpec, optional
@@ -2694,6 +2694,8 @@ class FuzzyPID:
         derivative_filter: float | None = None,
         system: TSK | Mamdani | None = None,
     ) -> FuzzyPID: ...
+    def __copy__(self) -> FuzzyPID: ...
+    def __deepcopy__(self, memo: object, /) -> FuzzyPID: ...
     def step(self, e: float, de: float, dt: float) -> float:
         """Advance one sample.
 

@@ -947,6 +947,8 @@ class Mamdani(_System):
                 raise TypeError(f"rules[{i}] must be a str, got {r!r}")
         if isinstance(points, bool) or not isinstance(points, numbers.Integral):
             raise TypeError(f"points must be an int, got {points!r}")
+        if not 2 <= points <= 1_000_000:
+            raise ValueError(f"invalid points = {points!r}: must be an integer in 2..=1000000")
         red, m, n = _reducer(reducer, bmm)
         self._inner = _core._FlsMamdani(spec, outs, texts, t_norm, red, m, n, method, int(points))
         self._sets = {name: dict(sets) for name, sets in inputs.items()}
@@ -1039,6 +1041,8 @@ def _plain(v: Any, where: str) -> Any:
         return int(v)
     if isinstance(v, numbers.Real):
         f = float(v)
+        if math.isnan(f):
+            raise ValueError(f"invalid {where} = nan: cannot be written as JSON")
         return f if math.isfinite(f) else ("inf" if f > 0 else "-inf")
     raise TypeError(f"{where}: cannot be written as JSON: {v!r}")
 
@@ -1124,6 +1128,8 @@ _PLAIN_KEYS = {
 def from_plain(kind: str, data: Any) -> TSK | Mamdani:
     """The system :func:`to_plain` wrote, ``kind`` ``"TSK"`` or ``"Mamdani"``; a missing or
     unknown field or an invalid value is a ``ValueError`` naming it."""
+    if kind not in _PLAIN_KEYS:
+        raise ValueError(f"invalid kind = {kind!r}: expected one of {list(_PLAIN_KEYS)}")
     keys = _PLAIN_KEYS[kind]
     if not isinstance(data, dict):
         raise ValueError(f"invalid {kind} data: expected an object, got {type(data).__name__}")

@@ -261,8 +261,10 @@ def from_dict(cls: type, data: dict[str, Any]) -> Any:
         # the core's message names the parameter, which is the field
         raise ValueError(f"invalid {name} data: {e}") from e
     written = to_dict(obj)
+    # (a system is checked by fls.from_plain: it writes its sets back in another form)
     for k in fields:
-        _same_keys(name, k, data[k], written[k])
+        if k != "system":
+            _same_keys(name, k, data[k], written[k])
     return obj
 
 

@@ -111,18 +111,22 @@ impl SystemMap {
         for i in 0..CHECK_GRID {
             for j in 0..CHECK_GRID {
                 let (s1, s2) = (at(i), at(j));
-                let ok = system.phi(s1, s2, &mut ws).is_ok_and(f64::is_finite);
-                if !ok {
-                    return Err(ParamError::formatted(
-                        "system",
-                        format!("its output at (sigma1, sigma2) = ({s1}, {s2})"),
-                        Expected::Custom(
+                let why = match system.phi(s1, s2, &mut ws) {
+                    Ok(y) if y.is_finite() => continue,
+                    Ok(y) => format!("it is {y}"),
+                    Err(e) => e.to_string(),
+                };
+                return Err(ParamError::formatted(
+                    "system",
+                    format!("its output at (sigma1, sigma2) = ({s1}, {s2})"),
+                    Expected::Custom(
+                        format!(
                             "must be defined and finite on the whole square [-1, 1]^2 (some \
-                             rule must fire everywhere)"
-                                .into(),
-                        ),
-                    ));
-                }
+                             rule must fire everywhere): {why}"
+                        )
+                        .into(),
+                    ),
+                ));
             }
         }
         Ok(SystemMap { system, ws })

@@ -70,6 +70,9 @@ impl Method {
 pub const DEFAULT_POINTS: usize = 1001;
 /// Most samples of an output's domain.
 pub const MAX_POINTS: usize = 1_000_000;
+/// Most samples of all the output sets together (`points` times the number of output sets):
+/// 16 bytes each, 256 MiB in all.
+pub const MAX_SAMPLES: usize = 1 << 24;
 
 /// An output of a Mamdani system: its name, its domain and its named IT2 sets.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,6 +158,17 @@ impl Mamdani {
                 "must name at least one output",
             ));
         }
+        let n_sets: usize = outputs.iter().map(|o| o.sets.len()).sum();
+        if points.saturating_mul(n_sets) > MAX_SAMPLES {
+            return Err(custom(
+                "points".into(),
+                points.to_string(),
+                &format!(
+                    "times the {n_sets} output sets must be at most {MAX_SAMPLES} samples (the \
+                     sets are sampled once, 16 bytes a sample)"
+                ),
+            ));
+        }
         for (j, o) in outputs.iter().enumerate() {
             let here = format!("outputs[{:?}]", o.name);
             if outputs[..j].iter().any(|p| p.name == o.name)
@@ -167,11 +181,12 @@ impl Mamdani {
                 ));
             }
             let (lo, hi) = o.domain;
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            // the width too: the samples are `lo + k (hi - lo) / (points - 1)`
+            if !(lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()) {
                 return Err(custom(
                     format!("domains[{:?}]", o.name),
                     format!("({lo}, {hi})"),
-                    "must be finite with lo < hi",
+                    "must be finite with lo < hi and a finite width hi - lo",
                 ));
             }
             if o.sets.is_empty() {
@@ -207,6 +222,22 @@ impl Mamdani {
             &Names { inputs: &in_names },
             &Names { inputs: &out_names },
         )?;
+        for o in &outputs {
+            let k = out_names
+                .iter()
+                .position(|(n, _)| *n == o.name)
+                .unwrap_or(0);
+            if !set_rules
+                .iter()
+                .any(|r| r.consequents.iter().any(|c| c.0 == k))
+            {
+                return Err(custom(
+                    format!("outputs[{:?}]", o.name),
+                    "an output no rule names".into(),
+                    "must be the consequent of at least one rule (else it is never defined)",
+                ));
+            }
+        }
         let as_tsk: Vec<Rule> = set_rules
             .iter()
             .map(|r| Rule {
@@ -307,6 +338,22 @@ impl Mamdani {
     /// Output `o`'s set `s`: its centroid interval on the samples and its height point.
     pub fn set_summary(&self, o: usize, s: usize) -> ((f64, f64), f64) {
         (self.sampled[o].centroid[s], self.sampled[o].height[s])
+    }
+
+    /// Work units of one point (rules, times samples for the centroid): what a caller
+    /// splitting points over threads weighs them by.
+    pub fn work_per_point(&self) -> usize {
+        let r = self.rules.len().max(1);
+        match self.method {
+            Method::Centroid => r.saturating_mul(self.points),
+            _ => r,
+        }
+    }
+
+    /// Points between two looks at the stop flag of [`Mamdani::evaluate_into`]: [`POLL`]
+    /// points' worth of a small TSK's work, at least 1.
+    fn poll_every(&self) -> usize {
+        (POLL * 16 / self.work_per_point()).clamp(1, POLL)
     }
 
     /// The buffers of one call.
@@ -440,8 +487,10 @@ impl Mamdani {
             "evaluate_into: lengths differ"
         );
         let mut ws = self.workspace();
+        // a point costs rules x samples: the flag is asked about as often as a TSK asks it
+        let poll = self.poll_every();
         for (p, x) in xs.chunks_exact(d).enumerate() {
-            if p % POLL == POLL - 1 && stop() {
+            if p % poll == poll - 1 && stop() {
                 return Err(FlsError::Interrupted);
             }
             if x.iter().any(|v| v.is_nan()) {

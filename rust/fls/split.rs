@@ -28,7 +28,9 @@ pub fn split_points(
 ) -> Result<(), FlsError> {
     let n = xs.len() / d.max(1);
     let work = n.saturating_mul(work_per_point.max(1));
-    let spans = pool::spans(work, n, n, pool::num_threads(), POLL);
+    // a span at most POLL points of a 16-rule TSK's work: costly points split sooner
+    let step = (POLL * 16 / work_per_point.max(1)).clamp(1, POLL);
+    let spans = pool::spans(work, n, n, pool::num_threads(), step);
     let pool = match (spans, pool::pool()) {
         (2.., Some(p)) => p,
         _ => return serial(xs, out, stop),

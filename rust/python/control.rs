@@ -175,6 +175,20 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         Ok((args, kwargs))
     }
 
+    /// A copy with the same memory; a system is shared, not checked again.
+    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
+        Ok(PyFuzzyPid {
+            inner: borrow(slf)?.inner.clone(),
+        })
+    }
+
+    /// As [`Self::__copy__`]: the controller holds no Python object.
+    #[pyo3(signature = (memo, /))]
+    fn __deepcopy__(slf: &Bound<'_, Self>, memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let _ = memo;
+        Self::__copy__(slf)
+    }
+
     fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
         let this = borrow(slf)?;
         let (f, g, o) = (this.inner.fou(), this.inner.gains(), this.inner.options());

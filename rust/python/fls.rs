@@ -416,7 +416,8 @@ fn firing_rows<'py>(
 /// An IT2 Mamdani system (private: built by `it2fpid.fls.Mamdani`).
 #[pyclass(name = "_FlsMamdani", module = "it2fpid._core", frozen)]
 pub struct PyFlsMamdani {
-    inner: Mamdani,
+    /// Shared with the fuzzy PIDs that fly it (its samples can be large).
+    inner: Arc<Mamdani>,
 }
 
 /// A set's name, its centroid interval and its height point.
@@ -460,7 +461,9 @@ impl PyFlsMamdani {
             .collect();
         let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
         Ok(PyFlsMamdani {
-            inner: Mamdani::from_text(inputs, outputs, &rules, t_norm, reducer, method, points)?,
+            inner: Arc::new(Mamdani::from_text(
+                inputs, outputs, &rules, t_norm, reducer, method, points,
+            )?),
         })
     }
 
@@ -543,8 +546,7 @@ impl PyFlsMamdani {
             Some(r) => reducer(r, m, n)?,
         };
         let t = &self.inner;
-        let per_point = t.rules().len().saturating_mul(t.points());
-        let size = (t.inputs().len(), t.outputs().len(), per_point);
+        let size = (t.inputs().len(), t.outputs().len(), t.work_per_point());
         evaluate_rows(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
             t.evaluate_into(xs, red, out, stop)
         })
@@ -651,7 +653,7 @@ pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemM
     let system: MapSystem = if let Ok(t) = inner.cast::<PyFlsTsk>() {
         Arc::new(t.get().inner.clone()).into()
     } else if let Ok(m) = inner.cast::<PyFlsMamdani>() {
-        Arc::new(m.get().inner.clone()).into()
+        Arc::clone(&m.get().inner).into()
     } else {
         return Err(type_error(
             &name,
@@ -686,7 +688,7 @@ impl<'py> IntoPyObject<'py> for MapSystem {
                     .collect();
                 let rules = m.rule_texts();
                 let core = PyFlsMamdani {
-                    inner: Mamdani::clone(m),
+                    inner: Arc::clone(m),
                 };
                 fls.getattr("_mamdani_from_core")?
                     .call1((core, inputs, outputs, rules))

@@ -401,6 +401,16 @@ flight_function! {
                 }
                 let system = super::fls::system_arg(s, "")?;
                 let mut spec = spec_from(Fou::type1(), &kw)?;
+                if spec.law != crate::control::Law::Paper {
+                    return Err(crate::error::ParamError::formatted(
+                        "law",
+                        format!("{:?}", spec.law.name()),
+                        crate::error::Expected::Custom(
+                            "chooses Table I's map, which a system replaces: leave it out".into(),
+                        ),
+                    )
+                    .into());
+                }
                 spec.system = Some(system);
                 spec.validate()?;
                 spec
