@@ -162,6 +162,9 @@ def test_pickles_and_compares_by_content():
     assert m.method == "cos" and m.points == 1001 and m.domains == {"u": (-1.0, 1.0)}
     assert fls.METHODS == ("centroid", "cos", "height")
     assert m.firing(X).shape == (50, 4, 2)
+    assert m.sets == {"e": E, "de": E} and m.output_sets == {"u": U}
+    m.sets["e"].clear()  # a new dict: the system keeps its sets
+    assert list(m.sets["e"]) == ["N", "Z", "P"]
 
 
 def test_a_domain_too_wide_and_an_output_no_rule_names_are_refused():

@@ -556,6 +556,11 @@ class _System:
         return tuple(self._inner.outputs)
 
     @property
+    def sets(self) -> dict[str, dict[str, IT2Set]]:
+        """Each input's named sets, in order (a new dict; the sets themselves are immutable)."""
+        return {name: dict(sets) for name, sets in self._sets.items()}
+
+    @property
     def rules(self) -> tuple[str, ...]:
         """The rules as text (index rows written out)."""
         return self._rules
@@ -972,6 +977,11 @@ class Mamdani(_System):
     def points(self) -> int:
         """Samples of each output's domain."""
         return self._n_points
+
+    @property
+    def output_sets(self) -> dict[str, dict[str, IT2Set]]:
+        """Each output's named sets, in order (a new dict)."""
+        return {name: dict(sets) for name, sets in self._outputs_sets.items()}
 
     @property
     def domains(self) -> dict[str, tuple[float, float]]:
