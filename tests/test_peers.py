@@ -424,8 +424,9 @@ def test_pyit2fls_mamdani_cosum_raises_and_height_takes_a_plateau_edge():
         # Centroid gives (the type-reduced sets, {output: (y_l, y_r)})
         theirs = system("Centroid").evaluate({"x": 0.3})[1]["y"]
     got = ours.interval([0.3])
-    # their KM stops at a relative 1e-9 step; the samples differ by rounding only
-    assert abs(got[0] - theirs[0]) <= 1e-6 and abs(got[1] - theirs[1]) <= 1e-6, (got, theirs)
+    # KM ends at the exact switch point, so both are the exact centroid of the sampled set:
+    # only the samples' rounding (numpy's linspace against lo + k step) separates them
+    assert abs(got[0] - theirs[0]) <= 1e-12 and abs(got[1] - theirs[1]) <= 1e-12, (got, theirs)
 
 
 def juzzy_left(lower, upper, c):

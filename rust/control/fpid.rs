@@ -190,11 +190,19 @@ impl Fpid {
         self.options
     }
 
+    /// The scaled inputs `(sigma1, sigma2) = (sat(kp e), sat(kd de))` on [-1, 1].
+    #[inline]
+    fn sigmas(&self, e: f64, de: f64) -> (f64, f64) {
+        (
+            (self.gains.kp * e).clamp(-1.0, 1.0),
+            (self.gains.kd * de).clamp(-1.0, 1.0),
+        )
+    }
+
     /// `(sigma1, sigma2, phi)` for an error and (already filtered) rate: the fuzzy part alone.
     #[inline]
     pub fn fuzzy_part(&self, e: f64, de: f64) -> (f64, f64, f64) {
-        let s1 = (self.gains.kp * e).clamp(-1.0, 1.0);
-        let s2 = (self.gains.kd * de).clamp(-1.0, 1.0);
+        let (s1, s2) = self.sigmas(e, de);
         let phi = match &self.system {
             Some(m) => m.phi_alone(s1, s2),
             None => self.law.phi(s1, s2, self.fou.product()),
@@ -207,13 +215,10 @@ impl AxisController for Fpid {
     #[inline]
     fn step(&mut self, e: f64, de: f64, dt: f64) -> f64 {
         let de = self.state.filter(de, dt, self.options.derivative_filter);
+        let (s1, s2) = self.sigmas(e, de);
         let phi = match &mut self.system {
-            Some(m) => {
-                let s1 = (self.gains.kp * e).clamp(-1.0, 1.0);
-                let s2 = (self.gains.kd * de).clamp(-1.0, 1.0);
-                m.phi(s1, s2)
-            }
-            None => self.fuzzy_part(e, de).2,
+            Some(m) => m.phi(s1, s2),
+            None => self.law.phi(s1, s2, self.fou.product()),
         };
         let integral = self.state.integrate(phi, dt, self.options.integral_limit);
         self.gains.ka * phi + self.gains.kb * integral

@@ -28,7 +28,9 @@ use super::error::FlsError;
 use super::reducers::{reduce_sorted, Reducer};
 use super::rules::{parse_set_rules, render_set_rule, Consequent, Names, Rule, SetRule};
 use super::sets::It2Set;
-use super::system::{Input, Outputs, TNorm, Tsk, Workspace as TskWorkspace, POLL};
+use super::system::{
+    each_point, one_point, Input, Outputs, TNorm, Tsk, Workspace as TskWorkspace, POLL,
+};
 use crate::error::{Expected, ParamError, UnknownName};
 use crate::fuzzy::type_reduction::{centre, Firing};
 
@@ -460,9 +462,7 @@ impl Mamdani {
         if x.iter().any(|v| v.is_nan()) {
             return Ok((f64::NAN, f64::NAN, f64::NAN));
         }
-        let mut fire = std::mem::take(&mut ws.fire);
-        self.antecedents.firing_into(x, &mut ws.tsk, &mut fire);
-        ws.fire = fire;
+        self.antecedents.firing_into(x, &mut ws.tsk, &mut ws.fire);
         self.reduce_output(o, self.reducer(), ws)
     }
 
@@ -476,61 +476,22 @@ impl Mamdani {
         out: Outputs<'_>,
         stop: &dyn Fn() -> bool,
     ) -> Result<(), FlsError> {
-        let d = self.inputs().len();
-        let m = self.outputs.len();
-        let n = xs.len() / d;
-        assert!(
-            xs.len() == n * d
-                && out.y.len() == n * m
-                && out.y_l.len() == n * m
-                && out.y_r.len() == n * m,
-            "evaluate_into: lengths differ"
-        );
         let mut ws = self.workspace();
+        let (d, m) = (self.inputs().len(), self.outputs.len());
         // a point costs rules x samples: the flag is asked about as often as a TSK asks it
-        let poll = self.poll_every();
-        for (p, x) in xs.chunks_exact(d).enumerate() {
-            if p % poll == poll - 1 && stop() {
-                return Err(FlsError::Interrupted);
+        each_point(xs, d, m, out, self.poll_every(), stop, |x, o| {
+            if o == 0 {
+                self.antecedents.firing_into(x, &mut ws.tsk, &mut ws.fire);
             }
-            if x.iter().any(|v| v.is_nan()) {
-                for o in 0..m {
-                    out.y_l[p * m + o] = f64::NAN;
-                    out.y_r[p * m + o] = f64::NAN;
-                    out.y[p * m + o] = f64::NAN;
-                }
-                continue;
-            }
-            let mut fire = std::mem::take(&mut ws.fire);
-            self.antecedents.firing_into(x, &mut ws.tsk, &mut fire);
-            ws.fire = fire;
-            for o in 0..m {
-                let (l, r, y) = self
-                    .reduce_output(o, reducer, &mut ws)
-                    .map_err(|e| e.at_point(p))?;
-                out.y_l[p * m + o] = l;
-                out.y_r[p * m + o] = r;
-                out.y[p * m + o] = y;
-            }
-        }
-        Ok(())
+            self.reduce_output(o, reducer, &mut ws)
+        })
     }
 
     /// One point, every output: `(y_l, y_r, y)` per output.
     pub fn evaluate(&self, x: &[f64], reducer: Reducer) -> Result<Vec<(f64, f64, f64)>, FlsError> {
-        let m = self.outputs.len();
-        let (mut l, mut r, mut y) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        self.evaluate_into(
-            x,
-            reducer,
-            Outputs {
-                y_l: &mut l,
-                y_r: &mut r,
-                y: &mut y,
-            },
-            &|| false,
-        )?;
-        Ok((0..m).map(|o| (l[o], r[o], y[o])).collect())
+        one_point(self.outputs.len(), |out| {
+            self.evaluate_into(x, reducer, out, &|| false)
+        })
     }
 }
 
@@ -687,56 +648,42 @@ mod tests {
 
     #[test]
     fn bad_systems_name_the_parameter() {
-        let inputs = || system(Method::Centroid, 0.5).inputs().to_vec();
-        let out = |domain, sets| Output {
-            name: "u".into(),
-            domain,
-            sets,
+        // the error of one output `u` on `domain` with one set `a`, and `rule`
+        let refused = |domain, a: It2Set, rule: &str| {
+            let inputs = system(Method::Centroid, 0.5).inputs().to_vec();
+            let out = Output {
+                name: "u".into(),
+                domain,
+                sets: vec![("a".into(), a)],
+            };
+            let m = Mamdani::from_text(
+                inputs,
+                vec![out],
+                &[rule],
+                TNorm::Min,
+                Reducer::Exact,
+                Method::Centroid,
+                101,
+            );
+            m.unwrap_err().to_string()
         };
-        let e = Mamdani::from_text(
-            inputs(),
-            vec![out(
-                (1.0, -1.0),
-                vec![("a".into(), tri(-1.0, 0.0, 1.0, 0.5))],
-            )],
-            &["if x is lo then u is a"],
-            TNorm::Min,
-            Reducer::Exact,
-            Method::Centroid,
-            101,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(
+            (1.0, -1.0),
+            tri(-1.0, 0.0, 1.0, 0.5),
+            "if x is lo then u is a",
+        );
         assert!(e.contains("domains[\"u\"]"), "{e}");
-        let e = Mamdani::from_text(
-            inputs(),
-            vec![out(
-                (-1.0, 1.0),
-                vec![("a".into(), tri(2.0, 3.0, 4.0, 0.5))],
-            )],
-            &["if x is lo then u is a"],
-            TNorm::Min,
-            Reducer::Exact,
-            Method::Centroid,
-            101,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(
+            (-1.0, 1.0),
+            tri(2.0, 3.0, 4.0, 0.5),
+            "if x is lo then u is a",
+        );
         assert!(e.contains("outputs[\"u\"][\"a\"]"), "{e}");
-        let e = Mamdani::from_text(
-            inputs(),
-            vec![out(
-                (-1.0, 1.0),
-                vec![("a".into(), tri(-1.0, 0.0, 1.0, 0.5))],
-            )],
-            &["if x is lo then u is b"],
-            TNorm::Min,
-            Reducer::Exact,
-            Method::Centroid,
-            101,
-        )
-        .unwrap_err()
-        .to_string();
+        let e = refused(
+            (-1.0, 1.0),
+            tri(-1.0, 0.0, 1.0, 0.5),
+            "if x is lo then u is b",
+        );
         assert!(e.contains("unknown set \"b\""), "{e}");
     }
 

@@ -463,13 +463,7 @@ struct Parsed {
 }
 
 fn parse_one(text: &str, names: &Names<'_>) -> Result<Parsed, String> {
-    let toks = tokens(text)?;
-    let mut p = Parser {
-        toks,
-        pos: 0,
-        len: text.chars().count(),
-        names,
-    };
+    let mut p = Parser::new(text, names)?;
     let (clauses, connective) = p.condition()?;
     let mut assignments: Vec<(String, Consequent)> = Vec::new();
     loop {
@@ -497,7 +491,17 @@ fn parse_one(text: &str, names: &Names<'_>) -> Result<Parsed, String> {
     })
 }
 
-impl Parser<'_> {
+impl<'a> Parser<'a> {
+    /// A parser at the start of `text`.
+    fn new(text: &str, names: &'a Names<'a>) -> Result<Self, String> {
+        Ok(Parser {
+            toks: tokens(text)?,
+            pos: 0,
+            len: text.chars().count(),
+            names,
+        })
+    }
+
     /// `"if" condition "then"`: the clauses and their connective (`and` for one clause).
     fn condition(&mut self) -> Result<(Vec<Clause>, Connective), String> {
         self.expect_keyword("if")?;
@@ -577,13 +581,7 @@ pub fn parse_set_rules(
 }
 
 fn parse_set_rule(text: &str, names: &Names<'_>, outputs: &Names<'_>) -> Result<SetRule, String> {
-    let toks = tokens(text)?;
-    let mut p = Parser {
-        toks,
-        pos: 0,
-        len: text.chars().count(),
-        names,
-    };
+    let mut p = Parser::new(text, names)?;
     let (clauses, connective) = p.condition()?;
     let mut consequents: Vec<(usize, usize)> = Vec::new();
     loop {

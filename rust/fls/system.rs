@@ -415,40 +415,14 @@ impl Tsk {
         out: Outputs<'_>,
         stop: &dyn Fn() -> bool,
     ) -> Result<(), FlsError> {
-        let d = self.inputs.len();
-        let m = self.outputs.len();
-        let n = xs.len() / d;
-        assert!(
-            xs.len() == n * d
-                && out.y.len() == n * m
-                && out.y_l.len() == n * m
-                && out.y_r.len() == n * m,
-            "evaluate_into: lengths differ"
-        );
         let mut ws = self.workspace();
-        for (p, x) in xs.chunks_exact(d).enumerate() {
-            if p % POLL == POLL - 1 && stop() {
-                return Err(FlsError::Interrupted);
+        let (d, m) = (self.inputs.len(), self.outputs.len());
+        each_point(xs, d, m, out, POLL, stop, |x, o| {
+            if o == 0 {
+                self.fire(x, &mut ws);
             }
-            if x.iter().any(|v| v.is_nan()) {
-                for o in 0..m {
-                    out.y_l[p * m + o] = f64::NAN;
-                    out.y_r[p * m + o] = f64::NAN;
-                    out.y[p * m + o] = f64::NAN;
-                }
-                continue;
-            }
-            self.fire(x, &mut ws);
-            for o in 0..m {
-                let (l, r, y) = self
-                    .reduce_output(o, x, reducer, &mut ws)
-                    .map_err(|e| e.at_point(p))?;
-                out.y_l[p * m + o] = l;
-                out.y_r[p * m + o] = r;
-                out.y[p * m + o] = y;
-            }
-        }
-        Ok(())
+            self.reduce_output(o, x, reducer, &mut ws)
+        })
     }
 
     /// Output `o` at the point `x` (one value per input) with the system's own reducer, in
@@ -473,20 +447,65 @@ impl Tsk {
 
     /// One point, every output: `(y_l, y_r, y)` per output.
     pub fn evaluate(&self, x: &[f64], reducer: Reducer) -> Result<Vec<(f64, f64, f64)>, FlsError> {
-        let m = self.outputs.len();
-        let (mut l, mut r, mut y) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        self.evaluate_into(
-            x,
-            reducer,
-            Outputs {
-                y_l: &mut l,
-                y_r: &mut r,
-                y: &mut y,
-            },
-            &|| false,
-        )?;
-        Ok((0..m).map(|o| (l[o], r[o], y[o])).collect())
+        one_point(self.outputs.len(), |out| {
+            self.evaluate_into(x, reducer, out, &|| false)
+        })
     }
+}
+
+/// The loop over points of the systems' `evaluate_into`: `xs` holds `n` points of `d` values,
+/// row-major; `out`'s slices `n * m`. `stop` is asked every `poll` points
+/// ([`FlsError::Interrupted`]); a point with a NaN input gives NaN outputs; else `at(x, o)`
+/// gives output `o` of point `x`, called for `o = 0, 1, ..` in turn (so a system works out
+/// what every output shares, its firing, at `o = 0`). An error names its point.
+pub(super) fn each_point(
+    xs: &[f64],
+    d: usize,
+    m: usize,
+    out: Outputs<'_>,
+    poll: usize,
+    stop: &dyn Fn() -> bool,
+    mut at: impl FnMut(&[f64], usize) -> Result<(f64, f64, f64), FlsError>,
+) -> Result<(), FlsError> {
+    let n = xs.len() / d;
+    assert!(
+        xs.len() == n * d
+            && out.y.len() == n * m
+            && out.y_l.len() == n * m
+            && out.y_r.len() == n * m,
+        "evaluate_into: lengths differ"
+    );
+    for (p, x) in xs.chunks_exact(d).enumerate() {
+        if p % poll == poll - 1 && stop() {
+            return Err(FlsError::Interrupted);
+        }
+        let nan = x.iter().any(|v| v.is_nan());
+        for o in 0..m {
+            let (l, r, y) = if nan {
+                (f64::NAN, f64::NAN, f64::NAN)
+            } else {
+                at(x, o).map_err(|e| e.at_point(p))?
+            };
+            out.y_l[p * m + o] = l;
+            out.y_r[p * m + o] = r;
+            out.y[p * m + o] = y;
+        }
+    }
+    Ok(())
+}
+
+/// The outputs of one point, through a system's `evaluate_into` on `m` outputs.
+pub(super) fn one_point(
+    m: usize,
+    evaluate_into: impl FnOnce(Outputs<'_>) -> Result<(), FlsError>,
+) -> Result<Vec<(f64, f64, f64)>, FlsError> {
+    let (mut l, mut r, mut y) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    evaluate_into(Outputs {
+        y_l: &mut l,
+        y_r: &mut r,
+        y: &mut y,
+    })?;
+    Ok((0..m).map(|o| (l[o], r[o], y[o])).collect())
 }
 
 #[cfg(test)]

@@ -29,6 +29,16 @@ fn mf_spec(m: &Mf) -> MfSpec {
     (kind, params, m.height())
 }
 
+/// The reducer named `name` (`bmm` with its weights), or `default` for `None`.
+fn reducer_or(
+    default: Reducer,
+    name: Option<&Bound<'_, PyAny>>,
+    m: f64,
+    n: f64,
+) -> PyResult<Reducer> {
+    name.map_or(Ok(default), |r| reducer(r, m, n))
+}
+
 /// A reducer by name, `bmm` with its weights.
 fn reducer(name: &Bound<'_, PyAny>, m: f64, n: f64) -> PyResult<Reducer> {
     Ok(match Wrap::<Reducer>::arg(name, "reducer")? {
@@ -242,10 +252,7 @@ impl PyFlsTsk {
         m: f64,
         n: f64,
     ) -> PyResult<Triple<'py>> {
-        let red = match reducer_name {
-            None => self.inner.reducer(),
-            Some(r) => reducer(r, m, n)?,
-        };
+        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
         let t = &self.inner;
         let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
         evaluate_rows(py, "TSK.evaluate", x, size, &|xs, out, stop| {
@@ -262,13 +269,9 @@ impl PyFlsTsk {
     ) -> PyResult<Bound<'py, PyAny>> {
         let t = &self.inner;
         let size = (t.inputs().len(), t.rules().len());
-        firing_rows(py, "TSK.firing", x, size, |xs, out| {
-            let mut ws = t.workspace();
-            let mut buf = vec![(0.0, 0.0); size.1];
-            for p in xs.chunks_exact(size.0) {
-                t.firing_into(p, &mut ws, &mut buf);
-                out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
-            }
+        let mut ws = t.workspace();
+        firing_rows(py, "TSK.firing", x, size, move |p, buf| {
+            t.firing_into(p, &mut ws, buf)
         })
     }
 
@@ -387,14 +390,14 @@ fn evaluate_rows<'py>(
     ))
 }
 
-/// The numpy side of a system's `firing`: `(n, n_rules, 2)` filled by `fill` (the rows of
-/// `x` in, `lower, upper` per rule out).
+/// The numpy side of a system's `firing`: `(n, n_rules, 2)`, `fire` giving the `n_rules`
+/// intervals `(lower, upper)` of each row of `x` in turn.
 fn firing_rows<'py>(
     py: Python<'py>,
     function: &str,
     x: PyReadonlyArray2<'py, f64>,
     (d, r): (usize, usize),
-    fill: impl FnOnce(&[f64], &mut Vec<f64>) + Send,
+    mut fire: impl FnMut(&[f64], &mut [(f64, f64)]) + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
     let [points, cols] = [x.shape()[0], x.shape()[1]];
     if cols != d {
@@ -409,7 +412,13 @@ fn firing_rows<'py>(
     let shape = [points, r, 2];
     let mut out: Vec<f64> = try_vec(function, "the firing intervals", &shape, "float64", total)?;
     let xs = x.as_slice()?;
-    maybe_detach(py, points * r, || fill(xs, &mut out));
+    maybe_detach(py, points * r, || {
+        let mut buf = vec![(0.0, 0.0); r];
+        for p in xs.chunks_exact(d) {
+            fire(p, &mut buf);
+            out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
+        }
+    });
     array_to_py(py, &shape, out)
 }
 
@@ -541,10 +550,7 @@ impl PyFlsMamdani {
         m: f64,
         n: f64,
     ) -> PyResult<Triple<'py>> {
-        let red = match reducer_name {
-            None => self.inner.reducer(),
-            Some(r) => reducer(r, m, n)?,
-        };
+        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
         let t = &self.inner;
         let size = (t.inputs().len(), t.outputs().len(), t.work_per_point());
         evaluate_rows(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
@@ -561,13 +567,9 @@ impl PyFlsMamdani {
     ) -> PyResult<Bound<'py, PyAny>> {
         let t = &self.inner;
         let size = (t.inputs().len(), t.rules().len());
-        firing_rows(py, "Mamdani.firing", x, size, |xs, out| {
-            let mut ws = t.workspace();
-            let mut buf = vec![(0.0, 0.0); size.1];
-            for p in xs.chunks_exact(size.0) {
-                t.firing_into(p, &mut ws, &mut buf);
-                out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
-            }
+        let mut ws = t.workspace();
+        firing_rows(py, "Mamdani.firing", x, size, move |p, buf| {
+            t.firing_into(p, &mut ws, buf)
         })
     }
 
