@@ -553,11 +553,10 @@ def test_every_toolbox_reducer_name_reads():
         ("exact", "exact"),
     ]:
         data = text.replace("'Karnik-Mendel'", f"'{name}'").encode()
-        inner, _, _ = it2fpid._core._fls_read(data, "t2fis")
-        assert inner.reducer == ours
+        assert it2fpid._core._fls_read(data, "t2fis").reducer == ours
     assert it2fpid._core._fls_read(
         text.replace("'Karnik-Mendel'", "'BMM(0.9,0.3)'").encode(), "t2fis"
-    )[0].bmm == (0.9, 0.3)
+    )._inner.bmm == (0.9, 0.3)
 
 
 BROKEN = [

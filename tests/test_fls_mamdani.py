@@ -149,7 +149,8 @@ def test_bad_arguments_are_named():
         )
     with pytest.raises(ValueError, match="method"):
         system(method="mom")
-    with pytest.raises(TypeError, match="system"):
+    # a .fis holds MATLAB's 101 samples only (tests/test_fls_mamdani_files.py)
+    with pytest.raises(ValueError, match="points as .fis: 1001"):
         fls.write(system(), "x.fis")
 
 

@@ -738,6 +738,45 @@ class _System:
         return repr(self._inner)
 
 
+def _row_clauses(where: str, row: object, spec: list[Any], m: int, what: str) -> str:
+    """The condition of an index row ``(i_1, ..., i_n, c_1, ..., c_m[, weight])``: its ``i_j``
+    (1-based sets of input ``j``, 0 a don't-care, negative for ``not``) joined by ``and``."""
+    if isinstance(row, (str, bytes)) or not isinstance(row, (Sequence, np.ndarray)):
+        raise TypeError(f"{where} must be a str or an index row, got {row!r}")
+    d = len(spec)
+    if len(row) not in (d + m, d + m + 1):
+        raise ValueError(
+            f"invalid {where} = {row!r}: must hold {d} set indices, {m} {what} and "
+            "optionally a weight"
+        )
+    clauses = []
+    for j, (name, sets) in enumerate(spec):
+        k = _index(f"{where}[{j}]", row[j])
+        if k == 0:
+            continue
+        if abs(k) > len(sets):
+            raise ValueError(f"invalid {where}[{j}] = {k}: input {name!r} has sets 1..{len(sets)}")
+        clauses.append(f"{name} is {'not ' if k < 0 else ''}{sets[abs(k) - 1][0]}")
+    if not clauses:
+        raise ValueError(f"invalid {where} = {row!r}: must name at least one set")
+    return " and ".join(clauses)
+
+
+def _index(where: str, k: object) -> int:
+    if isinstance(k, bool) or not isinstance(k, numbers.Integral):
+        raise TypeError(f"{where} must be an int set index, got {k!r}")
+    return int(k)
+
+
+def _row_text(where: str, row: Any, clauses: str, then: str, n: int) -> str:
+    """An index row's rule as text: its condition, its consequents and its weight, if any
+    (after the first ``n`` entries)."""
+    text = f"if {clauses} then {then}"
+    if len(row) == n + 1:
+        text += f" with {_format(_real(f'{where}[{n}]', row[-1]))}"
+    return text
+
+
 class TSK(_System):
     """An interval type-2 Takagi-Sugeno-Kang fuzzy system.
 
@@ -819,36 +858,13 @@ class TSK(_System):
     @staticmethod
     def _row(i: int, row: object, spec: list[Any], outputs: list[str]) -> str:
         where = f"rules[{i}]"
-        if isinstance(row, (str, bytes)) or not isinstance(row, (Sequence, np.ndarray)):
-            raise TypeError(f"{where} must be a str or an index row, got {row!r}")
         d, m = len(spec), len(outputs)
-        if len(row) not in (d + m, d + m + 1):
-            raise ValueError(
-                f"invalid {where} = {row!r}: must hold {d} set indices, {m} consequents and "
-                "optionally a weight"
-            )
-        clauses = []
-        for j, (name, sets) in enumerate(spec):
-            k = row[j]
-            if isinstance(k, bool) or not isinstance(k, numbers.Integral):
-                raise TypeError(f"{where}[{j}] must be an int set index, got {k!r}")
-            k = int(k)
-            if k == 0:
-                continue
-            if abs(k) > len(sets):
-                raise ValueError(
-                    f"invalid {where}[{j}] = {k}: input {name!r} has sets 1..{len(sets)}"
-                )
-            clauses.append(f"{name} is {'not ' if k < 0 else ''}{sets[abs(k) - 1][0]}")
-        if not clauses:
-            raise ValueError(f"invalid {where} = {row!r}: must name at least one set")
+        clauses = _row_clauses(where, row, spec, m, "consequents")
         then = ", ".join(
-            f"{o} = {_consequent(f'{where}[{d + k}]', row[d + k])}" for k, o in enumerate(outputs)
+            f"{o} = {_consequent(f'{where}[{d + k}]', row[d + k])}"  # type: ignore[index]
+            for k, o in enumerate(outputs)
         )
-        text = f"if {' and '.join(clauses)} then {then}"
-        if len(row) == d + m + 1:
-            text += f" with {_format(_real(f'{where}[{d + m}]', row[-1]))}"
-        return text
+        return _row_text(where, row, clauses, then, d + m)
 
     @property
     def order(self) -> int:
@@ -878,10 +894,12 @@ class Mamdani(_System):
         Each input's name and its named sets, in order.
     outputs : dict of str to dict of str to IT2Set
         Each output's name and its named sets.
-    rules : sequence of str
+    rules : sequence of str or of index rows
         Text rules: ``"if e is N and de is not P then u is NEG, v is POS with 0.5"`` (the
         grammar of :class:`TSK` with ``output is set`` consequents); a rule may leave an
-        output out.
+        output out. Or index rows ``(i_1, ..., i_n, c_1, ..., c_m[, weight])`` as MATLAB's:
+        ``i_j`` as for :class:`TSK`, ``c_k`` the 1-based set of output ``k`` (in the order of
+        ``outputs``), 0 for none.
     domains : dict of str to (float, float)
         Keyword only, required: each output's ``(lo, hi)``, finite with ``lo < hi``.
     t_norm : {"min", "product"}, optional
@@ -922,7 +940,7 @@ class Mamdani(_System):
         self,
         inputs: Mapping[str, Mapping[str, IT2Set]],
         outputs: Mapping[str, Mapping[str, IT2Set]],
-        rules: Sequence[str],
+        rules: Sequence[str | Sequence[Any]],
         *,
         domains: Mapping[str, Sequence[Number]],
         t_norm: str = "min",
@@ -946,10 +964,9 @@ class Mamdani(_System):
             outs.append((name, (lo, hi), row))
         if isinstance(rules, str) or not isinstance(rules, Sequence):
             raise TypeError(f"rules must be a sequence of rules, got {rules!r}")
-        texts = list(rules)
-        for i, r in enumerate(texts):
-            if not isinstance(r, str):
-                raise TypeError(f"rules[{i}] must be a str, got {r!r}")
+        texts = [
+            r if isinstance(r, str) else self._row(i, r, spec, out) for i, r in enumerate(rules)
+        ]
         if isinstance(points, bool) or not isinstance(points, numbers.Integral):
             raise TypeError(f"points must be an int, got {points!r}")
         if not 2 <= points <= 1_000_000:
@@ -967,6 +984,25 @@ class Mamdani(_System):
         self._rules = tuple(texts)
         self._bmm = (m, n)
         self._shapes = _shapes(len(spec), self._inner)
+
+    @staticmethod
+    def _row(i: int, row: object, spec: list[Any], outputs: list[Any]) -> str:
+        where = f"rules[{i}]"
+        d = len(spec)
+        clauses = _row_clauses(where, row, spec, len(outputs), "output set indices")
+        then = []
+        for k, (name, sets) in enumerate(outputs):
+            c = _index(f"{where}[{d + k}]", row[d + k])  # type: ignore[index]
+            if not 0 <= c <= len(sets):
+                raise ValueError(
+                    f"invalid {where}[{d + k}] = {c}: output {name!r} has sets 1..{len(sets)} "
+                    "(0: none)"
+                )
+            if c:
+                then.append(f"{name} is {sets[c - 1][0]}")
+        if not then:
+            raise ValueError(f"invalid {where} = {row!r}: must name at least one output set")
+        return _row_text(where, row, clauses, ", ".join(then), d + len(outputs))
 
     @property
     def method(self) -> str:
@@ -1198,8 +1234,8 @@ def _remake_tsk(sets: Any, rules: list[str], kwargs: dict[str, Any]) -> TSK:
 
 
 def _from_core(inner: Any, inputs: list[Any], rules: list[str]) -> TSK:
-    """A :class:`TSK` of a core system read from a file (its sets and its rules as text,
-    which the constructor reads back into the same system, for pickling)."""
+    """A :class:`TSK` of a core system (a file read, a study's controller): its sets and its
+    rules as text, which the constructor reads back into the same system, for pickling."""
     tsk: TSK = object.__new__(TSK)
     sets = {name: {s: _wrap_set(v) for s, v in row} for name, row in inputs}
     bmm = inner.bmm
@@ -1255,11 +1291,15 @@ def _file_format(path: PathLike, format: str | None) -> str:
     return suffix
 
 
-def read(path: PathLike, *, format: str | None = None) -> TSK:
-    """A TSK system from a ``.fis`` or ``.t2fis`` file.
+def read(path: PathLike, *, format: str | None = None) -> TSK | Mamdani:
+    """A TSK or Mamdani system from a ``.fis`` or ``.t2fis`` file.
 
-    ``.fis`` is MATLAB's Fuzzy Logic Toolbox format, type-1 Sugeno (the system's reducer is
-    then ``exact``: every reducer gives the weighted average of type-1 sets). ``.t2fis`` is the
+    ``.fis`` is MATLAB's Fuzzy Logic Toolbox format, type-1: a Sugeno file gives a
+    :class:`TSK`, a Mamdani file (``Type='mamdani'``, MATLAB's default) a :class:`Mamdani`
+    with ``method="centroid"`` and ``points=101`` (MATLAB's samples of each output's
+    ``Range``), its implication the t-norm of ``AndMethod`` and its aggregation ``max``, as
+    MATLAB evaluates it; the reducer is then ``exact`` (every reducer gives the weighted
+    average of type-1 sets). ``.t2fis`` is the
     format of the IT2-FLS toolbox for MATLAB (Taskin and Kumbasar): each set an upper and a
     lower MF whose last parameter is its height, interval constant consequents, the reducer
     named by ``TypeRedMethod``. The parser is the Rust core's; ``docs/fls.md`` ("Files") lists
@@ -1276,7 +1316,7 @@ def read(path: PathLike, *, format: str | None = None) -> TSK:
 
     Returns
     -------
-    TSK
+    TSK or Mamdani
         The system; it pickles, and :func:`write` writes it back.
 
     Raises
@@ -1287,9 +1327,11 @@ def read(path: PathLike, *, format: str | None = None) -> TSK:
         If ``format`` is not a str.
     ValueError
         If the format is unknown or cannot be told from the extension, or the file does not
-        read: a Mamdani system, an unknown MF or field, a count that does not match, a
-        non-number, a lower MF above its upper MF, a rule naming a missing set, a section given
-        twice, ...; the message names the file, the line and the field.
+        read: an unknown MF or field, a count that does not match, a non-number, a lower MF
+        above its upper MF, a rule naming a missing set, a section given twice, a Mamdani
+        method not implemented here (another implication than the t-norm, ``sum``
+        aggregation, a defuzzification other than the centroid, a negated consequent), ...;
+        the message names the file, the line and the field.
 
     Examples
     --------
@@ -1308,14 +1350,15 @@ def read(path: PathLike, *, format: str | None = None) -> TSK:
     fmt = _file_format(path, format)
     data = pathlib.Path(path).read_bytes()
     try:
-        inner, inputs, rules = _core._fls_read(data, fmt)
+        system: TSK | Mamdani = _core._fls_read(data, fmt)
     except ValueError as e:
         raise ValueError(f"{os.fspath(path)}: {e}") from None
-    return _from_core(inner, inputs, list(rules))
+    return system
 
 
-def write(system: TSK, path: PathLike, *, format: str | None = None) -> None:
-    """Write a TSK system as a ``.fis`` or ``.t2fis`` file, every number exactly.
+def write(system: TSK | Mamdani, path: PathLike, *, format: str | None = None) -> None:
+    """Write a TSK system as a ``.fis`` or ``.t2fis`` file, a Mamdani one as ``.fis``, every
+    number exactly.
 
     Numbers are written in their shortest form that reads back to the same float, so that
     :func:`read` gives a system of the same outputs, bit for bit. The file is written
@@ -1324,11 +1367,14 @@ def write(system: TSK, path: PathLike, *, format: str | None = None) -> None:
     holds a set as two MFs, so a ``lower_lag`` set or an uncertain-mean Gaussian has no
     exact form; neither holds interval coefficients of inputs, nor two clauses on one input.
     Shoulders (an infinite foot) are written as MATLAB's ``trapmf`` shoulders; the exact
-    reducer as ``TypeRedMethod='exact'``, not a toolbox name.
+    reducer as ``TypeRedMethod='exact'``, not a toolbox name. A :class:`Mamdani` system is
+    written as MATLAB's type-1 Mamdani ``.fis``: type-1 sets, ``method="centroid"`` and
+    ``points=101`` (a ``.fis`` holds no sample count; MATLAB samples 101), each output's
+    domain as its ``Range``; its reducer is not written.
 
     Parameters
     ----------
-    system : TSK
+    system : TSK or Mamdani
         The system.
     path : str or os.PathLike
         The file; its extension gives the format unless ``format`` is given.
@@ -1340,7 +1386,7 @@ def write(system: TSK, path: PathLike, *, format: str | None = None) -> None:
     OSError
         If the file cannot be written.
     TypeError
-        If ``system`` is not a :class:`TSK` or ``format`` not a str.
+        If ``system`` is not a :class:`TSK` or :class:`Mamdani`, or ``format`` not a str.
     ValueError
         If the format is unknown or cannot be told from the extension, or the system has a
         part the format cannot hold exactly (named).
@@ -1359,8 +1405,10 @@ def write(system: TSK, path: PathLike, *, format: str | None = None) -> None:
     """
     from .io import atomic_write
 
-    if not isinstance(system, TSK):
-        raise TypeError(f"system must be an it2fpid.fls.TSK, got {type(system).__name__}")
+    if not isinstance(system, (TSK, Mamdani)):
+        raise TypeError(
+            f"system must be an it2fpid.fls.TSK or fls.Mamdani, got {type(system).__name__}"
+        )
     fmt = _file_format(path, format)
     text = _core._fls_write(system._inner, fmt)
 

@@ -131,11 +131,92 @@ fn custom(name: String, value: String, what: &str) -> FlsError {
     ParamError::formatted(name, value, Expected::Custom(what.to_owned().into())).into()
 }
 
+/// Each variable's name and its sets' names, as the rule grammar reads them.
+fn names_of<'a>(
+    vars: impl Iterator<Item = (&'a String, &'a Vec<(String, It2Set)>)>,
+) -> Vec<(String, Vec<String>)> {
+    vars.map(|(n, sets)| (n.clone(), sets.iter().map(|s| s.0.clone()).collect()))
+        .collect()
+}
+
+/// The checks of `points`, the outputs and the rule count that come before the rules are read.
+fn check_outputs(
+    inputs: &[Input],
+    outputs: &[Output],
+    points: usize,
+    n_rules: usize,
+) -> Result<(), FlsError> {
+    if !(2..=MAX_POINTS).contains(&points) {
+        return Err(ParamError::formatted(
+            "points",
+            points.to_string(),
+            Expected::IntegerIn(2, MAX_POINTS as u64),
+        )
+        .into());
+    }
+    if outputs.is_empty() {
+        return Err(custom(
+            "outputs".into(),
+            "{}".into(),
+            "must name at least one output",
+        ));
+    }
+    let n_sets: usize = outputs.iter().map(|o| o.sets.len()).sum();
+    if points.saturating_mul(n_sets) > MAX_SAMPLES {
+        return Err(custom(
+            "points".into(),
+            points.to_string(),
+            &format!(
+                "times the {n_sets} output sets must be at most {MAX_SAMPLES} samples (the \
+                 sets are sampled once, 16 bytes a sample)"
+            ),
+        ));
+    }
+    for (j, o) in outputs.iter().enumerate() {
+        let here = format!("outputs[{:?}]", o.name);
+        if outputs[..j].iter().any(|p| p.name == o.name) || inputs.iter().any(|i| i.name == o.name)
+        {
+            return Err(custom(
+                "outputs".into(),
+                format!("{:?}", o.name),
+                "must have distinct names, none an input's",
+            ));
+        }
+        let (lo, hi) = o.domain;
+        // the width too: the samples are `lo + k (hi - lo) / (points - 1)`
+        if !(lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()) {
+            return Err(custom(
+                format!("domains[{:?}]", o.name),
+                format!("({lo}, {hi})"),
+                "must be finite with lo < hi and a finite width hi - lo",
+            ));
+        }
+        if o.sets.is_empty() {
+            return Err(custom(here, "{}".into(), "must hold at least one set"));
+        }
+        for (k, (s, _)) in o.sets.iter().enumerate() {
+            if o.sets[..k].iter().any(|(t, _)| t == s) {
+                return Err(custom(
+                    here,
+                    format!("{s:?}"),
+                    "must have distinct set names",
+                ));
+            }
+        }
+    }
+    if n_rules == 0 {
+        return Err(custom(
+            "rules".into(),
+            "[]".into(),
+            "must hold at least one rule",
+        ));
+    }
+    Ok(())
+}
+
 impl Mamdani {
-    /// A system from rules in text (`if e is N then u is NEG`, [`super::rules`]). The inputs
-    /// are checked as for [`Tsk::new`]; each output needs a distinct name (not an input's),
-    /// a finite domain with `lo < hi` and at least one set, distinct set names, and every set
-    /// an upper MF above 0 somewhere on its domain's samples; `points` in `2..=`[`MAX_POINTS`].
+    /// A system from rules in text (`if e is N then u is NEG`, [`super::rules`]), checked as
+    /// by [`Mamdani::new`].
     pub fn from_text(
         inputs: Vec<Input>,
         outputs: Vec<Output>,
@@ -145,90 +226,64 @@ impl Mamdani {
         method: Method,
         points: usize,
     ) -> Result<Self, FlsError> {
-        if !(2..=MAX_POINTS).contains(&points) {
-            return Err(ParamError::formatted(
-                "points",
-                points.to_string(),
-                Expected::IntegerIn(2, MAX_POINTS as u64),
-            )
-            .into());
-        }
-        if outputs.is_empty() {
-            return Err(custom(
-                "outputs".into(),
-                "{}".into(),
-                "must name at least one output",
-            ));
-        }
-        let n_sets: usize = outputs.iter().map(|o| o.sets.len()).sum();
-        if points.saturating_mul(n_sets) > MAX_SAMPLES {
-            return Err(custom(
-                "points".into(),
-                points.to_string(),
-                &format!(
-                    "times the {n_sets} output sets must be at most {MAX_SAMPLES} samples (the \
-                     sets are sampled once, 16 bytes a sample)"
-                ),
-            ));
-        }
-        for (j, o) in outputs.iter().enumerate() {
-            let here = format!("outputs[{:?}]", o.name);
-            if outputs[..j].iter().any(|p| p.name == o.name)
-                || inputs.iter().any(|i| i.name == o.name)
-            {
-                return Err(custom(
-                    "outputs".into(),
-                    format!("{:?}", o.name),
-                    "must have distinct names, none an input's",
-                ));
+        check_outputs(&inputs, &outputs, points, rules.len())?;
+        let set_rules = parse_set_rules(
+            rules,
+            &Names {
+                inputs: &names_of(inputs.iter().map(|i| (&i.name, &i.sets))),
+            },
+            &Names {
+                inputs: &names_of(outputs.iter().map(|o| (&o.name, &o.sets))),
+            },
+        )?;
+        Self::build(inputs, outputs, set_rules, t_norm, reducer, method, points)
+    }
+
+    /// A system from rules already built (a file's index rows). The inputs are checked as for
+    /// [`Tsk::new`]; each output needs a distinct name (not an input's), a finite domain with
+    /// `lo < hi` and at least one set, distinct set names, and every set an upper MF above 0
+    /// somewhere on its domain's samples; `points` in `2..=`[`MAX_POINTS`]; every rule at
+    /// least one consequent, at most one per output, each naming an existing output and set,
+    /// and every output the consequent of some rule.
+    pub fn new(
+        inputs: Vec<Input>,
+        outputs: Vec<Output>,
+        rules: Vec<SetRule>,
+        t_norm: TNorm,
+        reducer: Reducer,
+        method: Method,
+        points: usize,
+    ) -> Result<Self, FlsError> {
+        check_outputs(&inputs, &outputs, points, rules.len())?;
+        for (i, r) in rules.iter().enumerate() {
+            let bad = |what: &str| custom(format!("rules[{i}]"), format!("{r:?}"), what);
+            if r.consequents.is_empty() {
+                return Err(bad("must have at least one consequent"));
             }
-            let (lo, hi) = o.domain;
-            // the width too: the samples are `lo + k (hi - lo) / (points - 1)`
-            if !(lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()) {
-                return Err(custom(
-                    format!("domains[{:?}]", o.name),
-                    format!("({lo}, {hi})"),
-                    "must be finite with lo < hi and a finite width hi - lo",
-                ));
-            }
-            if o.sets.is_empty() {
-                return Err(custom(here, "{}".into(), "must hold at least one set"));
-            }
-            for (k, (s, _)) in o.sets.iter().enumerate() {
-                if o.sets[..k].iter().any(|(t, _)| t == s) {
-                    return Err(custom(
-                        here,
-                        format!("{s:?}"),
-                        "must have distinct set names",
-                    ));
+            for (k, &(o, s)) in r.consequents.iter().enumerate() {
+                if outputs.get(o).is_none_or(|out| s >= out.sets.len()) {
+                    return Err(bad("must name existing outputs and sets"));
+                }
+                if r.consequents[..k].iter().any(|c| c.0 == o) {
+                    return Err(bad("must have at most one consequent per output"));
                 }
             }
         }
-        let in_names: Vec<(String, Vec<String>)> = inputs
-            .iter()
-            .map(|i| (i.name.clone(), i.sets.iter().map(|s| s.0.clone()).collect()))
-            .collect();
-        let out_names: Vec<(String, Vec<String>)> = outputs
-            .iter()
-            .map(|o| (o.name.clone(), o.sets.iter().map(|s| s.0.clone()).collect()))
-            .collect();
-        if rules.is_empty() {
-            return Err(custom(
-                "rules".into(),
-                "[]".into(),
-                "must hold at least one rule",
-            ));
-        }
-        let set_rules = parse_set_rules(
-            rules,
-            &Names { inputs: &in_names },
-            &Names { inputs: &out_names },
-        )?;
-        for o in &outputs {
-            let k = out_names
-                .iter()
-                .position(|(n, _)| *n == o.name)
-                .unwrap_or(0);
+        Self::build(inputs, outputs, rules, t_norm, reducer, method, points)
+    }
+
+    /// The system of checked outputs and rules of valid consequents: every output named by a
+    /// rule, the antecedents checked by [`Tsk::new`], the sets sampled.
+    fn build(
+        inputs: Vec<Input>,
+        outputs: Vec<Output>,
+        set_rules: Vec<SetRule>,
+        t_norm: TNorm,
+        reducer: Reducer,
+        method: Method,
+        points: usize,
+    ) -> Result<Self, FlsError> {
+        for (k, o) in outputs.iter().enumerate() {
             if !set_rules
                 .iter()
                 .any(|r| r.consequents.iter().any(|c| c.0 == k))
@@ -298,19 +353,8 @@ impl Mamdani {
 
     /// The rules as text that [`Mamdani::from_text`] reads back into the same rules.
     pub fn rule_texts(&self) -> Vec<String> {
-        let names = |v: Vec<(String, Vec<String>)>| v;
-        let ins = names(
-            self.inputs()
-                .iter()
-                .map(|i| (i.name.clone(), i.sets.iter().map(|s| s.0.clone()).collect()))
-                .collect(),
-        );
-        let outs = names(
-            self.outputs
-                .iter()
-                .map(|o| (o.name.clone(), o.sets.iter().map(|s| s.0.clone()).collect()))
-                .collect(),
-        );
+        let ins = names_of(self.inputs().iter().map(|i| (&i.name, &i.sets)));
+        let outs = names_of(self.outputs.iter().map(|o| (&o.name, &o.sets)));
         self.rules
             .iter()
             .map(|r| render_set_rule(r, &Names { inputs: &ins }, &Names { inputs: &outs }))

@@ -13,7 +13,7 @@ use super::errors::{type_error, Wrap};
 use crate::control::map::MapSystem;
 use crate::control::SystemMap;
 use crate::elementwise::MAX_ELEMENTS;
-use crate::fls::files::Format;
+use crate::fls::files::{FileSystem, Format};
 use crate::fls::sets::Kind;
 use crate::fls::split::{split_points, Serial};
 use crate::fls::system::Outputs;
@@ -595,16 +595,16 @@ impl PyFlsMamdani {
     }
 }
 
-/// The system in `data` (a file's bytes) of format `format` (`"fis"`, `"t2fis"`): the
-/// system, its inputs' sets and its rules as text.
+/// The system in `data` (a file's bytes) of format `format` (`"fis"`, `"t2fis"`): an
+/// `fls.TSK`, or an `fls.Mamdani` for a Mamdani `.fis`.
 #[pyfunction]
 #[pyo3(signature = (data, format))]
-pub fn _fls_read(
-    data: &[u8],
-    format: &Bound<'_, PyAny>,
-) -> PyResult<(PyFlsTsk, Vec<InputOut>, Vec<String>)> {
+pub fn _fls_read(data: &[u8], format: &Bound<'_, PyAny>) -> PyResult<MapSystem> {
     let format: Format = Wrap::arg(format, "format")?;
-    Ok(parts(crate::fls::files::read(data, format)?))
+    Ok(match crate::fls::files::read(data, format)? {
+        FileSystem::Tsk(t) => Arc::new(t).into(),
+        FileSystem::Mamdani(m) => Arc::new(m).into(),
+    })
 }
 
 /// What `it2fpid.fls._from_core` wraps into an `fls.TSK`: the system, its inputs' sets and
@@ -699,10 +699,15 @@ impl<'py> IntoPyObject<'py> for MapSystem {
     }
 }
 
-/// `system` as the text of a file of format `format`.
+/// `system` (the core of an `fls.TSK` or `fls.Mamdani`) as the text of a file of format
+/// `format`.
 #[pyfunction]
 #[pyo3(signature = (system, format))]
-pub fn _fls_write(system: &PyFlsTsk, format: &Bound<'_, PyAny>) -> PyResult<String> {
+pub fn _fls_write(system: &Bound<'_, PyAny>, format: &Bound<'_, PyAny>) -> PyResult<String> {
     let format: Format = Wrap::arg(format, "format")?;
-    Ok(crate::fls::files::write(&system.inner, format)?)
+    if let Ok(m) = system.cast::<PyFlsMamdani>() {
+        return Ok(crate::fls::files::write_mamdani(&m.get().inner, format)?);
+    }
+    let tsk = system.cast::<PyFlsTsk>()?;
+    Ok(crate::fls::files::write(&tsk.get().inner, format)?)
 }

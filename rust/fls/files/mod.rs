@@ -1,26 +1,65 @@
-//! File formats of TSK systems: MATLAB's Fuzzy Logic Toolbox `.fis` (type-1 Sugeno) and the
-//! `.t2fis` of Taskin and Kumbasar's IT2-FLS toolbox for MATLAB (interval type-2 Sugeno: an
-//! upper and a lower MF per set, each with its height as last parameter; interval
-//! consequents).
+//! File formats of fuzzy systems: MATLAB's Fuzzy Logic Toolbox `.fis` (type-1 Sugeno, and
+//! type-1 Mamdani: [`mamdani`]) and the `.t2fis` of Taskin and Kumbasar's IT2-FLS toolbox for
+//! MATLAB (interval type-2 Sugeno: an upper and a lower MF per set, each with its height as
+//! last parameter; interval consequents).
 //!
-//! [`read()`] parses a file into a [`Tsk`], [`write()`] writes one; a file that does not read is a
+//! [`read()`] parses a file into a [`FileSystem`], [`write()`] writes a [`Tsk`] and
+//! [`mamdani::write`] a [`Mamdani`]; a file that does not read is a
 //! [`FlsError::File`] naming the line and the field, a system that the format cannot hold
 //! exactly is a [`FlsError::Unwritable`]. Numbers are written in Rust's shortest exact
 //! form and read back exactly, so that a system written and read gives the same outputs, bit
-//! for bit. Mamdani systems are refused (this module has none).
+//! for bit.
 //!
 //! Sizes are checked before anything is built: at most [`MAX_BYTES`] bytes, [`MAX_INPUTS`]
 //! inputs, [`MAX_OUTPUTS`] outputs, [`MAX_MFS`] MFs per variable, [`MAX_SETS`] sets in all
 //! ([`MAX_GRID_SETS`] of them of curved MFs checked on a grid) and [`MAX_RULES`] rules; nothing is allocated from a count the file declares, only from what it
 //! holds.
+pub mod mamdani;
 mod read;
 mod syntax;
 mod write;
 
 use std::str::FromStr;
 
+use super::reducers::Reducer;
 use super::rules::is_name;
-use super::{FlsError, Tsk};
+use super::system::Input;
+use super::{FlsError, Mamdani, Tsk};
+
+/// The system a file holds.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FileSystem {
+    /// A Sugeno system (`.t2fis`, a Sugeno `.fis`).
+    Tsk(Tsk),
+    /// A type-1 Mamdani system (a Mamdani `.fis`).
+    Mamdani(Mamdani),
+}
+
+impl FileSystem {
+    /// The inputs.
+    pub fn inputs(&self) -> &[Input] {
+        match self {
+            FileSystem::Tsk(t) => t.inputs(),
+            FileSystem::Mamdani(m) => m.inputs(),
+        }
+    }
+
+    /// `(y_l, y_r, y)` of each output at the point `x`.
+    pub fn evaluate(&self, x: &[f64], reducer: Reducer) -> Result<Vec<(f64, f64, f64)>, FlsError> {
+        match self {
+            FileSystem::Tsk(t) => t.evaluate(x, reducer),
+            FileSystem::Mamdani(m) => m.evaluate(x, reducer),
+        }
+    }
+
+    /// The file's text in `format` ([`write()`] or [`write_mamdani`]).
+    pub fn write(&self, format: Format) -> Result<String, FlsError> {
+        match self {
+            FileSystem::Tsk(t) => write(t, format),
+            FileSystem::Mamdani(m) => write_mamdani(m, format),
+        }
+    }
+}
 
 /// The largest file read.
 pub const MAX_BYTES: usize = 16 << 20;
@@ -43,7 +82,7 @@ pub const MAX_RULES: usize = 100_000;
 /// A file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
-    /// MATLAB's Fuzzy Logic Toolbox, type-1 Sugeno.
+    /// MATLAB's Fuzzy Logic Toolbox, type-1 Sugeno or Mamdani.
     Fis,
     /// Taskin and Kumbasar's IT2-FLS toolbox, interval type-2 Sugeno.
     T2fis,
@@ -75,7 +114,7 @@ impl Format {
 }
 
 /// The system in `bytes` (UTF-8 text) of format `format`.
-pub fn read(bytes: &[u8], format: Format) -> Result<Tsk, FlsError> {
+pub fn read(bytes: &[u8], format: Format) -> Result<FileSystem, FlsError> {
     if bytes.len() > MAX_BYTES {
         return Err(syntax::error(
             1,
@@ -94,6 +133,19 @@ pub fn read(bytes: &[u8], format: Format) -> Result<Tsk, FlsError> {
 /// `tsk` as the text of a file of format `format`.
 pub fn write(tsk: &Tsk, format: Format) -> Result<String, FlsError> {
     write::system(tsk, format)
+}
+
+/// `m` as the text of a file of format `format`: a `.fis` ([`mamdani::write`]); `.t2fis`
+/// holds Sugeno systems only.
+pub fn write_mamdani(m: &Mamdani, format: Format) -> Result<String, FlsError> {
+    match format {
+        Format::Fis => mamdani::write(m),
+        Format::T2fis => Err(write::unwritable(
+            format,
+            "the system".to_owned(),
+            "a Mamdani system: .t2fis holds Sugeno systems; write .fis",
+        )),
+    }
 }
 
 /// `v` as written in a file: an integer without a fraction (`1`, `-0`), `Inf`/`-Inf`, else

@@ -1,10 +1,12 @@
-//! Reading `.fis` and `.t2fis` files into a [`Tsk`]: the sections and their fields checked
-//! one by one, each error naming its line and field.
+//! Reading `.fis` and `.t2fis` files into a [`FileSystem`]: the sections and their fields
+//! checked one by one, each error naming its line and field. What is below is the Sugeno
+//! reading; a Mamdani `.fis` shares the inputs and the rules' antecedents and is read on in
+//! [`super::mamdani`].
 //!
 //! What is read (the rest of a field's meaning is in `docs/fls.md`, "Files"):
 //!
-//! * `[System]`: `Type` must be `'sugeno'` (`'mamdani'`, also MATLAB's default when `Type`
-//!   is left out, is refused); `NumInputs`, `NumOutputs`, `NumRules` are checked against the
+//! * `[System]`: `Type` must be `'sugeno'` (or, in a `.fis`, `'mamdani'`, also MATLAB's
+//!   default when `Type` is left out); `NumInputs`, `NumOutputs`, `NumRules` are checked against the
 //!   sections and the rule lines; `AndMethod`/`OrMethod` `'prod'`/`'probor'` or `'min'`/`'max'`
 //!   give the t-norm; `DefuzzMethod` must be `'wtaver'`; `.t2fis`'s `TypeRedMethod` names the
 //!   reducer. `Name`, `Version`, `ImpMethod`, `AggMethod` and `.t2fis`'s `outputType` are
@@ -17,8 +19,10 @@
 //! * `[Rules]`: one line per rule, the MATLAB index form.
 use super::syntax::{self, error, field, shown, Document, Section};
 use super::{
-    identifier, Format, MAX_GRID_SETS, MAX_INPUTS, MAX_MFS, MAX_OUTPUTS, MAX_RULES, MAX_SETS,
+    identifier, FileSystem, Format, MAX_GRID_SETS, MAX_INPUTS, MAX_MFS, MAX_OUTPUTS, MAX_RULES,
+    MAX_SETS,
 };
+use crate::fls::mamdani::Output;
 use crate::fls::reducers::Reducer;
 use crate::fls::rules::{Clause, Connective, Consequent, Rule};
 use crate::fls::sets::{It2Set, Mf, Shape};
@@ -91,7 +95,7 @@ pub fn reducer(v: &str) -> Result<Reducer, String> {
 }
 
 /// A quoted value of an entry.
-fn quoted(s: &Section<'_>, key: &str) -> Result<(usize, String), FlsError> {
+pub(super) fn quoted(s: &Section<'_>, key: &str) -> Result<(usize, String), FlsError> {
     let e = s.need(key)?;
     let v = syntax::string(e.value).map_err(|m| error(e.line, &field(s.name, key), m))?;
     Ok((e.line, v))
@@ -106,6 +110,28 @@ fn count(s: &Section<'_>, key: &str, lo: usize, hi: usize) -> Result<(usize, usi
 
 /// A `Range=[lo hi]` entry, checked and not used.
 fn range(s: &Section<'_>) -> Result<(), FlsError> {
+    range_values(s).map(|_| ())
+}
+
+/// A Mamdani output's `Range=[lo hi]`: its domain, `lo < hi`.
+fn domain(s: &Section<'_>) -> Result<(f64, f64), FlsError> {
+    let (lo, hi) = range_values(s)?;
+    if lo < hi && (hi - lo).is_finite() {
+        return Ok((lo, hi));
+    }
+    let e = s.need("Range")?;
+    Err(error(
+        e.line,
+        &field(s.name, "Range"),
+        format!(
+            "{} must be [lo hi] with lo < hi: a Mamdani output is sampled on it",
+            shown(e.value)
+        ),
+    ))
+}
+
+/// A `Range=[lo hi]` entry's two numbers, finite, `lo <= hi`.
+fn range_values(s: &Section<'_>) -> Result<(f64, f64), FlsError> {
     let e = s.need("Range")?;
     let at = |m: String| error(e.line, &field(s.name, "Range"), m);
     let r = syntax::numbers(e.value).map_err(at)?;
@@ -115,7 +141,7 @@ fn range(s: &Section<'_>) -> Result<(), FlsError> {
             shown(e.value)
         )));
     }
-    Ok(())
+    Ok((r[0], r[1]))
 }
 
 /// The keys a variable section may hold: its fixed keys and its MF lines.
@@ -175,7 +201,7 @@ fn matlab_mf(kind: &str, p: &[f64], with_height: bool) -> Result<Mf, String> {
 }
 
 /// An input's sets, named for the rule grammar.
-fn input(
+pub(super) fn input(
     s: &Section<'_>,
     format: Format,
     taken_sets: &mut usize,
@@ -332,10 +358,17 @@ fn output(
                 }
             }
             k if MF_TYPES.contains(&k) || OTHER_MF_TYPES.contains(&k) => {
-                return Err(at(format!(
-                    "an output MF of type {k:?} makes a Mamdani system: Mamdani systems are not \
-                     supported (Sugeno outputs are 'constant' or 'linear')"
-                )))
+                return Err(at(match format {
+                    Format::T2fis => format!(
+                        "an output MF of type {k:?} makes a Mamdani system: Mamdani systems \
+                         are not supported in .t2fis (Sugeno outputs are 'constant' or \
+                         'linear')"
+                    ),
+                    Format::Fis => format!(
+                        "an output MF of type {k:?} is a Mamdani output, in a file of \
+                         Type='sugeno' (Sugeno outputs are 'constant' or 'linear')"
+                    ),
+                }))
             }
             k => {
                 return Err(at(format!(
@@ -393,40 +426,149 @@ fn t_norm(s: &Section<'_>) -> Result<TNorm, FlsError> {
     Ok(t)
 }
 
+/// Whether `[System]` makes a Mamdani system: `Type='mamdani'` (MATLAB's default when `Type` is
+/// left out) in a `.fis`; `.t2fis` holds Sugeno systems only.
+fn is_mamdani(sys: &Section<'_>, format: Format) -> Result<bool, FlsError> {
+    let Some(_) = sys.get("Type") else {
+        return match format {
+            Format::Fis => Ok(true),
+            Format::T2fis => Err(error(
+                sys.line,
+                &field("System", "Type"),
+                "no Type= line: MATLAB's default is 'mamdani', and Mamdani systems are not \
+                 supported in .t2fis (a type-1 Mamdani .fis is read)",
+            )),
+        };
+    };
+    let (line, t) = quoted(sys, "Type")?;
+    if t.eq_ignore_ascii_case("mamdani") {
+        return match format {
+            Format::Fis => Ok(true),
+            Format::T2fis => Err(error(
+                line,
+                &field("System", "Type"),
+                "'mamdani': Mamdani systems are not supported in .t2fis, only 'sugeno' (a \
+                 type-1 Mamdani .fis is read)",
+            )),
+        };
+    }
+    if t != "sugeno" {
+        let want = match format {
+            Format::Fis => "'sugeno' or 'mamdani'",
+            Format::T2fis => "'sugeno'",
+        };
+        return Err(error(
+            line,
+            &field("System", "Type"),
+            format!("{t:?} must be {want}"),
+        ));
+    }
+    Ok(false)
+}
+
+/// A quoted `[System]` entry, `default` when it is left out, with its line.
+pub(super) fn quoted_or(
+    s: &Section<'_>,
+    key: &str,
+    default: &str,
+) -> Result<(usize, String), FlsError> {
+    match s.get(key) {
+        Some(_) => quoted(s, key),
+        None => Ok((s.line, default.to_owned())),
+    }
+}
+
+/// The `[Rules]` lines, as many as `NumRules` (on line `counted_at`) says.
+pub(super) fn rule_lines<'a>(
+    doc: &'a Document<'a>,
+    n_rules: usize,
+    counted_at: usize,
+) -> Result<&'a [(usize, &'a str)], FlsError> {
+    let rules_section = doc
+        .section("Rules")
+        .ok_or_else(|| error(doc.end, "[Rules]", "no [Rules] section"))?;
+    if rules_section.lines.len() != n_rules {
+        let line = rules_section.lines.get(n_rules).map_or(doc.end, |l| l.0);
+        return Err(error(
+            line,
+            "[Rules]",
+            format!(
+                "{} rule lines, but NumRules={n_rules} (line {counted_at})",
+                rules_section.lines.len()
+            ),
+        ));
+    }
+    Ok(&rules_section.lines)
+}
+
+/// A rule line's index form read against the inputs: its consequent indices (one per output,
+/// `n_out`, unchecked), its clauses, connective and weight.
+pub(super) fn rule_line(
+    (line, text): (usize, &str),
+    i: usize,
+    inputs: &[Input],
+    n_out: usize,
+) -> Result<(Vec<i64>, Vec<Clause>, Connective, f64), FlsError> {
+    let name = format!("rule {}", i + 1);
+    let at = |m: String| error(line, &name, m);
+    let r = syntax::rule(text).map_err(at)?;
+    let n_in = inputs.len();
+    if r.antecedent.len() != n_in {
+        return Err(at(format!(
+            "{} antecedent indices, one per input ({n_in}) expected",
+            r.antecedent.len()
+        )));
+    }
+    if r.consequent.len() != n_out {
+        return Err(at(format!(
+            "{} consequent indices, one per output ({n_out}) expected",
+            r.consequent.len()
+        )));
+    }
+    if !(0.0..=1.0).contains(&r.weight) {
+        return Err(at(format!("weight {:?} must be in [0, 1]", r.weight)));
+    }
+    let connective = match r.connective {
+        1 => Connective::And,
+        2 => Connective::Or,
+        c => return Err(at(format!("connective {c} must be 1 (and) or 2 (or)"))),
+    };
+    let mut clauses = Vec::new();
+    for (j, &k) in r.antecedent.iter().enumerate() {
+        if k == 0 {
+            continue;
+        }
+        let sets = inputs[j].sets.len();
+        let set = k.unsigned_abs() as usize;
+        if set > sets {
+            return Err(at(format!(
+                "set {k} of input {} ({:?}), which has {sets}",
+                j + 1,
+                inputs[j].name
+            )));
+        }
+        clauses.push(Clause {
+            input: j,
+            set: set - 1,
+            negated: k < 0,
+        });
+    }
+    if clauses.is_empty() {
+        return Err(at(
+            "every antecedent index is 0: a rule needs a set".to_owned()
+        ));
+    }
+    Ok((r.consequent, clauses, connective, r.weight))
+}
+
 /// The whole system.
-pub fn system(text: &str, format: Format) -> Result<Tsk, FlsError> {
+pub fn system(text: &str, format: Format) -> Result<FileSystem, FlsError> {
     let doc: Document<'_> = syntax::document(text)?;
     let sys = doc
         .section("System")
         .ok_or_else(|| error(1, "[System]", "no [System] section"))?;
-    // the type first: a Mamdani file is named as such whatever else is in it
-    match sys.get("Type") {
-        None => {
-            return Err(error(
-                sys.line,
-                &field("System", "Type"),
-                "no Type= line: MATLAB's default is 'mamdani', and Mamdani systems are not \
-                 supported",
-            ))
-        }
-        Some(_) => {
-            let (line, t) = quoted(sys, "Type")?;
-            if t.eq_ignore_ascii_case("mamdani") {
-                return Err(error(
-                    line,
-                    &field("System", "Type"),
-                    "'mamdani': Mamdani systems are not supported, only 'sugeno'",
-                ));
-            }
-            if t != "sugeno" {
-                return Err(error(
-                    line,
-                    &field("System", "Type"),
-                    format!("{t:?} must be 'sugeno'"),
-                ));
-            }
-        }
-    }
+    // the type first: it decides what the other fields mean
+    let mamdani = is_mamdani(sys, format)?;
     let keys = system_keys(format);
     for e in &sys.entries {
         if !keys.contains(&e.key) {
@@ -456,7 +598,9 @@ pub fn system(text: &str, format: Format) -> Result<Tsk, FlsError> {
     let (_, n_out) = count(sys, "NumOutputs", 1, MAX_OUTPUTS)?;
     let (rules_line, n_rules) = count(sys, "NumRules", 1, MAX_RULES)?;
     let t_norm = t_norm(sys)?;
-    if sys.get("DefuzzMethod").is_some() {
+    if mamdani {
+        super::mamdani::methods(sys, t_norm)?;
+    } else if sys.get("DefuzzMethod").is_some() {
         let (line, d) = quoted(sys, "DefuzzMethod")?;
         if d != "wtaver" {
             return Err(error(
@@ -511,6 +655,25 @@ pub fn system(text: &str, format: Format) -> Result<Tsk, FlsError> {
         input_names.push(id.clone());
         inputs.push(Input { name: id, sets });
     }
+    if mamdani {
+        let outputs = (1..=n_out)
+            .map(|k| {
+                let name = format!("Output{k}");
+                let s = doc
+                    .section(&name)
+                    .ok_or_else(|| missing(format!("[{name}]")))?;
+                let (name, sets) = input(s, Format::Fis, &mut 0, &mut 0)?;
+                let domain = domain(s)?;
+                Ok(Output { name, domain, sets })
+            })
+            .collect::<Result<Vec<_>, FlsError>>()?;
+        let lines = rule_lines(&doc, n_rules, rules_line)?;
+        let m = super::mamdani::read(inputs, outputs, lines, t_norm).map_err(|e| match e {
+            e @ FlsError::File { .. } => e,
+            e => error(doc.end, "system", e.to_string()),
+        })?;
+        return Ok(FileSystem::Mamdani(m));
+    }
     let mut outputs: Vec<String> = Vec::new();
     let mut consequents: Vec<Vec<Consequent>> = Vec::new();
     for k in 1..=n_out {
@@ -523,90 +686,35 @@ pub fn system(text: &str, format: Format) -> Result<Tsk, FlsError> {
         outputs.push(identifier(&raw, &format!("output{k}"), &taken));
         consequents.push(cons);
     }
-    let rules_section = doc
-        .section("Rules")
-        .ok_or_else(|| missing("[Rules]".to_owned()))?;
-    if rules_section.lines.len() != n_rules {
-        let line = rules_section.lines.get(n_rules).map_or(doc.end, |l| l.0);
-        return Err(error(
-            line,
-            "[Rules]",
-            format!(
-                "{} rule lines, but NumRules={n_rules} (line {rules_line})",
-                rules_section.lines.len()
-            ),
-        ));
-    }
+    let lines = rule_lines(&doc, n_rules, rules_line)?;
     let mut rules = Vec::with_capacity(n_rules);
-    for (i, &(line, t)) in rules_section.lines.iter().enumerate() {
-        let name = format!("rule {}", i + 1);
-        let at = |m: String| error(line, &name, m);
-        let r = syntax::rule(t).map_err(at)?;
-        if r.antecedent.len() != n_in {
-            return Err(at(format!(
-                "{} antecedent indices, one per input ({n_in}) expected",
-                r.antecedent.len()
-            )));
-        }
-        if r.consequent.len() != n_out {
-            return Err(at(format!(
-                "{} consequent indices, one per output ({n_out}) expected",
-                r.consequent.len()
-            )));
-        }
-        if !(0.0..=1.0).contains(&r.weight) {
-            return Err(at(format!("weight {:?} must be in [0, 1]", r.weight)));
-        }
-        let connective = match r.connective {
-            1 => Connective::And,
-            2 => Connective::Or,
-            c => return Err(at(format!("connective {c} must be 1 (and) or 2 (or)"))),
-        };
-        let mut clauses = Vec::new();
-        for (j, &k) in r.antecedent.iter().enumerate() {
-            if k == 0 {
-                continue;
-            }
-            let sets = inputs[j].sets.len();
-            let set = k.unsigned_abs() as usize;
-            if set > sets {
-                return Err(at(format!(
-                    "set {k} of input {} ({:?}), which has {sets}",
-                    j + 1,
-                    inputs[j].name
-                )));
-            }
-            clauses.push(Clause {
-                input: j,
-                set: set - 1,
-                negated: k < 0,
-            });
-        }
-        if clauses.is_empty() {
-            return Err(at(
-                "every antecedent index is 0: a rule needs a set".to_owned()
-            ));
-        }
+    for (i, &line) in lines.iter().enumerate() {
+        let (indices, clauses, connective, weight) = rule_line(line, i, &inputs, n_out)?;
         let mut cons = Vec::with_capacity(n_out);
-        for (o, &k) in r.consequent.iter().enumerate() {
+        for (o, &k) in indices.iter().enumerate() {
             let mfs = consequents[o].len();
             if k < 1 || k as usize > mfs {
-                return Err(at(format!(
-                    "consequent {k} of output {} ({:?}) must be in 1..={mfs} (a Sugeno rule \
-                     sets every output; 0 and negative indices are Mamdani's)",
-                    o + 1,
-                    outputs[o]
-                )));
+                return Err(error(
+                    line.0,
+                    &format!("rule {}", i + 1),
+                    format!(
+                        "consequent {k} of output {} ({:?}) must be in 1..={mfs} (a Sugeno rule \
+                         sets every output; 0 and negative indices are Mamdani's)",
+                        o + 1,
+                        outputs[o]
+                    ),
+                ));
             }
             cons.push(consequents[o][k as usize - 1].clone());
         }
         rules.push(Rule {
             clauses,
             connective,
-            weight: r.weight,
+            weight,
             consequents: cons,
         });
     }
     Tsk::new(inputs, outputs, rules, t_norm, reducer)
+        .map(FileSystem::Tsk)
         .map_err(|e| error(doc.end, "system", e.to_string()))
 }

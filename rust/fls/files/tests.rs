@@ -11,6 +11,16 @@ use crate::fls::system::{Input, TNorm};
 use crate::fuzzy::{Fou, FuzzySystem};
 
 const PD: &str = include_str!("../../../tests/data/it2_pd.t2fis");
+const TIPPER: &str = include_str!("../../../tests/data/tipper.fis");
+
+/// The Sugeno system of a file (these tests' files are Sugeno's but for the Mamdani ones).
+fn read(bytes: &[u8], format: Format) -> Result<Tsk, FlsError> {
+    super::read(bytes, format).map(|s| match s {
+        FileSystem::Tsk(t) => t,
+        FileSystem::Mamdani(m) => panic!("a Mamdani system: {m:?}"),
+    })
+}
+
 const TSK1: &str = include_str!("../../../tests/data/tsk1.fis");
 
 fn tri(x: f64, a: f64, b: f64, c: f64) -> f64 {
@@ -628,12 +638,12 @@ fn mutate(text: &str, ops: &[(u8, usize, u8)]) -> Vec<u8> {
 fn answers(bytes: &[u8]) {
     for format in [Format::T2fis, Format::Fis] {
         let start = Instant::now();
-        let r = read(bytes, format);
+        let r = super::read(bytes, format);
         let took = start.elapsed();
         assert!(took < Duration::from_secs(2), "{took:?}");
         if let Ok(sys) = r {
             // what reads also writes or refuses, and evaluates
-            let _ = write(&sys, format);
+            let _ = sys.write(format);
             let x = vec![0.25; sys.inputs().len()];
             let _ = sys.evaluate(&x, Reducer::Exact);
         }
@@ -645,7 +655,7 @@ fn mutated_files_read_or_fail_and_some_still_read() {
     // a fixed stream of mutations: some files must still read (the fuzz gets past the first
     // checks), none may panic or take long
     let paper = write(&table1(0.5, 0.5), Format::T2fis).unwrap();
-    let texts = [PD, TSK1, paper.as_str()];
+    let texts = [PD, TSK1, paper.as_str(), TIPPER];
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut next = || {
         state ^= state << 13;
@@ -653,22 +663,26 @@ fn mutated_files_read_or_fail_and_some_still_read() {
         state ^= state << 17;
         state
     };
-    let (mut ok, mut err) = (0, 0);
-    for _ in 0..3000 {
-        let text = texts[(next() % 3) as usize];
+    let (mut ok, mut err, mut mamdani) = (0, 0, 0);
+    for _ in 0..4000 {
+        let text = texts[(next() % 4) as usize];
         let ops: Vec<(u8, usize, u8)> = (0..1 + next() % 3)
             .map(|_| (next() as u8, next() as usize, next() as u8))
             .collect();
         let bytes = mutate(text, &ops);
         answers(&bytes);
-        match read(&bytes, Format::T2fis).or_else(|_| read(&bytes, Format::Fis)) {
+        match super::read(&bytes, Format::T2fis).or_else(|_| super::read(&bytes, Format::Fis)) {
+            Ok(FileSystem::Mamdani(_)) => mamdani += 1,
             Ok(_) => ok += 1,
             Err(FlsError::File { .. }) => err += 1,
             Err(e) => panic!("not a file error: {e:?}"),
         }
     }
-    eprintln!("mutated files: {ok} read, {err} refused");
-    assert!(ok > 30 && err > 1000, "{ok} read, {err} refused");
+    eprintln!("mutated files: {ok} Sugeno and {mamdani} Mamdani read, {err} refused");
+    assert!(
+        ok > 30 && mamdani > 10 && err > 1000,
+        "{ok} Sugeno and {mamdani} Mamdani read, {err} refused"
+    );
 }
 
 /// A `.t2fis` of `n_in` inputs of `n_mf` sets each, of the MF type `kind` (upper and lower

@@ -20,12 +20,12 @@
 //! consequents' constants for an output), as this module keeps none.
 use super::{number_text, Format};
 use crate::fls::reducers::Reducer;
-use crate::fls::rules::{Connective, Consequent};
+use crate::fls::rules::{Clause, Connective, Consequent};
 use crate::fls::sets::{It2Set, Kind, Mf, Shape};
-use crate::fls::system::{TNorm, Tsk};
+use crate::fls::system::{Input, TNorm, Tsk};
 use crate::fls::FlsError;
 
-fn unwritable(format: Format, what: String, message: impl Into<String>) -> FlsError {
+pub(super) fn unwritable(format: Format, what: String, message: impl Into<String>) -> FlsError {
     FlsError::Unwritable {
         format: format.name(),
         what,
@@ -34,11 +34,11 @@ fn unwritable(format: Format, what: String, message: impl Into<String>) -> FlsEr
 }
 
 /// A name as a MATLAB character vector.
-fn quote(s: &str) -> String {
+pub(super) fn quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', "''"))
 }
 
-fn list(v: &[f64]) -> String {
+pub(super) fn list(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|&x| number_text(x)).collect();
     format!("[{}]", parts.join(" "))
 }
@@ -123,7 +123,7 @@ fn t2_mfs(set: &It2Set, what: &dyn Fn() -> String) -> Result<(Mf, Mf), FlsError>
 }
 
 /// The one MF of a type-1 set in `.fis`.
-fn t1_mf(set: &It2Set, what: &dyn Fn() -> String) -> Result<Mf, FlsError> {
+pub(super) fn t1_mf(set: &It2Set, what: &dyn Fn() -> String) -> Result<Mf, FlsError> {
     let upper = set.upper_mf();
     let type1 = match set.kind() {
         Kind::Pair { lower } => lower == upper,
@@ -147,7 +147,7 @@ fn t1_mf(set: &It2Set, what: &dyn Fn() -> String) -> Result<Mf, FlsError> {
     Ok(upper)
 }
 
-fn mf_value(name: &str, mf: &Mf, with_height: bool) -> String {
+pub(super) fn mf_value(name: &str, mf: &Mf, with_height: bool) -> String {
     let (kind, mut p) = matlab(&mf.shape());
     if with_height {
         p.push(mf.height());
@@ -251,31 +251,8 @@ pub fn system(tsk: &Tsk, format: Format) -> Result<String, FlsError> {
         line(&format!("TypeRedMethod='{}'", reducer_name(tsk.reducer())));
     }
     for (j, input) in inputs.iter().enumerate() {
-        line("");
-        line(&format!("[Input{}]", j + 1));
-        line(&format!("Name={}", quote(&input.name)));
-        let mut values = Vec::new();
-        let mut mfs = Vec::new();
-        for (k, (name, set)) in input.sets.iter().enumerate() {
-            let what = || format!("set {name:?} of input {:?}", input.name);
-            match format {
-                Format::T2fis => {
-                    let (u, l) = t2_mfs(set, &what)?;
-                    values.extend(span(&u.shape()));
-                    mfs.push(format!("MF{}U={}", k + 1, mf_value(name, &u, true)));
-                    mfs.push(format!("MF{}L={}", k + 1, mf_value(name, &l, true)));
-                }
-                Format::Fis => {
-                    let u = t1_mf(set, &what)?;
-                    values.extend(span(&u.shape()));
-                    mfs.push(format!("MF{}={}", k + 1, mf_value(name, &u, false)));
-                }
-            }
-        }
-        line(&format!("Range={}", range(values.into_iter())));
-        line(&format!("NumMFs={}", input.sets.len()));
-        for m in &mfs {
-            line(m);
+        for l in input_lines(j, input, format)? {
+            line(&l);
         }
     }
     // per output, its distinct consequents in order of first use
@@ -317,33 +294,92 @@ pub fn system(tsk: &Tsk, format: Format) -> Result<String, FlsError> {
     line("");
     line("[Rules]");
     for (i, r) in rules.iter().enumerate() {
-        let mut ante = vec![0i64; inputs.len()];
-        for c in &r.clauses {
-            if ante[c.input] != 0 {
-                return Err(unwritable(
-                    format,
-                    format!("rule {}", i + 1),
-                    format!(
-                        "two clauses on input {:?}: the index form has one per input",
-                        inputs[c.input].name
-                    ),
-                ));
-            }
-            let k = c.set as i64 + 1;
-            ante[c.input] = if c.negated { -k } else { k };
-        }
-        let ante: Vec<String> = ante.iter().map(|k| k.to_string()).collect();
-        let cons: Vec<String> = indices[i].iter().map(|k| k.to_string()).collect();
-        let conn = match r.connective {
-            Connective::And => 1,
-            Connective::Or => 2,
-        };
-        line(&format!(
-            "{}, {} ({}) : {conn}",
-            ante.join(" "),
-            cons.join(" "),
-            number_text(r.weight)
-        ));
+        let l = rule_text(
+            format,
+            i,
+            inputs,
+            &r.clauses,
+            r.connective,
+            r.weight,
+            &indices[i],
+        )?;
+        line(&l);
     }
     Ok(out)
+}
+
+/// The lines of input `j`'s section (`[Input{j+1}]`, its name, range and MFs), after an empty
+/// line.
+pub(super) fn input_lines(
+    j: usize,
+    input: &Input,
+    format: Format,
+) -> Result<Vec<String>, FlsError> {
+    let mut values = Vec::new();
+    let mut mfs = Vec::new();
+    for (k, (name, set)) in input.sets.iter().enumerate() {
+        let what = || format!("set {name:?} of input {:?}", input.name);
+        match format {
+            Format::T2fis => {
+                let (u, l) = t2_mfs(set, &what)?;
+                values.extend(span(&u.shape()));
+                mfs.push(format!("MF{}U={}", k + 1, mf_value(name, &u, true)));
+                mfs.push(format!("MF{}L={}", k + 1, mf_value(name, &l, true)));
+            }
+            Format::Fis => {
+                let u = t1_mf(set, &what)?;
+                values.extend(span(&u.shape()));
+                mfs.push(format!("MF{}={}", k + 1, mf_value(name, &u, false)));
+            }
+        }
+    }
+    let mut lines = vec![
+        String::new(),
+        format!("[Input{}]", j + 1),
+        format!("Name={}", quote(&input.name)),
+        format!("Range={}", range(values.into_iter())),
+        format!("NumMFs={}", input.sets.len()),
+    ];
+    lines.extend(mfs);
+    Ok(lines)
+}
+
+/// Rule `i`'s index line: its clauses (one per input at most), the consequent indices
+/// `cons`, the weight and the connective.
+pub(super) fn rule_text(
+    format: Format,
+    i: usize,
+    inputs: &[Input],
+    clauses: &[Clause],
+    connective: Connective,
+    weight: f64,
+    cons: &[usize],
+) -> Result<String, FlsError> {
+    let mut ante = vec![0i64; inputs.len()];
+    for c in clauses {
+        if ante[c.input] != 0 {
+            return Err(unwritable(
+                format,
+                format!("rule {}", i + 1),
+                format!(
+                    "two clauses on input {:?}: the index form has one per input",
+                    inputs[c.input].name
+                ),
+            ));
+        }
+        let k = c.set as i64 + 1;
+        ante[c.input] = if c.negated { -k } else { k };
+    }
+    let ante: Vec<String> = ante.iter().map(|k| k.to_string()).collect();
+    let cons: Vec<String> = cons.iter().map(|k| k.to_string()).collect();
+    let conn = match connective {
+        Connective::And => 1,
+        Connective::Or => 2,
+    };
+    Ok(format!(
+        "{}, {} ({}) : {conn}",
+        ante.join(" "),
+        cons.join(" "),
+        number_text(weight)
+    ))
 }
