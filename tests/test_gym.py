@@ -228,6 +228,33 @@ def test_the_policies_fly_fly_on_a_short_course_bit_for_bit():
     assert positions[:n].tobytes() == flight["position"].tobytes()
 
 
+def test_the_fuzzy_pid_policy_of_an_fls_system_flies_fly_bit_for_bit():
+    from it2fpid import fls
+
+    sets = {
+        "N": fls.gauss(-1.0, (0.4, 0.6)),
+        "Z": fls.gauss(0.0, (0.4, 0.6)),
+        "P": fls.gauss(1.0, (0.4, 0.6)),
+    }
+    names = ["N", "Z", "P"]
+    rules = [
+        f"if e is {a} and de is {b} then u = {(i + j - 2) / 2}"
+        for i, a in enumerate(names)
+        for j, b in enumerate(names)
+    ]
+    tsk = fls.TSK({"e": sets, "de": sets}, rules)
+    env = y6gym.Y6Env(reference="step", **SHORT)
+    positions, *_ = run(env, y6gym.FuzzyPIDPolicy(system=tsk))
+    flight = it2fpid.fly(system=tsk, preset="calibrated", reference="step", **SHORT)
+    n = len(flight["t"])
+    assert positions[:n].tobytes() == flight["position"].tobytes()
+    # not the paper's map: another flight
+    other = it2fpid.fly(0.5, 0.5, preset="calibrated", reference="step", **SHORT)
+    assert positions[:n].tobytes() != other["position"].tobytes()
+    with pytest.raises(ValueError, match="system"):
+        y6gym.FuzzyPIDPolicy(0.5, 0.5, system=tsk)
+
+
 def test_the_fuzzy_pid_policy_flies_fly_with_noise_through_the_same_streams():
     env = y6gym.Y6Env(noise="consumer", **SHORT)
     obs, info = env.reset(seed=0, options={"seed": 11, "run": 2})

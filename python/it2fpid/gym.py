@@ -607,7 +607,9 @@ class _AxesPolicy:
 
 class FuzzyPIDPolicy(_AxesPolicy):
     """The DI-IT2-FPID position controller of :func:`it2fpid.fly` (three :class:`FuzzyPID`
-    axes) as a policy of :class:`Y6Env`.
+    axes) as a policy of :class:`Y6Env`: the paper's map of FOU ``(alpha1, alpha2)``, or the
+    map of any two-input, one-output ``system`` (an :class:`it2fpid.fls.TSK` or
+    :class:`it2fpid.fls.Mamdani`, without the alphas), as ``fly(system=...)`` flies it.
 
     ``kp``, ``kd``, ``ka``, ``kb`` default to the ``"calibrated"`` preset's, whose course the
     environment flies by default;
@@ -618,9 +620,10 @@ class FuzzyPIDPolicy(_AxesPolicy):
 
     def __init__(
         self,
-        alpha1: float,
-        alpha2: float,
+        alpha1: float | None = None,
+        alpha2: float | None = None,
         *,
+        system: Any = None,
         kp: float | None = None,
         kd: float | None = None,
         ka: float | None = None,
@@ -642,6 +645,7 @@ class FuzzyPIDPolicy(_AxesPolicy):
                 *gains,
                 integral_limit=integral_limit,
                 derivative_filter=derivative_filter,
+                system=system,
             )
             for _ in range(3)
         ]
