@@ -539,3 +539,48 @@ def test_the_examples_of_the_fls_plots_run(obj):
     runner = doctest.DocTestRunner()
     runner.run(test)
     assert runner.failures == 0
+
+
+def fls_mamdani() -> fls.Mamdani:
+    e = {"lo": fls.tri(-1.5, -0.5, 0.5, alpha=0.6), "hi": fls.tri(-0.5, 0.5, 1.5, alpha=0.6)}
+    de = {"n": fls.gauss(-0.5, (0.3, 0.5)), "p": fls.gauss(0.5, (0.3, 0.5))}
+    u = {"neg": fls.tri(-1, -0.5, 0, alpha=0.5), "pos": fls.tri(0, 0.5, 1, alpha=0.5)}
+    rules = [(1, 1, 1), (2, 0, 2), (0, 2, 2, 0.5)]
+    return fls.Mamdani({"e": e, "de": de}, {"u": u}, rules, domains={"u": (-1, 1)}, points=201)
+
+
+def test_fls_sets_of_a_mamdani_system_draws_its_output_sets_on_the_domain():
+    m = fls_mamdani()
+    fig = plots.fls_sets(m, points=51)
+    assert list(fig.it2fpid_data) == ["e", "de", "u"]
+    ax = fig.axes[2]
+    x = fig.it2fpid_data["u"]["x"]
+    np.testing.assert_array_equal(x, np.linspace(-1, 1, 51))
+    assert ax.get_xlabel() == "u" and ax.get_xlim() == (-1.0, 1.0)
+    for s, up, lo in zip(
+        m.output_sets["u"].values(), by_gid(ax.lines, "upper"), by_gid(ax.lines, "lower")
+    ):
+        want_lo, want_up = s(x)
+        np.testing.assert_array_equal(up.get_ydata(), want_up)
+        np.testing.assert_array_equal(lo.get_ydata(), want_lo)
+        assert (want_up - want_lo).max() > 0  # a type-2 set: a FOU to shade
+    # the outputs left out, a range given to one, and what a TSK system has not
+    assert list(plots.fls_sets(m, outputs=(), points=11).it2fpid_data) == ["e", "de"]
+    fig = plots.fls_sets(m, inputs=["de"], ranges={"u": (-2, 2)}, points=11)
+    assert list(fig.it2fpid_data) == ["de", "u"] and fig.axes[1].get_xlim() == (-2.0, 2.0)
+    with pytest.raises(ValueError, match="outputs.*'v' is not one of"):
+        plots.fls_sets(m, outputs=["v"])
+    with pytest.raises(ValueError, match="TSK system's outputs have no sets"):
+        plots.fls_sets(fls_two(), outputs=["u"])
+    with pytest.raises(ValueError, match="ranges key 'u'"):
+        plots.fls_sets(fls_two(), ranges={"u": (0, 1)})
+
+
+def test_fls_surface_of_a_mamdani_system_is_evaluate_on_the_grid():
+    m = fls_mamdani()
+    fig = plots.fls_surface(m, grid=13)
+    d = fig.it2fpid_data
+    on = d["fires"]
+    assert on.any()
+    np.testing.assert_array_equal(d["z"][on], m.evaluate({"e": d["x"][on], "de": d["y"][on]}))
+    assert d["output"] == "u"

@@ -587,10 +587,35 @@ def decisive_figures(report: Mapping[str, Any]) -> dict[str, Figure]:
 # --- it2fpid.fls systems -------------------------------------------------------------------
 
 
-def _fls_system(system: object) -> fls.TSK:
-    if not isinstance(system, fls.TSK):
-        raise TypeError(f"system must be an it2fpid.fls.TSK, got {type(system).__name__}")
+def _fls_system(system: object) -> fls.TSK | fls.Mamdani:
+    if not isinstance(system, (fls.TSK, fls.Mamdani)):
+        raise TypeError(
+            f"system must be an it2fpid.fls.TSK or fls.Mamdani, got {type(system).__name__}"
+        )
     return system
+
+
+def _fls_outputs(system: fls.TSK | fls.Mamdani, outputs: object) -> list[str]:
+    """The chosen outputs whose sets are drawn: those of a Mamdani system (all by default)."""
+    if not isinstance(system, fls.Mamdani):
+        if outputs is not None and len(outputs) > 0:  # type: ignore[arg-type]
+            raise ValueError(
+                f"invalid outputs = {outputs!r}: a TSK system's outputs have no sets to draw"
+            )
+        return []
+    if outputs is None:
+        return list(system.outputs)
+    if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
+        raise TypeError(f"outputs must be a sequence of output names, got {outputs!r}")
+    names = list(outputs)
+    for v in names:
+        if not isinstance(v, str):
+            raise TypeError(f"outputs must be a sequence of output names, got {outputs!r}")
+        if v not in system.outputs:
+            raise ValueError(f"invalid outputs = {outputs!r}: {v!r} is not one of {system.outputs}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"invalid outputs = {outputs!r}: an output is named twice")
+    return names
 
 
 def _count(name: str, v: object) -> int:
@@ -601,7 +626,9 @@ def _count(name: str, v: object) -> int:
     return int(v)
 
 
-def _fls_inputs(system: fls.TSK, inputs: object, count: int | None = None) -> list[str]:
+def _fls_inputs(
+    system: fls.TSK | fls.Mamdani, inputs: object, count: int | None = None
+) -> list[str]:
     """The chosen input names, validated (all of them, or the first ``count``, when None)."""
     if inputs is None:
         names = list(system.inputs)
@@ -646,8 +673,11 @@ def _set_extent(s: fls.IT2Set) -> list[float]:
     return [m1 - 3 * sigma, m2 + 3 * sigma]
 
 
-def _fls_range(system: fls.TSK, name: str, ranges: Mapping[str, Any]) -> tuple[float, float]:
-    """The range drawn of one input: ``ranges[name]``, else the sets' span, 5 % wider."""
+def _fls_range(
+    system: fls.TSK | fls.Mamdani, name: str, ranges: Mapping[str, Any]
+) -> tuple[float, float]:
+    """The range drawn of one input: ``ranges[name]``, else the sets' span, 5 % wider; of a
+    Mamdani output: ``ranges[name]``, else its domain."""
     if name in ranges:
         v = ranges[name]
         where = f"ranges[{name!r}]"
@@ -659,6 +689,8 @@ def _fls_range(system: fls.TSK, name: str, ranges: Mapping[str, Any]) -> tuple[f
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ValueError(f"invalid {where} = {v!r}: must be finite, low < high")
         return lo, hi
+    if name not in system.inputs:
+        return system.domains[name]  # type: ignore[union-attr]
     points = [x for s in system._sets[name].values() for x in _set_extent(s)]
     lo, hi = (min(points), max(points)) if points else (0.0, 0.0)
     if hi - lo <= 0.0:  # every set a shoulder at one point, or none finite
@@ -667,27 +699,34 @@ def _fls_range(system: fls.TSK, name: str, ranges: Mapping[str, Any]) -> tuple[f
     return lo - pad, hi + pad
 
 
-def _fls_ranges(system: fls.TSK, ranges: object) -> Mapping[str, Any]:
+def _fls_ranges(
+    system: fls.TSK | fls.Mamdani, ranges: object, outputs: bool = False
+) -> Mapping[str, Any]:
     if ranges is None:
         return {}
     if not isinstance(ranges, Mapping):
         raise TypeError(f"ranges must be a dict of input name to (low, high), got {ranges!r}")
+    known = system.inputs + (system.outputs if outputs else ())
+    what = "the inputs and the outputs" if outputs else "the inputs"
     for k in ranges:
-        if k not in system.inputs:
-            raise ValueError(f"invalid ranges key {k!r}: must be one of the inputs {system.inputs}")
+        if k not in known:
+            raise ValueError(f"invalid ranges key {k!r}: must be one of {what} {known}")
     return ranges
 
 
 def fls_sets(
-    system: fls.TSK,
+    system: fls.TSK | fls.Mamdani,
     *,
     inputs: Sequence[str] | None = None,
+    outputs: Sequence[str] | None = None,
     points: int = 501,
     ranges: Mapping[str, tuple[float, float]] | None = None,
 ) -> Figure:
-    """The sets of the inputs of an :class:`it2fpid.fls.TSK` system, with their FOUs.
+    """The sets of an :class:`it2fpid.fls.TSK` or :class:`it2fpid.fls.Mamdani` system, with
+    their FOUs: every input's and, of a Mamdani system, every output's.
 
-    One subplot per input (stacked, in the order of ``inputs``); in each, every set's upper MF
+    One subplot per variable (stacked: the ``inputs``, then the ``outputs``, each in the order
+    given); in each, every set's upper MF
     (solid, ``gid="upper"``) and lower MF (dashed, same colour, ``gid="lower"``), the footprint
     of uncertainty between them shaded (``gid="fou"``, one region per set, empty for a type-1
     set), on ``points`` evenly spaced points of the input's range. A system keeps no range of
@@ -695,35 +734,40 @@ def fls_sets(
     of it on each side, where a set spans its finite parameters (``tri``, ``trap``: a shoulder's
     infinite foot left out), ``mean +- 3 sigma`` (``gauss``; the outer means of an uncertain
     mean), ``c +- 3 a`` (``gbell``) and ``c +- 4 / |a|`` (``sigmoid``), over both MFs of a
-    :func:`it2fpid.fls.pair`.
+    :func:`it2fpid.fls.pair`. A Mamdani output is drawn on its domain.
 
     Parameters
     ----------
-    system : it2fpid.fls.TSK
+    system : it2fpid.fls.TSK or it2fpid.fls.Mamdani
         The system.
     inputs : sequence of str, optional
         Keyword only. The inputs to draw, by name; default all, in the system's order.
+    outputs : sequence of str, optional
+        Keyword only. The outputs of a Mamdani system to draw, by name; default all, in the
+        system's order; ``()`` for none. A TSK system's outputs have no sets: None or ``()``.
     points : int, optional
         Keyword only. Samples of each range, >= 2; default 501.
     ranges : dict of str to (float, float), optional
-        Keyword only. ``(low, high)`` of some inputs, finite, ``low < high``; the others take
-        the sets' span above.
+        Keyword only. ``(low, high)`` of some variables, finite, ``low < high``; the others
+        take the sets' span above (an input) or the domain (a Mamdani output).
 
     Returns
     -------
     matplotlib.figure.Figure
-        Built without pyplot. ``fig.it2fpid_data``: for each input drawn, by name, ``x`` (the
-        ``points`` samples) and ``sets``, a dict of set name to ``(lower, upper)`` (each of
-        shape ``(points,)``, exactly what the set returns at ``x``).
+        Built without pyplot. ``fig.it2fpid_data``: for each variable drawn, by name, ``x``
+        (the ``points`` samples) and ``sets``, a dict of set name to ``(lower, upper)`` (each
+        of shape ``(points,)``, exactly what the set returns at ``x``).
 
     Raises
     ------
     TypeError
-        If ``system`` is not an :class:`it2fpid.fls.TSK`, ``inputs`` not a sequence of str,
-        ``points`` not an int or ``ranges`` not a dict of pairs of real numbers.
+        If ``system`` is not an :class:`it2fpid.fls.TSK` or :class:`it2fpid.fls.Mamdani`,
+        ``inputs`` or ``outputs`` not a sequence of str, ``points`` not an int or ``ranges``
+        not a dict of pairs of real numbers.
     ValueError
-        If ``inputs`` names an unknown input or one twice, ``points < 2``, or a range is not
-        finite with ``low < high``; naming the parameter and the value.
+        If ``inputs`` or ``outputs`` names an unknown variable or one twice (or outputs of a
+        TSK system), ``points < 2``, or a range is not finite with ``low < high``; naming the
+        parameter and the value.
 
     Examples
     --------
@@ -740,10 +784,13 @@ def fls_sets(
     [-1.1, 1.1]
     """
     tsk = _fls_system(system)
-    names = _fls_inputs(tsk, inputs)
+    ins = _fls_inputs(tsk, inputs)
+    outs = _fls_outputs(tsk, outputs)
+    names = ins + outs
     n = _count("points", points)
-    given = _fls_ranges(tsk, ranges)
+    given = _fls_ranges(tsk, ranges, outputs=isinstance(tsk, fls.Mamdani))
     spans = {name: _fls_range(tsk, name, given) for name in names}
+    out_sets = tsk.output_sets if isinstance(tsk, fls.Mamdani) else {}
     fig = Figure(figsize=(7.0, 2.6 * len(names) + 0.4), layout="constrained")
     grid = fig.subplots(len(names), 1, squeeze=False)[:, 0]
     data: dict[str, Any] = {}
@@ -751,7 +798,8 @@ def fls_sets(
         lo, hi = spans[name]
         x = np.linspace(lo, hi, n)
         drawn: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        for k, (set_name, s) in enumerate(tsk._sets[name].items()):
+        sets = out_sets[name] if name in outs else tsk._sets[name]
+        for k, (set_name, s) in enumerate(sets.items()):
             lower, upper = s(x)
             colour = f"C{k % 10}"
             ax.fill_between(x, lower, upper, color=colour, alpha=0.25, lw=0, gid="fou")
@@ -765,12 +813,16 @@ def fls_sets(
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8, title="upper solid, lower dashed", title_fontsize=8)
         data[name] = {"x": x, "sets": drawn}
-    fig.suptitle("Input sets: upper and lower MFs, the FOU shaded")
+    fig.suptitle(
+        ("Input and output" if outs else "Input") + " sets: upper and lower MFs, the FOU shaded"
+    )
     fig.it2fpid_data = data  # type: ignore[attr-defined]
     return fig
 
 
-def _fls_fixed(system: fls.TSK, fixed: object, drawn: Sequence[str]) -> dict[str, float]:
+def _fls_fixed(
+    system: fls.TSK | fls.Mamdani, fixed: object, drawn: Sequence[str]
+) -> dict[str, float]:
     others = [name for name in system.inputs if name not in drawn]
     if fixed is None:
         fixed = {}
@@ -792,7 +844,7 @@ def _fls_fixed(system: fls.TSK, fixed: object, drawn: Sequence[str]) -> dict[str
 
 
 def fls_surface(
-    system: fls.TSK,
+    system: fls.TSK | fls.Mamdani,
     *,
     output: str | None = None,
     inputs: Sequence[str] | None = None,
@@ -801,7 +853,8 @@ def fls_surface(
     ranges: Mapping[str, tuple[float, float]] | None = None,
     reducer: str | None = None,
 ) -> Figure:
-    """The output surface of an :class:`it2fpid.fls.TSK` system over two of its inputs.
+    """The output surface of an :class:`it2fpid.fls.TSK` or :class:`it2fpid.fls.Mamdani`
+    system over two of its inputs.
 
     The surface is ``system.evaluate`` on a ``grid`` x ``grid`` mesh of the two inputs'
     ranges (one call over every point that fires, the other inputs at their ``fixed`` values),
@@ -813,7 +866,7 @@ def fls_surface(
 
     Parameters
     ----------
-    system : it2fpid.fls.TSK
+    system : it2fpid.fls.TSK or it2fpid.fls.Mamdani
         The system, two inputs or more.
     output : str, optional
         Keyword only. The output drawn, by name; default the first.
@@ -840,9 +893,9 @@ def fls_surface(
     Raises
     ------
     TypeError
-        If ``system`` is not an :class:`it2fpid.fls.TSK`, ``output`` not a str, ``inputs`` not
-        a sequence of str, ``grid`` not an int, ``fixed`` not a dict of real numbers or
-        ``ranges`` not a dict of pairs.
+        If ``system`` is not an :class:`it2fpid.fls.TSK` or :class:`it2fpid.fls.Mamdani`,
+        ``output`` not a str, ``inputs`` not a sequence of str, ``grid`` not an int, ``fixed``
+        not a dict of real numbers or ``ranges`` not a dict of pairs.
     ValueError
         If the system has one input, ``output`` or an input is unknown, ``inputs`` does not
         name two distinct inputs, ``grid < 2``, ``fixed`` misses an input not drawn or names
