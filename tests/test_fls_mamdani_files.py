@@ -171,3 +171,25 @@ def test_mamdani_index_rows_are_the_text_rules_they_spell():
     ]:
         with pytest.raises(err, match=word):
             fls.Mamdani(ins, outs, [bad], domains=doms)
+
+
+def test_a_mamdani_pd_from_a_fis_file_flies_as_the_same_system_built_here(tmp_path):
+    import it2fpid
+
+    npz = {"N": fls.tri(-2, -1, 0), "Z": fls.tri(-1, 0, 1), "P": fls.tri(0, 1, 2)}
+    u = {
+        name: fls.tri(c - 0.5, c, c + 0.5)
+        for name, c in zip(["NB", "NS", "Z", "PS", "PB"], [-1, -0.5, 0, 0.5, 1])
+    }
+    rows = [(i, j, i + j - 1) for i in (1, 2, 3) for j in (1, 2, 3)]
+    built = fls.Mamdani(
+        {"e": npz, "de": npz}, {"u": u}, rows, domains={"u": (-1, 1)}, points=101, reducer="exact"
+    )
+    path = tmp_path / "pd.fis"
+    fls.write(built, path)
+    read = fls.read(path)
+    assert read == built
+    a = it2fpid.fly(system=read, n_waypoints=2)
+    b = it2fpid.fly(system=built, n_waypoints=2)
+    assert a["position"].tobytes() == b["position"].tobytes()
+    assert a["metrics"]["stable"]
