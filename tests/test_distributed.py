@@ -116,10 +116,12 @@ def test_ctrl_c_cancels_a_distributed_study_promptly():
         "import concurrent.futures as cf, multiprocessing as mp, sys, it2fpid\n"
         "if __name__ == '__main__':\n"
         "    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context('spawn')) as ex:\n"
-        "        it2fpid.montecarlo(None, 200, executor=ex, chunk_size=5)  # warm the pool\n"
+        # both workers started and warm; then short flights in small chunks, so that the
+        # pool's shutdown after the interrupt (its in-flight chunks) is short too
+        "        it2fpid.montecarlo(None, 4, executor=ex, chunk_size=1, n_waypoints=2)\n"
         "        print('ready', flush=True)\n"
         "        try:\n"
-        "            it2fpid.montecarlo(None, 4000, executor=ex, chunk_size=20)\n"
+        "            it2fpid.montecarlo(None, 4000, executor=ex, chunk_size=20, n_waypoints=2)\n"
         "        except KeyboardInterrupt:\n"
         "            print('interrupted', flush=True)\n"
         "            raise\n"
