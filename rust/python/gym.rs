@@ -15,9 +15,8 @@ use super::convert::{borrow, borrow_mut, int_arg};
 use super::errors::unknown_keyword;
 use super::sim::log_to_dict;
 use super::study::{FlightKwargs, FLIGHT_KEYS};
-use crate::control::{RatesCommand, VelocityCommand};
 use crate::sim::study::{self, FlightSpec};
-use crate::sim::{Observed, Stepper, OBSERVATION_LEN};
+use crate::sim::{step_all, Command, Observed, Stepper, Steps, OBSERVATION_LEN};
 
 /// The flight keywords of an outer loop the stepper leaves to its caller.
 const OUTER_LOOP_KEYS: [&str; 10] = [
@@ -42,58 +41,7 @@ pub struct PyStepper {
     /// Seed and run of the last reset.
     reset: (u64, u64),
     /// The commands since the last reset.
-    history: Vec<Flown>,
-}
-
-/// A command flown, for the replay of pickling: its kind and its four numbers.
-#[derive(Clone, Copy)]
-enum Flown {
-    /// `[vx, vy, vz, yaw]` \[m/s, rad\], [`PyStepper::step`].
-    Velocity([f64; 4]),
-    /// `[thrust, p, q, r]` \[N, rad/s\], [`PyStepper::step_rates`].
-    Rates([f64; 4]),
-}
-
-impl Flown {
-    /// The kinds as `__getstate__` spells them.
-    const VELOCITY: &'static str = "velocity";
-    const RATES: &'static str = "thrust_rates";
-
-    /// `(kind, numbers)`, the entry of `__getstate__`.
-    fn to_state(self) -> (&'static str, [f64; 4]) {
-        match self {
-            Flown::Velocity(c) => (Self::VELOCITY, c),
-            Flown::Rates(c) => (Self::RATES, c),
-        }
-    }
-
-    /// An entry of `__setstate__`'s commands.
-    fn from_state(kind: &str, c: [f64; 4]) -> PyResult<Self> {
-        match kind {
-            Self::VELOCITY => Ok(Flown::Velocity(c)),
-            Self::RATES => Ok(Flown::Rates(c)),
-            _ => Err(crate::error::ParamError::custom(
-                "state",
-                kind,
-                format!(
-                    "a command's kind must be {:?} or {:?}",
-                    Self::VELOCITY,
-                    Self::RATES
-                ),
-            )
-            .into()),
-        }
-    }
-
-    /// Fly it on `stepper`.
-    fn fly(self, stepper: &mut Stepper) -> Result<Observed, crate::sim::FlightError> {
-        match self {
-            Flown::Velocity([vx, vy, vz, yaw]) => {
-                stepper.step(&PyStepper::command(vx, vy, vz, yaw))
-            }
-            Flown::Rates([f, p, q, r]) => stepper.step_rates(&PyStepper::rates(f, p, q, r)),
-        }
-    }
+    history: Vec<Command>,
 }
 
 impl PyStepper {
@@ -125,14 +73,6 @@ impl PyStepper {
             FlightKwargs::from_dict(Some(&rest), "Stepper")?.apply(FlightSpec::default(), false)?;
         spec.validate()?;
         Ok(study::stepper(&spec, duration)?)
-    }
-
-    fn command(vx: f64, vy: f64, vz: f64, yaw: f64) -> VelocityCommand {
-        VelocityCommand::new(nalgebra::Vector3::new(vx, vy, vz), yaw)
-    }
-
-    fn rates(thrust: f64, p: f64, q: f64, r: f64) -> RatesCommand {
-        RatesCommand::new(thrust, nalgebra::Vector3::new(p, q, r))
     }
 }
 
@@ -188,10 +128,7 @@ impl PyStepper {
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Stepper.step.txt"))]
     #[pyo3(signature = (vx, vy, vz, yaw=0.0))]
     fn step(slf: &Bound<'_, Self>, vx: f64, vy: f64, vz: f64, yaw: f64) -> PyResult<Observed> {
-        let mut this = borrow_mut(slf)?;
-        let out = this.inner.step(&Self::command(vx, vy, vz, yaw))?;
-        this.history.push(Flown::Velocity([vx, vy, vz, yaw]));
-        Ok(out)
+        Self::fly(slf, Command::Velocity([vx, vy, vz, yaw]))
     }
 
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Stepper.step_rates.txt"))]
@@ -202,11 +139,7 @@ impl PyStepper {
         rates: &Bound<'_, PyAny>,
     ) -> PyResult<Observed> {
         let w = super::convert::vec3_arg(rates, "rates")?;
-        let mut this = borrow_mut(slf)?;
-        let flown = Flown::Rates([thrust, w.x, w.y, w.z]);
-        let out = flown.fly(&mut this.inner)?;
-        this.history.push(flown);
-        Ok(out)
+        Self::fly(slf, Command::Rates([thrust, w.x, w.y, w.z]))
     }
 
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Stepper.hover_thrust.txt"))]
@@ -277,7 +210,7 @@ impl PyStepper {
     #[pyo3(signature = ())]
     fn __getstate__(slf: &Bound<'_, Self>) -> PyResult<State> {
         let this = borrow(slf)?;
-        let commands = this.history.iter().map(|c| c.to_state()).collect();
+        let commands = this.history.iter().map(|c| c.to_record()).collect();
         Ok((this.reset.0, this.reset.1, commands))
     }
 
@@ -291,15 +224,15 @@ impl PyStepper {
         let (seed, run, commands) = state;
         let commands = commands
             .iter()
-            .map(|(kind, c)| Flown::from_state(kind, *c))
-            .collect::<PyResult<Vec<_>>>()?;
+            .map(|(kind, c)| Command::from_record("state", kind, *c))
+            .collect::<Result<Vec<_>, _>>()?;
         this.inner.reset(seed, run)?;
         this.reset = (seed, run);
         this.history.clear();
-        for flown in commands {
+        for c in commands {
             // a step that failed was not recorded: every one recorded flies again
-            flown.fly(&mut this.inner)?;
-            this.history.push(flown);
+            this.inner.fly(c)?;
+            this.history.push(c);
         }
         Ok(())
     }
@@ -307,34 +240,6 @@ impl PyStepper {
 
 /// What [`PyStepper::__getstate__`] returns: seed, run and the commands flown since.
 type State = (u64, u64, Vec<(&'static str, [f64; 4])>);
-
-/// Vehicles [`PySteppers::step`] steps between two runs of Python's signal handlers (some
-/// milliseconds of work).
-const POLL_EVERY: usize = 1024;
-
-/// What one step of [`PySteppers`] ends with: row `i` of each array is vehicle `i`'s.
-#[derive(IntoPyObject)]
-struct StepsOut {
-    /// Time at the end of the step \[s\], `(n,)`.
-    #[pyo3(into_py_with = crate::pyfield::column)]
-    t: Vec<f64>,
-    /// The observations, `(n, 21)`.
-    #[pyo3(into_py_with = crate::pyfield::observations)]
-    observation: Vec<f64>,
-    /// True positions, `(n, 3)` \[m\].
-    #[pyo3(into_py_with = crate::pyfield::rows3)]
-    position: Vec<f64>,
-    /// True velocities, `(n, 3)` \[m/s\].
-    #[pyo3(into_py_with = crate::pyfield::rows3)]
-    velocity: Vec<f64>,
-    /// Reference positions, `(n, 3)` \[m\].
-    #[pyo3(into_py_with = crate::pyfield::rows3)]
-    reference: Vec<f64>,
-    /// Whether each vehicle's episode ends at `t`.
-    last: Vec<bool>,
-    /// Why a vehicle's step failed (a divergence), else None.
-    error: Vec<Option<String>>,
-}
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Steppers.txt"))]
 #[pyclass(module = "it2fpid._core", name = "Steppers")]
@@ -392,17 +297,8 @@ impl PySteppers {
         slf: &Bound<'_, Self>,
         commands: &Bound<'_, PyAny>,
         active: Vec<bool>,
-    ) -> PyResult<StepsOut> {
-        Self::step_all(slf, commands, active, |i, _, c| {
-            if !PyStepper::command(c[0], c[1], c[2], c[3]).is_finite() {
-                return Err(crate::error::ParamError::new(
-                    format!("action[{i}]"),
-                    c,
-                    crate::error::Expected::Finite,
-                ));
-            }
-            Ok(Flown::Velocity([c[0], c[1], c[2], c[3]]))
-        })
+    ) -> PyResult<Steps> {
+        Self::step_all(slf, commands, active, Command::Velocity)
     }
 
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Steppers.step_rates.txt"))]
@@ -411,30 +307,30 @@ impl PySteppers {
         slf: &Bound<'_, Self>,
         commands: &Bound<'_, PyAny>,
         active: Vec<bool>,
-    ) -> PyResult<StepsOut> {
-        Self::step_all(slf, commands, active, |i, s, c| {
-            // the core's check, its parameter named for the vehicle
-            s.rate_loop()
-                .check(&PyStepper::rates(c[0], c[1], c[2], c[3]))
-                .map_err(|e| crate::error::ParamError {
-                    name: format!("{}[{i}]", e.name).into(),
-                    ..e
-                })?;
-            Ok(Flown::Rates([c[0], c[1], c[2], c[3]]))
-        })
+    ) -> PyResult<Steps> {
+        Self::step_all(slf, commands, active, Command::Rates)
+    }
+}
+
+impl PyStepper {
+    /// `command` flown and, if it flies, recorded for the replay.
+    fn fly(slf: &Bound<'_, Self>, command: Command) -> PyResult<Observed> {
+        let mut this = borrow_mut(slf)?;
+        let out = this.inner.fly(command)?;
+        this.history.push(command);
+        Ok(out)
     }
 }
 
 impl PySteppers {
-    /// Row `i` of `commands` ``(n, 4)`` read and checked by `read(i, stepper i, row)` for
-    /// every active vehicle, each of those refused if its episode is over, before any moves;
-    /// then the active ones flown.
+    /// Row `i` of `commands` ``(n, 4)`` as `kind` for every active vehicle, flown by the
+    /// core's [`step_all`] (Ctrl-C between vehicles).
     fn step_all(
         slf: &Bound<'_, Self>,
         commands: &Bound<'_, PyAny>,
         active: Vec<bool>,
-        read: impl Fn(usize, &Stepper, &[f64]) -> Result<Flown, crate::error::ParamError>,
-    ) -> PyResult<StepsOut> {
+        kind: fn([f64; 4]) -> Command,
+    ) -> PyResult<Steps> {
         let mut this = borrow_mut(slf)?;
         let n = this.inner.len();
         let c = super::convert::array_arg(commands, "commands", &[n, 4])?;
@@ -444,54 +340,24 @@ impl PySteppers {
                 active.len()
             )));
         }
-        let mut flown = Vec::with_capacity(n);
-        for (i, s) in this.inner.iter().enumerate() {
-            if !active[i] {
-                flown.push(None);
-                continue;
-            }
-            let command = read(i, s, &c[4 * i..4 * i + 4])?;
-            if s.is_over() {
-                return Err(crate::error::ParamError::custom(
-                    format!("t[{i}]"),
-                    s.time(),
-                    "the episode is over: reset it before the next step",
-                )
-                .into());
-            }
-            flown.push(Some(command));
-        }
-        let mut out = StepsOut {
-            t: Vec::with_capacity(n),
-            observation: Vec::with_capacity(n * OBSERVATION_LEN),
-            position: Vec::with_capacity(3 * n),
-            velocity: Vec::with_capacity(3 * n),
-            reference: Vec::with_capacity(3 * n),
-            last: Vec::with_capacity(n),
-            error: Vec::with_capacity(n),
-        };
+        let commands: Vec<Option<Command>> = c
+            .chunks_exact(4)
+            .zip(&active)
+            .map(|(r, a)| a.then(|| kind([r[0], r[1], r[2], r[3]])))
+            .collect();
         let py = slf.py();
-        for (i, (s, command)) in this.inner.iter_mut().zip(flown).enumerate() {
-            // a step is microseconds; many vehicles add up: Ctrl-C between them (a stopped
-            // call leaves the vehicles stepped so far stepped, the episode to be reset)
-            if i % POLL_EVERY == POLL_EVERY - 1 {
-                py.check_signals()?;
+        let signal = std::cell::RefCell::new(None);
+        let interrupted = || match py.check_signals() {
+            Ok(()) => false,
+            Err(e) => {
+                *signal.borrow_mut() = Some(e);
+                true
             }
-            let (o, error) = match command {
-                Some(command) => match command.fly(s) {
-                    Ok(o) => (o, None),
-                    Err(e) => (s.observed(), Some(e.to_string())),
-                },
-                None => (s.observed(), None),
-            };
-            out.t.push(o.t);
-            out.observation.extend_from_slice(&o.observation);
-            out.position.extend_from_slice(&o.position);
-            out.velocity.extend_from_slice(&o.velocity);
-            out.reference.extend_from_slice(&o.reference);
-            out.last.push(o.last);
-            out.error.push(error);
+        };
+        let steps = step_all(&mut this.inner, &commands, &interrupted);
+        if let Some(e) = signal.borrow_mut().take() {
+            return Err(e);
         }
-        Ok(out)
+        Ok(steps?)
     }
 }

@@ -15,4 +15,4 @@ pub use engine::{Cancel, Ratios, SimConfig, Simulator, INTERRUPT_EVERY};
 pub use error::FlightError;
 pub use lockstep::{LaneRun, SPLIT_EVERY};
 pub use log::{SimLog, MAX_LOG_SAMPLES};
-pub use stepper::{Observed, Stepper, OBSERVATION_LEN};
+pub use stepper::{step_all, Command, Observed, Stepper, Steps, OBSERVATION_LEN};

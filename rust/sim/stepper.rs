@@ -171,16 +171,43 @@ impl Stepper {
     }
 
     /// An error unless a period can be flown.
-    fn check_open(&self) -> Result<(), FlightError> {
+    fn check_open(&self) -> Result<(), ParamError> {
         if self.is_over() {
             return Err(ParamError::custom(
                 "t",
                 self.time(),
                 "the episode is over: reset it before the next step",
-            )
-            .into());
+            ));
         }
         Ok(())
+    }
+
+    /// One control period with `command` held ([`Stepper::step`] or [`Stepper::step_rates`]).
+    pub fn fly(&mut self, command: Command) -> Result<Observed, FlightError> {
+        match command {
+            Command::Velocity([vx, vy, vz, yaw]) => {
+                self.step(&VelocityCommand::new(Vector3::new(vx, vy, vz), yaw))
+            }
+            Command::Rates([f, p, q, r]) => {
+                self.step_rates(&RatesCommand::new(f, Vector3::new(p, q, r)))
+            }
+        }
+    }
+
+    /// The checks [`Stepper::fly`] makes of `command` before anything moves, the command's
+    /// first, then the end of the episode.
+    fn check(&self, command: Command) -> Result<(), ParamError> {
+        match command {
+            Command::Velocity(c) if !c.iter().all(|x| x.is_finite()) => {
+                return Err(ParamError::new("action", &c[..], Expected::Finite));
+            }
+            Command::Velocity(_) => {}
+            Command::Rates([f, p, q, r]) => {
+                self.rates
+                    .check(&RatesCommand::new(f, Vector3::new(p, q, r)))?;
+            }
+        }
+        self.check_open()
     }
 
     /// One control period with `held`, checked: every physics step of it the decision
@@ -297,6 +324,128 @@ impl Stepper {
     pub fn log(&self) -> &SimLog {
         &self.log
     }
+}
+
+/// A command held for one period, as its four numbers: a velocity command of
+/// [`Stepper::step`] or a thrust and body rates of [`Stepper::step_rates`]. A replay
+/// records them; a fleet takes one per vehicle ([`step_all`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Command {
+    /// `[vx, vy, vz, yaw]` \[m/s, rad\].
+    Velocity([f64; 4]),
+    /// `[thrust, p, q, r]` \[N, rad/s\].
+    Rates([f64; 4]),
+}
+
+impl Command {
+    /// The kind of a velocity command, as a replay's record spells it.
+    pub const VELOCITY: &'static str = "velocity";
+    /// The kind of a thrust and rates command, as a replay's record spells it.
+    pub const RATES: &'static str = "thrust_rates";
+
+    /// `(kind, numbers)`, the command's record.
+    pub fn to_record(self) -> (&'static str, [f64; 4]) {
+        match self {
+            Command::Velocity(c) => (Self::VELOCITY, c),
+            Command::Rates(c) => (Self::RATES, c),
+        }
+    }
+
+    /// The command of a record; an unknown kind is an error naming `name`.
+    pub fn from_record(name: &'static str, kind: &str, c: [f64; 4]) -> Result<Self, ParamError> {
+        match kind {
+            Self::VELOCITY => Ok(Command::Velocity(c)),
+            Self::RATES => Ok(Command::Rates(c)),
+            _ => Err(ParamError::custom(
+                name,
+                kind,
+                format!(
+                    "a command's kind must be {:?} or {:?}",
+                    Self::VELOCITY,
+                    Self::RATES
+                ),
+            )),
+        }
+    }
+}
+
+/// Vehicles [`step_all`] steps between two polls of its `interrupted` (some milliseconds of
+/// work).
+pub const POLL_EVERY: usize = 1024;
+
+/// What one period of many steppers ends with ([`step_all`]): entry `i` (row `i` of each
+/// array) is vehicle `i`'s.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct Steps {
+    /// Time at the end of the period \[s\], `(n,)`.
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::column))]
+    pub t: Vec<f64>,
+    /// The observations, `(n, 21)`.
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::observations))]
+    pub observation: Vec<f64>,
+    /// True positions, `(n, 3)` \[m\].
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
+    pub position: Vec<f64>,
+    /// True velocities, `(n, 3)` \[m/s\].
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
+    pub velocity: Vec<f64>,
+    /// Reference positions, `(n, 3)` \[m\].
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
+    pub reference: Vec<f64>,
+    /// Whether each vehicle's episode ends at `t`.
+    pub last: Vec<bool>,
+    /// Why a vehicle's period failed (a divergence), else None.
+    pub error: Vec<Option<String>>,
+}
+
+/// One period of each stepper with its command (`None`: left as it is, its observation
+/// repeated), as a vectorised environment steps. Every command is checked before any vehicle
+/// moves, its parameter named for the vehicle (`action[3]`, `t[0]`), so that a bad one leaves
+/// all where they were; a vehicle whose period fails (a divergence) reports it in
+/// [`Steps::error`] and the others fly on. `interrupted` is polled every [`POLL_EVERY`]
+/// vehicles: a stopped call leaves the vehicles stepped so far stepped.
+pub fn step_all(
+    steppers: &mut [Stepper],
+    commands: &[Option<Command>],
+    interrupted: &dyn Fn() -> bool,
+) -> Result<Steps, FlightError> {
+    for (i, (s, c)) in steppers.iter().zip(commands).enumerate() {
+        if let Some(c) = c {
+            s.check(*c).map_err(|e| ParamError {
+                name: format!("{}[{i}]", e.name).into(),
+                ..e
+            })?;
+        }
+    }
+    let n = steppers.len();
+    let mut out = Steps {
+        t: Vec::with_capacity(n),
+        observation: Vec::with_capacity(n * OBSERVATION_LEN),
+        position: Vec::with_capacity(3 * n),
+        velocity: Vec::with_capacity(3 * n),
+        reference: Vec::with_capacity(3 * n),
+        last: Vec::with_capacity(n),
+        error: Vec::with_capacity(n),
+    };
+    for (i, (s, c)) in steppers.iter_mut().zip(commands).enumerate() {
+        if i % POLL_EVERY == POLL_EVERY - 1 && interrupted() {
+            return Err(FlightError::Interrupted { t: s.time() });
+        }
+        let (o, error) = match c.map(|c| s.fly(c)) {
+            Some(Ok(o)) => (o, None),
+            Some(Err(e)) => (s.observed(), Some(e.to_string())),
+            None => (s.observed(), None),
+        };
+        out.t.push(o.t);
+        out.observation.extend_from_slice(&o.observation);
+        out.position.extend_from_slice(&o.position);
+        out.velocity.extend_from_slice(&o.velocity);
+        out.reference.extend_from_slice(&o.reference);
+        out.last.push(o.last);
+        out.error.push(error);
+    }
+    Ok(out)
 }
 
 /// What a period holds.
@@ -526,5 +675,31 @@ mod tests {
         let again = s.step(&hover).unwrap();
         s.reset(0, 0).unwrap();
         assert_eq!(s.step(&hover).unwrap(), again);
+    }
+
+    #[test]
+    fn a_fleet_checks_every_command_before_any_vehicle_moves() {
+        let spec = FlightSpec::paper(PAPER_SETTINGS[1]);
+        let one = stepper(&spec, Some(0.02)).unwrap();
+        let mut fleet = vec![one.clone(), one.clone(), one];
+        let never = || false;
+        let hover = Some(Command::Velocity([0.0; 4]));
+        let bad = Some(Command::Velocity([0.0, f64::NAN, 0.0, 0.0]));
+        let e = step_all(&mut fleet, &[hover, None, bad], &never).unwrap_err();
+        assert!(e.to_string().contains("action[2]"), "{e}");
+        assert!(fleet.iter().all(|s| s.time() == 0.0));
+        let out = step_all(&mut fleet, &[hover, None, hover], &never).unwrap();
+        assert_eq!(out.t, [0.01, 0.0, 0.01]);
+        assert_eq!(out.observation.len(), 3 * OBSERVATION_LEN);
+        assert_eq!(out.error, [None, None, None]);
+        let rates = Some(Command::Rates([-1.0, 0.0, 0.0, 0.0]));
+        let e = step_all(&mut fleet, &[None, rates, None], &never).unwrap_err();
+        assert!(e.to_string().contains("thrust[1]"), "{e}");
+        step_all(&mut fleet, &[hover, None, None], &never).unwrap();
+        let e = step_all(&mut fleet, &[hover, None, None], &never).unwrap_err();
+        assert!(e.to_string().contains("t[0]"), "{e}");
+        let replayed = Command::from_record("state", "thrust_rates", [1.0; 4]).unwrap();
+        assert_eq!(replayed.to_record(), (Command::RATES, [1.0; 4]));
+        assert!(Command::from_record("state", "yaw", [0.0; 4]).is_err());
     }
 }
