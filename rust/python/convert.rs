@@ -42,9 +42,47 @@ pub fn f64_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     })
 }
 
+/// A tuple (or list) of `N` real numbers, each read by [`f64_arg`] as `name[i]` (so an int
+/// beyond float64 is a `ValueError` naming it); anything else is a `TypeError` saying `what`.
+/// Exceptions that are not about the value (KeyboardInterrupt, ...) propagate.
+pub fn reals<const N: usize>(v: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<[f64; N]> {
+    let py = v.py();
+    let items: Vec<Bound<'_, PyAny>> = v.extract().map_err(|e: PyErr| {
+        if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py)
+            || e.is_instance_of::<pyo3::exceptions::PyValueError>(py)
+        {
+            type_error(name, v, what)
+        } else {
+            e
+        }
+    })?;
+    if items.len() != N {
+        return Err(type_error(name, v, what));
+    }
+    let mut out = [0.0; N];
+    for (o, x) in out.iter_mut().zip(&items) {
+        *o = f64_arg(x, name)?;
+    }
+    Ok(out)
+}
+
+/// A tuple of three real numbers (a vector of the wind's or turbulence's axes).
+pub fn triple_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    reals(v, name, "a tuple of three real numbers")
+}
+
+/// The gains `(kp, ki, kd)` of a PID.
+pub fn pid_gains_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64, f64)> {
+    let [kp, ki, kd] = reals(v, name, "a tuple (kp, ki, kd) of real numbers")?;
+    Ok((kp, ki, kd))
+}
+
 /// [`f64_arg`] of an optional argument; absent or `None` is `None`.
-pub fn opt_f64_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
-    match obj {
+pub fn opt_f64_arg<'a, 'py: 'a>(
+    obj: impl Into<Option<&'a Bound<'py, PyAny>>>,
+    name: &str,
+) -> PyResult<Option<f64>> {
+    match obj.into() {
         Some(o) if !o.is_none() => f64_arg(o, name).map(Some),
         _ => Ok(None),
     }
@@ -382,6 +420,76 @@ pub fn borrow_mut<'py, T: PyClass<Frozen = False>>(
     slf: &Bound<'py, T>,
 ) -> PyResult<PyRefMut<'py, T>> {
     slf.try_borrow_mut().map_err(|_| in_use::<T>())
+}
+
+/// Keyword arguments, or the keys of a dict argument, read by name: `keywords! { /// doc,
+/// Name { key, ... } }` makes `Name<'py>` with one optional raw value per key (a `None` value
+/// kept as absent), its `KEYS` and readers that refuse an unknown key with the `TypeError`
+/// listing them; the caller converts each value, naming it. pyo3's `#[derive(FromPyObject)]`
+/// with `from_item_all` does not fit these arguments: it refuses a struct whose keys are all
+/// optional, and it reports a bad value as its own `TypeError` ("failed to extract field
+/// ..."), where the binding names the parameter and raises `ValueError` for a bad value.
+macro_rules! keywords {
+    ($(#[$doc:meta])* $vis:vis $name:ident { $($key:ident),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Default)]
+        $vis struct $name<'py> {
+            $(pub $key: Option<::pyo3::Bound<'py, ::pyo3::PyAny>>,)*
+        }
+
+        #[allow(dead_code)]
+        impl<'py> $name<'py> {
+            /// The keys, in the order of the signature.
+            pub const KEYS: &'static [&'static str] = &[$(stringify!($key)),*];
+
+            /// Stores `v` under `key` (`None` keeps the default); false for an unknown key.
+            pub fn set(&mut self, key: &str, v: ::pyo3::Bound<'py, ::pyo3::PyAny>) -> bool {
+                let v = Some(v).filter(|v| !v.is_none());
+                match key {
+                    $(stringify!($key) => self.$key = v,)*
+                    _ => return false,
+                }
+                true
+            }
+
+            /// From keyword arguments of `function` (absent: none given).
+            pub fn from_dict(
+                d: Option<&::pyo3::Bound<'py, ::pyo3::types::PyDict>>,
+                function: &str,
+            ) -> ::pyo3::PyResult<Self> {
+                let mut out = Self::default();
+                for (k, v) in d.into_iter().flat_map(|d| d.iter()) {
+                    let key: String = k.extract()?;
+                    if !out.set(&key, v) {
+                        return Err($crate::python::errors::unknown_keyword(
+                            function, &key, Self::KEYS,
+                        ));
+                    }
+                }
+                Ok(out)
+            }
+
+            /// From the dict argument `what` (anything else, or a key that is not a str, a
+            /// `TypeError` naming it).
+            pub fn read(v: &::pyo3::Bound<'py, ::pyo3::PyAny>, what: &str) -> ::pyo3::PyResult<Self> {
+                Self::from_dict(Some($crate::python::convert::dict_arg(v, what)?), what)
+            }
+        }
+    };
+}
+pub(crate) use keywords;
+
+/// [`int_arg`] of an optional argument; absent or `None` is `None`.
+pub fn opt_int_arg<'a, 'py: 'a>(
+    v: impl Into<Option<&'a Bound<'py, PyAny>>>,
+    name: &'static str,
+    lo: u64,
+    hi: u64,
+) -> PyResult<Option<u64>> {
+    v.into()
+        .filter(|v| !v.is_none())
+        .map(|v| int_arg(v, name, lo, hi))
+        .transpose()
 }
 
 /// An int argument in `lo..=hi`: `TypeError` if not an int, `ValueError` naming it if out of

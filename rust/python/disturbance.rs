@@ -5,9 +5,8 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyString};
 
-use super::convert::f64_arg;
+use super::convert::{f64_arg, keywords, opt_f64_arg, triple_arg};
 use super::errors::{type_error, Wrap};
-use super::metrics::reals;
 use crate::error::{Expected, ParamError};
 use crate::uav::atmosphere::MAX_GUSTS;
 use crate::uav::wind::Intensity;
@@ -18,58 +17,17 @@ pub(super) fn name_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
         .map_err(|_| type_error(name, v, "a str"))
 }
 
-/// A dict argument read by its keys: `dict_fields! { /// doc, Name { key, ... } }` makes
-/// `Name<'py>` with one optional raw value per key and `Name::read(value, what)`, which checks
-/// that `value` is a dict, refuses an unknown key with the `TypeError` (listing
-/// `Name::KEYS`) and keeps a `None` value as absent; the caller converts each value, naming
-/// `what.key`. pyo3's `#[derive(FromPyObject)]` with `from_item_all` does not fit these
-/// arguments: it refuses a struct whose keys are all optional, and it reports a bad value as
-/// its own `TypeError` ("failed to extract field ..."), where the binding names the parameter
-/// and raises `ValueError` for a bad value.
-macro_rules! dict_fields {
-    ($(#[$doc:meta])* $name:ident { $($key:ident),* $(,)? }) => {
-        $(#[$doc])*
-        #[derive(Default)]
-        struct $name<'py> {
-            $($key: Option<Bound<'py, PyAny>>,)*
-        }
-
-        impl<'py> $name<'py> {
-            const KEYS: &'static [&'static str] = &[$(stringify!($key)),*];
-
-            fn read(v: &Bound<'py, PyAny>, what: &str) -> PyResult<Self> {
-                let d = $crate::python::convert::dict_arg(v, what)?;
-                let mut out = Self::default();
-                for (k, val) in d.iter() {
-                    let k = $crate::python::disturbance::name_of(&k, &format!("{what} key"))?;
-                    let val = Some(val).filter(|v| !v.is_none());
-                    match k.as_str() {
-                        $(stringify!($key) => out.$key = val,)*
-                        _ => {
-                            return Err($crate::python::errors::unknown_keyword(
-                                what, &k, Self::KEYS,
-                            ))
-                        }
-                    }
-                }
-                Ok(out)
-            }
-        }
-    };
-}
-pub(super) use dict_fields;
-
-dict_fields! {
+keywords! {
     /// `wind=` as a dict.
     WindDict { mean, direction, turbulence, altitude, airspeed, gusts }
 }
 
-dict_fields! {
+keywords! {
     /// `wind={"turbulence": {...}}`.
     TurbulenceDict { intensity, sigma, length_scales }
 }
 
-dict_fields! {
+keywords! {
     /// An item of `wind={"gusts": [...]}`.
     GustDict { amplitude, length, start, airspeed, symmetric }
 }
@@ -98,11 +56,6 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         return Ok(Wind::of_intensity(i, altitude, Vector3::x())?);
     }
     let d = WindDict::read(v, "wind")?;
-    let triple =
-        |v: &Bound<'_, PyAny>, name: &str| reals::<3>(v, name, "a tuple of three real numbers");
-    let f64_of = |v: &Option<Bound<'_, PyAny>>, name: &str| -> PyResult<Option<f64>> {
-        v.as_ref().map(|v| f64_arg(v, name)).transpose()
-    };
     let mut spec = WindSpec {
         // a speed alone blows along +x (before `direction` turns it)
         mean: match &d.mean {
@@ -110,10 +63,10 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
             Some(m) if m.is_instance_of::<PyFloat>() || m.is_instance_of::<PyInt>() => {
                 Some(Vector3::new(f64_arg(m, "wind.mean")?, 0.0, 0.0))
             }
-            Some(m) => Some(Vector3::from(triple(m, "wind.mean")?)),
+            Some(m) => Some(Vector3::from(triple_arg(m, "wind.mean")?)),
         },
-        altitude: f64_of(&d.altitude, "wind.altitude")?,
-        airspeed: f64_of(&d.airspeed, "wind.airspeed")?,
+        altitude: opt_f64_arg(&d.altitude, "wind.altitude")?,
+        airspeed: opt_f64_arg(&d.airspeed, "wind.airspeed")?,
         ..WindSpec::default()
     };
     spec.turbulence = match &d.turbulence {
@@ -124,7 +77,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         Some(t) => {
             let td = TurbulenceDict::read(t, "wind.turbulence")?;
             let triple_of = |v: &Option<Bound<'_, PyAny>>, name: &str| {
-                v.as_ref().map(|v| triple(v, name)).transpose()
+                v.as_ref().map(|v| triple_arg(v, name)).transpose()
             };
             Some(TurbulenceSpec::Stated {
                 intensity: td
@@ -157,10 +110,10 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
             let amplitude = gd.amplitude.as_ref().ok_or_else(|| need("amplitude"))?;
             let length = gd.length.as_ref().ok_or_else(|| need("length"))?;
             spec.gusts.push(GustSpec {
-                amplitude: Vector3::from(triple(amplitude, &format!("{name}.amplitude"))?),
+                amplitude: Vector3::from(triple_arg(amplitude, &format!("{name}.amplitude"))?),
                 length: f64_arg(length, &format!("{name}.length"))?,
-                start: f64_of(&gd.start, &format!("{name}.start"))?,
-                airspeed: f64_of(&gd.airspeed, &format!("{name}.airspeed"))?,
+                start: opt_f64_arg(&gd.start, &format!("{name}.start"))?,
+                airspeed: opt_f64_arg(&gd.airspeed, &format!("{name}.airspeed"))?,
                 symmetric: gd
                     .symmetric
                     .as_ref()
@@ -191,7 +144,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
     Ok(spec.wind(altitude)?)
 }
 
-dict_fields! {
+keywords! {
     /// `noise=` as a dict.
     NoiseDict {
         position, position_bias, bias_time, velocity, attitude, rate, gnss_rate, delay,
@@ -213,36 +166,28 @@ pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
         bias_time: Noise::CONSUMER.bias_time,
         ..Noise::default()
     };
-    for (field, v, key) in [
-        (&mut n.position, &d.position, "position"),
-        (&mut n.position_bias, &d.position_bias, "position_bias"),
-        (&mut n.bias_time, &d.bias_time, "bias_time"),
-        (&mut n.velocity, &d.velocity, "velocity"),
-        (&mut n.attitude, &d.attitude, "attitude"),
-        (&mut n.rate, &d.rate, "rate"),
-        (&mut n.delay, &d.delay, "delay"),
-        (&mut n.accelerometer, &d.accelerometer, "accelerometer"),
-        (
-            &mut n.accelerometer_bias,
-            &d.accelerometer_bias,
-            "accelerometer_bias",
-        ),
-        (
-            &mut n.accelerometer_walk,
-            &d.accelerometer_walk,
-            "accelerometer_walk",
-        ),
-        (&mut n.barometer, &d.barometer, "barometer"),
-        (
-            &mut n.barometer_drift,
-            &d.barometer_drift,
-            "barometer_drift",
-        ),
-    ] {
-        if let Some(v) = v {
-            *field = f64_arg(v, &format!("noise.{key}"))?;
-        }
+    // each key given sets its field, named `noise.<key>`
+    macro_rules! read {
+        ($($key:ident),*) => {
+            $(if let Some(v) = &d.$key {
+                n.$key = f64_arg(v, concat!("noise.", stringify!($key)))?;
+            })*
+        };
     }
+    read!(
+        position,
+        position_bias,
+        bias_time,
+        velocity,
+        attitude,
+        rate,
+        delay,
+        accelerometer,
+        accelerometer_bias,
+        accelerometer_walk,
+        barometer,
+        barometer_drift
+    );
     if let Some(v) = &d.gnss_rate {
         n.gnss_rate = Some(f64_arg(v, "noise.gnss_rate")?);
     }

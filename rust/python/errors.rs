@@ -80,6 +80,17 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
         Self::read(v, name).map(|w| w.0)
     }
 
+    /// [`Wrap::arg`] of an optional argument; absent or `None` is `None`.
+    pub fn opt<'a, 'py: 'a>(
+        v: impl Into<Option<&'a Bound<'py, PyAny>>>,
+        name: &'static str,
+    ) -> PyResult<Option<T>> {
+        v.into()
+            .filter(|v| !v.is_none())
+            .map(|v| Self::arg(v, name))
+            .transpose()
+    }
+
     /// [`Wrap::arg`] kept wrapped.
     pub fn read(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Self> {
         let s: String = v.extract().map_err(|_| type_error(name, v, "a str"))?;

@@ -11,10 +11,11 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::convert::{borrow, borrow_mut, int_arg};
+use super::convert::{borrow, borrow_mut, int_arg, opt_f64_arg, opt_int_arg};
 use super::errors::unknown_keyword;
 use super::sim::log_to_dict;
-use super::study::{FlightKwargs, FLIGHT_KEYS};
+use super::study::FlightKwargs;
+use crate::sim::disturbance::MAX_RUN;
 use crate::sim::study::{self, FlightSpec};
 use crate::sim::{step_all, Command, Observed, Stepper, Steps, OBSERVATION_LEN};
 
@@ -46,31 +47,25 @@ pub struct PyStepper {
 
 impl PyStepper {
     fn build(options: &Bound<'_, PyDict>) -> PyResult<Stepper> {
-        let rest = PyDict::new(options.py());
+        let mut kw = FlightKwargs::default();
         let mut duration = None;
         for (k, v) in options.iter() {
             let key: String = k.extract()?;
             if key == "duration" {
-                if !v.is_none() {
-                    duration = Some(super::convert::f64_arg(&v, "duration")?);
-                }
-            } else if OUTER_LOOP_KEYS.contains(&key.as_str())
-                || !FLIGHT_KEYS.contains(&key.as_str())
-            {
+                duration = opt_f64_arg(Some(&v), "duration")?;
+            } else if OUTER_LOOP_KEYS.contains(&key.as_str()) || !kw.set(&key, v) {
                 let known: Vec<&str> = std::iter::once("duration")
                     .chain(
-                        FLIGHT_KEYS
-                            .into_iter()
+                        FlightKwargs::KEYS
+                            .iter()
+                            .copied()
                             .filter(|k| !OUTER_LOOP_KEYS.contains(k)),
                     )
                     .collect();
                 return Err(unknown_keyword("Stepper", &key, &known));
-            } else {
-                rest.set_item(k, v)?;
             }
         }
-        let spec =
-            FlightKwargs::from_dict(Some(&rest), "Stepper")?.apply(FlightSpec::default(), false)?;
+        let spec = kw.apply(FlightSpec::default(), false)?;
         spec.validate()?;
         Ok(study::stepper(&spec, duration)?)
     }
@@ -111,14 +106,8 @@ impl PyStepper {
         run: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Observed> {
         let mut this = borrow_mut(slf)?;
-        let seed = match seed {
-            Some(v) if !v.is_none() => int_arg(v, "seed", 0, u64::MAX)?,
-            _ => this.reset.0,
-        };
-        let run = match run {
-            Some(v) if !v.is_none() => int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?,
-            _ => this.reset.1,
-        };
+        let seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(this.reset.0);
+        let run = opt_int_arg(run, "run", 0, MAX_RUN)?.unwrap_or(this.reset.1);
         let out = this.inner.reset(seed, run)?;
         this.reset = (seed, run);
         this.history.clear();
@@ -284,10 +273,7 @@ impl PySteppers {
         let n = this.inner.len() as u64;
         let i = int_arg(i, "i", 0, n - 1)? as usize;
         let seed = int_arg(seed, "seed", 0, u64::MAX)?;
-        let run = match run {
-            Some(v) if !v.is_none() => int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?,
-            _ => 0,
-        };
+        let run = opt_int_arg(run, "run", 0, MAX_RUN)?.unwrap_or(0);
         Ok(this.inner[i].reset(seed, run)?)
     }
 

@@ -3,7 +3,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use super::convert::f64_arg;
+use super::convert::{f64_arg, reals};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use crate::sim::metrics::{Axes, FlightMetrics, MetricSpec, RiseLevels};
 use crate::sim::study::MetricChoice;
@@ -21,30 +21,6 @@ pub const METRIC_KEYS: [&str; 10] = [
     "divergence_factor",
     "growth_factor",
 ];
-
-/// A tuple (or list) of `N` real numbers, each read by [`f64_arg`] as `name[i]` (so an int
-/// beyond float64 is a `ValueError` naming it); anything else is a `TypeError` saying `what`.
-/// Exceptions that are not about the value (KeyboardInterrupt, ...) propagate.
-pub fn reals<const N: usize>(v: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<[f64; N]> {
-    let py = v.py();
-    let items: Vec<Bound<'_, PyAny>> = v.extract().map_err(|e: PyErr| {
-        if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py)
-            || e.is_instance_of::<pyo3::exceptions::PyValueError>(py)
-        {
-            type_error(name, v, what)
-        } else {
-            e
-        }
-    })?;
-    if items.len() != N {
-        return Err(type_error(name, v, what));
-    }
-    let mut out = [0.0; N];
-    for (o, x) in out.iter_mut().zip(&items) {
-        *o = f64_arg(x, name)?;
-    }
-    Ok(out)
-}
 
 /// `base` with the definitions of `obj` applied: a dict of [`METRIC_KEYS`], or the name of
 /// a definition of the stated list ("all/mse/10-90/step", ...). Validated.

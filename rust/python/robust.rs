@@ -4,7 +4,7 @@
 //! executor) and writes the report.
 use pyo3::prelude::*;
 
-use super::convert::int_arg;
+use super::convert::{int_arg, opt_int_arg};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
 use super::uncertainty::contender_from;
@@ -15,30 +15,11 @@ use crate::sim::study::{self, Class, Contrast, ControllerSetting, FlightSpec, Ri
 /// The study's base flight, on the first `n_waypoints` of eq. (22) (None: all six).
 fn base(n_waypoints: Option<&Bound<'_, PyAny>>) -> PyResult<FlightSpec> {
     let mut b = study::study_base();
-    if let Some(v) = n_waypoints.filter(|v| !v.is_none()) {
-        let n = int_arg(
-            v,
-            "n_waypoints",
-            2,
-            crate::reference::PAPER_WAYPOINTS as u64,
-        )?;
+    let most = crate::reference::PAPER_WAYPOINTS as u64;
+    if let Some(n) = opt_int_arg(n_waypoints, "n_waypoints", 2, most)? {
         b.course.waypoints = Waypoints::Paper(n as usize);
     }
     Ok(b)
-}
-
-/// An optional integer argument in `[lo, hi]`, `default` when None.
-fn opt_int(
-    v: Option<&Bound<'_, PyAny>>,
-    name: &'static str,
-    lo: u64,
-    hi: u64,
-    default: u64,
-) -> PyResult<u64> {
-    match v.filter(|v| !v.is_none()) {
-        Some(v) => int_arg(v, name, lo, hi),
-        None => Ok(default),
-    }
 }
 
 /// The risk named `risk`: "mean" or "cvar90".
@@ -85,8 +66,9 @@ pub fn _robust_tune(
 ) -> PyResult<RobustTuned> {
     let class: Class = Wrap::arg(class_, "class_")?;
     let seed = int_arg(seed, "seed", 0, u64::MAX)?;
-    let per_stratum = opt_int(per_stratum, "per_stratum", 1, 1 << 16, 4)? as usize;
-    let budget = opt_int(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64, 200)? as usize;
+    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?.unwrap_or(4) as usize;
+    let budget =
+        opt_int_arg(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64)?.unwrap_or(200) as usize;
     let r = risk_of(risk)?;
     let base = base(n_waypoints)?;
     let options = study::TuneOptions {
@@ -133,11 +115,9 @@ pub fn _robust_evaluate(
     n_waypoints: Option<&Bound<'_, PyAny>>,
     parallel: bool,
 ) -> PyResult<Evaluated> {
-    let per_stratum = opt_int(per_stratum, "per_stratum", 1, 1 << 16, 75)? as usize;
-    let first = match first.filter(|v| !v.is_none()) {
-        Some(v) => int_arg(v, "first", 0, (1 << 32) - (1 << 16))?,
-        None => study::OUT_OF_SAMPLE_FIRST,
-    };
+    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?.unwrap_or(75) as usize;
+    let first = opt_int_arg(first, "first", 0, (1 << 32) - (1 << 16))?;
+    let first = first.unwrap_or(study::OUT_OF_SAMPLE_FIRST);
     let base = base(n_waypoints)?;
     let contenders: Vec<study::Contender> = controllers
         .iter()
@@ -200,8 +180,8 @@ pub fn _ratio_contrast(
     if a.len() != b.len() {
         return Err(ParamError::custom("b", b.len(), "must have as many seeds as a").into());
     }
-    let resamples = opt_int(resamples, "resamples", 100, 1_000_000, 10_000)? as usize;
-    let mut rng = SplitMix64::new(opt_int(seed, "seed", 0, u64::MAX, 0)?, 0);
+    let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
+    let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
     Ok(py.detach(|| study::ratio_contrast(&a, &b, &strata, margin, resamples, &mut rng)))
 }
 
@@ -222,8 +202,8 @@ pub fn _slope_trend(
             ParamError::custom("x", x.len(), "must give one value per row, at least 2").into(),
         );
     }
-    let resamples = opt_int(resamples, "resamples", 100, 1_000_000, 10_000)? as usize;
-    let mut rng = SplitMix64::new(opt_int(seed, "seed", 0, u64::MAX, 0)?, 0);
+    let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
+    let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
     Ok(py.detach(|| study::slope_trend(&x, &costs, &strata, resamples, &mut rng)))
 }
 

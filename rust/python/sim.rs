@@ -10,7 +10,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use super::control::controller_from;
-use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vec3_arg, vec_out, vector_arg};
+use super::convert::{
+    self, array_arg, f64_arg, f64_args, opt_int_arg, vec3_arg, vec_out, vector_arg,
+};
 use super::disturbance::{noise_from, wind_from};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
@@ -235,12 +237,9 @@ pub fn simulate<'py>(
     if let Some(e) = estimator.filter(|e| !e.is_none()) {
         disturbance.estimator = Wrap::arg(e, "estimator")?;
     }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        disturbance.seed = int_arg(v, "seed", 0, u64::MAX)?;
-    }
-    if let Some(v) = run.filter(|v| !v.is_none()) {
-        disturbance.run = int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?;
-    }
+    let d = &mut disturbance;
+    d.seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(d.seed);
+    d.run = opt_int_arg(run, "run", 0, crate::sim::disturbance::MAX_RUN)?.unwrap_or(d.run);
     let gravity = y6.params().gravity;
     let ratios = config.ratios()?;
     let mut env = disturbance.environment_with_gravity(

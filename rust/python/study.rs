@@ -6,10 +6,13 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
+use super::convert::{
+    self, array_arg, f64_args, int_arg, keywords, opt_f64_arg, opt_int_arg, pid_gains_arg,
+    vector_arg,
+};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{metric_spec_from, reals};
+use super::metrics::metric_spec_from;
 use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
@@ -22,63 +25,17 @@ use crate::sim::study::{
 };
 use crate::sim::SimConfig;
 
-/// Declares the keyword arguments of a flight once: the struct that holds them as given, the
-/// list of their names and the setter of a dict's key.
-macro_rules! flight_keywords {
-    ($($key:ident),* $(,)?) => {
-        /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
-        /// name from an explicit signature ([`flight_function!`]) or from a dict
-        /// ([`FlightKwargs::from_dict`]), applied to a [`FlightSpec`] by [`FlightKwargs::apply`].
-        #[derive(Default)]
-        pub(super) struct FlightKwargs<'py> {
-            $(pub $key: Option<Bound<'py, PyAny>>,)*
-        }
-
-        /// The keyword arguments of `fly`, `reproduce` and `sweep`.
-        pub(super) const FLIGHT_KEYS: [&str; 26] = [$(stringify!($key)),*];
-
-        impl<'py> FlightKwargs<'py> {
-            /// Stores `v` under `key` (`None` keeps the default); false for an unknown key.
-            fn set(&mut self, key: &str, v: Bound<'py, PyAny>) -> bool {
-                let v = Some(v).filter(|v| !v.is_none());
-                match key {
-                    $(stringify!($key) => self.$key = v,)*
-                    _ => return false,
-                }
-                true
-            }
-        }
-    };
+keywords! {
+    /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
+    /// name from an explicit signature ([`flight_function!`]) or from a dict
+    /// ([`FlightKwargs::from_dict`]), applied to a [`FlightSpec`] by [`FlightKwargs::apply`].
+    pub(super) FlightKwargs {
+        preset, metrics, kp, kd, ka, kb, law, controller, pid_gains, reference, speed,
+        waypoints, n_waypoints, hover_time, altitude, estimator, integral_limit,
+        derivative_filter, physics_dt, control_dt, vehicle, velocity_gains, wind, noise,
+        seed, run,
+    }
 }
-
-flight_keywords!(
-    preset,
-    metrics,
-    kp,
-    kd,
-    ka,
-    kb,
-    law,
-    controller,
-    pid_gains,
-    reference,
-    speed,
-    waypoints,
-    n_waypoints,
-    hover_time,
-    altitude,
-    estimator,
-    integral_limit,
-    derivative_filter,
-    physics_dt,
-    control_dt,
-    vehicle,
-    velocity_gains,
-    wind,
-    noise,
-    seed,
-    run,
-);
 
 /// The keywords of a flight that a study of its own runs and controllers (`montecarlo`,
 /// `tune`) sets itself: [`flight_function!`]'s `study` form leaves them out.
@@ -149,28 +106,16 @@ pub(super) fn reject_unknown(kwargs: Option<&Bound<'_, PyDict>>, function: &str)
         Some(key) => Err(unknown_keyword(
             function,
             &key.extract::<String>()?,
-            &FLIGHT_KEYS,
+            FlightKwargs::KEYS,
         )),
         None => Ok(()),
     }
 }
 
-impl<'py> FlightKwargs<'py> {
-    pub(super) fn from_dict(kwargs: Option<&Bound<'py, PyDict>>, function: &str) -> PyResult<Self> {
-        let mut out = Self::default();
-        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
-            let key: String = k.extract()?;
-            if !out.set(&key, v) {
-                return Err(unknown_keyword(function, &key, &FLIGHT_KEYS));
-            }
-        }
-        Ok(out)
-    }
-
+impl FlightKwargs<'_> {
     pub(super) fn apply(&self, mut spec: FlightSpec, gain_lists: bool) -> PyResult<FlightSpec> {
         // the preset first: the other keywords change it
-        if let Some(v) = &self.preset {
-            let p: Preset = Wrap::arg(v, "preset")?;
+        if let Some(p) = Wrap::<Preset>::opt(&self.preset, "preset")? {
             spec.gains = p.gains;
             spec.course.kind = p.kind;
             spec.metrics = p.metrics;
@@ -186,36 +131,17 @@ impl<'py> FlightKwargs<'py> {
                 (&mut g.ka, &self.ka, "ka"),
                 (&mut g.kb, &self.kb, "kb"),
             ] {
-                if let Some(v) = v {
-                    *field = f64_arg(v, name)?;
-                }
+                *field = opt_f64_arg(v, name)?.unwrap_or(*field);
             }
         }
-        if let Some(v) = &self.law {
-            spec.law = Wrap::arg(v, "law")?;
-        }
-        let controller: Option<ControllerKind> = self
-            .controller
-            .as_ref()
-            .map(|v| Wrap::arg(v, "controller"))
+        spec.law = Wrap::opt(&self.law, "law")?.unwrap_or(spec.law);
+        let controller: Option<ControllerKind> = Wrap::opt(&self.controller, "controller")?;
+        let pid_gains = self.pid_gains.as_ref();
+        let pid_gains = pid_gains
+            .map(|v| pid_gains_arg(v, "pid_gains"))
             .transpose()?;
-        let pid_gains = match &self.pid_gains {
-            Some(v) => {
-                let [kp, ki, kd] = reals(v, "pid_gains", "a tuple (kp, ki, kd) of real numbers")?;
-                (kp, ki, kd)
-            }
-            None => DEFAULT_PID_GAINS,
-        };
-        let reference: Option<ReferenceName> = self
-            .reference
-            .as_ref()
-            .map(|v| Wrap::arg(v, "reference"))
-            .transpose()?;
-        let speed = self
-            .speed
-            .as_ref()
-            .map(|v| f64_arg(v, "speed"))
-            .transpose()?;
+        let reference: Option<ReferenceName> = Wrap::opt(&self.reference, "reference")?;
+        let speed = opt_f64_arg(&self.speed, "speed")?;
         if let Some(v) = &self.waypoints {
             let n = v
                 .len()
@@ -240,59 +166,50 @@ impl<'py> FlightKwargs<'py> {
             let n = usize::try_from(n).map_err(|_| out_of_range())?;
             spec.course.waypoints = Waypoints::Paper(n);
         }
-        if let Some(v) = &self.hover_time {
-            spec.course.hover_time = f64_arg(v, "hover_time")?;
-        }
-        if let Some(v) = &self.altitude {
-            spec.course.altitude = Some(f64_arg(v, "altitude")?);
-        }
-        if let Some(v) = &self.estimator {
-            spec.disturbance.estimator = Wrap::arg(v, "estimator")?;
-        }
-        if let Some(v) = &self.integral_limit {
-            spec.options.integral_limit = Some(f64_arg(v, "integral_limit")?);
-        }
-        if let Some(v) = &self.derivative_filter {
-            spec.options.derivative_filter = Some(f64_arg(v, "derivative_filter")?);
-        }
-        if let Some(v) = &self.physics_dt {
-            spec.config.physics_dt = f64_arg(v, "physics_dt")?;
-        }
-        if let Some(v) = &self.control_dt {
-            spec.config.control_dt = f64_arg(v, "control_dt")?;
-        }
-        let vehicle = self
-            .vehicle
-            .as_ref()
+        let course = &mut spec.course;
+        course.hover_time =
+            opt_f64_arg(&self.hover_time, "hover_time")?.unwrap_or(course.hover_time);
+        course.altitude = opt_f64_arg(&self.altitude, "altitude")?.or(course.altitude);
+        let d = &mut spec.disturbance;
+        d.estimator = Wrap::opt(&self.estimator, "estimator")?.unwrap_or(d.estimator);
+        let o = &mut spec.options;
+        let integral_limit = opt_f64_arg(&self.integral_limit, "integral_limit")?;
+        let derivative_filter = opt_f64_arg(&self.derivative_filter, "derivative_filter")?;
+        o.integral_limit = integral_limit.or(o.integral_limit);
+        o.derivative_filter = derivative_filter.or(o.derivative_filter);
+        let c = &spec.config;
+        let physics_dt = opt_f64_arg(&self.physics_dt, "physics_dt")?.unwrap_or(c.physics_dt);
+        let control_dt = opt_f64_arg(&self.control_dt, "control_dt")?.unwrap_or(c.control_dt);
+        let vehicle = self.vehicle.as_ref();
+        let vehicle = vehicle
             .map(|v| convert::dict_arg(v, "vehicle").cloned())
             .transpose()?;
-        let velocity_gains = self
-            .velocity_gains
-            .as_ref()
+        let velocity_gains = self.velocity_gains.as_ref();
+        let velocity_gains = velocity_gains
             .map(|v| convert::dict_arg(v, "velocity_gains").cloned())
             .transpose()?;
-        if let Some(v) = &self.seed {
-            spec.disturbance.seed = int_arg(v, "seed", 0, u64::MAX)?;
-        }
-        if let Some(v) = &self.run {
-            spec.disturbance.run = int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?;
-        }
+        let d = &mut spec.disturbance;
+        d.seed = opt_int_arg(&self.seed, "seed", 0, u64::MAX)?.unwrap_or(d.seed);
+        let max_run = crate::sim::disturbance::MAX_RUN;
+        d.run = opt_int_arg(&self.run, "run", 0, max_run)?.unwrap_or(d.run);
         // the attitude loop runs with the physics and the log at the position-control rate
-        spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
+        spec.config = SimConfig::with_rates(physics_dt, control_dt);
         spec.course.kind = spec.course.kind.resolve(reference, speed);
+        let pid_gains = pid_gains.unwrap_or(DEFAULT_PID_GAINS);
         spec.axis = controller.unwrap_or_default().axis(pid_gains);
-        if let Some(d) = vehicle {
+        if let Some(d) = &vehicle {
             // keys the dict leaves out keep this flight's (the paper's, or a study's model)
-            spec.vehicle = convert::params_onto(spec.vehicle.clone(), Some(&d))?;
+            spec.vehicle = convert::params_onto(spec.vehicle.clone(), Some(d))?;
         }
         if let Some(w) = &self.wind {
             let altitude = spec.course.start_altitude();
             spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
-            let stated = vehicle_states(self.vehicle.as_ref(), "rotor_drag")?;
-            if let (Some(d), false) = (
-                crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false),
-                stated,
-            ) {
+            let stated = match &vehicle {
+                Some(d) => d.contains("rotor_drag")?,
+                None => false,
+            };
+            let drag = crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false);
+            if let (Some(d), false) = (drag, stated) {
                 spec.vehicle.rotor_drag = d;
             }
         }
@@ -306,13 +223,6 @@ impl<'py> FlightKwargs<'py> {
             spec.velocity_gains = Some(g);
         }
         Ok(spec)
-    }
-}
-
-fn vehicle_states(vehicle: Option<&Bound<'_, PyAny>>, key: &str) -> PyResult<bool> {
-    match vehicle {
-        Some(v) if !v.is_none() => convert::dict_arg(v, "vehicle")?.contains(key),
-        _ => Ok(false),
     }
 }
 
@@ -585,25 +495,28 @@ const CALIBRATE_KEYS: [&str; 14] = [
     "velocity_gains",
 ];
 
+keywords! {
+    /// The keywords of `calibrate` as given but for `parallel`: its own, the searched ranges
+    /// ([`RANGE_KEYS`]) and the flight's of [`CALIBRATE_KEYS`].
+    CalibrateKwargs {
+        budget, seed, chains, robustness_samples, settle_penalty, claim_penalty, references,
+        metrics, scales, kp, kd, ka, kb, speed, waypoints, n_waypoints, hover_time,
+        integral_limit, derivative_filter, physics_dt, control_dt, vehicle, velocity_gains,
+    }
+}
+
+/// The searched ranges of `calibrate`.
+const RANGE_KEYS: [&str; 5] = ["kp", "kd", "ka", "kb", "speed"];
+
 fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
-    let [lo, hi] = reals(v, name, "a tuple (lo, hi) of real numbers")?;
+    let [lo, hi] = convert::reals(v, name, "a tuple (lo, hi) of real numbers")?;
     Ok((lo, hi))
 }
 
 /// The spec, the searched space and the options of a `calibrate` call.
-#[allow(clippy::too_many_arguments)]
 fn calibrate_setup(
-    budget: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    chains: Option<&Bound<'_, PyAny>>,
-    robustness_samples: Option<&Bound<'_, PyAny>>,
-    settle_penalty: Option<&Bound<'_, PyAny>>,
-    claim_penalty: Option<&Bound<'_, PyAny>>,
-    references: Option<&Bound<'_, PyAny>>,
-    metrics: Option<&Bound<'_, PyAny>>,
-    scales: Option<&Bound<'_, PyAny>>,
+    kw: &CalibrateKwargs<'_>,
     parallel: bool,
-    search: &SearchKwargs<'_>,
 ) -> PyResult<(
     FlightSpec,
     study::CalibrationSpace,
@@ -614,24 +527,23 @@ fn calibrate_setup(
         ..Default::default()
     };
     let max = study::MAX_BUDGET as u64;
-    if let Some(v) = budget.filter(|v| !v.is_none()) {
-        options.budget = int_arg(v, "budget", 1, max)? as usize;
+    if let Some(n) = opt_int_arg(&kw.budget, "budget", 1, max)? {
+        options.budget = n as usize;
     }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
+    options.seed = opt_int_arg(&kw.seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
+    if let Some(n) = opt_int_arg(&kw.chains, "chains", 1, 64)? {
+        options.chains = n as usize;
     }
-    if let Some(v) = chains.filter(|v| !v.is_none()) {
-        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    if let Some(n) = opt_int_arg(&kw.robustness_samples, "robustness_samples", 0, max)? {
+        options.robustness_samples = n as usize;
     }
-    if let Some(v) = robustness_samples.filter(|v| !v.is_none()) {
-        options.robustness_samples = int_arg(v, "robustness_samples", 0, max)? as usize;
-    }
-    f64_args!(?settle_penalty, ?claim_penalty);
+    let settle_penalty = opt_f64_arg(&kw.settle_penalty, "settle_penalty")?;
+    let claim_penalty = opt_f64_arg(&kw.claim_penalty, "claim_penalty")?;
     options.settle_penalty = settle_penalty.unwrap_or(options.settle_penalty);
     options.claim_penalty = claim_penalty.unwrap_or(options.claim_penalty);
     options.validate()?;
     let mut space = study::CalibrationSpace::default();
-    if let Some(v) = scales.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.scales {
         let name: String = v
             .extract()
             .map_err(|_| type_error("scales", v, "\"searched\" or \"normalised\""))?;
@@ -642,7 +554,7 @@ fn calibrate_setup(
             space = study::CalibrationSpace::normalised();
         }
     }
-    if let Some(v) = references.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.references {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("references", v, "a list of \"step\" / \"line\""))?;
@@ -654,7 +566,7 @@ fn calibrate_setup(
             })
             .collect::<PyResult<_>>()?;
     }
-    if let Some(v) = metrics.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.metrics {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
@@ -673,54 +585,34 @@ fn calibrate_setup(
             })
             .collect::<PyResult<_>>()?;
     }
-    for ((range, v), name) in [
-        &mut space.kp,
-        &mut space.kd,
-        &mut space.ka,
-        &mut space.kb,
-        &mut space.speed,
-    ]
-    .into_iter()
-    .zip(&search.ranges)
-    .zip(RANGE_KEYS)
-    {
+    let ranges = [
+        (&mut space.kp, &kw.kp),
+        (&mut space.kd, &kw.kd),
+        (&mut space.ka, &kw.ka),
+        (&mut space.kb, &kw.kb),
+        (&mut space.speed, &kw.speed),
+    ];
+    for ((range, v), name) in ranges.into_iter().zip(RANGE_KEYS) {
         if let Some(v) = v {
             *range = range_arg(v, name)?;
         }
     }
     space.validate()?;
-    let base = search.flight.apply(FlightSpec::default(), false)?;
+    let flight = FlightKwargs {
+        waypoints: kw.waypoints.clone(),
+        n_waypoints: kw.n_waypoints.clone(),
+        hover_time: kw.hover_time.clone(),
+        integral_limit: kw.integral_limit.clone(),
+        derivative_filter: kw.derivative_filter.clone(),
+        physics_dt: kw.physics_dt.clone(),
+        control_dt: kw.control_dt.clone(),
+        vehicle: kw.vehicle.clone(),
+        velocity_gains: kw.velocity_gains.clone(),
+        ..Default::default()
+    };
+    let base = flight.apply(FlightSpec::default(), false)?;
     base.validate()?;
     Ok((base, space, options))
-}
-
-/// The searched ranges of `calibrate`, in the order of [`SearchKwargs::ranges`].
-const RANGE_KEYS: [&str; 5] = ["kp", "kd", "ka", "kb", "speed"];
-
-/// The keyword arguments of `calibrate` besides its own, as given: the searched ranges and
-/// the parts of the flight that are not searched.
-#[derive(Default)]
-struct SearchKwargs<'py> {
-    /// `kp`, `kd`, `ka`, `kb`, `speed`: each a tuple (lo, hi).
-    ranges: [Option<Bound<'py, PyAny>>; 5],
-    /// The flight's keywords of [`CALIBRATE_KEYS`].
-    flight: FlightKwargs<'py>,
-}
-
-impl<'py> SearchKwargs<'py> {
-    /// From a dict of [`CALIBRATE_KEYS`] (`None` values keep the default).
-    fn from_dict(kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
-        let mut out = Self::default();
-        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
-            let key: String = k.extract()?;
-            if let Some(i) = RANGE_KEYS.iter().position(|r| *r == key) {
-                out.ranges[i] = Some(v).filter(|v| !v.is_none());
-            } else if !(CALIBRATE_KEYS.contains(&key.as_str()) && out.flight.set(&key, v)) {
-                return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
-            }
-        }
-        Ok(out)
-    }
 }
 
 fn calibration_dict<'py>(
@@ -767,15 +659,15 @@ fn calibration_dict<'py>(
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    robustness_samples: Option<&Bound<'py, PyAny>>,
-    settle_penalty: Option<&Bound<'py, PyAny>>,
-    claim_penalty: Option<&Bound<'py, PyAny>>,
-    references: Option<&Bound<'py, PyAny>>,
-    metrics: Option<&Bound<'py, PyAny>>,
-    scales: Option<&Bound<'py, PyAny>>,
+    budget: Option<Bound<'py, PyAny>>,
+    seed: Option<Bound<'py, PyAny>>,
+    chains: Option<Bound<'py, PyAny>>,
+    robustness_samples: Option<Bound<'py, PyAny>>,
+    settle_penalty: Option<Bound<'py, PyAny>>,
+    claim_penalty: Option<Bound<'py, PyAny>>,
+    references: Option<Bound<'py, PyAny>>,
+    metrics: Option<Bound<'py, PyAny>>,
+    scales: Option<Bound<'py, PyAny>>,
     parallel: bool,
     kp: Option<Bound<'py, PyAny>>,
     kd: Option<Bound<'py, PyAny>>,
@@ -797,22 +689,7 @@ pub fn calibrate<'py>(
         let key: String = key.extract()?;
         return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
     }
-    let search = SearchKwargs {
-        ranges: [kp, kd, ka, kb, speed],
-        flight: FlightKwargs {
-            waypoints,
-            n_waypoints,
-            hover_time,
-            integral_limit,
-            derivative_filter,
-            physics_dt,
-            control_dt,
-            vehicle,
-            velocity_gains,
-            ..Default::default()
-        },
-    };
-    let (base, space, options) = calibrate_setup(
+    let kw = CalibrateKwargs {
         budget,
         seed,
         chains,
@@ -822,9 +699,22 @@ pub fn calibrate<'py>(
         references,
         metrics,
         scales,
-        parallel,
-        &search,
-    )?;
+        kp,
+        kd,
+        ka,
+        kb,
+        speed,
+        waypoints,
+        n_waypoints,
+        hover_time,
+        integral_limit,
+        derivative_filter,
+        physics_dt,
+        control_dt,
+        vehicle,
+        velocity_gains,
+    };
+    let (base, space, options) = calibrate_setup(&kw, parallel)?;
     let c = interruptible(py, |cancel| {
         study::calibrate(&base, &space, &options, cancel)
     })??;
@@ -871,20 +761,6 @@ fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult
     Ok([one(0)?, one(1)?, one(2)?])
 }
 
-/// The keywords of `calibrate` itself (the others are the flight's and the space's).
-const CALIBRATE_OWN: [&str; 10] = [
-    "budget",
-    "seed",
-    "chains",
-    "robustness_samples",
-    "settle_penalty",
-    "claim_penalty",
-    "references",
-    "metrics",
-    "scales",
-    "parallel",
-];
-
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_calibrate_phase.txt"))]
 #[pyfunction]
 #[pyo3(signature = (phase, data, **kwargs))]
@@ -894,36 +770,17 @@ pub fn _calibrate_phase<'py>(
     data: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let own = PyDict::new(py);
-    let rest = PyDict::new(py);
-    if let Some(kw) = kwargs {
-        for (k, v) in kw.iter() {
-            let key: String = k.extract()?;
-            if CALIBRATE_OWN.contains(&key.as_str()) {
-                own.set_item(k, v)?;
-            } else {
-                rest.set_item(k, v)?;
-            }
+    let mut kw = CalibrateKwargs::default();
+    let mut parallel = true;
+    for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        if key == "parallel" {
+            parallel = v.is_truthy()?;
+        } else if !kw.set(&key, v) {
+            return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
         }
     }
-    let g = |k: &str| own.get_item(k).ok().flatten();
-    let parallel = match g("parallel") {
-        Some(v) => v.is_truthy()?,
-        None => true,
-    };
-    let (base, space, options) = calibrate_setup(
-        g("budget").as_ref(),
-        g("seed").as_ref(),
-        g("chains").as_ref(),
-        g("robustness_samples").as_ref(),
-        g("settle_penalty").as_ref(),
-        g("claim_penalty").as_ref(),
-        g("references").as_ref(),
-        g("metrics").as_ref(),
-        g("scales").as_ref(),
-        parallel,
-        &SearchKwargs::from_dict(Some(&rest))?,
-    )?;
+    let (base, space, options) = calibrate_setup(&kw, parallel)?;
     match phase {
         "size" => Ok((study::random_points(&options), options.chains)
             .into_pyobject(py)?

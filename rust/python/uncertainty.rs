@@ -6,18 +6,19 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
-use super::convert::{f64_arg, f64_args, int_arg};
-use super::disturbance::{dict_fields, name_of, noise_from, wind_from};
+use super::convert::keywords;
+use super::convert::{f64_args, int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
+use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{metrics_dict, reals};
+use super::metrics::metrics_dict;
 use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{
     self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, CONTENDER_NAMES,
 };
 
-dict_fields! {
+keywords! {
     /// A controller setting as a dict (`controllers=` items, `controller=` of `tune`).
     SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains, system }
 }
@@ -34,9 +35,7 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
     let str_of = |v: &Option<Bound<'_, PyAny>>, key: &str| {
         v.as_ref().map(|v| name_of(v, &field(key))).transpose()
     };
-    let f64_of = |v: &Option<Bound<'_, PyAny>>, key: &str| {
-        v.as_ref().map(|v| f64_arg(v, &field(key))).transpose()
-    };
+    let f64_of = |v: &Option<Bound<'_, PyAny>>, key: &str| opt_f64_arg(v, &field(key));
     let spec = ControllerSpec {
         name: str_of(&d.name, "name")?,
         controller: str_of(&d.controller, "controller")?,
@@ -48,14 +47,7 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
         pid_gains: d
             .pid_gains
             .as_ref()
-            .map(|v| {
-                let [a, b, c] = reals::<3>(
-                    v,
-                    &field("pid_gains"),
-                    "a tuple (kp, ki, kd) of real numbers",
-                )?;
-                PyResult::Ok((a, b, c))
-            })
+            .map(|v| pid_gains_arg(v, &field("pid_gains")))
             .transpose()?,
         system: d
             .system
@@ -126,14 +118,9 @@ fn mc_setup(
     seed: Option<&Bound<'_, PyAny>>,
     flight: &Flight<'_>,
 ) -> PyResult<McSetup> {
-    let n_runs = match n_runs.filter(|v| !v.is_none()) {
-        None => MonteCarlo::DEFAULT_RUNS,
-        Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
-    };
-    let seed = match seed.filter(|v| !v.is_none()) {
-        None => 0,
-        Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
-    };
+    let n_runs = opt_int_arg(n_runs, "n_runs", 1, study::MAX_FLIGHTS as u64)?;
+    let n_runs = n_runs.unwrap_or(MonteCarlo::DEFAULT_RUNS);
+    let seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0);
     let spec = study_spec(flight, wind, noise, seed)?;
     let contenders: Vec<Contender> = match controllers.filter(|v| !v.is_none()) {
         None => CONTENDER_NAMES
@@ -276,15 +263,13 @@ fn tune_setup(
     if let Some(v) = optimiser.filter(|v| !v.is_none()) {
         options.optimiser = Wrap::arg(v, "optimiser")?;
     }
-    if let Some(v) = chains.filter(|v| !v.is_none()) {
-        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    if let Some(n) = opt_int_arg(chains, "chains", 1, 64)? {
+        options.chains = n as usize;
     }
-    if let Some(v) = budget.filter(|v| !v.is_none()) {
-        options.budget = int_arg(v, "budget", 1, study::MAX_TUNE_BUDGET as u64)? as usize;
+    if let Some(n) = opt_int_arg(budget, "budget", 1, study::MAX_TUNE_BUDGET as u64)? {
+        options.budget = n as usize;
     }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
-    }
+    options.seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
     f64_args!(?overshoot_weight);
     if let Some(w) = overshoot_weight {
         options.overshoot_weight = w;

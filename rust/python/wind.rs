@@ -2,10 +2,9 @@
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
-use super::convert::{f64_args, int_arg};
+use super::convert::{f64_args, int_arg, opt_int_arg, triple_arg};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
-use super::metrics::reals;
 use crate::uav::wind::{self, Dryden, Intensity, MAX_GUST_SAMPLES};
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/dryden_gusts.txt"))]
@@ -32,16 +31,11 @@ pub fn dryden_gusts<'py>(
         Some(v) => Wrap::arg(v, "intensity")?,
     };
     let triple = |v: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<[f64; 3]>> {
-        v.filter(|v| !v.is_none())
-            .map(|v| reals::<3>(v, name, "a tuple of three real numbers"))
-            .transpose()
+        v.map(|v| triple_arg(v, name)).transpose()
     };
     let sigma = triple(sigma, "sigma")?;
     let length = triple(length_scales, "length_scales")?;
-    let seed = match seed.filter(|v| !v.is_none()) {
-        None => 0,
-        Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
-    };
+    let seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0);
     let field = Dryden::low_altitude(airspeed, altitude, intensity, sigma, length)?;
     let samples = interruptible(py, |c| {
         wind::dryden_gusts(n, dt, &field, seed, &|| c.is_cancelled())
