@@ -122,7 +122,7 @@ pub fn _robust_evaluate(
     let contenders: Vec<study::Contender> = controllers
         .iter()
         .enumerate()
-        .map(|(k, v)| contender_from(v, k, &base))
+        .map(|(k, v)| contender_from(v, &format!("controllers[{k}]"), k, &base))
         .collect::<PyResult<_>>()?;
     let (scenarios, strata) = study::realisations(&base, per_stratum, first)?;
     let runs = interruptible(py, |c| {
@@ -222,7 +222,7 @@ pub fn _benjamini_hochberg(p: Vec<f64>) -> Vec<f64> {
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_linear_null.txt"))]
 #[pyfunction]
 pub fn _linear_null(controller: &Bound<'_, PyAny>) -> PyResult<ControllerSetting> {
-    let c = contender_from(controller, 0, &study::study_base())?;
+    let c = contender_from(controller, "controllers[0]", 0, &study::study_base())?;
     if !matches!(c.axis, study::AxisKind::Fuzzy) || c.system.is_some() {
         return Err(ParamError::custom(
             "controller",
@@ -242,6 +242,6 @@ pub fn _at_alpha(
     alpha: f64,
     slope_matched: bool,
 ) -> PyResult<ControllerSetting> {
-    let c = contender_from(controller, 0, &study::study_base())?;
+    let c = contender_from(controller, "controllers[0]", 0, &study::study_base())?;
     Ok(study::at_alpha(&c, alpha, slope_matched)?.setting())
 }

@@ -21,7 +21,7 @@ use crate::control::{
     ConstantVelocity, SourceError, VelocityCommand, VelocitySource, VelocitySteps, Waypoint,
 };
 use crate::sim::{Disturbance, Environment, SimConfig, SimLog, Simulator};
-use crate::uav::{Envelope, State};
+use crate::uav::State;
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/VelocitySteps.txt"))]
 #[pyclass(module = "it2fpid._core", name = "VelocitySteps")]
@@ -62,12 +62,8 @@ impl PyVelocitySteps {
         let c = self.inner.commands();
         let v: Vec<f64> = c.iter().flat_map(|c| c.velocity.iter().copied()).collect();
         let yaws: Vec<f64> = c.iter().map(|c| c.yaw).collect();
-        let v = numpy::PyArray1::from_vec(py, v);
-        Ok((
-            vec_out(py, self.inner.times()),
-            numpy::PyArrayMethods::reshape(&v, [c.len(), 3])?.into_any(),
-            vec_out(py, &yaws),
-        ))
+        let v = crate::pyfield::rows3(std::borrow::Cow::Owned(v), py)?;
+        Ok((vec_out(py, self.inner.times()), v, vec_out(py, &yaws)))
     }
 }
 
@@ -197,15 +193,12 @@ pub fn simulate<'py>(
     let y6 = vehicle_from(vehicle)?;
     let ctl = controller_from(&y6, gains)?;
     // None is the core's default (and attitude_dt follows physics_dt, log_dt control_dt)
-    let physics_dt = physics_dt.unwrap_or(SimConfig::DEFAULT_PHYSICS_DT);
-    let control_dt = control_dt.unwrap_or(SimConfig::DEFAULT_CONTROL_DT);
-    let config = SimConfig {
-        physics_dt,
-        attitude_dt: attitude_dt.unwrap_or(physics_dt),
-        control_dt,
-        log_dt: log_dt.unwrap_or(control_dt),
-        envelope: Envelope::default(),
-    };
+    let mut config = SimConfig::with_rates(
+        physics_dt.unwrap_or(SimConfig::DEFAULT_PHYSICS_DT),
+        control_dt.unwrap_or(SimConfig::DEFAULT_CONTROL_DT),
+    );
+    config.attitude_dt = attitude_dt.unwrap_or(config.attitude_dt);
+    config.log_dt = log_dt.unwrap_or(config.log_dt);
     let x0 = match initial_state {
         Some(s) if !s.is_none() => state_from(&y6, Some(convert::dict_arg(s, "initial_state")?))?,
         _ => state_from(&y6, None)?,
@@ -243,7 +236,7 @@ pub fn simulate<'py>(
     let gravity = y6.params().gravity;
     let ratios = config.ratios()?;
     let mut env = disturbance.environment_with_gravity(
-        physics_dt,
+        config.physics_dt,
         ratios.control,
         ratios.attitude,
         gravity,

@@ -7,7 +7,7 @@ use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
 use super::convert::keywords;
-use super::convert::{f64_args, int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
+use super::convert::{int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
 use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
@@ -23,14 +23,19 @@ keywords! {
     SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains, system }
 }
 
-/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`, read
-/// into the core's [`ControllerSpec`] (which fills the defaults: `base`'s gains, ...).
-pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyResult<Contender> {
-    let what = format!("controllers[{k}]");
+/// The controller setting `what` (`controllers[k]`, or the single `controller` of `tune`): a
+/// name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`, read into the core's
+/// [`ControllerSpec`] (which fills the defaults: `base`'s gains, ...).
+pub fn contender_from(
+    v: &Bound<'_, PyAny>,
+    what: &str,
+    k: usize,
+    base: &FlightSpec,
+) -> PyResult<Contender> {
     if v.is_instance_of::<PyString>() {
-        return Ok(Contender::named(&name_of(v, &what)?, base)?);
+        return Ok(Contender::named(&name_of(v, what)?, base)?);
     }
-    let d = SettingDict::read(v, &what)?;
+    let d = SettingDict::read(v, what)?;
     let field = |key: &str| format!("{what}.{key}");
     let str_of = |v: &Option<Bound<'_, PyAny>>, key: &str| {
         v.as_ref().map(|v| name_of(v, &field(key))).transpose()
@@ -55,7 +60,7 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
             .map(|v| super::fls::system_arg(v, &format!("{what}.")))
             .transpose()?,
     };
-    Ok(spec.contender(&what, k, base)?)
+    Ok(spec.contender(what, k, base)?)
 }
 
 type Flight<'a> = dyn Fn(FlightSpec) -> PyResult<FlightSpec> + 'a;
@@ -138,7 +143,7 @@ fn mc_setup(
             items
                 .iter()
                 .enumerate()
-                .map(|(k, item)| contender_from(item, k, &spec))
+                .map(|(k, item)| contender_from(item, &format!("controllers[{k}]"), k, &spec))
                 .collect::<PyResult<_>>()?
         }
     };
@@ -241,45 +246,36 @@ struct TuneSetup {
     free_alpha: bool,
 }
 
-#[allow(clippy::too_many_arguments)]
+keywords! {
+    /// The keywords of `tune` and its phases as given, but for `free_alpha` and `parallel`.
+    TuneKwargs { controller, budget, seed, overshoot_weight, chains, optimiser, wind, noise }
+}
+
 fn tune_setup(
-    py: Python<'_>,
-    controller: Option<&Bound<'_, PyAny>>,
+    kw: &TuneKwargs<'_>,
     free_alpha: bool,
-    budget: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    overshoot_weight: Option<&Bound<'_, PyAny>>,
-    chains: Option<&Bound<'_, PyAny>>,
-    optimiser: Option<&Bound<'_, PyAny>>,
     parallel: bool,
-    wind: Option<&Bound<'_, PyAny>>,
-    noise: Option<&Bound<'_, PyAny>>,
     flight: &Flight<'_>,
 ) -> PyResult<TuneSetup> {
     let mut options = TuneOptions {
         parallel,
         ..TuneOptions::default()
     };
-    if let Some(v) = optimiser.filter(|v| !v.is_none()) {
-        options.optimiser = Wrap::arg(v, "optimiser")?;
-    }
-    if let Some(n) = opt_int_arg(chains, "chains", 1, 64)? {
+    options.optimiser = Wrap::opt(&kw.optimiser, "optimiser")?.unwrap_or(options.optimiser);
+    if let Some(n) = opt_int_arg(&kw.chains, "chains", 1, 64)? {
         options.chains = n as usize;
     }
-    if let Some(n) = opt_int_arg(budget, "budget", 1, study::MAX_TUNE_BUDGET as u64)? {
+    if let Some(n) = opt_int_arg(&kw.budget, "budget", 1, study::MAX_TUNE_BUDGET as u64)? {
         options.budget = n as usize;
     }
-    options.seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
-    f64_args!(?overshoot_weight);
-    if let Some(w) = overshoot_weight {
-        options.overshoot_weight = w;
-    }
+    options.seed = opt_int_arg(&kw.seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
+    let weight = opt_f64_arg(&kw.overshoot_weight, "overshoot_weight")?;
+    options.overshoot_weight = weight.unwrap_or(options.overshoot_weight);
     options.validate()?;
-    let spec = study_spec(flight, wind, noise, 0)?;
-    let start = match controller.filter(|v| !v.is_none()) {
+    let spec = study_spec(flight, kw.wind.as_ref(), kw.noise.as_ref(), 0)?;
+    let start = match &kw.controller {
         None => Contender::named("PS-2", &spec)?,
-        Some(v) => contender_from(v, 0, &spec)
-            .map_err(|e| rename(py, e, "controllers[0]", "controller"))?,
+        Some(v) => contender_from(v, "controller", 0, &spec)?,
     };
     let kind = TuneKind::of(&start, free_alpha);
     Ok(TuneSetup {
@@ -327,36 +323,33 @@ fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult
 flight_function! {
     study pub fn tune<'py>(
         py: Python<'py>,
-        controller: Option<&Bound<'py, PyAny>>,
+        controller: Option<Bound<'py, PyAny>>,
         free_alpha: bool,
-        budget: Option<&Bound<'py, PyAny>>,
-        seed: Option<&Bound<'py, PyAny>>,
-        overshoot_weight: Option<&Bound<'py, PyAny>>,
-        chains: Option<&Bound<'py, PyAny>>,
-        optimiser: Option<&Bound<'py, PyAny>>,
+        budget: Option<Bound<'py, PyAny>>,
+        seed: Option<Bound<'py, PyAny>>,
+        overshoot_weight: Option<Bound<'py, PyAny>>,
+        chains: Option<Bound<'py, PyAny>>,
+        optimiser: Option<Bound<'py, PyAny>>,
         parallel: bool,
-        wind: Option<&Bound<'py, PyAny>>,
-        noise: Option<&Bound<'py, PyAny>>,
+        wind: Option<Bound<'py, PyAny>>,
+        noise: Option<Bound<'py, PyAny>>,
     ) signature (
         controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
         chains=None, optimiser=None, parallel=true, wind=None, noise=None,
     ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
         refuse_study_keys(rest, "tune")?;
         reject_unknown(rest, "tune")?;
-        let s = tune_setup(
-            py,
+        let own = TuneKwargs {
             controller,
-            free_alpha,
             budget,
             seed,
             overshoot_weight,
             chains,
             optimiser,
-            parallel,
             wind,
             noise,
-            &|base| kw.apply(base, false),
-        )?;
+        };
+        let s = tune_setup(&own, free_alpha, parallel, &|base| kw.apply(base, false))?;
         let name = s.start.name.clone();
         let t = interruptible(py, |c| {
             study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
@@ -377,33 +370,30 @@ pub fn _tune_phase<'py>(
     py: Python<'py>,
     phase: &str,
     data: &Bound<'py, PyAny>,
-    controller: Option<&Bound<'py, PyAny>>,
+    controller: Option<Bound<'py, PyAny>>,
     free_alpha: bool,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    overshoot_weight: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    optimiser: Option<&Bound<'py, PyAny>>,
+    budget: Option<Bound<'py, PyAny>>,
+    seed: Option<Bound<'py, PyAny>>,
+    overshoot_weight: Option<Bound<'py, PyAny>>,
+    chains: Option<Bound<'py, PyAny>>,
+    optimiser: Option<Bound<'py, PyAny>>,
     parallel: bool,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
+    wind: Option<Bound<'py, PyAny>>,
+    noise: Option<Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let flight = phase_flight(kwargs, "tune")?;
-    let s = tune_setup(
-        py,
+    let own = TuneKwargs {
         controller,
-        free_alpha,
         budget,
         seed,
         overshoot_weight,
         chains,
         optimiser,
-        parallel,
         wind,
         noise,
-        &flight,
-    )?;
+    };
+    let s = tune_setup(&own, free_alpha, parallel, &flight)?;
     let name = s.start.name.clone();
     match phase {
         "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
@@ -450,18 +440,5 @@ pub fn _tune_phase<'py>(
             Expected::OneOf(&["chains", "chain", "result"]),
         )
         .into()),
-    }
-}
-
-/// The same exception with `from` replaced by `to` in its message (the single controller of
-/// `tune` is `controller`, not `controllers[0]`).
-fn rename(py: Python<'_>, e: PyErr, from: &str, to: &str) -> PyErr {
-    let msg = e.value(py).to_string().replace(from, to);
-    if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
-        pyo3::exceptions::PyTypeError::new_err(msg)
-    } else if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
-        pyo3::exceptions::PyValueError::new_err(msg)
-    } else {
-        e
     }
 }
