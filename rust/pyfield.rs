@@ -4,6 +4,7 @@
 use std::borrow::Cow;
 
 use pyo3::prelude::*;
+use pyo3::IntoPyObjectExt;
 
 /// An axis index (0, 1, 2) by name ("x", "y", "z"): a field converter of the derived dicts.
 pub fn axis_name<'py>(i: Cow<'_, usize>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -17,6 +18,18 @@ pub fn finite_or_none<'py>(x: Cow<'_, f64>, py: Python<'py>) -> PyResult<Bound<'
         Some(x) => pyo3::types::PyFloat::new(py, x).into_any(),
         None => py.None().into_bound(py),
     })
+}
+
+/// A dict, or an empty one for `None`: a field converter of the derived dicts whose key is
+/// always a dict.
+pub fn dict_or_empty<'py, T>(v: Cow<'_, Option<T>>, py: Python<'py>) -> PyResult<Bound<'py, PyAny>>
+where
+    T: Clone + IntoPyObject<'py>,
+{
+    match v.into_owned() {
+        Some(d) => d.into_bound_py_any(py),
+        None => Ok(pyo3::types::PyDict::new(py).into_any()),
+    }
 }
 
 /// A flat row-major buffer as a numpy array of rows of shape `row` (moved, not copied): the

@@ -5,7 +5,7 @@ use pyo3::types::PyDict;
 
 use super::convert::{f64_arg, reals};
 use super::errors::{type_error, unknown_keyword, Wrap};
-use crate::sim::metrics::{Axes, FlightMetrics, MetricSpec, RiseLevels};
+use crate::sim::metrics::{Axes, MetricSpec, RiseLevels};
 use crate::sim::study::MetricChoice;
 
 /// The keys of a `metrics=` dict.
@@ -65,13 +65,4 @@ pub fn metric_spec_from(obj: &Bound<'_, PyAny>, base: MetricSpec) -> PyResult<Me
     }
     m.validate()?;
     Ok(m)
-}
-
-/// The `metrics` dict of a flight that lasted `flight_time` \[s\].
-pub fn metrics_dict<'py>(
-    py: Python<'py>,
-    m: &FlightMetrics,
-    flight_time: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    crate::sim::study::MetricsReport::new(m, flight_time).into_pyobject(py)
 }

@@ -8,9 +8,11 @@ use super::convert::{int_arg, opt_int_arg};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
 use super::uncertainty::contender_from;
-use crate::error::{Expected, ParamError};
+use crate::error::{ParamError, UnknownName};
 use crate::random::SplitMix64;
-use crate::sim::study::{self, Class, Contrast, ControllerSetting, FlightSpec, Risk, Waypoints};
+use crate::sim::study::{
+    self, Class, Contrast, ControllerSetting, Evaluated, FlightSpec, Risk, RobustTuned, Waypoints,
+};
 
 /// The study's base flight, on the first `n_waypoints` of eq. (22) (None: all six).
 fn base(n_waypoints: Option<&Bound<'_, PyAny>>) -> PyResult<FlightSpec> {
@@ -20,34 +22,6 @@ fn base(n_waypoints: Option<&Bound<'_, PyAny>>) -> PyResult<FlightSpec> {
         b.course.waypoints = Waypoints::Paper(n as usize);
     }
     Ok(b)
-}
-
-/// The risk named `risk`: "mean" or "cvar90".
-fn risk_of(risk: &str) -> PyResult<Risk> {
-    match risk {
-        "mean" => Ok(Risk::Mean),
-        "cvar90" => Ok(Risk::Cvar { tail: 0.1 }),
-        other => Err(ParamError::formatted(
-            "risk",
-            format!("{other:?}"),
-            Expected::OneOf(&["mean", "cvar90"]),
-        )
-        .into()),
-    }
-}
-
-/// A class tuned on the in-sample realisations (a dict).
-#[derive(IntoPyObject)]
-pub struct RobustTuned {
-    class_: &'static str,
-    seed: u64,
-    risk: String,
-    controller: ControllerSetting,
-    cost: f64,
-    costs: Vec<f64>,
-    initial_cost: f64,
-    evaluations: usize,
-    on_bound: Vec<&'static str>,
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_robust_tune.txt"))]
@@ -69,7 +43,9 @@ pub fn _robust_tune(
     let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?.unwrap_or(4) as usize;
     let budget =
         opt_int_arg(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64)?.unwrap_or(200) as usize;
-    let r = risk_of(risk)?;
+    let r: Risk = risk
+        .parse()
+        .map_err(|e: UnknownName| PyErr::from(e.named("risk")))?;
     let base = base(n_waypoints)?;
     let options = study::TuneOptions {
         parallel,
@@ -78,30 +54,7 @@ pub fn _robust_tune(
     let t = interruptible(py, |c| {
         study::robust_tune(class, &base, per_stratum, &options, c)
     })??;
-    Ok(RobustTuned {
-        class_: class.name(),
-        seed,
-        risk: risk.to_string(),
-        controller: t.contender.setting(),
-        cost: t.cost,
-        costs: t.costs,
-        initial_cost: t.initial_cost,
-        evaluations: t.evaluations,
-        on_bound: t.on_bound,
-    })
-}
-
-/// Flights of several controllers through the same realisations (a dict; arrays
-/// controller-major, `n_controllers * n_realisations` long).
-#[derive(IntoPyObject)]
-pub struct Evaluated {
-    names: Vec<String>,
-    strata: Vec<usize>,
-    cost: Vec<f64>,
-    failed: Vec<bool>,
-    crashed: Vec<bool>,
-    command_rate: Vec<f64>,
-    saturated_time: Vec<f64>,
+    Ok(RobustTuned::new(class, seed, risk, t))
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_robust_evaluate.txt"))]
@@ -128,21 +81,7 @@ pub fn _robust_evaluate(
     let runs = interruptible(py, |c| {
         study::evaluate(&contenders, &scenarios, parallel, c)
     })??;
-    Ok(Evaluated {
-        names: contenders.iter().map(|c| c.name.clone()).collect(),
-        strata,
-        cost: runs.iter().map(study::run_cost).collect(),
-        failed: runs.iter().map(|r| r.failed.is_some()).collect(),
-        crashed: runs.iter().map(|r| r.crashed).collect(),
-        command_rate: runs
-            .iter()
-            .map(|r| r.command_rate.unwrap_or(f64::NAN))
-            .collect(),
-        saturated_time: runs
-            .iter()
-            .map(|r| r.saturated_time.unwrap_or(f64::NAN))
-            .collect(),
-    })
+    Ok(Evaluated::new(&contenders, strata, &runs))
 }
 
 /// A seeds x realisations table from nested lists, every row `n` long.

@@ -13,15 +13,13 @@ use super::convert::{
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
 use super::metrics::metric_spec_from;
-use super::sim::log_to_dict;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
 use crate::fuzzy::Fou;
 use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
-    self, CalibrationReport, ControllerKind, Flight, FlightSpec, MatchReport, MetricsReport, Named,
-    Preset, RobustnessReport, ScoredReport, SweepGrid, SweepRowReport, Table2Row, Waypoints,
-    DEFAULT_PID_GAINS,
+    self, CalibrationReport, ControllerKind, Flight, FlightReport, FlightSpec, Named, Preset,
+    ScoredReport, SweepGrid, SweepRowReport, Waypoints, DEFAULT_PID_GAINS,
 };
 use crate::sim::SimConfig;
 
@@ -247,42 +245,13 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     Ok(spec)
 }
 
-#[derive(IntoPyObject)]
-struct FlightOut {
-    commands: Py<PyAny>,
-    #[pyo3(into_py_with = crate::pyfield::rows3)]
-    reference: Vec<f64>,
-    metrics: MetricsReport,
-    effort: crate::sim::metrics::Effort,
-    alpha1: Option<f64>,
-    alpha2: Option<f64>,
-    kp: f64,
-    kd: f64,
-    ka: f64,
-    kb: f64,
-    law: &'static str,
-}
-
+/// A flight's log and its report as one dict, the log's velocity commands also under the
+/// name `commands`.
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
-    let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-    let metrics = MetricsReport::new(&f.metrics, flight_time);
-    let d = log_to_dict(py, f.log)?;
-    let g = spec.gains;
-    let out = FlightOut {
-        commands: d.as_any().get_item("desired_velocity")?.unbind(),
-        reference: f.reference,
-        metrics,
-        effort: f.effort,
-        // a system's sets carry their own FOU
-        alpha1: spec.system.is_none().then(|| spec.fou.alpha1()),
-        alpha2: spec.system.is_none().then(|| spec.fou.alpha2()),
-        kp: g.kp,
-        kd: g.kd,
-        ka: g.ka,
-        kb: g.kb,
-        law: spec.law.name(),
-    };
-    d.update(out.into_pyobject(py)?.as_mapping())?;
+    let (log, report) = FlightReport::new(f, spec);
+    let d = log.into_pyobject(py)?;
+    d.set_item("commands", d.as_any().get_item("desired_velocity")?)?;
+    d.update(report.into_pyobject(py)?.as_mapping())?;
     Ok(d)
 }
 
@@ -360,24 +329,17 @@ fn reproduce_impl<'py>(
     let flights = interruptible(py, |c| {
         study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
     })??;
-    let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
-    let relative = study::relative_errors(&summaries);
-    let table = Named(
-        flights
-            .iter()
-            .enumerate()
-            .map(|(i, pf)| (pf.setting.name, Table2Row::new(pf, i, &relative)))
-            .collect(),
-    )
-    .into_pyobject(py)?;
+    let three = <&[_; 3]>::try_from(flights.as_slice())
+        .map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("reproduce: not PS-1..3"))?;
+    let table = study::table2(three).into_pyobject(py)?;
     if !return_flights {
         return Ok(table.into_any());
     }
-    let all = PyDict::new(py);
-    for pf in flights {
-        all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
-    }
-    Ok((table, all).into_pyobject(py)?.into_any())
+    let all = flights
+        .into_iter()
+        .map(|pf| Ok((pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)))
+        .collect::<PyResult<_>>()?;
+    Ok((table, Named(all)).into_pyobject(py)?.into_any())
 }
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
@@ -615,38 +577,6 @@ fn calibrate_setup(
     Ok((base, space, options))
 }
 
-fn calibration_dict<'py>(
-    py: Python<'py>,
-    c: &study::Calibration,
-    options: &study::CalibrationOptions,
-) -> PyResult<Bound<'py, PyDict>> {
-    let best = MatchReport::new(&study::Alternative {
-        setup: c.setup.clone(),
-        objective: c.objective,
-        table: c.table,
-        relative_error: c.relative_error,
-        claims: c.claims,
-    });
-    CalibrationReport {
-        setup: best.setup,
-        objective: best.objective,
-        table: best.table,
-        relative_error: best.relative_error,
-        claims: best.claims,
-        evaluations: c.evaluations,
-        budget: options.budget,
-        seed: options.seed,
-        robustness: c.robustness.iter().map(RobustnessReport::from).collect(),
-        alternatives: Named(
-            c.alternatives
-                .iter()
-                .map(|(label, a)| (*label, a.as_ref().map(MatchReport::new)))
-                .collect(),
-        ),
-    }
-    .into_pyobject(py)
-}
-
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/calibrate.txt"))]
 #[pyfunction]
 #[pyo3(signature = (
@@ -718,7 +648,7 @@ pub fn calibrate<'py>(
     let c = interruptible(py, |cancel| {
         study::calibrate(&base, &space, &options, cancel)
     })??;
-    calibration_dict(py, &c, &options)
+    CalibrationReport::new(&c, &options).into_pyobject(py)
 }
 
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
@@ -839,7 +769,9 @@ pub fn _calibrate_phase<'py>(
             let c = interruptible(py, |cancel| {
                 study::calibrate_finish(&base, &space, &options, &random, &chains, cancel)
             })??;
-            Ok(calibration_dict(py, &c, &options)?.into_any())
+            Ok(CalibrationReport::new(&c, &options)
+                .into_pyobject(py)?
+                .into_any())
         }
         other => Err(pyo3::exceptions::PyValueError::new_err(format!(
             "unknown phase {other:?}"

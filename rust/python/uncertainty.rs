@@ -11,11 +11,11 @@ use super::convert::{int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
 use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::metrics_dict;
 use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{
-    self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, CONTENDER_NAMES,
+    self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, TuneReport,
+    CONTENDER_NAMES,
 };
 
 keywords! {
@@ -287,39 +287,6 @@ fn tune_setup(
     })
 }
 
-/// The result of `tune` (as a dict).
-#[derive(IntoPyObject)]
-pub struct TuneResult<'py> {
-    controller: Bound<'py, PyAny>,
-    cost: f64,
-    initial_cost: f64,
-    evaluations: usize,
-    free_alpha: bool,
-    budget: usize,
-    seed: u64,
-    overshoot_weight: f64,
-    metrics: Bound<'py, PyDict>,
-}
-
-fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<TuneResult<'py>> {
-    let flight_time = s.spec.course.reference()?.duration();
-    Ok(TuneResult {
-        controller: t.contender.setting().into_pyobject(py)?,
-        cost: t.cost,
-        initial_cost: t.initial_cost,
-        evaluations: t.evaluations,
-        free_alpha: s.free_alpha,
-        budget: s.options.budget,
-        seed: s.options.seed,
-        overshoot_weight: s.options.overshoot_weight,
-        // a plain tuning (no failure cost) returns an error rather than a failed best
-        metrics: match &t.metrics {
-            Some(m) => metrics_dict(py, m, flight_time)?,
-            None => PyDict::new(py),
-        },
-    })
-}
-
 flight_function! {
     study pub fn tune<'py>(
         py: Python<'py>,
@@ -336,7 +303,7 @@ flight_function! {
     ) signature (
         controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
         chains=None, optimiser=None, parallel=true, wind=None, noise=None,
-    ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
+    ) flight kw, rest rest -> PyResult<TuneReport> {
         refuse_study_keys(rest, "tune")?;
         reject_unknown(rest, "tune")?;
         let own = TuneKwargs {
@@ -354,7 +321,7 @@ flight_function! {
         let t = interruptible(py, |c| {
             study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
         })??;
-        tune_result(py, &s, t)
+        Ok(TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?)
     }
 }
 
@@ -432,7 +399,8 @@ pub fn _tune_phase<'py>(
                     c,
                 )
             })??;
-            Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
+            let report = TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?;
+            Ok(report.into_pyobject(py)?.into_any())
         }
         other => Err(ParamError::formatted(
             "phase",

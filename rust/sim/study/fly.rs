@@ -7,7 +7,9 @@ use crate::control::{
 };
 use crate::fuzzy::Fou;
 use crate::sim::metrics::StepMetrics;
-use crate::sim::study::{Entry, MetricDefinitions, SetupReport, TableRow};
+use crate::sim::study::{
+    relative_errors, Entry, MetricDefinitions, Named, SetupReport, Summary, TableRow,
+};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -569,6 +571,7 @@ pub(crate) fn reproduce_in_lanes(
 
 /// The `metrics` dict of a flight: the summary, `error_kind`, `flight_time`, `max_error`,
 /// `instability` (a sentence or None), `definitions` and the per-event `steps`.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct MetricsReport {
     /// Mean squared error \[m^2\].
@@ -614,6 +617,55 @@ impl MetricsReport {
             definitions: MetricDefinitions::from(&m.spec),
             steps: m.steps.clone(),
         }
+    }
+}
+
+/// What a flight reports beside its log: the reference it tracked, its metrics and effort,
+/// and the setting flown (a system's FOU is its sets', so no alphas then).
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct FlightReport {
+    /// Reference position at the log times, `(n, 3)` \[m\].
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::rows3))]
+    pub reference: Vec<f64>,
+    /// Table II for this flight.
+    pub metrics: MetricsReport,
+    /// What the flight spent.
+    pub effort: Effort,
+    /// FOU parameter alpha1; `None` for a system.
+    pub alpha1: Option<f64>,
+    /// FOU parameter alpha2; `None` for a system.
+    pub alpha2: Option<f64>,
+    /// Error scale \[1/m\].
+    pub kp: f64,
+    /// Derivative scale \[s/m\].
+    pub kd: f64,
+    /// Proportional output \[m/s\].
+    pub ka: f64,
+    /// Integral output \[m/s^2\].
+    pub kb: f64,
+    /// The law of the fuzzy map.
+    pub law: &'static str,
+}
+
+impl FlightReport {
+    /// The report of `flight`, flown by `spec`, and the flight's log.
+    pub fn new(flight: Flight, spec: &FlightSpec) -> (SimLog, Self) {
+        let flight_time = flight.log.t.last().copied().unwrap_or(0.0);
+        let g = spec.gains;
+        let table_i = spec.system.is_none();
+        let report = FlightReport {
+            reference: flight.reference,
+            metrics: MetricsReport::new(&flight.metrics, flight_time),
+            effort: flight.effort,
+            alpha1: table_i.then(|| spec.fou.alpha1()),
+            alpha2: table_i.then(|| spec.fou.alpha2()),
+            kp: g.kp,
+            kd: g.kd,
+            ka: g.ka,
+            kb: g.kb,
+            law: spec.law.name(),
+        };
+        (flight.log, report)
     }
 }
 
@@ -713,4 +765,18 @@ impl Table2Row {
             },
         }
     }
+}
+
+/// Table II of the paper's three flights ([`reproduce`]), one row per setting, with the
+/// relative errors of the three together.
+pub fn table2(flights: &[PaperFlight; 3]) -> Named<Table2Row> {
+    let summaries = [0, 1, 2].map(|i| Summary::from(&flights[i].flight.metrics));
+    let relative = relative_errors(&summaries);
+    Named(
+        flights
+            .iter()
+            .enumerate()
+            .map(|(i, pf)| (pf.setting.name, Table2Row::new(pf, i, &relative)))
+            .collect(),
+    )
 }

@@ -40,8 +40,8 @@ pub use montecarlo::{
 pub use optim::{nelder_mead, Minimum};
 pub use robust::{
     at_alpha, evaluate, linear_null, linear_null_axis, realisation, realisations, robust_options,
-    robust_tune, run_cost, small_signal_slope, study_base, Class, Stratum, BREEZE_SPEED,
-    DESIGN_SEED, FAILURE_COST, GUST, OUT_OF_SAMPLE_FIRST,
+    robust_tune, run_cost, small_signal_slope, study_base, Class, Evaluated, RobustTuned, Stratum,
+    BREEZE_SPEED, DESIGN_SEED, FAILURE_COST, GUST, OUT_OF_SAMPLE_FIRST,
 };
 pub use stats::{
     benjamini_hochberg, holm, ratio_contrast, slope_trend, Contrast, Stat, BOOTSTRAP_RESAMPLES,
@@ -49,12 +49,13 @@ pub use stats::{
 };
 pub use tune::{
     flight_cost, tune, tune_chain, tune_finish, tune_over, tuning_cost, Optimiser, Risk, TuneKind,
-    TuneOptions, Tuned, FPID_BOX, MAX_TUNE_BUDGET, PID_BOX,
+    TuneOptions, TuneReport, Tuned, FPID_BOX, MAX_TUNE_BUDGET, PID_BOX,
 };
 
 pub use fly::{
     fly, fly_all_until, fly_until, fly_with, max_lanes, reproduce, reproduce_until, set_max_lanes,
-    stepper, Flight, MetricsReport, PaperFlight, RelativeErrors, Table2Row, DEFAULT_LANES,
+    stepper, table2, Flight, FlightReport, MetricsReport, PaperFlight, RelativeErrors, Table2Row,
+    DEFAULT_LANES,
 };
 pub use spec::{AxisKind, ControllerKind, Course, FlightSpec, Waypoints, STUDY_ALTITUDE};
 pub use sweep::{

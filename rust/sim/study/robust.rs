@@ -14,7 +14,7 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::montecarlo::{Contender, Run};
+use super::montecarlo::{Contender, ControllerSetting, Run};
 use super::spec::{AxisKind, FlightSpec};
 use super::tune::{tune_over, Optimiser, Risk, TuneKind, TuneOptions, Tuned};
 use super::{CALIBRATED, PAPER_SETTINGS};
@@ -269,6 +269,87 @@ pub fn robust_tune(
     let (scenarios, _) = realisations(base, per_stratum, 0)?;
     let (kind, start) = class.start();
     tune_over(&scenarios, kind, &start, class.name(), options, cancel)
+}
+
+/// A class tuned on the in-sample realisations ([`robust_tune`]), as reported.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct RobustTuned {
+    /// The class's name.
+    pub class_: &'static str,
+    /// The tuning's seed.
+    pub seed: u64,
+    /// The risk's name ([`Risk::NAMES`]).
+    pub risk: String,
+    /// The tuned controller.
+    pub controller: ControllerSetting,
+    /// Its cost over the realisations, by the risk.
+    pub cost: f64,
+    /// The cost of each realisation's flight.
+    pub costs: Vec<f64>,
+    /// The cost of the class's starting gains.
+    pub initial_cost: f64,
+    /// Flights flown.
+    pub evaluations: usize,
+    /// The best point's coordinates on a bound of the search box.
+    pub on_bound: Vec<&'static str>,
+}
+
+impl RobustTuned {
+    /// The report of `t`, `class` tuned with `seed` by the risk named `risk`.
+    pub fn new(class: Class, seed: u64, risk: &str, t: Tuned) -> Self {
+        RobustTuned {
+            class_: class.name(),
+            seed,
+            risk: risk.to_owned(),
+            controller: t.contender.setting(),
+            cost: t.cost,
+            costs: t.costs,
+            initial_cost: t.initial_cost,
+            evaluations: t.evaluations,
+            on_bound: t.on_bound,
+        }
+    }
+}
+
+/// Flights of several controllers through the same realisations ([`evaluate`]), as reported:
+/// arrays controller-major, `n_controllers * n_realisations` long, a missing statistic NaN.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct Evaluated {
+    /// The controllers' names.
+    pub names: Vec<String>,
+    /// The stratum of each realisation.
+    pub strata: Vec<usize>,
+    /// Each flight's cost ([`run_cost`]).
+    pub cost: Vec<f64>,
+    /// Whether each flight ended early.
+    pub failed: Vec<bool>,
+    /// Whether each flight hit the ground.
+    pub crashed: Vec<bool>,
+    /// Each flight's command rate.
+    pub command_rate: Vec<f64>,
+    /// Each flight's time at the limits.
+    pub saturated_time: Vec<f64>,
+}
+
+impl Evaluated {
+    /// The report of `runs`, `contenders` flown through realisations of `strata`.
+    pub fn new(contenders: &[Contender], strata: Vec<usize>, runs: &[Run]) -> Self {
+        Evaluated {
+            names: contenders.iter().map(|c| c.name.clone()).collect(),
+            strata,
+            cost: runs.iter().map(run_cost).collect(),
+            failed: runs.iter().map(|r| r.failed.is_some()).collect(),
+            crashed: runs.iter().map(|r| r.crashed).collect(),
+            command_rate: runs
+                .iter()
+                .map(|r| r.command_rate.unwrap_or(f64::NAN))
+                .collect(),
+            saturated_time: runs
+                .iter()
+                .map(|r| r.saturated_time.unwrap_or(f64::NAN))
+                .collect(),
+        }
+    }
 }
 
 /// The cost of a flight of the study from its record.

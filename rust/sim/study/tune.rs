@@ -23,7 +23,8 @@ use rayon::prelude::*;
 use super::calibrate::INFEASIBLE;
 use super::cmaes::cmaes;
 use super::fly::fly_until;
-use super::montecarlo::{Contender, Reader, RecordError, Writer};
+use super::fly::MetricsReport;
+use super::montecarlo::{Contender, ControllerSetting, Reader, RecordError, Writer};
 use super::optim::{nelder_mead, Minimum};
 use super::spec::{AxisKind, FlightSpec};
 use crate::check;
@@ -104,6 +105,9 @@ pub enum Risk {
 }
 
 impl Risk {
+    /// The names of the risks a study is tuned by: the mean, CVaR-90.
+    pub const NAMES: [&'static str; 2] = ["mean", "cvar90"];
+
     /// The one cost of `costs` (not empty).
     pub fn of(self, costs: &[f64]) -> f64 {
         match self {
@@ -114,6 +118,18 @@ impl Risk {
                 sorted.sort_by(|a, b| b.total_cmp(a));
                 sorted[..k].iter().sum::<f64>() / k as f64
             }
+        }
+    }
+}
+
+impl std::str::FromStr for Risk {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "mean" => Ok(Risk::Mean),
+            "cvar90" => Ok(Risk::Cvar { tail: 0.1 }),
+            _ => Err(crate::error::UnknownName::one_of(s, &Self::NAMES)),
         }
     }
 }
@@ -227,6 +243,56 @@ pub fn flight_cost(outcome: Option<&FlightMetrics>, options: &TuneOptions) -> f6
             }
         }
         (None, Some(failed)) => failed,
+    }
+}
+
+/// The result of a tuning as `tune` reports it: the controller found, its cost and the
+/// options it was found with.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct TuneReport {
+    /// The tuned controller.
+    pub controller: ControllerSetting,
+    /// Its cost.
+    pub cost: f64,
+    /// The cost of the starting controller.
+    pub initial_cost: f64,
+    /// Flights flown.
+    pub evaluations: usize,
+    /// Whether the FOU was searched too.
+    pub free_alpha: bool,
+    /// The budget.
+    pub budget: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The weight of the overshoot in the cost.
+    pub overshoot_weight: f64,
+    /// Its metrics on the course; empty (`None`) when its flight ended early, which only a
+    /// tuning with a failure cost returns (a plain one fails instead).
+    #[cfg_attr(feature = "python", pyo3(into_py_with = crate::pyfield::dict_or_empty))]
+    pub metrics: Option<MetricsReport>,
+}
+
+impl TuneReport {
+    /// The report of `t`, tuned on `spec`'s course with `options` (`free_alpha`: the FOU
+    /// searched too).
+    pub fn new(
+        spec: &FlightSpec,
+        free_alpha: bool,
+        options: &TuneOptions,
+        t: Tuned,
+    ) -> Result<Self, ParamError> {
+        let flight_time = spec.course.reference()?.duration();
+        Ok(TuneReport {
+            controller: t.contender.setting(),
+            cost: t.cost,
+            initial_cost: t.initial_cost,
+            evaluations: t.evaluations,
+            free_alpha,
+            budget: options.budget,
+            seed: options.seed,
+            overshoot_weight: options.overshoot_weight,
+            metrics: t.metrics.map(|m| MetricsReport::new(&m, flight_time)),
+        })
     }
 }
 

@@ -252,3 +252,33 @@ pub struct CalibrationReport {
     /// The best setup of each constrained category, or `None`.
     pub alternatives: Named<Option<MatchReport>>,
 }
+
+impl CalibrationReport {
+    /// The report of the calibration `c`, run with `options`.
+    pub fn new(c: &crate::sim::study::Calibration, options: &CalibrationOptions) -> Self {
+        let best = MatchReport::new(&crate::sim::study::Alternative {
+            setup: c.setup.clone(),
+            objective: c.objective,
+            table: c.table,
+            relative_error: c.relative_error,
+            claims: c.claims,
+        });
+        CalibrationReport {
+            setup: best.setup,
+            objective: best.objective,
+            table: best.table,
+            relative_error: best.relative_error,
+            claims: best.claims,
+            evaluations: c.evaluations,
+            budget: options.budget,
+            seed: options.seed,
+            robustness: c.robustness.iter().map(RobustnessReport::from).collect(),
+            alternatives: Named(
+                c.alternatives
+                    .iter()
+                    .map(|(label, a)| (*label, a.as_ref().map(MatchReport::new)))
+                    .collect(),
+            ),
+        }
+    }
+}

@@ -389,6 +389,7 @@ pub fn metric_name(m: &MetricSpec) -> String {
 
 /// The metric definitions as Python sees them: a dict of the keys `metrics=` accepts (plus
 /// `name`), accepted back by it.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
 pub struct MetricDefinitions {
     /// Name in the stated list, or `"custom"`.
