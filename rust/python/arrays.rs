@@ -74,18 +74,6 @@ pub const INTERRUPT_MIN: usize = 1 << 20;
 // a call too small to release the GIL is one chunk
 const _: () = assert!(DETACH_MIN <= CHUNK && CHUNK < INTERRUPT_MIN);
 
-fn short_repr(obj: &Bound<'_, PyAny>) -> String {
-    let r = obj
-        .repr()
-        .map(|r| r.to_string())
-        .unwrap_or_else(|_| "<unrepresentable>".into());
-    if r.chars().count() > 80 {
-        format!("{}...", r.chars().take(77).collect::<String>())
-    } else {
-        r
-    }
-}
-
 /// A shape as Python prints it: `()`, `(5,)`, `(2, 3)`.
 pub fn tuple(shape: &[usize]) -> String {
     match shape {
@@ -279,7 +267,10 @@ impl Input<'_> {
 }
 
 fn not_real(name: &str, obj: &Bound<'_, PyAny>, why: &str) -> String {
-    format!("{name} must be real numbers, got {}{why}", short_repr(obj))
+    format!(
+        "{name} must be real numbers, got {}{why}",
+        super::errors::repr(obj)
+    )
 }
 
 /// numpy's own complaint about `obj`, restated with the parameter's name and value: a
@@ -389,7 +380,7 @@ fn object_numbers<'py>(
             let err = PyValueError::new_err(format!(
                 "invalid {name} = {}: must be within the float64 range \
                  (|x| <= 1.7976931348623157e308), an element is too large for float64",
-                short_repr(obj)
+                super::errors::repr(obj)
             ));
             err.set_cause(obj.py(), Some(e));
             return Err(err);

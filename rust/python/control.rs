@@ -131,19 +131,8 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         let gains = FpidGains::new(kp, kd, ka, kb)?;
         let inner = match system.filter(|s| !s.is_none()) {
             Some(s) => {
-                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
-                    if !v.is_none() {
-                        return Err(crate::error::ParamError::formatted(
-                            name,
-                            super::errors::repr(v),
-                            crate::error::Expected::Custom(
-                                "must be None with a system (its sets carry their own FOU)"
-                                    .into(),
-                            ),
-                        )
-                        .into());
-                    }
-                }
+                let why = "must be None with a system (its sets carry their own FOU)";
+                super::errors::refuse_alphas([Some(alpha1), Some(alpha2)], why)?;
                 let map = super::fls::system_arg(s, "")?;
                 Fpid::new(gains, Fou::type1(), options)?.with_system(Some(map))
             }

@@ -8,7 +8,7 @@
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::error::{ParamError, UnknownName};
+use crate::error::{Expected, ParamError, UnknownName};
 use crate::fuzzy::FuzzyError;
 use crate::sim::FlightError;
 use crate::uav::VehicleError;
@@ -97,6 +97,21 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
         s.parse()
             .map(Wrap)
             .map_err(|e: UnknownName| e.named(name).into())
+    }
+}
+
+/// The `ValueError` for the first of `alpha1` and `alpha2` given beside a system, whose sets
+/// carry their own FOU: the parameter, its value and `why`.
+pub fn refuse_alphas(alphas: [Option<&Bound<'_, PyAny>>; 2], why: &'static str) -> PyResult<()> {
+    let given = alphas.into_iter().zip(["alpha1", "alpha2"]);
+    match given
+        .filter_map(|(v, n)| Some((v.filter(|v| !v.is_none())?, n)))
+        .next()
+    {
+        Some((v, name)) => {
+            Err(ParamError::formatted(name, repr(v), Expected::Custom(why.into())).into())
+        }
+        None => Ok(()),
     }
 }
 

@@ -46,10 +46,10 @@ pub struct PyStepper {
 }
 
 impl PyStepper {
-    fn build(options: &Bound<'_, PyDict>) -> PyResult<Stepper> {
+    fn build(options: Option<&Bound<'_, PyDict>>) -> PyResult<Stepper> {
         let mut kw = FlightKwargs::default();
         let mut duration = None;
-        for (k, v) in options.iter() {
+        for (k, v) in options.into_iter().flat_map(|d| d.iter()) {
             let key: String = k.extract()?;
             if key == "duration" {
                 duration = opt_f64_arg(Some(&v), "duration")?;
@@ -88,7 +88,7 @@ impl PyStepper {
         if let Some(d) = duration {
             options.set_item("duration", d)?;
         }
-        let inner = Self::build(&options)?;
+        let inner = Self::build(Some(&options))?;
         let d = inner.disturbance();
         Ok(PyStepper {
             reset: (d.seed, d.run),
@@ -240,17 +240,9 @@ pub struct PySteppers {
 impl PySteppers {
     #[new]
     #[pyo3(signature = (n, **options))]
-    fn new(
-        py: Python<'_>,
-        n: &Bound<'_, PyAny>,
-        options: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
+    fn new(n: &Bound<'_, PyAny>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let n = int_arg(n, "n", 1, 1 << 20)? as usize;
-        let options = match options {
-            Some(d) => d.copy()?,
-            None => PyDict::new(py),
-        };
-        let one = PyStepper::build(&options)?;
+        let one = PyStepper::build(options)?;
         Ok(PySteppers {
             inner: vec![one; n],
         })

@@ -35,18 +35,14 @@ keywords! {
     }
 }
 
-/// The keywords of a flight that a study of its own runs and controllers (`montecarlo`,
-/// `tune`) sets itself: [`flight_function!`]'s `study` form leaves them out.
-#[allow(dead_code)] // read by the studies of uncertainty.rs
-pub(super) const STUDY_OWN_KEYS: [&str; 6] =
-    ["controller", "pid_gains", "wind", "noise", "seed", "run"];
-
 /// A `#[pyfunction]` taking a flight's keywords by name (listed by `inspect.signature`), its
 /// docstring the stub's (`$OUT_DIR/doc/<name>.txt`). To adopt it
 /// (`use super::study::flight_function;`) write `flight_function! { fn name<'py>(py:
 /// Python<'py>, own: T, ...) signature (own, *, opt=None,) flight kw -> R { body } }` and apply
-/// `kw.apply(spec, false)?` in the body. `study fn ... flight kw, rest kwargs` leaves out
-/// [`STUDY_OWN_KEYS`] and hands the body the unnamed keywords to check.
+/// `kw.apply(spec, false)?` in the body. `study fn ... flight kw, rest kwargs` leaves out the
+/// keywords a study of its own runs and controllers (`montecarlo`, `tune`) sets itself
+/// (`controller`, `pid_gains`, `wind`, `noise`, `seed`, `run`) and hands the body the unnamed
+/// keywords to check.
 macro_rules! flight_function {
     (
         $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
@@ -264,20 +260,8 @@ flight_function! {
     ) signature (alpha1=None, alpha2=None, *, system=None,) flight kw -> PyResult<Bound<'py, PyDict>> {
         let spec = match system.filter(|s| !s.is_none()) {
             Some(s) => {
-                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
-                    if let Some(v) = v.filter(|v| !v.is_none()) {
-                        return Err(crate::error::ParamError::formatted(
-                            name,
-                            super::errors::repr(v),
-                            crate::error::Expected::Custom(
-                                "has no meaning with system= (its sets carry their own FOU): \
-                                 leave it out"
-                                    .into(),
-                            ),
-                        )
-                        .into());
-                    }
-                }
+                let why = "has no meaning with system= (its sets carry their own FOU): leave it out";
+                super::errors::refuse_alphas([alpha1, alpha2], why)?;
                 let system = super::fls::system_arg(s, "")?;
                 let mut spec = spec_from(Fou::type1(), &kw)?;
                 if spec.law != crate::control::Law::Paper {
