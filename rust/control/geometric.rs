@@ -362,6 +362,30 @@ impl VelocityController {
         out
     }
 
+    /// The rotor-speed command for `state` tracking `velocity` \[m/s\] at `yaw` \[rad\] with
+    /// the velocity integral `integral` \[m/s^2\] kept by the caller, as the closed loop keeps
+    /// it; with `dt` \[s\] the integral then advances one step. A non-finite `yaw`, or a `dt`
+    /// that is not > 0, is refused before anything changes.
+    pub fn command_with_integral(
+        &self,
+        state: &State,
+        velocity: &Vector3<f64>,
+        yaw: f64,
+        dt: Option<f64>,
+        integral: &mut Vector3<f64>,
+    ) -> Result<Vector6<f64>, ParamError> {
+        let yaw = check::finite("desired_yaw", yaw)?;
+        if let Some(dt) = dt {
+            check::positive("dt", dt)?;
+        }
+        let sp = Setpoint::new(VelocityCommand::new(*velocity, yaw));
+        let w = self.command_at(state, &Self::with_integral(&sp, integral));
+        if let Some(dt) = dt {
+            self.integrate_velocity(integral, &state.velocity, velocity, dt);
+        }
+        Ok(w)
+    }
+
     /// Thrust and moment for `state` and `cmd` (see the module equations).
     pub fn wrench(&self, state: &State, cmd: &VelocityCommand) -> ControlOutput {
         self.wrench_at(state, &Setpoint::new(*cmd))
@@ -623,6 +647,27 @@ mod tests {
 
     fn tilted() -> Matrix3<f64> {
         *nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.1).matrix()
+    }
+
+    #[test]
+    fn a_command_with_its_integral_refuses_a_bad_yaw_or_step_and_advances_the_integral() {
+        let (c, y6) = controller(GeometricGains::default(), Y6Params::default());
+        let s = y6.hover_state(Vector3::zeros());
+        let v = Vector3::new(1.0, 0.0, 0.0);
+        let mut integral = Vector3::zeros();
+        let e = c.command_with_integral(&s, &v, f64::NAN, None, &mut integral);
+        assert_eq!(e.unwrap_err().name, "desired_yaw");
+        let e = c.command_with_integral(&s, &v, 0.0, Some(0.0), &mut integral);
+        assert_eq!(e.unwrap_err().name, "dt");
+        let held = c
+            .command_with_integral(&s, &v, 0.0, None, &mut integral)
+            .unwrap();
+        assert_eq!(integral, Vector3::zeros());
+        let stepped = c
+            .command_with_integral(&s, &v, 0.0, Some(0.01), &mut integral)
+            .unwrap();
+        assert_eq!(held, stepped);
+        assert!(integral.x > 0.0 && integral.y == 0.0);
     }
 
     /// The printed law, as it was computed before the far-range paths were added.

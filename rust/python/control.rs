@@ -9,8 +9,8 @@ use pyo3::types::{PyDict, PyTuple};
 use super::convert::{self, borrow, borrow_mut, f64_arg, f64_args, opt_f64_arg, vec3_arg, vec_out};
 use super::uav::{state_from, vehicle_from};
 use crate::control::{
-    AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid, Setpoint,
-    VelocityCommand, VelocityController,
+    AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid,
+    VelocityController,
 };
 use crate::fuzzy::Fou;
 use crate::uav::Y6;
@@ -328,19 +328,11 @@ impl PyVelocityController {
         f64_args!(?desired_yaw, ?dt);
         let s = state_from(&self.vehicle, Some(convert::dict_arg(state, "state")?))?;
         let v = vec3_arg(desired_velocity, "desired_velocity")?;
-        let yaw = crate::check::finite("desired_yaw", desired_yaw.unwrap_or(0.0))?;
-        if let Some(dt) = dt {
-            crate::check::positive("dt", dt)?;
-        }
-        let sp = Setpoint::new(VelocityCommand::new(v, yaw));
         let mut integral = self.integral.lock().unwrap_or_else(|e| e.into_inner());
+        let yaw = desired_yaw.unwrap_or(0.0);
         let w = self
             .controller
-            .command_at(&s, &VelocityController::with_integral(&sp, &integral));
-        if let Some(dt) = dt {
-            self.controller
-                .integrate_velocity(&mut integral, &s.velocity, &v, dt);
-        }
+            .command_with_integral(&s, &v, yaw, dt, &mut integral)?;
         Ok(vec_out(py, w.as_slice()))
     }
 
