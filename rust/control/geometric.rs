@@ -651,7 +651,12 @@ mod tests {
 
     #[test]
     fn a_command_with_its_integral_refuses_a_bad_yaw_or_step_and_advances_the_integral() {
-        let (c, y6) = controller(GeometricGains::default(), Y6Params::default());
+        let gains = GeometricGains {
+            k_vi: Vector3::repeat(1.0),
+            max_velocity_integral: 5.0,
+            ..GeometricGains::default()
+        };
+        let (c, y6) = controller(gains, Y6Params::default());
         let s = y6.hover_state(Vector3::zeros());
         let v = Vector3::new(1.0, 0.0, 0.0);
         let mut integral = Vector3::zeros();
