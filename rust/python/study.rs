@@ -263,20 +263,7 @@ flight_function! {
                 let why = "has no meaning with system= (its sets carry their own FOU): leave it out";
                 super::errors::refuse_alphas([alpha1, alpha2], why)?;
                 let system = super::fls::system_arg(s, "")?;
-                let mut spec = spec_from(Fou::type1(), &kw)?;
-                if spec.law != crate::control::Law::Paper {
-                    return Err(crate::error::ParamError::formatted(
-                        "law",
-                        format!("{:?}", spec.law.name()),
-                        crate::error::Expected::Custom(
-                            "chooses Table I's map, which a system replaces: leave it out".into(),
-                        ),
-                    )
-                    .into());
-                }
-                spec.system = Some(system);
-                spec.validate()?;
-                spec
+                spec_from(Fou::type1(), &kw)?.with_system(system)?
             }
             None => {
                 let (Some(alpha1), Some(alpha2)) = (alpha1, alpha2) else {

@@ -289,3 +289,15 @@ fn a_mamdani_system_flies_as_the_map() {
     let f = fly(&spec).unwrap();
     assert!(f.metrics.is_stable() && f.metrics.error.is_finite());
 }
+
+#[test]
+fn a_system_replaces_table_i_only_under_the_papers_law() {
+    let spec = FlightSpec::paper(PAPER_SETTINGS[1]);
+    let s = map(system(|| npz(0.5), &table1_rules()));
+    let authors = FlightSpec {
+        law: it2fpid::control::Law::Authors,
+        ..spec.clone()
+    };
+    assert_eq!(authors.with_system(s.clone()).unwrap_err().name, "law");
+    assert!(spec.with_system(s).unwrap().system.is_some());
+}

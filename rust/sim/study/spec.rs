@@ -302,6 +302,23 @@ impl FlightSpec {
         ))
     }
 
+    /// This flight with `system` as the fuzzy PID's map in place of Table I's, validated. A law
+    /// other than the paper's is refused: it chooses Table I's map, which a system replaces.
+    pub fn with_system(mut self, system: SystemMap) -> Result<Self, ParamError> {
+        if self.law != Law::Paper {
+            return Err(ParamError::formatted(
+                "law",
+                format!("{:?}", self.law.name()),
+                Expected::Custom(
+                    "chooses Table I's map, which a system replaces: leave it out".into(),
+                ),
+            ));
+        }
+        self.system = Some(system);
+        self.validate()?;
+        Ok(self)
+    }
+
     /// Check every part, so that a bad parameter is named before any flight; returns the
     /// reference.
     pub fn validate(&self) -> Result<Reference, ParamError> {
