@@ -84,23 +84,6 @@ pub fn _robust_evaluate(
     Ok(Evaluated::new(&contenders, strata, &runs))
 }
 
-/// A seeds x realisations table from nested lists, every row `n` long.
-fn table(rows: Vec<Vec<f64>>, name: &'static str, n: usize) -> PyResult<Vec<Vec<f64>>> {
-    if rows.is_empty()
-        || rows
-            .iter()
-            .any(|r| r.len() != n || r.iter().any(|v| !v.is_finite()))
-    {
-        return Err(ParamError::custom(
-            name,
-            format!("{} rows", rows.len()),
-            format!("must be a non-empty list of rows of {n} finite costs"),
-        )
-        .into());
-    }
-    Ok(rows)
-}
-
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_ratio_contrast.txt"))]
 #[pyfunction]
 #[pyo3(signature = (a, b, strata, *, margin=None, resamples=None, seed=None))]
@@ -113,15 +96,9 @@ pub fn _ratio_contrast(
     resamples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Contrast> {
-    let n = strata.len();
-    let a = table(a, "a", n)?;
-    let b = table(b, "b", n)?;
-    if a.len() != b.len() {
-        return Err(ParamError::custom("b", b.len(), "must have as many seeds as a").into());
-    }
     let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
     let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
-    Ok(py.detach(|| study::ratio_contrast(&a, &b, &strata, margin, resamples, &mut rng)))
+    Ok(py.detach(|| study::ratio_contrast(&a, &b, &strata, margin, resamples, &mut rng))?)
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_slope_trend.txt"))]
@@ -135,15 +112,9 @@ pub fn _slope_trend(
     resamples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Contrast> {
-    let costs = table(costs, "costs", strata.len())?;
-    if costs.len() != x.len() || x.len() < 2 {
-        return Err(
-            ParamError::custom("x", x.len(), "must give one value per row, at least 2").into(),
-        );
-    }
     let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
     let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
-    Ok(py.detach(|| study::slope_trend(&x, &costs, &strata, resamples, &mut rng)))
+    Ok(py.detach(|| study::slope_trend(&x, &costs, &strata, resamples, &mut rng))?)
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_holm.txt"))]

@@ -1,6 +1,7 @@
 //! Summaries of a Monte Carlo: mean, sample standard deviation and a percentile bootstrap
 //! confidence interval of the mean (Efron and Tibshirani, "An Introduction to the Bootstrap",
 //! 1993, ch. 13), seeded so that a study is reproducible.
+use crate::error::ParamError;
 use crate::random::SplitMix64;
 
 /// Resamples of a bootstrap interval.
@@ -154,7 +155,7 @@ fn summarise_draws(mut rs: Vec<f64>, estimate: f64, margin: Option<f64>) -> Cont
 /// the two-stage cluster bootstrap of `resamples` draws from `rng` (seeds, then realisations
 /// within strata, the same draw for both), so the interval carries the tuning seeds'
 /// variance. `margin` is the equivalence margin of the TOST (`None`: none). The tables must be
-/// of equal, non-empty shape (the callers build them).
+/// of equal, non-empty shape, a row per seed and a finite cost per realisation.
 pub fn ratio_contrast(
     a: &[Vec<f64>],
     b: &[Vec<f64>],
@@ -162,7 +163,16 @@ pub fn ratio_contrast(
     margin: Option<f64>,
     resamples: usize,
     rng: &mut SplitMix64,
-) -> Contrast {
+) -> Result<Contrast, ParamError> {
+    check_table(a, "a", strata.len())?;
+    check_table(b, "b", strata.len())?;
+    if a.len() != b.len() {
+        return Err(ParamError::custom(
+            "b",
+            b.len(),
+            "must have as many seeds as a",
+        ));
+    }
     let groups = by_stratum(strata);
     let estimate = grand_mean(a) / grand_mean(b) - 1.0;
     let rs: Vec<f64> = (0..resamples)
@@ -171,19 +181,42 @@ pub fn ratio_contrast(
             m[0] / m[1] - 1.0
         })
         .collect();
-    summarise_draws(rs, estimate, margin)
+    Ok(summarise_draws(rs, estimate, margin))
+}
+
+/// `Ok` if `rows` is a cost table of `n` realisations: not empty, every row `n` finite costs;
+/// else the error naming `name`.
+fn check_table(rows: &[Vec<f64>], name: &'static str, n: usize) -> Result<(), ParamError> {
+    let bad = |r: &Vec<f64>| r.len() != n || r.iter().any(|v| !v.is_finite());
+    if rows.is_empty() || rows.iter().any(bad) {
+        return Err(ParamError::custom(
+            name,
+            format!("{} rows", rows.len()),
+            format!("must be a non-empty list of rows of {n} finite costs"),
+        ));
+    }
+    Ok(())
 }
 
 /// The least-squares slope of `J` against `x`, `J_i` the mean of `costs[i][r]` over the
 /// realisations (one controller per `x_i`, all through the same realisations), with its
-/// bootstrap over the realisations within strata (the same draw for every `x_i`).
+/// bootstrap over the realisations within strata (the same draw for every `x_i`). `costs`
+/// has a row per `x_i` (at least 2) and a finite cost per realisation.
 pub fn slope_trend(
     x: &[f64],
     costs: &[Vec<f64>],
     strata: &[usize],
     resamples: usize,
     rng: &mut SplitMix64,
-) -> Contrast {
+) -> Result<Contrast, ParamError> {
+    check_table(costs, "costs", strata.len())?;
+    if costs.len() != x.len() || x.len() < 2 {
+        return Err(ParamError::custom(
+            "x",
+            x.len(),
+            "must give one value per row, at least 2",
+        ));
+    }
     let groups = by_stratum(strata);
     let slope = |j: &[f64]| {
         let n = x.len() as f64;
@@ -202,7 +235,7 @@ pub fn slope_trend(
     let rs: Vec<f64> = (0..resamples)
         .map(|_| slope(&resample(&rows, &groups, rng)))
         .collect();
-    summarise_draws(rs, slope(&means), None)
+    Ok(summarise_draws(rs, slope(&means), None))
 }
 
 /// Holm's step-down adjustment of `p` (Holm 1979), in the input's order.
@@ -313,12 +346,12 @@ mod tests {
         let b = table(1.0, &mut data);
         let a = table(0.8, &mut data);
         let mut rng = SplitMix64::new(1, 0);
-        let c = ratio_contrast(&a, &b, &strata, Some(0.03), 2000, &mut rng);
+        let c = ratio_contrast(&a, &b, &strata, Some(0.03), 2000, &mut rng).unwrap();
         assert!((c.estimate + 0.2).abs() < 0.02, "{c:?}");
         assert!(c.ci.0 < c.estimate && c.estimate < c.ci.1);
         assert!(c.p < 0.01 && c.p_tost > 0.5, "{c:?}");
         // the same costs: R = 0 exactly, equivalent within 3 %, no difference
-        let c = ratio_contrast(&b, &b, &strata, Some(0.03), 2000, &mut rng);
+        let c = ratio_contrast(&b, &b, &strata, Some(0.03), 2000, &mut rng).unwrap();
         assert_eq!(c.estimate, 0.0);
         assert!(c.p > 0.9 && c.p_tost < 0.01, "{c:?}");
         // a trend of slope 2 over x is found
@@ -331,8 +364,21 @@ mod tests {
                     .collect()
             })
             .collect();
-        let t = slope_trend(&x, &costs, &strata, 2000, &mut rng);
+        let t = slope_trend(&x, &costs, &strata, 2000, &mut rng).unwrap();
         assert!((t.estimate - 2.0).abs() < 0.1 && t.p < 0.01, "{t:?}");
         assert!(t.p_tost.is_nan());
+        // tables that are not one are refused, naming them
+        let e = ratio_contrast(&a, &b[..2], &strata, None, 10, &mut rng).unwrap_err();
+        assert_eq!(e.name, "b");
+        let e = ratio_contrast(&[], &b, &strata, None, 10, &mut rng).unwrap_err();
+        assert_eq!(e.name, "a");
+        let mut nan = b.clone();
+        nan[0][3] = f64::NAN;
+        let e = ratio_contrast(&a, &nan, &strata, None, 10, &mut rng).unwrap_err();
+        assert_eq!(e.name, "b");
+        let e = slope_trend(&x[..2], &costs, &strata, 10, &mut rng).unwrap_err();
+        assert_eq!(e.name, "x");
+        let e = slope_trend(&x, &costs, &strata[..5], 10, &mut rng).unwrap_err();
+        assert_eq!(e.name, "costs");
     }
 }
