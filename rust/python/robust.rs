@@ -8,7 +8,7 @@ use super::convert::{int_arg, opt_int_arg};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
 use super::uncertainty::contender_from;
-use crate::error::{ParamError, UnknownName};
+use crate::error::UnknownName;
 use crate::random::SplitMix64;
 use crate::sim::study::{
     self, Class, Contrast, ControllerSetting, Evaluated, FlightSpec, Risk, RobustTuned, Waypoints,
@@ -133,15 +133,7 @@ pub fn _benjamini_hochberg(p: Vec<f64>) -> Vec<f64> {
 #[pyfunction]
 pub fn _linear_null(controller: &Bound<'_, PyAny>) -> PyResult<ControllerSetting> {
     let c = contender_from(controller, "controllers[0]", 0, &study::study_base())?;
-    if !matches!(c.axis, study::AxisKind::Fuzzy) || c.system.is_some() {
-        return Err(ParamError::custom(
-            "controller",
-            &c.name,
-            "must be a fuzzy PID on Table I (a system's small-signal gains are not derived)",
-        )
-        .into());
-    }
-    Ok(study::linear_null(&c).setting())
+    Ok(study::linear_null(&c)?.setting())
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_at_alpha.txt"))]

@@ -397,15 +397,22 @@ pub fn small_signal_slope(fou: Fou) -> f64 {
     0.5 * (a + 1.0 / a)
 }
 
-/// The linear null of a fuzzy PID on Table I (a contender's [`Contender::system`] is not
-/// read): the PID with its small-signal gains, `P = g (ka kp + kb
-/// kd)`, `I = g kb kp`, `D = g ka kd` ([`small_signal_slope`]), named `"<name> null"`.
-pub fn linear_null(c: &Contender) -> Contender {
-    Contender {
+/// The linear null of a fuzzy PID on Table I: the PID with its small-signal gains, `P = g (ka
+/// kp + kb kd)`, `I = g kb kp`, `D = g ka kd` ([`small_signal_slope`]), named `"<name> null"`.
+/// A PID, or a fuzzy PID on a system (whose small-signal gains are not derived), is refused.
+pub fn linear_null(c: &Contender) -> Result<Contender, ParamError> {
+    if !matches!(c.axis, AxisKind::Fuzzy) || c.system.is_some() {
+        return Err(ParamError::custom(
+            "controller",
+            &c.name,
+            "must be a fuzzy PID on Table I (a system's small-signal gains are not derived)",
+        ));
+    }
+    Ok(Contender {
         name: format!("{} null", c.name),
         axis: linear_null_axis(c.fou, c.gains),
         ..Contender::pid("", 0.0, 0.0, 0.0)
-    }
+    })
 }
 
 /// The PID axis of [`linear_null`] for a fuzzy PID with `fou` and `gains`.
@@ -489,7 +496,7 @@ mod tests {
                 gains,
                 system: None,
             };
-            let AxisKind::Pid { kp, ki, kd } = linear_null(&c).axis else {
+            let AxisKind::Pid { kp, ki, kd } = linear_null(&c).unwrap().axis else {
                 panic!()
             };
             let o = AxisOptions::default();
@@ -507,6 +514,8 @@ mod tests {
                 );
             }
         }
+        let pid = Contender::pid("p", 1.0, 0.0, 0.0);
+        assert_eq!(linear_null(&pid).unwrap_err().name, "controller");
     }
 
     #[test]
