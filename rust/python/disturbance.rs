@@ -9,8 +9,7 @@ use super::convert::{f64_arg, keywords, opt_f64_arg, triple_arg};
 use super::errors::{type_error, Wrap};
 use crate::error::{Expected, ParamError};
 use crate::uav::atmosphere::MAX_GUSTS;
-use crate::uav::wind::Intensity;
-use crate::uav::{GustSpec, Noise, TurbulenceSpec, Wind, WindDirection, WindSpec};
+use crate::uav::{GustSpec, Noise, TurbulenceSpec, Wind, WindDirection, WindLevel, WindSpec};
 
 pub(super) fn name_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
     v.extract::<String>()
@@ -32,9 +31,6 @@ keywords! {
     GustDict { amplitude, length, start, airspeed, symmetric }
 }
 
-/// The wind levels of `wind="..."`.
-pub const WIND_LEVELS: [&str; 4] = ["calm", "light", "moderate", "severe"];
-
 /// `wind=`: `None` or `"calm"`; `"light"`, `"moderate"`, `"severe"` (the standard's mean wind
 /// and turbulence at the course's altitude, along +x); or a dict (see the stub).
 pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> {
@@ -42,18 +38,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
         return Ok(Wind::default());
     };
     if v.is_instance_of::<PyString>() {
-        let name = name_of(v, "wind")?;
-        if name == "calm" {
-            return Ok(Wind::default());
-        }
-        let i = Intensity::from_name(&name).ok_or_else(|| {
-            PyErr::from(ParamError::formatted(
-                "wind",
-                format!("{name:?}"),
-                Expected::OneOf(&WIND_LEVELS),
-            ))
-        })?;
-        return Ok(Wind::of_intensity(i, altitude, Vector3::x())?);
+        return Ok(Wrap::<WindLevel>::arg(v, "wind")?.wind(altitude)?);
     }
     let d = WindDict::read(v, "wind")?;
     let mut spec = WindSpec {
@@ -127,18 +112,7 @@ pub fn wind_from(v: Option<&Bound<'_, PyAny>>, altitude: f64) -> PyResult<Wind> 
     }
     spec.direction = match &d.direction {
         None => None,
-        Some(v) if v.is_instance_of::<PyString>() => {
-            let name = name_of(v, "wind.direction")?;
-            if name != "random" {
-                return Err(ParamError::formatted(
-                    "wind.direction",
-                    format!("{name:?}"),
-                    Expected::Custom("must be an angle in degrees or \"random\"".into()),
-                )
-                .into());
-            }
-            Some(WindDirection::Random)
-        }
+        Some(v) if v.is_instance_of::<PyString>() => Some(Wrap::arg(v, "wind.direction")?),
         Some(v) => Some(WindDirection::Degrees(f64_arg(v, "wind.direction")?)),
     };
     Ok(spec.wind(altitude)?)

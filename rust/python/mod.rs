@@ -181,7 +181,7 @@ mod _core {
         );
         m.add("ENVELOPE", envelope)?;
         // the uncertainty studies: wind levels, the sensor presets, the drag they fly with
-        m.add("WIND_LEVELS", super::disturbance::WIND_LEVELS.to_vec())?;
+        m.add("WIND_LEVELS", crate::uav::WindLevel::NAMES.to_vec())?;
         let consumer = super::disturbance::noise_dict(py, &crate::uav::Noise::CONSUMER)?;
         m.add("NOISE_PRESETS", Named::of(["consumer"], [consumer]))?;
         m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;

@@ -60,6 +60,42 @@ pub struct Wind {
 /// turbulence takes the first three, the sensors the next two).
 pub const DIRECTION_STREAM: u64 = 5;
 
+/// A wind named by its level: calm air, or the standard's wind of an intensity
+/// ([`Wind::of_intensity`], along +x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WindLevel {
+    /// No wind.
+    Calm,
+    /// The standard's mean wind and turbulence of this intensity.
+    Standard(Intensity),
+}
+
+impl WindLevel {
+    /// The levels' names, calmest first.
+    pub const NAMES: [&'static str; 4] = ["calm", "light", "moderate", "severe"];
+
+    /// The wind of this level at `altitude` \[m\].
+    pub fn wind(self, altitude: f64) -> Result<Wind, ParamError> {
+        match self {
+            WindLevel::Calm => Ok(Wind::default()),
+            WindLevel::Standard(i) => Wind::of_intensity(i, altitude, Vector3::x()),
+        }
+    }
+}
+
+impl std::str::FromStr for WindLevel {
+    type Err = crate::error::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "calm" => Ok(WindLevel::Calm),
+            _ => Intensity::from_name(s)
+                .map(WindLevel::Standard)
+                .ok_or_else(|| crate::error::UnknownName::one_of(s, &Self::NAMES)),
+        }
+    }
+}
+
 impl Wind {
     /// The standard's wind of `intensity` at `altitude` \[m\]: a mean wind of
     /// [`mean_wind_speed`] along `direction` (world, normalised; horizontal in practice) and the
@@ -318,6 +354,21 @@ pub enum WindDirection {
     Random,
 }
 
+impl std::str::FromStr for WindDirection {
+    type Err = crate::error::UnknownName;
+
+    /// The one direction with a name, `"random"` (an angle is a number).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "random" => Ok(WindDirection::Random),
+            _ => Err(crate::error::UnknownName {
+                value: s.to_owned(),
+                expected: Expected::Custom("must be an angle in degrees or \"random\"".into()),
+            }),
+        }
+    }
+}
+
 /// The turbulence of a [`WindSpec`]: the standard's of an intensity, or stated in parts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TurbulenceSpec {
@@ -411,6 +462,27 @@ impl WindSpec {
 mod tests {
     use super::*;
     use crate::uav::wind::dryden_gusts;
+
+    #[test]
+    fn a_wind_level_and_a_direction_read_from_their_names() {
+        assert_eq!(
+            "calm".parse::<WindLevel>().unwrap().wind(5.0).unwrap(),
+            Wind::default()
+        );
+        let light = "light".parse::<WindLevel>().unwrap();
+        assert_eq!(light, WindLevel::Standard(Intensity::Light));
+        let wind = Wind::of_intensity(Intensity::Light, 5.0, Vector3::x()).unwrap();
+        assert_eq!(light.wind(5.0).unwrap(), wind);
+        assert!(light.wind(-1.0).is_err());
+        let e = "gale"
+            .parse::<WindLevel>()
+            .unwrap_err()
+            .named("wind")
+            .to_string();
+        assert!(e.contains("\"calm\", \"light\""), "{e}");
+        assert_eq!("random".parse::<WindDirection>(), Ok(WindDirection::Random));
+        assert!("north".parse::<WindDirection>().is_err());
+    }
 
     /// A random direction turns the whole wind by an angle of the run's own stream: the
     /// speed is kept, the direction differs between runs, and a run repeats itself.

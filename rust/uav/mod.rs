@@ -32,7 +32,9 @@ pub mod vehicle;
 pub mod wind;
 
 pub use allocation::Allocator;
-pub use atmosphere::{GustSpec, TurbulenceSpec, Wind, WindDirection, WindField, WindSpec};
+pub use atmosphere::{
+    GustSpec, TurbulenceSpec, Wind, WindDirection, WindField, WindLevel, WindSpec,
+};
 pub use dynamics::MotorDecay;
 pub use envelope::{Diverged, DivergenceReason, Envelope};
 pub use error::VehicleError;
