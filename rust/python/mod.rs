@@ -8,11 +8,12 @@
 //! **Results by pyo3's derive, not serde.** A core result struct converts to the dict Python
 //! sees by `#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]` beside its
 //! definition (its fields are the keys, in order), numpy fields through `into_py_with`
-//! converters ([`sim::rows3`], ...), named arrays through the ordered `Named` wrapper. pyo3
-//! is linked anyway and its derive moves a `Vec<f64>` into numpy without a copy, where
-//! `pythonize` would add serde and a dependency and build lists of floats; keyword arguments
-//! are read by explicit signatures so that `inspect.signature` lists them, and named choices
-//! by the core's `FromStr` through [`errors::Wrap`].
+//! converters ([`crate::pyfield::rows3`], ...), named arrays through the ordered `Named`
+//! wrapper. pyo3 is linked anyway and its derive moves a `Vec<f64>` into numpy without a
+//! copy, where `pythonize` would add serde and a dependency and build lists of floats; keyword
+//! arguments are read by explicit signatures so that `inspect.signature` lists them (as
+//! structs of raw values by [`convert::keywords`], converted each under its parameter's name),
+//! and named choices by the core's `FromStr` through [`errors::Wrap`].
 //!
 //! **Docstrings from the stub.** The Python API is documented once, in
 //! `python/it2fpid/_core.pyi`; `build.rs` writes each docstring to `$OUT_DIR/doc/<key>.txt`
