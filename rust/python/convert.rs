@@ -479,6 +479,20 @@ macro_rules! keywords {
 }
 pub(crate) use keywords;
 
+/// The records `name` that workers sent back, each decoded by `decode`; a record of another
+/// build is the error naming `name` and its length.
+pub fn records<T>(
+    records: &[Bound<'_, pyo3::types::PyBytes>],
+    name: &'static str,
+    decode: impl Fn(&[u8]) -> Result<T, crate::sim::study::RecordError>,
+) -> PyResult<Vec<T>> {
+    let one = |r: &Bound<'_, pyo3::types::PyBytes>| {
+        let bytes = r.as_bytes();
+        decode(bytes).map_err(|e| e.named(name, bytes.len()).into())
+    };
+    records.iter().map(one).collect()
+}
+
 /// [`int_arg`] of an optional argument; absent or `None` is `None`.
 pub fn opt_int_arg<'a, 'py: 'a>(
     v: impl Into<Option<&'a Bound<'py, PyAny>>>,

@@ -392,13 +392,8 @@ pub fn _sweep_result<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (base, grid) = sweep_setup(&FlightKwargs::from_dict(kwargs, "sweep")?)?;
-    let mut rows = Vec::new();
-    for r in &records {
-        let bytes = r.as_bytes();
-        rows.extend(
-            SweepRowReport::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?,
-        );
-    }
+    let rows = convert::records(&records, "records", SweepRowReport::from_bytes)?;
+    let rows: Vec<_> = rows.into_iter().flatten().collect();
     if rows.len() != grid.len() {
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
             "invalid rows: {} rows for {} gain sets",

@@ -7,7 +7,7 @@ use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
 use super::convert::keywords;
-use super::convert::{int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
+use super::convert::{self, int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
 use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
@@ -226,11 +226,8 @@ pub fn _montecarlo_result<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let flight = phase_flight(kwargs, "montecarlo")?;
     let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
-    let mut runs = Vec::new();
-    for r in &records {
-        let bytes = r.as_bytes();
-        runs.extend(study::Run::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?);
-    }
+    let runs = convert::records(&records, "records", study::Run::from_bytes)?;
+    let runs = runs.into_iter().flatten().collect();
     let mc = interruptible(py, |c| {
         MonteCarlo::from_runs(&s.spec, &s.contenders, s.n_runs, runs, c)
     })??;
@@ -381,13 +378,7 @@ pub fn _tune_phase<'py>(
         }
         "result" => {
             let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
-            let minima: Vec<study::Minimum> = found
-                .iter()
-                .map(|b| {
-                    let bytes = b.as_bytes();
-                    study::Minimum::from_bytes(bytes).map_err(|e| e.named("chains", bytes.len()))
-                })
-                .collect::<Result<_, _>>()?;
+            let minima = convert::records(&found, "chains", study::Minimum::from_bytes)?;
             let t = interruptible(py, |c| {
                 study::tune_finish(
                     std::slice::from_ref(&s.spec),
