@@ -103,16 +103,13 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
 /// The `ValueError` for the first of `alpha1` and `alpha2` given beside a system, whose sets
 /// carry their own FOU: the parameter, its value and `why`.
 pub fn refuse_alphas(alphas: [Option<&Bound<'_, PyAny>>; 2], why: &'static str) -> PyResult<()> {
-    let given = alphas.into_iter().zip(["alpha1", "alpha2"]);
-    match given
-        .filter_map(|(v, n)| Some((v.filter(|v| !v.is_none())?, n)))
-        .next()
-    {
-        Some((v, name)) => {
-            Err(ParamError::formatted(name, repr(v), Expected::Custom(why.into())).into())
+    for (v, name) in alphas.into_iter().zip(["alpha1", "alpha2"]) {
+        if let Some(v) = v.filter(|v| !v.is_none()) {
+            let e = ParamError::formatted(name, repr(v), Expected::Custom(why.into()));
+            return Err(e.into());
         }
-        None => Ok(()),
     }
+    Ok(())
 }
 
 /// `repr(obj)`, shortened to 80 characters.

@@ -69,6 +69,14 @@ impl PyStepper {
         spec.validate()?;
         Ok(study::stepper(&spec, duration)?)
     }
+
+    /// `command` flown and, if it flies, recorded for the replay.
+    fn fly(slf: &Bound<'_, Self>, command: Command) -> PyResult<Observed> {
+        let mut this = borrow_mut(slf)?;
+        let out = this.inner.fly(command)?;
+        this.history.push(command);
+        Ok(out)
+    }
 }
 
 #[pymethods]
@@ -287,16 +295,6 @@ impl PySteppers {
         active: Vec<bool>,
     ) -> PyResult<Steps> {
         Self::step_all(slf, commands, active, Command::Rates)
-    }
-}
-
-impl PyStepper {
-    /// `command` flown and, if it flies, recorded for the replay.
-    fn fly(slf: &Bound<'_, Self>, command: Command) -> PyResult<Observed> {
-        let mut this = borrow_mut(slf)?;
-        let out = this.inner.fly(command)?;
-        this.history.push(command);
-        Ok(out)
     }
 }
 
