@@ -9,8 +9,8 @@ use pyo3::types::{PyDict, PyTuple};
 use super::convert::{self, borrow, borrow_mut, f64_arg, f64_args, opt_f64_arg, vec3_arg, vec_out};
 use super::uav::{state_from, vehicle_from};
 use crate::control::{
-    AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid, Setpoint,
-    VelocityCommand, VelocityController,
+    AxisController, AxisOptions, AxisState, Fpid, FpidGains, GeometricGains, Pid,
+    VelocityController,
 };
 use crate::fuzzy::Fou;
 use crate::uav::Y6;
@@ -131,19 +131,8 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         let gains = FpidGains::new(kp, kd, ka, kb)?;
         let inner = match system.filter(|s| !s.is_none()) {
             Some(s) => {
-                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
-                    if !v.is_none() {
-                        return Err(crate::error::ParamError::formatted(
-                            name,
-                            super::errors::repr(v),
-                            crate::error::Expected::Custom(
-                                "must be None with a system (its sets carry their own FOU)"
-                                    .into(),
-                            ),
-                        )
-                        .into());
-                    }
-                }
+                let why = "must be None with a system (its sets carry their own FOU)";
+                super::errors::refuse_alphas([Some(alpha1), Some(alpha2)], why)?;
                 let map = super::fls::system_arg(s, "")?;
                 Fpid::new(gains, Fou::type1(), options)?.with_system(Some(map))
             }
@@ -339,19 +328,11 @@ impl PyVelocityController {
         f64_args!(?desired_yaw, ?dt);
         let s = state_from(&self.vehicle, Some(convert::dict_arg(state, "state")?))?;
         let v = vec3_arg(desired_velocity, "desired_velocity")?;
-        let yaw = crate::check::finite("desired_yaw", desired_yaw.unwrap_or(0.0))?;
-        if let Some(dt) = dt {
-            crate::check::positive("dt", dt)?;
-        }
-        let sp = Setpoint::new(VelocityCommand::new(v, yaw));
         let mut integral = self.integral.lock().unwrap_or_else(|e| e.into_inner());
+        let yaw = desired_yaw.unwrap_or(0.0);
         let w = self
             .controller
-            .command_at(&s, &VelocityController::with_integral(&sp, &integral));
-        if let Some(dt) = dt {
-            self.controller
-                .integrate_velocity(&mut integral, &s.velocity, &v, dt);
-        }
+            .command_with_integral(&s, &v, yaw, dt, &mut integral)?;
         Ok(vec_out(py, w.as_slice()))
     }
 

@@ -8,7 +8,7 @@
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::error::{ParamError, UnknownName};
+use crate::error::{Expected, ParamError, UnknownName};
 use crate::fuzzy::FuzzyError;
 use crate::sim::FlightError;
 use crate::uav::VehicleError;
@@ -80,6 +80,17 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
         Self::read(v, name).map(|w| w.0)
     }
 
+    /// [`Wrap::arg`] of an optional argument; absent or `None` is `None`.
+    pub fn opt<'a, 'py: 'a>(
+        v: impl Into<Option<&'a Bound<'py, PyAny>>>,
+        name: &'static str,
+    ) -> PyResult<Option<T>> {
+        v.into()
+            .filter(|v| !v.is_none())
+            .map(|v| Self::arg(v, name))
+            .transpose()
+    }
+
     /// [`Wrap::arg`] kept wrapped.
     pub fn read(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Self> {
         let s: String = v.extract().map_err(|_| type_error(name, v, "a str"))?;
@@ -87,6 +98,18 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
             .map(Wrap)
             .map_err(|e: UnknownName| e.named(name).into())
     }
+}
+
+/// The `ValueError` for the first of `alpha1` and `alpha2` given beside a system, whose sets
+/// carry their own FOU: the parameter, its value and `why`.
+pub fn refuse_alphas(alphas: [Option<&Bound<'_, PyAny>>; 2], why: &'static str) -> PyResult<()> {
+    for (v, name) in alphas.into_iter().zip(["alpha1", "alpha2"]) {
+        if let Some(v) = v.filter(|v| !v.is_none()) {
+            let e = ParamError::formatted(name, repr(v), Expected::Custom(why.into()));
+            return Err(e.into());
+        }
+    }
+    Ok(())
 }
 
 /// `repr(obj)`, shortened to 80 characters.

@@ -10,7 +10,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use super::control::controller_from;
-use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vec3_arg, vec_out, vector_arg};
+use super::convert::{
+    self, array_arg, f64_arg, f64_args, opt_int_arg, vec3_arg, vec_out, vector_arg,
+};
 use super::disturbance::{noise_from, wind_from};
 use super::errors::Wrap;
 use super::interrupt::interruptible;
@@ -19,7 +21,7 @@ use crate::control::{
     ConstantVelocity, SourceError, VelocityCommand, VelocitySource, VelocitySteps, Waypoint,
 };
 use crate::sim::{Disturbance, Environment, SimConfig, SimLog, Simulator};
-use crate::uav::{Envelope, State};
+use crate::uav::State;
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/VelocitySteps.txt"))]
 #[pyclass(module = "it2fpid._core", name = "VelocitySteps")]
@@ -60,12 +62,8 @@ impl PyVelocitySteps {
         let c = self.inner.commands();
         let v: Vec<f64> = c.iter().flat_map(|c| c.velocity.iter().copied()).collect();
         let yaws: Vec<f64> = c.iter().map(|c| c.yaw).collect();
-        let v = numpy::PyArray1::from_vec(py, v);
-        Ok((
-            vec_out(py, self.inner.times()),
-            numpy::PyArrayMethods::reshape(&v, [c.len(), 3])?.into_any(),
-            vec_out(py, &yaws),
-        ))
+        let v = crate::pyfield::rows3(std::borrow::Cow::Owned(v), py)?;
+        Ok((vec_out(py, self.inner.times()), v, vec_out(py, &yaws)))
     }
 }
 
@@ -195,15 +193,12 @@ pub fn simulate<'py>(
     let y6 = vehicle_from(vehicle)?;
     let ctl = controller_from(&y6, gains)?;
     // None is the core's default (and attitude_dt follows physics_dt, log_dt control_dt)
-    let physics_dt = physics_dt.unwrap_or(SimConfig::DEFAULT_PHYSICS_DT);
-    let control_dt = control_dt.unwrap_or(SimConfig::DEFAULT_CONTROL_DT);
-    let config = SimConfig {
-        physics_dt,
-        attitude_dt: attitude_dt.unwrap_or(physics_dt),
-        control_dt,
-        log_dt: log_dt.unwrap_or(control_dt),
-        envelope: Envelope::default(),
-    };
+    let mut config = SimConfig::with_rates(
+        physics_dt.unwrap_or(SimConfig::DEFAULT_PHYSICS_DT),
+        control_dt.unwrap_or(SimConfig::DEFAULT_CONTROL_DT),
+    );
+    config.attitude_dt = attitude_dt.unwrap_or(config.attitude_dt);
+    config.log_dt = log_dt.unwrap_or(config.log_dt);
     let x0 = match initial_state {
         Some(s) if !s.is_none() => state_from(&y6, Some(convert::dict_arg(s, "initial_state")?))?,
         _ => state_from(&y6, None)?,
@@ -235,16 +230,13 @@ pub fn simulate<'py>(
     if let Some(e) = estimator.filter(|e| !e.is_none()) {
         disturbance.estimator = Wrap::arg(e, "estimator")?;
     }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        disturbance.seed = int_arg(v, "seed", 0, u64::MAX)?;
-    }
-    if let Some(v) = run.filter(|v| !v.is_none()) {
-        disturbance.run = int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?;
-    }
+    let d = &mut disturbance;
+    d.seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(d.seed);
+    d.run = opt_int_arg(run, "run", 0, crate::sim::disturbance::MAX_RUN)?.unwrap_or(d.run);
     let gravity = y6.params().gravity;
     let ratios = config.ratios()?;
     let mut env = disturbance.environment_with_gravity(
-        physics_dt,
+        config.physics_dt,
         ratios.control,
         ratios.attitude,
         gravity,

@@ -6,92 +6,43 @@ use nalgebra::Vector3;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use super::convert::{self, array_arg, f64_arg, f64_args, int_arg, vector_arg};
+use super::convert::{
+    self, array_arg, f64_args, int_arg, keywords, opt_f64_arg, opt_int_arg, pid_gains_arg,
+    vector_arg,
+};
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{metric_spec_from, reals};
-use super::sim::log_to_dict;
+use super::metrics::metric_spec_from;
 use crate::control::FpidGains;
 use crate::error::UnknownName;
 use crate::fuzzy::Fou;
 use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
-    self, CalibrationReport, ControllerKind, Flight, FlightSpec, MatchReport, MetricsReport, Named,
-    Preset, RobustnessReport, ScoredReport, SweepGrid, SweepRowReport, Table2Row, Waypoints,
-    DEFAULT_PID_GAINS,
+    self, CalibrationReport, ControllerKind, Flight, FlightReport, FlightSpec, Named, Preset,
+    ScoredReport, SweepGrid, SweepRowReport, Waypoints, DEFAULT_PID_GAINS,
 };
 use crate::sim::SimConfig;
 
-/// Declares the keyword arguments of a flight once: the struct that holds them as given, the
-/// list of their names and the setter of a dict's key.
-macro_rules! flight_keywords {
-    ($($key:ident),* $(,)?) => {
-        /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
-        /// name from an explicit signature ([`flight_function!`]) or from a dict
-        /// ([`FlightKwargs::from_dict`]), applied to a [`FlightSpec`] by [`FlightKwargs::apply`].
-        #[derive(Default)]
-        pub(super) struct FlightKwargs<'py> {
-            $(pub $key: Option<Bound<'py, PyAny>>,)*
-        }
-
-        /// The keyword arguments of `fly`, `reproduce` and `sweep`.
-        pub(super) const FLIGHT_KEYS: [&str; 26] = [$(stringify!($key)),*];
-
-        impl<'py> FlightKwargs<'py> {
-            /// Stores `v` under `key` (`None` keeps the default); false for an unknown key.
-            fn set(&mut self, key: &str, v: Bound<'py, PyAny>) -> bool {
-                let v = Some(v).filter(|v| !v.is_none());
-                match key {
-                    $(stringify!($key) => self.$key = v,)*
-                    _ => return false,
-                }
-                true
-            }
-        }
-    };
+keywords! {
+    /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
+    /// name from an explicit signature ([`flight_function!`]) or from a dict
+    /// ([`FlightKwargs::from_dict`]), applied to a [`FlightSpec`] by [`FlightKwargs::apply`].
+    pub(super) FlightKwargs {
+        preset, metrics, kp, kd, ka, kb, law, controller, pid_gains, reference, speed,
+        waypoints, n_waypoints, hover_time, altitude, estimator, integral_limit,
+        derivative_filter, physics_dt, control_dt, vehicle, velocity_gains, wind, noise,
+        seed, run,
+    }
 }
-
-flight_keywords!(
-    preset,
-    metrics,
-    kp,
-    kd,
-    ka,
-    kb,
-    law,
-    controller,
-    pid_gains,
-    reference,
-    speed,
-    waypoints,
-    n_waypoints,
-    hover_time,
-    altitude,
-    estimator,
-    integral_limit,
-    derivative_filter,
-    physics_dt,
-    control_dt,
-    vehicle,
-    velocity_gains,
-    wind,
-    noise,
-    seed,
-    run,
-);
-
-/// The keywords of a flight that a study of its own runs and controllers (`montecarlo`,
-/// `tune`) sets itself: [`flight_function!`]'s `study` form leaves them out.
-#[allow(dead_code)] // read by the studies of uncertainty.rs
-pub(super) const STUDY_OWN_KEYS: [&str; 6] =
-    ["controller", "pid_gains", "wind", "noise", "seed", "run"];
 
 /// A `#[pyfunction]` taking a flight's keywords by name (listed by `inspect.signature`), its
 /// docstring the stub's (`$OUT_DIR/doc/<name>.txt`). To adopt it
 /// (`use super::study::flight_function;`) write `flight_function! { fn name<'py>(py:
 /// Python<'py>, own: T, ...) signature (own, *, opt=None,) flight kw -> R { body } }` and apply
-/// `kw.apply(spec, false)?` in the body. `study fn ... flight kw, rest kwargs` leaves out
-/// [`STUDY_OWN_KEYS`] and hands the body the unnamed keywords to check.
+/// `kw.apply(spec, false)?` in the body. `study fn ... flight kw, rest kwargs` leaves out the
+/// keywords a study of its own runs and controllers (`montecarlo`, `tune`) sets itself
+/// (`controller`, `pid_gains`, `wind`, `noise`, `seed`, `run`) and hands the body the unnamed
+/// keywords to check.
 macro_rules! flight_function {
     (
         $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
@@ -149,28 +100,16 @@ pub(super) fn reject_unknown(kwargs: Option<&Bound<'_, PyDict>>, function: &str)
         Some(key) => Err(unknown_keyword(
             function,
             &key.extract::<String>()?,
-            &FLIGHT_KEYS,
+            FlightKwargs::KEYS,
         )),
         None => Ok(()),
     }
 }
 
-impl<'py> FlightKwargs<'py> {
-    pub(super) fn from_dict(kwargs: Option<&Bound<'py, PyDict>>, function: &str) -> PyResult<Self> {
-        let mut out = Self::default();
-        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
-            let key: String = k.extract()?;
-            if !out.set(&key, v) {
-                return Err(unknown_keyword(function, &key, &FLIGHT_KEYS));
-            }
-        }
-        Ok(out)
-    }
-
+impl FlightKwargs<'_> {
     pub(super) fn apply(&self, mut spec: FlightSpec, gain_lists: bool) -> PyResult<FlightSpec> {
         // the preset first: the other keywords change it
-        if let Some(v) = &self.preset {
-            let p: Preset = Wrap::arg(v, "preset")?;
+        if let Some(p) = Wrap::<Preset>::opt(&self.preset, "preset")? {
             spec.gains = p.gains;
             spec.course.kind = p.kind;
             spec.metrics = p.metrics;
@@ -186,36 +125,17 @@ impl<'py> FlightKwargs<'py> {
                 (&mut g.ka, &self.ka, "ka"),
                 (&mut g.kb, &self.kb, "kb"),
             ] {
-                if let Some(v) = v {
-                    *field = f64_arg(v, name)?;
-                }
+                *field = opt_f64_arg(v, name)?.unwrap_or(*field);
             }
         }
-        if let Some(v) = &self.law {
-            spec.law = Wrap::arg(v, "law")?;
-        }
-        let controller: Option<ControllerKind> = self
-            .controller
-            .as_ref()
-            .map(|v| Wrap::arg(v, "controller"))
+        spec.law = Wrap::opt(&self.law, "law")?.unwrap_or(spec.law);
+        let controller: Option<ControllerKind> = Wrap::opt(&self.controller, "controller")?;
+        let pid_gains = self.pid_gains.as_ref();
+        let pid_gains = pid_gains
+            .map(|v| pid_gains_arg(v, "pid_gains"))
             .transpose()?;
-        let pid_gains = match &self.pid_gains {
-            Some(v) => {
-                let [kp, ki, kd] = reals(v, "pid_gains", "a tuple (kp, ki, kd) of real numbers")?;
-                (kp, ki, kd)
-            }
-            None => DEFAULT_PID_GAINS,
-        };
-        let reference: Option<ReferenceName> = self
-            .reference
-            .as_ref()
-            .map(|v| Wrap::arg(v, "reference"))
-            .transpose()?;
-        let speed = self
-            .speed
-            .as_ref()
-            .map(|v| f64_arg(v, "speed"))
-            .transpose()?;
+        let reference: Option<ReferenceName> = Wrap::opt(&self.reference, "reference")?;
+        let speed = opt_f64_arg(&self.speed, "speed")?;
         if let Some(v) = &self.waypoints {
             let n = v
                 .len()
@@ -240,59 +160,50 @@ impl<'py> FlightKwargs<'py> {
             let n = usize::try_from(n).map_err(|_| out_of_range())?;
             spec.course.waypoints = Waypoints::Paper(n);
         }
-        if let Some(v) = &self.hover_time {
-            spec.course.hover_time = f64_arg(v, "hover_time")?;
-        }
-        if let Some(v) = &self.altitude {
-            spec.course.altitude = Some(f64_arg(v, "altitude")?);
-        }
-        if let Some(v) = &self.estimator {
-            spec.disturbance.estimator = Wrap::arg(v, "estimator")?;
-        }
-        if let Some(v) = &self.integral_limit {
-            spec.options.integral_limit = Some(f64_arg(v, "integral_limit")?);
-        }
-        if let Some(v) = &self.derivative_filter {
-            spec.options.derivative_filter = Some(f64_arg(v, "derivative_filter")?);
-        }
-        if let Some(v) = &self.physics_dt {
-            spec.config.physics_dt = f64_arg(v, "physics_dt")?;
-        }
-        if let Some(v) = &self.control_dt {
-            spec.config.control_dt = f64_arg(v, "control_dt")?;
-        }
-        let vehicle = self
-            .vehicle
-            .as_ref()
+        let course = &mut spec.course;
+        course.hover_time =
+            opt_f64_arg(&self.hover_time, "hover_time")?.unwrap_or(course.hover_time);
+        course.altitude = opt_f64_arg(&self.altitude, "altitude")?.or(course.altitude);
+        let d = &mut spec.disturbance;
+        d.estimator = Wrap::opt(&self.estimator, "estimator")?.unwrap_or(d.estimator);
+        let o = &mut spec.options;
+        let integral_limit = opt_f64_arg(&self.integral_limit, "integral_limit")?;
+        let derivative_filter = opt_f64_arg(&self.derivative_filter, "derivative_filter")?;
+        o.integral_limit = integral_limit.or(o.integral_limit);
+        o.derivative_filter = derivative_filter.or(o.derivative_filter);
+        let c = &spec.config;
+        let physics_dt = opt_f64_arg(&self.physics_dt, "physics_dt")?.unwrap_or(c.physics_dt);
+        let control_dt = opt_f64_arg(&self.control_dt, "control_dt")?.unwrap_or(c.control_dt);
+        let vehicle = self.vehicle.as_ref();
+        let vehicle = vehicle
             .map(|v| convert::dict_arg(v, "vehicle").cloned())
             .transpose()?;
-        let velocity_gains = self
-            .velocity_gains
-            .as_ref()
+        let velocity_gains = self.velocity_gains.as_ref();
+        let velocity_gains = velocity_gains
             .map(|v| convert::dict_arg(v, "velocity_gains").cloned())
             .transpose()?;
-        if let Some(v) = &self.seed {
-            spec.disturbance.seed = int_arg(v, "seed", 0, u64::MAX)?;
-        }
-        if let Some(v) = &self.run {
-            spec.disturbance.run = int_arg(v, "run", 0, crate::sim::disturbance::MAX_RUN)?;
-        }
+        let d = &mut spec.disturbance;
+        d.seed = opt_int_arg(&self.seed, "seed", 0, u64::MAX)?.unwrap_or(d.seed);
+        let max_run = crate::sim::disturbance::MAX_RUN;
+        d.run = opt_int_arg(&self.run, "run", 0, max_run)?.unwrap_or(d.run);
         // the attitude loop runs with the physics and the log at the position-control rate
-        spec.config = SimConfig::with_rates(spec.config.physics_dt, spec.config.control_dt);
+        spec.config = SimConfig::with_rates(physics_dt, control_dt);
         spec.course.kind = spec.course.kind.resolve(reference, speed);
+        let pid_gains = pid_gains.unwrap_or(DEFAULT_PID_GAINS);
         spec.axis = controller.unwrap_or_default().axis(pid_gains);
-        if let Some(d) = vehicle {
+        if let Some(d) = &vehicle {
             // keys the dict leaves out keep this flight's (the paper's, or a study's model)
-            spec.vehicle = convert::params_onto(spec.vehicle.clone(), Some(&d))?;
+            spec.vehicle = convert::params_onto(spec.vehicle.clone(), Some(d))?;
         }
         if let Some(w) = &self.wind {
             let altitude = spec.course.start_altitude();
             spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
-            let stated = vehicle_states(self.vehicle.as_ref(), "rotor_drag")?;
-            if let (Some(d), false) = (
-                crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false),
-                stated,
-            ) {
+            let stated = match &vehicle {
+                Some(d) => d.contains("rotor_drag")?,
+                None => false,
+            };
+            let drag = crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false);
+            if let (Some(d), false) = (drag, stated) {
                 spec.vehicle.rotor_drag = d;
             }
         }
@@ -306,13 +217,6 @@ impl<'py> FlightKwargs<'py> {
             spec.velocity_gains = Some(g);
         }
         Ok(spec)
-    }
-}
-
-fn vehicle_states(vehicle: Option<&Bound<'_, PyAny>>, key: &str) -> PyResult<bool> {
-    match vehicle {
-        Some(v) if !v.is_none() => convert::dict_arg(v, "vehicle")?.contains(key),
-        _ => Ok(false),
     }
 }
 
@@ -337,42 +241,13 @@ fn spec_from(fou: Fou, kw: &FlightKwargs<'_>) -> PyResult<FlightSpec> {
     Ok(spec)
 }
 
-#[derive(IntoPyObject)]
-struct FlightOut {
-    commands: Py<PyAny>,
-    #[pyo3(into_py_with = crate::pyfield::rows3)]
-    reference: Vec<f64>,
-    metrics: MetricsReport,
-    effort: crate::sim::metrics::Effort,
-    alpha1: Option<f64>,
-    alpha2: Option<f64>,
-    kp: f64,
-    kd: f64,
-    ka: f64,
-    kb: f64,
-    law: &'static str,
-}
-
+/// A flight's log and its report as one dict, the log's velocity commands also under the
+/// name `commands`.
 fn flight_dict<'py>(py: Python<'py>, f: Flight, spec: &FlightSpec) -> PyResult<Bound<'py, PyDict>> {
-    let flight_time = f.log.t.last().copied().unwrap_or(0.0);
-    let metrics = MetricsReport::new(&f.metrics, flight_time);
-    let d = log_to_dict(py, f.log)?;
-    let g = spec.gains;
-    let out = FlightOut {
-        commands: d.as_any().get_item("desired_velocity")?.unbind(),
-        reference: f.reference,
-        metrics,
-        effort: f.effort,
-        // a system's sets carry their own FOU
-        alpha1: spec.system.is_none().then(|| spec.fou.alpha1()),
-        alpha2: spec.system.is_none().then(|| spec.fou.alpha2()),
-        kp: g.kp,
-        kd: g.kd,
-        ka: g.ka,
-        kb: g.kb,
-        law: spec.law.name(),
-    };
-    d.update(out.into_pyobject(py)?.as_mapping())?;
+    let (log, report) = FlightReport::new(f, spec);
+    let d = log.into_pyobject(py)?;
+    d.set_item("commands", d.as_any().get_item("desired_velocity")?)?;
+    d.update(report.into_pyobject(py)?.as_mapping())?;
     Ok(d)
 }
 
@@ -385,35 +260,10 @@ flight_function! {
     ) signature (alpha1=None, alpha2=None, *, system=None,) flight kw -> PyResult<Bound<'py, PyDict>> {
         let spec = match system.filter(|s| !s.is_none()) {
             Some(s) => {
-                for (v, name) in [(alpha1, "alpha1"), (alpha2, "alpha2")] {
-                    if let Some(v) = v.filter(|v| !v.is_none()) {
-                        return Err(crate::error::ParamError::formatted(
-                            name,
-                            super::errors::repr(v),
-                            crate::error::Expected::Custom(
-                                "has no meaning with system= (its sets carry their own FOU): \
-                                 leave it out"
-                                    .into(),
-                            ),
-                        )
-                        .into());
-                    }
-                }
+                let why = "has no meaning with system= (its sets carry their own FOU): leave it out";
+                super::errors::refuse_alphas([alpha1, alpha2], why)?;
                 let system = super::fls::system_arg(s, "")?;
-                let mut spec = spec_from(Fou::type1(), &kw)?;
-                if spec.law != crate::control::Law::Paper {
-                    return Err(crate::error::ParamError::formatted(
-                        "law",
-                        format!("{:?}", spec.law.name()),
-                        crate::error::Expected::Custom(
-                            "chooses Table I's map, which a system replaces: leave it out".into(),
-                        ),
-                    )
-                    .into());
-                }
-                spec.system = Some(system);
-                spec.validate()?;
-                spec
+                spec_from(Fou::type1(), &kw)?.with_system(system)?
             }
             None => {
                 let (Some(alpha1), Some(alpha2)) = (alpha1, alpha2) else {
@@ -450,24 +300,17 @@ fn reproduce_impl<'py>(
     let flights = interruptible(py, |c| {
         study::reproduce_until(&spec, parallel, &|| c.is_cancelled())
     })??;
-    let summaries = [0, 1, 2].map(|i| study::Summary::from(&flights[i].flight.metrics));
-    let relative = study::relative_errors(&summaries);
-    let table = Named(
-        flights
-            .iter()
-            .enumerate()
-            .map(|(i, pf)| (pf.setting.name, Table2Row::new(pf, i, &relative)))
-            .collect(),
-    )
-    .into_pyobject(py)?;
+    let three = <&[_; 3]>::try_from(flights.as_slice())
+        .map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("reproduce: not PS-1..3"))?;
+    let table = study::table2(three).into_pyobject(py)?;
     if !return_flights {
         return Ok(table.into_any());
     }
-    let all = PyDict::new(py);
-    for pf in flights {
-        all.set_item(pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)?;
-    }
-    Ok((table, all).into_pyobject(py)?.into_any())
+    let all = flights
+        .into_iter()
+        .map(|pf| Ok((pf.setting.name, flight_dict(py, pf.flight, &pf.spec)?)))
+        .collect::<PyResult<_>>()?;
+    Ok((table, Named(all)).into_pyobject(py)?.into_any())
 }
 
 /// The values of one gain for `sweep`: a number or a list of numbers; default its value in
@@ -549,13 +392,8 @@ pub fn _sweep_result<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (base, grid) = sweep_setup(&FlightKwargs::from_dict(kwargs, "sweep")?)?;
-    let mut rows = Vec::new();
-    for r in &records {
-        let bytes = r.as_bytes();
-        rows.extend(
-            SweepRowReport::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?,
-        );
-    }
+    let rows = convert::records(&records, "records", SweepRowReport::from_bytes)?;
+    let rows: Vec<_> = rows.into_iter().flatten().collect();
     if rows.len() != grid.len() {
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
             "invalid rows: {} rows for {} gain sets",
@@ -585,25 +423,28 @@ const CALIBRATE_KEYS: [&str; 14] = [
     "velocity_gains",
 ];
 
+keywords! {
+    /// The keywords of `calibrate` as given but for `parallel`: its own, the searched ranges
+    /// ([`RANGE_KEYS`]) and the flight's of [`CALIBRATE_KEYS`].
+    CalibrateKwargs {
+        budget, seed, chains, robustness_samples, settle_penalty, claim_penalty, references,
+        metrics, scales, kp, kd, ka, kb, speed, waypoints, n_waypoints, hover_time,
+        integral_limit, derivative_filter, physics_dt, control_dt, vehicle, velocity_gains,
+    }
+}
+
+/// The searched ranges of `calibrate`.
+const RANGE_KEYS: [&str; 5] = ["kp", "kd", "ka", "kb", "speed"];
+
 fn range_arg(v: &Bound<'_, PyAny>, name: &str) -> PyResult<(f64, f64)> {
-    let [lo, hi] = reals(v, name, "a tuple (lo, hi) of real numbers")?;
+    let [lo, hi] = convert::reals(v, name, "a tuple (lo, hi) of real numbers")?;
     Ok((lo, hi))
 }
 
 /// The spec, the searched space and the options of a `calibrate` call.
-#[allow(clippy::too_many_arguments)]
 fn calibrate_setup(
-    budget: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    chains: Option<&Bound<'_, PyAny>>,
-    robustness_samples: Option<&Bound<'_, PyAny>>,
-    settle_penalty: Option<&Bound<'_, PyAny>>,
-    claim_penalty: Option<&Bound<'_, PyAny>>,
-    references: Option<&Bound<'_, PyAny>>,
-    metrics: Option<&Bound<'_, PyAny>>,
-    scales: Option<&Bound<'_, PyAny>>,
+    kw: &CalibrateKwargs<'_>,
     parallel: bool,
-    search: &SearchKwargs<'_>,
 ) -> PyResult<(
     FlightSpec,
     study::CalibrationSpace,
@@ -614,24 +455,23 @@ fn calibrate_setup(
         ..Default::default()
     };
     let max = study::MAX_BUDGET as u64;
-    if let Some(v) = budget.filter(|v| !v.is_none()) {
-        options.budget = int_arg(v, "budget", 1, max)? as usize;
+    if let Some(n) = opt_int_arg(&kw.budget, "budget", 1, max)? {
+        options.budget = n as usize;
     }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
+    options.seed = opt_int_arg(&kw.seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
+    if let Some(n) = opt_int_arg(&kw.chains, "chains", 1, 64)? {
+        options.chains = n as usize;
     }
-    if let Some(v) = chains.filter(|v| !v.is_none()) {
-        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    if let Some(n) = opt_int_arg(&kw.robustness_samples, "robustness_samples", 0, max)? {
+        options.robustness_samples = n as usize;
     }
-    if let Some(v) = robustness_samples.filter(|v| !v.is_none()) {
-        options.robustness_samples = int_arg(v, "robustness_samples", 0, max)? as usize;
-    }
-    f64_args!(?settle_penalty, ?claim_penalty);
+    let settle_penalty = opt_f64_arg(&kw.settle_penalty, "settle_penalty")?;
+    let claim_penalty = opt_f64_arg(&kw.claim_penalty, "claim_penalty")?;
     options.settle_penalty = settle_penalty.unwrap_or(options.settle_penalty);
     options.claim_penalty = claim_penalty.unwrap_or(options.claim_penalty);
     options.validate()?;
     let mut space = study::CalibrationSpace::default();
-    if let Some(v) = scales.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.scales {
         let name: String = v
             .extract()
             .map_err(|_| type_error("scales", v, "\"searched\" or \"normalised\""))?;
@@ -642,7 +482,7 @@ fn calibrate_setup(
             space = study::CalibrationSpace::normalised();
         }
     }
-    if let Some(v) = references.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.references {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("references", v, "a list of \"step\" / \"line\""))?;
@@ -654,7 +494,7 @@ fn calibrate_setup(
             })
             .collect::<PyResult<_>>()?;
     }
-    if let Some(v) = metrics.filter(|v| !v.is_none()) {
+    if let Some(v) = &kw.metrics {
         let names: Vec<String> = v
             .extract()
             .map_err(|_| type_error("metrics", v, "a list of names of it2fpid.METRIC_CHOICES"))?;
@@ -673,86 +513,34 @@ fn calibrate_setup(
             })
             .collect::<PyResult<_>>()?;
     }
-    for ((range, v), name) in [
-        &mut space.kp,
-        &mut space.kd,
-        &mut space.ka,
-        &mut space.kb,
-        &mut space.speed,
-    ]
-    .into_iter()
-    .zip(&search.ranges)
-    .zip(RANGE_KEYS)
-    {
+    let ranges = [
+        (&mut space.kp, &kw.kp),
+        (&mut space.kd, &kw.kd),
+        (&mut space.ka, &kw.ka),
+        (&mut space.kb, &kw.kb),
+        (&mut space.speed, &kw.speed),
+    ];
+    for ((range, v), name) in ranges.into_iter().zip(RANGE_KEYS) {
         if let Some(v) = v {
             *range = range_arg(v, name)?;
         }
     }
     space.validate()?;
-    let base = search.flight.apply(FlightSpec::default(), false)?;
+    let flight = FlightKwargs {
+        waypoints: kw.waypoints.clone(),
+        n_waypoints: kw.n_waypoints.clone(),
+        hover_time: kw.hover_time.clone(),
+        integral_limit: kw.integral_limit.clone(),
+        derivative_filter: kw.derivative_filter.clone(),
+        physics_dt: kw.physics_dt.clone(),
+        control_dt: kw.control_dt.clone(),
+        vehicle: kw.vehicle.clone(),
+        velocity_gains: kw.velocity_gains.clone(),
+        ..Default::default()
+    };
+    let base = flight.apply(FlightSpec::default(), false)?;
     base.validate()?;
     Ok((base, space, options))
-}
-
-/// The searched ranges of `calibrate`, in the order of [`SearchKwargs::ranges`].
-const RANGE_KEYS: [&str; 5] = ["kp", "kd", "ka", "kb", "speed"];
-
-/// The keyword arguments of `calibrate` besides its own, as given: the searched ranges and
-/// the parts of the flight that are not searched.
-#[derive(Default)]
-struct SearchKwargs<'py> {
-    /// `kp`, `kd`, `ka`, `kb`, `speed`: each a tuple (lo, hi).
-    ranges: [Option<Bound<'py, PyAny>>; 5],
-    /// The flight's keywords of [`CALIBRATE_KEYS`].
-    flight: FlightKwargs<'py>,
-}
-
-impl<'py> SearchKwargs<'py> {
-    /// From a dict of [`CALIBRATE_KEYS`] (`None` values keep the default).
-    fn from_dict(kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
-        let mut out = Self::default();
-        for (k, v) in kwargs.into_iter().flat_map(|kw| kw.iter()) {
-            let key: String = k.extract()?;
-            if let Some(i) = RANGE_KEYS.iter().position(|r| *r == key) {
-                out.ranges[i] = Some(v).filter(|v| !v.is_none());
-            } else if !(CALIBRATE_KEYS.contains(&key.as_str()) && out.flight.set(&key, v)) {
-                return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
-            }
-        }
-        Ok(out)
-    }
-}
-
-fn calibration_dict<'py>(
-    py: Python<'py>,
-    c: &study::Calibration,
-    options: &study::CalibrationOptions,
-) -> PyResult<Bound<'py, PyDict>> {
-    let best = MatchReport::new(&study::Alternative {
-        setup: c.setup.clone(),
-        objective: c.objective,
-        table: c.table,
-        relative_error: c.relative_error,
-        claims: c.claims,
-    });
-    CalibrationReport {
-        setup: best.setup,
-        objective: best.objective,
-        table: best.table,
-        relative_error: best.relative_error,
-        claims: best.claims,
-        evaluations: c.evaluations,
-        budget: options.budget,
-        seed: options.seed,
-        robustness: c.robustness.iter().map(RobustnessReport::from).collect(),
-        alternatives: Named(
-            c.alternatives
-                .iter()
-                .map(|(label, a)| (*label, a.as_ref().map(MatchReport::new)))
-                .collect(),
-        ),
-    }
-    .into_pyobject(py)
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/calibrate.txt"))]
@@ -767,15 +555,15 @@ fn calibration_dict<'py>(
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    robustness_samples: Option<&Bound<'py, PyAny>>,
-    settle_penalty: Option<&Bound<'py, PyAny>>,
-    claim_penalty: Option<&Bound<'py, PyAny>>,
-    references: Option<&Bound<'py, PyAny>>,
-    metrics: Option<&Bound<'py, PyAny>>,
-    scales: Option<&Bound<'py, PyAny>>,
+    budget: Option<Bound<'py, PyAny>>,
+    seed: Option<Bound<'py, PyAny>>,
+    chains: Option<Bound<'py, PyAny>>,
+    robustness_samples: Option<Bound<'py, PyAny>>,
+    settle_penalty: Option<Bound<'py, PyAny>>,
+    claim_penalty: Option<Bound<'py, PyAny>>,
+    references: Option<Bound<'py, PyAny>>,
+    metrics: Option<Bound<'py, PyAny>>,
+    scales: Option<Bound<'py, PyAny>>,
     parallel: bool,
     kp: Option<Bound<'py, PyAny>>,
     kd: Option<Bound<'py, PyAny>>,
@@ -797,22 +585,7 @@ pub fn calibrate<'py>(
         let key: String = key.extract()?;
         return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
     }
-    let search = SearchKwargs {
-        ranges: [kp, kd, ka, kb, speed],
-        flight: FlightKwargs {
-            waypoints,
-            n_waypoints,
-            hover_time,
-            integral_limit,
-            derivative_filter,
-            physics_dt,
-            control_dt,
-            vehicle,
-            velocity_gains,
-            ..Default::default()
-        },
-    };
-    let (base, space, options) = calibrate_setup(
+    let kw = CalibrateKwargs {
         budget,
         seed,
         chains,
@@ -822,13 +595,26 @@ pub fn calibrate<'py>(
         references,
         metrics,
         scales,
-        parallel,
-        &search,
-    )?;
+        kp,
+        kd,
+        ka,
+        kb,
+        speed,
+        waypoints,
+        n_waypoints,
+        hover_time,
+        integral_limit,
+        derivative_filter,
+        physics_dt,
+        control_dt,
+        vehicle,
+        velocity_gains,
+    };
+    let (base, space, options) = calibrate_setup(&kw, parallel)?;
     let c = interruptible(py, |cancel| {
         study::calibrate(&base, &space, &options, cancel)
     })??;
-    calibration_dict(py, &c, &options)
+    CalibrationReport::new(&c, &options).into_pyobject(py)
 }
 
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
@@ -871,20 +657,6 @@ fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult
     Ok([one(0)?, one(1)?, one(2)?])
 }
 
-/// The keywords of `calibrate` itself (the others are the flight's and the space's).
-const CALIBRATE_OWN: [&str; 10] = [
-    "budget",
-    "seed",
-    "chains",
-    "robustness_samples",
-    "settle_penalty",
-    "claim_penalty",
-    "references",
-    "metrics",
-    "scales",
-    "parallel",
-];
-
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_calibrate_phase.txt"))]
 #[pyfunction]
 #[pyo3(signature = (phase, data, **kwargs))]
@@ -894,36 +666,17 @@ pub fn _calibrate_phase<'py>(
     data: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let own = PyDict::new(py);
-    let rest = PyDict::new(py);
-    if let Some(kw) = kwargs {
-        for (k, v) in kw.iter() {
-            let key: String = k.extract()?;
-            if CALIBRATE_OWN.contains(&key.as_str()) {
-                own.set_item(k, v)?;
-            } else {
-                rest.set_item(k, v)?;
-            }
+    let mut kw = CalibrateKwargs::default();
+    let mut parallel = true;
+    for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        if key == "parallel" {
+            parallel = v.is_truthy()?;
+        } else if !kw.set(&key, v) {
+            return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
         }
     }
-    let g = |k: &str| own.get_item(k).ok().flatten();
-    let parallel = match g("parallel") {
-        Some(v) => v.is_truthy()?,
-        None => true,
-    };
-    let (base, space, options) = calibrate_setup(
-        g("budget").as_ref(),
-        g("seed").as_ref(),
-        g("chains").as_ref(),
-        g("robustness_samples").as_ref(),
-        g("settle_penalty").as_ref(),
-        g("claim_penalty").as_ref(),
-        g("references").as_ref(),
-        g("metrics").as_ref(),
-        g("scales").as_ref(),
-        parallel,
-        &SearchKwargs::from_dict(Some(&rest))?,
-    )?;
+    let (base, space, options) = calibrate_setup(&kw, parallel)?;
     match phase {
         "size" => Ok((study::random_points(&options), options.chains)
             .into_pyobject(py)?
@@ -982,7 +735,9 @@ pub fn _calibrate_phase<'py>(
             let c = interruptible(py, |cancel| {
                 study::calibrate_finish(&base, &space, &options, &random, &chains, cancel)
             })??;
-            Ok(calibration_dict(py, &c, &options)?.into_any())
+            Ok(CalibrationReport::new(&c, &options)
+                .into_pyobject(py)?
+                .into_any())
         }
         other => Err(pyo3::exceptions::PyValueError::new_err(format!(
             "unknown phase {other:?}"

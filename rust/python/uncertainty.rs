@@ -6,37 +6,41 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
-use super::convert::{f64_arg, f64_args, int_arg};
-use super::disturbance::{dict_fields, name_of, noise_from, wind_from};
+use super::convert::keywords;
+use super::convert::{self, int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
+use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
-use super::metrics::{metrics_dict, reals};
 use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{
-    self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, CONTENDER_NAMES,
+    self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, TuneReport,
+    CONTENDER_NAMES,
 };
 
-dict_fields! {
+keywords! {
     /// A controller setting as a dict (`controllers=` items, `controller=` of `tune`).
     SettingDict { name, controller, alpha, kp, kd, ka, kb, pid_gains, system }
 }
 
-/// A controller setting: a name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`, read
-/// into the core's [`ControllerSpec`] (which fills the defaults: `base`'s gains, ...).
-pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyResult<Contender> {
-    let what = format!("controllers[{k}]");
+/// The controller setting `what` (`controllers[k]`, or the single `controller` of `tune`): a
+/// name of [`CONTENDER_NAMES`] or a dict of `SettingDict::KEYS`, read into the core's
+/// [`ControllerSpec`] (which fills the defaults: `base`'s gains, ...).
+pub fn contender_from(
+    v: &Bound<'_, PyAny>,
+    what: &str,
+    k: usize,
+    base: &FlightSpec,
+) -> PyResult<Contender> {
     if v.is_instance_of::<PyString>() {
-        return Ok(Contender::named(&name_of(v, &what)?, base)?);
+        return Ok(Contender::named(&name_of(v, what)?, base)?);
     }
-    let d = SettingDict::read(v, &what)?;
+    let d = SettingDict::read(v, what)?;
     let field = |key: &str| format!("{what}.{key}");
     let str_of = |v: &Option<Bound<'_, PyAny>>, key: &str| {
         v.as_ref().map(|v| name_of(v, &field(key))).transpose()
     };
-    let f64_of = |v: &Option<Bound<'_, PyAny>>, key: &str| {
-        v.as_ref().map(|v| f64_arg(v, &field(key))).transpose()
-    };
+    let f64_of = |v: &Option<Bound<'_, PyAny>>, key: &str| opt_f64_arg(v, &field(key));
     let spec = ControllerSpec {
         name: str_of(&d.name, "name")?,
         controller: str_of(&d.controller, "controller")?,
@@ -48,14 +52,7 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
         pid_gains: d
             .pid_gains
             .as_ref()
-            .map(|v| {
-                let [a, b, c] = reals::<3>(
-                    v,
-                    &field("pid_gains"),
-                    "a tuple (kp, ki, kd) of real numbers",
-                )?;
-                PyResult::Ok((a, b, c))
-            })
+            .map(|v| pid_gains_arg(v, &field("pid_gains")))
             .transpose()?,
         system: d
             .system
@@ -63,7 +60,7 @@ pub fn contender_from(v: &Bound<'_, PyAny>, k: usize, base: &FlightSpec) -> PyRe
             .map(|v| super::fls::system_arg(v, &format!("{what}.")))
             .transpose()?,
     };
-    Ok(spec.contender(&what, k, base)?)
+    Ok(spec.contender(what, k, base)?)
 }
 
 type Flight<'a> = dyn Fn(FlightSpec) -> PyResult<FlightSpec> + 'a;
@@ -126,14 +123,9 @@ fn mc_setup(
     seed: Option<&Bound<'_, PyAny>>,
     flight: &Flight<'_>,
 ) -> PyResult<McSetup> {
-    let n_runs = match n_runs.filter(|v| !v.is_none()) {
-        None => MonteCarlo::DEFAULT_RUNS,
-        Some(v) => int_arg(v, "n_runs", 1, study::MAX_FLIGHTS as u64)?,
-    };
-    let seed = match seed.filter(|v| !v.is_none()) {
-        None => 0,
-        Some(v) => int_arg(v, "seed", 0, u64::MAX)?,
-    };
+    let n_runs = opt_int_arg(n_runs, "n_runs", 1, study::MAX_FLIGHTS as u64)?;
+    let n_runs = n_runs.unwrap_or(MonteCarlo::DEFAULT_RUNS);
+    let seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0);
     let spec = study_spec(flight, wind, noise, seed)?;
     let contenders: Vec<Contender> = match controllers.filter(|v| !v.is_none()) {
         None => CONTENDER_NAMES
@@ -151,7 +143,7 @@ fn mc_setup(
             items
                 .iter()
                 .enumerate()
-                .map(|(k, item)| contender_from(item, k, &spec))
+                .map(|(k, item)| contender_from(item, &format!("controllers[{k}]"), k, &spec))
                 .collect::<PyResult<_>>()?
         }
     };
@@ -234,11 +226,8 @@ pub fn _montecarlo_result<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let flight = phase_flight(kwargs, "montecarlo")?;
     let s = mc_setup(controllers, n_runs, wind, noise, seed, &flight)?;
-    let mut runs = Vec::new();
-    for r in &records {
-        let bytes = r.as_bytes();
-        runs.extend(study::Run::from_bytes(bytes).map_err(|e| e.named("records", bytes.len()))?);
-    }
+    let runs = convert::records(&records, "records", study::Run::from_bytes)?;
+    let runs = runs.into_iter().flatten().collect();
     let mc = interruptible(py, |c| {
         MonteCarlo::from_runs(&s.spec, &s.contenders, s.n_runs, runs, c)
     })??;
@@ -254,47 +243,36 @@ struct TuneSetup {
     free_alpha: bool,
 }
 
-#[allow(clippy::too_many_arguments)]
+keywords! {
+    /// The keywords of `tune` and its phases as given, but for `free_alpha` and `parallel`.
+    TuneKwargs { controller, budget, seed, overshoot_weight, chains, optimiser, wind, noise }
+}
+
 fn tune_setup(
-    py: Python<'_>,
-    controller: Option<&Bound<'_, PyAny>>,
+    kw: &TuneKwargs<'_>,
     free_alpha: bool,
-    budget: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    overshoot_weight: Option<&Bound<'_, PyAny>>,
-    chains: Option<&Bound<'_, PyAny>>,
-    optimiser: Option<&Bound<'_, PyAny>>,
     parallel: bool,
-    wind: Option<&Bound<'_, PyAny>>,
-    noise: Option<&Bound<'_, PyAny>>,
     flight: &Flight<'_>,
 ) -> PyResult<TuneSetup> {
     let mut options = TuneOptions {
         parallel,
         ..TuneOptions::default()
     };
-    if let Some(v) = optimiser.filter(|v| !v.is_none()) {
-        options.optimiser = Wrap::arg(v, "optimiser")?;
+    options.optimiser = Wrap::opt(&kw.optimiser, "optimiser")?.unwrap_or(options.optimiser);
+    if let Some(n) = opt_int_arg(&kw.chains, "chains", 1, 64)? {
+        options.chains = n as usize;
     }
-    if let Some(v) = chains.filter(|v| !v.is_none()) {
-        options.chains = int_arg(v, "chains", 1, 64)? as usize;
+    if let Some(n) = opt_int_arg(&kw.budget, "budget", 1, study::MAX_TUNE_BUDGET as u64)? {
+        options.budget = n as usize;
     }
-    if let Some(v) = budget.filter(|v| !v.is_none()) {
-        options.budget = int_arg(v, "budget", 1, study::MAX_TUNE_BUDGET as u64)? as usize;
-    }
-    if let Some(v) = seed.filter(|v| !v.is_none()) {
-        options.seed = int_arg(v, "seed", 0, u64::MAX)?;
-    }
-    f64_args!(?overshoot_weight);
-    if let Some(w) = overshoot_weight {
-        options.overshoot_weight = w;
-    }
+    options.seed = opt_int_arg(&kw.seed, "seed", 0, u64::MAX)?.unwrap_or(options.seed);
+    let weight = opt_f64_arg(&kw.overshoot_weight, "overshoot_weight")?;
+    options.overshoot_weight = weight.unwrap_or(options.overshoot_weight);
     options.validate()?;
-    let spec = study_spec(flight, wind, noise, 0)?;
-    let start = match controller.filter(|v| !v.is_none()) {
+    let spec = study_spec(flight, kw.wind.as_ref(), kw.noise.as_ref(), 0)?;
+    let start = match &kw.controller {
         None => Contender::named("PS-2", &spec)?,
-        Some(v) => contender_from(v, 0, &spec)
-            .map_err(|e| rename(py, e, "controllers[0]", "controller"))?,
+        Some(v) => contender_from(v, "controller", 0, &spec)?,
     };
     let kind = TuneKind::of(&start, free_alpha);
     Ok(TuneSetup {
@@ -306,77 +284,41 @@ fn tune_setup(
     })
 }
 
-/// The result of `tune` (as a dict).
-#[derive(IntoPyObject)]
-pub struct TuneResult<'py> {
-    controller: Bound<'py, PyAny>,
-    cost: f64,
-    initial_cost: f64,
-    evaluations: usize,
-    free_alpha: bool,
-    budget: usize,
-    seed: u64,
-    overshoot_weight: f64,
-    metrics: Bound<'py, PyDict>,
-}
-
-fn tune_result<'py>(py: Python<'py>, s: &TuneSetup, t: study::Tuned) -> PyResult<TuneResult<'py>> {
-    let flight_time = s.spec.course.reference()?.duration();
-    Ok(TuneResult {
-        controller: t.contender.setting().into_pyobject(py)?,
-        cost: t.cost,
-        initial_cost: t.initial_cost,
-        evaluations: t.evaluations,
-        free_alpha: s.free_alpha,
-        budget: s.options.budget,
-        seed: s.options.seed,
-        overshoot_weight: s.options.overshoot_weight,
-        // a plain tuning (no failure cost) returns an error rather than a failed best
-        metrics: match &t.metrics {
-            Some(m) => metrics_dict(py, m, flight_time)?,
-            None => PyDict::new(py),
-        },
-    })
-}
-
 flight_function! {
     study pub fn tune<'py>(
         py: Python<'py>,
-        controller: Option<&Bound<'py, PyAny>>,
+        controller: Option<Bound<'py, PyAny>>,
         free_alpha: bool,
-        budget: Option<&Bound<'py, PyAny>>,
-        seed: Option<&Bound<'py, PyAny>>,
-        overshoot_weight: Option<&Bound<'py, PyAny>>,
-        chains: Option<&Bound<'py, PyAny>>,
-        optimiser: Option<&Bound<'py, PyAny>>,
+        budget: Option<Bound<'py, PyAny>>,
+        seed: Option<Bound<'py, PyAny>>,
+        overshoot_weight: Option<Bound<'py, PyAny>>,
+        chains: Option<Bound<'py, PyAny>>,
+        optimiser: Option<Bound<'py, PyAny>>,
         parallel: bool,
-        wind: Option<&Bound<'py, PyAny>>,
-        noise: Option<&Bound<'py, PyAny>>,
+        wind: Option<Bound<'py, PyAny>>,
+        noise: Option<Bound<'py, PyAny>>,
     ) signature (
         controller=None, *, free_alpha=false, budget=None, seed=None, overshoot_weight=None,
         chains=None, optimiser=None, parallel=true, wind=None, noise=None,
-    ) flight kw, rest rest -> PyResult<TuneResult<'py>> {
+    ) flight kw, rest rest -> PyResult<TuneReport> {
         refuse_study_keys(rest, "tune")?;
         reject_unknown(rest, "tune")?;
-        let s = tune_setup(
-            py,
+        let own = TuneKwargs {
             controller,
-            free_alpha,
             budget,
             seed,
             overshoot_weight,
             chains,
             optimiser,
-            parallel,
             wind,
             noise,
-            &|base| kw.apply(base, false),
-        )?;
+        };
+        let s = tune_setup(&own, free_alpha, parallel, &|base| kw.apply(base, false))?;
         let name = s.start.name.clone();
         let t = interruptible(py, |c| {
             study::tune(&s.spec, s.kind, &s.start, &name, &s.options, c)
         })??;
-        tune_result(py, &s, t)
+        Ok(TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?)
     }
 }
 
@@ -392,33 +334,30 @@ pub fn _tune_phase<'py>(
     py: Python<'py>,
     phase: &str,
     data: &Bound<'py, PyAny>,
-    controller: Option<&Bound<'py, PyAny>>,
+    controller: Option<Bound<'py, PyAny>>,
     free_alpha: bool,
-    budget: Option<&Bound<'py, PyAny>>,
-    seed: Option<&Bound<'py, PyAny>>,
-    overshoot_weight: Option<&Bound<'py, PyAny>>,
-    chains: Option<&Bound<'py, PyAny>>,
-    optimiser: Option<&Bound<'py, PyAny>>,
+    budget: Option<Bound<'py, PyAny>>,
+    seed: Option<Bound<'py, PyAny>>,
+    overshoot_weight: Option<Bound<'py, PyAny>>,
+    chains: Option<Bound<'py, PyAny>>,
+    optimiser: Option<Bound<'py, PyAny>>,
     parallel: bool,
-    wind: Option<&Bound<'py, PyAny>>,
-    noise: Option<&Bound<'py, PyAny>>,
+    wind: Option<Bound<'py, PyAny>>,
+    noise: Option<Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let flight = phase_flight(kwargs, "tune")?;
-    let s = tune_setup(
-        py,
+    let own = TuneKwargs {
         controller,
-        free_alpha,
         budget,
         seed,
         overshoot_weight,
         chains,
         optimiser,
-        parallel,
         wind,
         noise,
-        &flight,
-    )?;
+    };
+    let s = tune_setup(&own, free_alpha, parallel, &flight)?;
     let name = s.start.name.clone();
     match phase {
         "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
@@ -439,13 +378,7 @@ pub fn _tune_phase<'py>(
         }
         "result" => {
             let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
-            let minima: Vec<study::Minimum> = found
-                .iter()
-                .map(|b| {
-                    let bytes = b.as_bytes();
-                    study::Minimum::from_bytes(bytes).map_err(|e| e.named("chains", bytes.len()))
-                })
-                .collect::<Result<_, _>>()?;
+            let minima = convert::records(&found, "chains", study::Minimum::from_bytes)?;
             let t = interruptible(py, |c| {
                 study::tune_finish(
                     std::slice::from_ref(&s.spec),
@@ -457,7 +390,8 @@ pub fn _tune_phase<'py>(
                     c,
                 )
             })??;
-            Ok(tune_result(py, &s, t)?.into_pyobject(py)?.into_any())
+            let report = TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?;
+            Ok(report.into_pyobject(py)?.into_any())
         }
         other => Err(ParamError::formatted(
             "phase",
@@ -465,18 +399,5 @@ pub fn _tune_phase<'py>(
             Expected::OneOf(&["chains", "chain", "result"]),
         )
         .into()),
-    }
-}
-
-/// The same exception with `from` replaced by `to` in its message (the single controller of
-/// `tune` is `controller`, not `controllers[0]`).
-fn rename(py: Python<'_>, e: PyErr, from: &str, to: &str) -> PyErr {
-    let msg = e.value(py).to_string().replace(from, to);
-    if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) {
-        pyo3::exceptions::PyTypeError::new_err(msg)
-    } else if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
-        pyo3::exceptions::PyValueError::new_err(msg)
-    } else {
-        e
     }
 }

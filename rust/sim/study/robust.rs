@@ -14,7 +14,7 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::montecarlo::{Contender, Run};
+use super::montecarlo::{Contender, ControllerSetting, Run};
 use super::spec::{AxisKind, FlightSpec};
 use super::tune::{tune_over, Optimiser, Risk, TuneKind, TuneOptions, Tuned};
 use super::{CALIBRATED, PAPER_SETTINGS};
@@ -271,6 +271,87 @@ pub fn robust_tune(
     tune_over(&scenarios, kind, &start, class.name(), options, cancel)
 }
 
+/// A class tuned on the in-sample realisations ([`robust_tune`]), as reported.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct RobustTuned {
+    /// The class's name.
+    pub class_: &'static str,
+    /// The tuning's seed.
+    pub seed: u64,
+    /// The risk's name ([`Risk::NAMES`]).
+    pub risk: String,
+    /// The tuned controller.
+    pub controller: ControllerSetting,
+    /// Its cost over the realisations, by the risk.
+    pub cost: f64,
+    /// The cost of each realisation's flight.
+    pub costs: Vec<f64>,
+    /// The cost of the class's starting gains.
+    pub initial_cost: f64,
+    /// Flights flown.
+    pub evaluations: usize,
+    /// The best point's coordinates on a bound of the search box.
+    pub on_bound: Vec<&'static str>,
+}
+
+impl RobustTuned {
+    /// The report of `t`, `class` tuned with `seed` by the risk named `risk`.
+    pub fn new(class: Class, seed: u64, risk: &str, t: Tuned) -> Self {
+        RobustTuned {
+            class_: class.name(),
+            seed,
+            risk: risk.to_owned(),
+            controller: t.contender.setting(),
+            cost: t.cost,
+            costs: t.costs,
+            initial_cost: t.initial_cost,
+            evaluations: t.evaluations,
+            on_bound: t.on_bound,
+        }
+    }
+}
+
+/// Flights of several controllers through the same realisations ([`evaluate`]), as reported:
+/// arrays controller-major, `n_controllers * n_realisations` long, a missing statistic NaN.
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct Evaluated {
+    /// The controllers' names.
+    pub names: Vec<String>,
+    /// The stratum of each realisation.
+    pub strata: Vec<usize>,
+    /// Each flight's cost ([`run_cost`]).
+    pub cost: Vec<f64>,
+    /// Whether each flight ended early.
+    pub failed: Vec<bool>,
+    /// Whether each flight hit the ground.
+    pub crashed: Vec<bool>,
+    /// Each flight's command rate.
+    pub command_rate: Vec<f64>,
+    /// Each flight's time at the limits.
+    pub saturated_time: Vec<f64>,
+}
+
+impl Evaluated {
+    /// The report of `runs`, `contenders` flown through realisations of `strata`.
+    pub fn new(contenders: &[Contender], strata: Vec<usize>, runs: &[Run]) -> Self {
+        Evaluated {
+            names: contenders.iter().map(|c| c.name.clone()).collect(),
+            strata,
+            cost: runs.iter().map(run_cost).collect(),
+            failed: runs.iter().map(|r| r.failed.is_some()).collect(),
+            crashed: runs.iter().map(|r| r.crashed).collect(),
+            command_rate: runs
+                .iter()
+                .map(|r| r.command_rate.unwrap_or(f64::NAN))
+                .collect(),
+            saturated_time: runs
+                .iter()
+                .map(|r| r.saturated_time.unwrap_or(f64::NAN))
+                .collect(),
+        }
+    }
+}
+
 /// The cost of a flight of the study from its record.
 pub fn run_cost(run: &Run) -> f64 {
     match (run.failed.is_some(), run.error, run.overshoot) {
@@ -316,15 +397,22 @@ pub fn small_signal_slope(fou: Fou) -> f64 {
     0.5 * (a + 1.0 / a)
 }
 
-/// The linear null of a fuzzy PID on Table I (a contender's [`Contender::system`] is not
-/// read): the PID with its small-signal gains, `P = g (ka kp + kb
-/// kd)`, `I = g kb kp`, `D = g ka kd` ([`small_signal_slope`]), named `"<name> null"`.
-pub fn linear_null(c: &Contender) -> Contender {
-    Contender {
+/// The linear null of a fuzzy PID on Table I: the PID with its small-signal gains, `P = g (ka
+/// kp + kb kd)`, `I = g kb kp`, `D = g ka kd` ([`small_signal_slope`]), named `"<name> null"`.
+/// A PID, or a fuzzy PID on a system (whose small-signal gains are not derived), is refused.
+pub fn linear_null(c: &Contender) -> Result<Contender, ParamError> {
+    if !matches!(c.axis, AxisKind::Fuzzy) || c.system.is_some() {
+        return Err(ParamError::custom(
+            "controller",
+            &c.name,
+            "must be a fuzzy PID on Table I (a system's small-signal gains are not derived)",
+        ));
+    }
+    Ok(Contender {
         name: format!("{} null", c.name),
         axis: linear_null_axis(c.fou, c.gains),
         ..Contender::pid("", 0.0, 0.0, 0.0)
-    }
+    })
 }
 
 /// The PID axis of [`linear_null`] for a fuzzy PID with `fou` and `gains`.
@@ -408,7 +496,7 @@ mod tests {
                 gains,
                 system: None,
             };
-            let AxisKind::Pid { kp, ki, kd } = linear_null(&c).axis else {
+            let AxisKind::Pid { kp, ki, kd } = linear_null(&c).unwrap().axis else {
                 panic!()
             };
             let o = AxisOptions::default();
@@ -426,6 +514,8 @@ mod tests {
                 );
             }
         }
+        let pid = Contender::pid("p", 1.0, 0.0, 0.0);
+        assert_eq!(linear_null(&pid).unwrap_err().name, "controller");
     }
 
     #[test]
