@@ -14,13 +14,12 @@
 //!
 //! Where the answers differ: when no rule fires at a point, MATLAB returns the middle of the
 //! output's range with a warning; here it is [`FlsError::NoRuleFires`].
-use super::read::{quoted_or, rule_line};
-use super::syntax::{error, field, Section};
+use super::syntax::error;
 use super::write::{input_lines, list, mf_value, quote, rule_text, t1_mf, unwritable};
 use super::{identifier, Format};
 use crate::fls::mamdani::{Method, Output};
 use crate::fls::reducers::Reducer;
-use crate::fls::rules::SetRule;
+use crate::fls::rules::{Clause, Connective, SetRule};
 use crate::fls::system::{Input, TNorm};
 use crate::fls::{FlsError, Mamdani};
 
@@ -29,53 +28,23 @@ use crate::fls::{FlsError, Mamdani};
 /// keeps no sample count).
 pub const MATLAB_POINTS: usize = 101;
 
-/// The implication and the aggregation of a Mamdani `[System]`: `ImpMethod` (default
-/// `'min'`) must be the t-norm of `AndMethod`, `AggMethod` (default `'max'`) `'max'`,
-/// `DefuzzMethod` (default `'centroid'`) `'centroid'`.
-pub(super) fn methods(sys: &Section<'_>, t_norm: TNorm) -> Result<(), FlsError> {
-    let and = match t_norm {
-        TNorm::Min => "min",
-        TNorm::Product => "prod",
-    };
-    let (line, imp) = quoted_or(sys, "ImpMethod", "min")?;
-    if imp != and {
-        return Err(error(
-            line,
-            &field("System", "ImpMethod"),
-            format!(
-                "{imp:?} with AndMethod {and:?}: the implication must be the t-norm of \
-                 AndMethod ({and:?}), the only one implemented"
-            ),
-        ));
-    }
-    let (line, agg) = quoted_or(sys, "AggMethod", "max")?;
-    if agg != "max" {
-        return Err(error(
-            line,
-            &field("System", "AggMethod"),
-            format!("{agg:?}: only 'max' is implemented"),
-        ));
-    }
-    let (line, d) = quoted_or(sys, "DefuzzMethod", "centroid")?;
-    if d != "centroid" {
-        return Err(error(
-            line,
-            &field("System", "DefuzzMethod"),
-            format!(
-                "{d:?}: only 'centroid' is implemented (not 'bisector', 'mom', 'lom' or 'som')"
-            ),
-        ));
-    }
-    Ok(())
+/// A rule line read against the inputs: its line, its consequent indices (one per output,
+/// unchecked), its clauses, connective and weight.
+pub(super) struct IndexRule {
+    pub line: usize,
+    pub consequents: Vec<i64>,
+    pub clauses: Vec<Clause>,
+    pub connective: Connective,
+    pub weight: f64,
 }
 
 /// The system of the inputs read, the outputs read (named as in the file: made names of the
-/// rule grammar here) and the rule lines; a fault of a rule line is a file error naming its
-/// line.
+/// rule grammar here) and the rule lines; a fault of a rule's consequents is a file error
+/// naming its line.
 pub(super) fn read(
     inputs: Vec<Input>,
     mut outputs: Vec<Output>,
-    lines: &[(usize, &str)],
+    lines: Vec<IndexRule>,
     t_norm: TNorm,
 ) -> Result<Mamdani, FlsError> {
     let mut taken: Vec<String> = inputs.iter().map(|i| i.name.clone()).collect();
@@ -84,11 +53,10 @@ pub(super) fn read(
         taken.push(o.name.clone());
     }
     let mut rules = Vec::with_capacity(lines.len());
-    for (i, &line) in lines.iter().enumerate() {
-        let (indices, clauses, connective, weight) = rule_line(line, i, &inputs, outputs.len())?;
-        let at = |m: String| error(line.0, &format!("rule {}", i + 1), m);
+    for (i, rule) in lines.into_iter().enumerate() {
+        let at = |m: String| error(rule.line, &format!("rule {}", i + 1), m);
         let mut consequents = Vec::new();
-        for (o, &k) in indices.iter().enumerate() {
+        for (o, &k) in rule.consequents.iter().enumerate() {
             let sets = outputs[o].sets.len();
             if k < 0 {
                 return Err(at(format!(
@@ -115,9 +83,9 @@ pub(super) fn read(
             ));
         }
         rules.push(SetRule {
-            clauses,
-            connective,
-            weight,
+            clauses: rule.clauses,
+            connective: rule.connective,
+            weight: rule.weight,
             consequents,
         });
     }

@@ -17,6 +17,7 @@
 //! * `[OutputN]`: `Name`, `Range` (not used), `NumMFs`, `MFk` lines of type `'constant'` or
 //!   `'linear'`; `.t2fis`'s `CrispInterval` is not used.
 //! * `[Rules]`: one line per rule, the MATLAB index form.
+use super::mamdani::IndexRule;
 use super::syntax::{self, error, field, shown, Document, Section};
 use super::{
     identifier, FileSystem, Format, MAX_GRID_SETS, MAX_INPUTS, MAX_MFS, MAX_OUTPUTS, MAX_RULES,
@@ -95,7 +96,7 @@ pub fn reducer(v: &str) -> Result<Reducer, String> {
 }
 
 /// A quoted value of an entry.
-pub(super) fn quoted(s: &Section<'_>, key: &str) -> Result<(usize, String), FlsError> {
+fn quoted(s: &Section<'_>, key: &str) -> Result<(usize, String), FlsError> {
     let e = s.need(key)?;
     let v = syntax::string(e.value).map_err(|m| error(e.line, &field(s.name, key), m))?;
     Ok((e.line, v))
@@ -201,7 +202,7 @@ fn matlab_mf(kind: &str, p: &[f64], with_height: bool) -> Result<Mf, String> {
 }
 
 /// An input's sets, named for the rule grammar.
-pub(super) fn input(
+fn input(
     s: &Section<'_>,
     format: Format,
     taken_sets: &mut usize,
@@ -467,19 +468,55 @@ fn is_mamdani(sys: &Section<'_>, format: Format) -> Result<bool, FlsError> {
 }
 
 /// A quoted `[System]` entry, `default` when it is left out, with its line.
-pub(super) fn quoted_or(
-    s: &Section<'_>,
-    key: &str,
-    default: &str,
-) -> Result<(usize, String), FlsError> {
+fn quoted_or(s: &Section<'_>, key: &str, default: &str) -> Result<(usize, String), FlsError> {
     match s.get(key) {
         Some(_) => quoted(s, key),
         None => Ok((s.line, default.to_owned())),
     }
 }
 
+/// The implication and the aggregation of a Mamdani `[System]`: `ImpMethod` (default
+/// `'min'`) must be the t-norm of `AndMethod`, `AggMethod` (default `'max'`) `'max'`,
+/// `DefuzzMethod` (default `'centroid'`) `'centroid'`.
+fn mamdani_methods(sys: &Section<'_>, t_norm: TNorm) -> Result<(), FlsError> {
+    let and = match t_norm {
+        TNorm::Min => "min",
+        TNorm::Product => "prod",
+    };
+    let (line, imp) = quoted_or(sys, "ImpMethod", "min")?;
+    if imp != and {
+        return Err(error(
+            line,
+            &field("System", "ImpMethod"),
+            format!(
+                "{imp:?} with AndMethod {and:?}: the implication must be the t-norm of \
+                 AndMethod ({and:?}), the only one implemented"
+            ),
+        ));
+    }
+    let (line, agg) = quoted_or(sys, "AggMethod", "max")?;
+    if agg != "max" {
+        return Err(error(
+            line,
+            &field("System", "AggMethod"),
+            format!("{agg:?}: only 'max' is implemented"),
+        ));
+    }
+    let (line, d) = quoted_or(sys, "DefuzzMethod", "centroid")?;
+    if d != "centroid" {
+        return Err(error(
+            line,
+            &field("System", "DefuzzMethod"),
+            format!(
+                "{d:?}: only 'centroid' is implemented (not 'bisector', 'mom', 'lom' or 'som')"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The `[Rules]` lines, as many as `NumRules` (on line `counted_at`) says.
-pub(super) fn rule_lines<'a>(
+fn rule_lines<'a>(
     doc: &'a Document<'a>,
     n_rules: usize,
     counted_at: usize,
@@ -501,14 +538,13 @@ pub(super) fn rule_lines<'a>(
     Ok(&rules_section.lines)
 }
 
-/// A rule line's index form read against the inputs: its consequent indices (one per output,
-/// `n_out`, unchecked), its clauses, connective and weight.
-pub(super) fn rule_line(
+/// A rule line's index form read against the inputs (`n_out` consequent indices, unchecked).
+fn rule_line(
     (line, text): (usize, &str),
     i: usize,
     inputs: &[Input],
     n_out: usize,
-) -> Result<(Vec<i64>, Vec<Clause>, Connective, f64), FlsError> {
+) -> Result<IndexRule, FlsError> {
     let name = format!("rule {}", i + 1);
     let at = |m: String| error(line, &name, m);
     let r = syntax::rule(text).map_err(at)?;
@@ -558,7 +594,13 @@ pub(super) fn rule_line(
             "every antecedent index is 0: a rule needs a set".to_owned()
         ));
     }
-    Ok((r.consequent, clauses, connective, r.weight))
+    Ok(IndexRule {
+        line,
+        consequents: r.consequent,
+        clauses,
+        connective,
+        weight: r.weight,
+    })
 }
 
 /// The whole system.
@@ -599,7 +641,7 @@ pub fn system(text: &str, format: Format) -> Result<FileSystem, FlsError> {
     let (rules_line, n_rules) = count(sys, "NumRules", 1, MAX_RULES)?;
     let t_norm = t_norm(sys)?;
     if mamdani {
-        super::mamdani::methods(sys, t_norm)?;
+        mamdani_methods(sys, t_norm)?;
     } else if sys.get("DefuzzMethod").is_some() {
         let (line, d) = quoted(sys, "DefuzzMethod")?;
         if d != "wtaver" {
@@ -667,7 +709,11 @@ pub fn system(text: &str, format: Format) -> Result<FileSystem, FlsError> {
                 Ok(Output { name, domain, sets })
             })
             .collect::<Result<Vec<_>, FlsError>>()?;
-        let lines = rule_lines(&doc, n_rules, rules_line)?;
+        let lines = rule_lines(&doc, n_rules, rules_line)?
+            .iter()
+            .enumerate()
+            .map(|(i, &line)| rule_line(line, i, &inputs, n_out))
+            .collect::<Result<Vec<_>, _>>()?;
         let m = super::mamdani::read(inputs, outputs, lines, t_norm).map_err(|e| match e {
             e @ FlsError::File { .. } => e,
             e => error(doc.end, "system", e.to_string()),
@@ -689,7 +735,13 @@ pub fn system(text: &str, format: Format) -> Result<FileSystem, FlsError> {
     let lines = rule_lines(&doc, n_rules, rules_line)?;
     let mut rules = Vec::with_capacity(n_rules);
     for (i, &line) in lines.iter().enumerate() {
-        let (indices, clauses, connective, weight) = rule_line(line, i, &inputs, n_out)?;
+        let IndexRule {
+            consequents: indices,
+            clauses,
+            connective,
+            weight,
+            ..
+        } = rule_line(line, i, &inputs, n_out)?;
         let mut cons = Vec::with_capacity(n_out);
         for (o, &k) in indices.iter().enumerate() {
             let mfs = consequents[o].len();
