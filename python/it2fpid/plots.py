@@ -598,23 +598,28 @@ def _fls_system(system: object) -> fls.TSK | fls.Mamdani:
 def _fls_outputs(system: fls.TSK | fls.Mamdani, outputs: object) -> list[str]:
     """The chosen outputs whose sets are drawn: those of a Mamdani system (all by default)."""
     if not isinstance(system, fls.Mamdani):
-        if outputs is not None and len(outputs) > 0:  # type: ignore[arg-type]
+        if outputs is not None and _names("outputs", outputs, system.outputs, "output"):
             raise ValueError(
                 f"invalid outputs = {outputs!r}: a TSK system's outputs have no sets to draw"
             )
         return []
     if outputs is None:
         return list(system.outputs)
-    if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Sequence):
-        raise TypeError(f"outputs must be a sequence of output names, got {outputs!r}")
-    names = list(outputs)
+    return _names("outputs", outputs, system.outputs, "output")
+
+
+def _names(param: str, value: object, known: tuple[str, ...], what: str) -> list[str]:
+    """``value`` as a list of distinct names among ``known``, each fault named by ``param``."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise TypeError(f"{param} must be a sequence of {what} names, got {value!r}")
+    names = list(value)
     for v in names:
         if not isinstance(v, str):
-            raise TypeError(f"outputs must be a sequence of output names, got {outputs!r}")
-        if v not in system.outputs:
-            raise ValueError(f"invalid outputs = {outputs!r}: {v!r} is not one of {system.outputs}")
+            raise TypeError(f"{param} must be a sequence of {what} names, got {value!r}")
+        if v not in known:
+            raise ValueError(f"invalid {param} = {value!r}: {v!r} is not one of {known}")
     if len(set(names)) != len(names):
-        raise ValueError(f"invalid outputs = {outputs!r}: an output is named twice")
+        raise ValueError(f"invalid {param} = {value!r}: an {what} is named twice")
     return names
 
 
@@ -633,16 +638,7 @@ def _fls_inputs(
     if inputs is None:
         names = list(system.inputs)
         return names if count is None else names[:count]
-    if isinstance(inputs, (str, bytes)) or not isinstance(inputs, Sequence):
-        raise TypeError(f"inputs must be a sequence of input names, got {inputs!r}")
-    names = list(inputs)
-    for v in names:
-        if not isinstance(v, str):
-            raise TypeError(f"inputs must be a sequence of input names, got {inputs!r}")
-        if v not in system.inputs:
-            raise ValueError(f"invalid inputs = {inputs!r}: {v!r} is not one of {system.inputs}")
-    if len(set(names)) != len(names):
-        raise ValueError(f"invalid inputs = {inputs!r}: an input is named twice")
+    names = _names("inputs", inputs, system.inputs, "input")
     if count is not None and len(names) != count:
         raise ValueError(f"invalid inputs = {inputs!r}: must name {count} inputs")
     if not names:

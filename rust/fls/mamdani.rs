@@ -29,7 +29,7 @@ use super::reducers::{reduce_sorted, Reducer};
 use super::rules::{parse_set_rules, render_set_rule, Consequent, Names, Rule, SetRule};
 use super::sets::It2Set;
 use super::system::{
-    each_point, one_point, Input, Outputs, TNorm, Tsk, Workspace as TskWorkspace, POLL,
+    each_point, one_point, push_fired, Input, Outputs, TNorm, Tsk, Workspace as TskWorkspace, POLL,
 };
 use crate::error::{Expected, ParamError, UnknownName};
 use crate::fuzzy::type_reduction::{centre, Firing};
@@ -455,28 +455,13 @@ impl Mamdani {
                         a.1 = a.1.max(imply(fu, mu));
                     }
                 }
-                for (&y, &(lower, upper)) in smp.y.iter().zip(agg.iter()) {
-                    if upper > 0.0 {
-                        left.push(Firing {
-                            lower,
-                            upper,
-                            consequent: y,
-                        });
-                    }
+                for (&y, &f) in smp.y.iter().zip(agg.iter()) {
+                    push_fired(left, f, y);
                 }
                 reduce_sorted(reducer, left, None)?
             }
             Method::CentreOfSets | Method::Height => {
-                let push = |to: &mut Vec<Firing>, r: usize, c: f64| {
-                    let (lower, upper) = fire[r];
-                    if upper > 0.0 {
-                        to.push(Firing {
-                            lower,
-                            upper,
-                            consequent: c,
-                        });
-                    }
-                };
+                let push = |to: &mut Vec<Firing>, r: usize, c: f64| push_fired(to, fire[r], c);
                 for &(r, cl, _) in &smp.by_left {
                     push(left, r, cl);
                 }

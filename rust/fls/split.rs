@@ -116,7 +116,8 @@ mod tests {
         let xs: Vec<f64> = (0..2 * n)
             .map(|i| ((i * 7919) % 1000) as f64 / 250.0 - 2.0)
             .collect();
-        let run = |split: bool| {
+        type Three = (Vec<f64>, Vec<f64>, Vec<f64>);
+        let run = |xs: &[f64], split: bool| -> Result<Three, FlsError> {
             let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             let out = Outputs {
                 y_l: &mut a,
@@ -125,14 +126,14 @@ mod tests {
             };
             let serial: &Serial<'_> = &|x, o, s| t.evaluate_into(x, Reducer::Km, o, s);
             if split {
-                split_points(&xs, 2, 1, out, 1 << 20, &|| false, serial).unwrap();
+                split_points(xs, 2, 1, out, 1 << 20, &|| false, serial)?;
             } else {
-                serial(&xs, out, &|| false).unwrap();
+                serial(xs, out, &|| false)?;
             }
-            (a, b, c)
+            Ok((a, b, c))
         };
         // (on one thread there is nothing to split: the test then checks the serial path)
-        let (s, p) = (run(false), run(true));
+        let (s, p) = (run(&xs, false).unwrap(), run(&xs, true).unwrap());
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&s.0), bits(&p.0));
         assert_eq!(bits(&s.1), bits(&p.1));
@@ -141,14 +142,7 @@ mod tests {
         let mut far = xs.clone();
         far[2 * 70_001] = 1e3;
         far[2 * 70_001 + 1] = 1e3;
-        let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let out = Outputs {
-            y_l: &mut a,
-            y_r: &mut b,
-            y: &mut c,
-        };
-        let serial: &Serial<'_> = &|x, o, s| t.evaluate_into(x, Reducer::Km, o, s);
-        let e = split_points(&far, 2, 1, out, 1 << 20, &|| false, serial).unwrap_err();
+        let e = run(&far, true).unwrap_err();
         assert_eq!(e, FlsError::NoRuleFires { point: 70_001 });
     }
 }

@@ -360,16 +360,7 @@ impl Tsk {
         left.clear();
         right.clear();
         let crisp = self.crisp[o];
-        let push = |to: &mut Vec<Firing>, i: usize, c: f64| {
-            let (lower, upper) = fire[i];
-            if upper > 0.0 {
-                to.push(Firing {
-                    lower,
-                    upper,
-                    consequent: c,
-                });
-            }
-        };
+        let push = |to: &mut Vec<Firing>, i: usize, c: f64| push_fired(to, fire[i], c);
         match &self.sorted[o] {
             Some((by_l, by_r)) => {
                 for &i in by_l {
@@ -458,6 +449,19 @@ impl Tsk {
 /// ([`FlsError::Interrupted`]); a point with a NaN input gives NaN outputs; else `at(x, o)`
 /// gives output `o` of point `x`, called for `o = 0, 1, ..` in turn (so a system works out
 /// what every output shares, its firing, at `o = 0`). An error names its point.
+/// Adds a rule of firing `(lower, upper)` and consequent `consequent` to `to` if it fires at
+/// all: the reducers take the firing rules only.
+#[inline]
+pub(super) fn push_fired(to: &mut Vec<Firing>, (lower, upper): (f64, f64), consequent: f64) {
+    if upper > 0.0 {
+        to.push(Firing {
+            lower,
+            upper,
+            consequent,
+        });
+    }
+}
+
 pub(super) fn each_point(
     xs: &[f64],
     d: usize,

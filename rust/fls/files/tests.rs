@@ -245,7 +245,8 @@ fn read_write_read_keeps_every_bit_and_the_text() {
     assert_eq!(read(text.as_bytes(), Format::T2fis).unwrap().reducer(), bmm);
 }
 
-fn file_error(text: &str, format: Format) -> (usize, String, String) {
+/// The line, field and message of the file error `text` gives (shared with the Mamdani tests).
+pub(super) fn file_error(text: &str, format: Format) -> (usize, String, String) {
     match read(text.as_bytes(), format) {
         Err(FlsError::File {
             line,

@@ -17,14 +17,7 @@ fn mamdani(text: &str) -> Mamdani {
 }
 
 fn file_error(text: &str) -> (usize, String, String) {
-    match read(text.as_bytes(), Format::Fis) {
-        Err(FlsError::File {
-            line,
-            field,
-            message,
-        }) => (line, field, message),
-        other => panic!("expected a file error, got {other:?}"),
-    }
+    super::super::tests::file_error(text, Format::Fis)
 }
 
 fn gauss(x: f64, sigma: f64, c: f64) -> f64 {
@@ -260,14 +253,7 @@ fn what_a_mamdani_file_cannot_mean_here_is_refused_naming_the_line_and_the_field
         }
     }
     // a Mamdani .t2fis is not read
-    let (_, f, message) = match read(TIPPER.as_bytes(), Format::T2fis) {
-        Err(FlsError::File {
-            line,
-            field,
-            message,
-        }) => (line, field, message),
-        other => panic!("{other:?}"),
-    };
+    let (_, f, message) = super::super::tests::file_error(TIPPER, Format::T2fis);
     assert_eq!(f, "[System] Type");
     assert!(message.contains("not supported in .t2fis"), "{message}");
 }
