@@ -5,8 +5,14 @@
 //! sorted by consequent (`reduce_sorted`, the hot path of a TSK system, which sorts once per
 //! point), and `reduce`, the public call that validates, leaves out the rules that do not fire
 //! and sorts. Every reducer's interval is checked against `exact` first.
+//!
+//! A third group, `fls_tsk`, evaluates a whole system over 4,096 points (`Tsk::evaluate_into`):
+//! the `gauss3x3` system of `benches/bench_fls.py` (two inputs, three Gaussian sets of
+//! uncertain sigma each, nine first-order rules, product t-norm) with each reducer.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use it2fpid::fls::reducers::{reduce, reduce_sorted, Reducer};
+use it2fpid::fls::system::Outputs;
+use it2fpid::fls::{Input, It2Set, TNorm, Tsk};
 use it2fpid::fuzzy::type_reduction::Firing;
 use std::hint::black_box;
 
@@ -84,5 +90,66 @@ fn bench(cr: &mut Criterion) {
     g_reduce.finish();
 }
 
-criterion_group!(benches, bench);
+/// `gauss3x3` of `benches/bench_fls.py`.
+fn gauss3x3(reducer: Reducer) -> Tsk {
+    let names = ["N", "Z", "P"];
+    let sets: Vec<(String, It2Set)> = names
+        .iter()
+        .zip([-1.0, 0.0, 1.0])
+        .map(|(n, c)| {
+            let set = It2Set::gauss_uncertain_sigma(c, 0.3, 0.5).unwrap();
+            (n.to_string(), set)
+        })
+        .collect();
+    let input = |name: &str| Input {
+        name: name.into(),
+        sets: sets.clone(),
+    };
+    let mut rules = Vec::new();
+    for (j, b) in names.iter().enumerate() {
+        for (i, a) in names.iter().enumerate() {
+            let k = 3 * j + i;
+            let k0 = 0.1 * (k as f64 - 4.0);
+            let k1 = 0.5 + 0.1 * (k % 3) as f64;
+            let k2 = 0.2 - 0.05 * (k / 3) as f64;
+            rules.push(format!(
+                "if e is {a} and de is {b} then u = {k0} + {k1} e - {k2} de"
+            ));
+        }
+    }
+    let rules: Vec<&str> = rules.iter().map(|s| s.as_str()).collect();
+    Tsk::from_text(
+        vec![input("e"), input("de")],
+        &rules,
+        TNorm::Product,
+        reducer,
+    )
+    .unwrap()
+}
+
+fn bench_tsk(cr: &mut Criterion) {
+    const N: usize = 4096;
+    let mut g = Lcg(7);
+    let xs: Vec<f64> = (0..2 * N).map(|_| 2.0 * g.uniform() - 1.0).collect();
+    let (mut l, mut r, mut y) = (vec![0.0; N], vec![0.0; N], vec![0.0; N]);
+    let mut group = cr.benchmark_group("fls_tsk");
+    group.throughput(Throughput::Elements(N as u64));
+    for (name, red) in REDUCERS {
+        let sys = gauss3x3(red);
+        group.bench_function(BenchmarkId::new("gauss3x3", name), |b| {
+            b.iter(|| {
+                let out = Outputs {
+                    y_l: &mut l,
+                    y_r: &mut r,
+                    y: &mut y,
+                };
+                sys.evaluate_into(black_box(&xs), red, out, &|| false)
+                    .unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_tsk);
 criterion_main!(benches);

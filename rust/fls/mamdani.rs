@@ -25,7 +25,7 @@
 use std::str::FromStr;
 
 use super::error::FlsError;
-use super::reducers::{reduce_sorted, Reducer};
+use super::reducers::{reduce_sorted, reduce_sorted_values, Reducer};
 use super::rules::{parse_set_rules, render_set_rule, Consequent, Names, Rule, SetRule};
 use super::sets::It2Set;
 use super::system::{
@@ -458,7 +458,7 @@ impl Mamdani {
                 for (&y, &f) in smp.y.iter().zip(agg.iter()) {
                     push_fired(left, f, y);
                 }
-                reduce_sorted(reducer, left, None)?
+                reduce_sorted_values(reducer, left, None)?
             }
             Method::CentreOfSets | Method::Height => {
                 let push = |to: &mut Vec<Firing>, r: usize, c: f64| push_fired(to, fire[r], c);
@@ -469,10 +469,10 @@ impl Mamdani {
                     push(right, r, cr);
                 }
                 let crisp = self.method == Method::Height;
-                reduce_sorted(reducer, left, (!crisp).then_some(&mut right[..]))?
+                reduce_sorted_values(reducer, left, (!crisp).then_some(&mut right[..]))?
             }
         };
-        Ok((l.y, r.y, centre(l.y, r.y)))
+        Ok((l, r, centre(l, r)))
     }
 
     /// Output `o` at the point `x` with the system's own reducer, in `ws`
@@ -508,9 +508,9 @@ impl Mamdani {
         let mut ws = self.workspace();
         let (d, m) = (self.inputs().len(), self.outputs.len());
         // a point costs rules x samples: the flag is asked about as often as a TSK asks it
-        each_point(xs, d, m, out, self.poll_every(), stop, |x, o| {
+        each_point(xs, d, m, out, self.poll_every(), stop, |p, _, o| {
             if o == 0 {
-                self.antecedents.firing_into(x, &mut ws.tsk, &mut ws.fire);
+                self.antecedents.firing_at(xs, p, &mut ws.tsk, &mut ws.fire);
             }
             self.reduce_output(o, reducer, &mut ws)
         })

@@ -10,6 +10,7 @@
 //! ([`crate::fuzzy::type_reduction::km_sorted`]), so that [`Tsk`] gives the bits of
 //! [`crate::fuzzy::FuzzySystem`] (tested).
 pub mod error;
+pub mod exp;
 pub mod files;
 pub mod mamdani;
 pub mod reducers;

@@ -342,6 +342,26 @@ pub fn reduce_sorted(
     ))
 }
 
+/// The values of [`reduce_sorted`]'s two ends alone, `(y_l, y_r)`: for `exact` without the
+/// search for the switch points, which an evaluation does not need.
+pub fn reduce_sorted_values(
+    reducer: Reducer,
+    left: &mut [Firing],
+    right: Option<&mut [Firing]>,
+) -> Result<(f64, f64), FlsError> {
+    if reducer != Reducer::Exact {
+        let (l, r) = reduce_sorted(reducer, left, right)?;
+        return Ok((l.y, r.y));
+    }
+    if left.is_empty() {
+        return Err(FlsError::NoRuleFires { point: 0 });
+    }
+    Ok(match right {
+        None => exact(left),
+        Some(r) => (exact(left).0, exact(r).1),
+    })
+}
+
 fn exact(rules: &[Firing]) -> (f64, f64) {
     // non-empty, validated, firing: km_sorted always has a value
     km_sorted(rules).unwrap_or((f64::NAN, f64::NAN))

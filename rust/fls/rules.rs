@@ -61,6 +61,17 @@ impl Consequent {
         self.constant.0 == self.constant.1 && self.linear.iter().all(|&(_, a, b)| a == b)
     }
 
+    /// A crisp consequent's value at `x` ([`Consequent::is_crisp`]): both ends of
+    /// [`Consequent::at`], the same bits.
+    #[inline]
+    pub fn crisp_at(&self, x: &[f64]) -> f64 {
+        let mut y = self.constant.0;
+        for &(j, a, _) in &self.linear {
+            y += a * x[j];
+        }
+        y
+    }
+
     /// `[left, right]` at the point `x`: the smallest and the largest value of the consequent
     /// over its coefficient intervals (`min(a x, b x)` per input, for any sign of `x`).
     #[inline]
@@ -68,13 +79,10 @@ impl Consequent {
         let (mut lo, mut hi) = self.constant;
         for &(j, a, b) in &self.linear {
             let (p, q) = (a * x[j], b * x[j]);
-            if p <= q {
-                lo += p;
-                hi += q;
-            } else {
-                lo += q;
-                hi += p;
-            }
+            // a select, not a branch: the order of `p` and `q` changes from point to point
+            let (s, t) = if p <= q { (p, q) } else { (q, p) };
+            lo += s;
+            hi += t;
         }
         (lo, hi)
     }

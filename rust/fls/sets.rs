@@ -17,6 +17,7 @@
 //!   standard deviation (the wider Gaussian over the narrower).
 use std::fmt;
 
+use super::exp::{exp_fast, exp_nonpositive, needs_libm};
 use crate::error::{Expected, ParamError};
 
 /// A type-1 membership shape, MATLAB's parameters.
@@ -161,10 +162,7 @@ impl Shape {
                     1.0
                 }
             }
-            Shape::Gauss { mean, sigma } => {
-                let z = (x - mean) / sigma;
-                (-0.5 * z * z).exp()
-            }
+            Shape::Gauss { mean, sigma } => exp_nonpositive(gauss_arg(x, mean, sigma)),
             Shape::GBell { a, b, c } => 1.0 / (1.0 + ((x - c) / a).abs().powf(2.0 * b)),
             Shape::Sigmoid { a, c } => 1.0 / (1.0 + (-a * (x - c)).exp()),
         }
@@ -267,6 +265,44 @@ impl Shape {
     }
 }
 
+/// The exponent of `gaussmf`, `-z^2 / 2` with `z = (x - mean) / sigma`.
+#[inline(always)]
+fn gauss_arg(x: f64, mean: f64, sigma: f64) -> f64 {
+    let z = (x - mean) / sigma;
+    -0.5 * z * z
+}
+
+impl Shape {
+    /// [`Shape::eval`] at every `xs[i]` into `out[i]`, the same bits; a Gaussian's loops
+    /// vectorise ([`super::exp`]) unless an argument lies below the fast range.
+    #[inline(always)]
+    pub fn eval_many(&self, xs: &[f64], out: &mut [f64]) {
+        match *self {
+            Shape::Gauss { mean, sigma } => {
+                let mut slow = false;
+                for (o, &x) in out.iter_mut().zip(xs) {
+                    *o = gauss_arg(x, mean, sigma);
+                    slow |= needs_libm(*o);
+                }
+                if slow {
+                    for o in out.iter_mut() {
+                        *o = exp_nonpositive(*o);
+                    }
+                } else {
+                    for o in out.iter_mut() {
+                        *o = exp_fast(*o);
+                    }
+                }
+            }
+            _ => {
+                for (o, &x) in out.iter_mut().zip(xs) {
+                    *o = self.eval(x);
+                }
+            }
+        }
+    }
+}
+
 /// A finite stand-in for an infinite foot: the peak.
 fn fin(x: f64, peak: f64) -> f64 {
     if x.is_finite() {
@@ -352,6 +388,17 @@ impl Mf {
             v
         } else {
             self.height * v
+        }
+    }
+
+    /// [`Mf::eval`] at every `xs[i]` into `out[i]`, the same bits.
+    #[inline(always)]
+    pub fn eval_many(&self, xs: &[f64], out: &mut [f64]) {
+        self.shape.eval_many(xs, out);
+        if self.height != 1.0 {
+            for v in out.iter_mut() {
+                *v *= self.height;
+            }
         }
     }
 }
@@ -564,11 +611,36 @@ impl It2Set {
         self.kind
     }
 
+    /// [`It2Set::eval`] at every `xs[i]` into `(lower[i], upper[i])`, the same bits; a pair
+    /// of MFs is evaluated a whole slice at a time ([`Mf::eval_many`]).
+    #[inline(always)]
+    pub fn eval_many(&self, xs: &[f64], lower: &mut [f64], upper: &mut [f64]) {
+        match self.kind {
+            Kind::Pair { lower: l } => {
+                l.eval_many(xs, lower);
+                self.upper.eval_many(xs, upper);
+                for (l, &u) in lower.iter_mut().zip(upper.iter()) {
+                    *l = l.min(u);
+                }
+            }
+            _ => {
+                for ((&x, l), u) in xs.iter().zip(lower.iter_mut()).zip(upper.iter_mut()) {
+                    (*l, *u) = self.eval(x);
+                }
+            }
+        }
+    }
+
     /// `(lower, upper)` at `x`; NaN gives `(NaN, NaN)`.
     #[inline]
     pub fn eval(&self, x: f64) -> (f64, f64) {
         match self.kind {
-            Kind::Pair { lower } => (lower.eval(x), self.upper.eval(x)),
+            Kind::Pair { lower } => {
+                // a pair is checked lower <= upper when built; the min keeps it so where the
+                // two differ by a rounding (two Gaussians of nearly one sigma)
+                let u = self.upper.eval(x);
+                (lower.eval(x).min(u), u)
+            }
             Kind::Scaled { scale, lag } => {
                 let u = self.upper.eval(x);
                 let (p0, p1) = self.upper.shape.peak();
@@ -589,10 +661,7 @@ impl It2Set {
                 (low.min(u), u)
             }
             Kind::GaussMean { m1, m2, sigma } => {
-                let g = |m: f64| {
-                    let z = (x - m) / sigma;
-                    (-0.5 * z * z).exp()
-                };
+                let g = |m: f64| exp_nonpositive(gauss_arg(x, m, sigma));
                 let u = if x < m1 {
                     g(m1)
                 } else if x > m2 {

@@ -10,11 +10,15 @@
 //!
 //! Evaluation over many points allocates nothing per point: one [`Workspace`] per call holds
 //! the memberships, the firing intervals and the sorted rules. For order-0 consequents the
-//! rules are sorted by consequent once, when the system is built.
+//! rules are sorted by consequent once, when the system is built. Many points go in blocks:
+//! each set's memberships, then each rule's firing, over every point of a block at a time
+//! (loops that vectorise, at the CPU's widest level, [`crate::simd`]), then each point's type
+//! reduction; the operations per point are those of one point alone, so a block gives the
+//! same bits as [`Tsk::output_at`] (tested).
 use std::str::FromStr;
 
 use super::error::FlsError;
-use super::reducers::{reduce_sorted, Reducer};
+use super::reducers::{reduce_sorted_values, Reducer};
 use super::rules::{parse, Connective, Consequent, Names, Rule};
 use super::sets::It2Set;
 use crate::error::{Expected, ParamError, UnknownName};
@@ -62,6 +66,16 @@ pub struct Workspace {
     order: Vec<usize>,
     left: Vec<Firing>,
     right: Vec<Firing>,
+    /// The block whose memberships `lower` and `upper` hold (`usize::MAX`: none yet).
+    block: usize,
+    /// One input's values over a block.
+    column: Vec<f64>,
+    /// Memberships of a block, slot-major: the block's points for slot 0, then for slot 1, ..
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Firing intervals of a block, rule-major.
+    fire_lower: Vec<f64>,
+    fire_upper: Vec<f64>,
 }
 
 /// The three outputs of many points, each `n * n_outputs`, row-major.
@@ -77,6 +91,10 @@ pub struct Outputs<'a> {
 /// Points per poll of the stop flag in [`Tsk::evaluate_into`].
 pub const POLL: usize = 4096;
 
+/// Points whose memberships [`Tsk::evaluate_into`] works out together, one set over all of
+/// them at a time, so that a set's loop vectorises (a Gaussian's exponential most of all).
+const BLOCK: usize = 64;
+
 /// An interval type-2 TSK system.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tsk {
@@ -91,6 +109,10 @@ pub struct Tsk {
     sorted: Vec<Option<(Vec<usize>, Vec<usize>)>>,
     /// Per output: every consequent crisp.
     crisp: Vec<bool>,
+    /// Every rule's clauses in turn, as (membership slot, negated).
+    terms: Vec<(usize, bool)>,
+    /// Per rule: the end of its clauses in `terms`.
+    term_ends: Vec<usize>,
 }
 
 impl Tsk {
@@ -184,10 +206,10 @@ impl Tsk {
             total += input.sets.len();
         }
         let n_out = outputs.len();
-        let crisp = (0..n_out)
+        let crisp: Vec<bool> = (0..n_out)
             .map(|o| rules.iter().all(|r| r.consequents[o].is_crisp()))
             .collect();
-        let sorted = (0..n_out)
+        let sorted: Vec<Option<(Vec<usize>, Vec<usize>)>> = (0..n_out)
             .map(|o| {
                 if rules.iter().any(|r| !r.consequents[o].linear.is_empty()) {
                     return None;
@@ -203,6 +225,18 @@ impl Tsk {
                 Some((by(|c| c.constant.0), by(|c| c.constant.1)))
             })
             .collect();
+        let terms: Vec<(usize, bool)> = rules
+            .iter()
+            .flat_map(|r| r.clauses.iter())
+            .map(|c| (offsets[c.input] + c.set, c.negated))
+            .collect();
+        let term_ends = rules
+            .iter()
+            .scan(0, |end, r| {
+                *end += r.clauses.len();
+                Some(*end)
+            })
+            .collect();
         Ok(Tsk {
             inputs,
             outputs,
@@ -212,6 +246,8 @@ impl Tsk {
             offsets,
             sorted,
             crisp,
+            terms,
+            term_ends,
         })
     }
 
@@ -286,18 +322,26 @@ impl Tsk {
     /// The buffers of one call.
     pub fn workspace(&self) -> Workspace {
         let n = self.rules.len();
+        let slots = self.slots();
         Workspace {
-            mu: vec![
-                (0.0, 0.0);
-                self.offsets.last().copied().unwrap_or(0)
-                    + self.inputs.last().map_or(0, |i| i.sets.len())
-            ],
+            mu: vec![(0.0, 0.0); slots],
             fire: vec![(0.0, 0.0); n],
             cons: vec![(0.0, 0.0); n],
             order: (0..n).collect(),
             left: Vec::with_capacity(n),
             right: Vec::with_capacity(n),
+            block: usize::MAX,
+            column: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+            fire_lower: Vec::new(),
+            fire_upper: Vec::new(),
         }
+    }
+
+    /// The number of sets over all inputs.
+    fn slots(&self) -> usize {
+        self.offsets.last().copied().unwrap_or(0) + self.inputs.last().map_or(0, |i| i.sets.len())
     }
 
     /// The firing interval of every rule at the point `x` (one value per input) into
@@ -309,17 +353,149 @@ impl Tsk {
                 ws.mu[base + k] = set.eval(x[j]);
             }
         }
-        for (r, f) in self.rules.iter().zip(ws.fire.iter_mut()) {
-            let term = |c: &super::rules::Clause| {
-                let (l, u) = ws.mu[self.offsets[c.input] + c.set];
-                if c.negated {
+        self.combine(ws);
+    }
+
+    /// Points per block of [`Tsk::fire_point`]: up to [`BLOCK`], fewer for a large system, so
+    /// that a block's memberships and firing stay within about 64 KiB.
+    fn block_len(&self) -> usize {
+        (4096 / (self.slots() + self.rules.len()).max(1)).clamp(1, BLOCK)
+    }
+
+    /// [`Tsk::fire`] at point `p` of `xs` (points of one value per input, row-major), the
+    /// same bits: the memberships and firing intervals of the block of points around `p`
+    /// ([`Tsk::block_len`]) are worked out at once when `p` is the first of them asked for,
+    /// one set or rule over every point of the block at a time, then read from `ws`.
+    pub(super) fn fire_point(&self, xs: &[f64], p: usize, ws: &mut Workspace) {
+        let d = self.inputs.len();
+        // (no longer than the call: one point, one point's buffers)
+        let n = self.block_len().min(xs.len() / d);
+        let b = p / n;
+        if ws.block != b {
+            let start = b * n;
+            let len = n.min(xs.len() / d - start);
+            ws.column.resize(n, 0.0);
+            ws.lower.resize(self.slots() * n, 0.0);
+            ws.upper.resize(self.slots() * n, 0.0);
+            ws.fire_lower.resize(self.rules.len() * n, 0.0);
+            ws.fire_upper.resize(self.rules.len() * n, 0.0);
+            let points = &xs[start * d..(start + len) * d];
+            crate::simd::selected().run(
+                #[inline(always)]
+                || {
+                    self.block_memberships(points, n, len, ws);
+                    self.block_firing(n, len, ws);
+                },
+            );
+            ws.block = b;
+        }
+        let i = p % n;
+        for (r, f) in ws.fire.iter_mut().enumerate() {
+            *f = (ws.fire_lower[r * n + i], ws.fire_upper[r * n + i]);
+        }
+    }
+
+    /// The memberships of `len` points (`points`, row-major) into `ws.lower` and `ws.upper`,
+    /// `n` per slot.
+    #[inline(always)]
+    fn block_memberships(&self, points: &[f64], n: usize, len: usize, ws: &mut Workspace) {
+        let d = self.inputs.len();
+        for (j, input) in self.inputs.iter().enumerate() {
+            for (c, x) in ws.column.iter_mut().zip(points.iter().skip(j).step_by(d)) {
+                *c = *x;
+            }
+            for (k, (_, set)) in input.sets.iter().enumerate() {
+                let at = (self.offsets[j] + k) * n;
+                set.eval_many(
+                    &ws.column[..len],
+                    &mut ws.lower[at..at + len],
+                    &mut ws.upper[at..at + len],
+                );
+            }
+        }
+    }
+
+    /// [`Tsk::combine`] over `len` points: the memberships in `ws.lower` and `ws.upper`, the
+    /// firing intervals into `ws.fire_lower` and `ws.fire_upper`, `n` per slot or rule; the
+    /// same operations in the same order, so the same bits.
+    #[inline(always)]
+    fn block_firing(&self, n: usize, len: usize, ws: &mut Workspace) {
+        let Workspace {
+            lower,
+            upper,
+            fire_lower,
+            fire_upper,
+            ..
+        } = ws;
+        let mut start = 0;
+        for (i, (r, &end)) in self.rules.iter().zip(&self.term_ends).enumerate() {
+            let terms = &self.terms[start..end];
+            start = end;
+            let fl = &mut fire_lower[i * n..i * n + len];
+            let fu = &mut fire_upper[i * n..i * n + len];
+            let slot = |s: usize| (&lower[s * n..s * n + len], &upper[s * n..s * n + len]);
+            let (s, negated) = terms[0];
+            let (ml, mu) = slot(s);
+            for (((l, u), &a), &b) in fl.iter_mut().zip(fu.iter_mut()).zip(ml).zip(mu) {
+                (*l, *u) = if negated { (1.0 - b, 1.0 - a) } else { (a, b) };
+            }
+            for &(s, negated) in &terms[1..] {
+                let (ml, mu) = slot(s);
+                macro_rules! apply {
+                    ($op:expr) => {
+                        for (((l, u), &a), &b) in fl.iter_mut().zip(fu.iter_mut()).zip(ml).zip(mu) {
+                            let (l2, u2) = if negated { (1.0 - b, 1.0 - a) } else { (a, b) };
+                            (*l, *u) = $op(*l, *u, l2, u2);
+                        }
+                    };
+                }
+                match (r.connective, self.t_norm) {
+                    (Connective::And, TNorm::Product) => {
+                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l * l2, u * u2))
+                    }
+                    (Connective::And, TNorm::Min) => {
+                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l.min(l2), u.min(u2)))
+                    }
+                    (Connective::Or, TNorm::Product) => {
+                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (
+                            l + l2 - l * l2,
+                            u + u2 - u * u2
+                        ))
+                    }
+                    (Connective::Or, TNorm::Min) => {
+                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l.max(l2), u.max(u2)))
+                    }
+                }
+            }
+            if r.weight != 1.0 {
+                for (l, u) in fl.iter_mut().zip(fu.iter_mut()) {
+                    (*l, *u) = (r.weight * *l, r.weight * *u);
+                }
+            }
+        }
+    }
+
+    /// The firing intervals from the memberships in `ws.mu`.
+    fn combine(&self, ws: &mut Workspace) {
+        let mut start = 0;
+        for ((r, f), &end) in self
+            .rules
+            .iter()
+            .zip(ws.fire.iter_mut())
+            .zip(&self.term_ends)
+        {
+            let term = |&(slot, negated): &(usize, bool)| {
+                let (l, u) = ws.mu[slot];
+                if negated {
                     (1.0 - u, 1.0 - l)
                 } else {
                     (l, u)
                 }
             };
-            let (mut l, mut u) = term(&r.clauses[0]);
-            for c in &r.clauses[1..] {
+            let terms = &self.terms[start..end];
+            start = end;
+            let (mut l, mut u) = term(&terms[0]);
+            for c in &terms[1..] {
                 let (l2, u2) = term(c);
                 (l, u) = match (r.connective, self.t_norm) {
                     (Connective::And, TNorm::Product) => (l * l2, u * u2),
@@ -338,6 +514,18 @@ impl Tsk {
     /// The firing intervals `(lower, upper)` of every rule at `x`, into `out` (one per rule).
     pub fn firing_into(&self, x: &[f64], ws: &mut Workspace, out: &mut [(f64, f64)]) {
         self.fire(x, ws);
+        out.copy_from_slice(&ws.fire);
+    }
+
+    /// [`Tsk::firing_into`] at point `p` of `xs` ([`Tsk::fire_point`]).
+    pub(super) fn firing_at(
+        &self,
+        xs: &[f64],
+        p: usize,
+        ws: &mut Workspace,
+        out: &mut [(f64, f64)],
+    ) {
+        self.fire_point(xs, p, ws);
         out.copy_from_slice(&ws.fire);
     }
 
@@ -372,6 +560,28 @@ impl Tsk {
                     }
                 }
             }
+            None if self.rules.len() <= FEW_RULES => {
+                // the firing rules in rule order, then a stable insertion sort by consequent:
+                // the order of the sort below, without the indirection
+                if crisp {
+                    for (i, r) in self.rules.iter().enumerate() {
+                        push(left, i, r.consequents[o].crisp_at(x));
+                    }
+                } else {
+                    for (i, r) in self.rules.iter().enumerate() {
+                        let c = r.consequents[o].at(x);
+                        cons[i] = c;
+                        push(left, i, c.0);
+                    }
+                }
+                sort_few(left);
+                if !crisp {
+                    for (i, c) in cons.iter().enumerate() {
+                        push(right, i, c.1);
+                    }
+                    sort_few(right);
+                }
+            }
             None => {
                 for (c, r) in cons.iter_mut().zip(&self.rules) {
                     *c = r.consequents[o].at(x);
@@ -391,8 +601,8 @@ impl Tsk {
                 }
             }
         }
-        let (l, r) = reduce_sorted(reducer, left, (!crisp).then_some(&mut right[..]))?;
-        Ok((l.y, r.y, centre(l.y, r.y)))
+        let (l, r) = reduce_sorted_values(reducer, left, (!crisp).then_some(&mut right[..]))?;
+        Ok((l, r, centre(l, r)))
     }
 
     /// Every output at every point: `xs` holds `n` points of `n_inputs` values, row-major;
@@ -408,9 +618,9 @@ impl Tsk {
     ) -> Result<(), FlsError> {
         let mut ws = self.workspace();
         let (d, m) = (self.inputs.len(), self.outputs.len());
-        each_point(xs, d, m, out, POLL, stop, |x, o| {
+        each_point(xs, d, m, out, POLL, stop, |p, x, o| {
             if o == 0 {
-                self.fire(x, &mut ws);
+                self.fire_point(xs, p, &mut ws);
             }
             self.reduce_output(o, x, reducer, &mut ws)
         })
@@ -444,11 +654,24 @@ impl Tsk {
     }
 }
 
-/// The loop over points of the systems' `evaluate_into`: `xs` holds `n` points of `d` values,
-/// row-major; `out`'s slices `n * m`. `stop` is asked every `poll` points
-/// ([`FlsError::Interrupted`]); a point with a NaN input gives NaN outputs; else `at(x, o)`
-/// gives output `o` of point `x`, called for `o = 0, 1, ..` in turn (so a system works out
-/// what every output shares, its firing, at `o = 0`). An error names its point.
+/// Rules up to which an order-1 output sorts its firing rules by insertion ([`sort_few`]).
+const FEW_RULES: usize = 32;
+
+/// Sorts `rules` by consequent in [`f64::total_cmp`]'s order, equal ones kept in their order:
+/// by (consequent, position), as the index sort of [`Tsk::reduce_output`] orders them.
+#[inline]
+fn sort_few(rules: &mut [Firing]) {
+    for i in 1..rules.len() {
+        let r = rules[i];
+        let mut j = i;
+        while j > 0 && rules[j - 1].consequent.total_cmp(&r.consequent).is_gt() {
+            rules[j] = rules[j - 1];
+            j -= 1;
+        }
+        rules[j] = r;
+    }
+}
+
 /// Adds a rule of firing `(lower, upper)` and consequent `consequent` to `to` if it fires at
 /// all: the reducers take the firing rules only.
 #[inline]
@@ -462,6 +685,12 @@ pub(super) fn push_fired(to: &mut Vec<Firing>, (lower, upper): (f64, f64), conse
     }
 }
 
+/// The loop over points of the systems' `evaluate_into`: `xs` holds `n` points of `d` values,
+/// row-major; `out`'s slices `n * m`. `stop` is asked every `poll` points
+/// ([`FlsError::Interrupted`]); a point with a NaN input gives NaN outputs; else
+/// `at(p, x, o)` gives output `o` of point `p`, `x`, called for `o = 0, 1, ..` in turn (so a
+/// system works out what every output shares, its firing, at `o = 0`). An error names its
+/// point.
 pub(super) fn each_point(
     xs: &[f64],
     d: usize,
@@ -469,7 +698,7 @@ pub(super) fn each_point(
     out: Outputs<'_>,
     poll: usize,
     stop: &dyn Fn() -> bool,
-    mut at: impl FnMut(&[f64], usize) -> Result<(f64, f64, f64), FlsError>,
+    mut at: impl FnMut(usize, &[f64], usize) -> Result<(f64, f64, f64), FlsError>,
 ) -> Result<(), FlsError> {
     let n = xs.len() / d;
     assert!(
@@ -488,7 +717,7 @@ pub(super) fn each_point(
             let (l, r, y) = if nan {
                 (f64::NAN, f64::NAN, f64::NAN)
             } else {
-                at(x, o).map_err(|e| e.at_point(p))?
+                at(p, x, o).map_err(|e| e.at_point(p))?
             };
             out.y_l[p * m + o] = l;
             out.y_r[p * m + o] = r;
@@ -664,5 +893,137 @@ mod tests {
             )
             .unwrap_err();
         assert_eq!(e, FlsError::NoRuleFires { point: 1 });
+    }
+
+    /// `n` points of `d` values: uniform on [-3, 3], with NaNs, far values (memberships
+    /// below `exp(-700)`, on libm's side of `super::super::exp`) and exact set centres.
+    fn points(n: usize, d: usize) -> Vec<f64> {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        (0..n * d)
+            .map(|i| {
+                s = s
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                match i % 97 {
+                    13 => f64::NAN,
+                    29 => 40.0,
+                    41 => -1e300,
+                    53 => 0.0,
+                    _ => 6.0 * u - 3.0,
+                }
+            })
+            .collect()
+    }
+
+    /// `evaluate_into` (memberships and firing worked out a block at a time) against
+    /// `output_at` (one point at a time), bit for bit, on every output.
+    fn blocks_are_points(sys: &Tsk, n: usize) {
+        let d = sys.inputs().len();
+        let m = sys.outputs().len();
+        let xs = points(n, d);
+        let (mut a, mut b, mut c) = (vec![0.0; n * m], vec![0.0; n * m], vec![0.0; n * m]);
+        let out = Outputs {
+            y_l: &mut a,
+            y_r: &mut b,
+            y: &mut c,
+        };
+        sys.evaluate_into(&xs, sys.reducer(), out, &|| false)
+            .unwrap();
+        let mut ws = sys.workspace();
+        let (mut fire, mut fire_at) = (vec![(0.0, 0.0); sys.rules().len()], vec![]);
+        fire_at.resize(sys.rules().len(), (0.0, 0.0));
+        let mut ws_at = sys.workspace();
+        for (p, x) in xs.chunks_exact(d).enumerate() {
+            for o in 0..m {
+                let (l, r, y) = sys.output_at(x, o, &mut ws).unwrap();
+                let got = (a[p * m + o], b[p * m + o], c[p * m + o]);
+                assert_eq!(
+                    (l.to_bits(), r.to_bits(), y.to_bits()),
+                    (got.0.to_bits(), got.1.to_bits(), got.2.to_bits()),
+                    "point {p} {x:?} output {o}: {:?} against {:?}",
+                    (l, r, y),
+                    got
+                );
+            }
+            sys.firing_into(x, &mut ws, &mut fire);
+            sys.firing_at(&xs, p, &mut ws_at, &mut fire_at);
+            let bits = |f: &[(f64, f64)]| -> Vec<(u64, u64)> {
+                f.iter().map(|(l, u)| (l.to_bits(), u.to_bits())).collect()
+            };
+            assert_eq!(bits(&fire), bits(&fire_at), "firing at point {p}");
+        }
+    }
+
+    fn gauss_inputs(d: usize, k: usize) -> Vec<Input> {
+        (0..d)
+            .map(|j| Input {
+                name: format!("x{j}"),
+                sets: (0..k)
+                    .map(|i| {
+                        let c = -1.0 + 2.0 * i as f64 / (k - 1) as f64;
+                        let set = match i % 3 {
+                            0 => It2Set::gauss_uncertain_sigma(c, 0.3, 0.5),
+                            1 => It2Set::gauss_uncertain_mean(c - 0.1, c + 0.1, 0.4),
+                            _ => It2Set::scaled(
+                                Mf::new(
+                                    "upper",
+                                    Shape::Tri {
+                                        a: c - 0.8,
+                                        b: c,
+                                        c: c + 0.8,
+                                    },
+                                    0.9,
+                                )
+                                .unwrap(),
+                                0.6,
+                                (0.0, 0.0),
+                            ),
+                        };
+                        (format!("s{i}"), set.unwrap())
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_block_of_points_gives_the_bits_of_one_point_at_a_time() {
+        // two inputs, `and`/`or`/`not`, weights, order-1 crisp and interval consequents, two
+        // outputs; a rule on `not` fires wherever the others do not
+        let rules = [
+            "if x0 is s0 and x1 is s1 then u = 0.5 + 0.3 x0 - 0.2 x1, v = [-0.2, 0.1]",
+            "if x0 is s1 or x1 is not s2 then u = -0.4 + 0.1 x1, v = 0.3 + [0.1, 0.2] x0",
+            "if x0 is s2 and x1 is s0 then u = 1, v = -1 with 0.5",
+            "if x0 is not s1 then u = -0.25 x0, v = [0.5, 0.7]",
+            "if x1 is s1 then u = 0.25, v = 0.3 x1",
+        ];
+        for t_norm in [TNorm::Product, TNorm::Min] {
+            for reducer in [Reducer::Exact, Reducer::Km, Reducer::Eiasc, Reducer::Nt] {
+                let sys = Tsk::from_text(gauss_inputs(2, 3), &rules, t_norm, reducer).unwrap();
+                for n in [1, 63, 64, 65, 1000] {
+                    blocks_are_points(&sys, n);
+                }
+            }
+        }
+        // 344 rules over three inputs: blocks shorter than BLOCK; one crisp order-1 output
+        let mut many = Vec::new();
+        for i in 0..7 {
+            for j in 0..7 {
+                for k in 0..7 {
+                    let c = (i + j + k) as f64 / 9.0 - 1.0;
+                    many.push(format!(
+                        "if x0 is s{i} and x1 is s{j} and x2 is not s{k} then u = {c} + 0.1 x2"
+                    ));
+                }
+            }
+        }
+        // and one that fires wherever x0 is far from its sets
+        many.push("if x0 is not s3 then u = 0".into());
+        let many: Vec<&str> = many.iter().map(|s| s.as_str()).collect();
+        let sys =
+            Tsk::from_text(gauss_inputs(3, 7), &many, TNorm::Product, Reducer::Exact).unwrap();
+        assert!(sys.block_len() < BLOCK);
+        blocks_are_points(&sys, 300);
     }
 }
