@@ -368,7 +368,10 @@ impl Tsk {
     /// one set or rule over every point of the block at a time, then read from `ws`.
     pub(super) fn fire_point(&self, xs: &[f64], p: usize, ws: &mut Workspace) {
         let d = self.inputs.len();
-        // (no longer than the call: one point, one point's buffers)
+        if xs.len() == d {
+            // one point: no block buffers to allocate
+            return self.fire(xs, ws);
+        }
         let n = self.block_len().min(xs.len() / d);
         let b = p / n;
         if ws.block != b {
