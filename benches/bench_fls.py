@@ -36,14 +36,20 @@ the same). It never fails on timings: it prints each target met or missed.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 import timeit
 
-import numpy as np
+# numpy's OpenBLAS threads spin for a while after each matrix product (the numpy baseline
+# makes some), taking a core from whatever is timed next on a small machine; PyIT2FLS and
+# it2fpid alike run faster without them. Set before numpy loads; an explicit setting wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import it2fpid
-from it2fpid import fls
+import numpy as np  # noqa: E402
+
+import it2fpid  # noqa: E402
+from it2fpid import fls  # noqa: E402
 
 CORES = (-1.0, 0.0, 1.0)
 ALPHA = 0.5
