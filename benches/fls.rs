@@ -1,10 +1,10 @@
 //! The `exact` type reducer against Karnik-Mendel (`km`) and its enhanced form (`ekm`), for 8
 //! to 256 firing rules: `cargo bench --bench fls`. Random firing intervals (a fixed LCG, so
 //! every run sees the same data; the largest upper degree in [1/2, 1), so that no reducer
-//! rescales), crisp consequents on [-1, 1]. Two groups: `sorted`, the reducers on rules already
-//! sorted by consequent (`reduce_sorted`, the hot path of a TSK system, which sorts once per
-//! point), and `reduce`, the public call that validates, leaves out the rules that do not fire
-//! and sorts. Every reducer's interval is checked against `exact` first.
+//! rescales), crisp consequents on [-1, 1]. Two groups of reducers: `sorted`, on rules already
+//! sorted by consequent (`reduce_sorted`, as a TSK system reduces each point once it has
+//! sorted its rules), and `reduce`, the public call that validates, leaves out the rules that
+//! do not fire and sorts. Every reducer's interval is checked against `exact` first.
 //!
 //! A third group, `fls_tsk`, evaluates a whole system over 4,096 points (`Tsk::evaluate_into`):
 //! the `gauss3x3` system of `benches/bench_fls.py` (two inputs, three Gaussian sets of

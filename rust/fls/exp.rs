@@ -4,15 +4,17 @@
 //!
 //! The usual reduction: `a = k ln 2 + r` with `k` the nearest integer to `a / ln 2` and
 //! `|r| <= ln 2 / 2`, `ln 2` split in two (fdlibm's `ln2_hi`, whose low bits are zero so that
-//! `k ln2_hi` is exact, and `ln2_lo`); `e^r` by its Taylor polynomial of degree 13 (truncation
-//! below `4e-18` relatively; `1 + (r + r^2 q(r))`, `q` by Estrin's scheme), then the exact factor `2^k` from the bits. Every operation is one
-//! IEEE 754 rounding (Rust neither fuses nor reassociates), so the result has the same bits on
-//! every CPU level ([`crate::simd`]) and in a scalar call as in a vectorised loop. Its error is
-//! within 2 ulp of libm's `exp` (the test measures it over a million arguments).
+//! `k ln2_hi` is exact, and `ln2_lo`); `e^r` by its Taylor polynomial of degree 13 (the
+//! truncation about `6e-18` relatively at the ends), as `1 + (r + r^2 q(r))` with `q` by
+//! Estrin's scheme; then the exact factor `2^k` from the bits. Every operation is one IEEE 754
+//! rounding (Rust neither fuses nor reassociates), so the result has the same bits on every
+//! CPU level ([`crate::simd`]) and in a scalar call as in a vectorised loop. Its error,
+//! measured over a million arguments, is at most 1 ulp from libm's `exp` (the test allows 2).
 //!
 //! Below [`FAST_MIN`] (where `e^a` nears the subnormal range) and for NaN the callers take
-//! `f64::exp` instead: [`exp_nonpositive`] does so itself, a vectorised loop in a second pass
-//! over the few arguments that need it ([`needs_libm`]).
+//! `f64::exp` instead: [`exp_nonpositive`] does so itself; a vectorised loop checks first
+//! whether any argument needs it ([`needs_libm`]) and, if one does, takes
+//! [`exp_nonpositive`] for the whole slice.
 
 /// The smallest argument of the polynomial path: `e^-700` is about `1e-304`, so `2^k` is a
 /// normal number and the product with `e^r` cannot land below `2^-1022`.

@@ -268,7 +268,8 @@ pub fn reduce(
 
 /// The two ends from firing rules already validated, every upper degree > 0, sorted by
 /// consequent: `left` by the left ends, `right` (`None`: the same rules, crisp consequents)
-/// by the right ends. The hot path of [`crate::fls::Tsk`]; allocates nothing.
+/// by the right ends; allocates nothing. A TSK system's evaluation takes
+/// [`reduce_sorted_values`], the ends' values alone.
 ///
 /// For every reducer but `exact` (which scales its own way) the degrees are first multiplied
 /// in place by the power of two that puts the largest upper degree in [1/2, 1) when it is

@@ -61,7 +61,7 @@ impl Consequent {
         self.constant.0 == self.constant.1 && self.linear.iter().all(|&(_, a, b)| a == b)
     }
 
-    /// A crisp consequent's value at `x` ([`Consequent::is_crisp`]): both ends of
+    /// A crisp consequent's value at `x` ([`Consequent::is_crisp`]): the left end of
     /// [`Consequent::at`], the same bits.
     #[inline]
     pub fn crisp_at(&self, x: &[f64]) -> f64 {

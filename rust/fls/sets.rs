@@ -274,7 +274,8 @@ fn gauss_arg(x: f64, mean: f64, sigma: f64) -> f64 {
 
 impl Shape {
     /// [`Shape::eval`] at every `xs[i]` into `out[i]`, the same bits; a Gaussian's loops
-    /// vectorise ([`super::exp`]) unless an argument lies below the fast range.
+    /// vectorise ([`super::exp`]) unless an argument lies below the fast range or is NaN
+    /// (then the whole slice takes [`exp_nonpositive`], one element at a time).
     #[inline(always)]
     pub fn eval_many(&self, xs: &[f64], out: &mut [f64]) {
         match *self {
@@ -672,7 +673,7 @@ impl It2Set {
                     1.0
                 };
                 let l = if x <= 0.5 * (m1 + m2) { g(m2) } else { g(m1) };
-                (l, u)
+                (l.min(u), u)
             }
         }
     }

@@ -377,11 +377,7 @@ impl Tsk {
         if ws.block != b {
             let start = b * n;
             let len = n.min(xs.len() / d - start);
-            ws.column.resize(n, 0.0);
-            ws.lower.resize(self.slots() * n, 0.0);
-            ws.upper.resize(self.slots() * n, 0.0);
-            ws.fire_lower.resize(self.rules.len() * n, 0.0);
-            ws.fire_upper.resize(self.rules.len() * n, 0.0);
+            self.block_buffers(n, ws);
             let points = &xs[start * d..(start + len) * d];
             crate::simd::selected().run(
                 #[inline(always)]
@@ -396,6 +392,15 @@ impl Tsk {
         for (r, f) in ws.fire.iter_mut().enumerate() {
             *f = (ws.fire_lower[r * n + i], ws.fire_upper[r * n + i]);
         }
+    }
+
+    /// `ws`'s block buffers sized for blocks of `n` points (once a call: then a no-op).
+    fn block_buffers(&self, n: usize, ws: &mut Workspace) {
+        ws.column.resize(n, 0.0);
+        ws.lower.resize(self.slots() * n, 0.0);
+        ws.upper.resize(self.slots() * n, 0.0);
+        ws.fire_lower.resize(self.rules.len() * n, 0.0);
+        ws.fire_upper.resize(self.rules.len() * n, 0.0);
     }
 
     /// The memberships of `len` points (`points`, row-major) into `ws.lower` and `ws.upper`,
@@ -913,6 +918,13 @@ mod tests {
                     29 => 40.0,
                     41 => -1e300,
                     53 => 0.0,
+                    // about -700 in the exponent of sigma 0.3 and of 0.5 at mean 0, each side
+                    61 => 0.3 * 1400f64.sqrt(),
+                    67 => -0.5 * 1400f64.sqrt(),
+                    71 => f64::INFINITY,
+                    79 => -7.5,
+                    83 => 5.0,
+                    89 => f64::NEG_INFINITY,
                     _ => 6.0 * u - 3.0,
                 }
             })
@@ -952,9 +964,47 @@ mod tests {
             sys.firing_into(x, &mut ws, &mut fire);
             sys.firing_at(&xs, p, &mut ws_at, &mut fire_at);
             let bits = |f: &[(f64, f64)]| -> Vec<(u64, u64)> {
-                f.iter().map(|(l, u)| (l.to_bits(), u.to_bits())).collect()
+                f.iter().map(|&(l, u)| (bits(l), bits(u))).collect()
             };
             assert_eq!(bits(&fire), bits(&fire_at), "firing at point {p}");
+        }
+        levels_agree(sys, &xs);
+    }
+
+    /// A float's bits, every NaN as one (Rust leaves NaN payloads unspecified).
+    fn bits(v: f64) -> u64 {
+        if v.is_nan() {
+            f64::NAN.to_bits()
+        } else {
+            v.to_bits()
+        }
+    }
+
+    /// The block kernels compiled for every CPU level this machine has give the bits of the
+    /// baseline's, block after block.
+    fn levels_agree(sys: &Tsk, xs: &[f64]) {
+        use crate::simd::Level;
+        let d = sys.inputs().len();
+        let n = sys.block_len().min(xs.len() / d);
+        let run = |level: Level| {
+            let mut ws = sys.workspace();
+            sys.block_buffers(n, &mut ws);
+            let mut all = Vec::new();
+            for points in xs.chunks(n * d) {
+                let len = points.len() / d;
+                level.run(|| {
+                    sys.block_memberships(points, n, len, &mut ws);
+                    sys.block_firing(n, len, &mut ws);
+                });
+                for v in [&ws.lower, &ws.upper, &ws.fire_lower, &ws.fire_upper] {
+                    all.extend(v.iter().map(|&x| bits(x)));
+                }
+            }
+            all
+        };
+        let baseline = run(Level::Baseline);
+        for level in Level::available() {
+            assert!(run(level) == baseline, "level {level:?}");
         }
     }
 
@@ -965,9 +1015,12 @@ mod tests {
                 sets: (0..k)
                     .map(|i| {
                         let c = -1.0 + 2.0 * i as f64 / (k - 1) as f64;
-                        let set = match i % 3 {
+                        let gauss = |sigma, h| Mf::new("g", Shape::Gauss { mean: c, sigma }, h);
+                        let set = match i % 4 {
                             0 => It2Set::gauss_uncertain_sigma(c, 0.3, 0.5),
                             1 => It2Set::gauss_uncertain_mean(c - 0.1, c + 0.1, 0.4),
+                            // a pair whose lower MF has a height below 1
+                            3 => It2Set::pair(gauss(0.5, 1.0).unwrap(), gauss(0.35, 0.8).unwrap()),
                             _ => It2Set::scaled(
                                 Mf::new(
                                     "upper",
@@ -992,18 +1045,19 @@ mod tests {
 
     #[test]
     fn a_block_of_points_gives_the_bits_of_one_point_at_a_time() {
-        // two inputs, `and`/`or`/`not`, weights, order-1 crisp and interval consequents, two
-        // outputs; a rule on `not` fires wherever the others do not
+        // two inputs, `and`/`or`/`not`, weights, order-1 crisp and interval consequents and
+        // order-0 ones; a rule on `not` fires wherever the others do not
+        // outputs: u order-1 crisp, v order-1 interval, w order-0 (sorted when built)
         let rules = [
-            "if x0 is s0 and x1 is s1 then u = 0.5 + 0.3 x0 - 0.2 x1, v = [-0.2, 0.1]",
-            "if x0 is s1 or x1 is not s2 then u = -0.4 + 0.1 x1, v = 0.3 + [0.1, 0.2] x0",
-            "if x0 is s2 and x1 is s0 then u = 1, v = -1 with 0.5",
-            "if x0 is not s1 then u = -0.25 x0, v = [0.5, 0.7]",
-            "if x1 is s1 then u = 0.25, v = 0.3 x1",
+            "if x0 is s0 and x1 is s1 then u = 0.5 + 0.3 x0 - 0.2 x1, v = [-0.2, 0.1], w = 1",
+            "if x0 is s1 or x1 is not s2 then u = -0.4 + 0.1 x1, v = 0.3 + [0.1, 0.2] x0, w = -1",
+            "if x0 is s2 and x1 is s0 then u = 1, v = -1, w = 0.5 with 0.5",
+            "if x0 is not s1 then u = -0.25 x0, v = [0.5, 0.7], w = -1",
+            "if x1 is s3 and x0 is s3 then u = 0.25, v = 0.3 x1, w = 0",
         ];
         for t_norm in [TNorm::Product, TNorm::Min] {
             for reducer in [Reducer::Exact, Reducer::Km, Reducer::Eiasc, Reducer::Nt] {
-                let sys = Tsk::from_text(gauss_inputs(2, 3), &rules, t_norm, reducer).unwrap();
+                let sys = Tsk::from_text(gauss_inputs(2, 4), &rules, t_norm, reducer).unwrap();
                 for n in [1, 63, 64, 65, 1000] {
                     blocks_are_points(&sys, n);
                 }
