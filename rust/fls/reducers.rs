@@ -308,10 +308,7 @@ pub fn reduce_sorted(
     let right: Option<&[Firing]> = right.map(|r| &*r);
     if reducer == Reducer::Exact {
         // one scan gives both ends of one list
-        let (yl, yr) = match right {
-            None => exact(left),
-            Some(r) => (exact(left).0, exact(r).1),
-        };
+        let (yl, yr) = exact_ends(left, right);
         let r = right.unwrap_or(left);
         // one consequent: every switch point gives it; the convention of `end`
         let kl = if one_consequent(left) {
@@ -357,10 +354,15 @@ pub fn reduce_sorted_values(
     if left.is_empty() {
         return Err(FlsError::NoRuleFires { point: 0 });
     }
-    Ok(match right {
+    Ok(exact_ends(left, right.map(|r| &*r)))
+}
+
+/// `exact`'s `(y_l, y_r)`: of one list, or `y_l` of `left` and `y_r` of `right`.
+fn exact_ends(left: &[Firing], right: Option<&[Firing]>) -> (f64, f64) {
+    match right {
         None => exact(left),
         Some(r) => (exact(left).0, exact(r).1),
-    })
+    }
 }
 
 fn exact(rules: &[Firing]) -> (f64, f64) {

@@ -445,34 +445,22 @@ impl Tsk {
             let (s, negated) = terms[0];
             let (ml, mu) = slot(s);
             for (((l, u), &a), &b) in fl.iter_mut().zip(fu.iter_mut()).zip(ml).zip(mu) {
-                (*l, *u) = if negated { (1.0 - b, 1.0 - a) } else { (a, b) };
+                (*l, *u) = clause((a, b), negated);
             }
             for &(s, negated) in &terms[1..] {
                 let (ml, mu) = slot(s);
-                macro_rules! apply {
-                    ($op:expr) => {
-                        for (((l, u), &a), &b) in fl.iter_mut().zip(fu.iter_mut()).zip(ml).zip(mu) {
-                            let (l2, u2) = if negated { (1.0 - b, 1.0 - a) } else { (a, b) };
-                            (*l, *u) = $op(*l, *u, l2, u2);
-                        }
-                    };
-                }
+                // one loop per connective and t-norm, each with its operation fixed, so that
+                // it vectorises
+                let mut each = |c: Connective, t: TNorm| {
+                    for (((l, u), &a), &b) in fl.iter_mut().zip(fu.iter_mut()).zip(ml).zip(mu) {
+                        (*l, *u) = join(c, t, (*l, *u), clause((a, b), negated));
+                    }
+                };
                 match (r.connective, self.t_norm) {
-                    (Connective::And, TNorm::Product) => {
-                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l * l2, u * u2))
-                    }
-                    (Connective::And, TNorm::Min) => {
-                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l.min(l2), u.min(u2)))
-                    }
-                    (Connective::Or, TNorm::Product) => {
-                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (
-                            l + l2 - l * l2,
-                            u + u2 - u * u2
-                        ))
-                    }
-                    (Connective::Or, TNorm::Min) => {
-                        apply!(|l: f64, u: f64, l2: f64, u2: f64| (l.max(l2), u.max(u2)))
-                    }
+                    (Connective::And, TNorm::Product) => each(Connective::And, TNorm::Product),
+                    (Connective::And, TNorm::Min) => each(Connective::And, TNorm::Min),
+                    (Connective::Or, TNorm::Product) => each(Connective::Or, TNorm::Product),
+                    (Connective::Or, TNorm::Min) => each(Connective::Or, TNorm::Min),
                 }
             }
             if r.weight != 1.0 {
@@ -492,25 +480,12 @@ impl Tsk {
             .zip(ws.fire.iter_mut())
             .zip(&self.term_ends)
         {
-            let term = |&(slot, negated): &(usize, bool)| {
-                let (l, u) = ws.mu[slot];
-                if negated {
-                    (1.0 - u, 1.0 - l)
-                } else {
-                    (l, u)
-                }
-            };
+            let term = |&(slot, negated): &(usize, bool)| clause(ws.mu[slot], negated);
             let terms = &self.terms[start..end];
             start = end;
             let (mut l, mut u) = term(&terms[0]);
             for c in &terms[1..] {
-                let (l2, u2) = term(c);
-                (l, u) = match (r.connective, self.t_norm) {
-                    (Connective::And, TNorm::Product) => (l * l2, u * u2),
-                    (Connective::And, TNorm::Min) => (l.min(l2), u.min(u2)),
-                    (Connective::Or, TNorm::Product) => (l + l2 - l * l2, u + u2 - u * u2),
-                    (Connective::Or, TNorm::Min) => (l.max(l2), u.max(u2)),
-                };
+                (l, u) = join(r.connective, self.t_norm, (l, u), term(c));
             }
             if r.weight != 1.0 {
                 (l, u) = (r.weight * l, r.weight * u);
@@ -659,6 +634,33 @@ impl Tsk {
         one_point(self.outputs.len(), |out| {
             self.evaluate_into(x, reducer, out, &|| false)
         })
+    }
+}
+
+/// A clause's membership interval: `not` takes `[l, u]` to `[1 - u, 1 - l]`.
+#[inline(always)]
+fn clause((l, u): (f64, f64), negated: bool) -> (f64, f64) {
+    if negated {
+        (1.0 - u, 1.0 - l)
+    } else {
+        (l, u)
+    }
+}
+
+/// Two firing intervals joined by `connective` under `t_norm` (eq. 5 for `and` with the
+/// product).
+#[inline(always)]
+fn join(
+    connective: Connective,
+    t_norm: TNorm,
+    (l, u): (f64, f64),
+    (l2, u2): (f64, f64),
+) -> (f64, f64) {
+    match (connective, t_norm) {
+        (Connective::And, TNorm::Product) => (l * l2, u * u2),
+        (Connective::And, TNorm::Min) => (l.min(l2), u.min(u2)),
+        (Connective::Or, TNorm::Product) => (l + l2 - l * l2, u + u2 - u * u2),
+        (Connective::Or, TNorm::Min) => (l.max(l2), u.max(u2)),
     }
 }
 
@@ -946,8 +948,8 @@ mod tests {
         sys.evaluate_into(&xs, sys.reducer(), out, &|| false)
             .unwrap();
         let mut ws = sys.workspace();
-        let (mut fire, mut fire_at) = (vec![(0.0, 0.0); sys.rules().len()], vec![]);
-        fire_at.resize(sys.rules().len(), (0.0, 0.0));
+        let mut fire = vec![(0.0, 0.0); sys.rules().len()];
+        let mut fire_at = fire.clone();
         let mut ws_at = sys.workspace();
         for (p, x) in xs.chunks_exact(d).enumerate() {
             for o in 0..m {
