@@ -24,6 +24,8 @@ use super::sets::It2Set;
 use crate::error::{Expected, ParamError, UnknownName};
 use crate::fuzzy::type_reduction::{centre, Firing};
 
+mod lanes;
+
 /// The t-norm of `and` (and, by duality, the s-norm of `or`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TNorm {
@@ -76,6 +78,8 @@ pub struct Workspace {
     /// Firing intervals of a block, rule-major.
     fire_lower: Vec<f64>,
     fire_upper: Vec<f64>,
+    /// A block's outputs worked out eight points at a time.
+    lanes: lanes::LaneWork,
 }
 
 /// The three outputs of many points, each `n * n_outputs`, row-major.
@@ -336,6 +340,7 @@ impl Tsk {
             upper: Vec::new(),
             fire_lower: Vec::new(),
             fire_upper: Vec::new(),
+            lanes: lanes::LaneWork::default(),
         }
     }
 
@@ -367,14 +372,22 @@ impl Tsk {
     /// ([`Tsk::block_len`]) are worked out at once when `p` is the first of them asked for,
     /// one set or rule over every point of the block at a time, then read from `ws`.
     pub(super) fn fire_point(&self, xs: &[f64], p: usize, ws: &mut Workspace) {
-        let d = self.inputs.len();
-        if xs.len() == d {
+        if xs.len() == self.inputs.len() {
             // one point: no block buffers to allocate
             return self.fire(xs, ws);
         }
+        self.fire_block(xs, p, ws);
+        self.read_point(xs, p, ws);
+    }
+
+    /// The memberships and firing intervals of the block of `xs` (two points or more) that
+    /// holds point `p`, unless `ws` has them: true if it did not.
+    fn fire_block(&self, xs: &[f64], p: usize, ws: &mut Workspace) -> bool {
+        let d = self.inputs.len();
         let n = self.block_len().min(xs.len() / d);
         let b = p / n;
-        if ws.block != b {
+        let fresh = ws.block != b;
+        if fresh {
             let start = b * n;
             let len = n.min(xs.len() / d - start);
             self.block_buffers(n, ws);
@@ -388,6 +401,12 @@ impl Tsk {
             );
             ws.block = b;
         }
+        fresh
+    }
+
+    /// The firing intervals of point `p` of `xs` into `ws.fire`, from its block's.
+    fn read_point(&self, xs: &[f64], p: usize, ws: &mut Workspace) {
+        let n = self.block_len().min(xs.len() / self.inputs.len());
         let i = p % n;
         for (r, f) in ws.fire.iter_mut().enumerate() {
             *f = (ws.fire_lower[r * n + i], ws.fire_upper[r * n + i]);
@@ -601,9 +620,21 @@ impl Tsk {
     ) -> Result<(), FlsError> {
         let mut ws = self.workspace();
         let (d, m) = (self.inputs.len(), self.outputs.len());
+        // a block's outputs eight points at a time where they can be (`lanes.rs`)
+        let lanes = xs.len() > d && (0..m).any(|o| self.lane_output(o, reducer));
         each_point(xs, d, m, out, POLL, stop, |p, x, o| {
-            if o == 0 {
-                self.fire_point(xs, p, &mut ws);
+            if !lanes {
+                if o == 0 {
+                    self.fire_point(xs, p, &mut ws);
+                }
+            } else {
+                if o == 0 && self.fire_block(xs, p, &mut ws) {
+                    self.block_reduce(xs, p, reducer, &mut ws);
+                }
+                if let Some(y) = self.lane_result(p, o, &ws) {
+                    return Ok(y);
+                }
+                self.read_point(xs, p, &mut ws);
             }
             self.reduce_output(o, x, reducer, &mut ws)
         })
@@ -988,11 +1019,12 @@ mod tests {
         use crate::simd::Level;
         let d = sys.inputs().len();
         let n = sys.block_len().min(xs.len() / d);
+        let lanes = (0..sys.outputs().len()).any(|o| sys.lane_output(o, sys.reducer()));
         let run = |level: Level| {
             let mut ws = sys.workspace();
             sys.block_buffers(n, &mut ws);
             let mut all = Vec::new();
-            for points in xs.chunks(n * d) {
+            for (b, points) in xs.chunks(n * d).enumerate() {
                 let len = points.len() / d;
                 level.run(|| {
                     sys.block_memberships(points, n, len, &mut ws);
@@ -1000,6 +1032,12 @@ mod tests {
                 });
                 for v in [&ws.lower, &ws.upper, &ws.fire_lower, &ws.fire_upper] {
                     all.extend(v.iter().map(|&x| bits(x)));
+                }
+                if lanes && xs.len() > d {
+                    sys.block_reduce_at(level, xs, b * n, sys.reducer(), &mut ws);
+                    for (&(l, r, y), &done) in ws.lanes.out.iter().zip(&ws.lanes.done) {
+                        all.extend([bits(l), bits(r), bits(y), done as u64]);
+                    }
                 }
             }
             all
@@ -1084,5 +1122,85 @@ mod tests {
             Tsk::from_text(gauss_inputs(3, 7), &many, TNorm::Product, Reducer::Exact).unwrap();
         assert!(sys.block_len() < BLOCK);
         blocks_are_points(&sys, 300);
+    }
+
+    /// The outputs worked out eight points at a time (`lanes.rs`) keep equal consequents in
+    /// rule order and -0 before +0, as the stable sort of one point does, and fall back to one
+    /// point at a time where a rule does not fire or the degrees are tiny: the bits of
+    /// `output_at` everywhere, most points in lanes.
+    #[test]
+    fn points_in_lanes_give_the_bits_of_one_point_at_a_time() {
+        let gauss = |d: usize, k: usize| -> Vec<Input> {
+            (0..d)
+                .map(|j| Input {
+                    name: format!("x{j}"),
+                    sets: (0..k)
+                        .map(|i| {
+                            let c = -1.0 + 2.0 * i as f64 / (k - 1) as f64;
+                            let set = It2Set::gauss_uncertain_sigma(c, 0.3, 0.5).unwrap();
+                            (format!("s{i}"), set)
+                        })
+                        .collect(),
+                })
+                .collect()
+        };
+        // u: ties, -0 and +0, slopes that cross; v: one value at every rule (every lane's
+        // consequents equal); w: sixteen rules of distinct slopes (the most lanes take)
+        let rules = [
+            "if x0 is s0 and x1 is s0 then u = 0.5, v = 1 + 0 x0",
+            "if x0 is s0 and x1 is s1 then u = -0, v = 1 + 0 x1",
+            "if x0 is s1 and x1 is s0 then u = 0, v = 1 + 0 x0",
+            "if x0 is s1 and x1 is s1 then u = 0.5, v = 1 + 0 x1",
+            "if x0 is s2 and x1 is s0 then u = -0, v = 1 + 0 x0",
+            "if x0 is s2 and x1 is s1 then u = 0.5 x0, v = 1 + 0 x1",
+            "if x0 is s0 and x1 is s2 then u = -0.5 x0 + 0.5, v = 1 + 0 x0",
+            "if x0 is s2 and x1 is s2 then u = 0.25 x0 - 0.25 x1, v = 1 + 0 x1",
+            // fires far from every set, so that every finite point has a rule that fires
+            "if x0 is not s1 then u = 0.1 x1, v = 1 + 0 x0",
+        ];
+        let sys = Tsk::from_text(gauss(2, 3), &rules, TNorm::Product, Reducer::Exact).unwrap();
+        assert!((0..2).all(|o| sys.lane_output(o, Reducer::Exact)));
+        for n in [8, 63, 64, 65, 1000] {
+            blocks_are_points(&sys, n);
+        }
+        let mut many = Vec::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                let k = 4 * i + j;
+                let clause = if k == 15 {
+                    "x0 is not s1".to_string()
+                } else {
+                    format!("x0 is s{i} and x1 is s{j}")
+                };
+                let slope = (k % 5) as f64 * 0.25 - 0.5;
+                let sign = if slope < 0.0 { '-' } else { '+' };
+                many.push(format!(
+                    "if {clause} then w = {} {sign} {} x0 - 0.5 x1",
+                    0.1 * k as f64 - 0.8,
+                    slope.abs()
+                ));
+            }
+        }
+        let many: Vec<&str> = many.iter().map(|s| s.as_str()).collect();
+        let wide = Tsk::from_text(gauss(2, 4), &many, TNorm::Min, Reducer::Exact).unwrap();
+        assert!(wide.lane_output(0, Reducer::Exact));
+        blocks_are_points(&wide, 1000);
+        // most points are reduced in lanes; the far ones are not
+        for s in [&sys, &wide] {
+            let xs = points(1024, 2);
+            let mut ws = s.workspace();
+            let (mut in_lanes, mut fell_back) = (0, 0);
+            for p in (0..1024).step_by(s.block_len()) {
+                assert!(s.fire_block(&xs, p, &mut ws));
+                s.block_reduce(&xs, p, Reducer::Exact, &mut ws);
+                in_lanes += ws.lanes.done.iter().filter(|&&d| d).count();
+                fell_back += ws.lanes.done.iter().filter(|&&d| !d).count();
+            }
+            // about a fifth of `points` has a special value in one of its two coordinates
+            assert!(
+                4 * in_lanes >= 3 * (in_lanes + fell_back) && fell_back > 0,
+                "{in_lanes} in lanes, {fell_back} not"
+            );
+        }
     }
 }

@@ -16,6 +16,8 @@
 use super::error::FuzzyError;
 use crate::float::{ilogb, pow2, scalbn};
 
+pub mod lanes;
+
 /// One rule's firing interval (eq. 5) and singleton consequent.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Firing {
