@@ -25,8 +25,8 @@ reducer again over every thread of the machine, the points split into spans):
 
 Then the cost of one call on one point, ``tsk.evaluate(x)`` with ``x`` of shape (2,), against
 ``np.add(0.1, 0.2)`` in the same run (``timeit``, median of ``--repeat`` timings of
-``--number`` calls; target under 2 us), with the binding's own call (``tsk._inner.evaluate``
-on a (1, 2) array) to show the share of the Python wrapper.
+``--number`` calls; target under 2 us), with the binding's own call
+(``tsk._inner.evaluate_one``) to show the share of the Python wrapper.
 
 Every evaluation is checked against the exact one first, and PyIT2FLS's against ours (1e-5:
 its EIASC stops at ``math.isclose``'s relative 1e-9 of a consequent, its sets are checked to
@@ -251,8 +251,8 @@ def main() -> None:
         print("PyIT2FLS not installed: pip install -e '.[peers]' to compare")
     tsk = fls_system("exact")
     x = np.array([0.3, -0.2])
-    names = {"add": np.add, "tsk": tsk, "x": x, "x1": x.reshape(1, 2), "inner": tsk._inner}
-    stmts = ["add(0.1, 0.2)", "tsk.evaluate(x)", "inner.evaluate(x1, None, 0.5, 0.5)"]
+    names = {"add": np.add, "tsk": tsk, "x": x, "inner": tsk._inner}
+    stmts = ["add(0.1, 0.2)", "tsk.evaluate(x)", "inner.evaluate_one(x, None, 0.5, 0.5)"]
     t_add, t_eval, t_inner = per_call(stmts, names, args.repeat, args.number)
     it2fpid.set_num_threads(threads)
     print(f"\none point, median of {args.repeat} timings of {args.number} calls (table1, exact)")
@@ -263,7 +263,7 @@ def main() -> None:
         f"{t_eval / t_add:5.1f}x np.add  (target < 2 us: {verdict})"
     )
     print(
-        f"{'the binding alone, tsk._inner.evaluate':46s} {t_inner * 1e6:8.3f} us   "
+        f"{'the binding alone, tsk._inner.evaluate_one':46s} {t_inner * 1e6:8.3f} us   "
         f"{t_inner / t_add:5.1f}x np.add"
     )
 

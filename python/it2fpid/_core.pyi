@@ -2912,6 +2912,9 @@ class _FlsTsk:
     def evaluate(
         self, x: NDArray[np.float64], reducer_name: str | None, m: float, n: float
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
+    def evaluate_one(
+        self, x: NDArray[np.float64], reducer_name: str | None, m: float, n: float
+    ) -> NDArray[np.float64]: ...
     def firing(self, x: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 @final
@@ -2949,6 +2952,9 @@ class _FlsMamdani:
     def evaluate(
         self, x: NDArray[np.float64], reducer_name: str | None, m: float, n: float
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
+    def evaluate_one(
+        self, x: NDArray[np.float64], reducer_name: str | None, m: float, n: float
+    ) -> NDArray[np.float64]: ...
     def firing(self, x: NDArray[np.float64]) -> NDArray[np.float64]: ...
 
 def _fls_reduce(

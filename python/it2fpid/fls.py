@@ -650,7 +650,7 @@ class _System:
             if pts is not None:
                 # one point: what _run gives, without its checks (the core makes them again)
                 m, n = self._bmm
-                return self._inner.evaluate(pts, reducer, m, n)[2].reshape(shapes[2])
+                return self._inner.evaluate_one(pts, reducer, m, n)
         return self._run(X, reducer)[2]
 
     def interval(self, X: object, reducer: str | None = None) -> tuple[Any, Any]:
@@ -690,7 +690,7 @@ class _System:
             pts = _one(X, shapes)
             if pts is not None:
                 m, n = self._bmm
-                yl, yr, _ = self._inner.evaluate(pts, reducer, m, n)
+                yl, yr, _ = self._inner.evaluate(pts.reshape(shapes[1]), reducer, m, n)
                 return yl.reshape(shapes[2]), yr.reshape(shapes[2])
         yl, yr, _ = self._run(X, reducer)
         return yl, yr
@@ -1214,18 +1214,18 @@ def _shapes(d: int, inner: Any) -> tuple[tuple[int], tuple[int, int], tuple[int,
 
 
 def _one(X: object, shapes: tuple[tuple[int], tuple[int, int], tuple[int, ...]]) -> Any:
-    """``X`` as the core's (1, n_inputs) float64 C array when it is one point given as a
+    """``X`` as a contiguous (n_inputs,) float64 array when it is one point given as a
     contiguous 1-D float64 ndarray or a list or tuple of floats, of the right length; None
     otherwise, and for anything to check or convert (:meth:`TSK._points` does it)."""
     t = type(X)
     if t is np.ndarray:
         a: np.ndarray = X  # type: ignore[assignment]
         if a.dtype is _F64 and a.shape == shapes[0] and a.strides == _STRIDE1:
-            return a.reshape(shapes[1])
+            return a
     elif t is list or t is tuple:
         seq: Sequence[Any] = X  # type: ignore[assignment]
         if len(seq) == shapes[0][0] and all(type(v) is float for v in seq):
-            return np.array((seq,), dtype=np.float64)
+            return np.array(seq, dtype=np.float64)
     return None
 
 

@@ -260,6 +260,21 @@ impl PyFlsTsk {
         })
     }
 
+    /// `y` at one point `x` (`(n_inputs,)`): shape `()` for one output, else `(n_outputs,)`.
+    #[pyo3(signature = (x, reducer_name, m, n))]
+    fn evaluate_one<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+        reducer_name: Option<&Bound<'py, PyAny>>,
+        m: f64,
+        n: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
+        let d = self.inner.inputs().len();
+        one_point(py, "TSK.evaluate", x, d, |x| self.inner.evaluate(x, red))
+    }
+
     /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
     #[pyo3(signature = (x))]
     fn firing<'py>(
@@ -388,6 +403,27 @@ fn evaluate_rows<'py>(
         array_to_py(py, &shape, yr)?,
         array_to_py(py, &shape, y)?,
     ))
+}
+
+/// The numpy side of a system's `evaluate` at one point: `y` of shape `()` for one output,
+/// else `(n_outputs,)`.
+fn one_point<'py>(
+    py: Python<'py>,
+    function: &str,
+    x: PyReadonlyArray1<'py, f64>,
+    d: usize,
+    evaluate: impl FnOnce(&[f64]) -> Result<Vec<(f64, f64, f64)>, FlsError>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let x = x.as_slice()?;
+    if x.len() != d {
+        return Err(PyValueError::new_err(format!(
+            "{function}: invalid x = <array of shape ({},)>: must have one value per input ({d})",
+            x.len()
+        )));
+    }
+    let y: Vec<f64> = evaluate(x)?.into_iter().map(|(_, _, y)| y).collect();
+    let shape: &[usize] = if y.len() == 1 { &[] } else { &[y.len()] };
+    array_to_py(py, shape, y)
 }
 
 /// The numpy side of a system's `firing`: `(n, n_rules, 2)`, `fire` giving the `n_rules`
@@ -556,6 +592,21 @@ impl PyFlsMamdani {
         evaluate_rows(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
             t.evaluate_into(xs, red, out, stop)
         })
+    }
+
+    /// `y` at one point `x` (`(n_inputs,)`): shape `()` for one output, else `(n_outputs,)`.
+    #[pyo3(signature = (x, reducer_name, m, n))]
+    fn evaluate_one<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+        reducer_name: Option<&Bound<'py, PyAny>>,
+        m: f64,
+        n: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
+        let d = self.inner.inputs().len();
+        one_point(py, "Mamdani.evaluate", x, d, |x| self.inner.evaluate(x, red))
     }
 
     /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
