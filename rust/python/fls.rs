@@ -606,7 +606,9 @@ impl PyFlsMamdani {
     ) -> PyResult<Bound<'py, PyAny>> {
         let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
         let d = self.inner.inputs().len();
-        one_point(py, "Mamdani.evaluate", x, d, |x| self.inner.evaluate(x, red))
+        one_point(py, "Mamdani.evaluate", x, d, |x| {
+            self.inner.evaluate(x, red)
+        })
     }
 
     /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
