@@ -216,6 +216,26 @@ def test_no_rule_firing_is_a_value_error_naming_the_point_never_nan():
     assert np.isnan(tsk.evaluate([[float("nan")]])[0])
 
 
+@pytest.mark.parametrize("reducer", fls.REDUCERS)
+def test_a_consequent_not_finite_at_a_point_is_a_value_error_naming_it(reducer):
+    z = {"z": fls.tri(-1, 0, 1, alpha=0.5)}
+    inf = float("inf")
+    # 0 * inf is NaN; the rule on `z` does not fire at inf and does not count
+    for rules, rule in (
+        (["if x is not z then u = 0 x"], 0),
+        (["if x is not z then u = 1", "if x is not z then u = [-1, 1] x"], 1),
+    ):
+        tsk = fls.TSK({"x": z}, rules, reducer=reducer)
+        with pytest.raises(ValueError, match=f"the consequent of rule {rule} is .* at point 1"):
+            tsk.evaluate([[2.0], [inf], [3.0]])
+        with pytest.raises(ValueError, match=f"the consequent of rule {rule} is .* at point 0"):
+            tsk.evaluate([inf])
+    tsk = fls.TSK(
+        {"x": z}, ["if x is z then u = 0.5 x", "if x is not z then u = 1"], reducer=reducer
+    )
+    assert tsk.evaluate([[inf], [-inf]]).tolist() == [1.0, 1.0]
+
+
 def test_a_large_call_runs_and_matches_the_small_one():
     sys = table1(0.5, 0.5, reducer="ekm")
     rng = np.random.default_rng(2)
@@ -755,7 +775,8 @@ def general(sys: fls.TSK, x: object, reducer: object = None) -> object:
 def test_one_point_gives_the_bits_of_the_general_path(data):
     sys = data.draw(a_system(type1=False))
     d = len(sys.inputs)
-    x = data.draw(st.lists(st.one_of(finite, st.just(float("nan"))), min_size=d, max_size=d))
+    special = st.sampled_from([float("nan"), float("inf"), float("-inf")])
+    x = data.draw(st.lists(st.one_of(finite, special), min_size=d, max_size=d))
     reducer = data.draw(st.sampled_from([None, *fls.REDUCERS]))
     want = general(sys, x, reducer)
     a = np.array(x)

@@ -52,6 +52,19 @@ pub enum FlsError {
         /// Index of the point (0 for a direct reduction).
         point: usize,
     },
+    /// A firing rule's consequent is not finite at this point: a first-order consequent at an
+    /// infinite input (`0 x` included, as `0 * inf` is NaN).
+    #[error(
+        "the consequent of rule {rule} is {value} at point {point} (an infinite input in a first-order consequent): the output is undefined"
+    )]
+    ConsequentNotFinite {
+        /// Position of the rule.
+        rule: usize,
+        /// The consequent's value (an end of an interval one).
+        value: f64,
+        /// Index of the point.
+        point: usize,
+    },
     /// A reducer that needs a positive sum of lower firing degrees (`wm`, `bmm` with `m != 0`)
     /// met a point where every lower degree of a firing rule is zero.
     #[error(
@@ -94,6 +107,11 @@ impl FlsError {
     pub fn shifted(self, by: usize) -> Self {
         match self {
             FlsError::NoRuleFires { point } => FlsError::NoRuleFires { point: point + by },
+            FlsError::ConsequentNotFinite { rule, value, point } => FlsError::ConsequentNotFinite {
+                rule,
+                value,
+                point: point + by,
+            },
             FlsError::ZeroLowerFiring { reducer, point } => FlsError::ZeroLowerFiring {
                 reducer,
                 point: point + by,
@@ -106,6 +124,9 @@ impl FlsError {
     pub fn at_point(self, point: usize) -> Self {
         match self {
             FlsError::NoRuleFires { .. } => FlsError::NoRuleFires { point },
+            FlsError::ConsequentNotFinite { rule, value, .. } => {
+                FlsError::ConsequentNotFinite { rule, value, point }
+            }
             FlsError::ZeroLowerFiring { reducer, .. } => {
                 FlsError::ZeroLowerFiring { reducer, point }
             }

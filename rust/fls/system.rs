@@ -603,8 +603,41 @@ impl Tsk {
                 }
             }
         }
+        // an order-1 consequent at an infinite input (or overflowing) is not finite; the
+        // constants of order 0 were checked when the system was built
+        let sorted = self.sorted[o].is_some();
+        if !sorted
+            && left
+                .iter()
+                .chain(right.iter())
+                .any(|f| !f.consequent.is_finite())
+        {
+            return Err(self.not_finite(o, x, fire));
+        }
         let (l, r) = reduce_sorted_values(reducer, left, (!crisp).then_some(&mut right[..]))?;
         Ok((l, r, centre(l, r)))
+    }
+
+    /// The error naming the first firing rule whose consequent for output `o` is not finite
+    /// at `x` (the reducers take finite consequents).
+    #[cold]
+    fn not_finite(&self, o: usize, x: &[f64], fire: &[(f64, f64)]) -> FlsError {
+        let bad = self
+            .rules
+            .iter()
+            .zip(fire)
+            .enumerate()
+            .find_map(|(i, (r, f))| {
+                let (a, b) = r.consequents[o].at(x);
+                let value = if a.is_finite() { b } else { a };
+                (f.1 > 0.0 && !value.is_finite()).then_some((i, value))
+            });
+        let (rule, value) = bad.unwrap_or((0, f64::NAN));
+        FlsError::ConsequentNotFinite {
+            rule,
+            value,
+            point: 0,
+        }
     }
 
     /// Every output at every point: `xs` holds `n` points of `n_inputs` values, row-major;
@@ -936,6 +969,94 @@ mod tests {
         assert_eq!(e, FlsError::NoRuleFires { point: 1 });
     }
 
+    /// A first-order consequent at an infinite input (`0 x` gives NaN, `x` an infinity) is an
+    /// error naming the rule and the point under every reducer, never a panic or a value that
+    /// leaves the rule out; a rule that does not fire there does not count.
+    #[test]
+    fn a_consequent_not_finite_at_a_point_is_an_error_naming_it() {
+        let z = Mf::new(
+            "upper",
+            Shape::Tri {
+                a: -1.0,
+                b: 0.0,
+                c: 1.0,
+            },
+            1.0,
+        )
+        .unwrap();
+        let inputs = vec![Input {
+            name: "x".into(),
+            sets: vec![("z".into(), It2Set::scaled(z, 0.5, (0.0, 0.0)).unwrap())],
+        }];
+        // the rules, the one at fault and its value at +inf
+        let cases: [(&[&str], usize, f64); 4] = [
+            (&["if x is not z then u = 0 x"], 0, f64::NAN),
+            (
+                &["if x is not z then u = 0 x", "if x is not z then u = 1"],
+                0,
+                f64::NAN,
+            ),
+            (
+                &["if x is not z then u = 1", "if x is not z then u = 0.5 x"],
+                1,
+                f64::INFINITY,
+            ),
+            (
+                &[
+                    "if x is not z then u = 1",
+                    "if x is not z then u = [-1, 1] x",
+                ],
+                1,
+                -f64::INFINITY,
+            ),
+        ];
+        let reducers = [
+            Reducer::Exact,
+            Reducer::Km,
+            Reducer::Ekm,
+            Reducer::Iasc,
+            Reducer::Eiasc,
+            Reducer::Wm,
+            Reducer::Nt,
+            Reducer::Bmm { m: 0.5, n: 0.5 },
+        ];
+        for (rules, rule, value) in cases {
+            for reducer in reducers {
+                let sys = Tsk::from_text(inputs.clone(), rules, TNorm::Product, reducer).unwrap();
+                let (mut a, mut b, mut c) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+                let out = Outputs {
+                    y_l: &mut a,
+                    y_r: &mut b,
+                    y: &mut c,
+                };
+                let e = sys.evaluate_into(&[2.0, f64::INFINITY, 3.0], reducer, out, &|| false);
+                match e {
+                    Err(FlsError::ConsequentNotFinite {
+                        rule: r,
+                        value: v,
+                        point: 1,
+                    }) => {
+                        assert_eq!((r, v.is_nan()), (rule, value.is_nan()), "{rules:?}");
+                        assert!(v.is_nan() || v == value, "{rules:?} {v}");
+                    }
+                    e => panic!("{rules:?} {reducer:?}: {e:?}"),
+                }
+                let mut ws = sys.workspace();
+                assert!(sys.output_at(&[f64::INFINITY], 0, &mut ws).is_err());
+            }
+        }
+        // `z` does not fire at an infinite input: its rule's consequent does not count
+        let rules = ["if x is z then u = 0.5 x", "if x is not z then u = 1"];
+        for reducer in reducers {
+            let sys = Tsk::from_text(inputs.clone(), &rules, TNorm::Product, reducer).unwrap();
+            let mut ws = sys.workspace();
+            assert_eq!(
+                sys.output_at(&[f64::INFINITY], 0, &mut ws),
+                Ok((1.0, 1.0, 1.0))
+            );
+        }
+    }
+
     /// `n` points of `d` values: uniform on [-3, 3], with NaNs, far values (memberships
     /// below `exp(-700)`, on libm's side of `super::super::exp`) and exact set centres.
     fn points(n: usize, d: usize) -> Vec<f64> {
@@ -967,18 +1088,48 @@ mod tests {
     /// `evaluate_into` (memberships and firing worked out a block at a time) against
     /// `output_at` (one point at a time), bit for bit, on every output.
     fn blocks_are_points(sys: &Tsk, n: usize) {
+        blocks_are_these_points(sys, points(n, sys.inputs().len()));
+    }
+
+    /// [`blocks_are_points`] on the points `xs`.
+    fn blocks_are_these_points(sys: &Tsk, mut xs: Vec<f64>) {
         let d = sys.inputs().len();
         let m = sys.outputs().len();
-        let xs = points(n, d);
+        let n = xs.len() / d;
+        // a point where output_at fails (an infinite input in a first-order consequent) fails
+        // the many-point call, named; the other points are compared
+        let mut ws = sys.workspace();
+        let fails =
+            |x: &[f64], ws: &mut Workspace| (0..m).find_map(|o| sys.output_at(x, o, ws).err());
+        let first = xs
+            .chunks_exact(d)
+            .enumerate()
+            .find_map(|(p, x)| Some(fails(x, &mut ws)?.at_point(p)));
         let (mut a, mut b, mut c) = (vec![0.0; n * m], vec![0.0; n * m], vec![0.0; n * m]);
         let out = Outputs {
             y_l: &mut a,
             y_r: &mut b,
             y: &mut c,
         };
-        sys.evaluate_into(&xs, sys.reducer(), out, &|| false)
-            .unwrap();
-        let mut ws = sys.workspace();
+        let got = sys.evaluate_into(&xs, sys.reducer(), out, &|| false);
+        assert_eq!(got.err(), first);
+        if first.is_some() {
+            xs = xs
+                .chunks_exact(d)
+                .filter(|x| fails(x, &mut ws).is_none())
+                .flatten()
+                .copied()
+                .collect();
+            let n = xs.len() / d;
+            (a, b, c) = (vec![0.0; n * m], vec![0.0; n * m], vec![0.0; n * m]);
+            let out = Outputs {
+                y_l: &mut a,
+                y_r: &mut b,
+                y: &mut c,
+            };
+            sys.evaluate_into(&xs, sys.reducer(), out, &|| false)
+                .unwrap();
+        }
         let mut fire = vec![(0.0, 0.0); sys.rules().len()];
         let mut fire_at = fire.clone();
         let mut ws_at = sys.workspace();
@@ -1185,6 +1336,14 @@ mod tests {
         let wide = Tsk::from_text(gauss(2, 4), &many, TNorm::Min, Reducer::Exact).unwrap();
         assert!(wide.lane_output(0, Reducer::Exact));
         blocks_are_points(&wide, 1000);
+        // NaN at the first points of blocks (no call for them: the block starts at the next)
+        let mut xs = points(300, 2);
+        let n = sys.block_len();
+        for p in [0, n, 2 * n + 1] {
+            xs[2 * p] = f64::NAN;
+        }
+        xs[2 * n + 1] = f64::NAN;
+        blocks_are_these_points(&sys, xs);
         // most points are reduced in lanes; the far ones are not
         for s in [&sys, &wide] {
             let xs = points(1024, 2);

@@ -271,8 +271,11 @@ impl PyFlsTsk {
         n: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let d = self.inner.inputs().len();
-        one_point(py, "TSK.evaluate", x, d, |x| self.inner.evaluate(x, red))
+        let t = &self.inner;
+        let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
+        one_point(py, "TSK.evaluate", x, size, &|xs, out, stop| {
+            t.evaluate_into(xs, red, out, stop)
+        })
     }
 
     /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
@@ -406,23 +409,37 @@ fn evaluate_rows<'py>(
 }
 
 /// The numpy side of a system's `evaluate` at one point: `y` of shape `()` for one output,
-/// else `(n_outputs,)`.
+/// else `(n_outputs,)`; like [`evaluate_rows`], without the GIL and polling Ctrl-C when the
+/// point's work calls for it (a Mamdani centroid over many samples).
 fn one_point<'py>(
     py: Python<'py>,
     function: &str,
     x: PyReadonlyArray1<'py, f64>,
-    d: usize,
-    evaluate: impl FnOnce(&[f64]) -> Result<Vec<(f64, f64, f64)>, FlsError>,
+    (d, outs, work): (usize, usize, usize),
+    run: &Serial<'_>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let x = x.as_slice()?;
-    if x.len() != d {
+    let xs = x.as_slice()?;
+    if xs.len() != d {
         return Err(PyValueError::new_err(format!(
             "{function}: invalid x = <array of shape ({},)>: must have one value per input ({d})",
-            x.len()
+            xs.len()
         )));
     }
-    let y: Vec<f64> = evaluate(x)?.into_iter().map(|(_, _, y)| y).collect();
-    let shape: &[usize] = if y.len() == 1 { &[] } else { &[y.len()] };
+    let (mut yl, mut yr, mut y) = (vec![0.0; outs], vec![0.0; outs], vec![0.0; outs]);
+    let result = run_sized(py, work, |cancel| {
+        let stop = || cancel.is_some_and(|c| c.is_cancelled());
+        let out = Outputs {
+            y_l: &mut yl,
+            y_r: &mut yr,
+            y: &mut y,
+        };
+        match run(xs, out, &stop) {
+            Err(FlsError::Interrupted) => None,
+            r => Some(r),
+        }
+    })?;
+    result?;
+    let shape: &[usize] = if outs == 1 { &[] } else { &[outs] };
     array_to_py(py, shape, y)
 }
 
@@ -605,9 +622,10 @@ impl PyFlsMamdani {
         n: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let d = self.inner.inputs().len();
-        one_point(py, "Mamdani.evaluate", x, d, |x| {
-            self.inner.evaluate(x, red)
+        let t = &self.inner;
+        let size = (t.inputs().len(), t.outputs().len(), t.work_per_point());
+        one_point(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
+            t.evaluate_into(xs, red, out, stop)
         })
     }
 

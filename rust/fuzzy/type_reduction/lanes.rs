@@ -22,8 +22,9 @@ pub type Lane = [f64; LANES];
 /// `(y_l, y_r)` of each lane's list, and whether lane `l` has `km_sorted`'s value: rule `r` of
 /// lane `l` has firing `[lower[r][l], upper[r][l]]` and consequent `cons[r][l]`, each lane's
 /// rules sorted by consequent ([`f64::total_cmp`]), at least one rule. A lane is `false` where
-/// a rule does not fire (`upper` not > 0) or its degrees or consequents need `km_sorted`'s
-/// tracked scale; its values then mean nothing.
+/// a rule does not fire (`upper` not > 0), a degree is infinite or NaN, a consequent is NaN,
+/// or the degrees or consequents need `km_sorted`'s tracked scale (an infinite consequent
+/// does); its values then mean nothing.
 #[inline(always)]
 pub fn km_sorted_lanes(
     lower: &[Lane],
@@ -41,7 +42,10 @@ pub fn km_sorted_lanes(
     let mut fires = [true; LANES];
     for ((lo, up), c) in lower.iter().zip(upper).zip(cons) {
         for l in 0..LANES {
-            fires[l] &= up[l] > 0.0;
+            // finite degrees and a number for a consequent, as `km_sorted` is given; a lane
+            // without them is left to the caller
+            let valid = (up[l] < f64::INFINITY) & (lo[l].abs() < f64::INFINITY) & !c[l].is_nan();
+            fires[l] &= (up[l] > 0.0) & valid;
             w_max[l] = if up[l] > w_max[l] { up[l] } else { w_max[l] };
             l_max[l] = if lo[l] > l_max[l] { lo[l] } else { l_max[l] };
             c_min[l] = if c[l] < c_min[l] { c[l] } else { c_min[l] };
@@ -169,15 +173,34 @@ fn better(
 mod tests {
     use super::super::{km_sorted, Firing};
     use super::*;
+    use crate::simd::Level;
     use proptest::prelude::*;
 
     fn firing() -> impl Strategy<Value = Firing> {
         // ties and signed zeros among the consequents, rules that do not fire, degrees from
-        // tiny (the tracked scale) to 1
+        // tiny (the tracked scale) to 1; now and then an infinite or NaN degree or consequent,
+        // which no good lane may hold
+        let inf = f64::INFINITY;
         (
-            prop::sample::select(vec![0.0, 1e-300, 1e-160, 0.01, 0.3, 0.7, 1.0]),
-            0.0..=1.0f64,
-            prop::sample::select(vec![-1.0, -0.5, -0.0, 0.0, 0.5, 1.0, 2.0, 1e-120, 3e110]),
+            prop::sample::select(vec![0.0, 1e-300, 1e-160, 0.01, 0.3, 0.7, 1.0, 1.0, inf]),
+            prop_oneof![19 => 0.0..=1.0f64, 1 => Just(f64::NAN)],
+            prop::sample::select(vec![
+                -1.0,
+                -0.5,
+                -0.0,
+                0.0,
+                0.5,
+                1.0,
+                2.0,
+                1e-120,
+                3e110,
+                -0.5,
+                1.0,
+                0.5,
+                inf,
+                -inf,
+                f64::NAN,
+            ]),
             prop::bool::weighted(0.5),
             prop::bool::weighted(0.1),
         )
@@ -192,7 +215,7 @@ mod tests {
     }
 
     fn lists() -> impl Strategy<Value = Vec<Vec<Firing>>> {
-        (1usize..12)
+        (1usize..=16)
             .prop_flat_map(|n| prop::collection::vec(prop::collection::vec(firing(), n), LANES))
     }
 
@@ -201,8 +224,9 @@ mod tests {
         #![proptest_config(prop::test_runner::contextualize_config(
             ProptestConfig { cases: 2000, ..ProptestConfig::default() }
         ))]
-        /// Every lane marked good has the bits of `km_sorted` on its list; a lane whose rules
-        /// all fire at degrees near 1 with everyday consequents is marked good.
+        /// Every lane marked good has the bits of `km_sorted` on its list, on every CPU level;
+        /// no lane holding an infinite or NaN degree or a NaN consequent is marked good, and a
+        /// lane whose rules all fire at degrees near 1 with everyday consequents is.
         #[test]
         fn each_good_lane_has_the_bits_of_km_sorted(mut lists in lists()) {
             let n = lists[0].len();
@@ -217,17 +241,30 @@ mod tests {
                     (lower[r][l], upper[r][l], cons[r][l]) = (f.lower, f.upper, f.consequent);
                 }
             }
-            let (yl, yr, ok) = crate::simd::selected().run(
-                #[inline(always)]
-                || km_sorted_lanes(&lower, &upper, &cons),
-            );
+            let run = |level: Level| {
+                level.run(
+                    #[inline(always)]
+                    || km_sorted_lanes(&lower, &upper, &cons),
+                )
+            };
+            let bits = |v: Lane| v.map(f64::to_bits);
+            let (yl, yr, ok) = run(Level::Baseline);
+            for level in Level::available() {
+                let (a, b, k) = run(level);
+                prop_assert_eq!(k, ok, "{:?}", level);
+                for l in (0..LANES).filter(|&l| ok[l]) {
+                    prop_assert_eq!((bits(a)[l], bits(b)[l]), (bits(yl)[l], bits(yr)[l]));
+                }
+            }
             for (l, list) in lists.iter().enumerate() {
-                let everyday = list.iter().all(|f| {
+                let valid = list.iter().all(|f| {
+                    f.lower.is_finite() && f.upper.is_finite() && !f.consequent.is_nan()
+                });
+                let everyday = valid && list.iter().all(|f| {
                     f.upper >= 0.01 && f.consequent.abs() <= 2.0 && f.consequent.abs() >= 0.5
                 });
-                if everyday {
-                    prop_assert!(ok[l], "lane {} of {:?}", l, list);
-                }
+                prop_assert!(valid || !ok[l], "lane {} of {:?}", l, list);
+                prop_assert!(!everyday || ok[l], "lane {} of {:?}", l, list);
                 if ok[l] {
                     let (a, b) = km_sorted(list).expect("a firing list");
                     prop_assert_eq!((yl[l].to_bits(), yr[l].to_bits()), (a.to_bits(), b.to_bits()),
