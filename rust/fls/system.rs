@@ -930,8 +930,8 @@ mod tests {
             .is_nan());
     }
 
-    #[test]
-    fn no_rule_firing_is_an_error_naming_the_point() {
+    /// One input `x` of one set `z`, the triangle (-1, 0, 1), lower `alpha` x upper.
+    fn x_is_z(alpha: f64) -> Vec<Input> {
         let up = Mf::new(
             "upper",
             Shape::Tri {
@@ -942,12 +942,16 @@ mod tests {
             1.0,
         )
         .unwrap();
-        let inputs = vec![Input {
+        vec![Input {
             name: "x".into(),
-            sets: vec![("z".into(), It2Set::scaled(up, 1.0, (0.0, 0.0)).unwrap())],
-        }];
+            sets: vec![("z".into(), It2Set::scaled(up, alpha, (0.0, 0.0)).unwrap())],
+        }]
+    }
+
+    #[test]
+    fn no_rule_firing_is_an_error_naming_the_point() {
         let sys = Tsk::from_text(
-            inputs,
+            x_is_z(1.0),
             &["if x is z then u = 1"],
             TNorm::Product,
             Reducer::Exact,
@@ -974,20 +978,7 @@ mod tests {
     /// leaves the rule out; a rule that does not fire there does not count.
     #[test]
     fn a_consequent_not_finite_at_a_point_is_an_error_naming_it() {
-        let z = Mf::new(
-            "upper",
-            Shape::Tri {
-                a: -1.0,
-                b: 0.0,
-                c: 1.0,
-            },
-            1.0,
-        )
-        .unwrap();
-        let inputs = vec![Input {
-            name: "x".into(),
-            sets: vec![("z".into(), It2Set::scaled(z, 0.5, (0.0, 0.0)).unwrap())],
-        }];
+        let inputs = x_is_z(0.5);
         // the rules, the one at fault and its value at +inf
         let cases: [(&[&str], usize, f64); 4] = [
             (&["if x is not z then u = 0 x"], 0, f64::NAN),
