@@ -27,6 +27,10 @@ pub fn split_points(
     serial: &Serial<'_>,
 ) -> Result<(), FlsError> {
     let n = xs.len() / d.max(1);
+    if n <= 1 {
+        // nothing to split: not even the pool is asked
+        return serial(xs, out, stop);
+    }
     let work = n.saturating_mul(work_per_point.max(1));
     // a span at most POLL points of a 16-rule TSK's work: costly points split sooner
     let step = (POLL * 16 / work_per_point.max(1)).clamp(1, POLL);

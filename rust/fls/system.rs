@@ -1190,39 +1190,47 @@ mod tests {
         }
     }
 
-    fn gauss_inputs(d: usize, k: usize) -> Vec<Input> {
+    /// `d` inputs `x0, x1, ..` of `k` sets `s0, s1, ..` each, set `i` `set(i, c)` centred at
+    /// `c`, the centres evenly spaced over [-1, 1].
+    fn inputs_of(d: usize, k: usize, set: impl Fn(usize, f64) -> It2Set) -> Vec<Input> {
         (0..d)
             .map(|j| Input {
                 name: format!("x{j}"),
                 sets: (0..k)
                     .map(|i| {
                         let c = -1.0 + 2.0 * i as f64 / (k - 1) as f64;
-                        let gauss = |sigma, h| Mf::new("g", Shape::Gauss { mean: c, sigma }, h);
-                        let set = match i % 4 {
-                            0 => It2Set::gauss_uncertain_sigma(c, 0.3, 0.5),
-                            1 => It2Set::gauss_uncertain_mean(c - 0.1, c + 0.1, 0.4),
-                            // a pair whose lower MF has a height below 1
-                            3 => It2Set::pair(gauss(0.5, 1.0).unwrap(), gauss(0.35, 0.8).unwrap()),
-                            _ => It2Set::scaled(
-                                Mf::new(
-                                    "upper",
-                                    Shape::Tri {
-                                        a: c - 0.8,
-                                        b: c,
-                                        c: c + 0.8,
-                                    },
-                                    0.9,
-                                )
-                                .unwrap(),
-                                0.6,
-                                (0.0, 0.0),
-                            ),
-                        };
-                        (format!("s{i}"), set.unwrap())
+                        (format!("s{i}"), set(i, c))
                     })
                     .collect(),
             })
             .collect()
+    }
+
+    fn gauss_inputs(d: usize, k: usize) -> Vec<Input> {
+        inputs_of(d, k, |i, c| {
+            let gauss = |sigma, h| Mf::new("g", Shape::Gauss { mean: c, sigma }, h);
+            let set = match i % 4 {
+                0 => It2Set::gauss_uncertain_sigma(c, 0.3, 0.5),
+                1 => It2Set::gauss_uncertain_mean(c - 0.1, c + 0.1, 0.4),
+                // a pair whose lower MF has a height below 1
+                3 => It2Set::pair(gauss(0.5, 1.0).unwrap(), gauss(0.35, 0.8).unwrap()),
+                _ => It2Set::scaled(
+                    Mf::new(
+                        "upper",
+                        Shape::Tri {
+                            a: c - 0.8,
+                            b: c,
+                            c: c + 0.8,
+                        },
+                        0.9,
+                    )
+                    .unwrap(),
+                    0.6,
+                    (0.0, 0.0),
+                ),
+            };
+            set.unwrap()
+        })
     }
 
     #[test]
@@ -1272,19 +1280,10 @@ mod tests {
     /// `output_at` everywhere, most points in lanes.
     #[test]
     fn points_in_lanes_give_the_bits_of_one_point_at_a_time() {
-        let gauss = |d: usize, k: usize| -> Vec<Input> {
-            (0..d)
-                .map(|j| Input {
-                    name: format!("x{j}"),
-                    sets: (0..k)
-                        .map(|i| {
-                            let c = -1.0 + 2.0 * i as f64 / (k - 1) as f64;
-                            let set = It2Set::gauss_uncertain_sigma(c, 0.3, 0.5).unwrap();
-                            (format!("s{i}"), set)
-                        })
-                        .collect(),
-                })
-                .collect()
+        let gauss = |d: usize, k: usize| {
+            inputs_of(d, k, |_, c| {
+                It2Set::gauss_uncertain_sigma(c, 0.3, 0.5).unwrap()
+            })
         };
         // u: ties, -0 and +0, slopes that cross; v: one value at every rule (every lane's
         // consequents equal); w: sixteen rules of distinct slopes (the most lanes take)

@@ -359,9 +359,7 @@ type InputOut = (String, Vec<(String, PyFlsSet)>);
 type Triple<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
 
 /// The numpy side of a system's `evaluate`: `x` checked against `(n_inputs, n_outputs,
-/// work a point)`, the three outputs allocated (sizes checked first), `run` (the system's
-/// serial loop) without the GIL for large inputs and over the threads for larger ones
-/// ([`split_points`]), Ctrl-C polled.
+/// work a point)`, the three outputs allocated (sizes checked first), then [`run_points`].
 fn evaluate_rows<'py>(
     py: Python<'py>,
     function: &str,
@@ -386,21 +384,12 @@ fn evaluate_rows<'py>(
     yl.resize(total, 0.0);
     yr.resize(total, 0.0);
     y.resize(total, 0.0);
-    let xs = x.as_slice()?;
-    let work = points.saturating_mul(rules);
-    let result = run_sized(py, work, |cancel| {
-        let stop = || cancel.is_some_and(|c| c.is_cancelled());
-        let out = Outputs {
-            y_l: &mut yl,
-            y_r: &mut yr,
-            y: &mut y,
-        };
-        match split_points(xs, d, outs, out, rules, &stop, run) {
-            Err(FlsError::Interrupted) => None,
-            r => Some(r),
-        }
-    })?;
-    result?;
+    let out = Outputs {
+        y_l: &mut yl,
+        y_r: &mut yr,
+        y: &mut y,
+    };
+    run_points(py, x.as_slice()?, (d, outs, rules), out, run)?;
     Ok((
         array_to_py(py, &shape, yl)?,
         array_to_py(py, &shape, yr)?,
@@ -408,9 +397,30 @@ fn evaluate_rows<'py>(
     ))
 }
 
+/// `run` (a system's serial loop) over the points of `xs` into `out`, `(n_inputs, n_outputs,
+/// work a point)`: without the GIL for large inputs and over the threads for larger ones
+/// ([`split_points`]), Ctrl-C polled.
+fn run_points(
+    py: Python<'_>,
+    xs: &[f64],
+    (d, outs, work): (usize, usize, usize),
+    out: Outputs<'_>,
+    run: &Serial<'_>,
+) -> PyResult<()> {
+    let points = xs.len() / d.max(1);
+    let result = run_sized(py, points.saturating_mul(work), |cancel| {
+        let stop = || cancel.is_some_and(|c| c.is_cancelled());
+        match split_points(xs, d, outs, out, work, &stop, run) {
+            Err(FlsError::Interrupted) => None,
+            r => Some(r),
+        }
+    })?;
+    Ok(result?)
+}
+
 /// The numpy side of a system's `evaluate` at one point: `y` of shape `()` for one output,
-/// else `(n_outputs,)`; like [`evaluate_rows`], without the GIL and polling Ctrl-C when the
-/// point's work calls for it (a Mamdani centroid over many samples).
+/// else `(n_outputs,)`; through [`run_points`], as a Mamdani centroid over many samples can be
+/// long.
 fn one_point<'py>(
     py: Python<'py>,
     function: &str,
@@ -426,19 +436,12 @@ fn one_point<'py>(
         )));
     }
     let (mut yl, mut yr, mut y) = (vec![0.0; outs], vec![0.0; outs], vec![0.0; outs]);
-    let result = run_sized(py, work, |cancel| {
-        let stop = || cancel.is_some_and(|c| c.is_cancelled());
-        let out = Outputs {
-            y_l: &mut yl,
-            y_r: &mut yr,
-            y: &mut y,
-        };
-        match run(xs, out, &stop) {
-            Err(FlsError::Interrupted) => None,
-            r => Some(r),
-        }
-    })?;
-    result?;
+    let out = Outputs {
+        y_l: &mut yl,
+        y_r: &mut yr,
+        y: &mut y,
+    };
+    run_points(py, xs, (d, outs, work), out, run)?;
     let shape: &[usize] = if outs == 1 { &[] } else { &[outs] };
     array_to_py(py, shape, y)
 }
