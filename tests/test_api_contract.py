@@ -109,6 +109,8 @@ WRONG_TYPES = [
     (lambda: it2fpid.Tricopter(mass="heavy"), "mass"),
     (lambda: it2fpid.fly(0.5, 0.5, reference=3), "reference"),
     (lambda: it2fpid.fly(0.5, 0.5, vehicle=[1, 2]), "vehicle"),
+    (lambda: it2fpid.fly(0.5, 0.5, n_waypoints=True), "n_waypoints"),
+    (lambda: it2fpid.fly(0.5, 0.5, velocity_gains=(1, 2)), "velocity_gains"),
     (lambda: it2fpid.Tricopter().step("fast", 1e-3), "rotor_speed_commands"),
     (lambda: it2fpid.set_num_threads(2.5), "n must be an int"),
 ]

@@ -846,7 +846,7 @@ class TSK(_System):
             for i, r in enumerate(rules)
         ]
         red, m, n = _reducer(reducer, bmm)
-        self._inner = _core._FlsTsk(spec, texts, t_norm, red, m, n)
+        self._inner = _core._FlsSystem.tsk(spec, texts, t_norm, red, m, n)
         self._sets = {name: dict(sets) for name, sets in inputs.items()}
         self._t_norm = t_norm
         self._reducer = red
@@ -972,7 +972,9 @@ class Mamdani(_System):
         if not 2 <= points <= 1_000_000:
             raise ValueError(f"invalid points = {points!r}: must be an integer in 2..=1000000")
         red, m, n = _reducer(reducer, bmm)
-        self._inner = _core._FlsMamdani(spec, outs, texts, t_norm, red, m, n, method, int(points))
+        self._inner = _core._FlsSystem.mamdani(
+            spec, outs, texts, t_norm, red, m, n, method, int(points)
+        )
         self._sets = {name: dict(sets) for name, sets in inputs.items()}
         self._outputs_sets = {name: dict(sets) for name, sets in outputs.items()}
         self._domains = {name: d for name, d, _ in outs}

@@ -14,6 +14,20 @@ pub struct AxisOptions {
     pub derivative_filter: Option<f64>,
 }
 
+/// `, integral_limit=..., derivative_filter=...` as Python prints the keywords (`None`, or
+/// the number's shortest round-trip form): the end of a controller's [`std::fmt::Display`].
+impl std::fmt::Display for AxisOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let py = |x: Option<f64>| x.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"));
+        write!(
+            f,
+            ", integral_limit={}, derivative_filter={}",
+            py(self.integral_limit),
+            py(self.derivative_filter)
+        )
+    }
+}
+
 impl AxisOptions {
     /// `integral_limit` finite and `>= 0`, `derivative_filter` finite and `> 0`.
     pub fn validate(&self) -> Result<(), ParamError> {

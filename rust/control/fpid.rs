@@ -211,6 +211,28 @@ impl Fpid {
     }
 }
 
+/// The Python constructor call that makes this controller: `FuzzyPID(alpha1=0.2, alpha2=0.2,
+/// kp=..., ...)`, with `alpha1=None, alpha2=None` and `system=...` when a system of
+/// [`crate::fls`] is its map.
+impl std::fmt::Display for Fpid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (fou, g, o) = (self.fou(), self.gains(), self.options());
+        let (a1, a2, system) = match self.system() {
+            Some(_) => ("None".to_owned(), "None".to_owned(), ", system=..."),
+            None => (
+                format!("{:?}", fou.alpha1()),
+                format!("{:?}", fou.alpha2()),
+                "",
+            ),
+        };
+        write!(
+            f,
+            "FuzzyPID(alpha1={a1}, alpha2={a2}, kp={:?}, kd={:?}, ka={:?}, kb={:?}{o}{system})",
+            g.kp, g.kd, g.ka, g.kb
+        )
+    }
+}
+
 impl AxisController for Fpid {
     #[inline]
     fn step(&mut self, e: f64, de: f64, dt: f64) -> f64 {

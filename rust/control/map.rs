@@ -7,36 +7,17 @@
 //! reducer, and `v = ka phi + kb int(phi) dt` as in [`super::fpid`]. The seed paper's
 //! DI-IT2-FPID is the special case of its Table I with triangular sets `lower = alpha *
 //! upper` (eqs. 5-12).
-use std::sync::Arc;
 
 use crate::error::{Expected, ParamError};
 use crate::fls::mamdani::Workspace as MamdaniWorkspace;
-use crate::fls::{FlsError, Mamdani, Tsk, Workspace};
+use crate::fls::{AnySystem, FlsError, Workspace};
 
 /// Points per side of the grid on [-1, 1]^2 where [`SystemMap::new`] requires the system to
 /// give a finite output (a gap in its rule base there would stop a flight mid-way).
 pub const CHECK_GRID: usize = 41;
 
 /// The system of a [`SystemMap`]: a TSK or a Mamdani system of [`crate::fls`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum MapSystem {
-    /// A TSK system.
-    Tsk(Arc<Tsk>),
-    /// A Mamdani system.
-    Mamdani(Arc<Mamdani>),
-}
-
-impl From<Arc<Tsk>> for MapSystem {
-    fn from(t: Arc<Tsk>) -> Self {
-        MapSystem::Tsk(t)
-    }
-}
-
-impl From<Arc<Mamdani>> for MapSystem {
-    fn from(m: Arc<Mamdani>) -> Self {
-        MapSystem::Mamdani(m)
-    }
-}
+pub type MapSystem = AnySystem;
 
 /// The buffers of either kind of system.
 #[derive(Debug, Clone)]
@@ -47,10 +28,7 @@ enum Buffers {
 
 impl MapSystem {
     fn sizes(&self) -> (usize, usize) {
-        match self {
-            MapSystem::Tsk(t) => (t.inputs().len(), t.outputs().len()),
-            MapSystem::Mamdani(m) => (m.inputs().len(), m.outputs().len()),
-        }
+        (self.inputs().len(), self.output_names().len())
     }
 
     fn buffers(&self) -> Buffers {

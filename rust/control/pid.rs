@@ -37,6 +37,14 @@ impl Pid {
     }
 }
 
+/// The Python constructor call that makes this PID: `PID(kp=1.0, ki=0.0, kd=0.5, ...)`.
+impl std::fmt::Display for Pid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (kp, ki, kd, o) = (self.kp, self.ki, self.kd, self.options);
+        write!(f, "PID(kp={kp:?}, ki={ki:?}, kd={kd:?}{o})")
+    }
+}
+
 impl AxisController for Pid {
     #[inline]
     fn step(&mut self, e: f64, de: f64, dt: f64) -> f64 {

@@ -9,6 +9,7 @@
 //! singleton consequents, and the `exact` reducer is the fuzzy core's Karnik-Mendel
 //! ([`crate::fuzzy::type_reduction::km_sorted`]), so that [`Tsk`] gives the bits of
 //! [`crate::fuzzy::FuzzySystem`] (tested).
+pub mod any;
 pub mod error;
 pub mod exp;
 pub mod files;
@@ -19,6 +20,7 @@ pub mod sets;
 pub mod split;
 pub mod system;
 
+pub use any::AnySystem;
 pub use error::FlsError;
 pub use mamdani::{Mamdani, Method, Output};
 pub use reducers::{reduce, Reduced, Reducer, REDUCER_NAMES};

@@ -38,6 +38,16 @@ pub enum TNorm {
 /// The t-norms' names.
 pub const T_NORM_NAMES: &[&str] = &["product", "min"];
 
+impl TNorm {
+    /// The name [`FromStr`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            TNorm::Product => "product",
+            TNorm::Min => "min",
+        }
+    }
+}
+
 impl FromStr for TNorm {
     type Err = UnknownName;
 

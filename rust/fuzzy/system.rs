@@ -23,6 +23,23 @@ pub struct FuzzySystem {
     batch: Option<Box<Batch>>,
 }
 
+/// The grid's size, the alphas and the cores, as Python shows the system.
+impl std::fmt::Display for FuzzySystem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (r, fou) = (self.rules(), self.fou());
+        write!(
+            f,
+            "FuzzySystem(rules=<{}x{} grid>, alpha1={}, alpha2={}, cores1={:?}, cores2={:?})",
+            r.n2(),
+            r.n1(),
+            fou.alpha1(),
+            fou.alpha2(),
+            self.sets1().cores(),
+            self.sets2().cores()
+        )
+    }
+}
+
 impl FuzzySystem {
     /// Partitions and rule grid must agree: `rules` is `sets2.len() x sets1.len()`.
     pub fn new(

@@ -15,11 +15,6 @@ use crate::control::{
 use crate::fuzzy::Fou;
 use crate::uav::Y6;
 
-/// `None` or the number, as Python prints it.
-fn py_opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "None".to_owned(), |v| format!("{v:?}"))
-}
-
 /// Shared by `FuzzyPID` and `PID`: step, reset and the readable, writable state. Every method
 /// borrows through [`borrow`] / [`borrow_mut`], so that a re-entrant call names the class.
 macro_rules! axis_pymethods {
@@ -39,6 +34,11 @@ macro_rules! axis_pymethods {
                 let mut this = borrow_mut(slf)?;
                 f64_args!(e, de, dt);
                 Ok(this.inner.try_step(e, de, dt)?)
+            }
+
+            /// The constructor call that makes the controller (the core's `Display`).
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                Ok(borrow(slf)?.inner.to_string())
             }
 
             #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/", $name, ".reset.txt"))]
@@ -177,25 +177,6 @@ axis_pymethods!(PyFuzzyPid, "FuzzyPID" {
         let _ = memo;
         Self::__copy__(slf)
     }
-
-    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
-        let this = borrow(slf)?;
-        let (f, g, o) = (this.inner.fou(), this.inner.gains(), this.inner.options());
-        let (alpha1, alpha2, system) = match this.inner.system() {
-            Some(_) => ("None".to_owned(), "None".to_owned(), ", system=...".to_owned()),
-            None => (format!("{:?}", f.alpha1()), format!("{:?}", f.alpha2()), String::new()),
-        };
-        Ok(format!(
-            "FuzzyPID(alpha1={alpha1}, alpha2={alpha2}, kp={:?}, kd={:?}, ka={:?}, kb={:?}, \
-             integral_limit={}, derivative_filter={}{system})",
-            g.kp,
-            g.kd,
-            g.ka,
-            g.kb,
-            py_opt(o.integral_limit),
-            py_opt(o.derivative_filter)
-        ))
-    }
 });
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/PID.txt"))]
@@ -233,16 +214,6 @@ axis_pymethods!(PyPid, "PID" {
         let this = borrow(slf)?;
         let args = this.inner.gains().into_pyobject(py)?;
         Ok((args, this.inner.options().into_pyobject(py)?))
-    }
-
-    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
-        let this = borrow(slf)?;
-        let ((kp, ki, kd), o) = (this.inner.gains(), this.inner.options());
-        Ok(format!(
-            "PID(kp={kp:?}, ki={ki:?}, kd={kd:?}, integral_limit={}, derivative_filter={})",
-            py_opt(o.integral_limit),
-            py_opt(o.derivative_filter)
-        ))
     }
 });
 

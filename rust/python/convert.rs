@@ -479,6 +479,34 @@ macro_rules! keywords {
 }
 pub(crate) use keywords;
 
+/// A `#[pyfunction]` whose keywords `[$key ...]` (each `=None` in the signature, so that
+/// `inspect.signature` lists them) fill `$kw`, a [`keywords!`] struct `$kind`; `**$rest`
+/// holds any other keyword for the body to check. Its docstring is the stub's
+/// (`$OUT_DIR/doc/<name>.txt`).
+macro_rules! keyword_function {
+    ([$($key:ident)*] $kind:ident $vis:vis fn $name:ident<$py:lifetime>($($args:tt)*)
+        ($($sig:tt)*) $kw:ident, $rest:ident -> $ret:ty $body:block
+    ) => {
+        #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/", stringify!($name), ".txt"))]
+        #[::pyo3::pyfunction]
+        #[pyo3(signature = ($($sig)* $($key=None,)* **$rest))]
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$py>(
+            $($args)*,
+            $($key: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,)*
+            $rest: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
+        ) -> $ret {
+            #[allow(clippy::needless_update)]
+            let $kw = $kind {
+                $($key,)*
+                ..Default::default()
+            };
+            $body
+        }
+    };
+}
+pub(crate) use keyword_function;
+
 /// The records `name` that workers sent back, each decoded by `decode`; a record of another
 /// build is the error naming `name` and its length.
 pub fn records<T>(

@@ -3,7 +3,7 @@
 //! uncertainty studies' bindings.
 use nalgebra::Vector3;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyString};
+use pyo3::types::{PyFloat, PyInt, PyList, PyString};
 
 use super::convert::{f64_arg, keywords, opt_f64_arg, triple_arg};
 use super::errors::{type_error, Wrap};
@@ -167,9 +167,4 @@ pub fn noise_from(v: Option<&Bound<'_, PyAny>>) -> PyResult<Noise> {
     }
     n.validate()?;
     Ok(n)
-}
-
-/// A [`Noise`] as the dict [`noise_from`] reads back (the core's derive).
-pub fn noise_dict<'py>(py: Python<'py>, n: &Noise) -> PyResult<Bound<'py, PyDict>> {
-    n.into_pyobject(py)
 }

@@ -18,7 +18,8 @@ use crate::fls::sets::Kind;
 use crate::fls::split::{split_points, Serial};
 use crate::fls::system::Outputs;
 use crate::fls::{
-    FlsError, Input, It2Set, Mamdani, Method, Mf, Output, Reduced, Reducer, Shape, TNorm, Tsk,
+    AnySystem, FlsError, Input, It2Set, Mamdani, Method, Mf, Output, Reduced, Reducer, Shape,
+    TNorm, Tsk,
 };
 
 /// A set's MF as `(kind, parameters, height)`, the arguments of the constructors below.
@@ -27,16 +28,6 @@ type MfSpec = (&'static str, Vec<f64>, f64);
 fn mf_spec(m: &Mf) -> MfSpec {
     let (kind, params) = m.shape().params();
     (kind, params, m.height())
-}
-
-/// The reducer named `name` (`bmm` with its weights), or `default` for `None`.
-fn reducer_or(
-    default: Reducer,
-    name: Option<&Bound<'_, PyAny>>,
-    m: f64,
-    n: f64,
-) -> PyResult<Reducer> {
-    name.map_or(Ok(default), |r| reducer(r, m, n))
 }
 
 /// A reducer by name, `bmm` with its weights.
@@ -168,19 +159,66 @@ impl From<FlsError> for PyErr {
     }
 }
 
-/// An IT2 TSK system (private: built by `it2fpid.fls.TSK`).
-#[pyclass(name = "_FlsTsk", module = "it2fpid._core", frozen)]
-pub struct PyFlsTsk {
-    inner: Tsk,
+/// An IT2 TSK or Mamdani system (private: built by `it2fpid.fls.TSK` and `fls.Mamdani`).
+#[pyclass(name = "_FlsSystem", module = "it2fpid._core", frozen)]
+pub struct PyFlsSystem {
+    /// Shared with the fuzzy PIDs that fly it (a Mamdani system's samples can be large).
+    inner: AnySystem,
 }
 
 type InputSpec<'py> = (String, Vec<(String, PyRef<'py, PyFlsSet>)>);
 
+type OutputSpec<'py> = (String, (f64, f64), Vec<(String, PyRef<'py, PyFlsSet>)>);
+
+/// A set's name, its centroid interval and its height point.
+type SetSummary = (String, ((f64, f64), f64));
+
+fn inputs_of(inputs: Vec<InputSpec<'_>>) -> Vec<Input> {
+    let sets = |sets: Vec<(String, PyRef<'_, PyFlsSet>)>| {
+        sets.into_iter().map(|(s, set)| (s, set.inner)).collect()
+    };
+    inputs
+        .into_iter()
+        .map(|(name, s)| Input {
+            name,
+            sets: sets(s),
+        })
+        .collect()
+}
+
+impl PyFlsSystem {
+    fn as_mamdani(&self) -> Option<&Mamdani> {
+        match &self.inner {
+            AnySystem::Mamdani(m) => Some(m),
+            AnySystem::Tsk(_) => None,
+        }
+    }
+
+    /// The name a message gives the system's calls: `TSK` or `Mamdani`.
+    fn kind(&self) -> &'static str {
+        match self.inner {
+            AnySystem::Tsk(_) => "TSK",
+            AnySystem::Mamdani(_) => "Mamdani",
+        }
+    }
+
+    /// The reducer `reducer_name` names, the system's own for `None`.
+    fn reducer_arg(&self, name: Option<&Bound<'_, PyAny>>, m: f64, n: f64) -> PyResult<Reducer> {
+        name.map_or(Ok(self.inner.reducer()), |r| reducer(r, m, n))
+    }
+
+    /// `(n_inputs, n_outputs, work a point)`.
+    fn sizes(&self) -> (usize, usize, usize) {
+        let s = &self.inner;
+        (s.inputs().len(), s.output_names().len(), s.work_per_point())
+    }
+}
+
 #[pymethods]
-impl PyFlsTsk {
-    #[new]
+impl PyFlsSystem {
+    #[staticmethod]
     #[pyo3(signature = (inputs, rules, t_norm, reducer_name, m, n))]
-    fn new(
+    fn tsk(
         inputs: Vec<InputSpec<'_>>,
         rules: Vec<String>,
         t_norm: &Bound<'_, PyAny>,
@@ -190,35 +228,72 @@ impl PyFlsTsk {
     ) -> PyResult<Self> {
         let t_norm: TNorm = Wrap::arg(t_norm, "t_norm")?;
         let reducer = reducer(reducer_name, m, n)?;
-        let inputs = inputs
+        let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
+        let tsk = Tsk::from_text(inputs_of(inputs), &rules, t_norm, reducer)?;
+        Ok(PyFlsSystem {
+            inner: Arc::new(tsk).into(),
+        })
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (inputs, outputs, rules, t_norm, reducer_name, m, n, method, points))]
+    #[allow(clippy::too_many_arguments)]
+    fn mamdani(
+        inputs: Vec<InputSpec<'_>>,
+        outputs: Vec<OutputSpec<'_>>,
+        rules: Vec<String>,
+        t_norm: &Bound<'_, PyAny>,
+        reducer_name: &Bound<'_, PyAny>,
+        m: f64,
+        n: f64,
+        method: &Bound<'_, PyAny>,
+        points: usize,
+    ) -> PyResult<Self> {
+        let t_norm: TNorm = Wrap::arg(t_norm, "t_norm")?;
+        let method: Method = Wrap::arg(method, "method")?;
+        let reducer = reducer(reducer_name, m, n)?;
+        let outputs = outputs
             .into_iter()
-            .map(|(name, sets)| Input {
+            .map(|(name, domain, sets)| Output {
                 name,
+                domain,
                 sets: sets.into_iter().map(|(s, set)| (s, set.inner)).collect(),
             })
             .collect();
         let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
-        Ok(PyFlsTsk {
-            inner: Tsk::from_text(inputs, &rules, t_norm, reducer)?,
+        let m = Mamdani::from_text(
+            inputs_of(inputs),
+            outputs,
+            &rules,
+            t_norm,
+            reducer,
+            method,
+            points,
+        )?;
+        Ok(PyFlsSystem {
+            inner: Arc::new(m).into(),
         })
     }
 
     /// The output names, in order.
     #[getter]
-    fn outputs(&self) -> Vec<String> {
-        self.inner.outputs().to_vec()
+    fn outputs(&self) -> Vec<&str> {
+        self.inner.output_names()
     }
 
     /// Number of rules.
     #[getter]
     fn n_rules(&self) -> usize {
-        self.inner.rules().len()
+        self.inner.n_rules()
     }
 
-    /// 0 if every consequent is a constant, else 1.
+    /// A TSK's order: 0 if every consequent is a constant, else 1; None for Mamdani.
     #[getter]
-    fn order(&self) -> usize {
-        self.inner.order()
+    fn order(&self) -> Option<usize> {
+        match &self.inner {
+            AnySystem::Tsk(t) => Some(t.order()),
+            AnySystem::Mamdani(_) => None,
+        }
     }
 
     /// The default reducer's name.
@@ -239,7 +314,37 @@ impl PyFlsTsk {
     /// The t-norm's name.
     #[getter]
     fn t_norm(&self) -> &'static str {
-        t_norm_name(self.inner.t_norm())
+        self.inner.t_norm().name()
+    }
+
+    /// A Mamdani system's method's name (None for TSK).
+    #[getter]
+    fn method(&self) -> Option<&'static str> {
+        self.as_mamdani().map(|m| m.method().name())
+    }
+
+    /// A Mamdani system's samples per output domain (None for TSK).
+    #[getter]
+    fn points(&self) -> Option<usize> {
+        self.as_mamdani().map(Mamdani::points)
+    }
+
+    /// A Mamdani system's output sets: `[(output, [(set, ((c_l, c_r), height point))])]` on
+    /// the samples (none for TSK).
+    fn set_summaries(&self) -> Vec<(String, Vec<SetSummary>)> {
+        let Some(m) = self.as_mamdani() else {
+            return Vec::new();
+        };
+        m.outputs()
+            .iter()
+            .enumerate()
+            .map(|(o, out)| {
+                let sets = (0..out.sets.len())
+                    .map(|s| (out.sets[s].0.clone(), m.set_summary(o, s)))
+                    .collect();
+                (out.name.clone(), sets)
+            })
+            .collect()
     }
 
     /// `(y_l, y_r, y)`, each `(n, n_outputs)`, at the rows of `x` (`(n, n_inputs)`).
@@ -252,11 +357,10 @@ impl PyFlsTsk {
         m: f64,
         n: f64,
     ) -> PyResult<Triple<'py>> {
-        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
-        evaluate_rows(py, "TSK.evaluate", x, size, &|xs, out, stop| {
-            t.evaluate_into(xs, red, out, stop)
+        let red = self.reducer_arg(reducer_name, m, n)?;
+        let (function, s) = (format!("{}.evaluate", self.kind()), &self.inner);
+        evaluate_rows(py, &function, x, self.sizes(), &|xs, out, stop| {
+            s.evaluate_into(xs, red, out, stop)
         })
     }
 
@@ -270,11 +374,10 @@ impl PyFlsTsk {
         m: f64,
         n: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.outputs().len(), t.rules().len());
-        one_point(py, "TSK.evaluate", x, size, &|xs, out, stop| {
-            t.evaluate_into(xs, red, out, stop)
+        let red = self.reducer_arg(reducer_name, m, n)?;
+        let (function, s) = (format!("{}.evaluate", self.kind()), &self.inner);
+        one_point(py, &function, x, self.sizes(), &|xs, out, stop| {
+            s.evaluate_into(xs, red, out, stop)
         })
     }
 
@@ -285,38 +388,46 @@ impl PyFlsTsk {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.rules().len());
-        let mut ws = t.workspace();
-        firing_rows(py, "TSK.firing", x, size, move |p, buf| {
-            t.firing_into(p, &mut ws, buf)
-        })
+        let function = format!("{}.firing", self.kind());
+        let (d, r) = (self.inner.inputs().len(), self.inner.n_rules());
+        let [points, shape] = rows_of(&function, &x, d, 2 * r)?;
+        let mut out: Vec<f64> = try_vec(
+            &function,
+            "the firing intervals",
+            &[points, r, 2],
+            "float64",
+            shape,
+        )?;
+        let xs = x.as_slice()?;
+        maybe_detach(py, points * r, || self.inner.firing_all(xs, &mut out));
+        array_to_py(py, &[points, r, 2], out)
     }
 
-    /// The same system: inputs, sets, rules, t-norm and reducer.
+    /// The same system: inputs, sets, rules, t-norm and reducer (and a Mamdani system's
+    /// outputs, method and samples).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
-            .cast::<PyFlsTsk>()
+            .cast::<PyFlsSystem>()
             .is_ok_and(|o| o.get().inner == self.inner)
     }
 
     fn __repr__(&self) -> String {
-        let names: Vec<&str> = self
-            .inner
-            .inputs()
-            .iter()
-            .map(|i| i.name.as_str())
-            .collect();
-        format!(
-            "TSK(inputs={names:?}, outputs={:?}, rules=<{}>, t_norm={:?}, reducer={:?})",
-            self.inner.outputs(),
-            self.inner.rules().len(),
-            match self.inner.t_norm() {
-                TNorm::Product => "product",
-                TNorm::Min => "min",
-            },
-            self.inner.reducer().name()
-        )
+        let s = &self.inner;
+        let ins: Vec<&str> = s.inputs().iter().map(|i| i.name.as_str()).collect();
+        let (outs, rules, red) = (s.output_names(), s.n_rules(), s.reducer().name());
+        match &self.inner {
+            AnySystem::Tsk(_) => format!(
+                "TSK(inputs={ins:?}, outputs={outs:?}, rules=<{rules}>, t_norm={:?}, \
+                 reducer={red:?})",
+                s.t_norm().name(),
+            ),
+            AnySystem::Mamdani(m) => format!(
+                "Mamdani(inputs={ins:?}, outputs={outs:?}, {rules} rules, method={:?}, \
+                 points={}, reducer={red:?})",
+                m.method().name(),
+                m.points(),
+            ),
+        }
     }
 }
 
@@ -367,16 +478,7 @@ fn evaluate_rows<'py>(
     (d, outs, rules): (usize, usize, usize),
     run: &Serial<'_>,
 ) -> PyResult<Triple<'py>> {
-    let [points, cols] = [x.shape()[0], x.shape()[1]];
-    if cols != d {
-        return Err(PyValueError::new_err(format!(
-            "invalid X = <array of shape ({points}, {cols})>: must have one column per input ({d})"
-        )));
-    }
-    let total = points
-        .checked_mul(outs)
-        .filter(|&t| t <= MAX_ELEMENTS)
-        .ok_or_else(|| PyValueError::new_err(format!("{function}: {points} points: too many")))?;
+    let [points, total] = rows_of(function, &x, d, outs)?;
     let shape = [points, outs];
     let mut yl: Vec<f64> = try_vec(function, "y_l", &shape, "float64", total)?;
     let mut yr: Vec<f64> = try_vec(function, "y_r", &shape, "float64", total)?;
@@ -446,15 +548,14 @@ fn one_point<'py>(
     array_to_py(py, shape, y)
 }
 
-/// The numpy side of a system's `firing`: `(n, n_rules, 2)`, `fire` giving the `n_rules`
-/// intervals `(lower, upper)` of each row of `x` in turn.
-fn firing_rows<'py>(
-    py: Python<'py>,
+/// `[points, points * per_point]` of `x`, checked to have `d` columns and at most
+/// [`MAX_ELEMENTS`] outputs (`per_point` a point), else the `ValueError` naming it.
+fn rows_of(
     function: &str,
-    x: PyReadonlyArray2<'py, f64>,
-    (d, r): (usize, usize),
-    mut fire: impl FnMut(&[f64], &mut [(f64, f64)]) + Send,
-) -> PyResult<Bound<'py, PyAny>> {
+    x: &PyReadonlyArray2<'_, f64>,
+    d: usize,
+    per_point: usize,
+) -> PyResult<[usize; 2]> {
     let [points, cols] = [x.shape()[0], x.shape()[1]];
     if cols != d {
         return Err(PyValueError::new_err(format!(
@@ -462,211 +563,10 @@ fn firing_rows<'py>(
         )));
     }
     let total = points
-        .checked_mul(2 * r)
+        .checked_mul(per_point)
         .filter(|&t| t <= MAX_ELEMENTS)
         .ok_or_else(|| PyValueError::new_err(format!("{function}: {points} points: too many")))?;
-    let shape = [points, r, 2];
-    let mut out: Vec<f64> = try_vec(function, "the firing intervals", &shape, "float64", total)?;
-    let xs = x.as_slice()?;
-    maybe_detach(py, points * r, || {
-        let mut buf = vec![(0.0, 0.0); r];
-        for p in xs.chunks_exact(d) {
-            fire(p, &mut buf);
-            out.extend(buf.iter().flat_map(|&(l, u)| [l, u]));
-        }
-    });
-    array_to_py(py, &shape, out)
-}
-
-/// An IT2 Mamdani system (private: built by `it2fpid.fls.Mamdani`).
-#[pyclass(name = "_FlsMamdani", module = "it2fpid._core", frozen)]
-pub struct PyFlsMamdani {
-    /// Shared with the fuzzy PIDs that fly it (its samples can be large).
-    inner: Arc<Mamdani>,
-}
-
-/// A set's name, its centroid interval and its height point.
-type SetSummary = (String, ((f64, f64), f64));
-
-type OutputSpec<'py> = (String, (f64, f64), Vec<(String, PyRef<'py, PyFlsSet>)>);
-
-#[pymethods]
-impl PyFlsMamdani {
-    #[new]
-    #[pyo3(signature = (inputs, outputs, rules, t_norm, reducer_name, m, n, method, points))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        inputs: Vec<InputSpec<'_>>,
-        outputs: Vec<OutputSpec<'_>>,
-        rules: Vec<String>,
-        t_norm: &Bound<'_, PyAny>,
-        reducer_name: &Bound<'_, PyAny>,
-        m: f64,
-        n: f64,
-        method: &Bound<'_, PyAny>,
-        points: usize,
-    ) -> PyResult<Self> {
-        let t_norm: TNorm = Wrap::arg(t_norm, "t_norm")?;
-        let method: Method = Wrap::arg(method, "method")?;
-        let reducer = reducer(reducer_name, m, n)?;
-        let inputs = inputs
-            .into_iter()
-            .map(|(name, sets)| Input {
-                name,
-                sets: sets.into_iter().map(|(s, set)| (s, set.inner)).collect(),
-            })
-            .collect();
-        let outputs = outputs
-            .into_iter()
-            .map(|(name, domain, sets)| Output {
-                name,
-                domain,
-                sets: sets.into_iter().map(|(s, set)| (s, set.inner)).collect(),
-            })
-            .collect();
-        let rules: Vec<&str> = rules.iter().map(String::as_str).collect();
-        Ok(PyFlsMamdani {
-            inner: Arc::new(Mamdani::from_text(
-                inputs, outputs, &rules, t_norm, reducer, method, points,
-            )?),
-        })
-    }
-
-    /// The output names, in order.
-    #[getter]
-    fn outputs(&self) -> Vec<String> {
-        self.inner
-            .outputs()
-            .iter()
-            .map(|o| o.name.clone())
-            .collect()
-    }
-
-    /// Number of rules.
-    #[getter]
-    fn n_rules(&self) -> usize {
-        self.inner.rules().len()
-    }
-
-    /// The default reducer's name.
-    #[getter]
-    fn reducer(&self) -> &'static str {
-        self.inner.reducer().name()
-    }
-
-    /// `(m, n)` of the default reducer if it is `bmm`, else None.
-    #[getter]
-    fn bmm(&self) -> Option<(f64, f64)> {
-        match self.inner.reducer() {
-            Reducer::Bmm { m, n } => Some((m, n)),
-            _ => None,
-        }
-    }
-
-    /// The method's name.
-    #[getter]
-    fn method(&self) -> &'static str {
-        self.inner.method().name()
-    }
-
-    /// The t-norm's name.
-    #[getter]
-    fn t_norm(&self) -> &'static str {
-        t_norm_name(self.inner.t_norm())
-    }
-
-    /// Samples per output domain.
-    #[getter]
-    fn points(&self) -> usize {
-        self.inner.points()
-    }
-
-    /// Each output's sets: `{output: {set: ((c_l, c_r), height point)}}` on the samples.
-    fn set_summaries(&self) -> Vec<(String, Vec<SetSummary>)> {
-        let m = &self.inner;
-        m.outputs()
-            .iter()
-            .enumerate()
-            .map(|(o, out)| {
-                let sets = (0..out.sets.len())
-                    .map(|s| (out.sets[s].0.clone(), m.set_summary(o, s)))
-                    .collect();
-                (out.name.clone(), sets)
-            })
-            .collect()
-    }
-
-    /// `(y_l, y_r, y)`, each `(n, n_outputs)`, at the rows of `x` (`(n, n_inputs)`).
-    #[pyo3(signature = (x, reducer_name, m, n))]
-    fn evaluate<'py>(
-        &self,
-        py: Python<'py>,
-        x: PyReadonlyArray2<'py, f64>,
-        reducer_name: Option<&Bound<'py, PyAny>>,
-        m: f64,
-        n: f64,
-    ) -> PyResult<Triple<'py>> {
-        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.outputs().len(), t.work_per_point());
-        evaluate_rows(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
-            t.evaluate_into(xs, red, out, stop)
-        })
-    }
-
-    /// `y` at one point `x` (`(n_inputs,)`): shape `()` for one output, else `(n_outputs,)`.
-    #[pyo3(signature = (x, reducer_name, m, n))]
-    fn evaluate_one<'py>(
-        &self,
-        py: Python<'py>,
-        x: PyReadonlyArray1<'py, f64>,
-        reducer_name: Option<&Bound<'py, PyAny>>,
-        m: f64,
-        n: f64,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let red = reducer_or(self.inner.reducer(), reducer_name, m, n)?;
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.outputs().len(), t.work_per_point());
-        one_point(py, "Mamdani.evaluate", x, size, &|xs, out, stop| {
-            t.evaluate_into(xs, red, out, stop)
-        })
-    }
-
-    /// The firing intervals, `(n, n_rules, 2)`, at the rows of `x`.
-    #[pyo3(signature = (x))]
-    fn firing<'py>(
-        &self,
-        py: Python<'py>,
-        x: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let t = &self.inner;
-        let size = (t.inputs().len(), t.rules().len());
-        let mut ws = t.workspace();
-        firing_rows(py, "Mamdani.firing", x, size, move |p, buf| {
-            t.firing_into(p, &mut ws, buf)
-        })
-    }
-
-    /// The same system.
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyFlsMamdani>()
-            .is_ok_and(|o| o.get().inner == self.inner)
-    }
-
-    fn __repr__(&self) -> String {
-        let m = &self.inner;
-        let ins: Vec<&str> = m.inputs().iter().map(|i| i.name.as_str()).collect();
-        let outs: Vec<&str> = m.outputs().iter().map(|o| o.name.as_str()).collect();
-        format!(
-            "Mamdani(inputs={ins:?}, outputs={outs:?}, {} rules, method={:?}, points={}, \
-             reducer={:?})",
-            m.rules().len(),
-            m.method().name(),
-            m.points(),
-            m.reducer().name()
-        )
-    }
+    Ok([points, total])
 }
 
 /// The system in `data` (a file's bytes) of format `format` (`"fis"`, `"t2fis"`): an
@@ -679,32 +579,6 @@ pub fn _fls_read(data: &[u8], format: &Bound<'_, PyAny>) -> PyResult<MapSystem> 
         FileSystem::Tsk(t) => Arc::new(t).into(),
         FileSystem::Mamdani(m) => Arc::new(m).into(),
     })
-}
-
-/// What `it2fpid.fls._from_core` wraps into an `fls.TSK`: the system, its inputs' sets and
-/// its rules as text.
-fn parts(tsk: Tsk) -> (PyFlsTsk, Vec<InputOut>, Vec<String>) {
-    let inputs = tsk
-        .inputs()
-        .iter()
-        .map(|i| {
-            let sets = i
-                .sets
-                .iter()
-                .map(|(n, s)| (n.clone(), PyFlsSet { inner: *s }))
-                .collect();
-            (i.name.clone(), sets)
-        })
-        .collect();
-    let rules = tsk.rule_texts();
-    (PyFlsTsk { inner: tsk }, inputs, rules)
-}
-
-fn t_norm_name(t: TNorm) -> &'static str {
-    match t {
-        TNorm::Product => "product",
-        TNorm::Min => "min",
-    }
 }
 
 /// A Mamdani output: its name, its domain and its sets.
@@ -720,28 +594,22 @@ fn set_row(sets: &[(String, It2Set)]) -> Vec<(String, PyFlsSet)> {
 /// `fls.Mamdani` (or the core system it wraps), as a [`SystemMap`]; errors name
 /// `{prefix}system`.
 pub(super) fn system_arg(v: &Bound<'_, PyAny>, prefix: &str) -> PyResult<SystemMap> {
-    let name = format!("{prefix}system");
     let inner = match v.getattr("_inner") {
         Ok(i) => i,
         Err(e) if !e.is_instance_of::<PyAttributeError>(v.py()) => return Err(e),
         Err(_) => v.clone(),
     };
-    let system: MapSystem = if let Ok(t) = inner.cast::<PyFlsTsk>() {
-        Arc::new(t.get().inner.clone()).into()
-    } else if let Ok(m) = inner.cast::<PyFlsMamdani>() {
-        Arc::clone(&m.get().inner).into()
-    } else {
-        return Err(type_error(
-            &name,
-            v,
-            "an it2fpid.fls.TSK or fls.Mamdani of two inputs and one output",
-        ));
+    let Ok(system) = inner.cast::<PyFlsSystem>() else {
+        let what = "an it2fpid.fls.TSK or fls.Mamdani of two inputs and one output";
+        return Err(type_error(&format!("{prefix}system"), v, what));
     };
-    SystemMap::new(system).map_err(|e| e.prefixed(prefix).into())
+    SystemMap::new(system.get().inner.clone()).map_err(|e| e.prefixed(prefix).into())
 }
 
-/// A fuzzy PID's system back as an `fls.TSK` or `fls.Mamdani` (a controller setting of a
-/// study's report, `FuzzyPID.__getnewargs_ex__`).
+/// A system back as an `fls.TSK` or `fls.Mamdani` (a file read, a controller setting of a
+/// study's report, `FuzzyPID.__getnewargs_ex__`) by `it2fpid.fls._from_core` or
+/// `_mamdani_from_core`: the system, its inputs' sets, a Mamdani system's outputs and the
+/// rules as text.
 impl<'py> IntoPyObject<'py> for MapSystem {
     type Target = PyAny;
     type Output = Bound<'py, PyAny>;
@@ -749,26 +617,22 @@ impl<'py> IntoPyObject<'py> for MapSystem {
 
     fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let fls = py.import("it2fpid.fls")?;
-        match &self {
-            MapSystem::Tsk(t) => fls.getattr("_from_core")?.call1(parts(Tsk::clone(t))),
-            MapSystem::Mamdani(m) => {
-                let inputs: Vec<InputOut> = m
-                    .inputs()
-                    .iter()
-                    .map(|i| (i.name.clone(), set_row(&i.sets)))
-                    .collect();
-                let outputs: Vec<OutputOut> = m
-                    .outputs()
-                    .iter()
+        let inputs: Vec<InputOut> = (self.inputs().iter())
+            .map(|i| (i.name.clone(), set_row(&i.sets)))
+            .collect();
+        let rules = self.rule_texts();
+        let outputs: Option<Vec<OutputOut>> = match &self {
+            AnySystem::Tsk(_) => None,
+            AnySystem::Mamdani(m) => Some(
+                (m.outputs().iter())
                     .map(|o| (o.name.clone(), o.domain, set_row(&o.sets)))
-                    .collect();
-                let rules = m.rule_texts();
-                let core = PyFlsMamdani {
-                    inner: Arc::clone(m),
-                };
-                fls.getattr("_mamdani_from_core")?
-                    .call1((core, inputs, outputs, rules))
-            }
+                    .collect(),
+            ),
+        };
+        let core = PyFlsSystem { inner: self };
+        match outputs {
+            None => fls.getattr("_from_core")?.call1((core, inputs, rules)),
+            Some(outs) => (fls.getattr("_mamdani_from_core")?).call1((core, inputs, outs, rules)),
         }
     }
 }
@@ -779,9 +643,8 @@ impl<'py> IntoPyObject<'py> for MapSystem {
 #[pyo3(signature = (system, format))]
 pub fn _fls_write(system: &Bound<'_, PyAny>, format: &Bound<'_, PyAny>) -> PyResult<String> {
     let format: Format = Wrap::arg(format, "format")?;
-    if let Ok(m) = system.cast::<PyFlsMamdani>() {
-        return Ok(crate::fls::files::write_mamdani(&m.get().inner, format)?);
-    }
-    let tsk = system.cast::<PyFlsTsk>()?;
-    Ok(crate::fls::files::write(&tsk.get().inner, format)?)
+    Ok(match &system.cast::<PyFlsSystem>()?.get().inner {
+        AnySystem::Tsk(t) => crate::fls::files::write(t, format)?,
+        AnySystem::Mamdani(m) => crate::fls::files::write_mamdani(m, format)?,
+    })
 }

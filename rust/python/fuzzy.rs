@@ -123,40 +123,34 @@ pub fn fuzzy_map<'py>(
     to_py(py, out)
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/type_reduce.txt"))]
-#[pyfunction]
-#[pyo3(signature = (s1, s2, alpha1, alpha2))]
-pub fn type_reduce<'py>(
-    py: Python<'py>,
-    s1: &Bound<'py, PyAny>,
-    s2: &Bound<'py, PyAny>,
-    alpha1: &Bound<'py, PyAny>,
-    alpha2: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let out = over_plane(
-        py,
-        "type_reduce",
-        [s1, s2, alpha1, alpha2],
-        closed_form::type_reduce,
-    )?;
-    pair_to_py(py, out)
+type One<'py> = Bound<'py, PyAny>;
+type Pair<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+/// A `#[pyfunction] $name(s1, s2, alpha1, alpha2)`: [`over_plane`] with `$f`, its result
+/// through `$out` ([`to_py`] or [`pair_to_py`]); its docstring the stub's.
+macro_rules! plane_function {
+    ($name:ident -> $ret:ident, $out:ident, $f:expr) => {
+        #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/", stringify!($name), ".txt"))]
+        #[pyfunction]
+        #[pyo3(signature = (s1, s2, alpha1, alpha2))]
+        pub fn $name<'py>(
+            py: Python<'py>,
+            s1: &Bound<'py, PyAny>,
+            s2: &Bound<'py, PyAny>,
+            alpha1: &Bound<'py, PyAny>,
+            alpha2: &Bound<'py, PyAny>,
+        ) -> PyResult<$ret<'py>> {
+            let inputs = [s1, s2, alpha1, alpha2];
+            $out(py, over_plane(py, stringify!($name), inputs, $f)?)
+        }
+    };
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/region.txt"))]
-#[pyfunction]
-#[pyo3(signature = (s1, s2, alpha1, alpha2))]
-pub fn region<'py>(
-    py: Python<'py>,
-    s1: &Bound<'py, PyAny>,
-    s2: &Bound<'py, PyAny>,
-    alpha1: &Bound<'py, PyAny>,
-    alpha2: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let out: Mapped<'_, i8> = over_plane(py, "region", [s1, s2, alpha1, alpha2], |x, y, fou| {
-        closed_form::region(x, y, fou).map_or(0i8, |r| r as i8)
-    })?;
-    to_py(py, out)
-}
+plane_function!(type_reduce -> Pair, pair_to_py, closed_form::type_reduce);
+plane_function!(region -> One, to_py, |x, y, fou| {
+    closed_form::region(x, y, fou).map_or(0i8, |r| r as i8)
+});
+plane_function!(gradient -> Pair, pair_to_py, closed_form::gradient);
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/contours.txt"))]
 #[pyfunction]
@@ -180,25 +174,6 @@ pub fn contours<'py>(
             |[x, p, q]| closed_form::contours(x, Fou::new_unchecked(p, q)),
         )?,
     };
-    pair_to_py(py, out)
-}
-
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/gradient.txt"))]
-#[pyfunction]
-#[pyo3(signature = (s1, s2, alpha1, alpha2))]
-pub fn gradient<'py>(
-    py: Python<'py>,
-    s1: &Bound<'py, PyAny>,
-    s2: &Bound<'py, PyAny>,
-    alpha1: &Bound<'py, PyAny>,
-    alpha2: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let out = over_plane(
-        py,
-        "gradient",
-        [s1, s2, alpha1, alpha2],
-        closed_form::gradient,
-    )?;
     pair_to_py(py, out)
 }
 
@@ -553,23 +528,12 @@ impl PyFuzzySystem {
         Bound<'py, pyo3::types::PyDict>,
     )> {
         let args = (self.rules(py)?, self.alpha1(), self.alpha2()).into_pyobject(py)?;
-        let kwargs = pyo3::types::PyDict::new(py);
-        kwargs.set_item("cores1", self.cores1(py)?)?;
-        kwargs.set_item("cores2", self.cores2(py)?)?;
-        Ok((args, kwargs))
+        let cores = [("cores1", self.cores1(py)?), ("cores2", self.cores2(py)?)];
+        Ok((args, pyo3::types::IntoPyDict::into_py_dict(cores, py)?))
     }
 
     /// The grid's size, the alphas and the cores.
     fn __repr__(&self) -> String {
-        let r = self.inner.rules();
-        format!(
-            "FuzzySystem(rules=<{}x{} grid>, alpha1={}, alpha2={}, cores1={:?}, cores2={:?})",
-            r.n2(),
-            r.n1(),
-            self.inner.fou().alpha1(),
-            self.inner.fou().alpha2(),
-            self.inner.sets1().cores(),
-            self.inner.sets2().cores()
-        )
+        self.inner.to_string()
     }
 }

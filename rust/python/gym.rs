@@ -13,11 +13,11 @@ use pyo3::types::{PyDict, PyTuple};
 
 use super::convert::{borrow, borrow_mut, int_arg, opt_f64_arg, opt_int_arg};
 use super::errors::unknown_keyword;
-use super::sim::log_to_dict;
+use super::interrupt::with_signals;
 use super::study::FlightKwargs;
 use crate::sim::disturbance::MAX_RUN;
 use crate::sim::study::{self, FlightSpec};
-use crate::sim::{step_all, Command, Observed, Stepper, Steps, OBSERVATION_LEN};
+use crate::sim::{step_all, Command, Observed, SimLog, Stepper, Steps, OBSERVATION_LEN};
 
 /// The flight keywords of an outer loop the stepper leaves to its caller.
 const OUTER_LOOP_KEYS: [&str; 10] = [
@@ -153,9 +153,8 @@ impl PyStepper {
 
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Stepper.log.txt"))]
     #[pyo3(signature = ())]
-    fn log<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
-        let log = borrow(slf)?.inner.log().clone();
-        log_to_dict(slf.py(), log)
+    fn log(slf: &Bound<'_, Self>) -> PyResult<SimLog> {
+        Ok(borrow(slf)?.inner.log().clone())
     }
 
     #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Stepper.time.txt"))]
@@ -321,19 +320,8 @@ impl PySteppers {
             .zip(&active)
             .map(|(r, a)| a.then(|| kind([r[0], r[1], r[2], r[3]])))
             .collect();
-        let py = slf.py();
-        let signal = std::cell::RefCell::new(None);
-        let interrupted = || match py.check_signals() {
-            Ok(()) => false,
-            Err(e) => {
-                *signal.borrow_mut() = Some(e);
-                true
-            }
-        };
-        let steps = step_all(&mut this.inner, &commands, &interrupted);
-        if let Some(e) = signal.borrow_mut().take() {
-            return Err(e);
-        }
-        Ok(steps?)
+        let (steps, signal) =
+            with_signals(slf.py(), |stop| step_all(&mut this.inner, &commands, stop));
+        signal.map_or(Ok(steps?), Err)
     }
 }

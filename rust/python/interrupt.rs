@@ -57,3 +57,21 @@ where
         None => Ok(result),
     }
 }
+
+/// Run `work` with the GIL held (it calls Python), given a poll that runs the signal handlers
+/// and says whether one raised: `work`'s result and that handler's exception, if any.
+pub fn with_signals<T>(
+    py: Python<'_>,
+    work: impl FnOnce(&dyn Fn() -> bool) -> T,
+) -> (T, Option<PyErr>) {
+    let signal = std::cell::RefCell::new(None);
+    let interrupted = || match py.check_signals() {
+        Ok(()) => false,
+        Err(e) => {
+            *signal.borrow_mut() = Some(e);
+            true
+        }
+    };
+    let out = work(&interrupted);
+    (out, signal.into_inner())
+}

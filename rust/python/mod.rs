@@ -53,9 +53,7 @@ mod _core {
     #[pymodule_export]
     use super::errors::FlightDivergedError;
     #[pymodule_export]
-    use super::fls::{
-        _fls_names, _fls_read, _fls_reduce, _fls_write, PyFlsMamdani, PyFlsSet, PyFlsTsk,
-    };
+    use super::fls::{_fls_names, _fls_read, _fls_reduce, _fls_write, PyFlsSet, PyFlsSystem};
     #[pymodule_export]
     use super::fuzzy::{
         aggressiveness, alpha_product_for_aggressiveness, contours, fuzzy_map, gradient,
@@ -134,12 +132,6 @@ mod _core {
         crate::sim::study::max_lanes()
     }
 
-    use crate::sim::study::{
-        metric_choices, sweep_values, Named, SetupReport, CLAIMS, DEFAULT_GAINS, ENTRIES,
-        PAPER_SETTINGS, PAPER_TABLE_II, PRESETS, PRESET_NAMES,
-    };
-    use crate::uav::Envelope;
-
     /// The facts of the paper and the defaults of the study, stated once in the core.
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -154,51 +146,10 @@ mod _core {
         py.import("numpy")?;
         let _ = numpy::PyArray1::<f64>::zeros(py, [0], false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        let names = PAPER_SETTINGS.map(|s| s.name);
-        m.add(
-            "PAPER_SETTINGS",
-            Named::of(names, PAPER_SETTINGS.map(|s| (s.alpha, s.alpha))),
-        )?;
-        m.add("PAPER_TABLE_II", Named::of(names, PAPER_TABLE_II))?;
-        let g = DEFAULT_GAINS;
-        let gains = Named::of(["kp", "kd", "ka", "kb"], [g.kp, g.kd, g.ka, g.kb]);
-        m.add("DEFAULT_GAINS", gains)?;
-        let grid_of = |g| Named::of(["kp", "kd", "ka", "kb"], sweep_values(g));
-        m.add("DEFAULT_SWEEP", grid_of(DEFAULT_GAINS))?;
-        m.add(
-            "SWEEP_GRIDS",
-            Named::of(PRESET_NAMES, PRESETS.map(|p| grid_of(p.gains))),
-        )?;
-        m.add("CLAIMS", CLAIMS.to_vec())?;
-        m.add("TABLE_ENTRIES", ENTRIES.to_vec())?;
-        let names: Vec<String> = metric_choices().into_iter().map(|c| c.name).collect();
-        m.add("METRIC_CHOICES", names)?;
-        let presets = PRESETS.map(|p| SetupReport::new(&p.gains, p.kind, &p.metrics));
-        m.add("PRESETS", Named::of(PRESET_NAMES, presets))?;
-        let e = Envelope::default();
-        let envelope = Named::of(
-            ["max_position", "max_velocity", "max_angular_velocity"],
-            [e.max_position, e.max_velocity, e.max_angular_velocity],
-        );
-        m.add("ENVELOPE", envelope)?;
-        // the uncertainty studies: wind levels, the sensor presets, the drag they fly with
-        m.add("WIND_LEVELS", crate::uav::WindLevel::NAMES.to_vec())?;
-        let consumer = super::disturbance::noise_dict(py, &crate::uav::Noise::CONSUMER)?;
-        m.add("NOISE_PRESETS", Named::of(["consumer"], [consumer]))?;
-        m.add("ROTORS_ROTOR_DRAG", crate::uav::defaults::ROTORS_ROTOR_DRAG)?;
-        m.add("CONTROLLERS", crate::sim::study::CONTENDER_NAMES.to_vec())?;
-        m.add(
-            "MONTECARLO_QUANTITIES",
-            crate::sim::study::QUANTITIES.to_vec(),
-        )?;
-        m.add(
-            "CALIBRATE_DEFAULTS",
-            crate::sim::study::CalibrationOptions::default(),
-        )?;
-        m.add(
-            "MONTECARLO_DEFAULT_RUNS",
-            crate::sim::study::MonteCarlo::DEFAULT_RUNS,
-        )?;
+        let constants = crate::sim::study::Constants::new().into_pyobject(py)?;
+        for (name, value) in constants.iter() {
+            m.add(name.cast_into::<pyo3::types::PyString>()?, value)?;
+        }
         Ok(())
     }
 }

@@ -15,8 +15,8 @@ use super::convert::{
 };
 use super::disturbance::{noise_from, wind_from};
 use super::errors::Wrap;
-use super::interrupt::interruptible;
-use super::uav::{busy, state_from, vehicle_from};
+use super::interrupt::{interruptible, with_signals};
+use super::uav::{state_from, vehicle_from};
 use crate::control::{
     ConstantVelocity, SourceError, VelocityCommand, VelocitySource, VelocitySteps, Waypoint,
 };
@@ -24,7 +24,7 @@ use crate::sim::{Disturbance, Environment, SimConfig, SimLog, Simulator};
 use crate::uav::State;
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/VelocitySteps.txt"))]
-#[pyclass(module = "it2fpid._core", name = "VelocitySteps")]
+#[pyclass(module = "it2fpid._core", name = "VelocitySteps", frozen)]
 #[derive(Clone)]
 pub struct PyVelocitySteps {
     inner: VelocitySteps,
@@ -68,7 +68,7 @@ impl PyVelocitySteps {
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Waypoint.txt"))]
-#[pyclass(module = "it2fpid._core", name = "Waypoint")]
+#[pyclass(module = "it2fpid._core", name = "Waypoint", frozen)]
 #[derive(Clone)]
 pub struct PyWaypoint {
     inner: Waypoint,
@@ -143,11 +143,6 @@ impl VelocitySource for PySource<'_> {
     }
 }
 
-/// The log as a dict of numpy arrays (moved, not copied).
-pub fn log_to_dict<'py>(py: Python<'py>, log: SimLog) -> PyResult<Bound<'py, PyDict>> {
-    log.into_pyobject(py)
-}
-
 /// A built-in source: without the GIL, interruptible by Ctrl-C.
 fn run_builtin<S: VelocitySource + Send>(
     py: Python<'_>,
@@ -188,7 +183,7 @@ pub fn simulate<'py>(
     estimator: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
     run: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<SimLog> {
     f64_args!(duration, ?physics_dt, ?control_dt, ?attitude_dt, ?log_dt);
     let y6 = vehicle_from(vehicle)?;
     let ctl = controller_from(&y6, gains)?;
@@ -243,17 +238,10 @@ pub fn simulate<'py>(
     )?;
     let mut sim = Simulator::new(y6, ctl, config)?;
     if let Ok(steps) = controller.cast::<PyVelocitySteps>() {
-        let mut src = steps
-            .try_borrow()
-            .map_err(|_| busy("controller", controller))?
-            .inner
-            .clone();
+        let mut src = steps.get().inner.clone();
         run_builtin(py, &mut sim, &mut src, &x0, duration, &mut env)?;
     } else if let Ok(wp) = controller.cast::<PyWaypoint>() {
-        let mut src = wp
-            .try_borrow()
-            .map_err(|_| busy("controller", controller))?
-            .inner;
+        let mut src = wp.get().inner;
         run_builtin(py, &mut sim, &mut src, &x0, duration, &mut env)?;
     } else if controller.is_callable() {
         // the GIL is held throughout: signal handlers run right here, every poll
@@ -261,18 +249,12 @@ pub fn simulate<'py>(
             f: controller.clone(),
             error: None,
         };
-        let signal = std::cell::RefCell::new(None);
-        let interrupted = || match py.check_signals() {
-            Ok(()) => false,
-            Err(e) => {
-                *signal.borrow_mut() = Some(e);
-                true
-            }
-        };
-        let r = sim
-            .run_through(&mut src, &x0, duration, &interrupted, &mut env)
-            .map(|_| ());
-        if let Some(e) = src.error.take().or_else(|| signal.borrow_mut().take()) {
+        let (r, signal) = with_signals(py, |stop| {
+            sim.run_through(&mut src, &x0, duration, stop, &mut env)
+                .map(|_| ())
+        });
+        // the callable's own exception first: a signal may have landed while it unwound
+        if let Some(e) = src.error.take().or(signal) {
             return Err(e);
         }
         r?;
@@ -281,5 +263,6 @@ pub fn simulate<'py>(
         let mut src = ConstantVelocity(VelocityCommand::new(v, 0.0));
         run_builtin(py, &mut sim, &mut src, &x0, duration, &mut env)?;
     }
-    log_to_dict(py, sim.take_log())
+    // a dict of numpy arrays, moved, not copied (the core's derive)
+    Ok(sim.take_log())
 }

@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use super::convert::{
-    self, array_arg, f64_args, int_arg, keywords, opt_f64_arg, opt_int_arg, pid_gains_arg,
-    vector_arg,
+    self, array_arg, f64_args, int_arg, keyword_function, keywords, opt_f64_arg, opt_int_arg,
+    pid_gains_arg, vector_arg,
 };
 use super::errors::{type_error, unknown_keyword, Wrap};
 use super::interrupt::interruptible;
@@ -18,10 +18,9 @@ use crate::error::UnknownName;
 use crate::fuzzy::Fou;
 use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
-    self, CalibrationReport, ControllerKind, Flight, FlightReport, FlightSpec, Named, Preset,
-    ScoredReport, SweepGrid, SweepRowReport, Waypoints, DEFAULT_PID_GAINS,
+    self, CalibrationReport, Flight, FlightChanges, FlightReport, FlightSpec, Named, Over,
+    ScoredReport, SweepGrid, SweepRowReport, Waypoints,
 };
-use crate::sim::SimConfig;
 
 keywords! {
     /// The keyword arguments of a flight as given (`None`: not given, or `None`), read by
@@ -48,11 +47,11 @@ macro_rules! flight_function {
         $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident -> $ret:ty $body:block
     ) => {
-        $crate::python::study::flight_function!(@emit
+        $crate::python::convert::keyword_function!(
             [preset metrics kp kd ka kb law controller pid_gains reference speed waypoints
             n_waypoints hover_time altitude estimator integral_limit derivative_filter
             physics_dt control_dt vehicle velocity_gains wind noise seed run]
-            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
+            FlightKwargs $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, kwargs
             -> $ret {
                 // any other keyword is unknown: the TypeError listing the flight's
                 $crate::python::study::reject_unknown(kwargs, stringify!($name))?;
@@ -64,32 +63,12 @@ macro_rules! flight_function {
         study $vis:vis fn $name:ident<$py:lifetime>($pyv:ident: Python<$py2:lifetime> $(, $arg:ident: $ty:ty)* $(,)?)
         signature ($($sig:tt)*) flight $flight:ident, rest $rest:ident -> $ret:ty $body:block
     ) => {
-        $crate::python::study::flight_function!(@emit
+        $crate::python::convert::keyword_function!(
             [preset metrics kp kd ka kb law reference speed waypoints n_waypoints hover_time altitude
             estimator integral_limit derivative_filter physics_dt control_dt vehicle velocity_gains]
-            $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, $rest
+            FlightKwargs $vis fn $name<$py>($pyv: Python<$py2> $(, $arg: $ty)*) ($($sig)*) $flight, $rest
             -> $ret $body
         );
-    };
-    (@emit [$($key:ident)*] $vis:vis fn $name:ident<$py:lifetime>($($args:tt)*)
-        ($($sig:tt)*) $flight:ident, $rest:ident -> $ret:ty $body:block
-    ) => {
-        #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/", stringify!($name), ".txt"))]
-        #[::pyo3::pyfunction]
-        #[pyo3(signature = ($($sig)* $($key=None,)* **$rest))]
-        #[allow(clippy::too_many_arguments)]
-        $vis fn $name<$py>(
-            $($args)*,
-            $($key: Option<::pyo3::Bound<$py, ::pyo3::PyAny>>,)*
-            $rest: Option<&::pyo3::Bound<$py, ::pyo3::types::PyDict>>,
-        ) -> $ret {
-            #[allow(clippy::needless_update)]
-            let $flight = $crate::python::study::FlightKwargs {
-                $($key,)*
-                ..Default::default()
-            };
-            $body
-        }
     };
 }
 #[allow(unused_imports)] // for the studies of uncertainty.rs
@@ -107,117 +86,86 @@ pub(super) fn reject_unknown(kwargs: Option<&Bound<'_, PyDict>>, function: &str)
 }
 
 impl FlightKwargs<'_> {
-    pub(super) fn apply(&self, mut spec: FlightSpec, gain_lists: bool) -> PyResult<FlightSpec> {
-        // the preset first: the other keywords change it
-        if let Some(p) = Wrap::<Preset>::opt(&self.preset, "preset")? {
-            spec.gains = p.gains;
-            spec.course.kind = p.kind;
-            spec.metrics = p.metrics;
-        }
-        if let Some(v) = &self.metrics {
-            spec.metrics = metric_spec_from(v, spec.metrics)?;
-        }
-        if !gain_lists {
-            let g = &mut spec.gains;
-            for (field, v, name) in [
-                (&mut g.kp, &self.kp, "kp"),
-                (&mut g.kd, &self.kd, "kd"),
-                (&mut g.ka, &self.ka, "ka"),
-                (&mut g.kb, &self.kb, "kb"),
-            ] {
-                *field = opt_f64_arg(v, name)?.unwrap_or(*field);
-            }
-        }
-        spec.law = Wrap::opt(&self.law, "law")?.unwrap_or(spec.law);
-        let controller: Option<ControllerKind> = Wrap::opt(&self.controller, "controller")?;
-        let pid_gains = self.pid_gains.as_ref();
-        let pid_gains = pid_gains
-            .map(|v| pid_gains_arg(v, "pid_gains"))
-            .transpose()?;
-        let reference: Option<ReferenceName> = Wrap::opt(&self.reference, "reference")?;
-        let speed = opt_f64_arg(&self.speed, "speed")?;
-        if let Some(v) = &self.waypoints {
-            let n = v
-                .len()
-                .map_err(|_| type_error("waypoints", v, "an (n, 3) array"))?;
-            let flat = array_arg(v, "waypoints", &[n, 3])?;
-            spec.course.waypoints =
-                Waypoints::Custom(flat.chunks(3).map(Vector3::from_column_slice).collect());
-        }
-        if let Some(v) = &self.n_waypoints {
-            let out_of_range = || {
-                let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
-                PyErr::from(crate::error::ParamError::formatted(
-                    "n_waypoints",
-                    super::errors::repr(v),
-                    crate::error::Expected::IntegerIn(1, most),
-                ))
-            };
-            if !v.is_instance_of::<pyo3::types::PyInt>() {
-                return Err(type_error("n_waypoints", v, "an int"));
-            }
-            let n = v.extract::<i64>().map_err(|_| out_of_range())?;
-            let n = usize::try_from(n).map_err(|_| out_of_range())?;
-            spec.course.waypoints = Waypoints::Paper(n);
-        }
-        let course = &mut spec.course;
-        course.hover_time =
-            opt_f64_arg(&self.hover_time, "hover_time")?.unwrap_or(course.hover_time);
-        course.altitude = opt_f64_arg(&self.altitude, "altitude")?.or(course.altitude);
-        let d = &mut spec.disturbance;
-        d.estimator = Wrap::opt(&self.estimator, "estimator")?.unwrap_or(d.estimator);
-        let o = &mut spec.options;
-        let integral_limit = opt_f64_arg(&self.integral_limit, "integral_limit")?;
-        let derivative_filter = opt_f64_arg(&self.derivative_filter, "derivative_filter")?;
-        o.integral_limit = integral_limit.or(o.integral_limit);
-        o.derivative_filter = derivative_filter.or(o.derivative_filter);
-        let c = &spec.config;
-        let physics_dt = opt_f64_arg(&self.physics_dt, "physics_dt")?.unwrap_or(c.physics_dt);
-        let control_dt = opt_f64_arg(&self.control_dt, "control_dt")?.unwrap_or(c.control_dt);
-        let vehicle = self.vehicle.as_ref();
-        let vehicle = vehicle
-            .map(|v| convert::dict_arg(v, "vehicle").cloned())
-            .transpose()?;
-        let velocity_gains = self.velocity_gains.as_ref();
-        let velocity_gains = velocity_gains
-            .map(|v| convert::dict_arg(v, "velocity_gains").cloned())
-            .transpose()?;
-        let d = &mut spec.disturbance;
-        d.seed = opt_int_arg(&self.seed, "seed", 0, u64::MAX)?.unwrap_or(d.seed);
-        let max_run = crate::sim::disturbance::MAX_RUN;
-        d.run = opt_int_arg(&self.run, "run", 0, max_run)?.unwrap_or(d.run);
-        // the attitude loop runs with the physics and the log at the position-control rate
-        spec.config = SimConfig::with_rates(physics_dt, control_dt);
-        spec.course.kind = spec.course.kind.resolve(reference, speed);
-        let pid_gains = pid_gains.unwrap_or(DEFAULT_PID_GAINS);
-        spec.axis = controller.unwrap_or_default().axis(pid_gains);
-        if let Some(d) = &vehicle {
-            // keys the dict leaves out keep this flight's (the paper's, or a study's model)
-            spec.vehicle = convert::params_onto(spec.vehicle.clone(), Some(d))?;
-        }
-        if let Some(w) = &self.wind {
-            let altitude = spec.course.start_altitude();
-            spec.disturbance.wind = super::disturbance::wind_from(Some(w), altitude)?;
-            let stated = match &vehicle {
-                Some(d) => d.contains("rotor_drag")?,
-                None => false,
-            };
-            let drag = crate::sim::disturbance::default_rotor_drag(&spec.disturbance.wind, false);
-            if let (Some(d), false) = (drag, stated) {
-                spec.vehicle.rotor_drag = d;
-            }
-        }
-        if let Some(n) = &self.noise {
-            spec.disturbance.noise = super::disturbance::noise_from(Some(n))?;
-        }
-        if let Some(d) = velocity_gains {
-            // over the gains of the vehicle as flown (`vehicle` is applied above)
-            let mut g = spec.velocity_controller_gains();
-            convert::gains::update(&mut g, &d, &[])?;
-            spec.velocity_gains = Some(g);
-        }
-        Ok(spec)
+    /// `spec` with these keywords (the core's [`FlightChanges`] rules); `gain_lists`: the
+    /// gains are a sweep's lists, not this flight's.
+    pub(super) fn apply(&self, spec: FlightSpec, gain_lists: bool) -> PyResult<FlightSpec> {
+        let gain = |v, name| match gain_lists {
+            true => Ok(None),
+            false => opt_f64_arg(v, name),
+        };
+        let vehicle = dict(&self.vehicle, "vehicle")?;
+        let velocity_gains = dict(&self.velocity_gains, "velocity_gains")?;
+        let changes = FlightChanges {
+            preset: Wrap::opt(&self.preset, "preset")?,
+            metrics: (self.metrics.as_ref())
+                .map(|v| Box::new(move |base| metric_spec_from(v, base)) as Over<'_, _, _>),
+            kp: gain(&self.kp, "kp")?,
+            kd: gain(&self.kd, "kd")?,
+            ka: gain(&self.ka, "ka")?,
+            kb: gain(&self.kb, "kb")?,
+            law: Wrap::opt(&self.law, "law")?,
+            controller: Wrap::opt(&self.controller, "controller")?,
+            pid_gains: (self.pid_gains.as_ref())
+                .map(|v| pid_gains_arg(v, "pid_gains"))
+                .transpose()?,
+            reference: Wrap::<ReferenceName>::opt(&self.reference, "reference")?,
+            speed: opt_f64_arg(&self.speed, "speed")?,
+            waypoints: self.waypoints()?,
+            hover_time: opt_f64_arg(&self.hover_time, "hover_time")?,
+            altitude: opt_f64_arg(&self.altitude, "altitude")?,
+            estimator: Wrap::opt(&self.estimator, "estimator")?,
+            integral_limit: opt_f64_arg(&self.integral_limit, "integral_limit")?,
+            derivative_filter: opt_f64_arg(&self.derivative_filter, "derivative_filter")?,
+            physics_dt: opt_f64_arg(&self.physics_dt, "physics_dt")?,
+            control_dt: opt_f64_arg(&self.control_dt, "control_dt")?,
+            vehicle: match vehicle {
+                Some(d) => {
+                    let stated = d.contains("rotor_drag")?;
+                    let over = move |base| convert::params_onto(base, Some(&d));
+                    Some((Box::new(over) as Over<'_, _, _>, stated))
+                }
+                None => None,
+            },
+            velocity_gains: velocity_gains.map(|d| {
+                Box::new(move |mut g| convert::gains::update(&mut g, &d, &[]).map(|()| g))
+                    as Over<'_, _, _>
+            }),
+            wind: (self.wind.as_ref()).map(|w| {
+                Box::new(move |altitude| super::disturbance::wind_from(Some(w), altitude)) as _
+            }),
+            noise: (self.noise.as_ref())
+                .map(|n| super::disturbance::noise_from(Some(n)))
+                .transpose()?,
+            seed: opt_int_arg(&self.seed, "seed", 0, u64::MAX)?,
+            run: opt_int_arg(&self.run, "run", 0, crate::sim::disturbance::MAX_RUN)?,
+        };
+        changes.apply(spec)
     }
+
+    /// `waypoints=` (an `(n, 3)` array) or `n_waypoints=` (the paper's first `n`).
+    fn waypoints(&self) -> PyResult<Option<Waypoints>> {
+        if let Some(v) = &self.n_waypoints {
+            let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
+            let n = int_arg(v, "n_waypoints", 1, most)?;
+            return Ok(Some(Waypoints::Paper(n as usize)));
+        }
+        let Some(v) = &self.waypoints else {
+            return Ok(None);
+        };
+        let n = v
+            .len()
+            .map_err(|_| type_error("waypoints", v, "an (n, 3) array"))?;
+        let flat = array_arg(v, "waypoints", &[n, 3])?;
+        let points = flat.chunks(3).map(Vector3::from_column_slice).collect();
+        Ok(Some(Waypoints::Custom(points)))
+    }
+}
+
+/// A dict keyword as a dict, else the `TypeError` naming it.
+fn dict<'py>(v: &Option<Bound<'py, PyAny>>, name: &str) -> PyResult<Option<Bound<'py, PyDict>>> {
+    v.as_ref()
+        .map(|v| convert::dict_arg(v, name).cloned())
+        .transpose()
 }
 
 pub(super) fn apply_flight_kwargs(
@@ -543,78 +491,20 @@ fn calibrate_setup(
     Ok((base, space, options))
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/calibrate.txt"))]
-#[pyfunction]
-#[pyo3(signature = (
-    *, budget=None, seed=None, chains=None, robustness_samples=None, settle_penalty=None,
-    claim_penalty=None, references=None, metrics=None, scales=None, parallel=true, kp=None, kd=None,
-    ka=None, kb=None, speed=None, waypoints=None, n_waypoints=None, hover_time=None,
-    integral_limit=None, derivative_filter=None, physics_dt=None, control_dt=None,
-    vehicle=None, velocity_gains=None, **kwargs
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn calibrate<'py>(
-    py: Python<'py>,
-    budget: Option<Bound<'py, PyAny>>,
-    seed: Option<Bound<'py, PyAny>>,
-    chains: Option<Bound<'py, PyAny>>,
-    robustness_samples: Option<Bound<'py, PyAny>>,
-    settle_penalty: Option<Bound<'py, PyAny>>,
-    claim_penalty: Option<Bound<'py, PyAny>>,
-    references: Option<Bound<'py, PyAny>>,
-    metrics: Option<Bound<'py, PyAny>>,
-    scales: Option<Bound<'py, PyAny>>,
-    parallel: bool,
-    kp: Option<Bound<'py, PyAny>>,
-    kd: Option<Bound<'py, PyAny>>,
-    ka: Option<Bound<'py, PyAny>>,
-    kb: Option<Bound<'py, PyAny>>,
-    speed: Option<Bound<'py, PyAny>>,
-    waypoints: Option<Bound<'py, PyAny>>,
-    n_waypoints: Option<Bound<'py, PyAny>>,
-    hover_time: Option<Bound<'py, PyAny>>,
-    integral_limit: Option<Bound<'py, PyAny>>,
-    derivative_filter: Option<Bound<'py, PyAny>>,
-    physics_dt: Option<Bound<'py, PyAny>>,
-    control_dt: Option<Bound<'py, PyAny>>,
-    vehicle: Option<Bound<'py, PyAny>>,
-    velocity_gains: Option<Bound<'py, PyAny>>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    if let Some(key) = kwargs.and_then(|kw| kw.keys().iter().next()) {
-        let key: String = key.extract()?;
-        return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
+keyword_function! {
+    [budget seed chains robustness_samples settle_penalty claim_penalty references metrics scales
+    kp kd ka kb speed waypoints n_waypoints hover_time integral_limit derivative_filter
+    physics_dt control_dt vehicle velocity_gains]
+    CalibrateKwargs pub fn calibrate<'py>(py: Python<'py>, parallel: bool) (*, parallel=true,)
+        kw, kwargs -> PyResult<Bound<'py, PyDict>> {
+        if let Some(key) = kwargs.and_then(|kw| kw.keys().iter().next()) {
+            let key: String = key.extract()?;
+            return Err(unknown_keyword("calibrate", &key, &CALIBRATE_KEYS));
+        }
+        let (base, space, options) = calibrate_setup(&kw, parallel)?;
+        let c = interruptible(py, |c| study::calibrate(&base, &space, &options, c))??;
+        CalibrationReport::new(&c, &options).into_pyobject(py)
     }
-    let kw = CalibrateKwargs {
-        budget,
-        seed,
-        chains,
-        robustness_samples,
-        settle_penalty,
-        claim_penalty,
-        references,
-        metrics,
-        scales,
-        kp,
-        kd,
-        ka,
-        kb,
-        speed,
-        waypoints,
-        n_waypoints,
-        hover_time,
-        integral_limit,
-        derivative_filter,
-        physics_dt,
-        control_dt,
-        vehicle,
-        velocity_gains,
-    };
-    let (base, space, options) = calibrate_setup(&kw, parallel)?;
-    let c = interruptible(py, |cancel| {
-        study::calibrate(&base, &space, &options, cancel)
-    })??;
-    CalibrationReport::new(&c, &options).into_pyobject(py)
 }
 
 fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {

@@ -6,12 +6,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString};
 use pyo3::IntoPyObject;
 
-use super::convert::keywords;
 use super::convert::{self, int_arg, opt_f64_arg, opt_int_arg, pid_gains_arg};
+use super::convert::{keyword_function, keywords};
 use super::disturbance::{name_of, noise_from, wind_from};
 use super::errors::{type_error, Wrap};
 use super::interrupt::interruptible;
-use super::study::{apply_flight_kwargs, flight_function, reject_unknown};
+use super::study::{apply_flight_kwargs, flight_function, reject_unknown, FlightKwargs};
 use crate::error::{Expected, ParamError};
 use crate::sim::study::{
     self, Contender, ControllerSpec, FlightSpec, MonteCarlo, TuneKind, TuneOptions, TuneReport,
@@ -322,82 +322,59 @@ flight_function! {
     }
 }
 
-#[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_tune_phase.txt"))]
-#[pyfunction]
-#[pyo3(signature = (
-    phase, data, *, controller=None, free_alpha=false, budget=None, seed=None,
-    overshoot_weight=None, chains=None, optimiser=None, parallel=true, wind=None, noise=None,
-    **kwargs
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn _tune_phase<'py>(
-    py: Python<'py>,
-    phase: &str,
-    data: &Bound<'py, PyAny>,
-    controller: Option<Bound<'py, PyAny>>,
-    free_alpha: bool,
-    budget: Option<Bound<'py, PyAny>>,
-    seed: Option<Bound<'py, PyAny>>,
-    overshoot_weight: Option<Bound<'py, PyAny>>,
-    chains: Option<Bound<'py, PyAny>>,
-    optimiser: Option<Bound<'py, PyAny>>,
-    parallel: bool,
-    wind: Option<Bound<'py, PyAny>>,
-    noise: Option<Bound<'py, PyAny>>,
-    kwargs: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let flight = phase_flight(kwargs, "tune")?;
-    let own = TuneKwargs {
-        controller,
-        budget,
-        seed,
-        overshoot_weight,
-        chains,
-        optimiser,
-        wind,
-        noise,
-    };
-    let s = tune_setup(&own, free_alpha, parallel, &flight)?;
-    let name = s.start.name.clone();
-    match phase {
-        "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
-        "chain" => {
-            let j = int_arg(data, "chain", 0, u64::MAX)? as usize;
-            let m = interruptible(py, |c| {
-                study::tune_chain(
-                    std::slice::from_ref(&s.spec),
-                    s.kind,
-                    &s.start,
-                    &name,
-                    &s.options,
-                    j,
-                    c,
-                )
-            })??;
-            Ok(PyBytes::new(py, &m.to_bytes()).into_any())
+keyword_function! {
+    [controller budget seed overshoot_weight chains optimiser wind noise]
+    TuneKwargs pub fn _tune_phase<'py>(
+        py: Python<'py>,
+        phase: &str,
+        data: &Bound<'py, PyAny>,
+        free_alpha: bool,
+        parallel: bool
+    ) (phase, data, *, free_alpha=false, parallel=true,) own, kwargs
+        -> PyResult<Bound<'py, PyAny>> {
+        let flight = phase_flight(kwargs, "tune")?;
+        let s = tune_setup(&own, free_alpha, parallel, &flight)?;
+        let name = s.start.name.clone();
+        match phase {
+            "chains" => Ok(s.options.chains.into_pyobject(py)?.into_any()),
+            "chain" => {
+                let j = int_arg(data, "chain", 0, u64::MAX)? as usize;
+                let m = interruptible(py, |c| {
+                    study::tune_chain(
+                        std::slice::from_ref(&s.spec),
+                        s.kind,
+                        &s.start,
+                        &name,
+                        &s.options,
+                        j,
+                        c,
+                    )
+                })??;
+                Ok(PyBytes::new(py, &m.to_bytes()).into_any())
+            }
+            "result" => {
+                let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
+                let minima = convert::records(&found, "chains", study::Minimum::from_bytes)?;
+                let t = interruptible(py, |c| {
+                    study::tune_finish(
+                        std::slice::from_ref(&s.spec),
+                        s.kind,
+                        &s.start,
+                        &name,
+                        &s.options,
+                        &minima,
+                        c,
+                    )
+                })??;
+                let report = TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?;
+                Ok(report.into_pyobject(py)?.into_any())
+            }
+            other => Err(ParamError::formatted(
+                "phase",
+                format!("{other:?}"),
+                Expected::OneOf(&["chains", "chain", "result"]),
+            )
+            .into()),
         }
-        "result" => {
-            let found: Vec<Bound<'py, PyBytes>> = data.extract()?;
-            let minima = convert::records(&found, "chains", study::Minimum::from_bytes)?;
-            let t = interruptible(py, |c| {
-                study::tune_finish(
-                    std::slice::from_ref(&s.spec),
-                    s.kind,
-                    &s.start,
-                    &name,
-                    &s.options,
-                    &minima,
-                    c,
-                )
-            })??;
-            let report = TuneReport::new(&s.spec, s.free_alpha, &s.options, t)?;
-            Ok(report.into_pyobject(py)?.into_any())
-        }
-        other => Err(ParamError::formatted(
-            "phase",
-            format!("{other:?}"),
-            Expected::OneOf(&["chains", "chain", "result"]),
-        )
-        .into()),
     }
 }

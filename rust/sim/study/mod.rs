@@ -10,7 +10,9 @@
 //! Every fact of the study is stated here once: the paper's settings, its Table II, the default
 //! gains and the default sweep grid. The binding exports them; the CLI and the plots read them.
 mod calibrate;
+mod changes;
 mod cmaes;
+mod constants;
 mod fly;
 mod inputs;
 mod montecarlo;
@@ -30,7 +32,9 @@ pub use calibrate::{
     ScoredReport, Setup, SetupReport, TableRow, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET,
     PAPER_ALPHAS, PAPER_ERROR_RANGE, ROBUSTNESS_LEVELS,
 };
+pub use changes::{FlightChanges, Over, WindAt};
 pub use cmaes::{cmaes, default_population, CmaesReport, CMAES_SIGMA0};
+pub use constants::Constants;
 pub use inputs::{input_range, InputRange};
 pub use montecarlo::{
     default_contenders, montecarlo, montecarlo_runs, summarise, Contender, ControllerSetting,
