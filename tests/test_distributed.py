@@ -14,6 +14,7 @@ import time
 import pytest
 
 import it2fpid
+from it2fpid import _core
 
 MC = dict(n_waypoints=3, hover_time=3.0, wind="light", noise="consumer", seed=4)
 SWEEP = dict(kp=[0.1, 0.2, 0.3], kd=[0.01, 0.02], n_waypoints=2, hover_time=3.0)
@@ -181,3 +182,21 @@ def test_a_contender_with_a_system_on_a_dask_cluster_gives_the_local_result(dask
     local = it2fpid.montecarlo(c, 4, **MC)
     assert isinstance(local["controllers"][0]["system"], fls.TSK)
     assert it2fpid.montecarlo(c, 4, executor=dask_client, chunk_size=2, **MC) == local
+
+
+def test_a_calibration_record_that_is_not_this_builds_is_a_value_error_naming_it():
+    """The points workers send back are the core's bytes: a buffer cut short, of another
+    version, or of the wrong count of points is refused naming the record."""
+    kw = dict(budget=8, chains=1, n_waypoints=1, hover_time=0.5, seed=0)
+    with pytest.raises(ValueError, match="random"):
+        _core._calibrate_phase("starts", [b"\x02\x01"], **kw)
+    with pytest.raises(ValueError, match="random"):
+        _core._calibrate_phase("starts", [b"\x01" + bytes(8)], **kw)
+    with pytest.raises(ValueError, match="start"):
+        _core._calibrate_phase("chain", (0, b""), **kw)
+    # a record of one absent point is no find (three points) and no start (one present point)
+    one_absent = b"\x02" + (1).to_bytes(8, "little") + b"\x00"
+    with pytest.raises(ValueError, match="three a find"):
+        _core._calibrate_phase("starts", [one_absent], **kw)
+    with pytest.raises(ValueError, match="not one point"):
+        _core._calibrate_phase("chain", (0, one_absent), **kw)

@@ -2630,9 +2630,11 @@ def calibrate(
 def _calibrate_phase(phase: str, data: Any, **kwargs: Any) -> Any:
     """One phase of a `calibrate` call (its keywords in `kwargs`), the units of work of a
     distributed calibration: `"size"` -> (random points, chains); `"random"`, data (start,
-    stop) -> the points' results; `"starts"`, data the random results -> the chains' starts;
-    `"chain"`, data (j, start) -> (result, flights); `"finish"`, data (random, chains) -> the
-    result of `calibrate`.
+    stop) -> the points' finds (bytes); `"starts"`, data the list of those records -> the
+    chains' starts (a list of bytes); `"chain"`, data (j, start) -> (its find as bytes,
+    flights); `"finish"`, data (random, chains) -> the result of `calibrate`. The records
+    are the core's encoding (`points_to_bytes`): one of another build, cut short or of the
+    wrong count of points is a `ValueError` naming it.
     """
 
 @final

@@ -258,7 +258,7 @@ def calibrate(
 
     calls = [(("random", (a, b)), task) for a, b in chunks]
     parts = _run(executor, _calibrate_phase, calls, [b - a for a, b in chunks], report(0))
-    random = [f for part in parts for f in part]
+    random = parts  # each chunk's finds, as the core's bytes
     starts = _core._calibrate_phase("starts", random, **kwargs)
     calls = [(("chain", (j, starts[j])), task) for j in range(n_chains)]
     chains = _run(executor, _calibrate_phase, calls, [1] * n_chains, report(n_random))

@@ -19,7 +19,7 @@ use crate::fuzzy::Fou;
 use crate::reference::ReferenceShape as ReferenceName;
 use crate::sim::study::{
     self, CalibrationReport, Flight, FlightChanges, FlightReport, FlightSpec, Named, Over,
-    ScoredReport, SweepGrid, SweepRowReport, Waypoints,
+    SweepGrid, SweepRowReport, Waypoints,
 };
 
 keywords! {
@@ -507,44 +507,45 @@ keyword_function! {
     }
 }
 
-fn scored_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Scored> {
-    let d = convert::dict_arg(v, "point")?;
-    let get = |k: &str| -> PyResult<Bound<'_, PyAny>> {
-        d.get_item(k)?
-            .ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("a point without {k}")))
-    };
-    let kind = Wrap::arg(&get("kind")?, "point.kind")?;
-    let s = study::Scored {
-        f: get("f")?.extract()?,
-        kind,
-        x: get("x")?.extract()?,
-        metric: get("metric")?.extract()?,
-    };
-    s.check(space)?;
-    Ok(s)
-}
-
-fn found_list(f: &study::Found) -> Vec<Option<ScoredReport>> {
-    f.iter()
-        .map(|s| s.as_ref().map(ScoredReport::from))
-        .collect()
-}
-
-fn found_from(v: &Bound<'_, PyAny>, space: &study::CalibrationSpace) -> PyResult<study::Found> {
-    let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
-    if items.len() != 3 {
-        return Err(pyo3::exceptions::PyValueError::new_err(
-            "a result without 3 categories",
-        ));
+/// The points workers sent back (`name`, records of [`study::points_to_bytes`]), each one
+/// checked against `space`.
+fn points(
+    records: &[Bound<'_, PyBytes>],
+    name: &'static str,
+    space: &study::CalibrationSpace,
+) -> PyResult<Vec<Option<study::Scored>>> {
+    let points: Vec<_> = convert::records(records, name, study::points_from_bytes)?;
+    let points: Vec<_> = points.into_iter().flatten().collect();
+    for p in points.iter().flatten() {
+        p.check(space)?;
     }
-    let one = |i: usize| -> PyResult<Option<study::Scored>> {
-        if items[i].is_none() {
-            Ok(None)
-        } else {
-            scored_from(&items[i], space).map(Some)
-        }
-    };
-    Ok([one(0)?, one(1)?, one(2)?])
+    Ok(points)
+}
+
+/// The finds of a distributed calibration's chunks (`name`): their points three at a time.
+fn finds(
+    records: &[Bound<'_, PyBytes>],
+    name: &'static str,
+    space: &study::CalibrationSpace,
+) -> PyResult<Vec<study::Found>> {
+    let points = points(records, name, space)?;
+    if points.len() % 3 != 0 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "invalid {name}: {} points, not three a find",
+            points.len()
+        )));
+    }
+    Ok(points
+        .chunks_exact(3)
+        .map(|c| [c[0].clone(), c[1].clone(), c[2].clone()])
+        .collect())
+}
+
+fn found_bytes<'py>(py: Python<'py>, finds: &[study::Found]) -> Bound<'py, PyBytes> {
+    PyBytes::new(
+        py,
+        &study::points_to_bytes(finds.iter().flatten().map(Option::as_ref)),
+    )
 }
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_calibrate_phase.txt"))]
@@ -582,20 +583,18 @@ pub fn _calibrate_phase<'py>(
             let r = interruptible(py, |c| {
                 study::calibrate_random(&base, &space, &options, a..b, c)
             })??;
-            let found: Vec<_> = r.iter().map(found_list).collect();
-            Ok(found.into_pyobject(py)?.into_any())
+            Ok(found_bytes(py, &r).into_any())
         }
         "starts" => {
-            let random: Vec<study::Found> = data
-                .try_iter()?
-                .map(|f| found_from(&f?, &space))
-                .collect::<PyResult<_>>()?;
+            let random = finds(&data.extract::<Vec<_>>()?, "random", &space)?;
             let starts = study::calibrate_starts(&space, &options, &random)?;
-            let starts: Vec<ScoredReport> = starts.iter().map(ScoredReport::from).collect();
+            let starts: Vec<_> = (starts.iter())
+                .map(|s| PyBytes::new(py, &study::points_to_bytes([Some(s)])))
+                .collect();
             Ok(starts.into_pyobject(py)?.into_any())
         }
         "chain" => {
-            let (j, start): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
+            let (j, start): (Bound<'py, PyAny>, Bound<'py, PyBytes>) = data.extract()?;
             let j = int_arg(&j, "chain", 0, u64::MAX)? as usize;
             if j >= options.chains {
                 return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -603,24 +602,29 @@ pub fn _calibrate_phase<'py>(
                     options.chains
                 )));
             }
-            let start = scored_from(&start, &space)?;
+            let Ok([Some(start)]) = <[_; 1]>::try_from(points(&[start], "start", &space)?) else {
+                return Err(pyo3::exceptions::PyValueError::new_err(
+                    "invalid start: not one point",
+                ));
+            };
             let (found, n) = interruptible(py, |c| {
                 study::calibrate_chain(&base, &space, &options, j, &start, c)
             })??;
-            Ok((found_list(&found), n).into_pyobject(py)?.into_any())
+            Ok((found_bytes(py, &[found]), n).into_pyobject(py)?.into_any())
         }
         "finish" => {
-            let (random, chains): (Bound<'py, PyAny>, Bound<'py, PyAny>) = data.extract()?;
-            let random: Vec<study::Found> = random
-                .try_iter()?
-                .map(|f| found_from(&f?, &space))
-                .collect::<PyResult<_>>()?;
-            let chains: Vec<(study::Found, usize)> = chains
-                .try_iter()?
-                .map(|c| {
-                    let (f, n): (Bound<'py, PyAny>, usize) = c?.extract()?;
-                    Ok((found_from(&f, &space)?, n))
-                })
+            type Chains<'py> = Vec<(Bound<'py, PyBytes>, usize)>;
+            let (random, chains): (Vec<Bound<'py, PyBytes>>, Chains<'py>) = data.extract()?;
+            let random = finds(&random, "random", &space)?;
+            let chains: Vec<(study::Found, usize)> = (chains.iter())
+                .map(
+                    |(f, n)| match finds(std::slice::from_ref(f), "chains", &space)?[..] {
+                        [ref found] => Ok((found.clone(), *n)),
+                        _ => Err(pyo3::exceptions::PyValueError::new_err(
+                            "invalid chains: a chain's record is one find",
+                        )),
+                    },
+                )
                 .collect::<PyResult<_>>()?;
             let c = interruptible(py, |cancel| {
                 study::calibrate_finish(&base, &space, &options, &random, &chains, cancel)

@@ -26,11 +26,11 @@ mod tune;
 pub use calibrate::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_profile, calibrate_random,
     calibrate_starts, entries, metric_choices, metric_name, objective, objective_over,
-    paper_entries, random_points, relative_errors, Alternative, Calibration, CalibrationOptions,
-    CalibrationReport, CalibrationSpace, Entry, Found, MatchReport, MetricChoice,
-    MetricDefinitions, Model, ReferenceChoice, Robustness, RobustnessReport, Scales, Scored,
-    ScoredReport, Setup, SetupReport, TableRow, CATEGORIES, ENTRIES, INFEASIBLE, MAX_BUDGET,
-    PAPER_ALPHAS, PAPER_ERROR_RANGE, ROBUSTNESS_LEVELS,
+    paper_entries, points_from_bytes, points_to_bytes, random_points, relative_errors, Alternative,
+    Calibration, CalibrationOptions, CalibrationReport, CalibrationSpace, Entry, Found,
+    MatchReport, MetricChoice, MetricDefinitions, Model, ReferenceChoice, Robustness,
+    RobustnessReport, Scales, Scored, Setup, SetupReport, TableRow, CATEGORIES, ENTRIES,
+    INFEASIBLE, MAX_BUDGET, PAPER_ALPHAS, PAPER_ERROR_RANGE, ROBUSTNESS_LEVELS,
 };
 pub use changes::{FlightChanges, Over, WindAt};
 pub use cmaes::{cmaes, default_population, CmaesReport, CMAES_SIGMA0};

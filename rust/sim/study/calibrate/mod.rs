@@ -29,7 +29,7 @@ pub use objective::{
 };
 pub use phases::{
     calibrate, calibrate_chain, calibrate_finish, calibrate_profile, calibrate_random,
-    calibrate_starts, random_points, ScoredReport,
+    calibrate_starts, points_from_bytes, points_to_bytes, random_points,
 };
 pub use problem::{Found, Scored};
 pub use report::{
@@ -50,6 +50,43 @@ mod tests {
 
     fn paper_summaries() -> [Summary; 3] {
         PAPER_TABLE_II.map(|p| p.summary())
+    }
+
+    #[test]
+    fn points_survive_bytes_bit_for_bit_and_bad_buffers_are_errors() {
+        let p = |f: f64, kind, x: &[f64], metric| Scored {
+            f,
+            kind,
+            x: x.to_vec(),
+            metric,
+        };
+        let line = p(-0.0, ReferenceChoice::Line, &[1e-300, -2.5, f64::MAX], 3);
+        let step = p(0.125, ReferenceChoice::Step, &[], 0);
+        let points = [Some(&line), None, Some(&step)];
+        let bytes = points_to_bytes(points);
+        let back = points_from_bytes(&bytes).unwrap();
+        assert_eq!(back.len(), 3);
+        let same = |a: &Scored, b: &Scored| {
+            a.f.to_bits() == b.f.to_bits()
+                && a.kind == b.kind
+                && a.metric == b.metric
+                && a.x
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .eq(b.x.iter().map(|v| v.to_bits()))
+        };
+        assert!(same(back[0].as_ref().unwrap(), &line));
+        assert!(back[1].is_none());
+        assert!(same(back[2].as_ref().unwrap(), &step));
+        assert!(points_from_bytes(&bytes[..bytes.len() - 1]).is_err());
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(points_from_bytes(&longer).is_err());
+        assert!(points_from_bytes(&[]).is_err());
+        // a count of points no buffer of this size can hold
+        let mut huge = bytes[..1].to_vec();
+        huge.extend_from_slice(&u64::MAX.to_le_bytes());
+        assert!(points_from_bytes(&huge).is_err());
     }
 
     #[test]

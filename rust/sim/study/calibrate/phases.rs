@@ -3,6 +3,7 @@
 use crate::error::{Expected, ParamError};
 use crate::sim::engine::Cancel;
 use crate::sim::error::FlightError;
+use crate::sim::study::montecarlo::{Reader, RecordError, Writer};
 use crate::sim::study::spec::FlightSpec;
 use crate::sim::study::sweep::claims;
 use std::sync::Mutex;
@@ -10,7 +11,7 @@ use std::sync::Mutex;
 use super::objective::{relative_errors, CATEGORIES};
 use super::problem::{keep_better, map_maybe_par, summaries, Found, Problem, Scored};
 use super::report::{robustness, Alternative, Calibration, ROBUSTNESS_LEVELS};
-use super::space::{CalibrationOptions, CalibrationSpace};
+use super::space::{CalibrationOptions, CalibrationSpace, ReferenceChoice};
 
 pub(super) fn validated<'a>(
     base: &'a FlightSpec,
@@ -254,26 +255,50 @@ pub fn calibrate_profile(
     Ok((c, cells.chunks(n.max(1)).map(<[f64]>::to_vec).collect()))
 }
 
-/// A point of the search: objective `f`, reference `kind`, coordinates `x`, `metric` index.
-#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
-pub struct ScoredReport {
-    /// Objective.
-    pub f: f64,
-    /// `"step"` or `"line"`.
-    pub kind: &'static str,
-    /// Coordinates (log scale).
-    pub x: Vec<f64>,
-    /// The metric definition: its name, or its index in the searched list.
-    pub metric: usize,
+/// Points of the search (each optional: a category a chunk found nothing in) as the record
+/// a worker of a distributed calibration sends back, in the encoding of
+/// [`crate::sim::study::Run::to_bytes`]: the count, then per point a flag (present) and its
+/// objective, its reference (a flag: a line), its coordinates (a count and the values) and
+/// its metric's index. A [`Found`] is three points, one per category.
+pub fn points_to_bytes<'a>(points: impl IntoIterator<Item = Option<&'a Scored>>) -> Vec<u8> {
+    let points: Vec<_> = points.into_iter().collect();
+    let mut w = Writer::new();
+    w.u64(points.len() as u64);
+    for p in points {
+        w.flag(p.is_some());
+        let Some(p) = p else { continue };
+        w.f64(p.f);
+        w.flag(p.kind == ReferenceChoice::Line);
+        w.u64(p.x.len() as u64);
+        for &x in &p.x {
+            w.f64(x);
+        }
+        w.u64(p.metric as u64);
+    }
+    w.finish()
 }
 
-impl From<&crate::sim::study::Scored> for ScoredReport {
-    fn from(s: &crate::sim::study::Scored) -> Self {
-        ScoredReport {
-            f: s.f,
-            kind: s.kind.name(),
-            x: s.x.clone(),
-            metric: s.metric,
+/// The points of [`points_to_bytes`]; a buffer of another version, cut short or with bytes
+/// left over is an error (what the points mean is [`Scored::check`]'s).
+pub fn points_from_bytes(bytes: &[u8]) -> Result<Vec<Option<Scored>>, RecordError> {
+    let mut r = Reader::new(bytes)?;
+    let n = r.count(1)?;
+    let mut points = Vec::with_capacity(n);
+    for _ in 0..n {
+        if !r.flag()? {
+            points.push(None);
+            continue;
         }
+        let f = r.f64()?;
+        let kind = match r.flag()? {
+            true => ReferenceChoice::Line,
+            false => ReferenceChoice::Step,
+        };
+        let k = r.count(8)?;
+        let x = (0..k).map(|_| r.f64()).collect::<Result<_, _>>()?;
+        let metric = usize::try_from(r.u64()?).unwrap_or(usize::MAX);
+        points.push(Some(Scored { f, kind, x, metric }));
     }
+    r.end()?;
+    Ok(points)
 }
