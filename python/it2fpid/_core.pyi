@@ -49,9 +49,14 @@ ROTORS_ROTOR_DRAG: float
 CONTROLLERS: list[str]
 """The controller names montecarlo and tune take: PS-1..3, T1 (type-1 FPID), PID."""
 MONTECARLO_QUANTITIES: list[str]
-MONTECARLO_DEFAULT_RUNS: int
-CALIBRATE_DEFAULTS: dict[str, Any]
 """What montecarlo summarises per controller, in order."""
+MONTECARLO_DEFAULT_RUNS: int
+"""The runs of a montecarlo by default."""
+CALIBRATE_DEFAULTS: dict[str, Any]
+"""The options of calibrate by default (budget, seed, chains, ...)."""
+ROBUSTNESS_DESIGN: dict[str, int]
+"""The decisive study's design by default: per_stratum_in, per_stratum_out, budget,
+resamples (docs/robustness.md)."""
 
 # --- threads and CPU dispatch of the element-wise functions ------------------------------
 def set_num_threads(n: int) -> None:

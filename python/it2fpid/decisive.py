@@ -63,10 +63,10 @@ class Design:
     """
 
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
-    per_stratum_in: int = 4
-    per_stratum_out: int = 75
-    budget: int = 200
-    resamples: int = 10_000
+    per_stratum_in: int = _core.ROBUSTNESS_DESIGN["per_stratum_in"]
+    per_stratum_out: int = _core.ROBUSTNESS_DESIGN["per_stratum_out"]
+    budget: int = _core.ROBUSTNESS_DESIGN["budget"]
+    resamples: int = _core.ROBUSTNESS_DESIGN["resamples"]
     margin: float = 0.03
     alphas: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 0.9, 1.0)
     n_waypoints: int | None = None

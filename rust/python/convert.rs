@@ -11,7 +11,7 @@
 //! `into_py_with`/`from_py_with` per field in the core file), the defaults of the gains and of
 //! the state depend on the vehicle (no per-field `default`), and the derive's messages would
 //! name the Rust struct instead of the parameter and its value.
-use nalgebra::{Matrix3, SMatrix, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::exceptions::{PyOverflowError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -193,19 +193,14 @@ fn invalid(obj: &Bound<'_, PyAny>, name: &str, why: String) -> PyErr {
     ParamError::formatted(name.to_owned(), repr(obj), Expected::Custom(why.into())).into()
 }
 
+/// An `(N,)` vector: `vec_arg::<3>` for a point or a velocity.
+pub fn vec_arg<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
+    Ok(SVector::from_column_slice(&array_arg(obj, name, &[N])?))
+}
+
 /// A (3,) vector.
 pub fn vec3_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
-    Ok(Vector3::from_column_slice(&array_arg(obj, name, &[3])?))
-}
-
-/// A (4,) vector.
-pub fn vec4_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector4<f64>> {
-    Ok(Vector4::from_column_slice(&array_arg(obj, name, &[4])?))
-}
-
-/// A (6,) vector.
-pub fn vec6_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector6<f64>> {
-    Ok(Vector6::from_column_slice(&array_arg(obj, name, &[6])?))
+    vec_arg(obj, name)
 }
 
 /// A (3, 3) matrix, row-major as numpy.
@@ -246,11 +241,10 @@ fn f64_out<'py>(py: Python<'py>, x: &f64) -> PyResult<Bound<'py, PyAny>> {
     Ok(pyo3::types::PyFloat::new(py, *x).into_any())
 }
 
-fn v3_out<'py>(py: Python<'py>, x: &Vector3<f64>) -> PyResult<Bound<'py, PyAny>> {
-    Ok(vec_out(py, x.as_slice()))
-}
-
-fn v6_out<'py>(py: Python<'py>, x: &Vector6<f64>) -> PyResult<Bound<'py, PyAny>> {
+fn sv_out<'py, const N: usize>(
+    py: Python<'py>,
+    x: &SVector<f64, N>,
+) -> PyResult<Bound<'py, PyAny>> {
     Ok(vec_out(py, x.as_slice()))
 }
 
@@ -305,9 +299,9 @@ dict_table! {
         "mass" => mass: f64_arg, f64_out;
         "inertia" => inertia: mat3_arg, m3_out;
         "rotor_positions" => rotor_positions: rotors_arg, rotors_out;
-        "rotor_directions" => rotor_directions: vec6_arg, v6_out;
-        "thrust_coefficients" => thrust_coefficients: vec6_arg, v6_out;
-        "moment_coefficients" => moment_coefficients: vec6_arg, v6_out;
+        "rotor_directions" => rotor_directions: vec_arg, sv_out;
+        "thrust_coefficients" => thrust_coefficients: vec_arg, sv_out;
+        "moment_coefficients" => moment_coefficients: vec_arg, sv_out;
         "motor_time_constant_up" => motor_time_constant_up: f64_arg, f64_out;
         "motor_time_constant_down" => motor_time_constant_down: f64_arg, f64_out;
         "min_rotor_speed" => min_rotor_speed: f64_arg, f64_out;
@@ -315,7 +309,7 @@ dict_table! {
         "gravity" => gravity: f64_arg, f64_out;
         "linear_drag" => linear_drag: f64_arg, f64_out;
         "rotor_drag" => rotor_drag: f64_arg, f64_out;
-        "body_drag_area" => body_drag_area: scalar_or_vec3_arg, v3_out;
+        "body_drag_area" => body_drag_area: scalar_or_vec3_arg, sv_out;
         "air_density" => air_density: f64_arg, f64_out;
     }
 }
@@ -323,11 +317,11 @@ dict_table! {
 dict_table! {
     /// `VelocityController(**gains)` and `VelocityController.gains`.
     gains for GeometricGains, "VelocityController" {
-        "k_v" => k_v: scalar_or_vec3_arg, v3_out;
-        "k_vi" => k_vi: scalar_or_vec3_arg, v3_out;
+        "k_v" => k_v: scalar_or_vec3_arg, sv_out;
+        "k_vi" => k_vi: scalar_or_vec3_arg, sv_out;
         "max_velocity_integral" => max_velocity_integral: f64_arg, f64_out;
-        "k_r" => k_r: scalar_or_vec3_arg, v3_out;
-        "k_omega" => k_omega: scalar_or_vec3_arg, v3_out;
+        "k_r" => k_r: scalar_or_vec3_arg, sv_out;
+        "k_omega" => k_omega: scalar_or_vec3_arg, sv_out;
         "max_tilt" => max_tilt: f64_arg, f64_out;
         "min_vertical_acceleration" => min_vertical_acceleration: f64_arg, f64_out;
     }
@@ -336,11 +330,11 @@ dict_table! {
 dict_table! {
     /// `Tricopter.state` and the state dicts of `simulate` and `VelocityController.command`.
     state for State, "state" {
-        "position" => position: vec3_arg, v3_out;
-        "velocity" => velocity: vec3_arg, v3_out;
+        "position" => position: vec3_arg, sv_out;
+        "velocity" => velocity: vec3_arg, sv_out;
         "rotation" => rotation: mat3_arg, m3_out;
-        "angular_velocity" => angular_velocity: vec3_arg, v3_out;
-        "rotor_speeds" => rotor_speeds: vec6_arg, v6_out;
+        "angular_velocity" => angular_velocity: vec3_arg, sv_out;
+        "rotor_speeds" => rotor_speeds: vec_arg, sv_out;
     }
 }
 

@@ -77,7 +77,8 @@ pub struct Wrap<T>(pub T);
 impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
     /// The choice `v` names, for parameter `name`.
     pub fn arg(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<T> {
-        Self::read(v, name).map(|w| w.0)
+        let s: String = v.extract().map_err(|_| type_error(name, v, "a str"))?;
+        s.parse().map_err(|e: UnknownName| e.named(name).into())
     }
 
     /// [`Wrap::arg`] of an optional argument; absent or `None` is `None`.
@@ -89,14 +90,6 @@ impl<T: std::str::FromStr<Err = UnknownName>> Wrap<T> {
             .filter(|v| !v.is_none())
             .map(|v| Self::arg(v, name))
             .transpose()
-    }
-
-    /// [`Wrap::arg`] kept wrapped.
-    pub fn read(v: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Self> {
-        let s: String = v.extract().map_err(|_| type_error(name, v, "a str"))?;
-        s.parse()
-            .map(Wrap)
-            .map_err(|e: UnknownName| e.named(name).into())
     }
 }
 

@@ -11,7 +11,8 @@ use super::uncertainty::contender_from;
 use crate::error::UnknownName;
 use crate::random::SplitMix64;
 use crate::sim::study::{
-    self, Class, Contrast, ControllerSetting, Evaluated, FlightSpec, Risk, RobustTuned, Waypoints,
+    self, Class, Contrast, ControllerSetting, Evaluated, FlightSpec, Risk, RobustDesign,
+    RobustTuned, Waypoints,
 };
 
 /// The study's base flight, on the first `n_waypoints` of eq. (22) (None: all six).
@@ -40,9 +41,11 @@ pub fn _robust_tune(
 ) -> PyResult<RobustTuned> {
     let class: Class = Wrap::arg(class_, "class_")?;
     let seed = int_arg(seed, "seed", 0, u64::MAX)?;
-    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?.unwrap_or(4) as usize;
-    let budget =
-        opt_int_arg(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64)?.unwrap_or(200) as usize;
+    let d = RobustDesign::PROTOCOL;
+    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?;
+    let per_stratum = per_stratum.map_or(d.per_stratum_in, |n| n as usize);
+    let budget = opt_int_arg(budget, "budget", 10, study::MAX_TUNE_BUDGET as u64)?;
+    let budget = budget.map_or(d.budget, |n| n as usize);
     let r: Risk = risk
         .parse()
         .map_err(|e: UnknownName| PyErr::from(e.named("risk")))?;
@@ -68,7 +71,8 @@ pub fn _robust_evaluate(
     n_waypoints: Option<&Bound<'_, PyAny>>,
     parallel: bool,
 ) -> PyResult<Evaluated> {
-    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?.unwrap_or(75) as usize;
+    let per_stratum = opt_int_arg(per_stratum, "per_stratum", 1, 1 << 16)?;
+    let per_stratum = per_stratum.map_or(RobustDesign::PROTOCOL.per_stratum_out, |n| n as usize);
     let first = opt_int_arg(first, "first", 0, (1 << 32) - (1 << 16))?;
     let first = first.unwrap_or(study::OUT_OF_SAMPLE_FIRST);
     let base = base(n_waypoints)?;
@@ -84,6 +88,17 @@ pub fn _robust_evaluate(
     Ok(Evaluated::new(&contenders, strata, &runs))
 }
 
+/// A contrast's bootstrap resamples (the protocol's by default) and its random stream.
+fn bootstrap(
+    resamples: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(usize, SplitMix64)> {
+    let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?;
+    let seed = opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0);
+    let resamples = resamples.map_or(RobustDesign::PROTOCOL.resamples, |n| n as usize);
+    Ok((resamples, SplitMix64::new(seed, 0)))
+}
+
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/_ratio_contrast.txt"))]
 #[pyfunction]
 #[pyo3(signature = (a, b, strata, *, margin=None, resamples=None, seed=None))]
@@ -96,8 +111,7 @@ pub fn _ratio_contrast(
     resamples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Contrast> {
-    let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
-    let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
+    let (resamples, mut rng) = bootstrap(resamples, seed)?;
     Ok(py.detach(|| study::ratio_contrast(&a, &b, &strata, margin, resamples, &mut rng))?)
 }
 
@@ -112,8 +126,7 @@ pub fn _slope_trend(
     resamples: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Contrast> {
-    let resamples = opt_int_arg(resamples, "resamples", 100, 1_000_000)?.unwrap_or(10_000) as usize;
-    let mut rng = SplitMix64::new(opt_int_arg(seed, "seed", 0, u64::MAX)?.unwrap_or(0), 0);
+    let (resamples, mut rng) = bootstrap(resamples, seed)?;
     Ok(py.detach(|| study::slope_trend(&x, &costs, &strata, resamples, &mut rng))?)
 }
 

@@ -3,9 +3,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 pub use super::convert::busy;
-use super::convert::{
-    self, borrow, borrow_mut, f64_arg, f64_args, mat_out, vec4_arg, vec6_arg, vec_out,
-};
+use super::convert::{self, borrow, borrow_mut, f64_arg, f64_args, mat_out, vec_arg, vec_out};
 use crate::uav::{Envelope, State, Y6};
 
 #[doc = include_str!(concat!(env!("OUT_DIR"), "/doc/Tricopter.txt"))]
@@ -70,7 +68,7 @@ impl PyTricopter {
     ) -> PyResult<()> {
         let mut this = borrow_mut(slf)?;
         f64_args!(dt);
-        let w = vec6_arg(rotor_speed_commands, "rotor_speed_commands")?;
+        let w = vec_arg(rotor_speed_commands, "rotor_speed_commands")?;
         let this = &mut *this;
         let mut next = this.state.clone();
         this.vehicle
@@ -124,7 +122,7 @@ impl PyTricopter {
         rotor_speeds: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let this = borrow(slf)?;
-        let w = vec6_arg(rotor_speeds, "rotor_speeds")?;
+        let w = vec_arg(rotor_speeds, "rotor_speeds")?;
         Ok(vec_out(slf.py(), this.vehicle.wrench(&w)?.as_slice()))
     }
 
@@ -135,7 +133,7 @@ impl PyTricopter {
         wrench: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let this = borrow(slf)?;
-        let u = vec4_arg(wrench, "wrench")?;
+        let u = vec_arg(wrench, "wrench")?;
         Ok(vec_out(
             slf.py(),
             this.vehicle.allocator().allocate(&u).as_slice(),

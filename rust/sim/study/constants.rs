@@ -1,5 +1,6 @@
 //! The facts of the paper and the defaults of the studies that the Python module exports as
 //! constants, under the names it exports them by (the fields', in this order).
+use super::RobustDesign;
 use super::{
     metric_choices, sweep_values, CalibrationOptions, MonteCarlo, Named, PaperRow, SetupReport,
     CLAIMS, CONTENDER_NAMES, DEFAULT_GAINS, ENTRIES, PAPER_SETTINGS, PAPER_TABLE_II, PRESETS,
@@ -45,6 +46,8 @@ pub struct Constants {
     pub CALIBRATE_DEFAULTS: CalibrationOptions,
     /// A Monte Carlo's runs by default.
     pub MONTECARLO_DEFAULT_RUNS: u64,
+    /// The decisive study's design by default.
+    pub ROBUSTNESS_DESIGN: RobustDesign,
 }
 
 impl Constants {
@@ -79,6 +82,7 @@ impl Constants {
             MONTECARLO_QUANTITIES: QUANTITIES.to_vec(),
             CALIBRATE_DEFAULTS: CalibrationOptions::default(),
             MONTECARLO_DEFAULT_RUNS: MonteCarlo::DEFAULT_RUNS,
+            ROBUSTNESS_DESIGN: RobustDesign::PROTOCOL,
         }
     }
 }

@@ -44,8 +44,8 @@ pub use montecarlo::{
 pub use optim::{nelder_mead, Minimum};
 pub use robust::{
     at_alpha, evaluate, linear_null, linear_null_axis, realisation, realisations, robust_options,
-    robust_tune, run_cost, small_signal_slope, study_base, Class, Evaluated, RobustTuned, Stratum,
-    BREEZE_SPEED, DESIGN_SEED, FAILURE_COST, GUST, OUT_OF_SAMPLE_FIRST,
+    robust_tune, run_cost, small_signal_slope, study_base, Class, Evaluated, RobustDesign,
+    RobustTuned, Stratum, BREEZE_SPEED, DESIGN_SEED, FAILURE_COST, GUST, OUT_OF_SAMPLE_FIRST,
 };
 pub use stats::{
     benjamini_hochberg, holm, ratio_contrast, slope_trend, Contrast, Stat, BOOTSTRAP_RESAMPLES,

@@ -29,6 +29,33 @@ use crate::uav::{Noise, Wind};
 /// The cost of a flight that ends early \[m\]: the length of the course's long leg.
 pub const FAILURE_COST: f64 = 10.0;
 
+/// The design of the decisive study as its protocol states it (`docs/robustness.md`): the
+/// realisations of each stratum a tuning flies (in sample) and an evaluation flies (out of
+/// sample), a tuning's budget of flights and a contrast's bootstrap resamples. The defaults
+/// of the study's functions and of `it2fpid.decisive.Design`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "python", derive(pyo3::IntoPyObject))]
+pub struct RobustDesign {
+    /// In-sample realisations per stratum.
+    pub per_stratum_in: usize,
+    /// Out-of-sample realisations per stratum.
+    pub per_stratum_out: usize,
+    /// Flights of a tuning.
+    pub budget: usize,
+    /// Bootstrap resamples of a contrast.
+    pub resamples: usize,
+}
+
+impl RobustDesign {
+    /// The protocol's design.
+    pub const PROTOCOL: RobustDesign = RobustDesign {
+        per_stratum_in: 4,
+        per_stratum_out: 75,
+        budget: 200,
+        resamples: 10_000,
+    };
+}
+
 /// The seed of every realisation of D.
 pub const DESIGN_SEED: u64 = 20_261_224;
 
