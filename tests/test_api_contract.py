@@ -90,6 +90,8 @@ BAD_VALUES = [
     (lambda: it2fpid.fly(0.5, 0.5, kp=-1), "kp"),
     (lambda: it2fpid.fly(0.5, 0.5, n_waypoints=0), "n_waypoints"),
     (lambda: it2fpid.fly(0.5, 0.5, n_waypoints=10**9), "n_waypoints"),
+    # a bad waypoints= is an error even where n_waypoints= decides the course
+    (lambda: it2fpid.fly(0.5, 0.5, waypoints=[[0, 0]], n_waypoints=2), "waypoints"),
     (lambda: it2fpid.fly(0.5, 0.5, controller="lqr"), "controller"),
     (lambda: it2fpid.sweep(kp=[1.0] * 400, kd=[1.0] * 400), "gains"),
     (lambda: it2fpid.set_num_threads(0), "invalid n = 0"),

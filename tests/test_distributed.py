@@ -200,3 +200,7 @@ def test_a_calibration_record_that_is_not_this_builds_is_a_value_error_naming_it
         _core._calibrate_phase("starts", [one_absent], **kw)
     with pytest.raises(ValueError, match="not one point"):
         _core._calibrate_phase("chain", (0, one_absent), **kw)
+    # each record holds whole finds: three points split over two records are not one find
+    two_absent = b"\x02" + (2).to_bytes(8, "little") + b"\x00\x00"
+    with pytest.raises(ValueError, match="three a find"):
+        _core._calibrate_phase("starts", [two_absent, one_absent], **kw)

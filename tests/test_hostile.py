@@ -118,6 +118,12 @@ LONG_CALLS = {
         "l, c = u / 2, u - 0.5",
         "it2fpid.karnik_mendel(l, u, c)",
     ),
+    # the signal handler's own exception, not the core's report of the stop
+    "Steppers.step": (
+        "import numpy as np; s = it2fpid.Steppers(2000, physics_dt=1e-4, control_dt=0.5); "
+        "[s.reset(i, 0) for i in range(2000)]; c = np.zeros((2000, 4))",
+        "s.step(c, [True] * 2000)",
+    ),
     "callable, 1000 s between calls": (
         "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
     ),

@@ -1,5 +1,5 @@
 //! Bindings of the general IT2 toolkit ([`crate::fls`]), private to `it2fpid._core`
-//! (`_FlsSet`, `_FlsTsk`, `_fls_reduce`, `_fls_read`, `_fls_write`): `python/it2fpid/fls.py`
+//! (`_FlsSet`, `_FlsSystem`, `_fls_reduce`, `_fls_read`, `_fls_write`): `python/it2fpid/fls.py`
 //! gives the public API over them. Conversion only: the shapes, checks, rule grammar,
 //! reducers and file formats are the core's.
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};

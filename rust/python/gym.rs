@@ -322,6 +322,10 @@ impl PySteppers {
             .collect();
         let (steps, signal) =
             with_signals(slf.py(), |stop| step_all(&mut this.inner, &commands, stop));
-        signal.map_or(Ok(steps?), Err)
+        // the signal handler's exception, not the core's report that the steps stopped
+        match signal {
+            Some(e) => Err(e),
+            None => Ok(steps?),
+        }
     }
 }

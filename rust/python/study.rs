@@ -93,8 +93,8 @@ impl FlightKwargs<'_> {
             true => Ok(None),
             false => opt_f64_arg(v, name),
         };
-        let vehicle = dict(&self.vehicle, "vehicle")?;
-        let velocity_gains = dict(&self.velocity_gains, "velocity_gains")?;
+        // each keyword converted in the order of the signature (the first bad one is the
+        // error); `metrics` reads over the preset's, so its error comes when it is applied
         let changes = FlightChanges {
             preset: Wrap::opt(&self.preset, "preset")?,
             metrics: (self.metrics.as_ref())
@@ -118,7 +118,7 @@ impl FlightKwargs<'_> {
             derivative_filter: opt_f64_arg(&self.derivative_filter, "derivative_filter")?,
             physics_dt: opt_f64_arg(&self.physics_dt, "physics_dt")?,
             control_dt: opt_f64_arg(&self.control_dt, "control_dt")?,
-            vehicle: match vehicle {
+            vehicle: match dict(&self.vehicle, "vehicle")? {
                 Some(d) => {
                     let stated = d.contains("rotor_drag")?;
                     let over = move |base| convert::params_onto(base, Some(&d));
@@ -126,38 +126,40 @@ impl FlightKwargs<'_> {
                 }
                 None => None,
             },
-            velocity_gains: velocity_gains.map(|d| {
+            velocity_gains: dict(&self.velocity_gains, "velocity_gains")?.map(|d| {
                 Box::new(move |mut g| convert::gains::update(&mut g, &d, &[]).map(|()| g))
                     as Over<'_, _, _>
             }),
             wind: (self.wind.as_ref()).map(|w| {
                 Box::new(move |altitude| super::disturbance::wind_from(Some(w), altitude)) as _
             }),
+            seed: opt_int_arg(&self.seed, "seed", 0, u64::MAX)?,
+            run: opt_int_arg(&self.run, "run", 0, crate::sim::disturbance::MAX_RUN)?,
             noise: (self.noise.as_ref())
                 .map(|n| super::disturbance::noise_from(Some(n)))
                 .transpose()?,
-            seed: opt_int_arg(&self.seed, "seed", 0, u64::MAX)?,
-            run: opt_int_arg(&self.run, "run", 0, crate::sim::disturbance::MAX_RUN)?,
         };
         changes.apply(spec)
     }
 
-    /// `waypoints=` (an `(n, 3)` array) or `n_waypoints=` (the paper's first `n`).
+    /// `waypoints=` (an `(n, 3)` array) or `n_waypoints=` (the paper's first `n`), which
+    /// wins when both are given.
     fn waypoints(&self) -> PyResult<Option<Waypoints>> {
+        let mut out = None;
+        if let Some(v) = &self.waypoints {
+            let n = v
+                .len()
+                .map_err(|_| type_error("waypoints", v, "an (n, 3) array"))?;
+            let flat = array_arg(v, "waypoints", &[n, 3])?;
+            let points = flat.chunks(3).map(Vector3::from_column_slice).collect();
+            out = Some(Waypoints::Custom(points));
+        }
         if let Some(v) = &self.n_waypoints {
             let most = crate::reference::MAX_PAPER_WAYPOINTS as u64;
             let n = int_arg(v, "n_waypoints", 1, most)?;
-            return Ok(Some(Waypoints::Paper(n as usize)));
+            out = Some(Waypoints::Paper(n as usize));
         }
-        let Some(v) = &self.waypoints else {
-            return Ok(None);
-        };
-        let n = v
-            .len()
-            .map_err(|_| type_error("waypoints", v, "an (n, 3) array"))?;
-        let flat = array_arg(v, "waypoints", &[n, 3])?;
-        let points = flat.chunks(3).map(Vector3::from_column_slice).collect();
-        Ok(Some(Waypoints::Custom(points)))
+        Ok(out)
     }
 }
 
@@ -528,17 +530,19 @@ fn finds(
     name: &'static str,
     space: &study::CalibrationSpace,
 ) -> PyResult<Vec<study::Found>> {
-    let points = points(records, name, space)?;
-    if points.len() % 3 != 0 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "invalid {name}: {} points, not three a find",
-            points.len()
-        )));
+    let mut finds = Vec::new();
+    for record in records {
+        let points = points(std::slice::from_ref(record), name, space)?;
+        if points.len() % 3 != 0 {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "invalid {name}: a record of {} points, not three a find",
+                points.len()
+            )));
+        }
+        let three = |c: &[Option<study::Scored>]| [c[0].clone(), c[1].clone(), c[2].clone()];
+        finds.extend(points.chunks_exact(3).map(three));
     }
-    Ok(points
-        .chunks_exact(3)
-        .map(|c| [c[0].clone(), c[1].clone(), c[2].clone()])
-        .collect())
+    Ok(finds)
 }
 
 fn found_bytes<'py>(py: Python<'py>, finds: &[study::Found]) -> Bound<'py, PyBytes> {

@@ -8,8 +8,9 @@
 //!
 //! The settings a caller reads over the base's own value (the metric definitions, the
 //! vehicle, the velocity-controller gains) and the wind, whose profile starts at the course's
-//! altitude, are functions of that value, run in that order by `apply`; their error type `E`
-//! is the caller's (a Python exception, say).
+//! altitude, are functions `apply` runs when that value is known: the metrics over the
+//! preset's, the vehicle, the wind at the course's start, then the gains over those of the
+//! vehicle as flown. Their error type `E` is the caller's (a Python exception, say).
 use super::spec::{ControllerKind, FlightSpec, Waypoints};
 use super::{Preset, DEFAULT_PID_GAINS};
 use crate::control::{GeometricGains, Law};
