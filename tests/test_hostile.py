@@ -118,12 +118,6 @@ LONG_CALLS = {
         "l, c = u / 2, u - 0.5",
         "it2fpid.karnik_mendel(l, u, c)",
     ),
-    # the signal handler's own exception, not the core's report of the stop
-    "Steppers.step": (
-        "import numpy as np; s = it2fpid.Steppers(2000, physics_dt=1e-4, control_dt=0.5); "
-        "[s.reset(i, 0) for i in range(2000)]; c = np.zeros((2000, 4))",
-        "s.step(c, [True] * 2000)",
-    ),
     "callable, 1000 s between calls": (
         "it2fpid.simulate(lambda t, s: [0, 0, 0], 1e5, control_dt=1000.0, log_dt=1000.0)"
     ),
@@ -154,6 +148,57 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(name):
     assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
     assert "panicked" not in err, err
     assert elapsed < 0.5, f"{elapsed:.3f} s"
+
+
+STEPPERS_INTERRUPTED = """
+import os, signal, sys, time
+import numpy as np
+import it2fpid
+
+class Mine(Exception):
+    pass
+
+def handler(signum, frame):
+    raise Mine("from the handler")
+
+n = 20000
+s = it2fpid.Steppers(n, physics_dt=1e-4, control_dt=0.04)
+for i in range(n):
+    s.reset(i, 0)
+signal.signal(signal.SIGINT, handler)
+print("ready", flush=True)
+t0 = time.perf_counter()
+try:
+    s.step(np.zeros((n, 4)), [True] * n)
+    print("not interrupted", flush=True)
+except Mine as e:
+    print(type(e).__name__, e, round(time.perf_counter() - t0, 3), flush=True)
+# the interpreter's teardown of 20,000 vehicles is not the call's
+os._exit(0)
+"""
+
+
+@pytest.mark.slow
+def test_an_interrupted_steppers_step_raises_what_the_signal_handler_raised():
+    """A vectorised step holds the GIL and runs the signal handlers between vehicles (every
+    1024, tens of ms apart here): the handler's own exception ends the call, not the core's
+    report that the vehicles stopped, and soon after the signal."""
+    p = subprocess.Popen(
+        [sys.executable, "-c", STEPPERS_INTERRUPTED],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(0.5)  # well inside the step (about a second and a half)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+    finally:
+        p.kill()
+    assert out.startswith("Mine from the handler "), (out, err)
+    # from the start of the step: the signal at 0.5 s, then at most half a second
+    assert float(out.split()[-1]) < 1.0, out
 
 
 @pytest.mark.slow
