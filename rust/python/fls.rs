@@ -194,11 +194,12 @@ impl PyFlsSystem {
         }
     }
 
-    /// The name a message gives the system's calls: `TSK` or `Mamdani`.
-    fn kind(&self) -> &'static str {
+    /// The names messages give the system's `evaluate` and `firing` (static: a one-point
+    /// call allocates no message it may never show).
+    fn names(&self) -> [&'static str; 2] {
         match self.inner {
-            AnySystem::Tsk(_) => "TSK",
-            AnySystem::Mamdani(_) => "Mamdani",
+            AnySystem::Tsk(_) => ["TSK.evaluate", "TSK.firing"],
+            AnySystem::Mamdani(_) => ["Mamdani.evaluate", "Mamdani.firing"],
         }
     }
 
@@ -358,8 +359,8 @@ impl PyFlsSystem {
         n: f64,
     ) -> PyResult<Triple<'py>> {
         let red = self.reducer_arg(reducer_name, m, n)?;
-        let (function, s) = (format!("{}.evaluate", self.kind()), &self.inner);
-        evaluate_rows(py, &function, x, self.sizes(), &|xs, out, stop| {
+        let ([function, _], s) = (self.names(), &self.inner);
+        evaluate_rows(py, function, x, self.sizes(), &|xs, out, stop| {
             s.evaluate_into(xs, red, out, stop)
         })
     }
@@ -375,8 +376,8 @@ impl PyFlsSystem {
         n: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let red = self.reducer_arg(reducer_name, m, n)?;
-        let (function, s) = (format!("{}.evaluate", self.kind()), &self.inner);
-        one_point(py, &function, x, self.sizes(), &|xs, out, stop| {
+        let ([function, _], s) = (self.names(), &self.inner);
+        one_point(py, function, x, self.sizes(), &|xs, out, stop| {
             s.evaluate_into(xs, red, out, stop)
         })
     }
@@ -388,11 +389,11 @@ impl PyFlsSystem {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let function = format!("{}.firing", self.kind());
+        let [_, function] = self.names();
         let (d, r) = (self.inner.inputs().len(), self.inner.n_rules());
-        let [points, shape] = rows_of(&function, &x, d, 2 * r)?;
+        let [points, shape] = rows_of(function, &x, d, 2 * r)?;
         let mut out: Vec<f64> = try_vec(
-            &function,
+            function,
             "the firing intervals",
             &[points, r, 2],
             "float64",

@@ -539,8 +539,10 @@ fn finds(
                 points.len()
             )));
         }
-        let three = |c: &[Option<study::Scored>]| [c[0].clone(), c[1].clone(), c[2].clone()];
-        finds.extend(points.chunks_exact(3).map(three));
+        let mut points = points.into_iter();
+        while let (Some(a), Some(b), Some(c)) = (points.next(), points.next(), points.next()) {
+            finds.push([a, b, c]);
+        }
     }
     Ok(finds)
 }
@@ -621,14 +623,16 @@ pub fn _calibrate_phase<'py>(
             let (random, chains): (Vec<Bound<'py, PyBytes>>, Chains<'py>) = data.extract()?;
             let random = finds(&random, "random", &space)?;
             let chains: Vec<(study::Found, usize)> = (chains.iter())
-                .map(
-                    |(f, n)| match finds(std::slice::from_ref(f), "chains", &space)?[..] {
-                        [ref found] => Ok((found.clone(), *n)),
-                        _ => Err(pyo3::exceptions::PyValueError::new_err(
-                            "invalid chains: a chain's record is one find",
-                        )),
-                    },
-                )
+                .map(|(f, n)| {
+                    let [found] =
+                        <[_; 1]>::try_from(finds(std::slice::from_ref(f), "chains", &space)?)
+                            .map_err(|_| {
+                                pyo3::exceptions::PyValueError::new_err(
+                                    "invalid chains: a chain's record is one find",
+                                )
+                            })?;
+                    Ok((found, *n))
+                })
                 .collect::<PyResult<_>>()?;
             let c = interruptible(py, |cancel| {
                 study::calibrate_finish(&base, &space, &options, &random, &chains, cancel)

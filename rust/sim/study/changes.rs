@@ -125,10 +125,13 @@ impl<E: From<ParamError>> FlightChanges<'_, E> {
             spec.metrics = over(spec.metrics)?;
         }
         let g = &mut spec.gains;
-        for (gain, v) in [(&mut g.kp, self.kp), (&mut g.kd, self.kd)] {
-            *gain = v.unwrap_or(*gain);
-        }
-        for (gain, v) in [(&mut g.ka, self.ka), (&mut g.kb, self.kb)] {
+        let gains = [
+            (&mut g.kp, self.kp),
+            (&mut g.kd, self.kd),
+            (&mut g.ka, self.ka),
+            (&mut g.kb, self.kb),
+        ];
+        for (gain, v) in gains {
             *gain = v.unwrap_or(*gain);
         }
         spec.law = self.law.unwrap_or(spec.law);
